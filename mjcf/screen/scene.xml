@@ -1,0 +1,26 @@
+<!-- The screen of screen.xml with a floor, lights and a camera, for MuJoCo's viewer. -->
+<mujoco model="vffs_screen_scene">
+  <include file="screen.xml"/>
+
+  <statistic center="0 0 0.7" extent="2.2"/>
+
+  <visual>
+    <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>
+    <global azimuth="140" elevation="-25"/>
+  </visual>
+
+  <asset>
+    <texture type="skybox" builtin="gradient" rgb1="0.3 0.5 0.7" rgb2="0 0 0" width="512" height="3072"/>
+    <texture type="2d" name="groundplane" builtin="checker" mark="edge" rgb1="0.2 0.3 0.4"
+             rgb2="0.1 0.2 0.3" markrgb="0.8 0.8 0.8" width="300" height="300"/>
+    <material name="groundplane" texture="groundplane" texuniform="true" texrepeat="5 5"
+              reflectance="0.2"/>
+  </asset>
+
+  <worldbody>
+    <light pos="0 0 4" dir="0 0 -1" directional="true"/>
+    <geom name="floor" size="0 0 0.05" type="plane" material="groundplane" contype="0"
+          conaffinity="0"/>
+    <camera name="overview" pos="3.2 -3.0 2.4" xyaxes="0.68 0.73 0 -0.33 0.31 0.89"/>
+  </worldbody>
+</mujoco>

@@ -1,0 +1,91 @@
+"""The vffs command line: outputs, round trips, and one-line errors with exit status 2."""
+
+import csv
+import subprocess
+import sys
+
+import pytest
+
+from vffs_mj.cli import main
+from vffs_mj.params import load
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "vffs_mj.cli", *args], capture_output=True, text=True)
+
+
+def test_help_on_every_command():
+    out = run_cli("--help")
+    assert out.returncode == 0
+    commands = ["sweep", "config", "export-mjcf"]
+    for c in commands:
+        assert c in out.stdout
+        r = run_cli(c, "--help")
+        assert r.returncode == 0 and "usage" in r.stdout
+
+
+def test_analytic_sweep_writes_csv_and_png(tmp_path, capsys):
+    assert main(["sweep", "--omega", "60:130:40", "--out", str(tmp_path)]) == 0
+    rows = list(csv.DictReader(open(tmp_path / "sweep.csv")))
+    assert {"method", "direction", "omega_rad_s", "B1_mm", "B2_mm"} <= set(rows[0])
+    assert all(r["method"] == "analytic" and r["direction"] == "" for r in rows)
+    w = [float(r["omega_rad_s"]) for r in rows]
+    assert min(w) >= 60 and max(w) <= 130
+    assert (tmp_path / "sweep.png").stat().st_size > 10000
+    printed = capsys.readouterr().out
+    assert "B1 peak" in printed and "115.6" in printed or "115.7" in printed
+
+
+def test_sweep_other_screen_from_config(tmp_path):
+    cfg = tmp_path / "other.toml"
+    cfg.write_text("[screen]\nm1 = 1500.0\nk2x = 4.0e6\n[panels]\ncount = 6\nk3 = 3.0e5\nslack = 0.004\n")
+    r = run_cli("sweep", "--config", str(cfg), "--out", str(tmp_path / "o"), "--omega", "5:200:50")
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "o" / "sweep.csv").exists()
+
+
+def test_config_round_trip(tmp_path, capsys):
+    assert main(["config", "--set", "panels.slack=0.012", "--set", "screen.m1=900"]) == 0
+    f = tmp_path / "c.toml"
+    f.write_text(capsys.readouterr().out)
+    p = load(f)
+    assert p.panels.slack == 0.012 and p.screen.m1 == 900.0
+
+
+def test_export_mjcf(tmp_path):
+    out = tmp_path / "s.xml"
+    assert main(["export-mjcf", "--set", "panels.count=4", "-o", str(out), "--quiet"]) == 0
+    import mujoco
+
+    assert mujoco.MjModel.from_xml_path(str(out)).ntendon == 4
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["sweep", "--set", "panels.count=7"], "panels.count"),
+        (["sweep", "--set", "screen.m1=-3"], "screen.m1"),
+        (["sweep", "--set", "screen.m1=nan"], "screen.m1"),
+        (["sweep", "--set", "screen.k1=3"], "did you mean"),
+        (["sweep", "--set", "panels.slack=abc"], "panels.slack"),
+        (["sweep", "--omega", "10:5:3"], "--omega"),
+        (["sweep", "--omega", "1:150"], "--omega"),
+        (["sweep", "--omega", "1:150:x"], "--omega"),
+        (["sweep", "--config", "/nonexistent.toml"], "does not exist"),
+        (["config", "--set", "nonsense"], "KEY=VALUE"),
+    ],
+)
+def test_bad_input_is_one_line_exit_2(tmp_path, args, needle):
+    r = run_cli(*args, *(["--out", str(tmp_path / "o")] if args[0] == "sweep" else []))
+    assert r.returncode == 2
+    assert needle in r.stderr
+    assert "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "o").exists()
+
+
+def test_malformed_toml_exit_2(tmp_path):
+    f = tmp_path / "bad.toml"
+    f.write_text("[screen]\nm1 = = 3\n")
+    r = run_cli("config", "--config", str(f))
+    assert r.returncode == 2 and "not valid TOML" in r.stderr and "Traceback" not in r.stderr

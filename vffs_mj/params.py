@@ -1,0 +1,317 @@
+"""Parameters of a vibrating flip-flow screen: frozen dataclasses in SI units, TOML in and out."""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import tomllib
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any, Mapping
+
+__all__ = [
+    "ParamError",
+    "ScreenParams",
+    "PanelParams",
+    "Params",
+    "PRESETS",
+    "load",
+    "from_mapping",
+    "apply_overrides",
+    "parse_override",
+    "to_toml",
+]
+
+
+class ParamError(ValueError):
+    """A parameter, configuration file or override that cannot be accepted.
+
+    The message is one line that names the offending key or file and says what is allowed.
+    """
+
+
+@dataclass(frozen=True)
+class ScreenParams:
+    """Lumped parameters of the screen body (Table 2 of the paper).
+
+    Parameters
+    ----------
+    m1 : float
+        Mass of the main screen frame [kg].
+    m2 : float
+        Mass of the floating screen frame [kg].
+    m3 : float
+        Mass of the shear springs and the screen panels [kg]; split half to each frame (eq. 9).
+    m0 : float
+        Mass of the eccentric blocks [kg]; only their centrifugal force acts (eq. 9).
+    r : float
+        Eccentricity of the eccentric blocks [m].
+    k1x : float
+        Stiffness of the vibration isolation springs along the screen surface [N/m].
+    c1x : float
+        Damping coefficient of the vibration isolation springs [N s/m].
+    k2x : float
+        Stiffness of the rubber shear springs [N/m].
+    c2x : float
+        Damping coefficient of the rubber shear springs [N s/m].
+    """
+
+    m1: float = 916.0
+    m2: float = 310.0
+    m3: float = 39.0
+    m0: float = 48.78
+    r: float = 0.08545
+    k1x: float = 630000.0
+    c1x: float = 9866.0
+    k2x: float = 2.7e6
+    c2x: float = 2605.0
+
+    @property
+    def total_mass(self) -> float:
+        """Whole moving mass m1 + m2 + m3 [kg] (eq. 9)."""
+        return self.m1 + self.m2 + self.m3
+
+    @property
+    def floating_mass(self) -> float:
+        """Effective mass of the floating frame m2 + m3/2 [kg] (eq. 9)."""
+        return self.m2 + self.m3 / 2.0
+
+    @property
+    def main_mass(self) -> float:
+        """Mass carried by the main frame body m1 + m3/2 [kg] (eq. 9)."""
+        return self.m1 + self.m3 / 2.0
+
+    @property
+    def unbalance(self) -> float:
+        """Static moment of the eccentric blocks m0 r [kg m]; the force is m0 r w^2 sin(w t)."""
+        return self.m0 * self.r
+
+
+@dataclass(frozen=True)
+class PanelParams:
+    """The flip-flow screen panels as a dead-zone spring (eq. 10).
+
+    Parameters
+    ----------
+    count : int
+        Number of panels, even (adjacent panels are mounted in opposite directions); 0 gives the
+        classical model without panels (eq. 20).
+    stiffness : float
+        Tensile stiffness of one panel [N/m] (121,000 N/m from Section II.C.3).
+    slack : float
+        Slack length e [m]: a panel pulls only once the relative displacement exceeds it.
+    """
+
+    count: int = 8
+    stiffness: float = 121000.0
+    slack: float = 0.006
+
+    @property
+    def k3(self) -> float:
+        """Global panel stiffness k3 = count/2 x stiffness [N/m]: half the panels pull at a time."""
+        return self.count / 2 * self.stiffness
+
+
+@dataclass(frozen=True)
+class Params:
+    """All parameters of one screen: the screen body and its panels."""
+
+    screen: ScreenParams = ScreenParams()
+    panels: PanelParams = PanelParams()
+
+    def replace(self, **changes: Any) -> "Params":
+        """Return a copy with dotted keys changed, e.g. ``replace(**{"panels.slack": 0.012})``.
+
+        ``panels.k3`` sets the per-panel stiffness to 2 k3 / count.
+        """
+        return apply_overrides(self, [(key, value) for key, value in changes.items()])
+
+
+PRESETS: Mapping[str, Params] = {
+    "paper": Params(),
+}
+"""Named parameter sets.
+
+``paper``
+    Table 2 of the paper with 8 panels of 121,000 N/m each and slack e = 6 mm (Section IV.A.3),
+    so k3 = 4 x 121,000 = 484,000 N/m.
+"""
+
+# What each key accepts: (kind, lower bound, bound is strict, unit).
+_SCREEN_RULES = {
+    "m1": ("float", 0.0, True, "kg"),
+    "m2": ("float", 0.0, True, "kg"),
+    "m3": ("float", 0.0, True, "kg"),
+    "m0": ("float", 0.0, True, "kg"),
+    "r": ("float", 0.0, True, "m"),
+    "k1x": ("float", 0.0, False, "N/m"),
+    "c1x": ("float", 0.0, False, "N s/m"),
+    "k2x": ("float", 0.0, False, "N/m"),
+    "c2x": ("float", 0.0, False, "N s/m"),
+}
+_PANEL_RULES = {
+    "count": ("int", 0, False, "panels"),
+    "stiffness": ("float", 0.0, False, "N/m"),
+    "k3": ("float", 0.0, False, "N/m"),
+    "slack": ("float", 0.0, False, "m"),
+}
+_TABLES = {"screen": _SCREEN_RULES, "panels": _PANEL_RULES}
+
+
+def _suggest(name: str, options) -> str:
+    close = difflib.get_close_matches(name, list(options), n=1)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def _check_value(key: str, value: Any, rule) -> float | int:
+    kind, lower, strict, unit = rule
+    if kind == "int":
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ParamError(f"{key} = {value!r}: must be an integer")
+    else:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ParamError(f"{key} = {value!r}: must be a number [{unit}]")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ParamError(f"{key} = {value!r}: must be a finite number [{unit}]")
+    if (strict and value <= lower) or (not strict and value < lower):
+        relation = ">" if strict else ">="
+        raise ParamError(f"{key} = {value!r}: must be {relation} {lower:g} [{unit}]")
+    return value
+
+
+def from_mapping(data: Mapping[str, Any], base: Params | None = None) -> Params:
+    """Build parameters from a nested mapping laid out like the TOML file.
+
+    Keys that are absent keep the value of ``base`` (the ``paper`` preset by default).
+
+    Raises
+    ------
+    ParamError
+        For an unknown table or key, a wrong type, NaN or infinity, a value out of range, an odd
+        panel count, or both ``panels.stiffness`` and ``panels.k3``.
+    """
+    base = PRESETS["paper"] if base is None else base
+    if not isinstance(data, Mapping):
+        raise ParamError("the configuration must be a table with [screen] and [panels]")
+    for table, entries in data.items():
+        if table not in _TABLES:
+            raise ParamError(f"unknown table [{table}]{_suggest(table, _TABLES)}; allowed: screen, panels")
+        if not isinstance(entries, Mapping):
+            raise ParamError(f"'{table}' must be a table ([{table}]), not {entries!r}")
+        for key in entries:
+            if key not in _TABLES[table]:
+                allowed = ", ".join(_TABLES[table])
+                raise ParamError(
+                    f"unknown key '{table}.{key}'{_suggest(key, _TABLES[table])}; allowed: {allowed}"
+                )
+
+    screen_in = dict(data.get("screen", {}))
+    panels_in = dict(data.get("panels", {}))
+    screen_kw = {
+        name: _check_value(f"screen.{name}", value, _SCREEN_RULES[name])
+        for name, value in screen_in.items()
+    }
+    screen = dataclasses.replace(base.screen, **screen_kw)
+
+    panel_kw = {
+        name: _check_value(f"panels.{name}", value, _PANEL_RULES[name])
+        for name, value in panels_in.items()
+    }
+    if "stiffness" in panel_kw and "k3" in panel_kw:
+        raise ParamError("panels.stiffness and panels.k3 are both given: give one of them, not both")
+    count = panel_kw.get("count", base.panels.count)
+    if count % 2:
+        raise ParamError(
+            f"panels.count = {count}: must be even (adjacent panels pull in opposite directions)"
+        )
+    if "k3" in panel_kw:
+        k3 = panel_kw.pop("k3")
+        if count == 0:
+            if k3 != 0.0:
+                raise ParamError(f"panels.k3 = {k3!r}: must be 0 when panels.count = 0")
+            panel_kw["stiffness"] = base.panels.stiffness
+        else:
+            panel_kw["stiffness"] = 2.0 * k3 / count
+    panels = dataclasses.replace(base.panels, **panel_kw)
+    return Params(screen=screen, panels=panels)
+
+
+def load(path: str | Path | None = None, overrides=(), preset: str = "paper") -> Params:
+    """Resolve parameters: a preset, then a TOML file, then ``KEY=VALUE`` overrides.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        TOML file with ``[screen]`` and ``[panels]`` tables (SI units).
+    overrides : sequence of str
+        ``"panels.slack=0.012"`` style overrides; the value is read as TOML.
+    preset : str
+        Name of the starting point in :data:`PRESETS`.
+    """
+    if preset not in PRESETS:
+        raise ParamError(f"unknown preset '{preset}'{_suggest(preset, PRESETS)}; allowed: {', '.join(PRESETS)}")
+    params = PRESETS[preset]
+    if path is not None:
+        path = Path(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise ParamError(f"config file '{path}' does not exist") from None
+        except (OSError, UnicodeDecodeError) as exc:
+            reason = getattr(exc, "strerror", None) or type(exc).__name__
+            raise ParamError(f"config file '{path}' cannot be read: {reason}") from None
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ParamError(f"config file '{path}' is not valid TOML: {exc}") from None
+        try:
+            params = from_mapping(data, base=params)
+        except ParamError as exc:
+            raise ParamError(f"{path}: {exc}") from None
+    return apply_overrides(params, [parse_override(text) for text in overrides])
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """Split ``"panels.slack=0.012"`` into the dotted key and its TOML value."""
+    key, sep, raw = text.partition("=")
+    key = key.strip()
+    if not sep or not key or not raw.strip():
+        raise ParamError(f"override '{text}': expected KEY=VALUE, e.g. panels.slack=0.012")
+    try:
+        value = tomllib.loads(f"value = {raw.strip()}")["value"]
+    except tomllib.TOMLDecodeError:
+        raise ParamError(f"override '{text}': '{raw.strip()}' is not a TOML value (a number, for instance)") from None
+    return key, value
+
+
+def apply_overrides(params: Params, overrides) -> Params:
+    """Apply ``(dotted_key, value)`` pairs in order; later pairs win."""
+    for key, value in overrides:
+        table, dot, name = key.partition(".")
+        if not dot or not name:
+            raise ParamError(f"override key '{key}': expected TABLE.KEY, e.g. panels.slack")
+        if table == "panels" and name in ("stiffness", "k3"):
+            # Setting one of the two replaces the other; never both in one table.
+            data = {"panels": {name: value}}
+        else:
+            data = {table: {name: value}}
+        params = from_mapping(data, base=params)
+    return params
+
+
+def to_toml(params: Params) -> str:
+    """The parameters as TOML in the layout that :func:`load` reads back."""
+
+    def fmt(value) -> str:
+        return str(value) if isinstance(value, int) else repr(float(value))
+
+    lines = ["[screen]  # SI units (Table 2 of the paper)"]
+    for f in fields(ScreenParams):
+        lines.append(f"{f.name} = {fmt(getattr(params.screen, f.name))}")
+    lines.append("")
+    lines.append(f"[panels]  # global stiffness k3 = count/2 x stiffness = {params.panels.k3:g} N/m")
+    for f in fields(PanelParams):
+        lines.append(f"{f.name} = {fmt(getattr(params.panels, f.name))}")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,91 @@
+"""Frequency sweeps: run the requested methods over a grid and write the table and the plot."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .analytic import amplitude_curve
+from .params import ParamError, Params
+from .results import Curve, SweepResult
+
+__all__ = ["METHODS", "run", "analytic_curve", "write_outputs", "summary_lines"]
+
+METHODS = ("analytic", "mujoco", "newmark")
+
+
+def analytic_curve(params: Params, omega) -> Curve:
+    """The equivalent-linearization curve over [min(omega), max(omega)], every branch.
+
+    Every solution at each grid frequency is included, plus the points of the B2-prescribed
+    solve (eq. 19) that resolve the peak and the turning points; rows follow the curve.
+    """
+    omega = np.asarray(omega, dtype=float)
+    curve = amplitude_curve(params, extra_omega=omega)
+    return curve.in_range(float(omega.min()), float(omega.max())).as_curve()
+
+
+def run(params: Params, omega, method: str = "analytic", direction: str = "both",
+        progress: bool = False) -> SweepResult:
+    """Amplitude-frequency curves of ``params`` on the grid ``omega`` [rad/s].
+
+    Parameters
+    ----------
+    method : {"analytic", "mujoco", "newmark", "all"}
+    direction : {"up", "down", "both"}
+        Sweep directions of the time-marching methods.
+    progress : bool
+        Show a progress bar on stderr (only when stderr is a terminal).
+    """
+    methods = METHODS if method == "all" else (method,)
+    for m in methods:
+        if m not in METHODS:
+            raise ParamError(f"method '{m}': allowed: {', '.join(METHODS)}, all")
+    if direction not in ("up", "down", "both"):
+        raise ParamError(f"direction '{direction}': allowed: up, down, both")
+    directions = ("up", "down") if direction == "both" else (direction,)
+    curves: list[Curve] = []
+    for m in methods:
+        if m == "analytic":
+            curves.append(analytic_curve(params, omega))
+        elif m == "mujoco":
+            from .engine import engine_sweep
+
+            curves.extend(engine_sweep(params, omega, directions, progress=progress))
+        elif m == "newmark":
+            from .newmark import newmark_sweep
+
+            curves.extend(newmark_sweep(params, omega, directions, progress=progress))
+    return SweepResult(params=params, curves=tuple(curves))
+
+
+def write_outputs(result: SweepResult, out: str | Path, rrd: str | Path | None = None) -> list[Path]:
+    """Write ``sweep.csv`` and ``sweep.png`` (and ``compare.*`` with engine and analytic) to ``out``."""
+    out = Path(out)
+    written = [result.to_csv(out / "sweep.csv"), result.plot(out / "sweep.png")]
+    if result.curve("analytic") is not None and any(c.method != "analytic" for c in result.curves):
+        from .compare import compare
+
+        comparison = compare(result)
+        written.append(comparison.to_csv(out / "compare.csv"))
+        written.append(comparison.plot(out / "compare.png"))
+    if rrd is not None:
+        from .recording import log_sweep
+
+        written.append(log_sweep(result, rrd))
+    return written
+
+
+def summary_lines(result: SweepResult) -> list[str]:
+    """Extra lines for the terminal: the comparison's largest differences, unconverged points."""
+    lines = []
+    for c in result.curves:
+        if c.converged is not None and not np.all(c.converged):
+            bad = c.omega[~c.converged]
+            lines.append(f"{c.label}: {len(bad)} point(s) not converged at the cap, e.g. w = {bad[0]:.2f} rad/s")
+    if result.curve("analytic") is not None and any(c.method != "analytic" for c in result.curves):
+        from .compare import compare
+
+        lines.extend(compare(result).summary_lines())
+    return lines
