@@ -11,6 +11,7 @@ import numpy as np
 
 from . import __version__
 from .params import ParamError, Params, load, to_toml
+from .steady import SimulationError
 
 __all__ = ["main", "main_entry", "build_parser", "parse_omega"]
 
@@ -177,6 +178,9 @@ def main(argv=None) -> int:
     except ParamError as exc:
         print(f"vffs: error: {exc}", file=sys.stderr)
         return 2
+    except SimulationError as exc:
+        print(f"vffs: simulation failed: {exc}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("vffs: interrupted", file=sys.stderr)
         return 130

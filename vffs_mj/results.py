@@ -12,7 +12,7 @@ import numpy as np
 
 from .params import Params
 
-__all__ = ["Curve", "SweepResult", "CSV_COLUMNS", "write_atomic", "read_csv"]
+__all__ = ["Trace", "Curve", "SweepResult", "CSV_COLUMNS", "write_atomic", "read_csv"]
 
 CSV_COLUMNS = (
     "method",
@@ -51,6 +51,26 @@ def write_atomic(path: str | Path, write) -> Path:
 
 
 @dataclass(frozen=True)
+class Trace:
+    """Motion kept from a time-marching sweep: the last periods of every point, back to back.
+
+    Attributes
+    ----------
+    time : ndarray
+        Simulated time since the start of the sweep [s] (with gaps where transients were dropped).
+    omega : ndarray
+        Excitation frequency of each sample [rad/s].
+    x1, x2 : ndarray
+        Main-frame and relative displacement [m].
+    """
+
+    time: np.ndarray
+    omega: np.ndarray
+    x1: np.ndarray
+    x2: np.ndarray
+
+
+@dataclass(frozen=True)
 class Curve:
     """One amplitude-frequency curve: one method, one sweep direction.
 
@@ -74,6 +94,8 @@ class Curve:
         Time marching: whether the steady-state test passed before the cap.
     periods : ndarray of int or None
         Time marching: excitation periods run at the point.
+    trace : Trace or None
+        Time marching: the motion over the measured periods of every point (for recordings).
     """
 
     method: str
@@ -88,6 +110,7 @@ class Curve:
     stable: np.ndarray | None = None
     converged: np.ndarray | None = None
     periods: np.ndarray | None = None
+    trace: Trace | None = field(default=None, repr=False, compare=False)
 
     @property
     def label(self) -> str:

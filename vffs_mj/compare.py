@@ -1,0 +1,167 @@
+"""Time marching against the analytic solution: per point, the nearest analytic branch and the difference."""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .analytic import solve_at_frequency
+from .results import SweepResult, write_atomic
+
+__all__ = ["Comparison", "compare", "COMPARE_COLUMNS"]
+
+COMPARE_COLUMNS = (
+    "method",
+    "direction",
+    "omega_rad_s",
+    "B1_mm",
+    "B2_mm",
+    "B1_analytic_mm",
+    "B2_analytic_mm",
+    "B1_diff_pct",
+    "B2_diff_pct",
+    "B2_h1_diff_pct",
+    "analytic_solutions",
+    "multivalued",
+    "converged",
+)
+"""Columns of ``compare.csv``: ``B*_diff_pct = 100 (time marching - analytic) / analytic`` with the
+analytic solution at the same frequency that is nearest in B2 (the branch the sweep is on);
+``analytic_solutions`` counts the analytic solutions at that frequency (3 where multi-valued)."""
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Per time-marching point: the nearest analytic solution and the differences."""
+
+    result: SweepResult
+    rows: tuple[dict, ...]
+
+    def to_csv(self, path: str | Path) -> Path:
+        def write(tmp):
+            with open(tmp, "w", newline="", encoding="utf-8") as fh:
+                w = csv.DictWriter(fh, fieldnames=list(COMPARE_COLUMNS))
+                w.writeheader()
+                for r in self.rows:
+                    w.writerow({k: _fmt(r[k]) for k in COMPARE_COLUMNS})
+
+        return write_atomic(path, write)
+
+    def largest(self, method: str | None = None, multivalued: bool = False, key: str = "B2_diff_pct"):
+        """The row with the largest |difference| among single- (or multi-) valued points."""
+        rows = [r for r in self.rows if r["multivalued"] == multivalued and (method is None or r["method"] == method)]
+        rows = [r for r in rows if np.isfinite(r[key])]
+        if not rows:
+            return None
+        return max(rows, key=lambda r: abs(r[key]))
+
+    def summary_lines(self) -> list[str]:
+        lines = []
+        for method in sorted({r["method"] for r in self.rows}):
+            for multi, where in ((False, "single-valued"), (True, "multi-valued")):
+                parts = []
+                for key in ("B1_diff_pct", "B2_diff_pct"):
+                    r = self.largest(method, multi, key)
+                    if r is not None:
+                        parts.append(f"{key[:2]} {r[key]:+.2f} % at {r['omega_rad_s']:.1f} rad/s ({r['direction']})")
+                if parts:
+                    lines.append(f"{method} vs analytic, largest difference where {where}: " + "; ".join(parts))
+                elif multi:
+                    lines.append(f"{method} vs analytic: the analytic curve is single-valued over the whole grid")
+        return lines
+
+    def plot(self, path: str | Path) -> Path:
+        """(a) B2 of every method with the analytic curve, (b) differences in % against w."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, axes = plt.subplots(3, 1, figsize=(7.5, 9.5), sharex=True, constrained_layout=True,
+                                 gridspec_kw=dict(height_ratios=[2, 2, 1.6]))
+        ana = self.result.curve("analytic")
+        markers = {"up": "^", "down": "v"}
+        colors = {"mujoco": "tab:blue", "newmark": "tab:green"}
+        for ax, key, name in ((axes[0], "B1", "$B_1$"), (axes[1], "B2", "$B_2$")):
+            y = getattr(ana, key) * 1e3
+            ax.plot(ana.omega, np.where(ana.stable, y, np.nan), "k-", lw=1.2, label="analytic")
+            ax.plot(ana.omega, np.where(~ana.stable, y, np.nan), "k--", lw=0.9, label="analytic, unstable")
+            for c in self.result.curves:
+                if c.method == "analytic":
+                    continue
+                ax.plot(c.omega, getattr(c, key) * 1e3, markers.get(c.direction, "o"), ms=3.5, mfc="none",
+                        markevery=max(1, len(c.omega) // 80),
+                        color=colors.get(c.method, "tab:gray"), alpha=0.5 if c.direction == "down" else 1.0,
+                        label=c.label)
+            ax.set_ylabel(f"{name} [mm]")
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=8, loc="upper left")
+        ax = axes[2]
+        for c in self.result.curves:
+            if c.method == "analytic":
+                continue
+            rows = [r for r in self.rows if r["method"] == c.method and r["direction"] == c.direction]
+            w = np.array([r["omega_rad_s"] for r in rows])
+            for key, ls in (("B1_diff_pct", ":"), ("B2_diff_pct", "-")):
+                ax.plot(w, [r[key] for r in rows], ls, lw=1, color=colors.get(c.method, "tab:gray"),
+                        alpha=0.5 if c.direction == "down" else 1.0, label=f"{c.label} {key[:2]}")
+        multi = np.array([r["omega_rad_s"] for r in self.rows if r["multivalued"]])
+        if len(multi):
+            for a in axes:
+                a.axvspan(multi.min(), multi.max(), color="tab:red", alpha=0.08, lw=0)
+        ax.axhline(0, color="k", lw=0.6)
+        ax.set_ylabel("difference [%]")
+        ax.set_xlabel("excitation frequency $\\omega$ [rad/s]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, ncol=2, loc="upper left")
+        axes[0].set_title("time marching against the equivalent linearization (shaded: multi-valued)")
+
+        try:
+            return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
+        finally:
+            plt.close(fig)
+
+
+def _fmt(v):
+    if isinstance(v, (bool, np.bool_)):
+        return str(bool(v)).lower()
+    if isinstance(v, (float, np.floating)):
+        return "" if not np.isfinite(v) else f"{v:.6g}"
+    return v
+
+
+def compare(result: SweepResult) -> Comparison:
+    """Compare every time-marching curve of ``result`` with the analytic solution at its frequencies."""
+    rows = []
+    params = result.params
+    for c in result.curves:
+        if c.method == "analytic":
+            continue
+        sol = solve_at_frequency(c.omega, params)
+        nsol = np.sum(np.isfinite(sol.B2), axis=1)
+        dist = np.abs(sol.B2 - c.B2[:, None])
+        j = np.nanargmin(np.where(np.isfinite(dist), dist, np.inf), axis=1)
+        i = np.arange(len(c.omega))
+        B1a, B2a = sol.B1[i, j], sol.B2[i, j]
+        for k in i:
+            rows.append(
+                {
+                    "method": c.method,
+                    "direction": c.direction,
+                    "omega_rad_s": float(c.omega[k]),
+                    "B1_mm": float(c.B1[k] * 1e3),
+                    "B2_mm": float(c.B2[k] * 1e3),
+                    "B1_analytic_mm": float(B1a[k] * 1e3),
+                    "B2_analytic_mm": float(B2a[k] * 1e3),
+                    "B1_diff_pct": float(100 * (c.B1[k] - B1a[k]) / B1a[k]),
+                    "B2_diff_pct": float(100 * (c.B2[k] - B2a[k]) / B2a[k]),
+                    "B2_h1_diff_pct": float(100 * (c.B2_h1[k] - B2a[k]) / B2a[k]) if c.B2_h1 is not None else np.nan,
+                    "analytic_solutions": int(nsol[k]),
+                    "multivalued": bool(nsol[k] > 1),
+                    "converged": bool(c.converged[k]) if c.converged is not None else True,
+                }
+            )
+    return Comparison(result=result, rows=tuple(rows))

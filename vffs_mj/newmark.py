@@ -1,0 +1,253 @@
+"""Newmark-beta time marching of eq. (9)-(10), vectorised over many frequencies at once.
+
+This is the paper's time-marching method (average acceleration, gamma = 1/2, beta = 1/4) and the
+project's second time integration, independent of MuJoCo. Each lane of the arrays is one
+excitation frequency with its own time step (a whole number of steps per period); the
+piecewise-linear panel force is handled exactly at every step by solving the implicit step in
+each of its three regions and keeping the one solution that lies in its own region.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .analytic import solve_at_frequency
+from .params import Params
+from .progress import Progress
+from .results import Curve
+from .steady import PointResult, SimulationError, SteadyState, is_converged, measure, period_amplitudes
+
+__all__ = ["NewmarkSettings", "newmark_steady", "newmark_sweep", "harmonic_state", "integrate"]
+
+
+@dataclass(frozen=True)
+class NewmarkSettings:
+    """Parameters of the Newmark-beta integration.
+
+    Parameters
+    ----------
+    steps_per_period : int
+        Fewest steps per excitation period (a power of two; lanes are grouped by their count).
+    dt_max : float
+        Largest time step [s]; only the transients need it, see Notes.
+    steady : SteadyState
+        The same steady-state contract as the engine sweeps.
+
+    Notes
+    -----
+    The average-acceleration rule is the trapezoidal rule: unconditionally stable, no numerical
+    damping, and for a linear system its steady state at w is the exact one at the warped
+    frequency (2/dt) tan(w dt/2), a relative shift of (w dt)^2/12 = 5e-5 at 256 steps a period,
+    whatever the natural frequencies. So the step follows the excitation period, and ``dt_max``
+    only keeps slow points from taking huge steps through their transients.
+    """
+
+    steps_per_period: int = 256
+    dt_max: float = 0.02
+    steady: SteadyState = SteadyState()
+
+    def steps_for(self, omega: float) -> int:
+        need = max(self.steps_per_period, math.ceil(2 * math.pi / omega / self.dt_max - 1e-9))
+        return 1 << (need - 1).bit_length()
+
+
+def _system(params: Params):
+    s, p = params.screen, params.panels
+    M = np.array([[s.total_mass, -s.floating_mass], [-s.floating_mass, s.floating_mass]])
+    C = np.diag([s.c1x, s.c2x])
+    K = np.diag([s.k1x, s.k2x])
+    return M, C, K, p.k3 if p.count else 0.0, p.slack
+
+
+def panel_force(x2, k3: float, e: float):
+    """Eq. (10): F_k(x2) = k3 (x2 - e) above e, k3 (x2 + e) below -e, 0 between."""
+    return k3 * (np.maximum(x2 - e, 0.0) + np.minimum(x2 + e, 0.0))
+
+
+def integrate(params: Params, omega, state, n: int, periods: int):
+    """Integrate ``periods`` periods of ``n`` steps for every lane.
+
+    Parameters
+    ----------
+    omega : ndarray (L,)
+        Frequencies [rad/s].
+    state : ndarray (L, 4)
+        (x1, x2, v1, v2) at the start of a period (exciter phase 0).
+    n, periods : int
+
+    Returns
+    -------
+    x : ndarray (L, 2, n * periods)
+        x1 and x2 after each step.
+    state : ndarray (L, 4)
+        The final state.
+    """
+    M, C, K, k3, e = _system(params)
+    w = np.asarray(omega, dtype=float)
+    L = len(w)
+    dt = 2 * np.pi / w / n
+    F0 = params.screen.unbalance * w * w
+    a0, a1 = 4.0 / dt**2, 2.0 / dt
+    # Implicit step: (a0 M + a1 C + K + K3_s) q' = R + [0, k3 s e], with R below and s the region
+    # of the panel force F_k = k3 (x2 - s e) (s = +1 above e, -1 below -e, 0 slack: no stiffness).
+    Keff = a0[:, None, None] * M + a1[:, None, None] * C + K  # (L, 2, 2)
+    slack_inv = np.linalg.inv(Keff)
+    taut = Keff.copy()
+    taut[:, 1, 1] += k3
+    taut_inv = np.linalg.inv(taut)
+    q = state[:, :2].copy()
+    v = state[:, 2:].copy()
+    f_nl = np.zeros((L, 2))
+    f_nl[:, 1] = panel_force(q[:, 1], k3, e)
+    acc = np.linalg.solve(np.broadcast_to(M, (L, 2, 2)), (-(v @ C.T) - (q @ K.T) - f_nl)[..., None])[..., 0]
+    out = np.empty((L, 2, n * periods))
+    sin_phase = np.sin(2 * np.pi * np.arange(1, n + 1) / n)
+    (m00, m01), (m10, m11) = M
+    c00, c11 = C[0, 0], C[1, 1]
+    S00, S01, S10, S11 = (slack_inv[:, i, j] for i in (0, 1) for j in (0, 1))
+    T00, T01, T10, T11 = (taut_inv[:, i, j] for i in (0, 1) for j in (0, 1))
+    shift0, shift1 = T01 * k3 * e, T11 * k3 * e  # taut_inv @ [0, k3 e]
+    x1, x2 = q[:, 0].copy(), q[:, 1].copy()
+    u1, u2 = v[:, 0].copy(), v[:, 1].copy()
+    b1, b2 = acc[:, 0].copy(), acc[:, 1].copy()
+    for p in range(periods):
+        for j in range(n):
+            g1 = a0 * x1 + 2 * a1 * u1 + b1
+            g2 = a0 * x2 + 2 * a1 * u2 + b2
+            r1 = F0 * sin_phase[j] + m00 * g1 + m01 * g2 + c00 * (a1 * x1 + u1)
+            r2 = m10 * g1 + m11 * g2 + c11 * (a1 * x2 + u2)
+            y1, y2 = S00 * r1 + S01 * r2, S10 * r1 + S11 * r2
+            if k3 > 0:
+                t1, t2 = T00 * r1 + T01 * r2, T10 * r1 + T11 * r2
+                up = t2 + shift1 > e
+                down = t2 - shift1 < -e
+                # Exactly one candidate lies in its own region (the step map is monotone in x2).
+                y1 = np.where(up, t1 + shift0, np.where(down, t1 - shift0, y1))
+                y2 = np.where(up, t2 + shift1, np.where(down, t2 - shift1, y2))
+            d1, d2 = y1 - x1, y2 - x2
+            nb1 = a0 * d1 - 2 * a1 * u1 - b1
+            nb2 = a0 * d2 - 2 * a1 * u2 - b2
+            u1, u2 = a1 * d1 - u1, a1 * d2 - u2
+            b1, b2 = nb1, nb2
+            x1, x2 = y1, y2
+            out[:, 0, p * n + j] = x1
+            out[:, 1, p * n + j] = x2
+    q = np.stack([x1, x2], axis=1)
+    v = np.stack([u1, u2], axis=1)
+    if not np.all(np.isfinite(q)):
+        bad = w[~np.all(np.isfinite(q), axis=1)][0]
+        raise SimulationError(f"Newmark-beta diverged at w = {bad:.3f} rad/s")
+    return out, np.concatenate([q, v], axis=1)
+
+
+def newmark_steady(params: Params, omega, state0=None, settings: NewmarkSettings | None = None):
+    """Steady state at every frequency of ``omega`` from ``state0`` (default: rest), vectorised.
+
+    Returns
+    -------
+    results : list of PointResult
+    final : ndarray (L, 4)
+        The state at the end of each lane (a whole number of periods).
+    """
+    settings = settings or NewmarkSettings()
+    st = settings.steady
+    omega = np.asarray(omega, dtype=float)
+    L = len(omega)
+    state0 = np.zeros((L, 4)) if state0 is None else np.array(state0, dtype=float).reshape(L, 4)
+    results: list[PointResult | None] = [None] * L
+    final = state0.copy()
+    counts = np.array([settings.steps_for(w) for w in omega])
+    for n in np.unique(counts):
+        lanes = np.nonzero(counts == n)[0]
+        state = state0[lanes]
+        amps = np.empty((len(lanes), 2, 0))
+        tails = np.empty((len(lanes), 2, 0))
+        periods = 0
+        active = np.arange(len(lanes))
+        while len(active) and periods < st.max_periods:
+            chunk = min(st.chunk_periods, st.max_periods - periods)
+            x, state[active] = integrate(params, omega[lanes[active]], state[active], int(n), chunk)
+            periods += chunk
+            new_amps = np.full((len(lanes), 2, chunk), np.nan)
+            new_amps[active] = period_amplitudes(x, int(n))
+            amps = np.concatenate([amps, new_amps], axis=2)
+            new_tails = np.full((len(lanes), 2, x.shape[2]), np.nan)
+            new_tails[active] = x
+            tails = np.concatenate([tails, new_tails], axis=2)[:, :, -st.measure_periods * int(n):]
+            still = []
+            for k in active:
+                done = is_converged(amps[k], st)
+                if done or periods >= st.max_periods:
+                    results[lanes[k]] = measure(tails[k], int(n), omega[lanes[k]], periods, done, st)
+                    final[lanes[k]] = state[k]
+                else:
+                    still.append(k)
+            active = np.array(still, dtype=int)
+    return results, final
+
+
+def harmonic_state(omega, B1, B2, beta1, beta2) -> np.ndarray:
+    """(x1, x2, v1, v2) at exciter phase 0 of x = B sin(w t - beta): a state on an analytic branch."""
+    omega = np.asarray(omega, dtype=float)
+    return np.stack([-B1 * np.sin(beta1), -B2 * np.sin(beta2),
+                     omega * B1 * np.cos(beta1), omega * B2 * np.cos(beta2)], axis=-1)
+
+
+def _sweep_rounds(params, grid, settings, progress):
+    """A stepped sweep over ``grid`` (in order), computed by rounds that run every point at once.
+
+    Round 0 starts every point from rest; round r starts point i from the final state of point
+    i-1 of round r-1 (point 0 from rest). The rounds stop when no start state changes, which is
+    then the stepped sweep exactly: each point starts from its predecessor's steady state. Only
+    the points whose start state changed are run again.
+    """
+    L = len(grid)
+    results, final = newmark_steady(params, grid, None, settings)
+    if progress:
+        progress.advance(L)
+    start = np.zeros((L, 4))
+    for _ in range(L):
+        new_start = np.zeros((L, 4))
+        new_start[1:] = final[:-1]
+        # Distance of start states in (x, v / w); a branch change moves it by tens of per cent,
+        # the steady-state tolerance by ~1e-4.
+        w = grid[:, None]
+        a = np.concatenate([new_start[:, :2], new_start[:, 2:] / w], axis=1)
+        b = np.concatenate([start[:, :2], start[:, 2:] / w], axis=1)
+        size = np.maximum(np.linalg.norm(a, axis=1), 1e-12)
+        changed = np.nonzero(np.linalg.norm(a - b, axis=1) > 1e-2 * size)[0]
+        if not len(changed):
+            break
+        start = new_start
+        res, fin = newmark_steady(params, grid[changed], start[changed], settings)
+        for k, i in enumerate(changed):
+            results[i] = res[k]
+            final[i] = fin[k]
+    return results
+
+
+def newmark_sweep(params: Params, omega, directions=("up", "down"), settings: NewmarkSettings | None = None,
+                  progress: bool = False) -> list[Curve]:
+    """Up and down stepped-sine sweeps with Newmark-beta (same contract as the engine sweeps)."""
+    from .engine import points_to_curve
+
+    settings = settings or NewmarkSettings()
+    grid = np.sort(np.asarray(omega, dtype=float))
+    bar = Progress(total=2 * len(grid) * len(directions), label="newmark sweep", enabled=progress)
+    curves = []
+    for d in directions:
+        order = grid if d == "up" else grid[::-1]
+        pts = _sweep_rounds(params, order, settings, bar)
+        curves.append(points_to_curve(pts, d, method="newmark"))
+    bar.close()
+    return curves
+
+
+def branch_states(params: Params, omega: float) -> np.ndarray:
+    """States on every analytic branch at ``omega`` (rows sorted by B2), to start a lane on a branch."""
+    sol = solve_at_frequency([omega], params)
+    ok = np.isfinite(sol.B2[0])
+    return harmonic_state(omega, sol.B1[0][ok], sol.B2[0][ok], sol.beta1[0][ok], sol.beta2[0][ok])

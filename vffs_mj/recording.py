@@ -1,0 +1,271 @@
+"""rerun recordings: the screen in 3D, its signals on the simulation clock, the amplitude curves.
+
+Entities
+--------
+``screen/main_frame``, ``screen/main_frame/floating_frame``
+    The frames' geometry (static, from the compiled MJCF) and their translations over ``sim_time``.
+``screen/panels/panelN``
+    Each panel as a thin capsule between its anchors, coloured by tension (grey when slack).
+``screen/exciter_force``
+    An arrow for the exciter force on the main frame.
+``signals/x1_mm``, ``signals/x2_mm``, ``signals/panel_force_N``, ``signals/exciter_force_N``
+    Time series on ``sim_time`` (``signals/omega_rad_s`` too for sweeps).
+``curves/<method>/<B1|B2>/...``
+    Amplitude-frequency curves on the ``omega_mrad_s`` timeline (frequency in mrad/s as an
+    integer sequence): the analytic curve one entity per branch, the sweeps as points.
+
+Everything time-dependent is sent with ``rr.send_columns``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from .model import ScreenModel, build
+from .results import Curve, SweepResult, Trace, write_atomic
+
+__all__ = ["log_sweep", "log_simulation", "screen_geometry", "panel_endpoints"]
+
+SIM_TIME = "sim_time"
+OMEGA_TIMELINE = "omega_mrad_s"
+_SLACK_RGBA = np.array([150, 150, 150, 255], dtype=np.uint8)
+
+
+def _rgba(model: mujoco.MjModel, geom: int) -> list[int]:
+    mat = model.geom_matid[geom]
+    rgba = model.mat_rgba[mat] if mat >= 0 else model.geom_rgba[geom]
+    return [int(255 * c) for c in rgba]
+
+
+def screen_geometry(rec: rr.RecordingStream, screen: ScreenModel) -> None:
+    """Log the geoms of the frames and the rack as static boxes and cylinders (body frames)."""
+    m = screen.model
+    d = mujoco.MjData(m)
+    mujoco.mj_kinematics(m, d)
+    paths = {0: "screen/rack", m.body("main_frame").id: "screen/main_frame",
+             m.body("floating_frame").id: "screen/main_frame/floating_frame"}
+    for body, path in paths.items():
+        boxes, cyls = [], []
+        for g in range(m.ngeom):
+            if m.geom_bodyid[g] != body:
+                continue
+            # Geometry in the body frame at qpos0 (the body frames coincide with the world at rest
+            # up to their fixed offsets, which the body translation logged below includes).
+            pos = d.geom_xpos[g] - d.xpos[body]
+            quat = np.empty(4)
+            mujoco.mju_mat2Quat(quat, d.geom_xmat[g])
+            xyzw = [quat[1], quat[2], quat[3], quat[0]]
+            if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
+                boxes.append((pos, m.geom_size[g], xyzw, _rgba(m, g)))
+            elif m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER:
+                cyls.append((pos, m.geom_size[g], xyzw, _rgba(m, g)))
+        if boxes:
+            rec.log(f"{path}/boxes", rr.Boxes3D(
+                centers=[b[0] for b in boxes], half_sizes=[b[1] for b in boxes],
+                quaternions=[rr.Quaternion(xyzw=b[2]) for b in boxes], colors=[b[3] for b in boxes],
+                fill_mode="solid"), static=True)
+        if cyls:
+            rec.log(f"{path}/cylinders", rr.Cylinders3D(
+                centers=[c[0] for c in cyls], radii=[c[1][0] for c in cyls],
+                lengths=[2 * c[1][1] for c in cyls],
+                quaternions=[rr.Quaternion(xyzw=c[2]) for c in cyls], colors=[c[3] for c in cyls],
+                fill_mode="solid"), static=True)
+
+
+def panel_endpoints(screen: ScreenModel, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """World positions of each panel's two anchors, shape (n, npanels, 2, 3) [m].
+
+    The anchors sit on bodies that only slide along x: main-frame anchors move by x1, floating
+    ones by x1 - x2 (the shear joint's axis is -x), so their positions are the rest positions
+    plus those shifts.
+    """
+    m = screen.model
+    d = mujoco.MjData(m)
+    mujoco.mj_kinematics(m, d)
+    floating = m.body("floating_frame").id
+    out = np.empty((len(x1), len(screen.panels), 2, 3))
+    for j, t in enumerate(screen.panels):
+        adr = m.tendon_adr[t]
+        for k in range(2):
+            site = m.wrap_objid[adr + k]
+            rest = d.site_xpos[site]
+            shift = x1 - x2 if m.site_bodyid[site] == floating else x1
+            out[:, j, k, :] = rest
+            out[:, j, k, 0] += shift
+    return out
+
+
+def _tension_colors(force: np.ndarray, scale: float) -> np.ndarray:
+    frac = np.clip(force / max(scale, 1e-9), 0.0, 1.0)[..., None]
+    hot = np.array([255, 210, 40, 255]) * (1 - frac) + np.array([220, 30, 20, 255]) * frac
+    return np.where(force[..., None] > 0, hot, _SLACK_RGBA).astype(np.uint8)
+
+
+def _log_motion(rec, screen: ScreenModel, time, x1, x2, exciter_force, extra=None) -> None:
+    """Frames' translations, panel lines, exciter arrow and signals over ``sim_time``."""
+    idx = [rr.TimeColumn(SIM_TIME, duration=time)]
+    n = len(time)
+    m = screen.model
+    d = mujoco.MjData(m)
+    mujoco.mj_kinematics(m, d)
+    rest_main = d.xpos[m.body("main_frame").id]
+    rec.send_columns("screen/main_frame", indexes=idx, columns=rr.Transform3D.columns(
+        translation=rest_main + np.c_[x1, np.zeros(n), np.zeros(n)]))
+    rec.send_columns("screen/main_frame/floating_frame", indexes=idx, columns=rr.Transform3D.columns(
+        translation=np.c_[-x2, np.zeros(n), np.zeros(n)]))
+    total = np.zeros(n)
+    if screen.panels:
+        ends = panel_endpoints(screen, x1, x2)
+        length = np.linalg.norm(ends[:, :, 1] - ends[:, :, 0], axis=-1)
+        upper = m.tendon_lengthspring[list(screen.panels), 1]
+        k = np.asarray(m.tendon_stiffness)[list(screen.panels)]
+        k = k[:, 0] if k.ndim > 1 else k
+        force = k * np.maximum(length - upper, 0.0)
+        total = force.sum(axis=1)
+        colors = _tension_colors(force, float(force.max()))
+        # A panel is a thin capsule from one anchor to the other (both on a line along x), so
+        # that every column is a plain numpy array; +z of the capsule is turned onto +x.
+        along_x = np.tile(np.array([0.0, np.sqrt(0.5), 0.0, np.sqrt(0.5)], dtype=np.float32), (n, 1))
+        for j, t in enumerate(screen.panels):
+            name = m.tendon(t).name
+            start = np.minimum(ends[:, j, 0], ends[:, j, 1]) + np.array([0.0, 0.0, 0.02])
+            rec.send_columns(f"screen/panels/{name}", indexes=idx, columns=rr.Capsules3D.columns(
+                translations=start, lengths=length[:, j].astype(np.float32),
+                radii=np.full(n, 0.012, dtype=np.float32), quaternions=along_x,
+                colors=colors[:, j]))
+    exc_site = d.site_xpos[m.site("exciter").id]
+    peak = max(float(np.abs(exciter_force).max()), 1e-9)
+    vectors = np.c_[0.6 * exciter_force / peak, np.zeros(n), np.zeros(n)]
+    origins = exc_site + np.c_[x1, np.zeros(n), np.zeros(n)]
+    rec.send_columns("screen/exciter_force", indexes=idx, columns=rr.Arrows3D.columns(
+        vectors=vectors, origins=origins, colors=np.tile([200, 40, 200, 255], (n, 1)).astype(np.uint8),
+        radii=np.full(n, 0.02, dtype=np.float32)).partition(np.ones(n, dtype=int)))
+    signals = {"x1_mm": x1 * 1e3, "x2_mm": x2 * 1e3, "panel_force_N": total, "exciter_force_N": exciter_force}
+    signals.update(extra or {})
+    for name, values in signals.items():
+        rec.send_columns(f"signals/{name}", indexes=idx, columns=rr.Scalars.columns(scalars=values))
+
+
+def _branches(c: Curve):
+    """Split the analytic curve into pieces that are single-valued in w (one entity each)."""
+    w = c.omega
+    rising = np.diff(w) > 0
+    cuts = np.nonzero(rising[1:] != rising[:-1])[0] + 1
+    start = 0
+    for k, end in enumerate([*cuts, len(w) - 1]):
+        sl = slice(start, end + 1)
+        yield k, sl, bool(c.stable[start:end + 1].mean() > 0.5) if c.stable is not None else True
+        start = end
+
+
+def _log_curves(rec, result: SweepResult) -> None:
+    colors = {("mujoco", "up"): [31, 119, 180], ("mujoco", "down"): [255, 127, 14],
+              ("newmark", "up"): [44, 160, 44], ("newmark", "down"): [214, 39, 40]}
+    for c in result.curves:
+        for key in ("B1", "B2"):
+            y = getattr(c, key) * 1e3
+            if c.method == "analytic":
+                for k, sl, stable in _branches(c):
+                    order = np.argsort(c.omega[sl], kind="stable")
+                    w, v = c.omega[sl][order], y[sl][order]
+                    seq = np.round(w * 1e3).astype(np.int64)
+                    seq, first = np.unique(seq, return_index=True)
+                    path = f"curves/analytic/{key}/branch{k}" + ("" if stable else "_unstable")
+                    rec.log(path, rr.SeriesLines(colors=[0, 0, 0] if stable else [120, 120, 120],
+                                                 names=f"analytic {key}" + ("" if stable else " (unstable)"),
+                                                 widths=2.0), static=True)
+                    rec.send_columns(path, indexes=[rr.TimeColumn(OMEGA_TIMELINE, sequence=seq)],
+                                     columns=rr.Scalars.columns(scalars=v[first]))
+            else:
+                path = f"curves/{c.method}_{c.direction}/{key}"
+                rec.log(path, rr.SeriesPoints(colors=colors.get((c.method, c.direction), [100, 100, 100]),
+                                              names=f"{c.label} {key}",
+                                              markers="up" if c.direction == "up" else "down",
+                                              marker_sizes=3.0), static=True)
+                rec.send_columns(path, indexes=[rr.TimeColumn(OMEGA_TIMELINE, sequence=np.round(c.omega * 1e3).astype(np.int64))],
+                                 columns=rr.Scalars.columns(scalars=y))
+
+
+def _blueprint(with_curves: bool) -> rrb.Blueprint:
+    left = rrb.Vertical(
+        rrb.Spatial3DView(origin="screen", name="screen (MuJoCo model)"),
+        rrb.TimeSeriesView(origin="signals", name="signals over sim_time"),
+        row_shares=[3, 2],
+    )
+    if with_curves:
+        right = rrb.Vertical(
+            rrb.TimeSeriesView(origin="curves", contents=["curves/**/B1/**", "curves/**/B1"],
+                               name="B1 [mm] against omega_mrad_s"),
+            rrb.TimeSeriesView(origin="curves", contents=["curves/**/B2/**", "curves/**/B2"],
+                               name="B2 [mm] against omega_mrad_s"),
+        )
+        layout = rrb.Horizontal(left, right, column_shares=[3, 2])
+    else:
+        layout = left
+    return rrb.Blueprint(layout, rrb.TimePanel(timeline=SIM_TIME), collapse_panels=False)
+
+
+def _save(path: str | Path, fill) -> Path:
+    def write(tmp):
+        rec = rr.RecordingStream("vffs_mj")
+        rec.save(str(tmp), default_blueprint=fill.blueprint)
+        fill(rec)
+        rec.disconnect()
+
+    return write_atomic(path, write)
+
+
+def log_sweep(result: SweepResult, path: str | Path) -> Path:
+    """Write a recording of a sweep: amplitude curves, and the motion of the first engine sweep."""
+    screen = build(result.params)
+    motion = next((c for c in result.curves if c.trace is not None and c.method == "mujoco"), None)
+    motion = motion or next((c for c in result.curves if c.trace is not None), None)
+
+    def fill(rec):
+        screen_geometry(rec, screen)
+        _log_curves(rec, result)
+        if motion is not None:
+            tr = _thin(motion.trace, per_period=24)
+            force = result.params.screen.unbalance * tr.omega**2 * np.sin(_phase(tr))
+            _log_motion(rec, screen, tr.time, tr.x1, tr.x2, force, extra={"omega_rad_s": tr.omega})
+
+    fill.blueprint = _blueprint(with_curves=True)
+    return _save(path, fill)
+
+
+def _thin(tr: Trace, per_period: int) -> Trace:
+    """Keep about ``per_period`` samples of every excitation period (enough to see the motion)."""
+    keep = []
+    bounds = np.nonzero(np.diff(tr.omega) != 0)[0] + 1
+    for s, e in zip([0, *bounds], [*bounds, len(tr.time)]):
+        dt = tr.time[s + 1] - tr.time[s] if e - s > 1 else 1.0
+        step = max(1, int(round(2 * np.pi / tr.omega[s] / dt / per_period)))
+        keep.append(np.arange(e - 1, s - 1, -step)[::-1])
+    k = np.concatenate(keep)
+    return Trace(time=tr.time[k], omega=tr.omega[k], x1=tr.x1[k], x2=tr.x2[k])
+
+
+def _phase(tr) -> np.ndarray:
+    """Exciter phase of each trace sample: whole periods end where each point's samples end."""
+    out = np.empty_like(tr.time)
+    bounds = np.nonzero(np.diff(tr.omega) != 0)[0] + 1
+    for s, e in zip([0, *bounds], [*bounds, len(tr.time)]):
+        w = tr.omega[s]
+        out[s:e] = w * (tr.time[s:e] - tr.time[e - 1])
+    return out
+
+
+def log_simulation(series, path: str | Path) -> Path:
+    """Write a recording of one run at a fixed frequency (:func:`vffs_mj.engine.simulate`)."""
+
+    def fill(rec):
+        screen_geometry(rec, series.screen)
+        _log_motion(rec, series.screen, series.time, series.x1, series.x2, series.exciter_force)
+
+    fill.blueprint = _blueprint(with_curves=False)
+    return _save(path, fill)
