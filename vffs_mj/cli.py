@@ -148,22 +148,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_export)
 
-    _register_optional(sub)
+    from . import panel_cli, sim_cli
+
+    sim_cli.register(sub)
+    panel_cli.register(sub)
     return parser
-
-
-def _register_optional(sub) -> None:
-    """Commands from modules that may be absent in a partial checkout."""
-    import importlib
-
-    for name in ("vffs_mj.sim_cli", "vffs_mj.study_cli", "vffs_mj.panel_cli"):
-        try:
-            module = importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            if exc.name != name:
-                raise
-            continue
-        module.register(sub)
 
 
 def main(argv=None) -> int:

@@ -12,7 +12,7 @@ import numpy as np
 
 from .params import Params
 
-__all__ = ["Trace", "Curve", "SweepResult", "CSV_COLUMNS", "write_atomic", "read_csv"]
+__all__ = ["Trace", "Curve", "SweepResult", "CSV_COLUMNS", "write_atomic", "write_data_atomic", "read_csv"]
 
 CSV_COLUMNS = (
     "method",
@@ -48,6 +48,18 @@ def write_atomic(path: str | Path, write) -> Path:
         if tmp.exists():
             tmp.unlink()
     return path
+
+
+def write_data_atomic(path: str | Path, data: str | bytes) -> Path:
+    """Write text or bytes to ``path`` atomically (see :func:`write_atomic`)."""
+
+    def write(tmp):
+        if isinstance(data, bytes):
+            Path(tmp).write_bytes(data)
+        else:
+            Path(tmp).write_text(data, encoding="utf-8")
+
+    return write_atomic(path, write)
 
 
 @dataclass(frozen=True)

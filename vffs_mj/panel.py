@@ -1,0 +1,445 @@
+"""A flip-flow screen panel in MuJoCo: the chain model of mjcf/panel, prescribed end motion, end force."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from vffs_mj import kinematics, material, spectral
+from vffs_mj.results import write_data_atomic
+
+__all__ = [
+    "PANEL_XML",
+    "SCENE_XML",
+    "Panel",
+    "Drive",
+    "PanelRun",
+    "build_spec",
+    "build_model",
+    "initial_qpos",
+    "simulate",
+    "fit_stiffness",
+]
+
+PANEL_XML = Path(__file__).resolve().parent.parent / "mjcf" / "panel" / "panel.xml"
+"""The panel model (mechanism only)."""
+SCENE_XML = PANEL_XML.with_name("scene.xml")
+"""The panel model with floor, light and cameras."""
+
+_XML_LINKS = 16  # number of links written out in panel.xml
+
+
+@dataclass(frozen=True)
+class Panel:
+    """One polyurethane screen panel and its discretisation (Table 1 of the paper).
+
+    Parameters
+    ----------
+    length : float
+        Panel length L0 along the span, clamp to clamp [m] (Table 1: 328 mm).
+    width : float
+        Panel width b [m] (Table 1: 800 mm).
+    thickness : float
+        Panel thickness t [m] (Table 1: 4 mm).
+    density : float
+        Density of the polyurethane rho [kg/m^3] (Table 1: 1200).
+    shore_a : float
+        Shore A hardness [-] (Table 1: 89); E follows from eq. (3).
+    slot_width : float
+        Aperture width across the span [m] (Table 1: 3 mm).
+    slot_length : float
+        Aperture length along the span [m] (Table 1: 20 mm).
+    slot_pitch_across : float
+        Centre distance of the slots across the span [m]. Not in the paper: assumed 8 mm
+        (5 mm ligaments); see mjcf/panel/README.md.
+    slot_pitch_along : float
+        Centre distance of the slots along the span [m]. Not in the paper: assumed 26 mm
+        (6 mm bridges); open area 60 / (8 x 26) = 28.8 %.
+    damping_time : float
+        Stiffness-proportional (Rayleigh) damping coefficient beta [s]: every joint's damping is
+        beta times its stiffness. 1e-4 s gives 5.8 % of critical at the first axial mode.
+    n_links : int
+        Number of rigid links of the chain (16 in panel.xml).
+    timestep : float
+        Integration step [s]; must divide the 0.5 ms sampling period.
+    gravity : float
+        Gravitational acceleration, perpendicular to the panel plane [m/s^2]; 0 removes it.
+    """
+
+    length: float = 0.328
+    width: float = 0.8
+    thickness: float = 0.004
+    density: float = 1200.0
+    shore_a: float = 89.0
+    slot_width: float = 0.003
+    slot_length: float = 0.020
+    slot_pitch_across: float = 0.008
+    slot_pitch_along: float = 0.026
+    damping_time: float = 1e-4
+    n_links: int = 16
+    timestep: float = 5e-5
+    gravity: float = 9.81
+
+    @property
+    def open_area(self) -> float:
+        """Open-area fraction phi = w s / (p_across p_along) [-]."""
+        return self.slot_width * self.slot_length / (self.slot_pitch_across * self.slot_pitch_along)
+
+    @property
+    def ligament_efficiency(self) -> float:
+        """Ratio eta of the slotted sheet's tensile (and bending) stiffness to the solid one's [-].
+
+        Notes
+        -----
+        In-line slots with their long side along the span: over the slot length s the load runs
+        through ligaments that fill 1 - w/p_across of the section; over the bridge p_along - s
+        the section is solid. In series (net-section, ligament-efficiency argument),
+        1/eta = (s/p_along) / (1 - w/p_across) + (1 - s/p_along).
+        """
+        ligament = 1.0 - self.slot_width / self.slot_pitch_across
+        f = self.slot_length / self.slot_pitch_along
+        return 1.0 / (f / ligament + (1.0 - f))
+
+    @property
+    def youngs_modulus(self) -> float:
+        """Young's modulus of the solid polyurethane E [Pa] (eq. 3)."""
+        return material.from_shore(self.shore_a).youngs_modulus
+
+    @property
+    def effective_modulus(self) -> float:
+        """Young's modulus of the homogenised slotted sheet eta E [Pa]."""
+        return self.ligament_efficiency * self.youngs_modulus
+
+    @property
+    def mass(self) -> float:
+        """Mass of the slotted panel rho (1 - phi) L0 b t [kg]."""
+        return self.density * (1.0 - self.open_area) * self.length * self.width * self.thickness
+
+    @property
+    def nominal_stiffness(self) -> float:
+        """Quasi-static tensile stiffness eta E b t / L0 of a straight strip [N/m].
+
+        The input the chain is built from; the stiffness the study reports is identified from
+        the simulated force (:func:`fit_stiffness`).
+        """
+        return self.effective_modulus * self.width * self.thickness / self.length
+
+
+@dataclass(frozen=True)
+class Drive:
+    """Prescribed relative motion of the moving end, x2 = A2 sin(w t - alpha2) (eq. 5).
+
+    Parameters
+    ----------
+    slack : float
+        Slack length e [m]: the panel's length beyond the beam distance; negative e stretches
+        it by -e at x2 = 0 (Section II.B).
+    amplitude : float
+        Relative amplitude A2 [m].
+    omega : float
+        Angular frequency w [rad/s].
+    phase : float
+        Phase alpha2 [rad].
+    """
+
+    slack: float
+    amplitude: float
+    omega: float
+    phase: float = 0.0
+
+    @property
+    def freq_hz(self) -> float:
+        """Frequency w / 2 pi [Hz]."""
+        return self.omega / (2.0 * math.pi)
+
+    @property
+    def tension(self) -> float:
+        """Tension value Delta L [m] (eq. 8)."""
+        return float(kinematics.tension_value(self.amplitude, self.phase, self.slack))
+
+    @property
+    def regime(self) -> str:
+        """Regime of Section II.B, decided at 1 nm resolution."""
+        dl = round(self.tension, 9)
+        return str(kinematics.regime(dl, round(self.amplitude, 9)))
+
+
+@dataclass(frozen=True)
+class PanelRun:
+    """Steady-state record of one simulation, sampled at 2000 Hz.
+
+    Parameters
+    ----------
+    panel : Panel
+        The panel simulated.
+    drive : Drive
+        Its prescribed motion.
+    time : ndarray
+        Sample times [s], from the start of the simulation.
+    x2 : ndarray
+        Prescribed displacement of the moving end [m].
+    force : ndarray
+        Force of the panel on the fixed beam along the span, positive when it pulls [N].
+    fs_hz : float
+        Sampling frequency [Hz].
+    warnings : tuple of str
+        MuJoCo warnings raised during the run (empty when clean).
+    """
+
+    panel: Panel
+    drive: Drive
+    time: np.ndarray
+    x2: np.ndarray
+    force: np.ndarray
+    fs_hz: float = spectral.FS_HZ
+    warnings: tuple = field(default=())
+
+    def spectrum(self) -> spectral.Spectrum:
+        """Welch PSD of the force with the paper's settings (Section II)."""
+        return spectral.welch_psd(self.force, self.fs_hz)
+
+    def harmonics(self, orders=(1, 2, 3)) -> np.ndarray:
+        """PSD at the fundamental and its harmonics [N^2/Hz] (see :func:`spectral.harmonic_psd`)."""
+        return spectral.harmonic_psd(self.spectrum(), self.drive.freq_hz, orders)
+
+    def to_csv(self, path) -> None:
+        """Write ``time_s,x2_mm,force_N`` atomically."""
+        rows = np.column_stack([self.time, self.x2 * 1e3, self.force])
+        write_data_atomic(path, _csv_text("time_s,x2_mm,force_N", rows, ("%.6f", "%.6f", "%.6f")))
+
+
+def _csv_text(header, rows, fmt) -> str:
+    lines = [header]
+    for r in rows:
+        lines.append(",".join(f % v for f, v in zip(fmt, r)))
+    return "\n".join(lines) + "\n"
+
+
+
+def _remesh(spec: mujoco.MjSpec, n: int) -> None:
+    """Rebuild the chain of panel.xml with ``n`` links, keeping names and classes."""
+    clamp = spec.body("clamp_fixed")
+    spec.delete(spec.body("link_1"))  # removes its subtree, the weld and nothing of the beams
+    for eq in list(spec.equalities):
+        spec.delete(eq)
+    cls = {c: spec.find_default(c) for c in ("panel", "tip", "stretch", "bend", "clamp_hinge", "end_site")}
+    parent = clamp
+    for i in range(1, n + 1):
+        body = parent.add_body(name=f"link_{i}", pos=[0, 0, 0] if i == 1 else [1.0, 0, 0])
+        if i == 1:
+            body.add_joint(cls["clamp_hinge"], name="bend_0")
+        else:
+            body.add_joint(cls["stretch"], name=f"stretch_{i - 1}")
+            body.add_joint(cls["bend"], name=f"bend_{i - 1}")
+        body.add_geom(cls["panel"], name=f"link_{i}")
+        parent = body
+    tip = parent.add_body(name="panel_tip", pos=[1.0, 0, 0])
+    tip.add_joint(cls["stretch"], name=f"stretch_{n}")
+    tip.add_joint(cls["clamp_hinge"], name=f"bend_{n}")
+    tip.add_geom(cls["tip"], name="panel_tip")
+    tip.add_site(cls["end_site"], name="moving_end")
+    weld = spec.add_equality(name="moving_clamp", type=mujoco.mjtEq.mjEQ_WELD,
+                             objtype=mujoco.mjtObj.mjOBJ_BODY, name1="panel_tip", name2="beam_moving")
+    weld.data[3:10] = [0, 0, 0, 1, 0, 0, 0]  # relpose: node N on the beam's clamp line
+    weld.solimp = [0.9999, 0.9999, 0.001, 0.5, 2.0]
+
+
+def build_spec(panel: Panel, slack: float) -> mujoco.MjSpec:
+    """Load panel.xml and apply ``panel`` and the slack length ``slack`` [m] through MjSpec.
+
+    Every stiffness, damping, mass and length of the chain is recomputed from the parameters
+    (the arithmetic is in the comments of panel.xml): element length l = L0 / n, axial spring
+    eta E b t / l, bending spring eta E I / l (2 eta E I / l at the clamps), damping beta times
+    stiffness, sheet density rho (1 - phi); the moving beam stands at D = L0 - e.
+    """
+    spec = mujoco.MjSpec.from_file(str(PANEL_XML))
+    n = int(panel.n_links)
+    if n < 2:
+        raise ValueError(f"n_links {n} must be at least 2")
+    if n != _XML_LINKS:
+        _remesh(spec, n)
+    l = panel.length / n
+    ea = panel.effective_modulus * panel.width * panel.thickness
+    ei = panel.effective_modulus * panel.width * panel.thickness**3 / 12.0
+    beta = panel.damping_time
+    spec.option.timestep = panel.timestep
+    spec.option.gravity = [0.0, 0.0, -panel.gravity]
+    for j in spec.joints:
+        if j.name.startswith("stretch_"):
+            j.stiffness[0], j.damping[0] = ea / l, beta * ea / l
+        elif j.name in ("bend_0", f"bend_{n}"):
+            j.stiffness[0], j.damping[0] = 2 * ei / l, beta * 2 * ei / l
+        elif j.name.startswith("bend_"):
+            j.stiffness[0], j.damping[0] = ei / l, beta * ei / l
+    rho = panel.density * (1.0 - panel.open_area)
+    for i in range(1, n + 1):
+        g = spec.geom(f"link_{i}")
+        g.size = [l / 2, panel.width / 2, panel.thickness / 2]
+        g.pos = [l / 2, 0, 0]
+        g.density = rho
+        if i > 1:
+            spec.body(f"link_{i}").pos = [l, 0, 0]
+    spec.body("panel_tip").pos = [l, 0, 0]
+    beam = spec.body("beam_moving")
+    beam.pos = [panel.length - slack, beam.pos[1], beam.pos[2]]
+    weld = spec.equality("moving_clamp")
+    weld.solref = [2.0 * panel.timestep, 1.0]
+    return spec
+
+
+def build_model(panel: Panel, slack: float) -> mujoco.MjModel:
+    """Compiled model of ``panel`` at slack length ``slack`` [m] (see :func:`build_spec`)."""
+    return build_spec(panel, slack).compile()
+
+
+def _buckled_nodes(length: float, span: float, n: int) -> np.ndarray:
+    """Nodes (x, z) of a clamped-clamped first buckling shape of arc length ``length`` over ``span``.
+
+    z = -(a/2) (1 - cos(2 pi x / D)), sagging down; a is found by bisection so that the arc
+    length is L0, and the nodes sit at equal arc-length intervals L0 / n.
+    """
+    x = np.linspace(0.0, span, 4001)
+
+    def shape(a):
+        z = -0.5 * a * (1.0 - np.cos(2 * np.pi * x / span))
+        s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x), np.diff(z)))])
+        return z, s
+
+    lo, hi = 0.0, span
+    for _ in range(80):
+        a = 0.5 * (lo + hi)
+        lo, hi = (a, hi) if shape(a)[1][-1] < length else (lo, a)
+    z, s = shape(0.5 * (lo + hi))
+    si = np.linspace(0.0, s[-1], n + 1)
+    return np.column_stack([np.interp(si, s, x), np.interp(si, s, z)])
+
+
+def initial_qpos(model: mujoco.MjModel, panel: Panel, slack: float) -> np.ndarray:
+    """Joint positions that put node N on the moving beam's clamp at x2 = 0.
+
+    Taut (e <= 0): a straight chain, every element stretched by -e / n. Slack (e > 0): the first
+    buckling shape of a clamped-clamped strip with arc length L0 over D = L0 - e.
+    """
+    n = int(panel.n_links)
+    l = panel.length / n
+    span = panel.length - slack
+    if slack > 0:
+        nodes = _buckled_nodes(panel.length, span, n)
+    else:
+        nodes = np.column_stack([np.linspace(0.0, span, n + 1), np.zeros(n + 1)])
+    c = np.diff(nodes, axis=0)
+    phi = np.arctan2(-c[:, 1], c[:, 0])  # hinge about +y turns x towards -z
+    qpos = model.qpos0.copy()
+    for i in range(1, n + 1):
+        qpos[model.joint(f"stretch_{i}").qposadr[0]] = np.hypot(*c[i - 1]) - l
+    bends = np.concatenate([[phi[0]], np.diff(phi), [-phi[-1]]])
+    for i, b in enumerate(bends):
+        qpos[model.joint(f"bend_{i}").qposadr[0]] = b
+    return qpos
+
+
+def _prescribed(t, drive: Drive, ramp: float):
+    """x2, its velocity and acceleration with a half-cosine amplitude ramp over ``ramp`` [s]."""
+    w, a = drive.omega, drive.amplitude
+    th = w * t - drive.phase
+    s, c = np.sin(th), np.cos(th)
+    if ramp > 0:
+        u = np.clip(t / ramp, 0.0, 1.0)
+        inside = t < ramp
+        r = 0.5 * (1 - np.cos(np.pi * u))
+        r1 = np.where(inside, 0.5 * np.pi / ramp * np.sin(np.pi * u), 0.0)
+        r2 = np.where(inside, 0.5 * (np.pi / ramp) ** 2 * np.cos(np.pi * u), 0.0)
+    else:
+        r, r1, r2 = np.ones_like(t), np.zeros_like(t), np.zeros_like(t)
+    x = a * r * s
+    v = a * (r1 * s + r * w * c)
+    acc = a * (r2 * s + 2 * r1 * w * c - r * w * w * s)
+    return x, v, acc
+
+
+def simulate(panel: Panel, drive: Drive, duration: float = 10.24, transient: float = 2.0,
+             ramp: float = 0.5, fs_hz: float = spectral.FS_HZ) -> PanelRun:
+    """Simulate the panel under the prescribed motion and sample the fixed-end force.
+
+    Parameters
+    ----------
+    panel : Panel
+        Panel and discretisation.
+    drive : Drive
+        Slack length and prescribed motion x2 = A2 sin(w t - alpha2) (eq. 5).
+    duration : float
+        Length of the steady-state record kept [s]; 10.24 s holds 9 Welch windows of 4096.
+    transient : float
+        Simulated time discarded before the record [s]; at least ``ramp``.
+    ramp : float
+        Duration of the half-cosine ramp of the amplitude from 0 to A2 [s].
+    fs_hz : float
+        Sampling frequency of the record [Hz].
+
+    Returns
+    -------
+    PanelRun
+
+    Notes
+    -----
+    The moving beam is a heavy body on the slide joint ``drive``. Before every step its position
+    and velocity are set to the prescribed x2(t), dx2/dt(t), and a feed-forward force M d2x2/dt2
+    makes it follow the prescribed acceleration within the step; the weld ``moving_clamp`` holds
+    the panel's last node on it. The force is read from the force sensor ``fixed_end_force``
+    (the interaction force between the fixed beam and the panel, from mj_rnePostConstraint), at
+    the state at the start of each sampled step.
+    """
+    if transient < ramp:
+        raise ValueError(f"transient {transient} s must cover the ramp {ramp} s")
+    model = build_model(panel, drive.slack)
+    data = mujoco.MjData(model)
+    data.qpos[:] = initial_qpos(model, panel, drive.slack)
+    per = 1.0 / (fs_hz * model.opt.timestep)
+    every = int(round(per))
+    if abs(per - every) > 1e-6 or every < 1:
+        raise ValueError(f"timestep {model.opt.timestep} s does not divide 1/{fs_hz:g} s")
+    n_skip = int(round(transient * fs_hz))
+    n_keep = int(round(duration * fs_hz))
+    n_steps = (n_skip + n_keep) * every
+    t = np.arange(n_steps) * model.opt.timestep
+    x, v, acc = _prescribed(t, drive, ramp)
+    jd = model.joint("drive")
+    qa, da = int(jd.qposadr[0]), int(jd.dofadr[0])
+    mass = float(model.body("beam_moving").mass[0])
+    feed = mass * acc
+    sadr = int(model.sensor("fixed_end_force").adr[0])
+    rot = None
+    out = np.empty(n_keep)
+    first = n_skip * every
+    qpos, qvel, qfrc, sens = data.qpos, data.qvel, data.qfrc_applied, data.sensordata
+    step = mujoco.mj_step
+    for k in range(n_steps):
+        qpos[qa] = x[k]
+        qvel[da] = v[k]
+        qfrc[da] = feed[k]
+        step(model, data)
+        if k >= first and (k - first) % every == 0:
+            if rot is None:
+                rot = data.site("fixed_end").xmat.reshape(3, 3).copy()
+            # sensor: force on the panel from the fixed beam, in site (= world) axes; the panel
+            # pulls the beam towards +x with the opposite force
+            out[(k - first) // every] = -(rot @ sens[sadr:sadr + 3])[0]
+    warnings = tuple(
+        f"{mujoco.mjtWarning(i).name}: {w.number}" for i, w in enumerate(data.warning) if w.number
+    )
+    idx = np.arange(n_skip, n_skip + n_keep) * every
+    return PanelRun(panel=panel, drive=drive, time=t[idx], x2=x[idx], force=out, fs_hz=fs_hz,
+                    warnings=warnings)
+
+
+def fit_stiffness(run: PanelRun) -> float:
+    """Least-squares slope of force against displacement [N/m] (Fig. 6).
+
+    The slope of the straight line F = k x2 + F0 through all samples of the record.
+    """
+    k, _ = np.polyfit(run.x2, run.force, 1)
+    return float(k)
