@@ -17,7 +17,7 @@ def run_cli(*args):
 def test_help_on_every_command():
     out = run_cli("--help")
     assert out.returncode == 0
-    commands = ["sweep", "config", "export-mjcf"]
+    commands = ["sweep", "config", "export-mjcf", "simulate", "view", "study", "material", "panel"]
     for c in commands:
         assert c in out.stdout
         r = run_cli(c, "--help")
@@ -89,3 +89,45 @@ def test_malformed_toml_exit_2(tmp_path):
     f.write_text("[screen]\nm1 = = 3\n")
     r = run_cli("config", "--config", str(f))
     assert r.returncode == 2 and "not valid TOML" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_engine_sweep_rows_and_compare(tmp_path):
+    out = tmp_path / "o"
+    r = run_cli("sweep", "--method", "all", "--omega", "60:110:6", "--out", str(out), "--quiet")
+    assert r.returncode == 0, r.stderr
+    assert r.stderr == ""  # no progress bar when stderr is not a terminal
+    rows = list(csv.DictReader(open(out / "sweep.csv")))
+    engine = [x for x in rows if x["method"] == "mujoco"]
+    assert {x["direction"] for x in engine} == {"up", "down"}
+    assert len(engine) == 12 and all(x["converged"] == "true" for x in engine)
+    assert {x["method"] for x in rows} == {"analytic", "mujoco", "newmark"}
+    comp = list(csv.DictReader(open(out / "compare.csv")))
+    assert {"B1_analytic_mm", "B2_analytic_mm", "B1_diff_pct", "B2_diff_pct"} <= set(comp[0])
+    assert (out / "compare.png").exists()
+
+
+def test_simulate_writes_time_series(tmp_path):
+    out = tmp_path / "s"
+    r = run_cli("simulate", "--omega", "100", "--duration", "0.2", "--from-rest", "--out", str(out), "--quiet")
+    assert r.returncode == 0, r.stderr
+    rows = list(csv.DictReader(open(out / "simulation.csv")))
+    assert {"time_s", "x1_mm", "x2_mm", "panel_force_N", "exciter_force_N"} <= set(rows[0])
+    assert float(rows[-1]["time_s"]) == pytest.approx(0.2, abs=2e-3)
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["simulate", "--omega", "-1", "--duration", "1"], "--omega"),
+        (["simulate", "--omega", "100", "--duration", "nan"], "--duration"),
+        (["view", "/nonexistent.rrd"], "does not exist"),
+        (["study", "slak"], "did you mean 'slack'"),
+        (["material", "--shore", "150"], "150"),
+        (["panel", "spectrum", "--slack-mm", "1,x", "--out", "/tmp/never"], "--slack-mm"),
+    ],
+)
+def test_more_bad_input(tmp_path, args, needle):
+    r = run_cli(*args)
+    assert r.returncode == 2, r.stderr
+    assert needle in r.stderr and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1

@@ -105,6 +105,19 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
+def _cmd_study(args) -> int:
+    from .studies import run_study
+
+    study = run_study(args.name, _params(args), quick=args.quick, progress=not args.quiet)
+    written = study.write(args.out)
+    if not args.quiet:
+        print(f"{study.name}: {study.title}")
+        print(study.table_text(), end="")
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``vffs`` and all its commands."""
     parser = argparse.ArgumentParser(
@@ -147,6 +160,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mechanism-only", action="store_true", help="without floor, light and camera")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_export)
+
+    from .studies import STUDIES
+
+    p = sub.add_parser(
+        "study",
+        help="one of the paper's studies: DIR/NAME.csv, DIR/NAME_table.csv, DIR/NAME.png",
+        description="Reproduce one of the paper's studies: nonlinearity (Fig. 9), classical "
+        "(Fig. 11-12), stiffness (Fig. 13), slack (Fig. 14). Writes the curves (the columns of "
+        "sweep.csv plus the varied parameter), the table and a figure, and prints the table.",
+    )
+    p.add_argument("name", metavar="NAME", help=f"one of: {', '.join(STUDIES)}")
+    _add_params_options(p)
+    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    p.add_argument("--quick", action="store_true", help="a coarser frequency grid (for smoke tests)")
+    p.add_argument("--quiet", action="store_true", help="no table, no progress bar")
+    p.set_defaults(func=_cmd_study)
 
     from . import panel_cli, sim_cli
 

@@ -12,7 +12,8 @@ import numpy as np
 
 from .params import Params
 
-__all__ = ["Trace", "Curve", "SweepResult", "CSV_COLUMNS", "write_atomic", "write_data_atomic", "read_csv"]
+__all__ = ["Trace", "Curve", "SweepResult", "CSV_COLUMNS", "write_atomic", "write_data_atomic",
+           "write_curves_csv", "read_csv"]
 
 CSV_COLUMNS = (
     "method",
@@ -177,17 +178,7 @@ class SweepResult:
 
     def to_csv(self, path: str | Path, extra: dict[str, str] | None = None) -> Path:
         """Write every curve's rows to ``path`` (columns :data:`CSV_COLUMNS` plus ``extra``)."""
-        extra = dict(extra or {})
-
-        def write(tmp):
-            with open(tmp, "w", newline="", encoding="utf-8") as fh:
-                w = csv.DictWriter(fh, fieldnames=list(CSV_COLUMNS) + list(extra))
-                w.writeheader()
-                for c in self.curves:
-                    for row in c.rows():
-                        w.writerow({**row, **extra})
-
-        return write_atomic(path, write)
+        return write_curves_csv(path, [(dict(extra or {}), self)])
 
     def peak_table(self) -> str:
         """A short text table of the peaks of B1 and B2 of every curve."""
@@ -255,6 +246,26 @@ class SweepResult:
             return write_atomic(path, write)
         finally:
             plt.close(fig)
+
+
+def write_curves_csv(path: str | Path, parts) -> Path:
+    """Write several results into one CSV: ``parts`` is a list of (extra columns, SweepResult).
+
+    Every part must have the same extra column names (e.g. the varied parameter of a study).
+    """
+    parts = list(parts)
+    extra_names = list(parts[0][0]) if parts else []
+
+    def write(tmp):
+        with open(tmp, "w", newline="", encoding="utf-8") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(CSV_COLUMNS) + extra_names)
+            w.writeheader()
+            for extra, result in parts:
+                for c in result.curves:
+                    for row in c.rows():
+                        w.writerow({**row, **extra})
+
+    return write_atomic(path, write)
 
 
 def read_csv(path: str | Path) -> list[dict[str, str]]:

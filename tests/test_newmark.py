@@ -1,0 +1,70 @@
+"""Newmark-beta against scipy, against the engine, and on both branches of the strong case."""
+
+import numpy as np
+import pytest
+
+from vffs_mj.analytic import linear_response
+from vffs_mj.engine import EngineSettings, Stepper
+from vffs_mj.model import build
+from vffs_mj.newmark import branch_states, newmark_steady, newmark_sweep
+
+from reference import scipy_steady
+
+FREQS = [60.0, 85.0, 105.0, 114.0]
+
+
+@pytest.fixture(scope="module")
+def paper_newmark():
+    from vffs_mj.params import PRESETS
+
+    res, _ = newmark_steady(PRESETS["paper"], FREQS)
+    return res
+
+
+@pytest.mark.parametrize("k", range(len(FREQS)))
+def test_newmark_matches_scipy_and_engine(paper, paper_newmark, k):
+    w = FREQS[k]
+    nm = paper_newmark[k]
+    assert nm.converged
+    B1, B2 = scipy_steady(paper, w)
+    assert nm.amplitude[0] == pytest.approx(B1, rel=5e-3)
+    assert nm.amplitude[1] == pytest.approx(B2, rel=5e-3)
+    stepper = Stepper(build(paper), EngineSettings())
+    eng, _ = stepper.steady_point(stepper.rest_state(), w)
+    np.testing.assert_allclose(nm.amplitude, eng.amplitude, rtol=5e-3)
+
+
+def test_newmark_linear_case_matches_eq13(paper):
+    params = paper.replace(**{"panels.count": 0})
+    w = np.linspace(5, 150, 30)
+    curves = newmark_sweep(params, w, ("up",))
+    exact = linear_response(w, params)
+    np.testing.assert_allclose(curves[0].B2, exact.B2, rtol=2e-3)
+    np.testing.assert_allclose(curves[0].B1, exact.B1, rtol=2e-3)
+
+
+def _engine_from(params, state4, omega):
+    stepper = Stepper(build(params), EngineSettings())
+    s = stepper.rest_state()
+    s[stepper.iq] = state4[:2]
+    s[stepper.iv] = state4[2:]
+    return stepper.steady_point(s, omega)[0]
+
+
+def test_both_branches_of_the_strong_case(paper):
+    # Fig. 9(b): e = 30 mm, k3 = 5e6 N/m; at 115 rad/s the curve has three branches. Start each
+    # method on the lower and on the upper branch (analytic harmonic states) and compare.
+    params = paper.replace(**{"panels.slack": 0.03, "panels.k3": 5e6})
+    w = 115.0
+    states = branch_states(params, w)
+    assert len(states) == 3
+    lower, upper = states[0], states[2]
+    nm, _ = newmark_steady(params, [w, w], np.stack([lower, upper]))
+    assert all(r.converged for r in nm)
+    ref_lower = scipy_steady(params, w, y0=lower)
+    ref_upper = scipy_steady(params, w, y0=upper)
+    assert ref_upper[1] > 1.3 * ref_lower[1]  # two distinct steady states
+    np.testing.assert_allclose(nm[0].amplitude, ref_lower, rtol=5e-3)
+    np.testing.assert_allclose(nm[1].amplitude, ref_upper, rtol=5e-3)
+    np.testing.assert_allclose(_engine_from(params, lower, w).amplitude, nm[0].amplitude, rtol=5e-3)
+    np.testing.assert_allclose(_engine_from(params, upper, w).amplitude, nm[1].amplitude, rtol=5e-3)

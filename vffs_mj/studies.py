@@ -1,0 +1,384 @@
+"""The paper's studies of the screen (Fig. 9, 11-14): curves, a table and a figure from one call each."""
+
+from __future__ import annotations
+
+import csv
+import io
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .analytic import amplitude_curve, solve_at_frequency
+from .compare import compare
+from .params import Params
+from .results import SweepResult, write_atomic, write_curves_csv
+from .sweep import run as run_sweep
+
+__all__ = ["STUDIES", "StudyResult", "run_study", "nonlinearity", "classical", "stiffness", "slack",
+           "jump_frequency", "PAPER_SLACK_PEAKS"]
+
+STUDIES = ("nonlinearity", "classical", "stiffness", "slack")
+"""Names accepted by :func:`run_study` and ``vffs study NAME``."""
+
+PAPER_SLACK_PEAKS = {
+    # e [m]: (w at the B1 peak [rad/s], B1 peak [mm], B2 peak [mm]); Section IV.B.2 of the paper,
+    # k3 = 484,000 N/m, read as NOTES.md says.
+    0.006: (115.7, 11.36, 38.45),
+    0.012: (113.9, 11.22, 37.87),
+    0.018: (112.0, 11.09, 37.29),
+    0.024: (110.2, 10.96, 36.73),
+}
+
+
+@dataclass(frozen=True)
+class StudyResult:
+    """Curves, table and figure of one study.
+
+    Attributes
+    ----------
+    name : str
+        ``nonlinearity``, ``classical``, ``stiffness`` or ``slack``.
+    parts : tuple of (dict, SweepResult)
+        The curves of each case with the columns that tell the cases apart (the varied parameter).
+    table : tuple of dict
+        Rows of ``NAME_table.csv``.
+    columns : tuple of str
+        Column order of the table.
+    notes : tuple of str
+        Lines printed under the table.
+    """
+
+    name: str
+    title: str
+    parts: tuple
+    table: tuple
+    columns: tuple
+    figure: Callable = field(repr=False)
+    notes: tuple = ()
+
+    def table_text(self) -> str:
+        out = io.StringIO()
+        widths = [max(len(c), 10) for c in self.columns]
+        out.write("  ".join(f"{c:>{w}}" for c, w in zip(self.columns, widths)) + "\n")
+        for row in self.table:
+            out.write("  ".join(f"{_fmt(row.get(c, '')):>{w}}" for c, w in zip(self.columns, widths)) + "\n")
+        for line in self.notes:
+            out.write(line + "\n")
+        return out.getvalue()
+
+    def table_markdown(self) -> str:
+        lines = ["| " + " | ".join(self.columns) + " |", "|" + "---|" * len(self.columns)]
+        for row in self.table:
+            lines.append("| " + " | ".join(_fmt(row.get(c, "")) for c in self.columns) + " |")
+        return "\n".join(lines) + "\n"
+
+    def write(self, out: str | Path) -> list[Path]:
+        """``NAME.csv`` (curves), ``NAME_table.csv`` and ``NAME.png`` in ``out``."""
+        out = Path(out)
+
+        def write_table(tmp):
+            with open(tmp, "w", newline="", encoding="utf-8") as fh:
+                w = csv.DictWriter(fh, fieldnames=list(self.columns))
+                w.writeheader()
+                for row in self.table:
+                    w.writerow({c: _fmt(row.get(c, "")) for c in self.columns})
+
+        return [
+            write_curves_csv(out / f"{self.name}.csv", self.parts),
+            write_atomic(out / f"{self.name}_table.csv", write_table),
+            self.figure(out / f"{self.name}.png"),
+        ]
+
+
+def _fmt(v) -> str:
+    if isinstance(v, (bool, np.bool_)):
+        return str(bool(v)).lower()
+    if isinstance(v, (float, np.floating)):
+        return "" if not np.isfinite(v) else f"{v:.6g}"
+    return str(v)
+
+
+def _grid(lo: float, hi: float, step: float, quick: bool) -> np.ndarray:
+    step = step * (4 if quick else 1)
+    return np.linspace(lo, hi, int(round((hi - lo) / step)) + 1)
+
+
+def _save_figure(fig, path) -> Path:
+    import matplotlib.pyplot as plt
+
+    try:
+        return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
+    finally:
+        plt.close(fig)
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _plot_analytic(ax, curve, key, **style):
+    y = getattr(curve, key) * 1e3
+    stable = curve.stable if curve.stable is not None else np.ones(len(y), bool)
+    line = ax.plot(curve.omega, np.where(stable, y, np.nan), **style)[0]
+    if not stable.all():
+        style = {**style, "ls": "--", "label": None, "color": line.get_color()}
+        ax.plot(curve.omega, np.where(~stable, y, np.nan), **style)
+
+
+def jump_frequency(curve) -> float:
+    """Where a sweep jumps: midpoint of the consecutive pair with the largest relative B2 change
+    above 15 % (NaN if there is none) [rad/s]."""
+    b = curve.B2
+    rel = np.abs(np.diff(b)) / np.maximum(np.minimum(b[:-1], b[1:]), 1e-12)
+    k = int(np.argmax(rel)) if len(rel) else 0
+    if not len(rel) or rel[k] < 0.15:
+        return float("nan")
+    return float(0.5 * (curve.omega[k] + curve.omega[k + 1]))
+
+
+# ---------------------------------------------------------------------------------------------
+
+
+def nonlinearity(base: Params, quick: bool = False, progress: bool = False) -> StudyResult:
+    """Fig. 9: weak (e = 30 mm, k3 = 5e5 N/m) and strong (k3 = 5e6 N/m) nonlinearity.
+
+    The analytic curve (every branch) against the MuJoCo and Newmark up and down sweeps. The
+    table gives, per case and method, the largest difference to the nearest stable analytic
+    solution where the analytic curve is single-valued, the analytic multi-valued range and the
+    jump frequency of each sweep direction.
+    """
+    cases = {"weak": 5e5, "strong": 5e6}
+    grid = _grid(80.0, 140.0, 0.5, quick)
+    parts, rows = [], []
+    for case, k3 in cases.items():
+        params = base.replace(**{"panels.slack": 0.03, "panels.k3": k3})
+        result = run_sweep(params, grid, method="all", direction="both", progress=progress)
+        parts.append(({"case": case, "slack_m": 0.03, "k3_N_per_m": k3}, result))
+        analytic = amplitude_curve(params)
+        multi = analytic.multivalued_range
+        rows.append({
+            "case": case, "slack_m": 0.03, "k3_N_per_m": k3, "method": "analytic",
+            "multivalued_from_rad_s": multi[0] if multi else np.nan,
+            "multivalued_to_rad_s": multi[1] if multi else np.nan,
+            # A run-up leaves the upper branch at the right fold, a run-down the lower one at the left.
+            "jump_up_sweep_rad_s": multi[1] if multi else np.nan,
+            "jump_down_sweep_rad_s": multi[0] if multi else np.nan,
+        })
+        comparison = compare(result)
+        for method in ("mujoco", "newmark"):
+            single = [r for r in comparison.rows if r["method"] == method and not r["multivalued"]]
+            inside = [r for r in comparison.rows if r["method"] == method and r["multivalued"]]
+            up, down = result.curve(method, "up"), result.curve(method, "down")
+            # Outside the time marching's own multi-valued band, up and down agree; there the
+            # nearest analytic solution is the branch that the sweep is on.
+            agree = {w for w, a, b in zip(np.sort(up.omega), up.B2[np.argsort(up.omega)],
+                                          down.B2[np.argsort(down.omega)]) if abs(a / b - 1) < 0.01}
+            single = [r for r in single if r["omega_rad_s"] in agree]
+            worst = max(single, key=lambda r: abs(r["B2_diff_pct"]))
+            rows.append({
+                "case": case, "slack_m": 0.03, "k3_N_per_m": k3, "method": method,
+                "max_B1_diff_pct": max(abs(r["B1_diff_pct"]) for r in single),
+                "max_B2_diff_pct": abs(worst["B2_diff_pct"]),
+                "max_B2_diff_omega_rad_s": worst["omega_rad_s"],
+                "max_B2_diff_multivalued_pct": max((abs(r["B2_diff_pct"]) for r in inside), default=np.nan),
+                "multivalued_from_rad_s": _both_band(up, down)[0],
+                "multivalued_to_rad_s": _both_band(up, down)[1],
+                "jump_up_sweep_rad_s": jump_frequency(up),
+                "jump_down_sweep_rad_s": jump_frequency(down),
+            })
+    columns = ("case", "slack_m", "k3_N_per_m", "method", "max_B1_diff_pct", "max_B2_diff_pct",
+               "max_B2_diff_omega_rad_s", "max_B2_diff_multivalued_pct", "multivalued_from_rad_s",
+               "multivalued_to_rad_s", "jump_up_sweep_rad_s", "jump_down_sweep_rad_s")
+
+    def figure(path):
+        plt = _plt()
+        fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), sharex=True, constrained_layout=True)
+        for col, (extra, result) in enumerate(parts):
+            for row, key in enumerate(("B1", "B2")):
+                ax = axes[row, col]
+                _plot_analytic(ax, result.curve("analytic"), key, color="k", lw=1.3, label="analytic (EL)")
+                for method, d, m, color in (("mujoco", "up", "^", "tab:blue"), ("mujoco", "down", "v", "tab:orange"),
+                                            ("newmark", "up", "+", "tab:green"), ("newmark", "down", "x", "tab:red")):
+                    c = result.curve(method, d)
+                    ax.plot(c.omega, getattr(c, key) * 1e3, m, ms=4, mfc="none", color=color, label=c.label)
+                ax.set_ylabel(f"${key[0]}_{key[1]}$ [mm]")
+                ax.grid(True, alpha=0.3)
+            axes[0, col].set_title(f"({'ab'[col]}) {extra['case']} nonlinearity: e = 30 mm, "
+                                   f"k3 = {extra['k3_N_per_m']:.0e} N/m")
+            axes[1, col].axhline(30, color="tab:purple", ls=":", lw=1, label="slack e")
+            axes[1, col].set_xlabel("excitation frequency $\\omega$ [rad/s]")
+        axes[0, 0].legend(fontsize=8)
+        return _save_figure(fig, path)
+
+    notes = ("Differences are time marching minus the nearest stable analytic solution, over the points "
+             "where the analytic curve is single-valued and both sweep directions agree.",)
+    return StudyResult("nonlinearity", "Fig. 9: analytic vs time marching", tuple(parts), tuple(rows), columns,
+                       figure, notes)
+
+
+def _both_band(up, down) -> tuple[float, float]:
+    """Frequencies where the up and down sweeps differ by more than 5 % in B2 (their band)."""
+    o_up, o_dn = np.argsort(up.omega), np.argsort(down.omega)
+    w = up.omega[o_up]
+    differ = np.abs(up.B2[o_up] / down.B2[o_dn] - 1) > 0.05
+    if not differ.any():
+        return (np.nan, np.nan)
+    return float(w[differ].min()), float(w[differ].max())
+
+
+def classical(base: Params, quick: bool = False, progress: bool = False) -> StudyResult:
+    """Fig. 11-12: the classical model (no panels, eq. 20) against the proposed one, 0-98.6 rad/s."""
+    grid = _grid(1.0, 98.6, 0.4, quick)
+    proposed = base
+    classic = base.replace(**{"panels.count": 0})
+    res_prop = run_sweep(proposed, grid, method="all", direction="up", progress=progress)
+    res_class = run_sweep(classic, grid, method="analytic")
+    parts = (({"model": "proposed", "k3_N_per_m": proposed.panels.k3}, res_prop),
+             ({"model": "classical", "k3_N_per_m": 0.0}, res_class))
+    table_w = np.unique(np.concatenate([np.arange(10.0, 96.0, 5.0), [80.8, 98.6]]))
+    sp = solve_at_frequency(table_w, proposed)
+    sc = solve_at_frequency(table_w, classic)
+    rows = []
+    for k, w in enumerate(table_w):
+        b2p, b2c = sp.B2[k, 0], sc.B2[k, 0]
+        rows.append({"omega_rad_s": w, "B1_proposed_mm": sp.B1[k, 0] * 1e3, "B1_classical_mm": sc.B1[k, 0] * 1e3,
+                     "B2_proposed_mm": b2p * 1e3, "B2_classical_mm": b2c * 1e3,
+                     "B2_classical_excess_pct": 100 * (b2c - b2p) / b2p})
+    at808 = next(r for r in rows if abs(r["omega_rad_s"] - 80.8) < 1e-9)
+    at986 = next(r for r in rows if abs(r["omega_rad_s"] - 98.6) < 1e-9)
+    notes = (
+        f"Proposed model at 80.8 rad/s: B2 = {at808['B2_proposed_mm']:.3f} mm (paper, Section IV.A.3: 6.44 mm).",
+        f"Classical model at 98.6 rad/s: B2 = {at986['B2_classical_mm']:.2f} mm, "
+        f"{at986['B2_classical_excess_pct']:.1f} % above the proposed model's {at986['B2_proposed_mm']:.2f} mm "
+        "(the paper measures the classical model's error there as 40.69 % against its experiment).",
+    )
+    columns = ("omega_rad_s", "B1_proposed_mm", "B1_classical_mm", "B2_proposed_mm", "B2_classical_mm",
+               "B2_classical_excess_pct")
+
+    def figure(path):
+        plt = _plt()
+        fig, axes = plt.subplots(3, 1, figsize=(7.5, 9), sharex=True, constrained_layout=True)
+        for ax, key in zip(axes[:2], ("B1", "B2")):
+            _plot_analytic(ax, res_class.curve("analytic"), key, color="tab:gray", lw=1.4, label="classical model (eq. 20)")
+            _plot_analytic(ax, res_prop.curve("analytic"), key, color="k", lw=1.4, label="proposed model (EL)")
+            c = res_prop.curve("mujoco", "up")
+            ax.plot(c.omega, getattr(c, key) * 1e3, "^", ms=3, mfc="none", color="tab:blue",
+                    markevery=max(1, len(c.omega) // 60), label="proposed, MuJoCo up-sweep")
+            ax.set_ylabel(f"${key[0]}_{key[1]}$ [mm]")
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=8, loc="upper left")
+        axes[1].axhline(base.panels.slack * 1e3, color="tab:purple", ls=":", lw=1)
+        axes[1].plot([80.8], [6.44], "r*", ms=10, label="paper: 6.44 mm at 80.8 rad/s")
+        axes[1].legend(fontsize=8, loc="upper left")
+        ca, pa = res_class.curve("analytic"), res_prop.curve("analytic")
+        w = np.linspace(1.0, 98.6, 500)
+        bc = np.interp(w, ca.omega, ca.B2)
+        bp = np.interp(w, pa.omega, pa.B2)
+        axes[2].plot(w, 100 * (bc - bp) / bp, "k-")
+        axes[2].set_ylabel("classical - proposed [%] of $B_2$")
+        axes[2].set_xlabel("excitation frequency $\\omega$ [rad/s]")
+        axes[2].grid(True, alpha=0.3)
+        axes[0].set_title("Fig. 11-12: classical vs proposed model over the measured range")
+        return _save_figure(fig, path)
+
+    return StudyResult("classical", "Fig. 11-12: classical vs proposed", parts, tuple(rows), columns, figure, notes)
+
+
+def _peak_rows(cases, label, value_of, second_from: float = 50.0):
+    parts, rows, curves = [], [], []
+    for extra, params in cases:
+        curve = amplitude_curve(params)
+        second = curve.in_range(second_from, np.inf)
+        pk = second.peaks()
+        rows.append({**extra, "B1_peak_mm": pk["B1_peak"] * 1e3, "B1_peak_omega_rad_s": pk["B1_peak_omega"],
+                     "B2_peak_mm": pk["B2_peak"] * 1e3, "B2_peak_omega_rad_s": pk["B2_peak_omega"],
+                     "multivalued": second.multivalued_range is not None})
+        c = curve.in_range(0.0, 200.0).as_curve()
+        parts.append((extra, SweepResult(params=params, curves=(c,))))
+        curves.append((value_of(extra), c))
+    return parts, rows, curves
+
+
+def _peaks_figure(curves, legend_fmt, slack_m, title):
+    def figure(path):
+        plt = _plt()
+        fig, axes = plt.subplots(2, 1, figsize=(7.5, 7.5), sharex=True, constrained_layout=True)
+        for value, c in curves:
+            line_label = legend_fmt(value)
+            for ax, key in zip(axes, ("B1", "B2")):
+                _plot_analytic(ax, c, key, lw=1.3, label=line_label)
+        if slack_m is not None:
+            axes[1].axhline(slack_m * 1e3, color="tab:purple", ls=":", lw=1, label=f"e = {slack_m * 1e3:g} mm")
+        for ax, key in zip(axes, ("$B_1$", "$B_2$")):
+            ax.set_ylabel(f"{key} [mm]")
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=8, loc="upper left")
+        axes[0].set_title(title)
+        axes[1].set_xlabel("excitation frequency $\\omega$ [rad/s]")
+        return _save_figure(fig, path)
+
+    return figure
+
+
+def stiffness(base: Params, quick: bool = False, progress: bool = False) -> StudyResult:
+    """Fig. 13: k3 = 0, 25, 50, 100, 200 % of k2x with e = 6 mm; second-resonance peaks."""
+    k2x = base.screen.k2x
+    cases = []
+    for pct in (0, 25, 50, 100, 200):
+        k3 = pct / 100 * k2x
+        extra = {"k3_pct_of_k2x": pct, "k3_N_per_m": k3, "slack_m": 0.006}
+        cases.append((extra, base.replace(**{"panels.slack": 0.006, "panels.k3": k3})))
+    parts, rows, curves = _peak_rows(cases, "k3", lambda x: x["k3_pct_of_k2x"])
+    columns = ("k3_pct_of_k2x", "k3_N_per_m", "slack_m", "B1_peak_mm", "B1_peak_omega_rad_s", "B2_peak_mm",
+               "B2_peak_omega_rad_s", "multivalued")
+    figure = _peaks_figure(curves, lambda v: f"k3 = {v} % of k2x", 0.006,
+                           "Fig. 13: panel stiffness (e = 6 mm), equivalent linearization")
+    notes = ("Peaks of the second resonance (w > 50 rad/s) on the analytic curve, all branches.",)
+    return StudyResult("stiffness", "Fig. 13: panel stiffness", tuple(parts), tuple(rows), columns, figure, notes)
+
+
+def slack(base: Params, quick: bool = False, progress: bool = False) -> StudyResult:
+    """Fig. 14: e = 6, 12, 18, 24 mm with k3 = 484,000 N/m; peaks against Section IV.B.2."""
+    cases = []
+    for e_mm in (6, 12, 18, 24):
+        extra = {"slack_m": e_mm / 1000, "k3_N_per_m": 484000.0}
+        cases.append((extra, base.replace(**{"panels.slack": e_mm / 1000, "panels.k3": 484000.0})))
+    parts, rows, curves = _peak_rows(cases, "e", lambda x: x["slack_m"])
+    for row in rows:
+        w_p, b1_p, b2_p = PAPER_SLACK_PEAKS[round(row["slack_m"], 6)]
+        row.update({
+            "paper_B1_peak_omega_rad_s": w_p, "paper_B1_peak_mm": b1_p, "paper_B2_peak_mm": b2_p,
+            "diff_B1_peak_omega_pct": 100 * (row["B1_peak_omega_rad_s"] / w_p - 1),
+            "diff_B1_peak_pct": 100 * (row["B1_peak_mm"] / b1_p - 1),
+            "diff_B2_peak_pct": 100 * (row["B2_peak_mm"] / b2_p - 1),
+        })
+    columns = ("slack_m", "k3_N_per_m", "B1_peak_mm", "B1_peak_omega_rad_s", "B2_peak_mm", "B2_peak_omega_rad_s",
+               "paper_B1_peak_mm", "paper_B1_peak_omega_rad_s", "paper_B2_peak_mm", "diff_B1_peak_pct",
+               "diff_B1_peak_omega_pct", "diff_B2_peak_pct")
+    figure = _peaks_figure(curves, lambda v: f"e = {v * 1e3:g} mm", None,
+                           "Fig. 14: slack length (k3 = 484,000 N/m), equivalent linearization")
+    notes = ("Paper: Section IV.B.2 (NOTES.md: the listed frequencies are where B1 peaks).",)
+    return StudyResult("slack", "Fig. 14: slack length", tuple(parts), tuple(rows), columns, figure, notes)
+
+
+_FUNCS = {"nonlinearity": nonlinearity, "classical": classical, "stiffness": stiffness, "slack": slack}
+
+
+def run_study(name: str, base: Params, quick: bool = False, progress: bool = False) -> StudyResult:
+    """Run the study ``name`` (one of :data:`STUDIES`) on top of the parameters ``base``."""
+    from .params import ParamError
+
+    if name not in _FUNCS:
+        import difflib
+
+        close = difflib.get_close_matches(name, STUDIES, n=1)
+        hint = f" (did you mean '{close[0]}'?)" if close else ""
+        raise ParamError(f"unknown study '{name}'{hint}; allowed: {', '.join(STUDIES)}")
+    return _FUNCS[name](base, quick=quick, progress=progress)
