@@ -121,6 +121,8 @@ def test_simulate_writes_time_series(tmp_path):
         (["simulate", "--omega", "-1", "--duration", "1"], "--omega"),
         (["simulate", "--omega", "100", "--duration", "nan"], "--duration"),
         (["view", "/nonexistent.rrd"], "does not exist"),
+        (["simulate", "--omega", "0.2", "--duration", "1"], "omega = 0.2"),
+        (["sweep", "--method", "mujoco", "--omega", "0.1:10:5", "--out", "/tmp/never"], "omega = 0.1"),
         (["study", "slak"], "did you mean 'slack'"),
         (["material", "--shore", "150"], "150"),
         (["panel", "spectrum", "--slack-mm", "1,x", "--out", "/tmp/never"], "--slack-mm"),

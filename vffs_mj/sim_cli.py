@@ -13,6 +13,7 @@ import numpy as np
 
 from .params import ParamError
 from .results import write_atomic
+from .sweep import check_time_marching_frequency
 
 __all__ = ["register", "write_time_series"]
 
@@ -73,6 +74,7 @@ def _cmd_simulate(args) -> int:
     params = _params(args)
     omega = _positive("--omega", "rad/s")(args.omega)
     duration = _positive("--duration", "s")(args.duration)
+    check_time_marching_frequency(omega)
     if duration * omega / (2 * math.pi) > 20000:
         raise ParamError(f"--duration {args.duration}: more than 20000 periods at w = {omega:g} rad/s; "
                          "shorten it")

@@ -10,9 +10,24 @@ from .analytic import amplitude_curve
 from .params import ParamError, Params
 from .results import Curve, SweepResult
 
-__all__ = ["METHODS", "run", "analytic_curve", "write_outputs", "summary_lines"]
+__all__ = ["METHODS", "MIN_TIME_MARCHING_OMEGA", "check_time_marching_frequency", "run", "analytic_curve",
+           "write_outputs", "summary_lines"]
 
 METHODS = ("analytic", "mujoco", "newmark")
+
+
+MIN_TIME_MARCHING_OMEGA = 0.5
+"""Lowest frequency the time-marching methods accept [rad/s]: a period there is 12.6 s, 3000
+engine steps, and a stepped point needs at least six of them."""
+
+
+def check_time_marching_frequency(omega_min: float) -> None:
+    """Raise :class:`ParamError` for a frequency too low to march through whole periods."""
+    if omega_min < MIN_TIME_MARCHING_OMEGA:
+        raise ParamError(
+            f"omega = {omega_min:g} rad/s: time marching needs omega >= {MIN_TIME_MARCHING_OMEGA:g} rad/s "
+            "(the analytic method takes any omega > 0)"
+        )
 
 
 def analytic_curve(params: Params, omega) -> Curve:
@@ -45,6 +60,8 @@ def run(params: Params, omega, method: str = "analytic", direction: str = "both"
     if direction not in ("up", "down", "both"):
         raise ParamError(f"direction '{direction}': allowed: up, down, both")
     directions = ("up", "down") if direction == "both" else (direction,)
+    if any(m != "analytic" for m in methods):
+        check_time_marching_frequency(float(np.min(omega)))
     curves: list[Curve] = []
     for m in methods:
         if m == "analytic":
