@@ -4,20 +4,30 @@ Written from the paper's equations directly (not from the package's code): the s
 (x1, x2, v1, v2); eq. (9) is solved for the accelerations at every evaluation.
 """
 
+import math
+
 import numpy as np
 from scipy.integrate import solve_ivp
 
 
 def eq9_rhs(params, omega):
+    """Eq. (9)-(10) as y' = f(t, y), y = (x1, x2, v1, v2), the accelerations by Cramer's rule.
+
+    Eq. (9) with M = m1 + m2 + m3 and m = m2 + m3/2:
+        M x1'' - m x2'' = m0 r w^2 sin(w t) - c1x x1' - k1x x1
+        m x1'' - m x2'' = c2x x2' + k2x x2 + F_k(x2)
+    and eq. (10): F_k = k3 (x2 - e) for x2 > e, k3 (x2 + e) for x2 < -e, 0 in between. Plain
+    floats: the fastest a Python right-hand side gets without compiling it. The analysis scripts
+    (benchmark baseline, convergence reference) use this same function.
+    """
     s, p = params.screen, params.panels
-    Mt, m = s.total_mass, s.floating_mass
+    M, m = s.total_mass, s.floating_mass
     k3 = p.k3 if p.count else 0.0
     e = p.slack
-    F0 = s.m0 * s.r * omega**2
-    # Eq. (9): Mt x1'' - m x2'' = F0 sin(wt) - c1x x1' - k1x x1
-    #          m x1'' - m x2'' = c2x x2' + k2x x2 + F_k(x2)
-    A = np.array([[Mt, -m], [m, -m]])
-    Ainv = np.linalg.inv(A)
+    F0 = s.m0 * s.r * omega * omega
+    c1, k1, c2, k2 = s.c1x, s.k1x, s.c2x, s.k2x
+    det = m * m - M * m  # det [[M, -m], [m, -m]]
+    sin = math.sin
 
     def rhs(t, y):
         x1, x2, v1, v2 = y
@@ -27,9 +37,9 @@ def eq9_rhs(params, omega):
             fk = k3 * (x2 + e)
         else:
             fk = 0.0
-        b = np.array([F0 * np.sin(omega * t) - s.c1x * v1 - s.k1x * x1, s.c2x * v2 + s.k2x * x2 + fk])
-        a1, a2 = Ainv @ b
-        return [v1, v2, a1, a2]
+        r1 = F0 * sin(omega * t) - c1 * v1 - k1 * x1
+        r2 = c2 * v2 + k2 * x2 + fk
+        return [v1, v2, (m * r2 - m * r1) / det, (M * r2 - m * r1) / det]
 
     return rhs
 

@@ -59,7 +59,7 @@ class EngineSettings:
     """
 
     integrator: str = "rk4"
-    steps_per_period: int = 64
+    steps_per_period: int = 32
     dt_max: float = 4e-3
     steady: SteadyState = SteadyState()
 
@@ -71,8 +71,10 @@ class EngineSettings:
 class Stepper:
     """One MjModel/MjData pair that integrates whole periods with ``mujoco.rollout``.
 
-    The exciter's control is sampled at the middle of each step, w^2 sin(w (k + 1/2) dt), which
-    makes the zero-order hold of the control second-order accurate in dt.
+    The exciter's control is held constant over each step at w^2 sin(w (k + 1/2) dt) / sinc(w dt/2):
+    the mid-step sample removes the hold's half-step delay and the sinc factor its loss of
+    amplitude, so the held force has exactly the right first harmonic; what remains are images at
+    N w +- w, far above the screen's modes.
     """
 
     def __init__(self, screen: ScreenModel, settings: EngineSettings):
@@ -97,7 +99,9 @@ class Stepper:
         nstep = n * periods
         self.model.opt.timestep = 2 * math.pi / omega / n
         k = np.arange(n)
-        ctrl_period = omega * omega * np.sin(2 * math.pi * (k + 0.5) / n)
+        # Mid-step samples, held over each step; dividing by sinc(w dt / 2) makes the held
+        # signal's fundamental exactly w^2 sin(w t) (a zero-order hold scales it by that factor).
+        ctrl_period = omega * omega * np.sin(2 * math.pi * (k + 0.5) / n) / np.sinc(1.0 / n)
         control = np.tile(ctrl_period, periods).reshape(1, nstep, 1)
         out = np.empty((1, nstep, self.nstate))
         init = state.reshape(1, -1).copy()
