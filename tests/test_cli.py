@@ -111,7 +111,8 @@ def test_simulate_writes_time_series(tmp_path):
     r = run_cli("simulate", "--omega", "100", "--duration", "0.2", "--from-rest", "--out", str(out), "--quiet")
     assert r.returncode == 0, r.stderr
     rows = list(csv.DictReader(open(out / "simulation.csv")))
-    assert {"time_s", "x1_mm", "x2_mm", "panel_force_N", "exciter_force_N"} <= set(rows[0])
+    assert list(rows[0])[:4] == ["time_s", "x1_mm", "x2_mm", "panel_force_N"]
+    assert "exciter_force_N" in rows[0] and "panel8_N" in rows[0]
     assert float(rows[-1]["time_s"]) == pytest.approx(0.2, abs=2e-3)
 
 

@@ -196,7 +196,7 @@ def harmonic_state(omega, B1, B2, beta1, beta2) -> np.ndarray:
                      omega * B1 * np.cos(beta1), omega * B2 * np.cos(beta2)], axis=-1)
 
 
-def _sweep_rounds(params, grid, settings, progress):
+def _sweep_rounds(params, grid, settings):
     """A stepped sweep over ``grid`` (in order), computed by rounds that run every point at once.
 
     Round 0 starts every point from rest; round r starts point i from the final state of point
@@ -206,8 +206,6 @@ def _sweep_rounds(params, grid, settings, progress):
     """
     L = len(grid)
     results, final = newmark_steady(params, grid, None, settings)
-    if progress:
-        progress.advance(L)
     start = np.zeros((L, 4))
     for _ in range(L):
         new_start = np.zeros((L, 4))
@@ -236,12 +234,13 @@ def newmark_sweep(params: Params, omega, directions=("up", "down"), settings: Ne
 
     settings = settings or NewmarkSettings()
     grid = np.sort(np.asarray(omega, dtype=float))
-    bar = Progress(total=2 * len(grid) * len(directions), label="newmark sweep", enabled=progress)
+    bar = Progress(total=len(grid) * len(directions), label="newmark sweep", enabled=progress)
     curves = []
     for d in directions:
         order = grid if d == "up" else grid[::-1]
-        pts = _sweep_rounds(params, order, settings, bar)
+        pts = _sweep_rounds(params, order, settings)
         curves.append(points_to_curve(pts, d, method="newmark"))
+        bar.advance(len(grid))
     bar.close()
     return curves
 

@@ -17,11 +17,14 @@ from .sweep import check_time_marching_frequency
 
 __all__ = ["register", "write_time_series"]
 
-TIME_SERIES_COLUMNS = ("time_s", "x1_mm", "x2_mm", "v1_mm_s", "v2_mm_s", "panel_force_N", "exciter_force_N")
+MAX_SIMULATE_STEPS = 5_000_000
+"""Most steps ``vffs simulate`` takes (the series is kept in memory: ~40 bytes a step)."""
+
+TIME_SERIES_COLUMNS = ("time_s", "x1_mm", "x2_mm", "panel_force_N", "exciter_force_N", "v1_mm_s", "v2_mm_s")
 
 
 def write_time_series(series, path: str | Path) -> Path:
-    """``time_s,x1_mm,x2_mm,v1_mm_s,v2_mm_s,panel_force_N,exciter_force_N,panel1_N,...``."""
+    """``time_s,x1_mm,x2_mm,panel_force_N,exciter_force_N,v1_mm_s,v2_mm_s,panel1_N,...``."""
     names = [series.screen.model.tendon(t).name for t in series.screen.panels]
     total = series.panel_forces.sum(axis=1) if series.panel_forces.size else np.zeros(len(series.time))
 
@@ -29,8 +32,8 @@ def write_time_series(series, path: str | Path) -> Path:
         with open(tmp, "w", newline="", encoding="utf-8") as fh:
             w = csv.writer(fh)
             w.writerow([*TIME_SERIES_COLUMNS, *(f"{n}_N" for n in names)])
-            cols = np.column_stack([series.time, series.x1 * 1e3, series.x2 * 1e3, series.v1 * 1e3,
-                                    series.v2 * 1e3, total, series.exciter_force, series.panel_forces])
+            cols = np.column_stack([series.time, series.x1 * 1e3, series.x2 * 1e3, total, series.exciter_force,
+                                    series.v1 * 1e3, series.v2 * 1e3, series.panel_forces])
             for row in cols:
                 w.writerow([f"{v:.9g}" for v in row])
 
@@ -69,15 +72,16 @@ def _plot_time_series(series, path: Path) -> Path:
 
 def _cmd_simulate(args) -> int:
     from .cli import _params, _positive
-    from .engine import simulate
+    from .engine import EngineSettings, simulate
 
     params = _params(args)
     omega = _positive("--omega", "rad/s")(args.omega)
     duration = _positive("--duration", "s")(args.duration)
     check_time_marching_frequency(omega)
-    if duration * omega / (2 * math.pi) > 20000:
-        raise ParamError(f"--duration {args.duration}: more than 20000 periods at w = {omega:g} rad/s; "
-                         "shorten it")
+    steps = math.ceil(duration * omega / (2 * math.pi)) * EngineSettings().steps_for(omega)
+    if steps > MAX_SIMULATE_STEPS:
+        raise ParamError(f"--duration {args.duration}: {steps:,} steps at w = {omega:g} rad/s, more than "
+                         f"{MAX_SIMULATE_STEPS:,}; shorten it")
     series = simulate(params, omega, duration, from_rest=args.from_rest)
     out = Path(args.out)
     written = [write_time_series(series, out / "simulation.csv"), _plot_time_series(series, out / "simulation.png")]
@@ -112,7 +116,7 @@ def register(sub) -> None:
         "simulate",
         help="run the MuJoCo model at one frequency: DIR/simulation.csv, DIR/simulation.png",
         description="Integrate the MuJoCo model at one excitation frequency and write the time series "
-        "(time_s,x1_mm,x2_mm,v1_mm_s,v2_mm_s,panel_force_N,exciter_force_N, one column per panel).",
+        "(time_s,x1_mm,x2_mm,panel_force_N,exciter_force_N,v1_mm_s,v2_mm_s, one column per panel).",
     )
     _add_params_options(p)
     p.add_argument("--omega", required=True, metavar="W", help="excitation frequency [rad/s]")

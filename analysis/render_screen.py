@@ -1,0 +1,53 @@
+"""Render the MJCF screen model to a PNG, headless (MuJoCo's EGL or OSMesa back end).
+
+    MUJOCO_GL=egl python analysis/render_screen.py --out docs/screen.png [--x2-mm 20] [--set K=V ...]
+
+The relative displacement x2 is set statically so that the picture shows panels of both kinds:
+stretched ones straight, slack ones drawn by MuJoCo as catenaries.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import mujoco  # noqa: E402
+
+from vffs_mj.model import SCENE_XML, build  # noqa: E402
+from vffs_mj.params import load  # noqa: E402
+from vffs_mj.results import write_atomic  # noqa: E402
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--out", default="screen.png", help="PNG to write")
+    parser.add_argument("--x2-mm", type=float, default=20.0, help="relative displacement shown [mm]")
+    parser.add_argument("--x1-mm", type=float, default=0.0, help="main-frame displacement shown [mm]")
+    parser.add_argument("--set", action="append", default=[], dest="overrides", metavar="KEY=VALUE")
+    parser.add_argument("--camera", default="overview")
+    parser.add_argument("--size", default="640x480", help="WIDTHxHEIGHT in pixels (at most 640x480)")
+    args = parser.parse_args(argv)
+    width, height = (int(v) for v in args.size.lower().split("x"))
+    screen = build(load(overrides=args.overrides), SCENE_XML)
+    data = mujoco.MjData(screen.model)
+    data.qpos[screen.qpos_x1] = args.x1_mm * 1e-3
+    data.qpos[screen.qpos_x2] = args.x2_mm * 1e-3
+    mujoco.mj_forward(screen.model, data)
+    with mujoco.Renderer(screen.model, height, width) as renderer:
+        renderer.update_scene(data, camera=args.camera)
+        pixels = renderer.render()
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    write_atomic(args.out, lambda tmp: plt.imsave(tmp, pixels, format="png"))
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
