@@ -47,9 +47,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 from reference import eq9_rhs  # noqa: E402  (the independent eq. 9 right-hand side of the tests)
 from vffs_mj.analytic import linear_response  # noqa: E402
-from vffs_mj.engine import EngineSettings, Stepper  # noqa: E402
+from vffs_mj.engine import EngineSettings, Stepper, engine_sweep  # noqa: E402
 from vffs_mj.model import build  # noqa: E402
-from vffs_mj.newmark import NewmarkSettings, newmark_steady  # noqa: E402
+from vffs_mj.newmark import NewmarkSettings, newmark_steady, newmark_sweep  # noqa: E402
 from vffs_mj.params import PRESETS, Params  # noqa: E402
 from vffs_mj.results import write_data_atomic  # noqa: E402
 from vffs_mj.steady import SimulationError, SteadyState  # noqa: E402
@@ -60,8 +60,9 @@ ACCURACY = 1e-3
 TIGHT = SteadyState(tol=1e-7, max_periods=2000)
 """The steady-state test of the study: tight, so that the discretisation error dominates."""
 
-DEFAULT_ENGINE = ("rk4", 64, 4e-3)
-DEFAULT_NEWMARK = (256, 0.02)
+DEFAULT_ENGINE = (EngineSettings().integrator, EngineSettings().steps_per_period, EngineSettings().dt_max)
+"""The library's defaults, which the study judges."""
+DEFAULT_NEWMARK = (NewmarkSettings().steps_per_period, NewmarkSettings().dt_max)
 
 
 @dataclass(frozen=True)
@@ -76,12 +77,14 @@ class Grid:
     newmark: tuple
     ref_tol: float
     ref_rtol: float
+    band: tuple = (100.0, 125.0, 51)  # resonance band of the sweep study: (from, to, points) [rad/s]
+    band_n: tuple = (32, 48, 64, 128)  # rk4 steps per period tried there
 
 
 FULL = Grid(
     linear_omega=(40.0, 70.0, 90.0, 105.0, 120.0, 140.0),
     paper_omega=(70.0, 100.0, 113.0, 140.0),
-    engine=tuple([("rk4", n) for n in (16, 32, 64, 128)]
+    engine=tuple([("rk4", n) for n in (16, 32, 48, 64, 128)]
                  + [("euler", n) for n in (64, 256, 1024)]
                  + [("implicitfast", n) for n in (64, 256, 1024)]),
     low_omega=(2.0, 5.0, 10.0, 20.0),
@@ -98,6 +101,8 @@ QUICK = Grid(
     dt_max=(4e-3, 8e-3),
     newmark=(128, 256),
     ref_tol=1e-8,
+    band=(105.0, 120.0, 11),
+    band_n=(32, 64),
     ref_rtol=1e-9,
 )
 
@@ -291,6 +296,10 @@ def cheapest(rows: list[Row]):
     return min(ok, key=lambda r: r.wall_period) if ok else None
 
 
+def _relmax(a, b) -> float:
+    return float(np.max(np.abs(np.asarray(a) / np.asarray(b) - 1)))
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         description="Convergence of the engine (MuJoCo integrator, steps per period, dt_max) and of "
@@ -376,6 +385,36 @@ def main(argv=None) -> int:
     emit(table(nm_rows, "Newmark, N"))
     emit()
 
+    # Near the resonance, sweeps: the panels' kink falls anywhere inside a step, so the error varies
+    # from one frequency to the next; a few frequencies (above) can miss its worst case.
+    lo, hi, npts = g.band
+    band = np.linspace(lo, hi, npts)
+    t0 = time.perf_counter()
+    ref_band = newmark_sweep(paper, band, ("up",), settings=NewmarkSettings(steps_per_period=1024))[0]
+    chk_band = newmark_sweep(paper, band, ("up",), settings=NewmarkSettings(steps_per_period=512))[0]
+    ref_err = max(_relmax(chk_band.B1, ref_band.B1), _relmax(chk_band.B2, ref_band.B2))
+    emit(f"## Engine near the second resonance: stepped up-sweep over {lo:g}-{hi:g} rad/s ({npts} points), "
+         "paper's screen")
+    emit()
+    emit(f"Reference: the Newmark-beta up-sweep at N=1024 (its distance to N=512: {ref_err:.1e}; "
+         f"{time.perf_counter() - t0:.1f} s). Steady tolerance: the default, {SteadyState().tol:g}.")
+    emit()
+    emit("| rk4, N | max rel. error B1 | max rel. error B2 | at w [rad/s] |")
+    emit("|---|---:|---:|---:|")
+    band_rows = {}
+    for n in g.band_n:
+        c = engine_sweep(paper, band, ("up",), settings=EngineSettings(steps_per_period=n, dt_max=1.0))[0]
+        e1, e2 = np.abs(c.B1 / ref_band.B1 - 1), np.abs(c.B2 / ref_band.B2 - 1)
+        band_rows[n] = max(e1.max(), e2.max())
+        emit(f"| {n} | {e1.max():.2e} | {e2.max():.2e} | {band[int(np.argmax(np.maximum(e1, e2)))]:.2f} |")
+    emit()
+
+    # A setting's error is the worst of every test it took part in, the resonance band included.
+    for r in rows:
+        integ, _, n = r.label.partition(", N=")
+        if integ == "rk4" and int(n) in band_rows:
+            r.paper_err = max(r.paper_err, band_rows[int(n)])
+
     # Conclusion.
     emit("## Conclusion")
     emit()
@@ -394,6 +433,9 @@ def main(argv=None) -> int:
              f"{1e3 * default_row.wall_period:.3f} ms per period -> {verdict}.")
     else:
         emit(f"- engine default {d_integ}, N={d_n}: not in this (quick) grid.")
+    for n, err in band_rows.items():
+        emit(f"- resonance band sweep, rk4 N={n}: largest error {err:.2e} -> "
+             + ("within" if err <= ACCURACY else "NOT within") + f" {ACCURACY:g}.")
     ok_dt = [r for r in dt_rows if r.err <= ACCURACY and r.all_converged]
     if ok_dt:
         largest = max(ok_dt, key=lambda r: float(r.label))

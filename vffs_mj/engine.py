@@ -55,11 +55,14 @@ class EngineSettings:
 
     Notes
     -----
-    The defaults come from the convergence study in ``analysis/convergence.py`` (README).
+    The defaults come from the convergence study in ``analysis/convergence.py`` (README): RK4 at
+    48 steps a period is within 1e-3 of the reference everywhere it was tested, including a
+    stepped sweep through the second resonance, where the panels' kink falling anywhere inside a
+    step makes the error vary from one frequency to the next (32 steps: 1.2e-3 there).
     """
 
     integrator: str = "rk4"
-    steps_per_period: int = 32
+    steps_per_period: int = 48
     dt_max: float = 4e-3
     steady: SteadyState = SteadyState()
 
