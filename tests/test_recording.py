@@ -48,10 +48,10 @@ def test_sweep_round_trip(tmp_path, paper):
     result = run(paper, np.linspace(60, 120, 7), method="all", direction="both")
     path = log_sweep(result, tmp_path / "sweep.rrd")
     cols = _columns(path)
-    b2 = _values(cols["/curves/mujoco_up/B2"], "Scalars:scalars")
+    b2 = _values(cols["/curves/B2/mujoco_up"], "Scalars:scalars")
     np.testing.assert_allclose(b2, result.curve("mujoco", "up").B2 * 1e3, rtol=1e-12)
-    w = _values(cols["/curves/mujoco_up/B2"], "omega_mrad_s")
+    w = _values(cols["/curves/B2/mujoco_up"], "omega_mrad_s")
     np.testing.assert_allclose(w, np.round(result.curve("mujoco", "up").omega * 1e3))
-    assert any(e.startswith("/curves/analytic/B2/") for e in cols)
+    assert any(e.startswith("/curves/B2/analytic/branch") for e in cols)
     assert "/signals/omega_rad_s" in cols and "/screen/panels/panel1" in cols
     assert len(RrdReader(path).blueprints()) == 1

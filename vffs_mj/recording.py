@@ -10,9 +10,10 @@ Entities
     An arrow for the exciter force on the main frame.
 ``signals/x1_mm``, ``signals/x2_mm``, ``signals/panel_force_N``, ``signals/exciter_force_N``
     Time series on ``sim_time`` (``signals/omega_rad_s`` too for sweeps).
-``curves/<method>/<B1|B2>/...``
+``curves/<B1|B2>/<series>``
     Amplitude-frequency curves on the ``omega_mrad_s`` timeline (frequency in mrad/s as an
-    integer sequence): the analytic curve one entity per branch, the sweeps as points.
+    integer sequence): ``analytic/branchK`` one entity per branch of the analytic curve,
+    ``mujoco_up``, ``newmark_down``, ... the sweeps as points.
 
 Everything time-dependent is sent with ``rr.send_columns``.
 """
@@ -106,9 +107,15 @@ def _tension_colors(force: np.ndarray, scale: float) -> np.ndarray:
     return np.where(force[..., None] > 0, hot, _SLACK_RGBA).astype(np.uint8)
 
 
-def _log_motion(rec, screen: ScreenModel, time, x1, x2, exciter_force, extra=None) -> None:
-    """Frames' translations, panel lines, exciter arrow and signals over ``sim_time``."""
+def _log_motion(rec, screen: ScreenModel, time, x1, x2, exciter_force, extra=None, sweep_index=None) -> None:
+    """Frames' translations, panel lines, exciter arrow and signals over ``sim_time``.
+
+    ``sweep_index`` (integers, one a sample) also places every sample on the ``omega_mrad_s``
+    timeline, so that scrubbing the frequency plays the motion of each point of a sweep.
+    """
     idx = [rr.TimeColumn(SIM_TIME, duration=time)]
+    if sweep_index is not None:
+        idx.append(rr.TimeColumn(OMEGA_TIMELINE, sequence=sweep_index))
     n = len(time)
     m = screen.model
     d = mujoco.MjData(m)
@@ -175,14 +182,14 @@ def _log_curves(rec, result: SweepResult) -> None:
                     w, v = c.omega[sl][order], y[sl][order]
                     seq = np.round(w * 1e3).astype(np.int64)
                     seq, first = np.unique(seq, return_index=True)
-                    path = f"curves/analytic/{key}/branch{k}" + ("" if stable else "_unstable")
-                    rec.log(path, rr.SeriesLines(colors=[0, 0, 0] if stable else [120, 120, 120],
+                    path = f"curves/{key}/analytic/branch{k}" + ("" if stable else "_unstable")
+                    rec.log(path, rr.SeriesLines(colors=[235, 235, 235] if stable else [140, 140, 140],
                                                  names=f"analytic {key}" + ("" if stable else " (unstable)"),
                                                  widths=2.0), static=True)
                     rec.send_columns(path, indexes=[rr.TimeColumn(OMEGA_TIMELINE, sequence=seq)],
                                      columns=rr.Scalars.columns(scalars=v[first]))
             else:
-                path = f"curves/{c.method}_{c.direction}/{key}"
+                path = f"curves/{key}/{c.method}_{c.direction}"
                 rec.log(path, rr.SeriesPoints(colors=colors.get((c.method, c.direction), [100, 100, 100]),
                                               names=f"{c.label} {key}",
                                               markers="up" if c.direction == "up" else "down",
@@ -191,23 +198,32 @@ def _log_curves(rec, result: SweepResult) -> None:
                                  columns=rr.Scalars.columns(scalars=y))
 
 
-def _blueprint(with_curves: bool) -> rrb.Blueprint:
+def _blueprint(with_curves: bool, omega_range=None) -> rrb.Blueprint:
+    axis = None
+    if with_curves and omega_range is not None:
+        # Show the whole sweep, not a window around the time cursor.
+        lo, hi = (int(round(w * 1e3)) for w in omega_range)
+        axis = rrb.TimeAxis(view_range=rrb.TimeRange(start=rrb.TimeRangeBoundary.absolute(seq=lo),
+                                                     end=rrb.TimeRangeBoundary.absolute(seq=hi)))
     left = rrb.Vertical(
         rrb.Spatial3DView(origin="screen", name="screen (MuJoCo model)"),
-        rrb.TimeSeriesView(origin="signals", name="signals over sim_time"),
-        row_shares=[3, 2],
+        rrb.TimeSeriesView(origin="signals", contents=["$origin/x1_mm", "$origin/x2_mm"],
+                           name="displacements x1, x2 [mm]", axis_x=axis),
+        rrb.TimeSeriesView(origin="signals", contents=["$origin/panel_force_N", "$origin/exciter_force_N"],
+                           name="panel and exciter forces [N]", axis_x=axis),
+        row_shares=[3, 2, 2],
     )
     if with_curves:
         right = rrb.Vertical(
-            rrb.TimeSeriesView(origin="curves", contents=["curves/**/B1/**", "curves/**/B1"],
-                               name="B1 [mm] against omega_mrad_s"),
-            rrb.TimeSeriesView(origin="curves", contents=["curves/**/B2/**", "curves/**/B2"],
-                               name="B2 [mm] against omega_mrad_s"),
+            rrb.TimeSeriesView(origin="curves/B1", name="B1 [mm] against omega_mrad_s", axis_x=axis),
+            rrb.TimeSeriesView(origin="curves/B2", name="B2 [mm] against omega_mrad_s", axis_x=axis),
         )
         layout = rrb.Horizontal(left, right, column_shares=[3, 2])
     else:
         layout = left
-    return rrb.Blueprint(layout, rrb.TimePanel(timeline=SIM_TIME), collapse_panels=False)
+    panel = rrb.TimePanel(timeline=OMEGA_TIMELINE if with_curves else SIM_TIME, play_state="playing",
+                          loop_mode="all")
+    return rrb.Blueprint(layout, panel, collapse_panels=False)
 
 
 def _save(path: str | Path, fill) -> Path:
@@ -221,10 +237,16 @@ def _save(path: str | Path, fill) -> Path:
 
 
 def log_sweep(result: SweepResult, path: str | Path) -> Path:
-    """Write a recording of a sweep: amplitude curves, and the motion of the first engine sweep."""
+    """Write a recording of a sweep: amplitude curves, and the motion of an engine sweep.
+
+    The motion is that of the MuJoCo up-sweep (else the first time-marching curve): the measured
+    periods of each point, on ``sim_time`` and spread over ``omega_mrad_s`` between the point's
+    frequency and the next one, the timeline the recording opens on.
+    """
     screen = build(result.params)
-    motion = next((c for c in result.curves if c.trace is not None and c.method == "mujoco"), None)
-    motion = motion or next((c for c in result.curves if c.trace is not None), None)
+    marching = [c for c in result.curves if c.trace is not None]
+    motion = next((c for c in marching if (c.method, c.direction) == ("mujoco", "up")), None)
+    motion = motion or next(iter(marching), None)
 
     def fill(rec):
         screen_geometry(rec, screen)
@@ -232,10 +254,26 @@ def log_sweep(result: SweepResult, path: str | Path) -> Path:
         if motion is not None:
             tr = _thin(motion.trace, per_period=24)
             force = result.params.screen.unbalance * tr.omega**2 * np.sin(_phase(tr))
-            _log_motion(rec, screen, tr.time, tr.x1, tr.x2, force, extra={"omega_rad_s": tr.omega})
+            _log_motion(rec, screen, tr.time, tr.x1, tr.x2, force, extra={"omega_rad_s": tr.omega},
+                        sweep_index=_sweep_index(tr, motion.omega))
 
-    fill.blueprint = _blueprint(with_curves=True)
+    grid = np.concatenate([c.omega for c in result.curves])
+    fill.blueprint = _blueprint(with_curves=True, omega_range=(grid.min(), grid.max()))
     return _save(path, fill)
+
+
+def _sweep_index(tr: Trace, grid: np.ndarray) -> np.ndarray:
+    """Sequence numbers [mrad/s] that spread each point's samples towards the next frequency."""
+    out = np.empty(len(tr.time), dtype=np.int64)
+    bounds = np.nonzero(np.diff(tr.omega) != 0)[0] + 1
+    order = list(grid)
+    for s, e in zip([0, *bounds], [*bounds, len(tr.time)]):
+        w = tr.omega[s]
+        i = order.index(w)
+        step = (order[i + 1] - w) if i + 1 < len(order) else (w - order[i - 1] if i else 1.0)
+        frac = np.arange(e - s) / (e - s)
+        out[s:e] = np.round(1e3 * (w + frac * step)).astype(np.int64)
+    return out
 
 
 def _thin(tr: Trace, per_period: int) -> Trace:
