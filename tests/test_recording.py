@@ -55,3 +55,13 @@ def test_sweep_round_trip(tmp_path, paper):
     assert any(e.startswith("/curves/B2/analytic/branch") for e in cols)
     assert "/signals/omega_rad_s" in cols and "/screen/panels/panel1" in cols
     assert len(RrdReader(path).blueprints()) == 1
+
+
+def test_sweep_motion_is_on_the_frequency_timeline(tmp_path, paper):
+    result = run(paper, np.linspace(60, 120, 4), method="mujoco", direction="up")
+    cols = _columns(log_sweep(result, tmp_path / "sweep.rrd"))
+    seq = _values(cols["/signals/x2_mm"], "omega_mrad_s")
+    x2 = _values(cols["/signals/x2_mm"], "Scalars:scalars")
+    assert len(seq) == len(x2) and np.all(np.diff(seq) > 0)
+    # Each point's samples lie between its frequency and the next one's.
+    assert seq.min() == 60000 and seq.max() < 120000 + 20000
