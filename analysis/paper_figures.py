@@ -61,8 +61,12 @@ def accuracy_report(studies: dict, panel: dict | None) -> str:
         for r in nonlin.table:
             if r["method"] == "analytic":
                 continue
-            lines.append(f"| {r['method']} vs analytic, {r['case']} case, where single-valued, B1 / B2 | "
-                         f"{r['max_B1_diff_pct']:.2f} % / {r['max_B2_diff_pct']:.2f} % (largest) | Fig. 9 |")
+            lines.append(f"| {r['method']} vs analytic, {r['case']} case, where the analytic curve is single-valued "
+                         f"and both sweeps agree, B1 / B2 | {r['max_B1_diff_pct']:.2f} % / {r['max_B2_diff_pct']:.2f} % "
+                         "(largest) | Fig. 9 |")
+            lines.append(f"| {r['method']} vs nearest analytic solution, {r['case']} case, every sweep point, B2 | "
+                         f"{r['max_B2_diff_all_pct']:.1f} % at {r['max_B2_diff_all_omega_rad_s']:.1f} rad/s | "
+                         "beyond the analytic fold the sweep is on a branch the EL does not have |")
         strong = {r["method"]: r for r in nonlin.table if r["case"] == "strong"}
         a, m = strong["analytic"], strong["mujoco"]
         lines.append(f"| strong case, multi-valued range: analytic / MuJoCo sweeps | {a['multivalued_from_rad_s']:.1f}-"

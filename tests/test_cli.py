@@ -7,7 +7,7 @@ import sys
 import pytest
 
 from vffs_mj.cli import main
-from vffs_mj.params import load
+from vffs_mj.params import ParamError, load
 
 
 def run_cli(*args):
@@ -33,7 +33,8 @@ def test_analytic_sweep_writes_csv_and_png(tmp_path, capsys):
     assert min(w) >= 60 and max(w) <= 130
     assert (tmp_path / "sweep.png").stat().st_size > 10000
     printed = capsys.readouterr().out
-    assert "B1 peak" in printed and "115.6" in printed or "115.7" in printed
+    # Section IV.B.2: B1 peaks at 115.7 rad/s (the table prints two decimals: 115.69).
+    assert "B1 peak" in printed and ("115.6" in printed or "115.7" in printed)
 
 
 def test_sweep_other_screen_from_config(tmp_path):
@@ -134,3 +135,41 @@ def test_more_bad_input(tmp_path, args, needle):
     assert r.returncode == 2, r.stderr
     assert needle in r.stderr and "Traceback" not in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["sweep", "--out", "/proc/vffs_no"], "--out"),
+        (["sweep", "--rrd", "/proc/vffs_no/x.rrd"], "--rrd"),
+        (["sweep", "--method", "foo"], "--method"),
+        (["sweep", "--set", "panels.count=100000000"], "panels.count"),
+        (["sweep", "--set", "screen.m1=1e300"], "screen.m1"),
+        (["sweep", "--omega", "1e-300:1e-299:3"], "--omega"),
+        (["study", "slack", "--set", "panels.count=0"], "panels.count"),
+        (["simulate", "--omega", "100", "--duration", "0.01"], "one period"),
+        (["panel", "spectrum", "--freq-hz", "1e-9", "--out", "/tmp/never"], "--freq-hz"),
+    ],
+)
+def test_output_and_range_errors(tmp_path, args, needle):
+    r = run_cli(*args)
+    assert r.returncode == 2, r.stderr
+    assert needle in r.stderr and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_export_onto_a_folder_leaves_nothing(tmp_path):
+    target = tmp_path / "adir"
+    target.mkdir()
+    r = run_cli("export-mjcf", "-o", str(target))
+    assert r.returncode == 2 and "is a folder" in r.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["adir"]
+
+
+def test_overrides_do_not_depend_on_order():
+    a = load(overrides=["panels.k3=300000", "panels.count=6"])
+    b = load(overrides=["panels.count=6", "panels.k3=300000"])
+    assert a == b and a.panels.k3 == pytest.approx(3e5)
+    for order in (["panels.k3=484000", "panels.count=0"], ["panels.count=0", "panels.k3=484000"]):
+        with pytest.raises(ParamError, match="panels.k3"):
+            load(overrides=order)

@@ -15,7 +15,7 @@ GRID = np.linspace(2.0, 150.0, 75)
 
 def test_linear_case_matches_eq13_within_half_a_percent(paper):
     # count = 0: the model is linear and eq. (13) is its exact steady state; the engine's error
-    # (RK4 at >= 64 steps a period, mid-step control) is ~5e-4 by the convergence study.
+    # (RK4 at >= 48 steps a period) is 3.3e-5 by the convergence study, far inside 0.5 %.
     params = paper.replace(**{"panels.count": 0})
     curves = engine_sweep(params, GRID, ("up", "down"))
     exact = solve_at_frequency(GRID, params)

@@ -117,7 +117,7 @@ def test_cli_spectrum_writes_peaks(tmp_path, capsys):
     assert lines[0] == "slack_mm,amplitude_mm,tension_mm,regime,psd_f1,psd_f2,psd_f3"
     assert lines[1].startswith("6,4,-2,always_slack,")
     assert (out / "panel_spectrum.png").stat().st_size > 0
-    assert not list(out.glob(".*.tmp"))
+    assert not list(out.glob(".*.part"))  # results.write_atomic's temporary names
 
 
 @pytest.mark.parametrize("argv", [

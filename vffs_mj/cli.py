@@ -11,9 +11,14 @@ import numpy as np
 
 from . import __version__
 from .params import ParamError, Params, load, to_toml
+from .results import prepare_dir, prepare_file
 from .steady import SimulationError
 
 __all__ = ["main", "main_entry", "build_parser", "parse_omega"]
+
+
+OMEGA_LIMITS = (1e-3, 1e5)
+"""Frequencies ``--omega`` accepts [rad/s]; a screen runs at 50-150 rad/s."""
 
 
 def parse_omega(text: str) -> np.ndarray:
@@ -31,11 +36,20 @@ def parse_omega(text: str) -> np.ndarray:
         raise ParamError(f"--omega '{text}': N must be an integer >= 2") from None
     if not (math.isfinite(lo) and math.isfinite(hi)) or lo <= 0 or hi <= lo:
         raise ParamError(f"--omega '{text}': need 0 < MIN < MAX, both finite [rad/s]")
+    if lo < OMEGA_LIMITS[0] or hi > OMEGA_LIMITS[1]:
+        raise ParamError(f"--omega '{text}': frequencies must lie in [{OMEGA_LIMITS[0]:g}, {OMEGA_LIMITS[1]:g}] rad/s")
     if n < 2:
         raise ParamError(f"--omega '{text}': N = {n} must be >= 2")
     if n > 100000:
         raise ParamError(f"--omega '{text}': N = {n} must be <= 100000")
     return np.linspace(lo, hi, n)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line usage errors (exit status 2), like every other error of vffs."""
+
+    def error(self, message):  # noqa: D102 (argparse's hook)
+        self.exit(2, f"vffs: error: {message} (see '{self.prog} --help')\n")
 
 
 def _positive(name: str, unit: str):
@@ -76,6 +90,7 @@ def _cmd_export(args) -> int:
     from .model import export_xml
 
     params = _params(args)
+    prepare_file(args.output, "-o")
     path = export_xml(params, args.output, scene=not args.mechanism_only)
     if not args.quiet:
         print(f"wrote {path}")
@@ -87,6 +102,9 @@ def _cmd_sweep(args) -> int:
 
     params = _params(args)
     omega = parse_omega(args.omega)
+    prepare_dir(args.out)
+    if args.rrd:
+        prepare_file(args.rrd, "--rrd")
     result = sweep_mod.run(
         params,
         omega,
@@ -108,7 +126,9 @@ def _cmd_sweep(args) -> int:
 def _cmd_study(args) -> int:
     from .studies import run_study
 
-    study = run_study(args.name, _params(args), quick=args.quick, progress=not args.quiet)
+    params = _params(args)
+    prepare_dir(args.out)
+    study = run_study(args.name, params, quick=args.quick, progress=not args.quiet)
     written = study.write(args.out)
     if not args.quiet:
         print(f"{study.name}: {study.title}")
@@ -120,7 +140,7 @@ def _cmd_study(args) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``vffs`` and all its commands."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="vffs",
         description="Dynamics of vibrating flip-flow screens: analytic solution (equivalent "
         "linearization), MuJoCo model, time marching, and screen-panel studies.",
@@ -199,6 +219,10 @@ def main(argv=None) -> int:
     except SimulationError as exc:
         print(f"vffs: simulation failed: {exc}", file=sys.stderr)
         return 1
+    except OSError as exc:
+        where = f" '{exc.filename}'" if exc.filename else ""
+        print(f"vffs: error: cannot write or read{where}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("vffs: interrupted", file=sys.stderr)
         return 130

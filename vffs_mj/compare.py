@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from .analytic import solve_at_frequency
-from .results import SweepResult, write_atomic
+from .results import SweepResult, format_value, plot_branches, write_atomic
 
 __all__ = ["Comparison", "compare", "COMPARE_COLUMNS"]
 
@@ -46,7 +46,7 @@ class Comparison:
                 w = csv.DictWriter(fh, fieldnames=list(COMPARE_COLUMNS))
                 w.writeheader()
                 for r in self.rows:
-                    w.writerow({k: _fmt(r[k]) for k in COMPARE_COLUMNS})
+                    w.writerow({k: format_value(r[k]) for k in COMPARE_COLUMNS})
 
         return write_atomic(path, write)
 
@@ -86,9 +86,7 @@ class Comparison:
         markers = {"up": "^", "down": "v"}
         colors = {"mujoco": "tab:blue", "newmark": "tab:green"}
         for ax, key, name in ((axes[0], "B1", "$B_1$"), (axes[1], "B2", "$B_2$")):
-            y = getattr(ana, key) * 1e3
-            ax.plot(ana.omega, np.where(ana.stable, y, np.nan), "k-", lw=1.2, label="analytic")
-            ax.plot(ana.omega, np.where(~ana.stable, y, np.nan), "k--", lw=0.9, label="analytic, unstable")
+            plot_branches(ax, ana, key, color="k", lw=1.2, label="analytic")
             for c in self.result.curves:
                 if c.method == "analytic":
                     continue
@@ -123,14 +121,6 @@ class Comparison:
             return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
         finally:
             plt.close(fig)
-
-
-def _fmt(v):
-    if isinstance(v, (bool, np.bool_)):
-        return str(bool(v)).lower()
-    if isinstance(v, (float, np.floating)):
-        return "" if not np.isfinite(v) else f"{v:.6g}"
-    return v
 
 
 def compare(result: SweepResult) -> Comparison:

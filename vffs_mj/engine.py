@@ -58,7 +58,7 @@ class EngineSettings:
     The defaults come from the convergence study in ``analysis/convergence.py`` (README): RK4 at
     48 steps a period is within 1e-3 of the reference everywhere it was tested, including a
     stepped sweep through the second resonance, where the panels' kink falling anywhere inside a
-    step makes the error vary from one frequency to the next (32 steps: 1.2e-3 there).
+    step makes the error vary from one frequency to the next (32 steps: 2.3e-3 there).
     """
 
     integrator: str = "rk4"
@@ -114,7 +114,7 @@ class Stepper:
         if not np.all(np.isfinite(out[0, -1])) or not np.all(np.isfinite(out[0, :, self.iq])):
             raise SimulationError(
                 f"MuJoCo diverged at w = {omega:.3f} rad/s (time step {self.model.opt.timestep:.3g} s): "
-                "reduce the time step (--dt-max) or check the parameters"
+                "reduce EngineSettings.dt_max or raise steps_per_period, or check the parameters"
             )
         if np.any(self.data.warning.number):
             which = [mujoco.mjtWarning(i).name for i in np.nonzero(self.data.warning.number)[0]]

@@ -167,14 +167,11 @@ def build(params: Params, xml: str | Path = SCREEN_XML) -> ScreenModel:
 
 def export_xml(params: Params, path: str | Path, scene: bool = True) -> Path:
     """Write a standalone MJCF with ``params`` applied (with floor and lights if ``scene``)."""
+    from .results import write_data_atomic
+
     spec = build_spec(params, SCENE_XML if scene else SCREEN_XML)
     spec.compile()
-    text = spec.to_xml()
-    path = Path(path)
-    tmp = path.with_name(path.name + ".part")
-    tmp.write_text(text, encoding="utf-8")
-    tmp.replace(path)
-    return path
+    return write_data_atomic(path, spec.to_xml())
 
 
 def exciter_control(omega: float, t) -> np.ndarray:

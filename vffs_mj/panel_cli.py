@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from vffs_mj.params import ParamError
-from vffs_mj.results import write_data_atomic
+from vffs_mj.results import prepare_dir, write_data_atomic
 from vffs_mj.steady import SimulationError
 
 __all__ = [
@@ -90,8 +90,6 @@ def _tag(e_mm, a_mm) -> str:
 
 
 def _save_fig(fig, path) -> None:
-    from vffs_mj import panel
-
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=120)
     write_data_atomic(path, buf.getvalue())
@@ -212,7 +210,8 @@ def _table(rows) -> str:
 
 
 def _common_sim_args(args):
-    freq = _one(args.freq_hz, "--freq-hz", 0.0, 100.0, open_lo=True)
+    # At least four periods in the shortest record (2.048 s) for the force plot: f >= 2 Hz.
+    freq = _one(args.freq_hz, "--freq-hz", 2.0, 100.0)
     dur = _one(args.duration_s, "--duration-s", MIN_DURATION_S, 3600.0)
     tr = _one(args.transient_s, "--transient-s", 0.5, 600.0)
     return freq, dur, tr
@@ -222,13 +221,14 @@ def cmd_material(args) -> int:
     """`vffs material --shore H`: print E, G, C10, C01 (eq. 1-4)."""
     from vffs_mj import material
 
-    h = _one(args.shore, "--shore", -math.inf, math.inf)
+    h = _one(args.shore, "--shore", 30.0, 100.0)
     print(material.from_shore(h).describe())
     return 0
 
 
 def cmd_spectrum(args) -> int:
     """`vffs panel spectrum`: Fig. 4/5 study, CSVs, plot and panel_peaks.csv."""
+    prepare_dir(args.out)
     slacks = parse_list(args.slack_mm, "--slack-mm", -100.0, 100.0)
     amps = parse_list(args.amplitude_mm, "--amplitude-mm", 0.0, 50.0, open_lo=True)
     freq, dur, tr = _common_sim_args(args)
@@ -242,6 +242,7 @@ def cmd_spectrum(args) -> int:
 def cmd_stiffness(args) -> int:
     """`vffs panel stiffness`: Fig. 6 study; prints `stiffness: <value> N/m`."""
     freq, dur, tr = _common_sim_args(args)
+    prepare_dir(args.out)
     k, _ = stiffness_study(freq, dur, tr, out=args.out)
     print(f"stiffness: {k:.0f} N/m")
     return 0

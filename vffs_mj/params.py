@@ -138,6 +138,12 @@ PRESETS: Mapping[str, Params] = {
     so k3 = 4 x 121,000 = 484,000 N/m.
 """
 
+MAX_VALUE = 1e12
+"""Largest magnitude any parameter may take (kg, m, N/m, N s/m): beyond it the arithmetic of the
+solutions overflows long before the physics means anything."""
+MAX_PANELS = 1000
+"""Most panels a screen may have (each is a tendon and a beam in the MuJoCo model)."""
+
 # What each key accepts: (kind, lower bound, bound is strict, unit).
 _SCREEN_RULES = {
     "m1": ("float", 0.0, True, "kg"),
@@ -178,6 +184,9 @@ def _check_value(key: str, value: Any, rule) -> float | int:
     if (strict and value <= lower) or (not strict and value < lower):
         relation = ">" if strict else ">="
         raise ParamError(f"{key} = {value!r}: must be {relation} {lower:g} [{unit}]")
+    upper = MAX_PANELS if kind == "int" else MAX_VALUE
+    if value > upper:
+        raise ParamError(f"{key} = {value!r}: must be <= {upper:g} [{unit}]")
     return value
 
 
@@ -287,18 +296,20 @@ def parse_override(text: str) -> tuple[str, Any]:
 
 
 def apply_overrides(params: Params, overrides) -> Params:
-    """Apply ``(dotted_key, value)`` pairs in order; later pairs win."""
+    """Apply ``(dotted_key, value)`` pairs on top of ``params``.
+
+    The pairs are merged into one table first (a key given twice: the later value wins) and then
+    read like a TOML file, so the result does not depend on their order: ``panels.k3`` with
+    ``panels.count`` gives the per-panel stiffness 2 k3 / count for the new count, and
+    ``panels.stiffness`` with ``panels.k3`` is rejected as in a file.
+    """
+    data: dict[str, dict[str, Any]] = {}
     for key, value in overrides:
         table, dot, name = key.partition(".")
-        if not dot or not name:
+        if not dot or not name or "." in name:
             raise ParamError(f"override key '{key}': expected TABLE.KEY, e.g. panels.slack")
-        if table == "panels" and name in ("stiffness", "k3"):
-            # Setting one of the two replaces the other; never both in one table.
-            data = {"panels": {name: value}}
-        else:
-            data = {table: {name: value}}
-        params = from_mapping(data, base=params)
-    return params
+        data.setdefault(table, {})[name] = value
+    return from_mapping(data, base=params) if data else params
 
 
 def to_toml(params: Params) -> str:

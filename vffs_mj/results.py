@@ -13,7 +13,7 @@ import numpy as np
 from .params import Params
 
 __all__ = ["Trace", "Curve", "SweepResult", "CSV_COLUMNS", "write_atomic", "write_data_atomic",
-           "write_curves_csv", "read_csv"]
+           "write_curves_csv", "read_csv", "prepare_dir", "prepare_file", "format_value"]
 
 CSV_COLUMNS = (
     "method",
@@ -48,6 +48,41 @@ def write_atomic(path: str | Path, write) -> Path:
     finally:
         if tmp.exists():
             tmp.unlink()
+    return path
+
+
+def prepare_dir(path: str | Path, option: str = "--out") -> Path:
+    """Create the output folder ``path`` if needed and check that it can be written.
+
+    Called before a long computation, so that a bad ``--out`` fails at once with one line.
+
+    Raises
+    ------
+    ParamError
+        If ``path`` is a file, cannot be created, or is not writable.
+    """
+    from .params import ParamError
+
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ParamError(f"{option} '{path}': is a file, not a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ParamError(f"{option} '{path}': cannot create the folder: {exc.strerror}") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise ParamError(f"{option} '{path}': the folder is not writable")
+    return path
+
+
+def prepare_file(path: str | Path, option: str) -> Path:
+    """Check that the file ``path`` can be written (its folder is created if needed)."""
+    from .params import ParamError
+
+    path = Path(path)
+    if path.is_dir():
+        raise ParamError(f"{option} '{path}': is a folder, not a file")
+    prepare_dir(path.parent, option=f"{option} folder")
     return path
 
 
@@ -210,15 +245,7 @@ class SweepResult:
             for c in self.curves:
                 y = getattr(c, key) * 1e3
                 if c.method == "analytic":
-                    stable = c.stable if c.stable is not None else np.ones(len(y), bool)
-                    ax.plot(c.omega, np.where(stable, y, np.nan), "k-", lw=1.4, label="analytic (eq. 17-19)")
-                    if not stable.all():
-                        # Show the unstable middle branch, bridging one point on each side.
-                        near = stable.copy()
-                        near[1:] &= stable[:-1]
-                        near[:-1] &= stable[1:]
-                        ax.plot(c.omega, np.where(~near, y, np.nan), "k--", lw=1.0,
-                                label="analytic, unstable branch")
+                    plot_branches(ax, c, key, color="k", lw=1.4, label="analytic (eq. 17-19)")
                 else:
                     style = styles.get((c.method, c.direction), dict(marker="o", ls="none", ms=3))
                     ax.plot(c.omega, y, label=c.label, **style)
@@ -266,6 +293,30 @@ def write_curves_csv(path: str | Path, parts) -> Path:
                         w.writerow({**row, **extra})
 
     return write_atomic(path, write)
+
+
+def format_value(v) -> str:
+    """A table cell: booleans as true/false, floats to 6 significant digits, NaN as empty."""
+    if isinstance(v, (bool, np.bool_)):
+        return str(bool(v)).lower()
+    if isinstance(v, (float, np.floating)):
+        return "" if not np.isfinite(v) else f"{v:.6g}"
+    return str(v)
+
+
+def plot_branches(ax, curve: Curve, key: str, **style) -> None:
+    """Plot ``curve.B1`` or ``B2`` [mm] of an analytic curve: stable branches solid, the unstable
+    one dashed (joined to its neighbours so the curve has no gaps)."""
+    y = getattr(curve, key) * 1e3
+    stable = curve.stable if curve.stable is not None else np.ones(len(y), bool)
+    line = ax.plot(curve.omega, np.where(stable, y, np.nan), **style)[0]
+    if not stable.all():
+        near = stable.copy()
+        near[1:] &= stable[:-1]
+        near[:-1] &= stable[1:]
+        dashed = {**style, "ls": "--", "color": line.get_color(), "lw": style.get("lw", 1.2) * 0.8,
+                  "label": f"{style['label']}, unstable branch" if style.get("label") else None}
+        ax.plot(curve.omega, np.where(~near, y, np.nan), **dashed)
 
 
 def read_csv(path: str | Path) -> list[dict[str, str]]:

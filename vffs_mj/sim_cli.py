@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from .params import ParamError
-from .results import write_atomic
+from .results import prepare_dir, prepare_file, write_atomic
 from .sweep import check_time_marching_frequency
 
 __all__ = ["register", "write_time_series"]
@@ -78,12 +78,17 @@ def _cmd_simulate(args) -> int:
     omega = _positive("--omega", "rad/s")(args.omega)
     duration = _positive("--duration", "s")(args.duration)
     check_time_marching_frequency(omega)
+    if duration < 2 * math.pi / omega:
+        raise ParamError(f"--duration {args.duration}: shorter than one period at w = {omega:g} rad/s "
+                         f"({2 * math.pi / omega:.4g} s)")
     steps = math.ceil(duration * omega / (2 * math.pi)) * EngineSettings().steps_for(omega)
     if steps > MAX_SIMULATE_STEPS:
         raise ParamError(f"--duration {args.duration}: {steps:,} steps at w = {omega:g} rad/s, more than "
                          f"{MAX_SIMULATE_STEPS:,}; shorten it")
+    out = prepare_dir(args.out)
+    if args.rrd:
+        prepare_file(args.rrd, "--rrd")
     series = simulate(params, omega, duration, from_rest=args.from_rest)
-    out = Path(args.out)
     written = [write_time_series(series, out / "simulation.csv"), _plot_time_series(series, out / "simulation.png")]
     if args.rrd:
         from .recording import log_simulation

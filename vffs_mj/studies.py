@@ -13,7 +13,7 @@ import numpy as np
 from .analytic import amplitude_curve, solve_at_frequency
 from .compare import compare
 from .params import Params
-from .results import SweepResult, write_atomic, write_curves_csv
+from .results import SweepResult, format_value, plot_branches, write_atomic, write_curves_csv
 from .sweep import run as run_sweep
 
 __all__ = ["STUDIES", "StudyResult", "run_study", "nonlinearity", "classical", "stiffness", "slack",
@@ -63,7 +63,7 @@ class StudyResult:
         widths = [max(len(c), 10) for c in self.columns]
         out.write("  ".join(f"{c:>{w}}" for c, w in zip(self.columns, widths)) + "\n")
         for row in self.table:
-            out.write("  ".join(f"{_fmt(row.get(c, '')):>{w}}" for c, w in zip(self.columns, widths)) + "\n")
+            out.write("  ".join(f"{format_value(row.get(c, '')):>{w}}" for c, w in zip(self.columns, widths)) + "\n")
         for line in self.notes:
             out.write(line + "\n")
         return out.getvalue()
@@ -71,7 +71,7 @@ class StudyResult:
     def table_markdown(self) -> str:
         lines = ["| " + " | ".join(self.columns) + " |", "|" + "---|" * len(self.columns)]
         for row in self.table:
-            lines.append("| " + " | ".join(_fmt(row.get(c, "")) for c in self.columns) + " |")
+            lines.append("| " + " | ".join(format_value(row.get(c, "")) for c in self.columns) + " |")
         return "\n".join(lines) + "\n"
 
     def write(self, out: str | Path) -> list[Path]:
@@ -83,21 +83,13 @@ class StudyResult:
                 w = csv.DictWriter(fh, fieldnames=list(self.columns))
                 w.writeheader()
                 for row in self.table:
-                    w.writerow({c: _fmt(row.get(c, "")) for c in self.columns})
+                    w.writerow({c: format_value(row.get(c, "")) for c in self.columns})
 
         return [
             write_curves_csv(out / f"{self.name}.csv", self.parts),
             write_atomic(out / f"{self.name}_table.csv", write_table),
             self.figure(out / f"{self.name}.png"),
         ]
-
-
-def _fmt(v) -> str:
-    if isinstance(v, (bool, np.bool_)):
-        return str(bool(v)).lower()
-    if isinstance(v, (float, np.floating)):
-        return "" if not np.isfinite(v) else f"{v:.6g}"
-    return str(v)
 
 
 def _grid(lo: float, hi: float, step: float, quick: bool) -> np.ndarray:
@@ -121,15 +113,6 @@ def _plt():
     import matplotlib.pyplot as plt
 
     return plt
-
-
-def _plot_analytic(ax, curve, key, **style):
-    y = getattr(curve, key) * 1e3
-    stable = curve.stable if curve.stable is not None else np.ones(len(y), bool)
-    line = ax.plot(curve.omega, np.where(stable, y, np.nan), **style)[0]
-    if not stable.all():
-        style = {**style, "ls": "--", "label": None, "color": line.get_color()}
-        ax.plot(curve.omega, np.where(~stable, y, np.nan), **style)
 
 
 def jump_frequency(curve) -> float:
@@ -182,19 +165,26 @@ def nonlinearity(base: Params, quick: bool = False, progress: bool = False) -> S
                                           down.B2[np.argsort(down.omega)]) if abs(a / b - 1) < 0.01}
             single = [r for r in single if r["omega_rad_s"] in agree]
             worst = max(single, key=lambda r: abs(r["B2_diff_pct"]))
+            # Every point of both sweeps (all on stable branches) against the nearest analytic
+            # solution: beyond the analytic fold this is the other branch, the EL's real miss.
+            every = [r for r in comparison.rows if r["method"] == method]
+            worst_all = max(every, key=lambda r: abs(r["B2_diff_pct"]))
             rows.append({
                 "case": case, "slack_m": 0.03, "k3_N_per_m": k3, "method": method,
                 "max_B1_diff_pct": max(abs(r["B1_diff_pct"]) for r in single),
                 "max_B2_diff_pct": abs(worst["B2_diff_pct"]),
                 "max_B2_diff_omega_rad_s": worst["omega_rad_s"],
                 "max_B2_diff_multivalued_pct": max((abs(r["B2_diff_pct"]) for r in inside), default=np.nan),
+                "max_B2_diff_all_pct": abs(worst_all["B2_diff_pct"]),
+                "max_B2_diff_all_omega_rad_s": worst_all["omega_rad_s"],
                 "multivalued_from_rad_s": _both_band(up, down)[0],
                 "multivalued_to_rad_s": _both_band(up, down)[1],
                 "jump_up_sweep_rad_s": jump_frequency(up),
                 "jump_down_sweep_rad_s": jump_frequency(down),
             })
     columns = ("case", "slack_m", "k3_N_per_m", "method", "max_B1_diff_pct", "max_B2_diff_pct",
-               "max_B2_diff_omega_rad_s", "max_B2_diff_multivalued_pct", "multivalued_from_rad_s",
+               "max_B2_diff_omega_rad_s", "max_B2_diff_multivalued_pct", "max_B2_diff_all_pct",
+               "max_B2_diff_all_omega_rad_s", "multivalued_from_rad_s",
                "multivalued_to_rad_s", "jump_up_sweep_rad_s", "jump_down_sweep_rad_s")
 
     def figure(path):
@@ -203,7 +193,7 @@ def nonlinearity(base: Params, quick: bool = False, progress: bool = False) -> S
         for col, (extra, result) in enumerate(parts):
             for row, key in enumerate(("B1", "B2")):
                 ax = axes[row, col]
-                _plot_analytic(ax, result.curve("analytic"), key, color="k", lw=1.3, label="analytic (EL)")
+                plot_branches(ax, result.curve("analytic"), key, color="k", lw=1.3, label="analytic (EL)")
                 for method, d, m, color in (("mujoco", "up", "^", "tab:blue"), ("mujoco", "down", "v", "tab:orange"),
                                             ("newmark", "up", "+", "tab:green"), ("newmark", "down", "x", "tab:red")):
                     c = result.curve(method, d)
@@ -217,8 +207,10 @@ def nonlinearity(base: Params, quick: bool = False, progress: bool = False) -> S
         axes[0, 0].legend(fontsize=8)
         return _save_figure(fig, path)
 
-    notes = ("Differences are time marching minus the nearest stable analytic solution, over the points "
-             "where the analytic curve is single-valued and both sweep directions agree.",)
+    notes = ("max_B*_diff_pct: time marching minus the nearest analytic solution, over the points where the "
+             "analytic curve is single-valued and both sweep directions agree; ..._multivalued_pct: inside the "
+             "analytic multi-valued range; ..._all_pct: every point of both sweeps, including those on an upper "
+             "branch that time marching holds beyond the analytic fold.",)
     return StudyResult("nonlinearity", "Fig. 9: analytic vs time marching", tuple(parts), tuple(rows), columns,
                        figure, notes)
 
@@ -266,8 +258,8 @@ def classical(base: Params, quick: bool = False, progress: bool = False) -> Stud
         plt = _plt()
         fig, axes = plt.subplots(3, 1, figsize=(7.5, 9), sharex=True, constrained_layout=True)
         for ax, key in zip(axes[:2], ("B1", "B2")):
-            _plot_analytic(ax, res_class.curve("analytic"), key, color="tab:gray", lw=1.4, label="classical model (eq. 20)")
-            _plot_analytic(ax, res_prop.curve("analytic"), key, color="k", lw=1.4, label="proposed model (EL)")
+            plot_branches(ax, res_class.curve("analytic"), key, color="tab:gray", lw=1.4, label="classical model (eq. 20)")
+            plot_branches(ax, res_prop.curve("analytic"), key, color="k", lw=1.4, label="proposed model (EL)")
             c = res_prop.curve("mujoco", "up")
             ax.plot(c.omega, getattr(c, key) * 1e3, "^", ms=3, mfc="none", color="tab:blue",
                     markevery=max(1, len(c.omega) // 60), label="proposed, MuJoCo up-sweep")
@@ -291,7 +283,7 @@ def classical(base: Params, quick: bool = False, progress: bool = False) -> Stud
     return StudyResult("classical", "Fig. 11-12: classical vs proposed", parts, tuple(rows), columns, figure, notes)
 
 
-def _peak_rows(cases, label, value_of, second_from: float = 50.0):
+def _peak_rows(cases, value_of, second_from: float = 50.0):
     parts, rows, curves = [], [], []
     for extra, params in cases:
         curve = amplitude_curve(params)
@@ -313,7 +305,7 @@ def _peaks_figure(curves, legend_fmt, slack_m, title):
         for value, c in curves:
             line_label = legend_fmt(value)
             for ax, key in zip(axes, ("B1", "B2")):
-                _plot_analytic(ax, c, key, lw=1.3, label=line_label)
+                plot_branches(ax, c, key, lw=1.3, label=line_label)
         if slack_m is not None:
             axes[1].axhline(slack_m * 1e3, color="tab:purple", ls=":", lw=1, label=f"e = {slack_m * 1e3:g} mm")
         for ax, key in zip(axes, ("$B_1$", "$B_2$")):
@@ -335,7 +327,7 @@ def stiffness(base: Params, quick: bool = False, progress: bool = False) -> Stud
         k3 = pct / 100 * k2x
         extra = {"k3_pct_of_k2x": pct, "k3_N_per_m": k3, "slack_m": 0.006}
         cases.append((extra, base.replace(**{"panels.slack": 0.006, "panels.k3": k3})))
-    parts, rows, curves = _peak_rows(cases, "k3", lambda x: x["k3_pct_of_k2x"])
+    parts, rows, curves = _peak_rows(cases, lambda x: x["k3_pct_of_k2x"])
     columns = ("k3_pct_of_k2x", "k3_N_per_m", "slack_m", "B1_peak_mm", "B1_peak_omega_rad_s", "B2_peak_mm",
                "B2_peak_omega_rad_s", "multivalued")
     figure = _peaks_figure(curves, lambda v: f"k3 = {v} % of k2x", 0.006,
@@ -350,7 +342,7 @@ def slack(base: Params, quick: bool = False, progress: bool = False) -> StudyRes
     for e_mm in (6, 12, 18, 24):
         extra = {"slack_m": e_mm / 1000, "k3_N_per_m": 484000.0}
         cases.append((extra, base.replace(**{"panels.slack": e_mm / 1000, "panels.k3": 484000.0})))
-    parts, rows, curves = _peak_rows(cases, "e", lambda x: x["slack_m"])
+    parts, rows, curves = _peak_rows(cases, lambda x: x["slack_m"])
     for row in rows:
         w_p, b1_p, b2_p = PAPER_SLACK_PEAKS[round(row["slack_m"], 6)]
         row.update({
@@ -378,7 +370,11 @@ def run_study(name: str, base: Params, quick: bool = False, progress: bool = Fal
     if name not in _FUNCS:
         import difflib
 
+
         close = difflib.get_close_matches(name, STUDIES, n=1)
         hint = f" (did you mean '{close[0]}'?)" if close else ""
         raise ParamError(f"unknown study '{name}'{hint}; allowed: {', '.join(STUDIES)}")
+    if base.panels.count == 0:
+        raise ParamError(f"study '{name}' varies the panels: needs panels.count > 0 (got 0); "
+                         "the classical model without panels is part of the studies already")
     return _FUNCS[name](base, quick=quick, progress=progress)

@@ -87,6 +87,10 @@ def write_outputs(result: SweepResult, out: str | Path, rrd: str | Path | None =
         comparison = compare(result)
         written.append(comparison.to_csv(out / "compare.csv"))
         written.append(comparison.plot(out / "compare.png"))
+    else:
+        # A comparison left from an earlier run would no longer match sweep.csv.
+        for stale in (out / "compare.csv", out / "compare.png"):
+            stale.unlink(missing_ok=True)
     if rrd is not None:
         from .recording import log_sweep
 
