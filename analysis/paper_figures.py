@@ -66,7 +66,7 @@ def accuracy_report(studies: dict, panel: dict | None) -> str:
                          "(largest) | Fig. 9 |")
             lines.append(f"| {r['method']} vs nearest analytic solution, {r['case']} case, every sweep point, B2 | "
                          f"{r['max_B2_diff_all_pct']:.1f} % at {r['max_B2_diff_all_omega_rad_s']:.1f} rad/s | "
-                         "beyond the analytic fold the sweep is on a branch the EL does not have |")
+                         "every point is on a stable branch; beyond an analytic fold the EL has no such branch |")
         strong = {r["method"]: r for r in nonlin.table if r["case"] == "strong"}
         a, m = strong["analytic"], strong["mujoco"]
         lines.append(f"| strong case, multi-valued range: analytic / MuJoCo sweeps | {a['multivalued_from_rad_s']:.1f}-"
