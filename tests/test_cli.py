@@ -122,40 +122,31 @@ def test_simulate_writes_time_series(tmp_path):
     [
         (["simulate", "--omega", "-1", "--duration", "1"], "--omega"),
         (["simulate", "--omega", "100", "--duration", "nan"], "--duration"),
-        (["view", "/nonexistent.rrd"], "does not exist"),
         (["simulate", "--omega", "0.2", "--duration", "1"], "omega = 0.2"),
-        (["sweep", "--method", "mujoco", "--omega", "0.1:10:5", "--out", "/tmp/never"], "omega = 0.1"),
-        (["study", "slak"], "did you mean 'slack'"),
-        (["material", "--shore", "150"], "150"),
-        (["panel", "spectrum", "--slack-mm", "1,x", "--out", "/tmp/never"], "--slack-mm"),
-    ],
-)
-def test_more_bad_input(tmp_path, args, needle):
-    r = run_cli(*args)
-    assert r.returncode == 2, r.stderr
-    assert needle in r.stderr and "Traceback" not in r.stderr
-    assert len(r.stderr.strip().splitlines()) == 1
-
-
-@pytest.mark.parametrize(
-    "args, needle",
-    [
-        (["sweep", "--out", "/proc/vffs_no"], "--out"),
-        (["sweep", "--rrd", "/proc/vffs_no/x.rrd"], "--rrd"),
+        (["simulate", "--omega", "100", "--duration", "0.01"], "one period"),
+        (["view", "/nonexistent.rrd"], "does not exist"),
+        (["sweep", "--method", "mujoco", "--omega", "0.1:10:5"], "omega = 0.1"),
         (["sweep", "--method", "foo"], "--method"),
         (["sweep", "--set", "panels.count=100000000"], "panels.count"),
         (["sweep", "--set", "screen.m1=1e300"], "screen.m1"),
         (["sweep", "--omega", "1e-300:1e-299:3"], "--omega"),
+        (["sweep", "--out", "/proc/vffs_no"], "--out"),
+        (["sweep", "--rrd", "/proc/vffs_no/x.rrd"], "--rrd"),
+        (["study", "slak"], "did you mean 'slack'"),
         (["study", "slack", "--set", "panels.count=0"], "panels.count"),
-        (["simulate", "--omega", "100", "--duration", "0.01"], "one period"),
-        (["panel", "spectrum", "--freq-hz", "1e-9", "--out", "/tmp/never"], "--freq-hz"),
+        (["material", "--shore", "150"], "150"),
+        (["panel", "spectrum", "--slack-mm", "1,x"], "--slack-mm"),
+        (["panel", "spectrum", "--freq-hz", "1e-9"], "--freq-hz"),
     ],
 )
-def test_output_and_range_errors(tmp_path, args, needle):
-    r = run_cli(*args)
+def test_more_bad_input(tmp_path, args, needle):
+    out = tmp_path / "o"
+    takes_out = args[0] in ("simulate", "sweep", "study", "panel") and "--out" not in args
+    r = run_cli(*args, *(["--out", str(out)] if takes_out else []))
     assert r.returncode == 2, r.stderr
     assert needle in r.stderr and "Traceback" not in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+    assert not out.exists()  # nothing is created for a rejected command
 
 
 def test_export_onto_a_folder_leaves_nothing(tmp_path):

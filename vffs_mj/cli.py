@@ -102,9 +102,11 @@ def _cmd_sweep(args) -> int:
 
     params = _params(args)
     omega = parse_omega(args.omega)
-    prepare_dir(args.out)
+    if args.method != "analytic":
+        sweep_mod.check_time_marching_frequency(float(omega.min()))
     if args.rrd:
         prepare_file(args.rrd, "--rrd")
+    prepare_dir(args.out)
     result = sweep_mod.run(
         params,
         omega,
@@ -124,9 +126,10 @@ def _cmd_sweep(args) -> int:
 
 
 def _cmd_study(args) -> int:
-    from .studies import run_study
+    from .studies import check_study, run_study
 
     params = _params(args)
+    check_study(args.name, params)
     prepare_dir(args.out)
     study = run_study(args.name, params, quick=args.quick, progress=not args.quiet)
     written = study.write(args.out)

@@ -228,10 +228,10 @@ def cmd_material(args) -> int:
 
 def cmd_spectrum(args) -> int:
     """`vffs panel spectrum`: Fig. 4/5 study, CSVs, plot and panel_peaks.csv."""
-    prepare_dir(args.out)
     slacks = parse_list(args.slack_mm, "--slack-mm", -100.0, 100.0)
     amps = parse_list(args.amplitude_mm, "--amplitude-mm", 0.0, 50.0, open_lo=True)
     freq, dur, tr = _common_sim_args(args)
+    prepare_dir(args.out)
     rows, _ = spectrum_study(slacks, amps, freq, dur, tr, out=args.out, quiet=args.quiet)
     print(_table(rows))
     if not args.quiet:

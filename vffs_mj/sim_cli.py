@@ -85,9 +85,9 @@ def _cmd_simulate(args) -> int:
     if steps > MAX_SIMULATE_STEPS:
         raise ParamError(f"--duration {args.duration}: {steps:,} steps at w = {omega:g} rad/s, more than "
                          f"{MAX_SIMULATE_STEPS:,}; shorten it")
-    out = prepare_dir(args.out)
     if args.rrd:
         prepare_file(args.rrd, "--rrd")
+    out = prepare_dir(args.out)
     series = simulate(params, omega, duration, from_rest=args.from_rest)
     written = [write_time_series(series, out / "simulation.csv"), _plot_time_series(series, out / "simulation.png")]
     if args.rrd:

@@ -16,7 +16,7 @@ from .params import Params
 from .results import SweepResult, format_value, plot_branches, write_atomic, write_curves_csv
 from .sweep import run as run_sweep
 
-__all__ = ["STUDIES", "StudyResult", "run_study", "nonlinearity", "classical", "stiffness", "slack",
+__all__ = ["STUDIES", "StudyResult", "check_study", "run_study", "nonlinearity", "classical", "stiffness", "slack",
            "jump_frequency", "PAPER_SLACK_PEAKS"]
 
 STUDIES = ("nonlinearity", "classical", "stiffness", "slack")
@@ -363,13 +363,12 @@ def slack(base: Params, quick: bool = False, progress: bool = False) -> StudyRes
 _FUNCS = {"nonlinearity": nonlinearity, "classical": classical, "stiffness": stiffness, "slack": slack}
 
 
-def run_study(name: str, base: Params, quick: bool = False, progress: bool = False) -> StudyResult:
-    """Run the study ``name`` (one of :data:`STUDIES`) on top of the parameters ``base``."""
+def check_study(name: str, base: Params) -> None:
+    """Raise :class:`ParamError` unless ``name`` is a study that can run on ``base``."""
     from .params import ParamError
 
     if name not in _FUNCS:
         import difflib
-
 
         close = difflib.get_close_matches(name, STUDIES, n=1)
         hint = f" (did you mean '{close[0]}'?)" if close else ""
@@ -377,4 +376,9 @@ def run_study(name: str, base: Params, quick: bool = False, progress: bool = Fal
     if base.panels.count == 0:
         raise ParamError(f"study '{name}' varies the panels: needs panels.count > 0 (got 0); "
                          "the classical model without panels is part of the studies already")
+
+
+def run_study(name: str, base: Params, quick: bool = False, progress: bool = False) -> StudyResult:
+    """Run the study ``name`` (one of :data:`STUDIES`) on top of the parameters ``base``."""
+    check_study(name, base)
     return _FUNCS[name](base, quick=quick, progress=progress)
