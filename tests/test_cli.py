@@ -61,30 +61,6 @@ def test_export_mjcf(tmp_path):
     assert mujoco.MjModel.from_xml_path(str(out)).ntendon == 4
 
 
-@pytest.mark.parametrize(
-    "args, needle",
-    [
-        (["sweep", "--set", "panels.count=7"], "panels.count"),
-        (["sweep", "--set", "screen.m1=-3"], "screen.m1"),
-        (["sweep", "--set", "screen.m1=nan"], "screen.m1"),
-        (["sweep", "--set", "screen.k1=3"], "did you mean"),
-        (["sweep", "--set", "panels.slack=abc"], "panels.slack"),
-        (["sweep", "--omega", "10:5:3"], "--omega"),
-        (["sweep", "--omega", "1:150"], "--omega"),
-        (["sweep", "--omega", "1:150:x"], "--omega"),
-        (["sweep", "--config", "/nonexistent.toml"], "does not exist"),
-        (["config", "--set", "nonsense"], "KEY=VALUE"),
-    ],
-)
-def test_bad_input_is_one_line_exit_2(tmp_path, args, needle):
-    r = run_cli(*args, *(["--out", str(tmp_path / "o")] if args[0] == "sweep" else []))
-    assert r.returncode == 2
-    assert needle in r.stderr
-    assert "Traceback" not in r.stderr
-    assert len(r.stderr.strip().splitlines()) == 1
-    assert not (tmp_path / "o").exists()
-
-
 def test_malformed_toml_exit_2(tmp_path):
     f = tmp_path / "bad.toml"
     f.write_text("[screen]\nm1 = = 3\n")
@@ -120,6 +96,16 @@ def test_simulate_writes_time_series(tmp_path):
 @pytest.mark.parametrize(
     "args, needle",
     [
+        (["sweep", "--set", "panels.count=7"], "panels.count"),
+        (["sweep", "--set", "screen.m1=-3"], "screen.m1"),
+        (["sweep", "--set", "screen.m1=nan"], "screen.m1"),
+        (["sweep", "--set", "screen.k1=3"], "did you mean"),
+        (["sweep", "--set", "panels.slack=abc"], "panels.slack"),
+        (["sweep", "--omega", "10:5:3"], "--omega"),
+        (["sweep", "--omega", "1:150"], "--omega"),
+        (["sweep", "--omega", "1:150:x"], "--omega"),
+        (["sweep", "--config", "/nonexistent.toml"], "does not exist"),
+        (["config", "--set", "nonsense"], "KEY=VALUE"),
         (["simulate", "--omega", "-1", "--duration", "1"], "--omega"),
         (["simulate", "--omega", "100", "--duration", "nan"], "--duration"),
         (["simulate", "--omega", "0.2", "--duration", "1"], "omega = 0.2"),
@@ -139,7 +125,7 @@ def test_simulate_writes_time_series(tmp_path):
         (["panel", "spectrum", "--freq-hz", "1e-9"], "--freq-hz"),
     ],
 )
-def test_more_bad_input(tmp_path, args, needle):
+def test_bad_input_is_one_line_exit_2(tmp_path, args, needle):
     out = tmp_path / "o"
     takes_out = args[0] in ("simulate", "sweep", "study", "panel") and "--out" not in args
     r = run_cli(*args, *(["--out", str(out)] if takes_out else []))
