@@ -29,7 +29,7 @@ COMPARE_COLUMNS = (
     "converged",
 )
 """Columns of ``compare.csv``: ``B*_diff_pct = 100 (time marching - analytic) / analytic`` with the
-analytic solution at the same frequency that is nearest in B2 (the branch the sweep is on);
+stable analytic solution at the same frequency that is nearest in B2 (the branch the sweep is on);
 ``analytic_solutions`` counts the analytic solutions at that frequency (3 where multi-valued)."""
 
 
@@ -133,6 +133,10 @@ def compare(result: SweepResult) -> Comparison:
         sol = solve_at_frequency(c.omega, params)
         nsol = np.sum(np.isfinite(sol.B2), axis=1)
         dist = np.abs(sol.B2 - c.B2[:, None])
+        # Solutions come sorted by B2; where there are three (or five), the ones in between
+        # (odd positions) lie on the unstable middle branch, which no sweep can follow.
+        middle = (np.arange(sol.B2.shape[1])[None, :] % 2 == 1) & (nsol[:, None] >= 3)
+        dist[middle] = np.inf
         j = np.nanargmin(np.where(np.isfinite(dist), dist, np.inf), axis=1)
         i = np.arange(len(c.omega))
         B1a, B2a = sol.B1[i, j], sol.B2[i, j]
