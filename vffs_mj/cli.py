@@ -114,11 +114,11 @@ def _cmd_sweep(args) -> int:
         direction=args.direction,
         progress=not args.quiet,
     )
-    out = Path(args.out)
-    written = sweep_mod.write_outputs(result, out, rrd=args.rrd)
+    comparison = sweep_mod.comparison_of(result)
+    written = sweep_mod.write_outputs(result, Path(args.out), rrd=args.rrd, comparison=comparison)
     if not args.quiet:
         print(result.peak_table(), end="")
-        for extra in sweep_mod.summary_lines(result):
+        for extra in sweep_mod.summary_lines(result, comparison):
             print(extra)
         for path in written:
             print(f"wrote {path}")

@@ -13,7 +13,7 @@ import numpy as np
 from .params import Params
 
 __all__ = ["Trace", "Curve", "SweepResult", "CSV_COLUMNS", "write_atomic", "write_data_atomic",
-           "write_curves_csv", "read_csv", "prepare_dir", "prepare_file", "format_value"]
+           "write_curves_csv", "prepare_dir", "prepare_file", "format_value"]
 
 CSV_COLUMNS = (
     "method",
@@ -317,9 +317,3 @@ def plot_branches(ax, curve: Curve, key: str, **style) -> None:
         dashed = {**style, "ls": "--", "color": line.get_color(), "lw": style.get("lw", 1.2) * 0.8,
                   "label": f"{style['label']}, unstable branch" if style.get("label") else None}
         ax.plot(curve.omega, np.where(~near, y, np.nan), **dashed)
-
-
-def read_csv(path: str | Path) -> list[dict[str, str]]:
-    """Rows of a CSV file as dictionaries (for tests and scripts)."""
-    with open(path, newline="", encoding="utf-8") as fh:
-        return list(csv.DictReader(fh))

@@ -10,7 +10,7 @@ from .analytic import amplitude_curve
 from .params import ParamError, Params
 from .results import Curve, SweepResult
 
-__all__ = ["METHODS", "MIN_TIME_MARCHING_OMEGA", "check_time_marching_frequency", "run", "analytic_curve",
+__all__ = ["METHODS", "comparison_of", "MIN_TIME_MARCHING_OMEGA", "check_time_marching_frequency", "run", "analytic_curve",
            "write_outputs", "summary_lines"]
 
 METHODS = ("analytic", "mujoco", "newmark")
@@ -77,14 +77,25 @@ def run(params: Params, omega, method: str = "analytic", direction: str = "both"
     return SweepResult(params=params, curves=tuple(curves))
 
 
-def write_outputs(result: SweepResult, out: str | Path, rrd: str | Path | None = None) -> list[Path]:
-    """Write ``sweep.csv`` and ``sweep.png`` (and ``compare.*`` with engine and analytic) to ``out``."""
+def comparison_of(result: SweepResult):
+    """The engine-vs-analytic :class:`~vffs_mj.compare.Comparison`, or None without both kinds of curve."""
+    if result.curve("analytic") is None or all(c.method == "analytic" for c in result.curves):
+        return None
+    from .compare import compare
+
+    return compare(result)
+
+
+def write_outputs(result: SweepResult, out: str | Path, rrd: str | Path | None = None,
+                  comparison=None) -> list[Path]:
+    """Write ``sweep.csv`` and ``sweep.png`` (and ``compare.*`` with engine and analytic) to ``out``.
+
+    ``comparison`` is :func:`comparison_of` ``(result)``, computed here if not given.
+    """
     out = Path(out)
     written = [result.to_csv(out / "sweep.csv"), result.plot(out / "sweep.png")]
-    if result.curve("analytic") is not None and any(c.method != "analytic" for c in result.curves):
-        from .compare import compare
-
-        comparison = compare(result)
+    comparison = comparison if comparison is not None else comparison_of(result)
+    if comparison is not None:
         written.append(comparison.to_csv(out / "compare.csv"))
         written.append(comparison.plot(out / "compare.png"))
     else:
@@ -98,15 +109,13 @@ def write_outputs(result: SweepResult, out: str | Path, rrd: str | Path | None =
     return written
 
 
-def summary_lines(result: SweepResult) -> list[str]:
-    """Extra lines for the terminal: the comparison's largest differences, unconverged points."""
+def summary_lines(result: SweepResult, comparison=None) -> list[str]:
+    """Extra lines for the terminal: unconverged points, and the comparison's largest differences."""
     lines = []
     for c in result.curves:
         if c.converged is not None and not np.all(c.converged):
             bad = c.omega[~c.converged]
             lines.append(f"{c.label}: {len(bad)} point(s) not converged at the cap, e.g. w = {bad[0]:.2f} rad/s")
-    if result.curve("analytic") is not None and any(c.method != "analytic" for c in result.curves):
-        from .compare import compare
-
-        lines.extend(compare(result).summary_lines())
+    if comparison is not None:
+        lines.extend(comparison.summary_lines())
     return lines
