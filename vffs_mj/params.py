@@ -10,6 +10,8 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, Mapping
 
+from .errors import ParamError
+
 __all__ = [
     "ParamError",
     "ScreenParams",
@@ -22,13 +24,6 @@ __all__ = [
     "parse_override",
     "to_toml",
 ]
-
-
-class ParamError(ValueError):
-    """A parameter, configuration file or override that cannot be accepted.
-
-    The message is one line that names the offending key or file and says what is allowed.
-    """
 
 
 @dataclass(frozen=True)

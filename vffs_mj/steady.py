@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import SimulationError
+
 __all__ = [
     "SteadyState",
     "SimulationError",
@@ -22,10 +24,6 @@ __all__ = [
     "measure",
     "PointResult",
 ]
-
-
-class SimulationError(RuntimeError):
-    """A time integration that diverged (NaN or infinity, or a MuJoCo warning)."""
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,24 @@
+"""Errors of vffs-mj: every layer may raise and catch these (the CLI turns them into one line)."""
+
+from __future__ import annotations
+
+__all__ = ["VffsError", "ParamError", "SimulationError"]
+
+
+class VffsError(Exception):
+    """Base class of the errors that vffs-mj raises on purpose."""
+
+
+class ParamError(VffsError, ValueError):
+    """A parameter, configuration file, option or override that cannot be accepted.
+
+    The message is one line that names the offending key, value or file and says what is allowed.
+    The command line prints it as ``vffs: error: <message>`` and exits with status 2.
+    """
+
+
+class SimulationError(VffsError, RuntimeError):
+    """A time integration that failed: NaN or infinity, or a MuJoCo warning.
+
+    The command line prints it as ``vffs: simulation failed: <message>`` and exits with status 1.
+    """
