@@ -51,18 +51,17 @@ import numpy as np
 from mujoco import rollout
 from scipy.integrate import solve_ivp
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
-from reference import eq9_rhs  # noqa: E402  (the independent eq. 9 right-hand side of the tests)
-from vffs_mj import engine as engine_mod  # noqa: E402
-from vffs_mj import newmark as newmark_mod  # noqa: E402
-from vffs_mj.engine import EngineSettings, Stepper, engine_sweep  # noqa: E402
-from vffs_mj.model import build  # noqa: E402
-from vffs_mj.newmark import NewmarkSettings, newmark_sweep  # noqa: E402
-from vffs_mj.params import PRESETS, Params  # noqa: E402
-from vffs_mj.results import write_data_atomic  # noqa: E402
-from vffs_mj.steady import SteadyState  # noqa: E402
+from vffs_mj import mujoco_engine as engine_mod
+from vffs_mj import newmark as newmark_mod
+from vffs_mj.files import write_data_atomic
+from vffs_mj.model import build
+from vffs_mj.mujoco_engine import MujocoSettings as EngineSettings
+from vffs_mj.mujoco_engine import Stepper
+from vffs_mj.mujoco_engine import mujoco_sweep as engine_sweep
+from vffs_mj.newmark import NewmarkSettings, newmark_sweep
+from vffs_mj.params import PRESETS, Params
+from vffs_mj.reference import eq9_rhs  # the independent eq. 9 right-hand side of the tests
+from vffs_mj.steady import SteadyState, half_peak_to_peak
 
 TABLE_HEADER = "| method | wall time [s] | points | steps | steps/s | speed-up vs baseline [x] |"
 """First line of the printed table (the smoke test looks for it)."""
@@ -106,21 +105,6 @@ def linear_scale(params: Params, omega: float) -> np.ndarray:
                   [-m * w * w, m * w * w - 1j * w * s.c2x - s.k2x]])
     X = np.abs(np.linalg.solve(A, np.array([s.unbalance * w * w, 0.0])))
     return np.array([X[0], X[1], w * X[0], w * X[1]])
-
-
-def refined_half_p2p(x: np.ndarray) -> np.ndarray:
-    """Half of (max - min) of each row, each extreme refined by a parabola through 3 samples."""
-
-    def extreme(z):
-        i = int(np.argmax(z))
-        if 0 < i < len(z) - 1:
-            a, b, c = z[i - 1], z[i], z[i + 1]
-            curv = a - 2.0 * b + c
-            if curv < 0:
-                return b - (c - a) ** 2 / (8.0 * curv)
-        return z[i]
-
-    return np.array([0.5 * (extreme(row) + extreme(-row)) for row in np.atleast_2d(x)])
 
 
 @dataclass
@@ -190,7 +174,7 @@ def baseline_point(params: Params, omega: float, y0, st: SteadyState, method: st
             if np.all(change < st.tol):
                 converged = True
                 break
-    amp = refined_half_p2p(np.concatenate(tail, axis=1))
+    amp = half_peak_to_peak(np.concatenate(tail, axis=1))
     return BaselinePoint(omega=omega, amplitude=amp, state=y, periods=periods, converged=converged,
                          nfev=nfev, wall=time.perf_counter() - t0)
 

@@ -42,17 +42,17 @@ from pathlib import Path
 import numpy as np
 from scipy.integrate import solve_ivp
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
-from reference import eq9_rhs  # noqa: E402  (the independent eq. 9 right-hand side of the tests)
-from vffs_mj.analytic import linear_response  # noqa: E402
-from vffs_mj.engine import EngineSettings, Stepper, engine_sweep  # noqa: E402
-from vffs_mj.model import build  # noqa: E402
-from vffs_mj.newmark import NewmarkSettings, newmark_steady, newmark_sweep  # noqa: E402
-from vffs_mj.params import PRESETS, Params  # noqa: E402
-from vffs_mj.results import write_data_atomic  # noqa: E402
-from vffs_mj.steady import SimulationError, SteadyState  # noqa: E402
+from vffs_mj.analytic import linear_response
+from vffs_mj.errors import SimulationError
+from vffs_mj.files import write_data_atomic
+from vffs_mj.model import build
+from vffs_mj.mujoco_engine import MujocoSettings as EngineSettings
+from vffs_mj.mujoco_engine import Stepper
+from vffs_mj.mujoco_engine import mujoco_sweep as engine_sweep
+from vffs_mj.newmark import NewmarkSettings, newmark_steady, newmark_sweep
+from vffs_mj.params import PRESETS, Params
+from vffs_mj.reference import eq9_rhs  # the independent eq. 9 right-hand side of the tests
+from vffs_mj.steady import SteadyState
 
 ACCURACY = 1e-3
 """The accuracy a setting must meet (relative, every amplitude, both cases)."""

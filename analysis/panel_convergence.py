@@ -13,13 +13,11 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
-import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-
-from vffs_mj import panel  # noqa: E402
+from vffs_mj import panel
+from vffs_mj.files import write_data_atomic
 
 FULL = [(8, 5e-5), (16, 1e-4), (16, 5e-5), (16, 2.5e-5), (32, 5e-5), (32, 2.5e-5)]
 QUICK = [(8, 5e-5), (16, 5e-5)]
@@ -42,7 +40,7 @@ def main(argv=None) -> int:
         pm = dataclasses.replace(panel.Panel(), n_links=n, timestep=dt)
         for e in slacks:
             t0 = time.perf_counter()
-            run = panel.simulate(pm, panel.Drive(e * 1e-3, 6e-3, 2 * math.pi * 12.0),
+            run = panel.simulate_panel(pm, panel.Drive(e * 1e-3, 6e-3, 2 * math.pi * 12.0),
                                  duration=duration, transient=2.0)
             wall = time.perf_counter() - t0
             if run.warnings:
@@ -52,7 +50,8 @@ def main(argv=None) -> int:
             rows.append(f"{n},{dt:g},{e:g},{k:.1f},{h[0]:.6g},{h[1]:.6g},{h[2]:.6g},{wall:.2f}")
             print(f"{n:>3} {dt:>8.2g} {e:>6g} {k:>9.0f} {h[0]:>10.4g} {h[1]:>10.4g} {h[2]:>10.4g}"
                   f" {wall:>8.1f}", flush=True)
-    panel.write_atomic(Path(args.out) / "panel_convergence.csv", "\n".join(rows) + "\n")
+    path = write_data_atomic(Path(args.out) / "panel_convergence.csv", "\n".join(rows) + "\n")
+    print(f"wrote {path}")
     return 0
 
 

@@ -18,11 +18,17 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
+import matplotlib
 
-from vffs_mj.params import PRESETS
-from vffs_mj.results import write_data_atomic
-from vffs_mj.studies import STUDIES, run_study
+matplotlib.use("Agg")  # a script that writes files: the non-interactive back end
+
+import numpy as np  # noqa: E402
+
+from vffs_mj.comparison import compare  # noqa: E402
+from vffs_mj.files import write_data_atomic  # noqa: E402
+from vffs_mj.panel.studies import spectrum_study, stiffness_study  # noqa: E402
+from vffs_mj.params import PRESETS  # noqa: E402
+from vffs_mj.studies import STUDIES, run_study  # noqa: E402
 
 
 def _relmax(a, b) -> float:
@@ -42,8 +48,6 @@ def accuracy_report(studies: dict, panel: dict | None) -> str:
     if classical is not None:
         at = next(r for r in classical.table if abs(r["omega_rad_s"] - 80.8) < 1e-9)
         lines.append(f"| analytic B2 at 80.8 rad/s, e = 6 mm | {at['B2_proposed_mm']:.3f} mm | 6.44 mm, Section IV.A.3 |")
-        from vffs_mj.compare import compare
-
         comp = compare(classical.parts[0][1])
         rows = [r for r in comp.rows if r["method"] == "mujoco"]
         for key in ("B1_diff_pct", "B2_diff_pct"):
@@ -85,15 +89,17 @@ def accuracy_report(studies: dict, panel: dict | None) -> str:
 
 
 def _panel_studies(out: Path, quick: bool) -> dict:
-    from vffs_mj import panel_cli
-
     duration = 4.096 if quick else 10.24
-    fig4, _ = panel_cli.spectrum_study([-6, 0, 6] if quick else [-6, -3, 0, 3, 6], [6], 12.0, duration, 2.0,
-                                       out=out / "panel_fig4")
-    fig5, _ = panel_cli.spectrum_study([6], [4, 12] if quick else [4, 6, 8, 10, 12], 12.0, duration, 2.0,
-                                       out=out / "panel_fig5")
-    k, _ = panel_cli.stiffness_study(12.0, duration, 2.0, out=out / "panel_fig6")
-    return {"fig4": fig4, "fig5": fig5, "stiffness": k}
+    mm = 1e-3
+    fig4 = spectrum_study([e * mm for e in ([-6, 0, 6] if quick else [-6, -3, 0, 3, 6])], [6 * mm],
+                          duration=duration, transient=2.0)
+    fig4.write(out / "panel_fig4")
+    fig5 = spectrum_study([6 * mm], [a * mm for a in ([4, 12] if quick else [4, 6, 8, 10, 12])],
+                          duration=duration, transient=2.0)
+    fig5.write(out / "panel_fig5")
+    fig6 = stiffness_study(duration=duration, transient=2.0)
+    fig6.write(out / "panel_fig6")
+    return {"fig4": fig4.rows, "fig5": fig5.rows, "stiffness": fig6.stiffness}
 
 
 def _peaks_table_md(rows) -> str:

@@ -16,9 +16,9 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import mujoco  # noqa: E402
 
-from vffs_mj.model import SCENE_XML, build  # noqa: E402
+from vffs_mj.files import write_atomic  # noqa: E402
+from vffs_mj.model import SCREEN_SCENE_XML, build  # noqa: E402
 from vffs_mj.params import load  # noqa: E402
-from vffs_mj.results import write_atomic  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -31,7 +31,7 @@ def main(argv=None) -> int:
     parser.add_argument("--size", default="640x480", help="WIDTHxHEIGHT in pixels (at most 640x480)")
     args = parser.parse_args(argv)
     width, height = (int(v) for v in args.size.lower().split("x"))
-    screen = build(load(overrides=args.overrides), SCENE_XML)
+    screen = build(load(overrides=args.overrides), SCREEN_SCENE_XML)
     data = mujoco.MjData(screen.model)
     data.qpos[screen.qpos_x1] = args.x1_mm * 1e-3
     data.qpos[screen.qpos_x2] = args.x2_mm * 1e-3

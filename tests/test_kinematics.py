@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from hypothesis import given, strategies as st
 
-from vffs_mj import kinematics as kin
+from vffs_mj.panel import kinematics as kin
 
 MM = 1e-3
 

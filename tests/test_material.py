@@ -5,7 +5,8 @@ import math
 import pytest
 from hypothesis import given, strategies as st
 
-from vffs_mj import cli, material
+from vffs_mj import cli
+from vffs_mj.panel import material
 from vffs_mj.params import ParamError
 
 

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from vffs_mj.analytic import linear_response
-from vffs_mj.engine import EngineSettings, Stepper
+from vffs_mj.mujoco_engine import MujocoSettings as EngineSettings, Stepper
 from vffs_mj.model import build
 from vffs_mj.newmark import branch_states, newmark_steady, newmark_sweep
 
-from reference import scipy_steady
+from vffs_mj.reference import scipy_steady
 
 FREQS = [60.0, 85.0, 105.0, 114.0]
 

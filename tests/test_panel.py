@@ -13,7 +13,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from vffs_mj import cli, panel, spectral
+from vffs_mj import cli, panel
+from vffs_mj.panel import spectral
 
 MM = 1e-3
 W12 = 2 * math.pi * 12.0
@@ -28,12 +29,12 @@ CASES = {  # (slack e, amplitude A2) [mm], Fig. 4 and Fig. 5 of the paper
 def runs():
     out = {}
     for name, (e, a) in CASES.items():
-        out[name] = panel.simulate(PANEL, panel.Drive(e * MM, a * MM, W12), duration=4.096,
+        out[name] = panel.simulate_panel(PANEL, panel.Drive(e * MM, a * MM, W12), duration=4.096,
                                    transient=1.5)
     return out
 
 
-@pytest.mark.parametrize("path", [panel.PANEL_XML, panel.SCENE_XML])
+@pytest.mark.parametrize("path", [panel.PANEL_XML, panel.PANEL_SCENE_XML])
 def test_scenes_load_and_step(path):
     m = mujoco.MjModel.from_xml_path(str(path))
     d = mujoco.MjData(m)
@@ -50,7 +51,7 @@ def test_mass_and_remesh():
     # Table 1: 328 x 800 x 4 mm at 1200 kg/m^3, less the open area of the slots
     for n in (8, 16, 24):
         pm = dataclasses.replace(PANEL, n_links=n)
-        m = panel.build_model(pm, 0.0)
+        m = panel.build_panel_model(pm, 0.0)
         links = sum(m.body(f"link_{i}").mass[0] for i in range(1, n + 1))
         assert links == pytest.approx(1200 * 0.328 * 0.8 * 0.004 * (1 - PANEL.open_area), rel=1e-9)
         assert m.njnt == 2 * n + 2
@@ -59,7 +60,7 @@ def test_mass_and_remesh():
 def test_static_stretch_matches_strip_formula():
     # no gravity, pre-stretch 6 mm, no motion: force = eta E b t / L0 x 6 mm (a strip in tension)
     pm = dataclasses.replace(PANEL, gravity=0.0)
-    run = panel.simulate(pm, panel.Drive(-6 * MM, 0.0, W12), duration=0.1, transient=0.5)
+    run = panel.simulate_panel(pm, panel.Drive(-6 * MM, 0.0, W12), duration=0.1, transient=0.5)
     expected = PANEL.ligament_efficiency * 17.22e6 * 0.8 * 0.004 / 0.328 * 6 * MM
     assert np.allclose(run.force, expected, rtol=2e-3)
 

@@ -5,9 +5,9 @@ import pyarrow as pa
 import pytest
 from rerun.chunk import RrdReader
 
-from vffs_mj.engine import simulate
+from vffs_mj.mujoco_engine import simulate
 from vffs_mj.recording import log_simulation, log_sweep
-from vffs_mj.sweep import run
+from vffs_mj.frequency_sweep import sweep as run
 
 
 def _columns(path):

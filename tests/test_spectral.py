@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from vffs_mj import spectral
+from vffs_mj.panel import spectral
 
 FS = 2000.0
 

@@ -1,5 +1,44 @@
-"""vffs-mj: dynamics of vibrating flip-flow screens with a MuJoCo model and analytic solutions."""
+"""vffs-mj: dynamics of vibrating flip-flow screens with a MuJoCo model and analytic solutions.
 
-__version__ = "0.1.0"
+The library in one screen::
 
-__all__ = ["__version__"]
+    import vffs_mj as vf
+
+    params = vf.Params.preset("paper")             # Table 2 of the paper, SI units
+    result = vf.sweep(params, method="analytic")    # or "mujoco", "newmark", "all"
+    fig = result.plot()                             # a matplotlib Figure; nothing is written
+    result.to_csv("sweep.csv")
+    series = vf.simulate(params, omega=100.0, duration=1.0)
+    study = vf.run_study("slack", params)
+
+Subpackages: :mod:`vffs_mj.panel` (one screen panel, Section II) and :mod:`vffs_mj.cli` (the
+``vffs`` command, a thin layer on this API).
+"""
+
+__version__ = "0.2.0"
+
+from .analytic import AnalyticCurve, amplitude_curve, equivalent_stiffness, linear_response, solve_at_frequency
+from .comparison import Comparison, compare
+from .errors import ParamError, SimulationError, VffsError
+from .frequency_sweep import METHODS, analytic_curve, sweep
+from .model import ScreenModel, build, export_xml
+from .mujoco_engine import MujocoSettings, mujoco_sweep, simulate
+from .newmark import NewmarkSettings, newmark_sweep
+from .params import PRESETS, PanelParams, Params, ScreenParams, load, to_toml
+from .recording import log_simulation, log_sweep
+from .results import Curve, SweepResult, TimeSeries
+from .steady import SteadyState
+from .studies import STUDIES, StudyResult, run_study
+
+__all__ = [
+    "__version__",
+    "Params", "ScreenParams", "PanelParams", "PRESETS", "load", "to_toml",
+    "ParamError", "SimulationError", "VffsError",
+    "ScreenModel", "build", "export_xml",
+    "sweep", "METHODS", "analytic_curve", "SweepResult", "Curve",
+    "AnalyticCurve", "amplitude_curve", "equivalent_stiffness", "linear_response", "solve_at_frequency",
+    "simulate", "TimeSeries", "mujoco_sweep", "MujocoSettings", "newmark_sweep", "NewmarkSettings", "SteadyState",
+    "compare", "Comparison",
+    "run_study", "STUDIES", "StudyResult",
+    "log_sweep", "log_simulation",
+]

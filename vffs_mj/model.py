@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 
 import mujoco
@@ -13,20 +14,45 @@ from .params import Params
 __all__ = [
     "MJCF_DIR",
     "SCREEN_XML",
-    "SCENE_XML",
+    "SCREEN_SCENE_XML",
     "ScreenModel",
     "build_spec",
     "build",
     "export_xml",
+    "panel_force",
+    "exciter_force",
     "exciter_control",
 ]
 
-MJCF_DIR = Path(__file__).resolve().parent.parent / "mjcf"
-"""Folder of the MJCF models (the repository's top-level ``mjcf/``)."""
+MJCF_DIR = Path(str(resources.files("vffs_mj") / "mjcf"))
+"""Folder of the MJCF models. In a checkout ``vffs_mj/mjcf`` is a link to the repository's
+top-level ``mjcf/`` (the source); a wheel carries a copy as package data."""
 SCREEN_XML = MJCF_DIR / "screen" / "screen.xml"
 """The mechanism: frames, springs, beams, panels, exciter."""
-SCENE_XML = MJCF_DIR / "screen" / "scene.xml"
+SCREEN_SCENE_XML = MJCF_DIR / "screen" / "scene.xml"
 """The mechanism with floor, lights and camera, for MuJoCo's viewer."""
+
+
+def panel_force(x2, k3: float, e: float):
+    """The panels' restoring force, eq. (10): k3 (x2 - e) above e, k3 (x2 + e) below -e, 0 between.
+
+    Parameters
+    ----------
+    x2 : array_like
+        Relative displacement of the frames [m].
+    k3 : float
+        Global panel stiffness [N/m] (half the panels pull at a time).
+    e : float
+        Slack length [m].
+    """
+    x2 = np.asarray(x2, dtype=float)
+    return k3 * (np.maximum(x2 - e, 0.0) + np.minimum(x2 + e, 0.0))
+
+
+def exciter_force(params: Params, omega, t):
+    """The exciter's force on the main frame, m0 r w^2 sin(w t) [N] (eq. 9)."""
+    omega = np.asarray(omega, dtype=float)
+    return params.screen.unbalance * omega * omega * np.sin(omega * np.asarray(t, dtype=float))
 
 
 def _panel_tendons(spec: mujoco.MjSpec):
@@ -136,14 +162,51 @@ class ScreenModel:
     panels: tuple[int, ...]
 
     def panel_forces(self, ten_length) -> np.ndarray:
-        """Tension of each panel [N] from tendon lengths (last axis: the panels)."""
+        """Tension of each panel [N] from tendon lengths (last axis: the panels).
+
+        A panel pulls with its stiffness times the stretch beyond the top of its dead band
+        [0, L0 + e] (eq. 10 for one panel); it never pushes.
+        """
+        return self._tensions(np.asarray(ten_length)[..., list(self.panels)])
+
+    def panel_forces_at(self, x1, x2) -> np.ndarray:
+        """Tension of each panel [N] at displacements x1, x2 [m], shape (n, npanels)."""
+        return self._tensions(self.panel_lengths(x1, x2))
+
+    def _tensions(self, lengths: np.ndarray) -> np.ndarray:
         m = self.model
-        L = np.asarray(ten_length)[..., list(self.panels)]
         upper = m.tendon_lengthspring[list(self.panels), 1]
         k = m.tendon_stiffness[list(self.panels)]
         if k.ndim > 1:
             k = k[:, 0]
-        return k * np.maximum(L - upper, 0.0)
+        return k * np.maximum(lengths - upper, 0.0)
+
+    def panel_lengths(self, x1, x2) -> np.ndarray:
+        """Panel (tendon) lengths [m] at displacements x1, x2 (shape (n, npanels)).
+
+        Every anchor lies on a line along x, on a body that only slides along x, so a panel's
+        length is the distance of its anchors' x coordinates: rest positions plus x1 for the
+        main frame's anchors and x1 - x2 for the floating frame's (the shear joint's axis is -x).
+        """
+        ends = self.panel_endpoints(x1, x2)
+        return np.linalg.norm(ends[:, :, 1] - ends[:, :, 0], axis=-1)
+
+    def panel_endpoints(self, x1, x2) -> np.ndarray:
+        """World positions of each panel's two anchors, shape (n, npanels, 2, 3) [m]."""
+        m = self.model
+        x1 = np.atleast_1d(np.asarray(x1, dtype=float))
+        x2 = np.atleast_1d(np.asarray(x2, dtype=float))
+        d = mujoco.MjData(m)
+        mujoco.mj_kinematics(m, d)
+        floating = m.body("floating_frame").id
+        out = np.empty((len(x1), len(self.panels), 2, 3))
+        for j, t in enumerate(self.panels):
+            adr = m.tendon_adr[t]
+            for k in range(2):
+                site = m.wrap_objid[adr + k]
+                out[:, j, k, :] = d.site_xpos[site]
+                out[:, j, k, 0] += x1 - x2 if m.site_bodyid[site] == floating else x1
+        return out
 
 
 def build(params: Params, xml: str | Path = SCREEN_XML) -> ScreenModel:
@@ -167,13 +230,21 @@ def build(params: Params, xml: str | Path = SCREEN_XML) -> ScreenModel:
 
 def export_xml(params: Params, path: str | Path, scene: bool = True) -> Path:
     """Write a standalone MJCF with ``params`` applied (with floor and lights if ``scene``)."""
-    from .results import write_data_atomic
+    from .files import write_data_atomic
 
-    spec = build_spec(params, SCENE_XML if scene else SCREEN_XML)
+    spec = build_spec(params, SCREEN_SCENE_XML if scene else SCREEN_XML)
     spec.compile()
     return write_data_atomic(path, spec.to_xml())
 
 
-def exciter_control(omega: float, t) -> np.ndarray:
-    """Control of the ``exciter`` motor, w^2 sin(w t) [1/s^2]; the gear m0 r makes it a force."""
-    return omega * omega * np.sin(omega * np.asarray(t, dtype=float))
+def exciter_control(omega: float, n: int) -> np.ndarray:
+    """Control of the ``exciter`` motor over one period of ``n`` steps, held over each step [1/s^2].
+
+    The gear m0 r turns the control into the force. MuJoCo holds a control constant over a step;
+    holding the mid-step sample w^2 sin(w (k + 1/2) dt) removes the hold's half-step delay, and
+    dividing by sinc(w dt / 2) its loss of amplitude, so that the held signal's fundamental is
+    exactly w^2 sin(w t) (a zero-order hold scales the fundamental by that sinc). What remains
+    are images at N w +- w, far above the screen's modes.
+    """
+    k = np.arange(n)
+    return omega * omega * np.sin(2 * np.pi * (k + 0.5) / n) / np.sinc(1.0 / n)

@@ -15,12 +15,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from .analytic import solve_at_frequency
+from .errors import SimulationError
+from .model import panel_force
 from .params import Params
 from .progress import Progress
 from .results import Curve
-from .steady import PointResult, SimulationError, SteadyState, is_converged, measure, period_amplitudes
+from .steady import PointResult, SteadyState, march_to_steady, points_to_curve
 
-__all__ = ["NewmarkSettings", "newmark_steady", "newmark_sweep", "harmonic_state", "integrate"]
+__all__ = ["NewmarkSettings", "newmark_steady", "newmark_sweep", "harmonic_state", "branch_states", "integrate"]
 
 
 @dataclass(frozen=True)
@@ -50,6 +52,7 @@ class NewmarkSettings:
     steady: SteadyState = SteadyState()
 
     def steps_for(self, omega: float) -> int:
+        """Steps per excitation period at ``omega`` [rad/s] (a power of two)."""
         need = max(self.steps_per_period, math.ceil(2 * math.pi / omega / self.dt_max - 1e-9))
         return 1 << (need - 1).bit_length()
 
@@ -60,11 +63,6 @@ def _system(params: Params):
     C = np.diag([s.c1x, s.c2x])
     K = np.diag([s.k1x, s.k2x])
     return M, C, K, p.k3 if p.count else 0.0, p.slack
-
-
-def panel_force(x2, k3: float, e: float):
-    """Eq. (10): F_k(x2) = k3 (x2 - e) above e, k3 (x2 + e) below -e, 0 between."""
-    return k3 * (np.maximum(x2 - e, 0.0) + np.minimum(x2 + e, 0.0))
 
 
 def integrate(params: Params, omega, state, n: int, periods: int):
@@ -153,39 +151,20 @@ def newmark_steady(params: Params, omega, state0=None, settings: NewmarkSettings
         The state at the end of each lane (a whole number of periods).
     """
     settings = settings or NewmarkSettings()
-    st = settings.steady
     omega = np.asarray(omega, dtype=float)
     L = len(omega)
-    state0 = np.zeros((L, 4)) if state0 is None else np.array(state0, dtype=float).reshape(L, 4)
+    final = np.zeros((L, 4)) if state0 is None else np.array(state0, dtype=float).reshape(L, 4)
     results: list[PointResult | None] = [None] * L
-    final = state0.copy()
     counts = np.array([settings.steps_for(w) for w in omega])
     for n in np.unique(counts):
         lanes = np.nonzero(counts == n)[0]
-        state = state0[lanes]
-        amps = np.empty((len(lanes), 2, 0))
-        tails = np.empty((len(lanes), 2, 0))
-        periods = 0
-        active = np.arange(len(lanes))
-        while len(active) and periods < st.max_periods:
-            chunk = min(st.chunk_periods, st.max_periods - periods)
-            x, state[active] = integrate(params, omega[lanes[active]], state[active], int(n), chunk)
-            periods += chunk
-            new_amps = np.full((len(lanes), 2, chunk), np.nan)
-            new_amps[active] = period_amplitudes(x, int(n))
-            amps = np.concatenate([amps, new_amps], axis=2)
-            new_tails = np.full((len(lanes), 2, x.shape[2]), np.nan)
-            new_tails[active] = x
-            tails = np.concatenate([tails, new_tails], axis=2)[:, :, -st.measure_periods * int(n):]
-            still = []
-            for k in active:
-                done = is_converged(amps[k], st)
-                if done or periods >= st.max_periods:
-                    results[lanes[k]] = measure(tails[k], int(n), omega[lanes[k]], periods, done, st)
-                    final[lanes[k]] = state[k]
-                else:
-                    still.append(k)
-            active = np.array(still, dtype=int)
+
+        def advance(active, periods, lanes=lanes, n=int(n)):
+            x, final[lanes[active]] = integrate(params, omega[lanes[active]], final[lanes[active]], n, periods)
+            return x
+
+        for k, r in zip(lanes, march_to_steady(advance, omega[lanes], int(n), settings.steady)):
+            results[k] = r
     return results, final
 
 
@@ -229,9 +208,7 @@ def _sweep_rounds(params, grid, settings):
 
 def newmark_sweep(params: Params, omega, directions=("up", "down"), settings: NewmarkSettings | None = None,
                   progress: bool = False) -> list[Curve]:
-    """Up and down stepped-sine sweeps with Newmark-beta (same contract as the engine sweeps)."""
-    from .engine import points_to_curve
-
+    """Up and down stepped-sine sweeps with Newmark-beta (same contract as the MuJoCo sweeps)."""
     settings = settings or NewmarkSettings()
     grid = np.sort(np.asarray(omega, dtype=float))
     bar = Progress(total=len(grid) * len(directions), label="newmark sweep", enabled=progress)

@@ -115,6 +115,22 @@ class Params:
     screen: ScreenParams = ScreenParams()
     panels: PanelParams = PanelParams()
 
+    @classmethod
+    def preset(cls, name: str = "paper") -> "Params":
+        """A named parameter set of :data:`PRESETS`, e.g. ``Params.preset("paper")`` (Table 2)."""
+        if name not in PRESETS:
+            raise ParamError(f"unknown preset '{name}'{_suggest(name, PRESETS)}; allowed: {', '.join(PRESETS)}")
+        return PRESETS[name]
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> "Params":
+        """Parameters from a TOML file on top of the paper's preset (see :func:`load`)."""
+        return load(path)
+
+    def to_toml(self) -> str:
+        """The parameters as TOML that :func:`load` reads back."""
+        return to_toml(self)
+
     def replace(self, **changes: Any) -> "Params":
         """Return a copy with dotted keys changed, e.g. ``replace(**{"panels.slack": 0.012})``.
 

@@ -27,10 +27,11 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from .model import ScreenModel, build
-from .results import Curve, SweepResult, Trace, write_atomic
+from .files import write_atomic
+from .model import ScreenModel, build, exciter_force
+from .results import Curve, SweepResult, Trace
 
-__all__ = ["log_sweep", "log_simulation", "screen_geometry", "panel_endpoints"]
+__all__ = ["log_sweep", "log_simulation", "screen_geometry"]
 
 SIM_TIME = "sim_time"
 OMEGA_TIMELINE = "omega_mrad_s"
@@ -78,29 +79,6 @@ def screen_geometry(rec: rr.RecordingStream, screen: ScreenModel) -> None:
                 fill_mode="solid"), static=True)
 
 
-def panel_endpoints(screen: ScreenModel, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
-    """World positions of each panel's two anchors, shape (n, npanels, 2, 3) [m].
-
-    The anchors sit on bodies that only slide along x: main-frame anchors move by x1, floating
-    ones by x1 - x2 (the shear joint's axis is -x), so their positions are the rest positions
-    plus those shifts.
-    """
-    m = screen.model
-    d = mujoco.MjData(m)
-    mujoco.mj_kinematics(m, d)
-    floating = m.body("floating_frame").id
-    out = np.empty((len(x1), len(screen.panels), 2, 3))
-    for j, t in enumerate(screen.panels):
-        adr = m.tendon_adr[t]
-        for k in range(2):
-            site = m.wrap_objid[adr + k]
-            rest = d.site_xpos[site]
-            shift = x1 - x2 if m.site_bodyid[site] == floating else x1
-            out[:, j, k, :] = rest
-            out[:, j, k, 0] += shift
-    return out
-
-
 def _tension_colors(force: np.ndarray, scale: float) -> np.ndarray:
     frac = np.clip(force / max(scale, 1e-9), 0.0, 1.0)[..., None]
     hot = np.array([255, 210, 40, 255]) * (1 - frac) + np.array([220, 30, 20, 255]) * frac
@@ -127,12 +105,9 @@ def _log_motion(rec, screen: ScreenModel, time, x1, x2, exciter_force, extra=Non
         translation=np.c_[-x2, np.zeros(n), np.zeros(n)]))
     total = np.zeros(n)
     if screen.panels:
-        ends = panel_endpoints(screen, x1, x2)
+        ends = screen.panel_endpoints(x1, x2)
         length = np.linalg.norm(ends[:, :, 1] - ends[:, :, 0], axis=-1)
-        upper = m.tendon_lengthspring[list(screen.panels), 1]
-        k = np.asarray(m.tendon_stiffness)[list(screen.panels)]
-        k = k[:, 0] if k.ndim > 1 else k
-        force = k * np.maximum(length - upper, 0.0)
+        force = screen.panel_forces_at(x1, x2)
         total = force.sum(axis=1)
         colors = _tension_colors(force, float(force.max()))
         # A panel is a thin capsule from one anchor to the other (both on a line along x), so
@@ -253,7 +228,7 @@ def log_sweep(result: SweepResult, path: str | Path) -> Path:
         _log_curves(rec, result)
         if motion is not None:
             tr = _thin(motion.trace, per_period=24)
-            force = result.params.screen.unbalance * tr.omega**2 * np.sin(_phase(tr))
+            force = exciter_force(result.params, tr.omega, _phase(tr) / tr.omega)
             _log_motion(rec, screen, tr.time, tr.x1, tr.x2, force, extra={"omega_rad_s": tr.omega},
                         sweep_index=_sweep_index(tr, motion.omega))
 
@@ -299,7 +274,7 @@ def _phase(tr) -> np.ndarray:
 
 
 def log_simulation(series, path: str | Path) -> Path:
-    """Write a recording of one run at a fixed frequency (:func:`vffs_mj.engine.simulate`)."""
+    """Write a recording of one run at a fixed frequency (a :class:`~vffs_mj.results.TimeSeries`)."""
 
     def fill(rec):
         screen_geometry(rec, series.screen)

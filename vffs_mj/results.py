@@ -1,19 +1,27 @@
-"""Amplitude-frequency results: curves of several methods, written as CSV, plotted, summarised."""
+"""Result objects: amplitude-frequency curves of several methods and single time series.
+
+They hold arrays in SI units and present themselves: ``to_csv(path)`` (millimetres and Hz only in
+the file's columns, the unit in each name), ``plot(ax=None)`` that draws into the caller's axes or
+a new figure and returns it, and ``to_pandas()`` where pandas is installed. Nothing is written
+unless asked.
+"""
 
 from __future__ import annotations
 
-import csv
-import io
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .files import write_table
 from .params import Params
 
-__all__ = ["Trace", "Curve", "SweepResult", "CSV_COLUMNS", "write_atomic", "write_data_atomic",
-           "write_curves_csv", "prepare_dir", "prepare_file", "format_value"]
+if TYPE_CHECKING:  # annotations only
+    from .model import ScreenModel
+
+__all__ = ["Trace", "Curve", "SweepResult", "TimeSeries", "CSV_COLUMNS", "TIME_SERIES_COLUMNS",
+           "curve_rows", "write_curves_csv", "to_pandas"]
 
 CSV_COLUMNS = (
     "method",
@@ -36,66 +44,24 @@ behind the exciter force). ``branch`` (analytic only) is ``stable`` or ``unstabl
 and ``periods`` (time marching only) say whether the steady-state test passed and after how many
 excitation periods."""
 
-
-def write_atomic(path: str | Path, write) -> Path:
-    """Call ``write(tmp_path)`` and move the result onto ``path`` only if it succeeded."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.part")
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
+TIME_SERIES_COLUMNS = ("time_s", "x1_mm", "x2_mm", "panel_force_N", "exciter_force_N", "v1_mm_s", "v2_mm_s")
+"""First columns of ``simulation.csv``; one ``panelN_N`` column per panel follows.
+``panel_force_N`` is the sum of the panels' tensions (never negative: a panel only pulls)."""
 
 
-def prepare_dir(path: str | Path, option: str = "--out") -> Path:
-    """Create the output folder ``path`` if needed and check that it can be written.
-
-    Called before a long computation, so that a bad ``--out`` fails at once with one line.
+def to_pandas(columns, rows):
+    """A pandas DataFrame of ``rows`` (mappings) with ``columns``; pandas is optional.
 
     Raises
     ------
-    ParamError
-        If ``path`` is a file, cannot be created, or is not writable.
+    ImportError
+        With a one-line hint when pandas is not installed.
     """
-    from .params import ParamError
-
-    path = Path(path)
-    if path.exists() and not path.is_dir():
-        raise ParamError(f"{option} '{path}': is a file, not a folder")
     try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ParamError(f"{option} '{path}': cannot create the folder: {exc.strerror}") from None
-    if not os.access(path, os.W_OK | os.X_OK):
-        raise ParamError(f"{option} '{path}': the folder is not writable")
-    return path
-
-
-def prepare_file(path: str | Path, option: str) -> Path:
-    """Check that the file ``path`` can be written (its folder is created if needed)."""
-    from .params import ParamError
-
-    path = Path(path)
-    if path.is_dir():
-        raise ParamError(f"{option} '{path}': is a folder, not a file")
-    prepare_dir(path.parent, option=f"{option} folder")
-    return path
-
-
-def write_data_atomic(path: str | Path, data: str | bytes) -> Path:
-    """Write text or bytes to ``path`` atomically (see :func:`write_atomic`)."""
-
-    def write(tmp):
-        if isinstance(data, bytes):
-            Path(tmp).write_bytes(data)
-        else:
-            Path(tmp).write_text(data, encoding="utf-8")
-
-    return write_atomic(path, write)
+        import pandas as pd
+    except ImportError:
+        raise ImportError("to_pandas() needs pandas, which vffs-mj does not install: pip install pandas") from None
+    return pd.DataFrame([{c: r.get(c) for c in columns} for r in rows], columns=list(columns))
 
 
 @dataclass(frozen=True)
@@ -162,6 +128,7 @@ class Curve:
 
     @property
     def label(self) -> str:
+        """``method`` or ``method direction``, as in legends and tables."""
         return self.method if not self.direction else f"{self.method} {self.direction}"
 
     def peaks(self) -> dict[str, float]:
@@ -175,104 +142,32 @@ class Curve:
         }
 
     def rows(self):
-        n = len(self.omega)
-
-        def opt(arr, i, fmt):
-            return "" if arr is None or not np.isfinite(arr[i]) else fmt(arr[i])
-
-        for i in range(n):
-            yield {
-                "method": self.method,
-                "direction": self.direction,
-                "omega_rad_s": f"{self.omega[i]:.6f}",
-                "freq_hz": f"{self.omega[i] / (2 * np.pi):.6f}",
-                "B1_mm": f"{self.B1[i] * 1e3:.6g}",
-                "B2_mm": f"{self.B2[i] * 1e3:.6g}",
-                "beta1_rad": opt(self.beta1, i, lambda v: f"{v:.6f}"),
-                "beta2_rad": opt(self.beta2, i, lambda v: f"{v:.6f}"),
-                "B1_h1_mm": opt(self.B1_h1, i, lambda v: f"{v * 1e3:.6g}"),
-                "B2_h1_mm": opt(self.B2_h1, i, lambda v: f"{v * 1e3:.6g}"),
-                "branch": "" if self.stable is None else ("stable" if self.stable[i] else "unstable"),
-                "converged": "" if self.converged is None else str(bool(self.converged[i])).lower(),
-                "periods": "" if self.periods is None else str(int(self.periods[i])),
-            }
+        """The curve's rows of ``sweep.csv`` (:data:`CSV_COLUMNS`), as formatted strings."""
+        return curve_rows(self)
 
 
-@dataclass(frozen=True)
-class SweepResult:
-    """The curves of one screen, from one or several methods."""
+def curve_rows(c: Curve):
+    """Rows of :data:`CSV_COLUMNS` for one curve, in millimetres and Hz, formatted as text."""
 
-    params: Params
-    curves: tuple[Curve, ...] = field(default_factory=tuple)
+    def opt(arr, i, fmt):
+        return "" if arr is None or not np.isfinite(arr[i]) else fmt(arr[i])
 
-    def curve(self, method: str, direction: str = "") -> Curve | None:
-        for c in self.curves:
-            if c.method == method and c.direction == direction:
-                return c
-        return None
-
-    def to_csv(self, path: str | Path, extra: dict[str, str] | None = None) -> Path:
-        """Write every curve's rows to ``path`` (columns :data:`CSV_COLUMNS` plus ``extra``)."""
-        return write_curves_csv(path, [(dict(extra or {}), self)])
-
-    def peak_table(self) -> str:
-        """A short text table of the peaks of B1 and B2 of every curve."""
-        out = io.StringIO()
-        out.write(f"{'curve':<16} {'B1 peak [mm]':>12} {'at [rad/s]':>10} {'B2 peak [mm]':>12} {'at [rad/s]':>10}\n")
-        for c in self.curves:
-            p = c.peaks()
-            out.write(
-                f"{c.label:<16} {p['B1_peak'] * 1e3:12.3f} {p['B1_peak_omega']:10.2f}"
-                f" {p['B2_peak'] * 1e3:12.3f} {p['B2_peak_omega']:10.2f}\n"
-            )
-        return out.getvalue()
-
-    def plot(self, path: str | Path, title: str | None = None) -> Path:
-        """Fig. 11 style: (a) B1 and (b) B2 against w, the slack length marked on (b)."""
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, axes = plt.subplots(2, 1, figsize=(7.5, 7.5), sharex=True, constrained_layout=True)
-        styles = {
-            ("mujoco", "up"): dict(marker="^", ls="none", ms=4, color="tab:blue", mfc="none"),
-            ("mujoco", "down"): dict(marker="v", ls="none", ms=4, color="tab:orange", mfc="none"),
-            ("newmark", "up"): dict(marker="+", ls="none", ms=5, color="tab:green"),
-            ("newmark", "down"): dict(marker="x", ls="none", ms=4, color="tab:red"),
+    for i in range(len(c.omega)):
+        yield {
+            "method": c.method,
+            "direction": c.direction,
+            "omega_rad_s": f"{c.omega[i]:.6f}",
+            "freq_hz": f"{c.omega[i] / (2 * np.pi):.6f}",
+            "B1_mm": f"{c.B1[i] * 1e3:.6g}",
+            "B2_mm": f"{c.B2[i] * 1e3:.6g}",
+            "beta1_rad": opt(c.beta1, i, lambda v: f"{v:.6f}"),
+            "beta2_rad": opt(c.beta2, i, lambda v: f"{v:.6f}"),
+            "B1_h1_mm": opt(c.B1_h1, i, lambda v: f"{v * 1e3:.6g}"),
+            "B2_h1_mm": opt(c.B2_h1, i, lambda v: f"{v * 1e3:.6g}"),
+            "branch": "" if c.stable is None else ("stable" if c.stable[i] else "unstable"),
+            "converged": "" if c.converged is None else str(bool(c.converged[i])).lower(),
+            "periods": "" if c.periods is None else str(int(c.periods[i])),
         }
-        for ax, key, name in ((axes[0], "B1", "$B_1$"), (axes[1], "B2", "$B_2$")):
-            for c in self.curves:
-                y = getattr(c, key) * 1e3
-                if c.method == "analytic":
-                    plot_branches(ax, c, key, color="k", lw=1.4, label="analytic (eq. 17-19)")
-                else:
-                    style = styles.get((c.method, c.direction), dict(marker="o", ls="none", ms=3))
-                    ax.plot(c.omega, y, label=c.label, **style)
-                    if c.converged is not None and not np.all(c.converged):
-                        bad = ~c.converged
-                        ax.plot(c.omega[bad], y[bad], "s", ms=7, mfc="none", color="red",
-                                label=f"{c.label}: not converged")
-            ax.set_ylabel(f"{name} [mm]")
-            ax.grid(True, alpha=0.3)
-        e = self.params.panels.slack
-        if self.params.panels.count and e > 0:
-            axes[1].axhline(e * 1e3, color="tab:purple", ls=":", lw=1.2, label=f"slack e = {e * 1e3:g} mm")
-        axes[0].set_title("(a) main frame" if title is None else f"{title}\n(a) main frame")
-        axes[1].set_title("(b) relative displacement of the two frames")
-        axes[1].set_xlabel("excitation frequency $\\omega$ [rad/s]")
-        for ax in axes:
-            handles, labels = ax.get_legend_handles_labels()
-            uniq = dict(zip(labels, handles))
-            ax.legend(uniq.values(), uniq.keys(), fontsize=8, loc="upper left")
-
-        def write(tmp):
-            fig.savefig(tmp, dpi=130, format="png")
-
-        try:
-            return write_atomic(path, write)
-        finally:
-            plt.close(fig)
 
 
 def write_curves_csv(path: str | Path, parts) -> Path:
@@ -282,38 +177,143 @@ def write_curves_csv(path: str | Path, parts) -> Path:
     """
     parts = list(parts)
     extra_names = list(parts[0][0]) if parts else []
-
-    def write(tmp):
-        with open(tmp, "w", newline="", encoding="utf-8") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(CSV_COLUMNS) + extra_names)
-            w.writeheader()
-            for extra, result in parts:
-                for c in result.curves:
-                    for row in c.rows():
-                        w.writerow({**row, **extra})
-
-    return write_atomic(path, write)
+    rows = ({**row, **extra} for extra, result in parts for c in result.curves for row in c.rows())
+    return write_table(path, list(CSV_COLUMNS) + extra_names, rows)
 
 
-def format_value(v) -> str:
-    """A table cell: booleans as true/false, floats to 6 significant digits, NaN as empty."""
-    if isinstance(v, (bool, np.bool_)):
-        return str(bool(v)).lower()
-    if isinstance(v, (float, np.floating)):
-        return "" if not np.isfinite(v) else f"{v:.6g}"
-    return str(v)
+@dataclass(frozen=True)
+class SweepResult:
+    """The amplitude-frequency curves of one screen, from one or several methods.
+
+    Attributes
+    ----------
+    params : Params
+        The screen the curves belong to.
+    curves : tuple of Curve
+        The analytic curve and one curve per time-marching method and sweep direction.
+    """
+
+    params: Params
+    curves: tuple[Curve, ...] = field(default_factory=tuple)
+
+    def curve(self, method: str, direction: str = "") -> Curve | None:
+        """The curve of ``method`` (and ``direction`` for time marching), or None."""
+        for c in self.curves:
+            if c.method == method and c.direction == direction:
+                return c
+        return None
+
+    def rows(self) -> list[dict]:
+        """Every curve's rows of ``sweep.csv``."""
+        return [row for c in self.curves for row in c.rows()]
+
+    def to_csv(self, path: str | Path, extra: dict[str, str] | None = None) -> Path:
+        """Write every curve's rows to ``path`` (columns :data:`CSV_COLUMNS` plus ``extra``)."""
+        return write_curves_csv(path, [(dict(extra or {}), self)])
+
+    def to_pandas(self):
+        """The rows of ``sweep.csv`` as a pandas DataFrame (needs pandas)."""
+        return to_pandas(CSV_COLUMNS, self.rows())
+
+    def peak_table(self) -> str:
+        """A short text table of the peaks of B1 and B2 of every curve."""
+        lines = [f"{'curve':<16} {'B1 peak [mm]':>12} {'at [rad/s]':>10} {'B2 peak [mm]':>12} {'at [rad/s]':>10}"]
+        for c in self.curves:
+            p = c.peaks()
+            lines.append(f"{c.label:<16} {p['B1_peak'] * 1e3:12.3f} {p['B1_peak_omega']:10.2f}"
+                         f" {p['B2_peak'] * 1e3:12.3f} {p['B2_peak_omega']:10.2f}")
+        return "\n".join(lines) + "\n"
+
+    def plot(self, ax=None, title: str | None = None):
+        """Fig. 11 style: (a) B1 and (b) B2 against w, the slack length marked on (b).
+
+        Parameters
+        ----------
+        ax : sequence of two matplotlib Axes, optional
+            Where to draw (B1, B2); a new figure when omitted.
+        title : str, optional
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from .plotting import plot_sweep
+
+        return plot_sweep(self, axes=ax, title=title)
 
 
-def plot_branches(ax, curve: Curve, key: str, **style) -> None:
-    """Plot ``curve.B1`` or ``B2`` [mm] of an analytic curve: stable branches solid, the unstable
-    one dashed (joined to its neighbours so the curve has no gaps)."""
-    y = getattr(curve, key) * 1e3
-    stable = curve.stable if curve.stable is not None else np.ones(len(y), bool)
-    line = ax.plot(curve.omega, np.where(stable, y, np.nan), **style)[0]
-    if not stable.all():
-        near = stable.copy()
-        near[1:] &= stable[:-1]
-        near[:-1] &= stable[1:]
-        dashed = {**style, "ls": "--", "color": line.get_color(), "lw": style.get("lw", 1.2) * 0.8,
-                  "label": f"{style['label']}, unstable branch" if style.get("label") else None}
-        ax.plot(curve.omega, np.where(~near, y, np.nan), **dashed)
+@dataclass(frozen=True)
+class TimeSeries:
+    """One run of the screen at a fixed frequency, sampled after every step.
+
+    Attributes
+    ----------
+    time : ndarray
+        [s] since the start of the run.
+    x1, x2, v1, v2 : ndarray
+        Displacements [m] and velocities [m/s] of the main frame and of the relative motion.
+    panel_forces : ndarray, shape (n, npanels)
+        Tension of each panel [N].
+    exciter_force : ndarray
+        m0 r w^2 sin(w t) [N].
+    omega : float
+        Excitation frequency [rad/s].
+    screen : ScreenModel
+        The compiled model it ran on (panel names, parameters).
+    """
+
+    time: np.ndarray
+    x1: np.ndarray
+    x2: np.ndarray
+    v1: np.ndarray
+    v2: np.ndarray
+    panel_forces: np.ndarray
+    exciter_force: np.ndarray
+    omega: float
+    screen: "ScreenModel" = field(repr=False)
+
+    @property
+    def params(self) -> Params:
+        return self.screen.params
+
+    @property
+    def panel_names(self) -> list[str]:
+        m = self.screen.model
+        return [m.tendon(t).name for t in self.screen.panels]
+
+    @property
+    def total_panel_force(self) -> np.ndarray:
+        """Sum of the panels' tensions [N] (``panel_force_N``)."""
+        if self.panel_forces.size:
+            return self.panel_forces.sum(axis=1)
+        return np.zeros(len(self.time))
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        return (*TIME_SERIES_COLUMNS, *(f"{n}_N" for n in self.panel_names))
+
+    def table(self) -> np.ndarray:
+        """The columns of ``simulation.csv`` as one array (rows: samples), in its units."""
+        return np.column_stack([self.time, self.x1 * 1e3, self.x2 * 1e3, self.total_panel_force,
+                                self.exciter_force, self.v1 * 1e3, self.v2 * 1e3, self.panel_forces])
+
+    def rows(self):
+        for row in self.table():
+            yield dict(zip(self.columns, (f"{v:.9g}" for v in row)))
+
+    def to_csv(self, path: str | Path) -> Path:
+        """``time_s,x1_mm,x2_mm,panel_force_N,exciter_force_N,v1_mm_s,v2_mm_s,panel1_N,...``."""
+        return write_table(path, self.columns, self.rows())
+
+    def to_pandas(self):
+        """The columns of ``simulation.csv`` as a pandas DataFrame (needs pandas)."""
+        return to_pandas(self.columns, [dict(zip(self.columns, r)) for r in self.table()])
+
+    def plot(self, ax=None):
+        """Displacements, the panels' total force and the exciter force against time.
+
+        Returns the matplotlib Figure (``ax``: three Axes to draw into, optional).
+        """
+        from .plotting import plot_time_series
+
+        return plot_time_series(self, axes=ax)

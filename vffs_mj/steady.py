@@ -1,9 +1,10 @@
-"""Steady-state detection for time marching: per-period amplitudes, convergence, first harmonics.
+"""The steady state of time marching: the march-to-steady loop, convergence, amplitudes, curves.
 
-The engine (:mod:`vffs_mj.engine`) and Newmark-beta (:mod:`vffs_mj.newmark`) sweeps share this
-contract: a point is integrated in whole excitation periods of N samples each, and it has reached
-its steady state when the amplitude of every period differs from the previous one by less than
-``tol`` (relative) for ``window`` periods in a row.
+The MuJoCo (:mod:`vffs_mj.mujoco_engine`) and Newmark-beta (:mod:`vffs_mj.newmark`) sweeps share
+this contract and this loop (:func:`march_to_steady`); each brings only its own stepping. A point
+is integrated in whole excitation periods of N samples each, and it has reached its steady state
+when the amplitude of every period differs from the previous one by less than ``tol`` (relative)
+for ``window`` periods in a row.
 """
 
 from __future__ import annotations
@@ -13,10 +14,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import SimulationError
+from .results import Curve, Trace
 
 __all__ = [
     "SteadyState",
     "SimulationError",
+    "march_to_steady",
+    "points_to_curve",
+    "sweep_trace",
     "period_amplitudes",
     "is_converged",
     "first_harmonic",
@@ -176,3 +181,88 @@ def measure(x: np.ndarray, n: int, omega: float, periods: int, converged: bool, 
     h1, lag = first_harmonic(tail, n, offset=offset)
     return PointResult(omega=float(omega), amplitude=amp, h1=h1, lag=lag, converged=converged,
                        periods=periods, steps=periods * n, trace=tail, dt=2 * np.pi / omega / n)
+
+
+def march_to_steady(advance, omega, n: int, settings: SteadyState, offset: float = 1.0) -> list[PointResult]:
+    """Integrate every lane in chunks of whole periods until it is steady or reaches the cap.
+
+    Parameters
+    ----------
+    advance : callable
+        ``advance(active, periods) -> x``: advances the lanes ``active`` (indices into ``omega``)
+        by ``periods`` excitation periods and returns their displacements after each step,
+        shape ``(len(active), 2, periods * n)`` (rows x1, x2). The integrator keeps the states.
+    omega : array_like
+        Frequency of each lane [rad/s].
+    n : int
+        Steps (samples) per period, the same for every lane.
+    settings : SteadyState
+    offset : float
+        Position of the samples within their step, see :func:`first_harmonic`.
+
+    Returns
+    -------
+    list of PointResult
+        One per lane, in the order of ``omega``. A lane drops out of the integration as soon as
+        it passes :func:`is_converged`; lanes at ``max_periods`` are returned unconverged.
+    """
+    st = settings
+    omega = np.atleast_1d(np.asarray(omega, dtype=float))
+    lanes = len(omega)
+    keep = st.measure_periods * n
+    amps: list[np.ndarray] = [np.empty((2, 0)) for _ in range(lanes)]
+    tails: list[np.ndarray] = [np.empty((2, 0)) for _ in range(lanes)]
+    results: list[PointResult | None] = [None] * lanes
+    active = np.arange(lanes)
+    periods = 0
+    while len(active):
+        chunk = min(st.chunk_periods, st.max_periods - periods)
+        x = advance(active, chunk)
+        periods += chunk
+        still = []
+        for j, k in enumerate(active):
+            tails[k] = np.concatenate([tails[k], x[j]], axis=1)[:, -keep:]
+            amps[k] = np.concatenate([amps[k], period_amplitudes(x[j], n)], axis=1)
+            done = is_converged(amps[k], st)
+            if done or periods >= st.max_periods:
+                results[k] = measure(tails[k], n, omega[k], periods, done, st, offset=offset)
+            else:
+                still.append(k)
+        active = np.array(still, dtype=int)
+    return results
+
+
+def sweep_trace(points: list[PointResult]) -> Trace:
+    """The measured periods of each point, in sweep order, on the sweep's own clock."""
+    times, omegas, xs = [], [], []
+    clock = 0.0
+    for p in points:
+        clock += p.steps * p.dt
+        m = p.trace.shape[1]
+        times.append(clock - p.dt * np.arange(m - 1, -1, -1))
+        omegas.append(np.full(m, p.omega))
+        xs.append(p.trace)
+    x = np.concatenate(xs, axis=1)
+    return Trace(time=np.concatenate(times), omega=np.concatenate(omegas), x1=x[0], x2=x[1])
+
+
+def points_to_curve(points: list[PointResult], direction: str, method: str) -> Curve:
+    """A sweep's points (in sweep order) as a :class:`~vffs_mj.results.Curve` of ``method``."""
+
+    def col(f):
+        return np.array([f(p) for p in points])
+
+    return Curve(
+        method=method,
+        direction=direction,
+        omega=col(lambda p: p.omega),
+        B1=col(lambda p: p.amplitude[0]),
+        B2=col(lambda p: p.amplitude[1]),
+        beta1=col(lambda p: p.lag[0]),
+        beta2=col(lambda p: p.lag[1]),
+        B1_h1=col(lambda p: p.h1[0]),
+        B2_h1=col(lambda p: p.h1[1]),
+        converged=col(lambda p: p.converged),
+        periods=col(lambda p: p.periods),
+        trace=sweep_trace(points),
+    )

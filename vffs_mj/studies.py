@@ -2,19 +2,19 @@
 
 from __future__ import annotations
 
-import csv
 import io
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
 from .analytic import amplitude_curve, solve_at_frequency
-from .compare import compare
+from .comparison import compare
+from .errors import ParamError
+from .files import format_value, save_figure, write_table
+from .frequency_sweep import sweep as run_sweep
 from .params import Params
-from .results import SweepResult, format_value, plot_branches, write_atomic, write_curves_csv
-from .sweep import run as run_sweep
+from .results import SweepResult, write_curves_csv
 
 __all__ = ["STUDIES", "StudyResult", "check_study", "run_study", "nonlinearity", "classical", "stiffness", "slack",
            "jump_frequency", "PAPER_SLACK_PEAKS"]
@@ -40,6 +40,7 @@ class StudyResult:
     ----------
     name : str
         ``nonlinearity``, ``classical``, ``stiffness`` or ``slack``.
+    title : str
     parts : tuple of (dict, SweepResult)
         The curves of each case with the columns that tell the cases apart (the varied parameter).
     table : tuple of dict
@@ -48,6 +49,10 @@ class StudyResult:
         Column order of the table.
     notes : tuple of str
         Lines printed under the table.
+    legend_key : str
+        The column of ``parts`` that labels each case in the figure's legend.
+    compares_with_paper : bool
+        Whether the paper's published numbers apply (the rest of the screen is the paper's).
     """
 
     name: str
@@ -55,8 +60,18 @@ class StudyResult:
     parts: tuple
     table: tuple
     columns: tuple
-    figure: Callable = field(repr=False)
     notes: tuple = ()
+    legend_key: str = ""
+    compares_with_paper: bool = True
+
+    def legend(self, extra: dict) -> str:
+        """Legend text of one case of ``parts``."""
+        value = extra.get(self.legend_key, "")
+        if self.legend_key == "k3_pct_of_k2x":
+            return f"k3 = {value} % of k2x"
+        if self.legend_key == "slack_m":
+            return f"e = {value * 1e3:g} mm"
+        return f"{self.legend_key} = {value}"
 
     def table_text(self) -> str:
         out = io.StringIO()
@@ -74,45 +89,33 @@ class StudyResult:
             lines.append("| " + " | ".join(format_value(row.get(c, "")) for c in self.columns) + " |")
         return "\n".join(lines) + "\n"
 
+    def plot(self, ax=None):
+        """The study's figure (in the paper's style); returns the matplotlib Figure."""
+        from .plotting import plot_study
+
+        return plot_study(self, axes=ax)
+
+    def to_csv(self, path: str | Path) -> Path:
+        """The curves of every case (the columns of ``sweep.csv`` plus the varied parameter)."""
+        return write_curves_csv(path, self.parts)
+
     def write(self, out: str | Path) -> list[Path]:
         """``NAME.csv`` (curves), ``NAME_table.csv`` and ``NAME.png`` in ``out``."""
+        import matplotlib.pyplot as plt
+
         out = Path(out)
-
-        def write_table(tmp):
-            with open(tmp, "w", newline="", encoding="utf-8") as fh:
-                w = csv.DictWriter(fh, fieldnames=list(self.columns))
-                w.writeheader()
-                for row in self.table:
-                    w.writerow({c: format_value(row.get(c, "")) for c in self.columns})
-
-        return [
-            write_curves_csv(out / f"{self.name}.csv", self.parts),
-            write_atomic(out / f"{self.name}_table.csv", write_table),
-            self.figure(out / f"{self.name}.png"),
-        ]
+        fig = self.plot()
+        try:
+            png = save_figure(fig, out / f"{self.name}.png")
+        finally:
+            plt.close(fig)
+        return [self.to_csv(out / f"{self.name}.csv"),
+                write_table(out / f"{self.name}_table.csv", self.columns, self.table), png]
 
 
 def _grid(lo: float, hi: float, step: float, quick: bool) -> np.ndarray:
     step = step * (4 if quick else 1)
     return np.linspace(lo, hi, int(round((hi - lo) / step)) + 1)
-
-
-def _save_figure(fig, path) -> Path:
-    import matplotlib.pyplot as plt
-
-    try:
-        return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
-    finally:
-        plt.close(fig)
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def jump_frequency(curve) -> float:
@@ -187,32 +190,12 @@ def nonlinearity(base: Params, quick: bool = False, progress: bool = False) -> S
                "max_B2_diff_all_omega_rad_s", "multivalued_from_rad_s",
                "multivalued_to_rad_s", "jump_up_sweep_rad_s", "jump_down_sweep_rad_s")
 
-    def figure(path):
-        plt = _plt()
-        fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), sharex=True, constrained_layout=True)
-        for col, (extra, result) in enumerate(parts):
-            for row, key in enumerate(("B1", "B2")):
-                ax = axes[row, col]
-                plot_branches(ax, result.curve("analytic"), key, color="k", lw=1.3, label="analytic (EL)")
-                for method, d, m, color in (("mujoco", "up", "^", "tab:blue"), ("mujoco", "down", "v", "tab:orange"),
-                                            ("newmark", "up", "+", "tab:green"), ("newmark", "down", "x", "tab:red")):
-                    c = result.curve(method, d)
-                    ax.plot(c.omega, getattr(c, key) * 1e3, m, ms=4, mfc="none", color=color, label=c.label)
-                ax.set_ylabel(f"${key[0]}_{key[1]}$ [mm]")
-                ax.grid(True, alpha=0.3)
-            axes[0, col].set_title(f"({'ab'[col]}) {extra['case']} nonlinearity: e = 30 mm, "
-                                   f"k3 = {extra['k3_N_per_m']:.0e} N/m")
-            axes[1, col].axhline(30, color="tab:purple", ls=":", lw=1, label="slack e")
-            axes[1, col].set_xlabel("excitation frequency $\\omega$ [rad/s]")
-        axes[0, 0].legend(fontsize=8)
-        return _save_figure(fig, path)
-
     notes = ("max_B*_diff_pct: time marching minus the nearest analytic solution, over the points where the "
              "analytic curve is single-valued and both sweep directions agree; ..._multivalued_pct: inside the "
              "analytic multi-valued range; ..._all_pct: every point of both sweeps, including those on an upper "
              "branch that time marching holds beyond the analytic fold.",)
     return StudyResult("nonlinearity", "Fig. 9: analytic vs time marching", tuple(parts), tuple(rows), columns,
-                       figure, notes)
+                       notes)
 
 
 def _both_band(up, down) -> tuple[float, float]:
@@ -254,37 +237,11 @@ def classical(base: Params, quick: bool = False, progress: bool = False) -> Stud
     columns = ("omega_rad_s", "B1_proposed_mm", "B1_classical_mm", "B2_proposed_mm", "B2_classical_mm",
                "B2_classical_excess_pct")
 
-    def figure(path):
-        plt = _plt()
-        fig, axes = plt.subplots(3, 1, figsize=(7.5, 9), sharex=True, constrained_layout=True)
-        for ax, key in zip(axes[:2], ("B1", "B2")):
-            plot_branches(ax, res_class.curve("analytic"), key, color="tab:gray", lw=1.4, label="classical model (eq. 20)")
-            plot_branches(ax, res_prop.curve("analytic"), key, color="k", lw=1.4, label="proposed model (EL)")
-            c = res_prop.curve("mujoco", "up")
-            ax.plot(c.omega, getattr(c, key) * 1e3, "^", ms=3, mfc="none", color="tab:blue",
-                    markevery=max(1, len(c.omega) // 60), label="proposed, MuJoCo up-sweep")
-            ax.set_ylabel(f"${key[0]}_{key[1]}$ [mm]")
-            ax.grid(True, alpha=0.3)
-            ax.legend(fontsize=8, loc="upper left")
-        axes[1].axhline(base.panels.slack * 1e3, color="tab:purple", ls=":", lw=1)
-        axes[1].plot([80.8], [6.44], "r*", ms=10, label="paper: 6.44 mm at 80.8 rad/s")
-        axes[1].legend(fontsize=8, loc="upper left")
-        ca, pa = res_class.curve("analytic"), res_prop.curve("analytic")
-        w = np.linspace(1.0, 98.6, 500)
-        bc = np.interp(w, ca.omega, ca.B2)
-        bp = np.interp(w, pa.omega, pa.B2)
-        axes[2].plot(w, 100 * (bc - bp) / bp, "k-")
-        axes[2].set_ylabel("classical - proposed [%] of $B_2$")
-        axes[2].set_xlabel("excitation frequency $\\omega$ [rad/s]")
-        axes[2].grid(True, alpha=0.3)
-        axes[0].set_title("Fig. 11-12: classical vs proposed model over the measured range")
-        return _save_figure(fig, path)
-
-    return StudyResult("classical", "Fig. 11-12: classical vs proposed", parts, tuple(rows), columns, figure, notes)
+    return StudyResult("classical", "Fig. 11-12: classical vs proposed", parts, tuple(rows), columns, notes)
 
 
-def _peak_rows(cases, value_of, second_from: float = 50.0):
-    parts, rows, curves = [], [], []
+def _peak_rows(cases, second_from: float = 50.0):
+    parts, rows = [], []
     for extra, params in cases:
         curve = amplitude_curve(params)
         second = curve.in_range(second_from, np.inf)
@@ -294,29 +251,7 @@ def _peak_rows(cases, value_of, second_from: float = 50.0):
                      "multivalued": second.multivalued_range is not None})
         c = curve.in_range(0.0, 200.0).as_curve()
         parts.append((extra, SweepResult(params=params, curves=(c,))))
-        curves.append((value_of(extra), c))
-    return parts, rows, curves
-
-
-def _peaks_figure(curves, legend_fmt, slack_m, title):
-    def figure(path):
-        plt = _plt()
-        fig, axes = plt.subplots(2, 1, figsize=(7.5, 7.5), sharex=True, constrained_layout=True)
-        for value, c in curves:
-            line_label = legend_fmt(value)
-            for ax, key in zip(axes, ("B1", "B2")):
-                plot_branches(ax, c, key, lw=1.3, label=line_label)
-        if slack_m is not None:
-            axes[1].axhline(slack_m * 1e3, color="tab:purple", ls=":", lw=1, label=f"e = {slack_m * 1e3:g} mm")
-        for ax, key in zip(axes, ("$B_1$", "$B_2$")):
-            ax.set_ylabel(f"{key} [mm]")
-            ax.grid(True, alpha=0.3)
-            ax.legend(fontsize=8, loc="upper left")
-        axes[0].set_title(title)
-        axes[1].set_xlabel("excitation frequency $\\omega$ [rad/s]")
-        return _save_figure(fig, path)
-
-    return figure
+    return parts, rows
 
 
 def stiffness(base: Params, quick: bool = False, progress: bool = False) -> StudyResult:
@@ -327,13 +262,12 @@ def stiffness(base: Params, quick: bool = False, progress: bool = False) -> Stud
         k3 = pct / 100 * k2x
         extra = {"k3_pct_of_k2x": pct, "k3_N_per_m": k3, "slack_m": 0.006}
         cases.append((extra, base.replace(**{"panels.slack": 0.006, "panels.k3": k3})))
-    parts, rows, curves = _peak_rows(cases, lambda x: x["k3_pct_of_k2x"])
+    parts, rows = _peak_rows(cases)
     columns = ("k3_pct_of_k2x", "k3_N_per_m", "slack_m", "B1_peak_mm", "B1_peak_omega_rad_s", "B2_peak_mm",
                "B2_peak_omega_rad_s", "multivalued")
-    figure = _peaks_figure(curves, lambda v: f"k3 = {v} % of k2x", 0.006,
-                           "Fig. 13: panel stiffness (e = 6 mm), equivalent linearization")
     notes = ("Peaks of the second resonance (w > 50 rad/s) on the analytic curve, all branches.",)
-    return StudyResult("stiffness", "Fig. 13: panel stiffness", tuple(parts), tuple(rows), columns, figure, notes)
+    return StudyResult("stiffness", "Fig. 13: panel stiffness", tuple(parts), tuple(rows), columns, notes,
+                       legend_key="k3_pct_of_k2x")
 
 
 def slack(base: Params, quick: bool = False, progress: bool = False) -> StudyResult:
@@ -342,7 +276,7 @@ def slack(base: Params, quick: bool = False, progress: bool = False) -> StudyRes
     for e_mm in (6, 12, 18, 24):
         extra = {"slack_m": e_mm / 1000, "k3_N_per_m": 484000.0}
         cases.append((extra, base.replace(**{"panels.slack": e_mm / 1000, "panels.k3": 484000.0})))
-    parts, rows, curves = _peak_rows(cases, lambda x: x["slack_m"])
+    parts, rows = _peak_rows(cases)
     for row in rows:
         w_p, b1_p, b2_p = PAPER_SLACK_PEAKS[round(row["slack_m"], 6)]
         row.update({
@@ -354,10 +288,9 @@ def slack(base: Params, quick: bool = False, progress: bool = False) -> StudyRes
     columns = ("slack_m", "k3_N_per_m", "B1_peak_mm", "B1_peak_omega_rad_s", "B2_peak_mm", "B2_peak_omega_rad_s",
                "paper_B1_peak_mm", "paper_B1_peak_omega_rad_s", "paper_B2_peak_mm", "diff_B1_peak_pct",
                "diff_B1_peak_omega_pct", "diff_B2_peak_pct")
-    figure = _peaks_figure(curves, lambda v: f"e = {v * 1e3:g} mm", None,
-                           "Fig. 14: slack length (k3 = 484,000 N/m), equivalent linearization")
     notes = ("Paper: Section IV.B.2 (NOTES.md: the listed frequencies are where B1 peaks).",)
-    return StudyResult("slack", "Fig. 14: slack length", tuple(parts), tuple(rows), columns, figure, notes)
+    return StudyResult("slack", "Fig. 14: slack length", tuple(parts), tuple(rows), columns, notes,
+                       legend_key="slack_m")
 
 
 _FUNCS = {"nonlinearity": nonlinearity, "classical": classical, "stiffness": stiffness, "slack": slack}
@@ -365,8 +298,6 @@ _FUNCS = {"nonlinearity": nonlinearity, "classical": classical, "stiffness": sti
 
 def check_study(name: str, base: Params) -> None:
     """Raise :class:`ParamError` unless ``name`` is a study that can run on ``base``."""
-    from .params import ParamError
-
     if name not in _FUNCS:
         import difflib
 

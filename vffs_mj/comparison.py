@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .analytic import solve_at_frequency
-from .results import SweepResult, format_value, plot_branches, write_atomic
+from .files import write_table
+from .results import SweepResult, to_pandas
 
 __all__ = ["Comparison", "compare", "COMPARE_COLUMNS"]
 
@@ -41,14 +41,8 @@ class Comparison:
     rows: tuple[dict, ...]
 
     def to_csv(self, path: str | Path) -> Path:
-        def write(tmp):
-            with open(tmp, "w", newline="", encoding="utf-8") as fh:
-                w = csv.DictWriter(fh, fieldnames=list(COMPARE_COLUMNS))
-                w.writeheader()
-                for r in self.rows:
-                    w.writerow({k: format_value(r[k]) for k in COMPARE_COLUMNS})
-
-        return write_atomic(path, write)
+        """Write ``compare.csv`` (:data:`COMPARE_COLUMNS`)."""
+        return write_table(path, COMPARE_COLUMNS, self.rows)
 
     def largest(self, method: str | None = None, multivalued: bool = False, key: str = "B2_diff_pct"):
         """The row with the largest |difference| among single- (or multi-) valued points."""
@@ -73,54 +67,15 @@ class Comparison:
                     lines.append(f"{method} vs analytic: the analytic curve is single-valued over the whole grid")
         return lines
 
-    def plot(self, path: str | Path) -> Path:
-        """(a) B2 of every method with the analytic curve, (b) differences in % against w."""
-        import matplotlib
+    def plot(self, ax=None):
+        """(a) B1, (b) B2 of every method with the analytic curve, (c) differences in %; returns the figure."""
+        from .plotting import plot_comparison
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        return plot_comparison(self, axes=ax)
 
-        fig, axes = plt.subplots(3, 1, figsize=(7.5, 9.5), sharex=True, constrained_layout=True,
-                                 gridspec_kw=dict(height_ratios=[2, 2, 1.6]))
-        ana = self.result.curve("analytic")
-        markers = {"up": "^", "down": "v"}
-        colors = {"mujoco": "tab:blue", "newmark": "tab:green"}
-        for ax, key, name in ((axes[0], "B1", "$B_1$"), (axes[1], "B2", "$B_2$")):
-            plot_branches(ax, ana, key, color="k", lw=1.2, label="analytic")
-            for c in self.result.curves:
-                if c.method == "analytic":
-                    continue
-                ax.plot(c.omega, getattr(c, key) * 1e3, markers.get(c.direction, "o"), ms=3.5, mfc="none",
-                        markevery=max(1, len(c.omega) // 80),
-                        color=colors.get(c.method, "tab:gray"), alpha=0.5 if c.direction == "down" else 1.0,
-                        label=c.label)
-            ax.set_ylabel(f"{name} [mm]")
-            ax.grid(True, alpha=0.3)
-            ax.legend(fontsize=8, loc="upper left")
-        ax = axes[2]
-        for c in self.result.curves:
-            if c.method == "analytic":
-                continue
-            rows = [r for r in self.rows if r["method"] == c.method and r["direction"] == c.direction]
-            w = np.array([r["omega_rad_s"] for r in rows])
-            for key, ls in (("B1_diff_pct", ":"), ("B2_diff_pct", "-")):
-                ax.plot(w, [r[key] for r in rows], ls, lw=1, color=colors.get(c.method, "tab:gray"),
-                        alpha=0.5 if c.direction == "down" else 1.0, label=f"{c.label} {key[:2]}")
-        multi = np.array([r["omega_rad_s"] for r in self.rows if r["multivalued"]])
-        if len(multi):
-            for a in axes:
-                a.axvspan(multi.min(), multi.max(), color="tab:red", alpha=0.08, lw=0)
-        ax.axhline(0, color="k", lw=0.6)
-        ax.set_ylabel("difference [%]")
-        ax.set_xlabel("excitation frequency $\\omega$ [rad/s]")
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, ncol=2, loc="upper left")
-        axes[0].set_title("time marching against the equivalent linearization (shaded: multi-valued)")
-
-        try:
-            return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=130, format="png"))
-        finally:
-            plt.close(fig)
+    def to_pandas(self):
+        """The rows of ``compare.csv`` as a pandas DataFrame (needs pandas)."""
+        return to_pandas(COMPARE_COLUMNS, self.rows)
 
 
 def compare(result: SweepResult) -> Comparison:

@@ -1,4 +1,4 @@
-"""A flip-flow screen panel in MuJoCo: the chain model of mjcf/panel, prescribed end motion, end force."""
+"""One flip-flow screen panel in MuJoCo: the chain model of mjcf/panel, prescribed end motion, end force."""
 
 from __future__ import annotations
 
@@ -9,25 +9,26 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from vffs_mj import kinematics, material, spectral
-from vffs_mj.results import write_data_atomic
+from ..files import write_table
+from ..model import MJCF_DIR
+from . import kinematics, material, spectral
 
 __all__ = [
     "PANEL_XML",
-    "SCENE_XML",
+    "PANEL_SCENE_XML",
     "Panel",
     "Drive",
     "PanelRun",
-    "build_spec",
-    "build_model",
+    "build_panel_spec",
+    "build_panel_model",
     "initial_qpos",
-    "simulate",
+    "simulate_panel",
     "fit_stiffness",
 ]
 
-PANEL_XML = Path(__file__).resolve().parent.parent / "mjcf" / "panel" / "panel.xml"
+PANEL_XML = MJCF_DIR / "panel" / "panel.xml"
 """The panel model (mechanism only)."""
-SCENE_XML = PANEL_XML.with_name("scene.xml")
+PANEL_SCENE_XML = PANEL_XML.with_name("scene.xml")
 """The panel model with floor, light and cameras."""
 
 _XML_LINKS = 16  # number of links written out in panel.xml
@@ -206,18 +207,11 @@ class PanelRun:
         """PSD at the fundamental and its harmonics [N^2/Hz] (see :func:`spectral.harmonic_psd`)."""
         return spectral.harmonic_psd(self.spectrum(), self.drive.freq_hz, orders)
 
-    def to_csv(self, path) -> None:
+    def to_csv(self, path) -> Path:
         """Write ``time_s,x2_mm,force_N`` atomically."""
-        rows = np.column_stack([self.time, self.x2 * 1e3, self.force])
-        write_data_atomic(path, _csv_text("time_s,x2_mm,force_N", rows, ("%.6f", "%.6f", "%.6f")))
-
-
-def _csv_text(header, rows, fmt) -> str:
-    lines = [header]
-    for r in rows:
-        lines.append(",".join(f % v for f, v in zip(fmt, r)))
-    return "\n".join(lines) + "\n"
-
+        rows = ({"time_s": f"{t:.6f}", "x2_mm": f"{x * 1e3:.6f}", "force_N": f"{f:.6f}"}
+                for t, x, f in zip(self.time, self.x2, self.force))
+        return write_table(path, ("time_s", "x2_mm", "force_N"), rows)
 
 
 def _remesh(spec: mujoco.MjSpec, n: int) -> None:
@@ -248,7 +242,7 @@ def _remesh(spec: mujoco.MjSpec, n: int) -> None:
     weld.solimp = [0.9999, 0.9999, 0.001, 0.5, 2.0]
 
 
-def build_spec(panel: Panel, slack: float) -> mujoco.MjSpec:
+def build_panel_spec(panel: Panel, slack: float) -> mujoco.MjSpec:
     """Load panel.xml and apply ``panel`` and the slack length ``slack`` [m] through MjSpec.
 
     Every stiffness, damping, mass and length of the chain is recomputed from the parameters
@@ -291,9 +285,9 @@ def build_spec(panel: Panel, slack: float) -> mujoco.MjSpec:
     return spec
 
 
-def build_model(panel: Panel, slack: float) -> mujoco.MjModel:
-    """Compiled model of ``panel`` at slack length ``slack`` [m] (see :func:`build_spec`)."""
-    return build_spec(panel, slack).compile()
+def build_panel_model(panel: Panel, slack: float) -> mujoco.MjModel:
+    """Compiled model of ``panel`` at slack length ``slack`` [m] (see :func:`build_panel_spec`)."""
+    return build_panel_spec(panel, slack).compile()
 
 
 def _buckled_nodes(length: float, span: float, n: int) -> np.ndarray:
@@ -361,7 +355,7 @@ def _prescribed(t, drive: Drive, ramp: float):
     return x, v, acc
 
 
-def simulate(panel: Panel, drive: Drive, duration: float = 10.24, transient: float = 2.0,
+def simulate_panel(panel: Panel, drive: Drive, duration: float = 10.24, transient: float = 2.0,
              ramp: float = 0.5, fs_hz: float = spectral.FS_HZ) -> PanelRun:
     """Simulate the panel under the prescribed motion and sample the fixed-end force.
 
@@ -395,7 +389,7 @@ def simulate(panel: Panel, drive: Drive, duration: float = 10.24, transient: flo
     """
     if transient < ramp:
         raise ValueError(f"transient {transient} s must cover the ramp {ramp} s")
-    model = build_model(panel, drive.slack)
+    model = build_panel_model(panel, drive.slack)
     data = mujoco.MjData(model)
     data.qpos[:] = initial_qpos(model, panel, drive.slack)
     per = 1.0 / (fs_hz * model.opt.timestep)

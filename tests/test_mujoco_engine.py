@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from vffs_mj.analytic import amplitude_curve, solve_at_frequency
-from vffs_mj.engine import EngineSettings, Stepper, engine_sweep
+from vffs_mj.mujoco_engine import MujocoSettings as EngineSettings, Stepper, mujoco_sweep as engine_sweep
 from vffs_mj.model import build
-from vffs_mj.steady import SimulationError
+from vffs_mj.errors import SimulationError
 
-from reference import scipy_steady
+from vffs_mj.reference import scipy_steady
 
 GRID = np.linspace(2.0, 150.0, 75)
 

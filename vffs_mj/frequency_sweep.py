@@ -1,24 +1,26 @@
-"""Frequency sweeps: run the requested methods over a grid and write the table and the plot."""
+"""Frequency sweeps: the amplitude-frequency curves of one screen by one or several methods."""
 
 from __future__ import annotations
-
-from pathlib import Path
 
 import numpy as np
 
 from .analytic import amplitude_curve
-from .params import ParamError, Params
+from .errors import ParamError
+from .params import Params
 from .results import Curve, SweepResult
 
-__all__ = ["METHODS", "comparison_of", "MIN_TIME_MARCHING_OMEGA", "check_time_marching_frequency", "run", "analytic_curve",
-           "write_outputs", "summary_lines"]
+__all__ = ["METHODS", "DEFAULT_OMEGA", "MIN_TIME_MARCHING_OMEGA", "check_time_marching_frequency", "sweep",
+           "analytic_curve", "comparison_of"]
 
 METHODS = ("analytic", "mujoco", "newmark")
+"""The methods of :func:`sweep` (``all`` runs every one)."""
 
+DEFAULT_OMEGA = (1.0, 150.0, 300)
+"""The default grid: 300 frequencies from 1 to 150 rad/s inclusive (``--omega 1:150:300``)."""
 
 MIN_TIME_MARCHING_OMEGA = 0.5
 """Lowest frequency the time-marching methods accept [rad/s]: a period there is 12.6 s, 3000
-engine steps, and a stepped point needs at least six of them."""
+MuJoCo steps, and a stepped point needs at least six of them."""
 
 
 def check_time_marching_frequency(omega_min: float) -> None:
@@ -41,18 +43,35 @@ def analytic_curve(params: Params, omega) -> Curve:
     return curve.in_range(float(omega.min()), float(omega.max())).as_curve()
 
 
-def run(params: Params, omega, method: str = "analytic", direction: str = "both",
-        progress: bool = False) -> SweepResult:
+def sweep(params: Params, omega=None, method: str = "analytic", direction: str = "both",
+          progress: bool = False) -> SweepResult:
     """Amplitude-frequency curves of ``params`` on the grid ``omega`` [rad/s].
 
     Parameters
     ----------
+    params : Params
+        The screen (e.g. ``Params.preset("paper")``).
+    omega : array_like, optional
+        Frequencies [rad/s]; default :data:`DEFAULT_OMEGA`, 300 points from 1 to 150 rad/s.
     method : {"analytic", "mujoco", "newmark", "all"}
+        The equivalent linearization (every branch), stepped-sine sweeps of the MuJoCo model or
+        of Newmark-beta, or all three.
     direction : {"up", "down", "both"}
         Sweep directions of the time-marching methods.
     progress : bool
         Show a progress bar on stderr (only when stderr is a terminal).
+
+    Returns
+    -------
+    SweepResult
+        ``.plot()``, ``.to_csv(path)``, ``.to_pandas()``, ``.curve(method, direction)``.
     """
+    if omega is None:
+        lo, hi, n = DEFAULT_OMEGA
+        omega = np.linspace(lo, hi, n)
+    omega = np.atleast_1d(np.asarray(omega, dtype=float))
+    if omega.size == 0 or not np.all(np.isfinite(omega)) or np.any(omega <= 0):
+        raise ParamError("omega: the frequencies must be finite and > 0 [rad/s]")
     methods = METHODS if method == "all" else (method,)
     for m in methods:
         if m not in METHODS:
@@ -67,9 +86,9 @@ def run(params: Params, omega, method: str = "analytic", direction: str = "both"
         if m == "analytic":
             curves.append(analytic_curve(params, omega))
         elif m == "mujoco":
-            from .engine import engine_sweep
+            from .mujoco_engine import mujoco_sweep
 
-            curves.extend(engine_sweep(params, omega, directions, progress=progress))
+            curves.extend(mujoco_sweep(params, omega, directions, progress=progress))
         elif m == "newmark":
             from .newmark import newmark_sweep
 
@@ -78,44 +97,9 @@ def run(params: Params, omega, method: str = "analytic", direction: str = "both"
 
 
 def comparison_of(result: SweepResult):
-    """The engine-vs-analytic :class:`~vffs_mj.compare.Comparison`, or None without both kinds of curve."""
+    """The engine-vs-analytic :class:`~vffs_mj.comparison.Comparison`, or None without both kinds of curve."""
     if result.curve("analytic") is None or all(c.method == "analytic" for c in result.curves):
         return None
-    from .compare import compare
+    from .comparison import compare
 
     return compare(result)
-
-
-def write_outputs(result: SweepResult, out: str | Path, rrd: str | Path | None = None,
-                  comparison=None) -> list[Path]:
-    """Write ``sweep.csv`` and ``sweep.png`` (and ``compare.*`` with engine and analytic) to ``out``.
-
-    ``comparison`` is :func:`comparison_of` ``(result)``, computed here if not given.
-    """
-    out = Path(out)
-    written = [result.to_csv(out / "sweep.csv"), result.plot(out / "sweep.png")]
-    comparison = comparison if comparison is not None else comparison_of(result)
-    if comparison is not None:
-        written.append(comparison.to_csv(out / "compare.csv"))
-        written.append(comparison.plot(out / "compare.png"))
-    else:
-        # A comparison left from an earlier run would no longer match sweep.csv.
-        for stale in (out / "compare.csv", out / "compare.png"):
-            stale.unlink(missing_ok=True)
-    if rrd is not None:
-        from .recording import log_sweep
-
-        written.append(log_sweep(result, rrd))
-    return written
-
-
-def summary_lines(result: SweepResult, comparison=None) -> list[str]:
-    """Extra lines for the terminal: unconverged points, and the comparison's largest differences."""
-    lines = []
-    for c in result.curves:
-        if c.converged is not None and not np.all(c.converged):
-            bad = c.omega[~c.converged]
-            lines.append(f"{c.label}: {len(bad)} point(s) not converged at the cap, e.g. w = {bad[0]:.2f} rad/s")
-    if comparison is not None:
-        lines.extend(comparison.summary_lines())
-    return lines

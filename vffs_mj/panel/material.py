@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from vffs_mj.params import ParamError
+from ..errors import ParamError
 
 __all__ = [
     "PSI",

@@ -1,4 +1,4 @@
-"""Stepped-sine sweeps of the MuJoCo screen model, stepped in C with ``mujoco.rollout``."""
+"""The ``mujoco`` method: stepped-sine sweeps and single runs of the MuJoCo screen model (``mujoco.rollout``)."""
 
 from __future__ import annotations
 
@@ -11,21 +11,21 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from .model import ScreenModel, build
+from .errors import SimulationError
+from .model import ScreenModel, build, exciter_control, exciter_force
 from .params import Params
 from .progress import Progress
-from .results import Curve, Trace
-from .steady import PointResult, SimulationError, SteadyState, is_converged, measure, period_amplitudes
+from .results import Curve, TimeSeries
+from .steady import PointResult, SteadyState, march_to_steady, points_to_curve
 
 __all__ = [
+    "MujocoSettings",
     "EngineSettings",
     "Stepper",
+    "mujoco_sweep",
     "engine_sweep",
     "sweep_direction",
-    "points_to_curve",
-    "sweep_trace",
     "simulate",
-    "TimeSeries",
 ]
 
 _INTEGRATORS = {
@@ -37,8 +37,8 @@ _INTEGRATORS = {
 
 
 @dataclass(frozen=True)
-class EngineSettings:
-    """How the engine integrates a point.
+class MujocoSettings:
+    """How the MuJoCo method integrates a point.
 
     Parameters
     ----------
@@ -67,20 +67,24 @@ class EngineSettings:
     steady: SteadyState = SteadyState()
 
     def steps_for(self, omega: float) -> int:
+        """Steps per excitation period at ``omega`` [rad/s]."""
         period = 2 * math.pi / omega
         return max(self.steps_per_period, math.ceil(period / self.dt_max - 1e-9))
+
+
+EngineSettings = MujocoSettings
+"""Former name of :class:`MujocoSettings`."""
 
 
 class Stepper:
     """One MjModel/MjData pair that integrates whole periods with ``mujoco.rollout``.
 
-    The exciter's control is held constant over each step at w^2 sin(w (k + 1/2) dt) / sinc(w dt/2):
-    the mid-step sample removes the hold's half-step delay and the sinc factor its loss of
-    amplitude, so the held force has exactly the right first harmonic; what remains are images at
-    N w +- w, far above the screen's modes.
+    The exciter's control is :func:`~vffs_mj.model.exciter_control`: held constant over each step
+    at w^2 sin(w (k + 1/2) dt) / sinc(w dt/2), so that the held force has exactly the right first
+    harmonic.
     """
 
-    def __init__(self, screen: ScreenModel, settings: EngineSettings):
+    def __init__(self, screen: ScreenModel, settings: MujocoSettings):
         self.screen = screen
         self.settings = settings
         self.model = copy.copy(screen.model)
@@ -101,11 +105,7 @@ class Stepper:
         """Integrate ``periods`` periods of ``n`` steps from ``state``; returns the states."""
         nstep = n * periods
         self.model.opt.timestep = 2 * math.pi / omega / n
-        k = np.arange(n)
-        # Mid-step samples, held over each step; dividing by sinc(w dt / 2) makes the held
-        # signal's fundamental exactly w^2 sin(w t) (a zero-order hold scales it by that factor).
-        ctrl_period = omega * omega * np.sin(2 * math.pi * (k + 0.5) / n) / np.sinc(1.0 / n)
-        control = np.tile(ctrl_period, periods).reshape(1, nstep, 1)
+        control = np.tile(exciter_control(omega, n), periods).reshape(1, nstep, 1)
         out = np.empty((1, nstep, self.nstate))
         init = state.reshape(1, -1).copy()
         init[0, 0] = 0.0
@@ -123,24 +123,16 @@ class Stepper:
 
     def steady_point(self, state: np.ndarray, omega: float) -> tuple[PointResult, np.ndarray]:
         """Run one frequency until steady (or the cap); returns the result and the final state."""
-        st = self.settings.steady
         n = self.settings.steps_for(omega)
-        amps = np.empty((2, 0))
-        tail = np.empty((2, 0))
-        periods = 0
-        converged = False
-        while periods < st.max_periods:
-            chunk = min(st.chunk_periods, st.max_periods - periods)
-            states = self.run(state, omega, n, chunk)
-            state = states[-1]
-            x = states[:, self.iq].T
-            tail = np.concatenate([tail, x], axis=1)[:, -st.measure_periods * n:]
-            amps = np.concatenate([amps, period_amplitudes(x, n)], axis=1)
-            periods += chunk
-            if is_converged(amps, st):
-                converged = True
-                break
-        return measure(tail, n, omega, periods, converged, st), state
+        box = [state]
+
+        def advance(active, periods):
+            states = self.run(box[0], omega, n, periods)
+            box[0] = states[-1]
+            return states[:, self.iq].T[None]
+
+        (result,) = march_to_steady(advance, [omega], n, self.settings.steady)
+        return result, box[0]
 
 
 def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | None = None) -> list[PointResult]:
@@ -155,44 +147,7 @@ def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | No
     return out
 
 
-def sweep_trace(points: list[PointResult]) -> Trace:
-    """The measured periods of each point, in sweep order, on the sweep's own clock."""
-    times, omegas, xs = [], [], []
-    clock = 0.0
-    for p in points:
-        clock += p.steps * p.dt
-        m = p.trace.shape[1]
-        times.append(clock - p.dt * np.arange(m - 1, -1, -1))
-        omegas.append(np.full(m, p.omega))
-        xs.append(p.trace)
-    x = np.concatenate(xs, axis=1)
-    return Trace(time=np.concatenate(times), omega=np.concatenate(omegas), x1=x[0], x2=x[1])
-
-
-def points_to_curve(points: list[PointResult], direction: str, method: str = "mujoco") -> Curve:
-    """A sweep's points (in sweep order) as a :class:`~vffs_mj.results.Curve`."""
-    pts = points
-
-    def col(f):
-        return np.array([f(p) for p in pts])
-
-    return Curve(
-        method=method,
-        direction=direction,
-        omega=col(lambda p: p.omega),
-        B1=col(lambda p: p.amplitude[0]),
-        B2=col(lambda p: p.amplitude[1]),
-        beta1=col(lambda p: p.lag[0]),
-        beta2=col(lambda p: p.lag[1]),
-        B1_h1=col(lambda p: p.h1[0]),
-        B2_h1=col(lambda p: p.h1[1]),
-        converged=col(lambda p: p.converged),
-        periods=col(lambda p: p.periods),
-        trace=sweep_trace(pts),
-    )
-
-
-def engine_sweep(params: Params, omega, directions=("up", "down"), settings: EngineSettings | None = None,
+def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: MujocoSettings | None = None,
                  progress: bool = False) -> list[Curve]:
     """Stepped-sine sweeps of the MuJoCo model, the directions run concurrently (one thread each).
 
@@ -211,7 +166,7 @@ def engine_sweep(params: Params, omega, directions=("up", "down"), settings: Eng
     list of Curve
         One per direction, rows in sweep order; ``B1``/``B2`` are half peak-to-peak.
     """
-    settings = settings or EngineSettings()
+    settings = settings or MujocoSettings()
     screen = build(params)
     grid = np.sort(np.asarray(omega, dtype=float))
     bar = Progress(total=len(grid) * len(directions), label="mujoco sweep", enabled=progress)
@@ -233,44 +188,34 @@ def engine_sweep(params: Params, omega, directions=("up", "down"), settings: Eng
     bar.close()
     if errors:
         raise errors[0]
-    return [points_to_curve(results[d], d) for d in directions]
+    return [points_to_curve(results[d], d, method="mujoco") for d in directions]
 
 
-@dataclass(frozen=True)
-class TimeSeries:
-    """One run at a fixed frequency, sampled after every step.
-
-    Attributes
-    ----------
-    time : ndarray
-        [s] since the start of the run.
-    x1, x2, v1, v2 : ndarray
-        Displacements [m] and velocities [m/s] of the main frame and of the relative motion.
-    panel_forces : ndarray, shape (n, npanels)
-        Tension of each panel [N].
-    exciter_force : ndarray
-        m0 r w^2 sin(w t) [N].
-    """
-
-    time: np.ndarray
-    x1: np.ndarray
-    x2: np.ndarray
-    v1: np.ndarray
-    v2: np.ndarray
-    panel_forces: np.ndarray  # (n, npanels) [N]
-    exciter_force: np.ndarray
-    omega: float
-    screen: ScreenModel
+engine_sweep = mujoco_sweep
+"""Former name of :func:`mujoco_sweep`."""
 
 
 def simulate(params: Params, omega: float, duration: float, from_rest: bool = True,
-             settings: EngineSettings | None = None) -> TimeSeries:
+             settings: MujocoSettings | None = None) -> TimeSeries:
     """Integrate the MuJoCo model at one frequency for ``duration`` seconds.
 
-    With ``from_rest`` False the run starts from the steady state found by a stepped point at
-    ``omega`` (the branch reached from rest), otherwise from rest.
+    Parameters
+    ----------
+    params : Params
+    omega : float
+        Excitation frequency [rad/s].
+    duration : float
+        Simulated time [s] (whole periods are integrated, the samples up to ``duration`` kept).
+    from_rest : bool
+        Start from rest; with False, start from the steady state found by a stepped point at
+        ``omega`` from rest (the branch reached from rest).
+    settings : MujocoSettings, optional
+
+    Returns
+    -------
+    TimeSeries
     """
-    settings = settings or EngineSettings()
+    settings = settings or MujocoSettings()
     screen = build(params)
     stepper = Stepper(screen, settings)
     state = stepper.rest_state()
@@ -283,18 +228,13 @@ def simulate(params: Params, omega: float, duration: float, from_rest: bool = Tr
     nkeep = min(len(states), max(1, int(round(duration / dt))))
     states = states[:nkeep]
     t = dt * np.arange(1, nkeep + 1)
-    m = screen.model
-    d = mujoco.MjData(m)
-    lengths = np.empty((nkeep, m.ntendon))
-    for i in range(nkeep):
-        # Tendon lengths from the positions (the rollout returns states only).
-        d.qpos[:] = states[i, 1:1 + m.nq]
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_tendon(m, d)
-        lengths[i] = d.ten_length
-    forces = screen.panel_forces(lengths) if m.ntendon else np.zeros((nkeep, 0))
+    x1, x2 = states[:, stepper.iq[0]], states[:, stepper.iq[1]]
+    # The rollout returns states only; the panels' lengths follow from x1 and x2.
+    if screen.panels:
+        forces = screen.panel_forces_at(x1, x2)
+    else:
+        forces = np.zeros((nkeep, 0))
     # The force at the sample times; the integrator holds it at its mid-step value in between.
-    exciter = params.screen.unbalance * omega * omega * np.sin(omega * t)
-    return TimeSeries(time=t, x1=states[:, stepper.iq[0]], x2=states[:, stepper.iq[1]],
-                      v1=states[:, stepper.iv[0]], v2=states[:, stepper.iv[1]],
-                      panel_forces=forces, exciter_force=exciter, omega=omega, screen=screen)
+    return TimeSeries(time=t, x1=x1, x2=x2, v1=states[:, stepper.iv[0]], v2=states[:, stepper.iv[1]],
+                      panel_forces=forces, exciter_force=exciter_force(params, omega, t), omega=omega,
+                      screen=screen)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from vffs_mj.analytic import solve_at_frequency
-from vffs_mj.compare import compare
+from vffs_mj.comparison import compare
 from vffs_mj.results import Curve, SweepResult
 
 

@@ -1,0 +1,62 @@
+"""The ``vffs`` command line: a thin layer that parses, calls the library, and writes files.
+
+Every user mistake ends in one line ``vffs: error: ...`` and exit status 2; a failed simulation
+in ``vffs: simulation failed: ...`` and status 1; Ctrl-C in status 130.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+from .. import __version__
+from ..errors import ParamError, SimulationError
+from . import panel, screen
+from .options import Parser
+
+__all__ = ["main", "main_entry", "build_parser"]
+
+
+def build_parser() -> Parser:
+    """The argument parser of ``vffs`` and all its commands."""
+    parser = Parser(
+        prog="vffs",
+        description="Dynamics of vibrating flip-flow screens: analytic solution (equivalent "
+        "linearization), MuJoCo model, time marching, and screen-panel studies.",
+    )
+    parser.add_argument("--version", action="version", version=f"vffs-mj {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    screen.register(sub)
+    panel.register(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Run ``vffs``; returns the exit status (2 for a user's mistake)."""
+    # The command line only writes image files: matplotlib's non-interactive back end.
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except ParamError as exc:
+        print(f"vffs: error: {exc}", file=sys.stderr)
+        return 2
+    except SimulationError as exc:
+        print(f"vffs: simulation failed: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:
+        where = f" '{exc.filename}'" if exc.filename else ""
+        print(f"vffs: error: cannot write or read{where}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("vffs: interrupted", file=sys.stderr)
+        return 130
+
+
+def main_entry() -> None:
+    """Console-script entry point."""
+    sys.exit(main())

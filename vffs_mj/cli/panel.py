@@ -1,0 +1,95 @@
+"""The panel's commands: ``vffs material`` and ``vffs panel spectrum|stiffness`` (Section II)."""
+
+from __future__ import annotations
+
+import math
+
+from ..panel import material
+from ..panel.spectral import FS_HZ, NPERSEG
+from ..panel.studies import peak_table, spectrum_study, stiffness_study
+from .options import one_number, parse_list, prepare_dir
+
+__all__ = ["register", "MIN_DURATION_S"]
+
+MIN_DURATION_S = NPERSEG / FS_HZ
+"""Shortest record: one Welch window of 4096 samples at 2000 Hz, 2.048 s."""
+
+
+def _common_sim_args(args):
+    # At least four periods in the shortest record (2.048 s) for the force plot: f >= 2 Hz.
+    freq = one_number(args.freq_hz, "--freq-hz", 2.0, 100.0)
+    dur = one_number(args.duration_s, "--duration-s", MIN_DURATION_S, 3600.0)
+    tr = one_number(args.transient_s, "--transient-s", 0.5, 600.0)
+    return 2 * math.pi * freq, dur, tr
+
+
+def _cmd_material(args) -> int:
+    h = one_number(args.shore, "--shore", *material.SHORE_A_RANGE)
+    print(material.from_shore(h).describe())
+    return 0
+
+
+def _cmd_spectrum(args) -> int:
+    slacks = parse_list(args.slack_mm, "--slack-mm", -100.0, 100.0)
+    amps = parse_list(args.amplitude_mm, "--amplitude-mm", 0.0, 50.0, open_lo=True)
+    omega, dur, tr = _common_sim_args(args)
+    out = prepare_dir(args.out)
+    study = spectrum_study([e * 1e-3 for e in slacks], [a * 1e-3 for a in amps], omega, dur, tr,
+                           progress=not args.quiet)
+    study.write(out)
+    print(peak_table(study.rows))
+    if not args.quiet:
+        print(f"wrote {out / 'panel_peaks.csv'} and panel_spectrum.png")
+    return 0
+
+
+def _cmd_stiffness(args) -> int:
+    omega, dur, tr = _common_sim_args(args)
+    out = prepare_dir(args.out)
+    study = stiffness_study(omega, dur, tr)
+    study.write(out)
+    print(f"stiffness: {study.stiffness:.0f} N/m")
+    return 0
+
+
+def _add_sim_options(p) -> None:
+    p.add_argument("--freq-hz", default="12", help="excitation frequency [Hz] (default 12)")
+    p.add_argument("--duration-s", default="10.24",
+                   help="steady-state record kept [s], at least 2.048 (one 4096-sample Welch "
+                        "window at 2000 Hz); default 10.24 (9 windows)")
+    p.add_argument("--transient-s", default="2.0",
+                   help="simulated time discarded first [s], at least 0.5 (the amplitude ramp)")
+    p.add_argument("--out", required=True, help="output folder (created if missing)")
+
+
+def register(sub) -> None:
+    """Add ``material`` and ``panel`` to the ``vffs`` sub-commands."""
+    p = sub.add_parser(
+        "material", help="polyurethane constants from Shore A hardness (eq. 1-4)",
+        description="Young's modulus (eq. 3), shear modulus and Mooney-Rivlin C10, C01 (eq. 2, 4) "
+                    "of a polyurethane of given Shore A hardness (30-100).")
+    p.add_argument("--shore", required=True, help="Shore A hardness, 30-100 (Table 1: 89)")
+    p.set_defaults(func=_cmd_material)
+
+    p = sub.add_parser(
+        "panel", help="MuJoCo model of one screen panel: force spectra and stiffness (Fig. 4-6)",
+        description="Simulate one polyurethane screen panel (mjcf/panel) between a fixed and a "
+                    "moving beam and analyse the force at the fixed end.")
+    panel_sub = p.add_subparsers(dest="panel_command", metavar="spectrum|stiffness", required=True)
+    s = panel_sub.add_parser(
+        "spectrum", help="force time series and Welch PSD for slack/amplitude cases (Fig. 4, 5)",
+        description="Run every combination of --slack-mm and --amplitude-mm; write force and PSD "
+                    "CSVs, panel_spectrum.png and panel_peaks.csv (PSD in N^2/Hz) into --out; print the table.")
+    s.add_argument("--slack-mm", default="-6,-3,0,3,6",
+                   help="slack lengths e [mm], comma list (negative: pre-stretched)")
+    s.add_argument("--amplitude-mm", default="6", help="relative amplitudes A2 [mm], comma list")
+    _add_sim_options(s)
+    s.add_argument("--quiet", action="store_true", help="print only the table")
+    s.set_defaults(func=_cmd_spectrum)
+    s = panel_sub.add_parser(
+        "stiffness", help="force against displacement, e = -6 mm, A2 = 6 mm (Fig. 6)",
+        description="Identify the panel's tensile stiffness as the least-squares slope of the "
+                    "fixed-end force against the moving end's displacement; prints "
+                    "'stiffness: <value> N/m' (usable as --set panels.stiffness=<value>).")
+    _add_sim_options(s)
+    s.set_defaults(func=_cmd_stiffness)

@@ -1,0 +1,218 @@
+"""The screen's commands: ``vffs sweep``, ``config``, ``export-mjcf``, ``study``, ``simulate``, ``view``."""
+
+from __future__ import annotations
+
+import math
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ParamError
+from ..frequency_sweep import check_time_marching_frequency, comparison_of, sweep
+from ..params import to_toml
+from .options import add_params_options, params_from, parse_omega, positive, prepare_dir, prepare_file, save_png
+
+__all__ = ["register", "write_sweep_outputs", "summary_lines", "MAX_SIMULATE_STEPS"]
+
+MAX_SIMULATE_STEPS = 5_000_000
+"""Most steps ``vffs simulate`` takes (the series is kept in memory: ~40 bytes a step)."""
+
+
+def write_sweep_outputs(result, out: Path, rrd=None, comparison=None) -> list[Path]:
+    """``sweep.csv``, ``sweep.png`` (and ``compare.*`` with engine and analytic curves, the recording)."""
+    written = [result.to_csv(out / "sweep.csv"), save_png(result.plot(), out / "sweep.png")]
+    if comparison is not None:
+        written.append(comparison.to_csv(out / "compare.csv"))
+        written.append(save_png(comparison.plot(), out / "compare.png"))
+    else:
+        # A comparison left from an earlier run would no longer match sweep.csv.
+        for stale in (out / "compare.csv", out / "compare.png"):
+            stale.unlink(missing_ok=True)
+    if rrd is not None:
+        from ..recording import log_sweep
+
+        written.append(log_sweep(result, rrd))
+    return written
+
+
+def summary_lines(result, comparison=None) -> list[str]:
+    """Extra lines for the terminal: unconverged points, and the comparison's largest differences."""
+    lines = []
+    for c in result.curves:
+        if c.converged is not None and not np.all(c.converged):
+            bad = c.omega[~c.converged]
+            lines.append(f"{c.label}: {len(bad)} point(s) not converged at the cap, e.g. w = {bad[0]:.2f} rad/s")
+    if comparison is not None:
+        lines.extend(comparison.summary_lines())
+    return lines
+
+
+def _cmd_sweep(args) -> int:
+    params = params_from(args)
+    omega = parse_omega(args.omega)
+    if args.method != "analytic":
+        check_time_marching_frequency(float(omega.min()))
+    if args.rrd:
+        prepare_file(args.rrd, "--rrd")
+    out = prepare_dir(args.out)
+    result = sweep(params, omega, method=args.method, direction=args.direction, progress=not args.quiet)
+    comparison = comparison_of(result)
+    written = write_sweep_outputs(result, out, rrd=args.rrd, comparison=comparison)
+    if not args.quiet:
+        print(result.peak_table(), end="")
+        for extra in summary_lines(result, comparison):
+            print(extra)
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
+def _cmd_config(args) -> int:
+    sys.stdout.write(to_toml(params_from(args)))
+    return 0
+
+
+def _cmd_export(args) -> int:
+    from ..model import export_xml
+
+    params = params_from(args)
+    prepare_file(args.output, "-o")
+    path = export_xml(params, args.output, scene=not args.mechanism_only)
+    if not args.quiet:
+        print(f"wrote {path}")
+    return 0
+
+
+def _cmd_study(args) -> int:
+    from ..studies import check_study, run_study
+
+    params = params_from(args)
+    check_study(args.name, params)
+    prepare_dir(args.out)
+    study = run_study(args.name, params, quick=args.quick, progress=not args.quiet)
+    written = study.write(args.out)
+    if not args.quiet:
+        print(f"{study.name}: {study.title}")
+        print(study.table_text(), end="")
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
+def _cmd_simulate(args) -> int:
+    from ..mujoco_engine import MujocoSettings, simulate
+
+    params = params_from(args)
+    omega = positive("--omega", "rad/s")(args.omega)
+    duration = positive("--duration", "s")(args.duration)
+    check_time_marching_frequency(omega)
+    if duration < 2 * math.pi / omega:
+        raise ParamError(f"--duration {args.duration}: shorter than one period at w = {omega:g} rad/s "
+                         f"({2 * math.pi / omega:.4g} s)")
+    steps = math.ceil(duration * omega / (2 * math.pi)) * MujocoSettings().steps_for(omega)
+    if steps > MAX_SIMULATE_STEPS:
+        raise ParamError(f"--duration {args.duration}: {steps:,} steps at w = {omega:g} rad/s, more than "
+                         f"{MAX_SIMULATE_STEPS:,}; shorten it")
+    if args.rrd:
+        prepare_file(args.rrd, "--rrd")
+    out = prepare_dir(args.out)
+    series = simulate(params, omega, duration, from_rest=args.from_rest)
+    written = [series.to_csv(out / "simulation.csv"), save_png(series.plot(), out / "simulation.png", dpi=120)]
+    if args.rrd:
+        from ..recording import log_simulation
+
+        written.append(log_simulation(series, args.rrd))
+    if not args.quiet:
+        n = len(series.time) // 2
+        print(f"w = {omega:g} rad/s: over the second half, x1 in [{series.x1[n:].min() * 1e3:.3f}, "
+              f"{series.x1[n:].max() * 1e3:.3f}] mm, x2 in [{series.x2[n:].min() * 1e3:.3f}, "
+              f"{series.x2[n:].max() * 1e3:.3f}] mm")
+        for p in written:
+            print(f"wrote {p}")
+    return 0
+
+
+def _cmd_view(args) -> int:
+    path = Path(args.file)
+    if not path.is_file():
+        raise ParamError(f"recording '{path}' does not exist")
+    exe = shutil.which("rerun")
+    cmd = [exe, str(path)] if exe else [sys.executable, "-m", "rerun", str(path)]
+    return subprocess.call(cmd)
+
+
+def register(sub) -> None:
+    """Add the screen's commands to the ``vffs`` sub-commands."""
+    from ..studies import STUDIES
+
+    p = sub.add_parser(
+        "sweep",
+        help="amplitude-frequency curves B1(w), B2(w) into DIR/sweep.csv and DIR/sweep.png",
+        description="Amplitude-frequency curves of the screen. The analytic curve is the "
+        "equivalent linearization (eq. 17-19) with every branch; the engine methods run "
+        "stepped-sine sweeps to steady state.",
+    )
+    add_params_options(p)
+    p.add_argument("--method", default="analytic", choices=["analytic", "mujoco", "newmark", "all"],
+                   help="analytic curve, time marching with MuJoCo or Newmark-beta, or all (default: analytic)")
+    p.add_argument("--direction", default="both", choices=["up", "down", "both"],
+                   help="sweep direction of the time-marching methods (default: both)")
+    p.add_argument("--omega", default="1:150:300", metavar="MIN:MAX:N",
+                   help="N frequencies from MIN to MAX inclusive [rad/s] (default: 1:150:300)")
+    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording of the sweep")
+    p.add_argument("--quiet", action="store_true", help="no table, no progress bar")
+    p.set_defaults(func=_cmd_sweep)
+
+    p = sub.add_parser("config", help="print the resolved parameters as TOML",
+                       description="Print the resolved parameters as TOML that --config reads back.")
+    add_params_options(p)
+    p.set_defaults(func=_cmd_config)
+
+    p = sub.add_parser("export-mjcf", help="write a standalone MJCF with the parameters applied",
+                       description="Write a standalone MJCF of the screen with the parameters applied; "
+                       "it opens in MuJoCo's viewer (python -m mujoco.viewer --mjcf FILE.xml).")
+    add_params_options(p)
+    p.add_argument("-o", "--output", required=True, metavar="FILE.xml", help="file to write")
+    p.add_argument("--mechanism-only", action="store_true", help="without floor, light and camera")
+    p.add_argument("--quiet", action="store_true", help="do not print the file written")
+    p.set_defaults(func=_cmd_export)
+
+    p = sub.add_parser(
+        "study",
+        help="one of the paper's studies: DIR/NAME.csv, DIR/NAME_table.csv, DIR/NAME.png",
+        description="Reproduce one of the paper's studies: nonlinearity (Fig. 9), classical "
+        "(Fig. 11-12), stiffness (Fig. 13), slack (Fig. 14). Writes the curves (the columns of "
+        "sweep.csv plus the varied parameter), the table and a figure, and prints the table.",
+    )
+    p.add_argument("name", metavar="NAME", help=f"one of: {', '.join(STUDIES)}")
+    add_params_options(p)
+    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    p.add_argument("--quick", action="store_true", help="a coarser frequency grid (for smoke tests)")
+    p.add_argument("--quiet", action="store_true", help="no table, no progress bar")
+    p.set_defaults(func=_cmd_study)
+
+    p = sub.add_parser(
+        "simulate",
+        help="run the MuJoCo model at one frequency: DIR/simulation.csv, DIR/simulation.png",
+        description="Integrate the MuJoCo model at one excitation frequency and write the time series "
+        "(time_s,x1_mm,x2_mm,panel_force_N,exciter_force_N,v1_mm_s,v2_mm_s, one column per panel; "
+        "panel_force_N is the sum of the panels' tensions).",
+    )
+    add_params_options(p)
+    p.add_argument("--omega", required=True, metavar="W", help="excitation frequency [rad/s]")
+    p.add_argument("--duration", required=True, metavar="S", help="simulated time [s]")
+    p.add_argument("--from-rest", action="store_true",
+                   help="start from rest (default: from the steady state reached by a stepped point at W)")
+    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording")
+    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.set_defaults(func=_cmd_simulate)
+
+    p = sub.add_parser("view", help="open a recording in the rerun viewer",
+                       description="Open a .rrd recording written with --rrd in the rerun viewer.")
+    p.add_argument("file", metavar="FILE.rrd")
+    p.set_defaults(func=_cmd_view)

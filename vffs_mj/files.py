@@ -1,0 +1,75 @@
+"""File output: atomic writes and CSV tables (nothing here knows about plots or the command line)."""
+
+from __future__ import annotations
+
+import csv
+import os
+from pathlib import Path
+from typing import Callable, Iterable, Mapping, Sequence
+
+import numpy as np
+
+__all__ = ["write_atomic", "write_data_atomic", "write_table", "format_value", "save_figure"]
+
+
+def write_atomic(path: str | Path, write: Callable[[Path], object]) -> Path:
+    """Call ``write(tmp_path)`` and move the result onto ``path`` only if it succeeded.
+
+    The temporary file sits next to ``path`` (``.NAME.part``) so that the final rename is atomic;
+    it is removed whatever happens, so a failure never leaves a half-written file behind.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.part")
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
+def write_data_atomic(path: str | Path, data: str | bytes) -> Path:
+    """Write text (UTF-8) or bytes to ``path`` atomically (see :func:`write_atomic`)."""
+
+    def write(tmp: Path):
+        if isinstance(data, bytes):
+            tmp.write_bytes(data)
+        else:
+            tmp.write_text(data, encoding="utf-8")
+
+    return write_atomic(path, write)
+
+
+def format_value(v) -> str:
+    """A table cell: booleans as true/false, floats to 6 significant digits, NaN as empty."""
+    if isinstance(v, (bool, np.bool_)):
+        return str(bool(v)).lower()
+    if isinstance(v, (float, np.floating)):
+        return "" if not np.isfinite(v) else f"{v:.6g}"
+    return str(v)
+
+
+def write_table(path: str | Path, columns: Sequence[str], rows: Iterable[Mapping]) -> Path:
+    """Write ``rows`` (mappings; missing keys empty) as CSV with ``columns``, atomically.
+
+    Values that are already strings are written as they are; others go through
+    :func:`format_value`.
+    """
+    columns = list(columns)
+
+    def write(tmp: Path):
+        with open(tmp, "w", newline="", encoding="utf-8") as fh:
+            w = csv.writer(fh)
+            w.writerow(columns)
+            for row in rows:
+                w.writerow([v if isinstance(v, str) else format_value(v)
+                            for v in (row.get(c, "") for c in columns)])
+
+    return write_atomic(path, write)
+
+
+def save_figure(fig, path: str | Path, dpi: int = 130) -> Path:
+    """Save a matplotlib figure as PNG atomically (the figure stays open: the caller owns it)."""
+    return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format="png"))

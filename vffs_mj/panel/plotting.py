@@ -1,0 +1,42 @@
+"""Figures of the panel studies: force and PSD (Fig. 4-5), force against displacement (Fig. 6)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..plotting import new_axes
+
+__all__ = ["plot_spectra", "plot_stiffness"]
+
+
+def plot_spectra(runs, axes=None):
+    """(a) the force over four steady periods, (b) its Welch PSD on a log scale (harmonics visible)."""
+    fig, (ax1, ax2) = new_axes(axes, 1, 2, figsize=(11, 4.2))
+    for run in runs:
+        label = f"e = {run.drive.slack * 1e3:g} mm, A2 = {run.drive.amplitude * 1e3:g} mm"
+        n = int(round(4 / run.drive.freq_hz * run.fs_hz))  # four periods of the steady state
+        ax1.plot(run.time[-n:] - run.time[-n], run.force[-n:], lw=1.0, label=label)
+        sp = run.spectrum()
+        m = (sp.freq_hz <= 50.0) & (sp.freq_hz > 0)
+        ax2.semilogy(sp.freq_hz[m], np.maximum(sp.psd[m], 1e-6), lw=1.0, label=label)
+    ax1.set(xlabel="time [s]", ylabel="force at the fixed end [N]", title="(a) force, steady state")
+    ax2.set(xlabel="frequency [Hz]", ylabel="PSD [N$^2$/Hz]", title="(b) power spectral density (Welch)")
+    ax1.grid(alpha=0.3)
+    ax2.grid(alpha=0.3, which="both")
+    ax2.legend(fontsize=8)
+    return fig
+
+
+def plot_stiffness(run, k: float, ax=None):
+    """Force against the moving end's displacement with the least-squares line of slope ``k``."""
+    fig, (ax,) = new_axes(None if ax is None else [ax], 1, 1, figsize=(5.5, 4.2))
+    ax.plot(run.x2 * 1e3, run.force, ".", ms=1.5, alpha=0.4, label="simulation, 2000 Hz samples")
+    x = np.linspace(run.x2.min(), run.x2.max(), 2)
+    f0 = np.mean(run.force) - k * np.mean(run.x2)
+    ax.plot(x * 1e3, k * x + f0, "k-", lw=1.2, label=f"least squares: {k:,.0f} N/m")
+    d = run.drive
+    ax.set(xlabel="displacement of the moving end x2 [mm]", ylabel="force at the fixed end [N]",
+           title=f"e = {d.slack * 1e3:g} mm, A2 = {d.amplitude * 1e3:g} mm, {d.freq_hz:g} Hz")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return fig

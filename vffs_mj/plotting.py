@@ -1,0 +1,242 @@
+"""Figures of the screen's results with matplotlib: amplitude curves, comparisons, time series, studies.
+
+Every function draws into the axes it is given (or a new figure) and returns the figure; none
+chooses the backend (``matplotlib.use``) or writes a file: that is the caller's business (the
+command line saves with :func:`vffs_mj.files.save_figure`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["plot_branches", "plot_sweep", "plot_comparison", "plot_time_series", "plot_study", "new_axes"]
+
+OMEGA_LABEL = "excitation frequency $\\omega$ [rad/s]"
+_SWEEP_STYLES = {
+    ("mujoco", "up"): dict(marker="^", color="tab:blue"),
+    ("mujoco", "down"): dict(marker="v", color="tab:orange"),
+    ("newmark", "up"): dict(marker="+", color="tab:green"),
+    ("newmark", "down"): dict(marker="x", color="tab:red"),
+}
+
+
+def new_axes(axes, nrows: int, ncols: int = 1, **kw):
+    """(figure, flat array of axes): the given ``axes`` or a new figure with nrows x ncols axes."""
+    if axes is not None:
+        flat = np.atleast_1d(np.asarray(axes, dtype=object)).ravel()
+        if len(flat) != nrows * ncols:
+            raise ValueError(f"expected {nrows * ncols} axes, got {len(flat)}")
+        return flat[0].figure, flat
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(nrows, ncols, constrained_layout=True, **kw)
+    return fig, np.atleast_1d(ax).ravel()
+
+
+def plot_branches(ax, curve, key: str, **style) -> None:
+    """Plot ``curve.B1`` or ``B2`` [mm] of an analytic curve: stable branches solid, the unstable
+    one dashed (joined to its neighbours so the curve has no gaps)."""
+    y = getattr(curve, key) * 1e3
+    stable = curve.stable if curve.stable is not None else np.ones(len(y), bool)
+    line = ax.plot(curve.omega, np.where(stable, y, np.nan), **style)[0]
+    if not stable.all():
+        near = stable.copy()
+        near[1:] &= stable[:-1]
+        near[:-1] &= stable[1:]
+        dashed = {**style, "ls": "--", "color": line.get_color(), "lw": style.get("lw", 1.2) * 0.8,
+                  "label": f"{style['label']}, unstable branch" if style.get("label") else None}
+        ax.plot(curve.omega, np.where(~near, y, np.nan), **dashed)
+
+
+def _marker_style(c, n_max: int = 120) -> dict:
+    """Open markers, thinned to about ``n_max`` per curve so that they never hide the lines."""
+    style = dict(ls="none", ms=4, mfc="none", **_SWEEP_STYLES.get((c.method, c.direction), dict(marker="o")))
+    style["markevery"] = max(1, len(c.omega) // n_max)
+    return style
+
+
+def _legend(ax, **kw) -> None:
+    handles, labels = ax.get_legend_handles_labels()
+    uniq = dict(zip(labels, handles))
+    if uniq:
+        ax.legend(uniq.values(), uniq.keys(), fontsize=8, loc="upper left", **kw)
+
+
+def _params_line(params) -> str:
+    s, p = params.screen, params.panels
+    if not p.count:
+        return f"no panels; k1x = {s.k1x:.3g} N/m, k2x = {s.k2x:.3g} N/m"
+    return (f"{p.count} panels, k3 = {p.k3:,.0f} N/m, e = {p.slack * 1e3:g} mm; "
+            f"k1x = {s.k1x:.3g} N/m, k2x = {s.k2x:.3g} N/m")
+
+
+def plot_sweep(result, axes=None, title: str | None = None):
+    """Fig. 11 style: (a) B1 and (b) B2 of every curve of a SweepResult against w."""
+    fig, axes = new_axes(axes, 2, 1, figsize=(7.5, 7.5), sharex=True)
+    for ax, key, name in ((axes[0], "B1", "$B_1$"), (axes[1], "B2", "$B_2$")):
+        for c in result.curves:
+            y = getattr(c, key) * 1e3
+            if c.method == "analytic":
+                plot_branches(ax, c, key, color="k", lw=1.4, zorder=3, label="analytic (eq. 17-19)")
+            else:
+                ax.plot(c.omega, y, label=c.label, **_marker_style(c))
+                if c.converged is not None and not np.all(c.converged):
+                    bad = ~c.converged
+                    ax.plot(c.omega[bad], y[bad], "s", ms=7, mfc="none", color="red", label="not converged")
+        ax.set_ylabel(f"{name} [mm]")
+        ax.grid(True, alpha=0.3)
+    e = result.params.panels.slack
+    if result.params.panels.count and e > 0:
+        axes[1].axhline(e * 1e3, color="tab:purple", ls=":", lw=1.2, label=f"slack e = {e * 1e3:g} mm")
+    head = _params_line(result.params) if title is None else f"{title}\n{_params_line(result.params)}"
+    axes[0].set_title(f"{head}\n(a) main frame", fontsize=10)
+    axes[1].set_title("(b) relative displacement of the two frames", fontsize=10)
+    axes[1].set_xlabel(OMEGA_LABEL)
+    for ax in axes:
+        _legend(ax)
+    return fig
+
+
+def plot_comparison(comparison, axes=None):
+    """(a) B1 and (b) B2 of every method with the analytic curve, (c) the differences in %."""
+    fig, axes = new_axes(axes, 3, 1, figsize=(7.5, 9.5), sharex=True, gridspec_kw=dict(height_ratios=[2, 2, 1.6]))
+    result = comparison.result
+    ana = result.curve("analytic")
+    colors = {"mujoco": "tab:blue", "newmark": "tab:green"}
+    for ax, key, name in ((axes[0], "B1", "$B_1$"), (axes[1], "B2", "$B_2$")):
+        plot_branches(ax, ana, key, color="k", lw=1.2, zorder=3, label="analytic")
+        for c in result.curves:
+            if c.method == "analytic":
+                continue
+            style = _marker_style(c, n_max=80)
+            style["color"] = colors.get(c.method, "tab:gray")
+            ax.plot(c.omega, getattr(c, key) * 1e3, alpha=0.5 if c.direction == "down" else 1.0, label=c.label,
+                    **style)
+        ax.set_ylabel(f"{name} [mm]")
+        ax.grid(True, alpha=0.3)
+        _legend(ax)
+    ax = axes[2]
+    for c in result.curves:
+        if c.method == "analytic":
+            continue
+        rows = [r for r in comparison.rows if r["method"] == c.method and r["direction"] == c.direction]
+        w = np.array([r["omega_rad_s"] for r in rows])
+        for key, ls in (("B1_diff_pct", ":"), ("B2_diff_pct", "-")):
+            ax.plot(w, [r[key] for r in rows], ls, lw=1, color=colors.get(c.method, "tab:gray"),
+                    alpha=0.5 if c.direction == "down" else 1.0, label=f"{c.label} {key[:2]}")
+    multi = np.array([r["omega_rad_s"] for r in comparison.rows if r["multivalued"]])
+    if len(multi):
+        for a in axes:
+            a.axvspan(multi.min(), multi.max(), color="tab:red", alpha=0.08, lw=0)
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_ylabel("difference [%]")
+    ax.set_xlabel(OMEGA_LABEL)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, ncol=2, loc="upper left")
+    axes[0].set_title("time marching against the equivalent linearization (shaded: multi-valued)\n"
+                      + _params_line(result.params), fontsize=10)
+    return fig
+
+
+def plot_time_series(series, axes=None):
+    """Displacements with the slack +-e, the panels' total force and the exciter force."""
+    fig, axes = new_axes(axes, 3, 1, figsize=(8, 7), sharex=True)
+    axes[0].plot(series.time, series.x1 * 1e3, label="$x_1$ (main frame)")
+    axes[0].plot(series.time, series.x2 * 1e3, label="$x_2$ (relative)")
+    e = series.params.panels.slack
+    if series.screen.panels:
+        axes[0].axhline(e * 1e3, color="tab:purple", ls=":", lw=1, label=f"$\\pm e$ = $\\pm${e * 1e3:g} mm")
+        axes[0].axhline(-e * 1e3, color="tab:purple", ls=":", lw=1)
+    axes[0].set_ylabel("displacement [mm]")
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[1].plot(series.time, series.total_panel_force, color="tab:red")
+    axes[1].set_ylabel("panel force, sum of tensions [N]")
+    axes[2].plot(series.time, series.exciter_force, color="tab:purple")
+    axes[2].set_ylabel("exciter force [N]")
+    axes[2].set_xlabel("time [s]")
+    axes[0].set_title(f"MuJoCo model at $\\omega$ = {series.omega:g} rad/s\n{_params_line(series.params)}",
+                      fontsize=10)
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    return fig
+
+
+# ---------------------------------------------------------------------------------------------
+# The paper's studies
+
+
+def _plot_nonlinearity(study, axes):
+    fig, flat = new_axes(axes, 2, 2, figsize=(11, 7.5), sharex=True)
+    grid = flat.reshape(2, 2)
+    for col, (extra, result) in enumerate(study.parts):
+        for row, key in enumerate(("B1", "B2")):
+            ax = grid[row, col]
+            plot_branches(ax, result.curve("analytic"), key, color="k", lw=1.3, zorder=3, label="analytic (EL)")
+            for c in result.curves:
+                if c.method != "analytic":
+                    ax.plot(c.omega, getattr(c, key) * 1e3, label=c.label, **_marker_style(c))
+            ax.set_ylabel(f"${key[0]}_{key[1]}$ [mm]")
+            ax.grid(True, alpha=0.3)
+        grid[0, col].set_title(f"({'ab'[col]}) {extra['case']} nonlinearity: e = {extra['slack_m'] * 1e3:g} mm, "
+                               f"k3 = {extra['k3_N_per_m']:.0e} N/m")
+        grid[1, col].axhline(extra["slack_m"] * 1e3, color="tab:purple", ls=":", lw=1, label="slack e")
+        grid[1, col].set_xlabel(OMEGA_LABEL)
+    _legend(grid[0, 0])
+    return fig
+
+
+def _plot_classical(study, axes):
+    fig, axes = new_axes(axes, 3, 1, figsize=(7.5, 9), sharex=True)
+    (_, res_prop), (_, res_class) = study.parts
+    for ax, key in zip(axes[:2], ("B1", "B2")):
+        plot_branches(ax, res_class.curve("analytic"), key, color="tab:gray", lw=1.4, label="classical model (eq. 20)")
+        plot_branches(ax, res_prop.curve("analytic"), key, color="k", lw=1.4, label="proposed model (EL)")
+        c = res_prop.curve("mujoco", "up")
+        if c is not None:
+            ax.plot(c.omega, getattr(c, key) * 1e3, label="proposed, MuJoCo up-sweep", **_marker_style(c, 60))
+        ax.set_ylabel(f"${key[0]}_{key[1]}$ [mm]")
+        ax.grid(True, alpha=0.3)
+    axes[1].axhline(res_prop.params.panels.slack * 1e3, color="tab:purple", ls=":", lw=1,
+                    label=f"slack e = {res_prop.params.panels.slack * 1e3:g} mm")
+    if study.compares_with_paper:
+        axes[1].plot([80.8], [6.44], "r*", ms=10, label="paper: 6.44 mm at 80.8 rad/s")
+    for ax in axes[:2]:
+        _legend(ax)
+    ca, pa = res_class.curve("analytic"), res_prop.curve("analytic")
+    w = np.linspace(max(ca.omega.min(), pa.omega.min()), min(ca.omega.max(), pa.omega.max()), 500)
+    bc = np.interp(w, ca.omega, ca.B2)
+    bp = np.interp(w, pa.omega, pa.B2)
+    axes[2].plot(w, 100 * (bc - bp) / bp, "k-")
+    axes[2].set_ylabel("classical - proposed [%] of $B_2$")
+    axes[2].set_xlabel(OMEGA_LABEL)
+    axes[2].grid(True, alpha=0.3)
+    axes[0].set_title(f"{study.title}\n{_params_line(res_prop.params)}", fontsize=10)
+    return fig
+
+
+def _plot_peaks(study, axes):
+    fig, axes = new_axes(axes, 2, 1, figsize=(7.5, 7.5), sharex=True)
+    for extra, result in study.parts:
+        c = result.curve("analytic")
+        for ax, key in zip(axes, ("B1", "B2")):
+            plot_branches(ax, c, key, lw=1.3, label=study.legend(extra))
+    slacks = {round(r.params.panels.slack, 9) for _, r in study.parts}
+    if len(slacks) == 1:
+        e = slacks.pop()
+        axes[1].axhline(e * 1e3, color="tab:purple", ls=":", lw=1, label=f"slack e = {e * 1e3:g} mm")
+    for ax, key in zip(axes, ("$B_1$", "$B_2$")):
+        ax.set_ylabel(f"{key} [mm]")
+        ax.grid(True, alpha=0.3)
+        _legend(ax)
+    axes[0].set_title(f"{study.title}, equivalent linearization", fontsize=10)
+    axes[1].set_xlabel(OMEGA_LABEL)
+    return fig
+
+
+_STUDY_PLOTS = {"nonlinearity": _plot_nonlinearity, "classical": _plot_classical, "stiffness": _plot_peaks,
+                "slack": _plot_peaks}
+
+
+def plot_study(study, axes=None):
+    """The figure of one of the paper's studies (a :class:`~vffs_mj.studies.StudyResult`)."""
+    return _STUDY_PLOTS[study.name](study, axes)
