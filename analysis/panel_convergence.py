@@ -1,6 +1,6 @@
 """Convergence of the panel chain model (mjcf/panel) in the number of links and the time step.
 
-Usage: python analysis/panel_convergence.py OUT_DIR [--quick]
+Usage: python analysis/panel_convergence.py --out DIR [--quick]
 
 For each (n_links, timestep) it simulates three cases at 12 Hz, A2 = 6 mm (e = -6, 0, 6 mm: the
 three regimes of Section II.B) and reports the identified stiffness and the PSD at f0, 2 f0,
@@ -26,7 +26,7 @@ SLACKS_MM = (-6.0, 0.0, 6.0)
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("out", help="output folder")
+    ap.add_argument("--out", default="results/panel_convergence", help="output folder")
     ap.add_argument("--quick", action="store_true", help="reduced grid, 2.048 s records")
     args = ap.parse_args(argv)
     grid = QUICK if args.quick else FULL

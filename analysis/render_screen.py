@@ -29,7 +29,10 @@ def main(argv=None) -> int:
     parser.add_argument("--set", action="append", default=[], dest="overrides", metavar="KEY=VALUE")
     parser.add_argument("--camera", default="overview")
     parser.add_argument("--size", default="640x480", help="WIDTHxHEIGHT in pixels (at most 640x480)")
+    parser.add_argument("--quick", action="store_true", help="a 160x120 picture (smoke test)")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.size = "160x120"
     width, height = (int(v) for v in args.size.lower().split("x"))
     screen = build(load(overrides=args.overrides), SCREEN_SCENE_XML)
     data = mujoco.MjData(screen.model)
@@ -41,7 +44,7 @@ def main(argv=None) -> int:
         pixels = renderer.render()
     import matplotlib
 
-    matplotlib.use("Agg")
+    matplotlib.use("Agg")  # a script that writes a file: the non-interactive back end
     import matplotlib.pyplot as plt
 
     write_atomic(args.out, lambda tmp: plt.imsave(tmp, pixels, format="png"))

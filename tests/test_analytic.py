@@ -6,34 +6,32 @@ from scipy import integrate
 
 from vffs_mj.analytic import amplitude_curve, equivalent_stiffness, linear_response, solve_at_frequency
 
-# Section IV.B.2 of the paper, k3 = 484,000 N/m: peak of B1 (the "second-order natural
-# frequency", NOTES.md) and peak values of B1 and B2 for e = 6, 12, 18, 24 mm.
-PAPER_SLACK_STUDY = [
-    # e [mm], w at the B1 peak [rad/s], B1 peak [mm], B2 peak [mm]
-    (6, 115.7, 11.36, 38.45),
-    (12, 113.9, 11.22, 37.87),
-    (18, 112.0, 11.09, 37.29),
-    (24, 110.2, 10.96, 36.73),
-]
+from data.paper import B2_AT_80_8_MM, FIG9_K3_STRONG, FIG9_K3_WEAK, FIG9_SLACK_M, SLACK_PEAKS
+
+# The paper prints one decimal of rad/s and two of mm: a reproduction agrees to half a unit of
+# the last printed digit (with 1e-9 for round-off).
+HALF_RAD_S, HALF_MM = 0.05 + 1e-9, 0.005 + 1e-9
 
 
-@pytest.mark.parametrize("e_mm, w_peak, B1_peak_mm, B2_peak_mm", PAPER_SLACK_STUDY)
-def test_slack_study_peaks_match_paper(paper, e_mm, w_peak, B1_peak_mm, B2_peak_mm):
+@pytest.mark.parametrize("e_mm", sorted(SLACK_PEAKS))
+def test_slack_study_peaks_match_paper(paper, e_mm):
+    # Section IV.B.2 (Fig. 14), k3 = 484,000 N/m.
+    w_peak, B1_peak_mm, B2_peak_mm = SLACK_PEAKS[e_mm]
     params = paper.replace(**{"panels.slack": e_mm * 1e-3})
     peaks = amplitude_curve(params).peaks()
-    assert peaks["B1_peak"] * 1e3 == pytest.approx(B1_peak_mm, rel=3e-3)
-    assert peaks["B2_peak"] * 1e3 == pytest.approx(B2_peak_mm, rel=3e-3)
-    assert peaks["B1_peak_omega"] == pytest.approx(w_peak, rel=3e-3)
-    # NOTES.md: B2 peaks about 2 rad/s below B1.
+    assert abs(peaks["B1_peak"] * 1e3 - B1_peak_mm) <= HALF_MM
+    assert abs(peaks["B2_peak"] * 1e3 - B2_peak_mm) <= HALF_MM
+    assert abs(peaks["B1_peak_omega"] - w_peak) <= HALF_RAD_S
+    # docs/equations.md: B2 peaks about 2 rad/s below B1.
     assert 1.0 < w_peak - peaks["B2_peak_omega"] < 3.0
 
 
 def test_relative_amplitude_at_80_8(paper):
-    # Section IV.A.3: B2 = 6.44 mm at 80.8 rad/s (proposed model, e = 6 mm).
+    # Section IV.A.3: B2 = 6.44 mm at 80.8 rad/s (proposed model, e = 6 mm), printed to 0.01 mm.
     sol = solve_at_frequency([80.8], paper)
     b2 = sol.B2[0][np.isfinite(sol.B2[0])]
     assert len(b2) == 1
-    assert b2[0] * 1e3 == pytest.approx(6.44, rel=3e-3)
+    assert abs(b2[0] * 1e3 - B2_AT_80_8_MM) <= HALF_MM
 
 
 def _direct_linear(omega, params, K):
@@ -91,7 +89,7 @@ def test_equivalent_stiffness_minimises_eq16(ratio):
 
 
 def test_curve_is_self_consistent_and_phase_ordered(paper):
-    for params in (paper, paper.replace(**{"panels.slack": 0.03, "panels.k3": 5e6})):
+    for params in (paper, paper.replace(**{"panels.slack": FIG9_SLACK_M, "panels.k3": FIG9_K3_STRONG})):
         c = amplitude_curve(params, extra_omega=np.linspace(1, 150, 100))
         r = c.response
         ke = equivalent_stiffness(r.B2, params.panels.k3, params.panels.slack)
@@ -105,7 +103,7 @@ def test_curve_is_self_consistent_and_phase_ordered(paper):
 
 def test_strong_nonlinearity_is_multivalued(paper):
     # Fig. 9(b): e = 30 mm, k3 = 5e6 N/m bends the second resonance into a multi-valued region.
-    params = paper.replace(**{"panels.slack": 0.03, "panels.k3": 5e6})
+    params = paper.replace(**{"panels.slack": FIG9_SLACK_M, "panels.k3": FIG9_K3_STRONG})
     c = amplitude_curve(params)
     lo, hi = c.multivalued_range
     assert 100 < lo < hi < 130
@@ -118,7 +116,7 @@ def test_strong_nonlinearity_is_multivalued(paper):
         on_curve = np.abs(c.response.omega - mid) < 0.2
         assert np.min(np.abs(c.response.B2[on_curve] - b)) < 1e-3
     # Weak case (Fig. 9a, k3 = 5e5 N/m) is single-valued.
-    weak = paper.replace(**{"panels.slack": 0.03, "panels.k3": 5e5})
+    weak = paper.replace(**{"panels.slack": FIG9_SLACK_M, "panels.k3": FIG9_K3_WEAK})
     assert amplitude_curve(weak).multivalued_range is None
 
 

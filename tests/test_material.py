@@ -9,27 +9,49 @@ from vffs_mj import cli
 from vffs_mj.panel import material
 from vffs_mj.params import ParamError
 
+from data.paper import TABLE_1
+
 
 def test_table1_shore_89():
-    # Table 1: Shore A 89 -> E = 17.22 MPa, C10 = 2.3 MPa, C01 = 0.57 MPa (Section II.A)
-    m = material.from_shore(89)
-    assert m.youngs_modulus == pytest.approx(17.22e6, rel=5e-4)
-    assert m.c10 == pytest.approx(2.30e6, rel=5e-3)
-    assert m.c01 == pytest.approx(0.57e6, rel=1e-2)
+    # Table 1: Shore A 89 -> E = 17.22 MPa, C10 = 2.3 MPa, C01 = 0.57 MPa (Section II.A), each
+    # to half a unit of its last printed digit.
+    m = material.from_shore(TABLE_1["shore_a"])
+    assert abs(m.youngs_modulus / 1e6 - TABLE_1["youngs_modulus_mpa"]) <= 0.005
+    assert abs(m.c10 / 1e6 - TABLE_1["c10_mpa"]) <= 0.05
+    assert abs(m.c01 / 1e6 - TABLE_1["c01_mpa"]) <= 0.005
 
 
 def test_eq3_in_psi():
-    # NOTES.md: eq. (3) at H_A = 89 gives 2497 psi; 1 psi = 6894.757 Pa (definition)
+    # docs/equations.md: eq. (3) at H_A = 89 gives 2497 psi; 1 psi = 6894.757 Pa (definition)
     assert material.youngs_modulus_psi(89) == pytest.approx(2497.4, abs=0.1)
     assert material.PSI == pytest.approx(0.45359237 * 9.80665 / 0.0254**2, rel=1e-6)
 
 
+def _mooney_rivlin_uniaxial_stress(c10, c01, stretch):
+    """Nominal stress of an incompressible Mooney-Rivlin bar in uniaxial tension, from eq. (1).
+
+    With stretches (l, l^-1/2, l^-1/2): I1 = l^2 + 2/l, I2 = 2 l + 1/l^2, and the nominal stress
+    is dW/dl = C10 dI1/dl + C01 dI2/dl, differentiated here numerically from W itself.
+    """
+    def W(l):
+        return c10 * (l**2 + 2 / l - 3) + c01 * (2 * l + 1 / l**2 - 3)
+
+    h = 1e-6
+    return (W(stretch + h) - W(stretch - h)) / (2 * h)
+
+
 @given(st.floats(30, 100))
-def test_relations_eq2_eq4(h):
+def test_constants_describe_the_same_solid(h):
+    # The Mooney-Rivlin constants (eq. 1, 2, 4) and Young's modulus (eq. 3) must describe one
+    # material: the small-strain slope of the uniaxial stress-stretch curve of the strain energy
+    # eq. (1) is Young's modulus. Central differences of W at 1 +- 1e-6 and 1 +- 1e-4: error
+    # below 1e-6 relative; tolerance 1e-4.
     m = material.from_shore(h)
-    assert m.shear_modulus == pytest.approx(m.youngs_modulus / 3)  # eq. (3)
-    assert m.c10 + m.c01 == pytest.approx(m.shear_modulus / 2)  # eq. (4)
-    assert m.c10 == pytest.approx(4 * m.c01)  # eq. (2)
+    d = 1e-4
+    slope = (_mooney_rivlin_uniaxial_stress(m.c10, m.c01, 1 + d) -
+             _mooney_rivlin_uniaxial_stress(m.c10, m.c01, 1 - d)) / (2 * d)
+    assert slope == pytest.approx(m.youngs_modulus, rel=1e-4)
+    assert m.c10 == pytest.approx(4 * m.c01)  # eq. (2) as the paper states it
     assert m.youngs_modulus > 0
 
 

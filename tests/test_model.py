@@ -4,7 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from vffs_mj.model import MJCF_DIR, SCREEN_SCENE_XML as SCENE_XML, build, export_xml
+from vffs_mj.model import MJCF_DIR, SCREEN_SCENE_XML as SCENE_XML, build, exciter_control, export_xml, panel_force
 
 
 def eq10(x2, k3, e):
@@ -102,3 +102,27 @@ def test_export_loads_in_mujoco(tmp_path, paper):
     assert m.ntendon == 6
     assert m.body("floating_frame").mass[0] == pytest.approx(329.5)
     np.testing.assert_allclose(m.tendon_lengthspring[:, 1], 2.7 / 6 + 0.01, rtol=1e-12)
+
+
+@pytest.mark.parametrize("n", [16, 48, 97])
+def test_held_exciter_control_has_the_exact_first_harmonic(n):
+    # MuJoCo holds the control constant over each step. The first Fourier coefficients of the
+    # held signal, by a midpoint quadrature with 2000 points per step (independent of the
+    # closed form used to build it), must be those of w^2 sin(w t): amplitude w^2, no cosine.
+    # Quadrature error below 1e-9 of w^2; tolerance 1e-7.
+    omega = 100.0
+    held = exciter_control(omega, n)
+    sub = (np.arange(2000) + 0.5) / 2000
+    phase = 2 * np.pi * (np.arange(n)[:, None] + sub[None, :]) / n
+    values = np.repeat(held[:, None], sub.size, axis=1)
+    a_sin = 2 * np.mean(values * np.sin(phase))
+    a_cos = 2 * np.mean(values * np.cos(phase))
+    assert a_sin == pytest.approx(omega**2, rel=1e-7)
+    assert abs(a_cos) < 1e-7 * omega**2
+
+
+def test_panel_force_is_eq10():
+    # Eq. (10) written out case by case.
+    k3, e = 484000.0, 0.006
+    for x2, want in ((0.0, 0.0), (e, 0.0), (-e, 0.0), (0.01, k3 * 0.004), (-0.01, -k3 * 0.004), (0.005, 0.0)):
+        assert panel_force(x2, k3, e) == pytest.approx(want, abs=1e-9)

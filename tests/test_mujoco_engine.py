@@ -1,60 +1,91 @@
-"""MuJoCo sweeps against the analytic solution and against an independent scipy integration."""
+"""The MuJoCo method against eq. (13), against an independent scipy integration, and on both branches."""
 
 import numpy as np
 import pytest
 
-from vffs_mj.analytic import amplitude_curve, solve_at_frequency
-from vffs_mj.mujoco_engine import MujocoSettings as EngineSettings, Stepper, mujoco_sweep as engine_sweep
-from vffs_mj.model import build
+from vffs_mj.analytic import amplitude_curve, linear_response, solve_at_frequency
 from vffs_mj.errors import SimulationError
-
+from vffs_mj.model import build
+from vffs_mj.mujoco_engine import MujocoSettings, Stepper, mujoco_sweep
 from vffs_mj.reference import scipy_steady
+
+from data.paper import FIG9_K3_STRONG, FIG9_SLACK_M
 
 GRID = np.linspace(2.0, 150.0, 75)
 
 
-def test_linear_case_matches_eq13_within_half_a_percent(paper):
-    # count = 0: the model is linear and eq. (13) is its exact steady state; the engine's error
-    # (RK4 at >= 48 steps a period) is 3.3e-5 by the convergence study, far inside 0.5 %.
-    params = paper.replace(**{"panels.count": 0})
-    curves = engine_sweep(params, GRID, ("up", "down"))
-    exact = solve_at_frequency(GRID, params)
+def _phase_error(a, b):
+    return np.abs(np.angle(np.exp(1j * (np.asarray(a) - np.asarray(b)))))
+
+
+@pytest.fixture(scope="module")
+def linear_sweeps():
+    from vffs_mj.params import PRESETS
+
+    params = PRESETS["paper"].replace(**{"panels.count": 0})
+    return params, mujoco_sweep(params, GRID, ("up", "down"))
+
+
+def test_linear_case_amplitudes_match_eq13(linear_sweeps):
+    # count = 0: the model is linear and eq. (13) is its exact steady state. Measured on this grid:
+    # first harmonics within 6.4e-5 (up) and 1.5e-4 (down); half peak-to-peak within 8.8e-4 (the
+    # down-sweep near 105 rad/s, where the steady-state test's last change of 1e-4 leaves the
+    # most of the transient). Tolerances: 2.5e-4 on the first harmonic and 1.5e-3 on half
+    # peak-to-peak. Dropping the exciter's held-control correction (mid-step sample and sinc
+    # factor) moves the first harmonics to 7.6e-4.
+    params, curves = linear_sweeps
+    exact = linear_response(GRID, params)
     for c in curves:
         order = np.argsort(c.omega)
         assert c.converged.all()
-        np.testing.assert_allclose(c.B1[order], exact.B1[:, 0], rtol=5e-3)
-        np.testing.assert_allclose(c.B2[order], exact.B2[:, 0], rtol=5e-3)
-        np.testing.assert_allclose(c.B2_h1[order], exact.B2[:, 0], rtol=5e-3)
+        np.testing.assert_allclose(c.B1_h1[order], exact.B1, rtol=2.5e-4)
+        np.testing.assert_allclose(c.B2_h1[order], exact.B2, rtol=2.5e-4)
+        np.testing.assert_allclose(c.B1[order], exact.B1, rtol=1.5e-3)
+        np.testing.assert_allclose(c.B2[order], exact.B2, rtol=1.5e-3)
+
+
+def test_linear_case_phases_match_eq13(linear_sweeps):
+    # The phase lags alpha1, alpha2 of eq. (13). Measured: within 1.3e-4 rad; tolerance 1e-3 rad.
+    # A control held half a step late shifts every phase by pi / N = 0.065 rad at N = 48.
+    params, curves = linear_sweeps
+    exact = linear_response(GRID, params)
+    for c in curves:
+        order = np.argsort(c.omega)
+        assert np.max(_phase_error(c.beta1[order], exact.beta1)) < 1e-3
+        assert np.max(_phase_error(c.beta2[order], exact.beta2)) < 1e-3
 
 
 def test_paper_case_matches_equivalent_linearization_where_single_valued(paper):
-    # Equivalent linearization is an approximation; Fig. 9(a)/11 show it close to time marching.
-    curves = engine_sweep(paper, GRID, ("up",))
+    # The equivalent linearization is an approximation: measured against time marching on the
+    # paper's screen, B1 differs by at most 1.66 % (near the antiresonance, about 90 rad/s, where
+    # B1 is 1 mm) and B2 by 0.51 % (README, accuracy). Tolerances 2 % and 1 %.
+    curves = mujoco_sweep(paper, GRID, ("up",))
     sol = solve_at_frequency(GRID, paper)
-    single = np.sum(np.isfinite(sol.B2), axis=1) == 1
-    assert single.all()  # e = 6 mm, k3 = 484,000 N/m: single-valued (checked against the curve)
+    assert (np.sum(np.isfinite(sol.B2), axis=1) == 1).all()  # e = 6 mm: single-valued everywhere
     c = curves[0]
-    np.testing.assert_allclose(c.B2, sol.B2[:, 0], rtol=0.02)
+    np.testing.assert_allclose(c.B2, sol.B2[:, 0], rtol=0.01)
     np.testing.assert_allclose(c.B1, sol.B1[:, 0], rtol=0.02)
 
 
 @pytest.mark.parametrize("omega", [60.0, 85.0, 105.0, 114.0])
 def test_engine_matches_independent_integration(paper, omega):
-    # scipy DOP853 at rtol 1e-10 from rest vs the engine's stepped point from rest.
-    stepper = Stepper(build(paper), EngineSettings())
+    # scipy DOP853 at rtol 1e-10 from rest against a stepped point from rest. Measured: within
+    # 5.5e-4 (at 114 rad/s, close to the resonance, where the steady-state test's last change of
+    # 1e-4 leaves the most behind); tolerance 1.5e-3.
+    stepper = Stepper(build(paper), MujocoSettings())
     result, _ = stepper.steady_point(stepper.rest_state(), omega)
     B1, B2 = scipy_steady(paper, omega)
     assert result.converged
-    assert result.amplitude[0] == pytest.approx(B1, rel=5e-3)
-    assert result.amplitude[1] == pytest.approx(B2, rel=5e-3)
+    assert result.amplitude[0] == pytest.approx(B1, rel=1.5e-3)
+    assert result.amplitude[1] == pytest.approx(B2, rel=1.5e-3)
 
 
 def test_strong_nonlinearity_up_and_down_sweeps_part_inside_the_multivalued_region(paper):
     # Fig. 9(b): e = 30 mm, k3 = 5e6 N/m.
-    params = paper.replace(**{"panels.slack": 0.03, "panels.k3": 5e6})
+    params = paper.replace(**{"panels.slack": FIG9_SLACK_M, "panels.k3": FIG9_K3_STRONG})
     lo, hi = amplitude_curve(params).multivalued_range
     grid = np.arange(100.0, 130.01, 1.0)
-    up, down = engine_sweep(params, grid, ("up", "down"))
+    up, down = mujoco_sweep(params, grid, ("up", "down"))
     B2_up = dict(zip(up.omega, up.B2))
     B2_down = dict(zip(down.omega, down.B2))
     inside = [w for w in grid if lo + 0.5 < w < hi - 0.5]
@@ -71,6 +102,6 @@ def test_strong_nonlinearity_up_and_down_sweeps_part_inside_the_multivalued_regi
 
 
 def test_divergence_is_reported(paper):
-    settings = EngineSettings(steps_per_period=8, dt_max=1.0)
+    settings = MujocoSettings(steps_per_period=8, dt_max=1.0)
     with pytest.raises(SimulationError, match="rad/s"):
-        engine_sweep(paper, [10.0], ("up",), settings=settings)
+        mujoco_sweep(paper, [10.0], ("up",), settings=settings)

@@ -1,14 +1,15 @@
-"""Newmark-beta against scipy, against the engine, and on both branches of the strong case."""
+"""Newmark-beta against scipy, against eq. (13), against the MuJoCo method, and on both branches."""
 
 import numpy as np
 import pytest
 
 from vffs_mj.analytic import linear_response
-from vffs_mj.mujoco_engine import MujocoSettings as EngineSettings, Stepper
 from vffs_mj.model import build
+from vffs_mj.mujoco_engine import MujocoSettings, Stepper
 from vffs_mj.newmark import branch_states, newmark_steady, newmark_sweep
-
 from vffs_mj.reference import scipy_steady
+
+from data.paper import FIG9_K3_STRONG, FIG9_SLACK_M
 
 FREQS = [60.0, 85.0, 105.0, 114.0]
 
@@ -23,28 +24,36 @@ def paper_newmark():
 
 @pytest.mark.parametrize("k", range(len(FREQS)))
 def test_newmark_matches_scipy_and_engine(paper, paper_newmark, k):
+    # Measured: Newmark within 7.0e-4 of scipy DOP853 (rtol 1e-10), and within 6.3e-4 of the
+    # MuJoCo method; tolerance 1.5e-3 for both (2x).
     w = FREQS[k]
     nm = paper_newmark[k]
     assert nm.converged
     B1, B2 = scipy_steady(paper, w)
-    assert nm.amplitude[0] == pytest.approx(B1, rel=5e-3)
-    assert nm.amplitude[1] == pytest.approx(B2, rel=5e-3)
-    stepper = Stepper(build(paper), EngineSettings())
+    assert nm.amplitude[0] == pytest.approx(B1, rel=1.5e-3)
+    assert nm.amplitude[1] == pytest.approx(B2, rel=1.5e-3)
+    stepper = Stepper(build(paper), MujocoSettings())
     eng, _ = stepper.steady_point(stepper.rest_state(), w)
-    np.testing.assert_allclose(nm.amplitude, eng.amplitude, rtol=5e-3)
+    np.testing.assert_allclose(nm.amplitude, eng.amplitude, rtol=1.5e-3)
 
 
 def test_newmark_linear_case_matches_eq13(paper):
+    # Measured on this grid: amplitudes within 9.0e-4 (the trapezoidal rule's frequency warping,
+    # (w dt)^2 / 12 = 5e-5, amplified near the resonances), phases within 1.0e-3 rad.
+    # Tolerances 2e-3 and 3e-3 rad.
     params = paper.replace(**{"panels.count": 0})
     w = np.linspace(5, 150, 30)
-    curves = newmark_sweep(params, w, ("up",))
+    c = newmark_sweep(params, w, ("up",))[0]
     exact = linear_response(w, params)
-    np.testing.assert_allclose(curves[0].B2, exact.B2, rtol=2e-3)
-    np.testing.assert_allclose(curves[0].B1, exact.B1, rtol=2e-3)
+    np.testing.assert_allclose(c.B2, exact.B2, rtol=2e-3)
+    np.testing.assert_allclose(c.B1, exact.B1, rtol=2e-3)
+    np.testing.assert_allclose(c.B2_h1, exact.B2, rtol=2e-3)
+    for got, want in ((c.beta1, exact.beta1), (c.beta2, exact.beta2)):
+        assert np.max(np.abs(np.angle(np.exp(1j * (got - want))))) < 3e-3
 
 
 def _engine_from(params, state4, omega):
-    stepper = Stepper(build(params), EngineSettings())
+    stepper = Stepper(build(params), MujocoSettings())
     s = stepper.rest_state()
     s[stepper.iq] = state4[:2]
     s[stepper.iv] = state4[2:]
@@ -54,7 +63,9 @@ def _engine_from(params, state4, omega):
 def test_both_branches_of_the_strong_case(paper):
     # Fig. 9(b): e = 30 mm, k3 = 5e6 N/m; at 115 rad/s the curve has three branches. Start each
     # method on the lower and on the upper branch (analytic harmonic states) and compare.
-    params = paper.replace(**{"panels.slack": 0.03, "panels.k3": 5e6})
+    # Measured: Newmark within 4.3e-4 of scipy, MuJoCo within 1.1e-3 (the upper branch, whose
+    # transient decays slowest); tolerance 2.5e-3.
+    params = paper.replace(**{"panels.slack": FIG9_SLACK_M, "panels.k3": FIG9_K3_STRONG})
     w = 115.0
     states = branch_states(params, w)
     assert len(states) == 3
@@ -64,7 +75,7 @@ def test_both_branches_of_the_strong_case(paper):
     ref_lower = scipy_steady(params, w, y0=lower)
     ref_upper = scipy_steady(params, w, y0=upper)
     assert ref_upper[1] > 1.3 * ref_lower[1]  # two distinct steady states
-    np.testing.assert_allclose(nm[0].amplitude, ref_lower, rtol=5e-3)
-    np.testing.assert_allclose(nm[1].amplitude, ref_upper, rtol=5e-3)
-    np.testing.assert_allclose(_engine_from(params, lower, w).amplitude, nm[0].amplitude, rtol=5e-3)
-    np.testing.assert_allclose(_engine_from(params, upper, w).amplitude, nm[1].amplitude, rtol=5e-3)
+    np.testing.assert_allclose(nm[0].amplitude, ref_lower, rtol=2.5e-3)
+    np.testing.assert_allclose(nm[1].amplitude, ref_upper, rtol=2.5e-3)
+    np.testing.assert_allclose(_engine_from(params, lower, w).amplitude, ref_lower, rtol=2.5e-3)
+    np.testing.assert_allclose(_engine_from(params, upper, w).amplitude, ref_upper, rtol=2.5e-3)

@@ -1,4 +1,4 @@
-"""Welch PSD with the paper's settings against closed forms (NOTES.md, Section II)."""
+"""Welch PSD with the paper's settings against closed forms (docs/equations.md, Section II)."""
 
 import numpy as np
 import pytest
@@ -18,7 +18,7 @@ def test_enbw_of_hamming():
 
 
 def test_sinusoid_at_bin_centre():
-    # closed form (NOTES.md): a sinusoid of amplitude F peaks at F^2 / (2 ENBW)
+    # closed form (docs/equations.md): a sinusoid of amplitude F peaks at F^2 / (2 ENBW)
     f = 50 * FS / spectral.NFFT  # exactly on a bin
     sp = spectral.welch_psd(700.0 * np.sin(2 * np.pi * f * _t()))
     peak = spectral.harmonic_psd(sp, f, orders=(1,), halfwidth_bins=0)[0]

@@ -7,19 +7,20 @@ import pytest
 from vffs_mj.results import CSV_COLUMNS
 from vffs_mj.studies import STUDIES, run_study
 
+from data.paper import K3_N_PER_M, SLACK_PEAKS
+
 
 def test_slack_table_matches_paper(paper):
-    # Section IV.B.2: e [mm] -> (w at the B1 peak [rad/s], B1 peak [mm], B2 peak [mm]).
-    expected = {6: (115.7, 11.36, 38.45), 12: (113.9, 11.22, 37.87), 18: (112.0, 11.09, 37.29),
-                24: (110.2, 10.96, 36.73)}
+    # Section IV.B.2: e [mm] -> (w at the B1 peak [rad/s], B1 peak [mm], B2 peak [mm]), printed to
+    # 0.1 rad/s and 0.01 mm: the table agrees to half a unit of the last printed digit.
     study = run_study("slack", paper)
     assert len(study.table) == 4
     for row in study.table:
-        w, b1, b2 = expected[round(row["slack_m"] * 1000)]
-        assert row["k3_N_per_m"] == 484000.0
-        assert row["B1_peak_omega_rad_s"] == pytest.approx(w, rel=3e-3)
-        assert row["B1_peak_mm"] == pytest.approx(b1, rel=3e-3)
-        assert row["B2_peak_mm"] == pytest.approx(b2, rel=3e-3)
+        w, b1, b2 = SLACK_PEAKS[round(row["slack_m"] * 1000)]
+        assert row["k3_N_per_m"] == K3_N_PER_M
+        assert abs(row["B1_peak_omega_rad_s"] - w) <= 0.05 + 1e-9
+        assert abs(row["B1_peak_mm"] - b1) <= 0.005 + 1e-9
+        assert abs(row["B2_peak_mm"] - b2) <= 0.005 + 1e-9
 
 
 def test_stiffness_study_shifts_the_resonance_right(paper):

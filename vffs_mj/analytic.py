@@ -38,7 +38,7 @@ def equivalent_stiffness(B2, k3: float, e: float) -> np.ndarray:
 
     Notes
     -----
-    Eq. (17) (as read in NOTES.md): k_e = k3 (1 - 5/4 e/B2 + 1/4 (e/B2)^5) for B2 > e. It is the
+    Eq. (17) (as read in docs/equations.md): k_e = k3 (1 - 5/4 e/B2 + 1/4 (e/B2)^5) for B2 > e. It is the
     minimiser of eq. (16), int (F_k(x) - k_e x)^2 x^2 dx over [-B2, B2], i.e.
     k_e = int F_k(x) x^3 dx / int x^4 dx.
     """
@@ -127,7 +127,7 @@ def _quartic_coefficients(B2, params: Params):
     m, M = s.floating_mass, s.total_mass
     A = m * s.unbalance
     C = m * m - M * m
-    D = M * K + m * s.k1x + s.c1x * s.c2x  # NOTES.md: read (k2x + k_e) in D
+    D = M * K + m * s.k1x + s.c1x * s.c2x  # docs/equations.md: read (k2x + k_e) in D
     E = -s.k1x * K
     F = M * s.c2x + m * s.c1x
     G = -(s.c1x * K + s.c2x * s.k1x)

@@ -24,7 +24,7 @@ STUDIES = ("nonlinearity", "classical", "stiffness", "slack")
 
 PAPER_SLACK_PEAKS = {
     # e [m]: (w at the B1 peak [rad/s], B1 peak [mm], B2 peak [mm]); Section IV.B.2 of the paper,
-    # k3 = 484,000 N/m, read as NOTES.md says.
+    # k3 = 484,000 N/m, read as docs/equations.md says.
     0.006: (115.7, 11.36, 38.45),
     0.012: (113.9, 11.22, 37.87),
     0.018: (112.0, 11.09, 37.29),
@@ -288,7 +288,7 @@ def slack(base: Params, quick: bool = False, progress: bool = False) -> StudyRes
     columns = ("slack_m", "k3_N_per_m", "B1_peak_mm", "B1_peak_omega_rad_s", "B2_peak_mm", "B2_peak_omega_rad_s",
                "paper_B1_peak_mm", "paper_B1_peak_omega_rad_s", "paper_B2_peak_mm", "diff_B1_peak_pct",
                "diff_B1_peak_omega_pct", "diff_B2_peak_pct")
-    notes = ("Paper: Section IV.B.2 (NOTES.md: the listed frequencies are where B1 peaks).",)
+    notes = ("Paper: Section IV.B.2 (docs/equations.md: the listed frequencies are where B1 peaks).",)
     return StudyResult("slack", "Fig. 14: slack length", tuple(parts), tuple(rows), columns, notes,
                        legend_key="slack_m")
 

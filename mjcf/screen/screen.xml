@@ -15,7 +15,7 @@
 <mujoco model="vffs_screen">
   <compiler angle="radian" autolimits="true"/>
 
-  <!-- RK4 at a step of about 1/64 of a period or less: see the convergence study in the README. -->
+  <!-- RK4; the sweeps set the step to 1/48 of the excitation period or less (README, convergence study). -->
   <option timestep="0.0005" integrator="RK4">
     <flag contact="disable"/>
   </option>

@@ -1,0 +1,1 @@
+"""Reference data of the tests, each value with its source."""

@@ -1,0 +1,78 @@
+"""The Python API as a notebook uses it: names, result objects, no files and no backend switch."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+import pytest
+
+import vffs_mj as vf
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_issue_one_liner_writes_nothing_and_keeps_the_backend(tmp_path, monkeypatch):
+    # The issue's own line, in an empty folder, with a backend the library must leave alone.
+    monkeypatch.chdir(tmp_path)
+    before = matplotlib.get_backend()
+    r = vf.sweep(vf.Params.preset("paper"), method="analytic")
+    fig = r.plot()
+    assert matplotlib.get_backend() == before
+    assert list(tmp_path.iterdir()) == []
+    assert len(fig.axes) == 2
+    path = r.to_csv(tmp_path / "s.csv")
+    assert path.read_text().splitlines()[0].startswith("method,direction,omega_rad_s")
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+
+
+def test_plot_draws_into_given_axes():
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 1)
+    r = vf.sweep(vf.Params.preset("paper"), np.linspace(60, 120, 20))
+    assert r.plot(ax=axes) is fig
+    assert axes[1].get_lines()  # drawn into the caller's axes
+    plt.close(fig)
+
+
+def test_library_never_calls_matplotlib_use():
+    # Only the command line (vffs_mj/cli) chooses a backend, and it only through MPLBACKEND.
+    for path in (ROOT / "vffs_mj").rglob("*.py"):
+        assert "matplotlib.use(" not in path.read_text(), path
+
+
+def test_public_names():
+    for name in ("Params", "load", "build", "sweep", "simulate", "analytic_curve", "compare", "run_study",
+                 "SweepResult", "TimeSeries", "ParamError", "SimulationError", "PRESETS"):
+        assert hasattr(vf, name), name
+    assert callable(vf.sweep) and callable(vf.compare)  # functions, not modules of that name
+    assert vf.Params.preset("paper") == vf.PRESETS["paper"]
+    with pytest.raises(vf.ParamError, match="did you mean 'paper'"):
+        vf.Params.preset("papr")
+
+
+def test_to_pandas_is_optional():
+    r = vf.sweep(vf.Params.preset("paper"), np.linspace(60, 120, 5))
+    try:
+        import pandas  # noqa: F401
+    except ImportError:
+        with pytest.raises(ImportError, match="pip install pandas"):
+            r.to_pandas()
+    else:
+        df = r.to_pandas()
+        assert list(df.columns)[:3] == ["method", "direction", "omega_rad_s"] and len(df) == len(r.rows())
+
+
+def test_example_script_runs(tmp_path):
+    env = dict(os.environ, MPLBACKEND="Agg")
+    proc = subprocess.run([sys.executable, str(ROOT / "examples" / "api_tour.py"), str(tmp_path / "out")],
+                          capture_output=True, text=True, env=env, timeout=300, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    for name in ("sweep.csv", "compare.csv", "simulation.csv", "sweep.png", "simulation.png", "sweep.rrd"):
+        assert (tmp_path / "out" / name).stat().st_size > 0, name
+    assert "multi-valued between" in proc.stdout

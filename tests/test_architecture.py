@@ -1,0 +1,137 @@
+"""The package's shape: no import cycle, the command line on top, the models inside the wheel."""
+
+import ast
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+PACKAGE = ROOT / "vffs_mj"
+
+
+def _module(path: Path) -> str:
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _is_type_checking(node) -> bool:
+    return isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test)
+
+
+def import_graph() -> dict[str, set[str]]:
+    """module -> package modules it imports anywhere (functions included, TYPE_CHECKING blocks not)."""
+    files = {_module(p): p for p in PACKAGE.rglob("*.py")}
+    graph = {}
+    for name, path in files.items():
+        package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+        deps = set()
+        todo = [ast.parse(path.read_text())]
+        while todo:
+            node = todo.pop()
+            for child in ast.iter_child_nodes(node):
+                if not _is_type_checking(child):
+                    todo.append(child)
+            targets = []
+            if isinstance(node, ast.Import):
+                targets = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                base = node.module or ""
+                if node.level:
+                    up = package.split(".")[: len(package.split(".")) - node.level + 1]
+                    base = ".".join(up + ([base] if base else []))
+                targets = [base] + [f"{base}.{a.name}" for a in node.names]
+            for t in targets:
+                while t and t not in files:
+                    t = t.rpartition(".")[0]
+                if t and t != name:
+                    deps.add(t)
+        graph[name] = deps
+    return graph
+
+
+def test_no_import_cycle():
+    graph = import_graph()
+    # A package's __init__ importing its own modules is its public face, not a dependency of them.
+    edges = {m: {d for d in ds if not (files_init(m) and d.startswith(m + "."))} for m, ds in graph.items()}
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(m):
+        state[m] = 1
+        stack.append(m)
+        for d in edges[m]:
+            if state.get(d) == 1:
+                raise AssertionError("import cycle: " + " -> ".join(stack[stack.index(d):] + [d]))
+            if d not in state:
+                visit(d)
+        stack.pop()
+        state[m] = 2
+
+    for m in edges:
+        if m not in state:
+            visit(m)
+
+
+def files_init(name: str) -> bool:
+    return (ROOT / Path(*name.split(".")) / "__init__.py").exists()
+
+
+def test_the_library_never_imports_the_command_line():
+    for module, deps in import_graph().items():
+        if not module.startswith("vffs_mj.cli"):
+            assert not any(d.startswith("vffs_mj.cli") for d in deps), module
+
+
+def test_no_module_shadows_a_public_function():
+    import vffs_mj
+
+    for name in ("sweep", "compare", "simulate", "build", "load"):
+        assert callable(getattr(vffs_mj, name)), name
+        assert not (PACKAGE / f"{name}.py").exists(), name
+
+
+def test_no_private_argparse_attributes():
+    for path in (PACKAGE / "cli").glob("*.py"):
+        assert "_negative_number_matcher" not in path.read_text(), path
+
+
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory):
+    # Built from a copy of the checkout, so that no build/ folder is left in (or reused from) it.
+    src = tmp_path_factory.mktemp("src") / "vffs-mj"
+    shutil.copytree(ROOT, src, symlinks=True, ignore=shutil.ignore_patterns(
+        ".venv", ".git", "build", "*.egg-info", "results", "figures", ".pytest_cache", "__pycache__"))
+    out = tmp_path_factory.mktemp("wheel")
+    proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q",
+                           "-w", str(out), str(src)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    (path,) = out.glob("vffs_mj-*.whl")
+    return path
+
+
+def test_wheel_carries_every_mjcf_file(wheel):
+    names = set(zipfile.ZipFile(wheel).namelist())
+    sources = [p.relative_to(ROOT).as_posix() for p in (ROOT / "mjcf").rglob("*") if p.is_file()]
+    assert sources
+    for rel in sources:
+        assert f"vffs_mj/{rel}" in names, rel
+
+
+def test_installed_wheel_runs_the_mujoco_method_from_another_folder(wheel, tmp_path):
+    # The wheel unpacked on its own (no checkout on the path), run from an unrelated folder.
+    site = tmp_path / "site"
+    zipfile.ZipFile(wheel).extractall(site)
+    work = tmp_path / "elsewhere"
+    work.mkdir()
+    env = dict(os.environ, PYTHONPATH=str(site), MPLBACKEND="Agg")
+    code = ("import sys, vffs_mj, vffs_mj.cli; assert vffs_mj.__file__.startswith(sys.argv[1]), vffs_mj.__file__; "
+            "sys.exit(vffs_mj.cli.main(['sweep', '--method', 'mujoco', '--omega', '90:100:2', '--quiet']))")
+    proc = subprocess.run([sys.executable, "-c", code, str(site)], cwd=work, env=env, capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert (work / "results" / "sweep.csv").read_text().count("mujoco") == 4
