@@ -30,6 +30,8 @@ from .results import Curve, SweepResult, TimeSeries
 from .steady import SteadyState
 from .studies import STUDIES, StudyResult, run_study
 
+from . import panel  # noqa: E402  (the subpackage of Section II: vf.panel)
+
 __all__ = [
     "__version__",
     "Params", "ScreenParams", "PanelParams", "PRESETS", "load", "to_toml",
@@ -41,4 +43,5 @@ __all__ = [
     "compare", "Comparison",
     "run_study", "STUDIES", "StudyResult",
     "log_sweep", "log_simulation",
+    "panel",
 ]
