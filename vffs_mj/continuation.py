@@ -1,0 +1,751 @@
+"""Pseudo-arclength continuation of the periodic orbits of eq. (9)-(10), with bifurcation location.
+
+Mathematics
+-----------
+The periodic orbits of eq. (9)-(10) at a value lam of the continued scalar (the excitation
+frequency w, or one design parameter at fixed w) are the zeros of the shooting function
+
+    F(y0, lam) = P(y0; lam) - y0,            F : R^4 x R -> R^4,
+
+with P the period map of :mod:`vffs_mj.periodic` (closed form, exact monodromy Phi = dP/dy0).
+The zeros form curves in R^5. In scaled unknowns z = (y0 / S, lam / L) (S: displacement and
+velocity scales, L: a scale of lam, both fixed for a run) the curve is followed by
+pseudo-arclength continuation: from a point z_k with unit tangent t_k (the null vector of
+dF/dz, oriented like the previous one), the predictor z_k + ds t_k is corrected by Newton's
+method on
+
+    F(z) = 0,   t_k . (z - z_k - ds t_k) = 0,
+
+whose Jacobian [[dF/dz], [t_k]] stays regular at folds, where dF/dy0 = Phi - I is singular. dF/dlam
+is a forward difference. The step ds shrinks when the corrector fails or needs many iterations,
+or when the tangent turns by more than a set angle, and grows when the corrector converges in
+at most two iterations; it is bounded by a floor and a ceiling.
+
+Events between two accepted points are detected from test functions and located by regula
+falsi (Illinois) or bisection on the arclength, each trial point being corrected on the same
+hyperplanes as above:
+
+* fold (turning point): the lam-component of the tangent changes sign; there a real multiplier
+  goes through +1, so det(Phi - I) changes sign as well;
+* symmetry breaking (pitchfork): det(Phi - I) changes sign while lam does not turn back;
+* period doubling: det(Phi + I) changes sign (a real multiplier through -1);
+* Neimark-Sacker: a complex pair of multipliers crosses the unit circle;
+* grazing: the cyclic sequence of regions of the orbit changes (an extreme of x2 touches +-e).
+  When the stability differs on the two sides of the located grazing point, the multipliers
+  have jumped across the unit circle there (the period map is only C^1 at grazing, with a
+  square-root-like singularity of its derivative): the event is flagged ``stability_change``
+  and the sign changes of the smooth test functions across it are attributed to it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ParamError, SimulationError
+from .params import Params
+from .periodic import (
+    STABILITY_MARGIN,
+    PeriodicOrbit,
+    PeriodMap,
+    ScreenSystem,
+    newton,
+    orbit_from_state,
+)
+
+__all__ = [
+    "ContinuationSettings",
+    "Bifurcation",
+    "ContinuationResult",
+    "SolutionsAt",
+    "continue_frequency",
+    "continue_parameter",
+    "solutions_at",
+]
+
+BIFURCATION_TYPES = ("fold", "period_doubling", "neimark_sacker", "symmetry_breaking", "grazing")
+
+
+@dataclass(frozen=True)
+class ContinuationSettings:
+    """Step control of the pseudo-arclength continuation (arclength in scaled unknowns).
+
+    Parameters
+    ----------
+    ds0, ds_min, ds_max : float
+        First, smallest and largest step. With the default scales a step of 1 is a change of
+        the continued value by 1/15 of its range, or of an amplitude by its scale.
+    max_angle : float
+        Largest angle between successive tangents [rad].
+    max_iter : int
+        Corrector iterations before the step is halved.
+    tol : float
+        Corrector tolerance on the scaled Newton update.
+    rel_residual : float
+        Relative residual |P(y0) - y0| / |y0| required as well (weights of PeriodMap.scale).
+    max_points : int
+        Most points on the curve.
+    locate_tol : float
+        Events are located to this fraction of the step that contains them.
+    """
+
+    ds0: float = 0.05
+    ds_min: float = 1e-7
+    ds_max: float = 0.25
+    max_angle: float = 0.25
+    max_iter: int = 8
+    tol: float = 1e-10
+    rel_residual: float = 1e-11
+    max_points: int = 20000
+    locate_tol: float = 1e-7
+
+
+@dataclass(frozen=True)
+class Bifurcation:
+    """A located event on a continued curve.
+
+    Attributes
+    ----------
+    type : str
+        One of "fold", "period_doubling", "neimark_sacker", "symmetry_breaking", "grazing".
+    omega : float
+        Excitation frequency [rad/s].
+    value : float
+        The continued value (w itself, or the parameter) at the event.
+    B1, B2 : float
+        Exact amplitudes (half peak-to-peak) there [m].
+    multipliers : ndarray (4,) complex
+        Floquet multipliers at the located point.
+    index : int
+        The event lies between rows ``index`` and ``index + 1`` of the curve.
+    stability_change : bool
+        The orbit's stability differs on the two sides of the event.
+    detail : str
+        For grazing: what the multipliers did across it ("+1", "-1", "complex", or "").
+    """
+
+    type: str
+    omega: float
+    value: float
+    B1: float
+    B2: float
+    multipliers: np.ndarray
+    index: int
+    stability_change: bool
+    detail: str = ""
+
+
+@dataclass(frozen=True)
+class ContinuationResult:
+    """A continued curve of periodic orbits, ordered along the arclength.
+
+    Attributes
+    ----------
+    parameter : str
+        "omega" or the dotted key of the continued parameter.
+    value : ndarray
+        The continued value along the curve.
+    omega : ndarray
+        Excitation frequency [rad/s].
+    B1, B2, B1_h1, B2_h1 : ndarray
+        Exact and first-harmonic amplitudes [m].
+    beta1, beta2 : ndarray
+        Phase lags of the first harmonics [rad].
+    harmonics : ndarray (n, 2, 3)
+        Harmonic amplitudes at w, 2w, 3w of x1 (row 0) and x2 (row 1) [m].
+    stable : ndarray of bool
+    max_multiplier : ndarray
+    multipliers : ndarray (n, 4) complex
+    state0 : ndarray (n, 4)
+        States at exciter phase 0.
+    n_switches : ndarray of int
+        Switches per period.
+    asymmetry : ndarray
+        Distance from the odd symmetry (see ``PeriodicOrbit.asymmetry``).
+    bifurcations : tuple of Bifurcation
+    complete : bool
+        The curve reached the end of the range.
+    message : str
+        Why the continuation stopped early ("" when complete).
+    """
+
+    parameter: str
+    value: np.ndarray
+    omega: np.ndarray
+    B1: np.ndarray
+    B2: np.ndarray
+    B1_h1: np.ndarray
+    B2_h1: np.ndarray
+    beta1: np.ndarray
+    beta2: np.ndarray
+    harmonics: np.ndarray
+    stable: np.ndarray
+    max_multiplier: np.ndarray
+    multipliers: np.ndarray
+    state0: np.ndarray
+    n_switches: np.ndarray
+    asymmetry: np.ndarray
+    bifurcations: tuple
+    complete: bool
+    message: str = ""
+
+    def events(self, type: str) -> tuple:
+        """The bifurcations of one type."""
+        return tuple(b for b in self.bifurcations if b.type == type)
+
+
+# ----------------------------------------------------------------------------------------------
+def _signature(regions) -> tuple:
+    """Cyclic sequence of regions of an orbit, independent of where the period starts."""
+    seq = list(regions)
+    if len(seq) > 1 and seq[0] == seq[-1]:
+        seq = seq[:-1]
+    if not seq:
+        return ()
+    rotations = [tuple(seq[i:] + seq[:i]) for i in range(len(seq))]
+    return min(rotations)
+
+
+@dataclass
+class _Point:
+    z: np.ndarray  # scaled unknowns (y0 / S, lam / L)
+    tangent: np.ndarray
+    orbit: PeriodicOrbit
+    signature: tuple
+    det_minus: float  # det(Phi - I)
+    det_plus: float  # det(Phi + I)
+
+
+class _Curve:
+    """The shooting function in scaled unknowns for a family lam -> PeriodMap."""
+
+    def __init__(self, make_map, omega_of, S, L, settings: ContinuationSettings):
+        self.make_map = make_map
+        self.omega_of = omega_of
+        self.S = np.asarray(S, dtype=float)
+        self.L = float(L)
+        self.settings = settings
+        self._cache = (None, None)
+
+    def pmap(self, lam: float) -> PeriodMap:
+        if self._cache[0] != lam:
+            self._cache = (lam, self.make_map(lam))
+        return self._cache[1]
+
+    def evaluate(self, z):
+        """F(z) = (P(y0) - y0) / S, its Jacobian (4 x 5) and the monodromy."""
+        S, L = self.S, self.L
+        y, lam = z[:4] * S, z[4] * L
+        pm = self.pmap(lam)
+        yT, Phi = pm.flow(y)
+        h = 1e-7 * max(abs(lam), L)
+        yT2, _ = self.make_map(lam + h).flow(y)
+        J = np.empty((4, 5))
+        J[:, :4] = (Phi - np.eye(4)) * S[None, :] / S[:, None]
+        J[:, 4] = (yT2 - yT) / h * L / S
+        return (yT - y) / S, J, Phi, pm
+
+    def correct(self, z_pred, t):
+        """Newton on F = 0, t . (z - z_pred) = 0. Returns (z, J, iterations) or None."""
+        st = self.settings
+        z = z_pred.copy()
+        for it in range(1, st.max_iter + 1):
+            try:
+                F, J, _, pm = self.evaluate(z)
+            except SimulationError:
+                return None
+            A = np.vstack([J, t])
+            rhs = -np.concatenate([F, [t @ (z - z_pred)]])
+            try:
+                dz = np.linalg.solve(A, rhs)
+            except np.linalg.LinAlgError:
+                return None
+            if not np.all(np.isfinite(dz)) or np.linalg.norm(dz) > 1e3:
+                return None
+            z = z + dz
+            D = pm.scale(None)
+            y = z[:4] * self.S
+            size = max(np.linalg.norm(D * y), 1e-300)
+            res = np.linalg.norm(D * F * self.S) / size
+            if np.linalg.norm(dz) <= st.tol and res <= st.rel_residual * 1e3:
+                return z, J, it
+        return None
+
+    def tangent(self, J, previous):
+        A = np.vstack([J, previous])
+        t = np.linalg.solve(A, np.concatenate([np.zeros(4), [1.0]]))
+        t /= np.linalg.norm(t)
+        return t if t @ previous >= 0 else -t
+
+    def point(self, z, J, previous_t) -> _Point:
+        lam = z[4] * self.L
+        pm = self.pmap(lam)
+        y0 = z[:4] * self.S
+        orbit = orbit_from_state(pm, y0, converged=True)
+        if orbit.residual > self.settings.rel_residual:
+            # one more Newton step at fixed lam, so that the row is a fixed point to rounding
+            y0 = y0 - np.linalg.solve(orbit.monodromy - np.eye(4), pm.flow(y0)[0] - y0)
+            orbit = orbit_from_state(pm, y0, converged=True)
+            z = np.concatenate([y0 / self.S, [z[4]]])
+        Phi = orbit.monodromy
+        t = self.tangent(J, previous_t)
+        return _Point(z=z, tangent=t, orbit=orbit, signature=_signature(orbit.regions),
+                      det_minus=float(np.linalg.det(Phi - np.eye(4))),
+                      det_plus=float(np.linalg.det(Phi + np.eye(4))))
+
+
+def _stable(p: _Point) -> bool:
+    return p.orbit.stable
+
+
+def _ns_test(p: _Point) -> float:
+    mu = p.orbit.multipliers
+    cplx = mu[np.abs(mu.imag) > 1e-9 * np.abs(mu)]
+    return float(np.abs(cplx).max() - 1.0) if len(cplx) else math.nan
+
+
+def _tests(p: _Point) -> dict:
+    return {"fold": p.tangent[4], "+1": p.det_minus, "-1": p.det_plus, "ns": _ns_test(p)}
+
+
+class _Tracer:
+    def __init__(self, curve: _Curve, lam_end: float, name: str, settings: ContinuationSettings):
+        self.curve = curve
+        self.lam_end = lam_end
+        self.name = name
+        self.settings = settings
+        self.points: list[_Point] = []
+        self.events: list[Bifurcation] = []
+
+    # --- trial points between two accepted ones ------------------------------------------------
+    def _trial(self, a: _Point, s: float):
+        res = self.curve.correct(a.z + s * a.tangent, a.tangent)
+        if res is None:
+            return None
+        z, J, _ = res
+        return self.curve.point(z, J, a.tangent)
+
+    def _locate(self, a: _Point, b_s: float, f, fa: float, fb: float):
+        """Regula falsi (Illinois) on s in (0, b_s) for the continuous test f(point)."""
+        lo, hi = 0.0, b_s
+        best = None
+        tol = self.settings.locate_tol * b_s
+        for _ in range(60):
+            if hi - lo <= tol:
+                break
+            s = hi - fb * (hi - lo) / (fb - fa) if fb != fa and np.isfinite(fa * fb) else 0.5 * (lo + hi)
+            if not (lo < s < hi):
+                s = 0.5 * (lo + hi)
+            p = self._trial(a, s)
+            if p is None:
+                break
+            fs = f(p)
+            best = p
+            if not math.isfinite(fs):
+                s_mid = 0.5 * (lo + hi)
+                p = self._trial(a, s_mid)
+                if p is None or not math.isfinite(f(p)):
+                    break
+                s, fs, best = s_mid, f(p), p
+            if fs == 0.0:
+                break
+            if np.signbit(fs) == np.signbit(fa):
+                lo, fa = s, fs
+                fb = fb / 2
+            else:
+                hi, fb = s, fs
+                fa = fa / 2
+        return best
+
+    def _locate_grazing(self, a: _Point, b: _Point, b_s: float):
+        """Bisection on s for the change of the region sequence; returns (left, right, s)."""
+        lo, hi = 0.0, b_s
+        left, right = a, b
+        tol = self.settings.locate_tol * b_s
+        for _ in range(60):
+            if hi - lo <= tol:
+                break
+            s = 0.5 * (lo + hi)
+            p = self._trial(a, s)
+            if p is None:
+                break
+            if p.signature == a.signature:
+                lo, left = s, p
+            else:
+                hi, right = s, p
+        return left, right, lo, hi
+
+    def _event(self, kind: str, p: _Point, index: int, change: bool, detail: str = ""):
+        o = p.orbit
+        lam = p.z[4] * self.curve.L
+        self.events.append(Bifurcation(type=kind, omega=o.omega, value=float(lam), B1=o.B1, B2=o.B2,
+                                       multipliers=o.multipliers, index=index,
+                                       stability_change=change, detail=detail))
+
+    def _smooth_events(self, a: _Point, b: _Point, s_b: float, index: int, turned: bool):
+        ta, tb = _tests(a), _tests(b)
+        fold = np.signbit(ta["fold"]) != np.signbit(tb["fold"])
+        if fold:
+            p = self._locate(a, s_b, lambda q: q.tangent[4], ta["fold"], tb["fold"])
+            if p is not None:
+                self._event("fold", p, index, _stable(a) != _stable(b))
+        if np.signbit(ta["+1"]) != np.signbit(tb["+1"]) and not fold and not turned:
+            p = self._locate(a, s_b, lambda q: q.det_minus, ta["+1"], tb["+1"])
+            if p is not None:
+                self._event("symmetry_breaking", p, index, _stable(a) != _stable(b))
+        if np.signbit(ta["-1"]) != np.signbit(tb["-1"]):
+            p = self._locate(a, s_b, lambda q: q.det_plus, ta["-1"], tb["-1"])
+            if p is not None:
+                self._event("period_doubling", p, index, _stable(a) != _stable(b))
+        na, nb = ta["ns"], tb["ns"]
+        if math.isfinite(na) and math.isfinite(nb) and np.signbit(na) != np.signbit(nb):
+            p = self._locate(a, s_b, _ns_test, na, nb)
+            if p is not None:
+                self._event("neimark_sacker", p, index, _stable(a) != _stable(b))
+
+    def _crossing_kind(self, a: _Point, b: _Point) -> str:
+        ta, tb = _tests(a), _tests(b)
+        kinds = []
+        if np.signbit(ta["+1"]) != np.signbit(tb["+1"]):
+            kinds.append("+1")
+        if np.signbit(ta["-1"]) != np.signbit(tb["-1"]):
+            kinds.append("-1")
+        if _stable(a) != _stable(b) and not kinds:
+            kinds.append("complex")
+        return ",".join(kinds)
+
+    def detect(self, a: _Point, b: _Point, s_b: float, index: int):
+        """Locate every event between the accepted points a and b (b = a's step of s_b)."""
+        if a.signature != b.signature:
+            left, right, s_lo, s_hi = self._locate_grazing(a, b, s_b)
+            change = _stable(left) != _stable(right)
+            # smooth events on either side of the grazing point; sign changes across it belong
+            # to the grazing (multiplier jump)
+            if left is not a:
+                self._smooth_events(a, left, s_lo, index, False)
+            detail = self._crossing_kind(left, right)
+            self._event("grazing", right if change and not _stable(right) else left, index, change,
+                        detail)
+            if right is not b:
+                s_rb = float(right.tangent @ (b.z - right.z))
+                if s_rb > 0:
+                    self._smooth_events(right, b, s_rb, index, False)
+            return
+        self._smooth_events(a, b, s_b, index, False)
+
+
+def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
+         settings: ContinuationSettings) -> ContinuationResult:
+    direction = 1.0 if lam_end >= lam0 else -1.0
+    L = curve.L
+    pm = curve.pmap(lam0)
+    y0 = pm.guess() if y_guess is None else np.asarray(y_guess, dtype=float)
+    y0, _, it, ok, res = newton(pm, y0)
+    if not ok:
+        raise SimulationError(f"no periodic orbit found at the start, {name} = {lam0:.6g} (Newton failed)")
+    tracer = _Tracer(curve, lam_end, name, settings)
+    z = np.concatenate([y0 / curve.S, [lam0 / L]])
+    _, J, _, _ = curve.evaluate(z)
+    e5 = np.zeros(5)
+    e5[4] = direction
+    first = curve.point(z, J, e5)
+    tracer.points.append(first)
+    ds = settings.ds0
+    message = ""
+    complete = False
+    lam_stop = lam_end / L
+    lam_start = lam0 / L
+    while len(tracer.points) < settings.max_points:
+        a = tracer.points[-1]
+        res = curve.correct(a.z + ds * a.tangent, a.tangent)
+        ok = res is not None
+        if ok:
+            z, J, it = res
+            t_new = curve.tangent(J, a.tangent)
+            angle = math.acos(min(1.0, abs(float(t_new @ a.tangent))))
+            ok = angle <= settings.max_angle or ds <= settings.ds_min
+        if not ok:
+            if ds <= settings.ds_min:
+                o = a.orbit
+                message = (f"continuation stopped at {name} = {a.z[4] * L:.6g}, w = {o.omega:.6g} rad/s, "
+                           f"B2 = {o.B2 * 1e3:.4g} mm: the corrector fails at the step floor "
+                           f"{settings.ds_min:g}")
+                break
+            ds = max(ds * 0.5, settings.ds_min)
+            continue
+        lam_new = z[4]
+        beyond = (lam_new - lam_stop) * direction > 0
+        before = (lam_new - lam_start) * direction < 0
+        if beyond or before:
+            # land exactly on the end of the range: intersect the step with lam = end
+            target = lam_stop if beyond else lam_start
+            frac = (target - a.z[4]) / (lam_new - a.z[4])
+            pm_end = curve.pmap(target * L)
+            y_g = (a.z[:4] + frac * (z[:4] - a.z[:4])) * curve.S
+            y_e, _, _, ok_e, _ = newton(pm_end, y_g)
+            if ok_e:
+                z_e = np.concatenate([y_e / curve.S, [target]])
+                _, J_e, _, _ = curve.evaluate(z_e)
+                p = curve.point(z_e, J_e, a.tangent)
+                tracer.detect(a, p, float(a.tangent @ (p.z - a.z)), len(tracer.points) - 1)
+                tracer.points.append(p)
+            complete = True
+            break
+        p = curve.point(z, J, a.tangent)
+        tracer.detect(a, p, ds, len(tracer.points) - 1)
+        tracer.points.append(p)
+        if it <= 2:
+            ds = min(ds * 1.6, settings.ds_max)
+        elif it >= 5:
+            ds = max(ds * 0.6, settings.ds_min)
+    else:
+        message = f"continuation stopped after {settings.max_points} points"
+    result = _result(tracer, name, complete, message)
+    if not complete:
+        err = SimulationError(message)
+        err.partial = result
+        raise err
+    return result
+
+
+def _result(tracer: _Tracer, name: str, complete: bool, message: str) -> ContinuationResult:
+    pts = tracer.points
+    orbits = [p.orbit for p in pts]
+    L = tracer.curve.L
+    events = sorted(tracer.events, key=lambda b: (b.index, abs(b.value - pts[b.index].z[4] * L)))
+    return ContinuationResult(
+        parameter=name,
+        value=np.array([p.z[4] * L for p in pts]),
+        omega=np.array([o.omega for o in orbits]),
+        B1=np.array([o.B1 for o in orbits]),
+        B2=np.array([o.B2 for o in orbits]),
+        B1_h1=np.array([o.B1_h1 for o in orbits]),
+        B2_h1=np.array([o.B2_h1 for o in orbits]),
+        beta1=np.array([o.beta1 for o in orbits]),
+        beta2=np.array([o.beta2 for o in orbits]),
+        harmonics=np.array([o.harmonics for o in orbits]),
+        stable=np.array([o.stable for o in orbits], dtype=bool),
+        max_multiplier=np.array([o.max_multiplier for o in orbits]),
+        multipliers=np.array([o.multipliers for o in orbits]),
+        state0=np.array([o.state0 for o in orbits]),
+        n_switches=np.array([len(o.switch_times) for o in orbits], dtype=int),
+        asymmetry=np.array([o.asymmetry for o in orbits]),
+        bifurcations=tuple(events),
+        complete=complete,
+        message=message,
+    )
+
+
+def _amplitude_scale(system: ScreenSystem, omegas) -> float:
+    """Largest linear amplitude of x1, x2 of the slack and the taut screen over ``omegas`` [m],
+    and at least the slack e: the scale of the displacements in the arclength."""
+    top = system.e
+    for w in np.atleast_1d(omegas):
+        pm = PeriodMap(system, float(w))
+        for Y in pm.Y.values():
+            top = max(top, float(np.abs(Y[:2]).max()))
+    if system.k3 > 0 and not system.linear:
+        K = system.K.copy()
+        K[1, 1] += system.k3
+        for w in np.atleast_1d(omegas):
+            Z = K - w * w * system.M + 1j * w * system.C
+            X = np.linalg.solve(Z, np.array([system.unbalance * w * w, 0.0]))
+            top = max(top, float(np.abs(X).max()))
+    return top
+
+
+def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float = 150.0,
+                       state0=None, settings: ContinuationSettings | None = None,
+                       reverse: bool = False) -> ContinuationResult:
+    """Continue the periodic orbit in w from ``omega_min`` to ``omega_max`` through every fold.
+
+    Parameters
+    ----------
+    params : Params
+    omega_min, omega_max : float
+        Range [rad/s]. The curve starts at ``omega_min`` (``omega_max`` with ``reverse``), which
+        should be a frequency with a single periodic orbit (low enough), and ends when w leaves
+        the range.
+    state0 : array_like (4,), optional
+        Starting guess at the first frequency (default: the linear slack response, eq. 13).
+    settings : ContinuationSettings, optional
+    reverse : bool
+        Start at ``omega_max`` and go down.
+
+    Returns
+    -------
+    ContinuationResult
+
+    Raises
+    ------
+    SimulationError
+        When the corrector fails at the step floor or the point budget is spent; the curve
+        traced so far is attached as ``exc.partial`` (a ContinuationResult, ``complete=False``).
+    """
+    if not (0 < omega_min < omega_max) or not math.isfinite(omega_max):
+        raise ParamError(f"omega range [{omega_min!r}, {omega_max!r}]: need 0 < omega_min < omega_max")
+    settings = settings or ContinuationSettings()
+    system = ScreenSystem(params)
+    grid = np.linspace(omega_min, omega_max, 200)
+    a = _amplitude_scale(system, grid)
+    w_ref = 0.5 * (omega_min + omega_max)
+    S = np.array([a, a, a * w_ref, a * w_ref])
+    L = (omega_max - omega_min) / 15.0
+    curve = _Curve(lambda w: PeriodMap(system, w), lambda w: w, S, L, settings)
+    lam0, lam1 = (omega_max, omega_min) if reverse else (omega_min, omega_max)
+    return _run(curve, lam0, lam1, state0, "omega", settings)
+
+
+def continue_parameter(params: Params, key: str, start: float, stop: float, omega: float,
+                       state0=None, settings: ContinuationSettings | None = None) -> ContinuationResult:
+    """Continue the periodic orbit at fixed w in a design parameter from ``start`` to ``stop``.
+
+    Parameters
+    ----------
+    params : Params
+    key : str
+        Any dotted key that :meth:`Params.replace` accepts with a float value, e.g.
+        "panels.slack", "panels.k3", "panels.stiffness", "screen.k2x", "screen.c2x".
+    start, stop : float
+        Range of the parameter (SI units of the key); the curve starts at ``start``.
+    omega : float
+        Excitation frequency [rad/s].
+    state0 : array_like (4,), optional
+    settings : ContinuationSettings, optional
+
+    Returns
+    -------
+    ContinuationResult
+        ``value`` holds the parameter, ``omega`` is constant.
+
+    Raises
+    ------
+    ParamError
+        For an unknown key or a value the key does not accept.
+    SimulationError
+        As :func:`continue_frequency`, with ``exc.partial``.
+    """
+    settings = settings or ContinuationSettings()
+    params.replace(**{key: float(start)})  # validates the key
+    params.replace(**{key: float(stop)})
+    if start == stop:
+        raise ParamError(f"{key}: start and stop are both {start!r}")
+
+    def make(p):
+        if (p - start) * (stop - start) < -1e-12 * abs(stop - start) and p < 0:
+            raise SimulationError(f"{key} = {p!r} left the range")
+        return PeriodMap(ScreenSystem(params.replace(**{key: float(p)})), omega)
+
+    a = max(_amplitude_scale(ScreenSystem(params.replace(**{key: float(v)})), [omega])
+            for v in (start, stop))
+    S = np.array([a, a, a * omega, a * omega])
+    L = abs(stop - start) / 15.0
+    curve = _Curve(make, lambda p: omega, S, L, settings)
+    return _run(curve, float(start), float(stop), state0, key, settings)
+
+
+@dataclass(frozen=True)
+class SolutionsAt:
+    """Every periodic orbit at each frequency of a grid: arrays (n_omega, n_max), NaN-padded.
+
+    Attributes
+    ----------
+    omega : ndarray (n_omega,)
+    count : ndarray of int (n_omega,)
+        Number of orbits found at each frequency.
+    B1, B2, B1_h1, B2_h1, beta1, beta2, max_multiplier : ndarray (n_omega, n_max)
+        Sorted by B2 at each frequency.
+    stable : ndarray of bool (n_omega, n_max)
+        False in the padding.
+    orbits : tuple of tuple of PeriodicOrbit
+    curve : ContinuationResult
+        The continued curve that was intersected.
+    """
+
+    omega: np.ndarray
+    count: np.ndarray
+    B1: np.ndarray
+    B2: np.ndarray
+    B1_h1: np.ndarray
+    B2_h1: np.ndarray
+    beta1: np.ndarray
+    beta2: np.ndarray
+    max_multiplier: np.ndarray
+    stable: np.ndarray
+    orbits: tuple
+    curve: ContinuationResult
+
+
+def solutions_at(params: Params, omegas, omega_start: float | None = None,
+                 omega_stop: float | None = None,
+                 settings: ContinuationSettings | None = None) -> SolutionsAt:
+    """Every periodic orbit on the continued curve at each frequency of ``omegas``.
+
+    Parameters
+    ----------
+    params : Params
+    omegas : array_like
+        Frequencies [rad/s], > 0.
+    omega_start, omega_stop : float, optional
+        Range of the continuation (default half the lowest and 1.25 times the highest
+        frequency); it starts at ``omega_start``, where the orbit should be unique.
+    settings : ContinuationSettings, optional
+
+    Returns
+    -------
+    SolutionsAt
+
+    Notes
+    -----
+    The curve is intersected with each w: wherever two successive points enclose w, the state
+    interpolated between them is polished by Newton shooting at that w. Orbits that are not on
+    the curve through the low-frequency orbit (isolas) are not found.
+    """
+    omegas = np.atleast_1d(np.asarray(omegas, dtype=float))
+    if omegas.ndim != 1 or not np.all(np.isfinite(omegas)) or np.any(omegas <= 0):
+        raise ParamError("omegas must be a 1-D array of finite frequencies > 0 [rad/s]")
+    lo = 0.5 * omegas.min() if omega_start is None else omega_start
+    hi = 1.25 * omegas.max() if omega_stop is None else omega_stop
+    curve = continue_frequency(params, lo, hi, settings=settings)
+    system = ScreenSystem(params)
+    w_c, y_c = curve.omega, curve.state0
+    found = []
+    for w in omegas:
+        pm = PeriodMap(system, w)
+        D = pm.scale(None)
+        here = []
+        idx = np.nonzero((w_c[:-1] - w) * (w_c[1:] - w) <= 0)[0]
+        for k in idx:
+            dw = w_c[k + 1] - w_c[k]
+            frac = 0.5 if dw == 0 else (w - w_c[k]) / dw
+            guess = y_c[k] + frac * (y_c[k + 1] - y_c[k])
+            y, _, it, ok, res = newton(pm, guess)
+            if not ok:
+                continue
+            size = np.linalg.norm(D * y)
+            if any(np.linalg.norm(D * (y - o.state0)) <= 1e-7 * size for o in here):
+                continue
+            here.append(orbit_from_state(pm, y, iterations=it, converged=True, residual=res))
+        here.sort(key=lambda o: o.B2)
+        found.append(tuple(here))
+    n_max = max(1, max(len(f) for f in found))
+    shape = (len(omegas), n_max)
+
+    def table(attr):
+        out = np.full(shape, np.nan)
+        for i, f in enumerate(found):
+            for j, o in enumerate(f):
+                out[i, j] = getattr(o, attr)
+        return out
+
+    stable = np.zeros(shape, dtype=bool)
+    for i, f in enumerate(found):
+        for j, o in enumerate(f):
+            stable[i, j] = o.stable
+    return SolutionsAt(omega=omegas, count=np.array([len(f) for f in found]), B1=table("B1"),
+                       B2=table("B2"), B1_h1=table("B1_h1"), B2_h1=table("B2_h1"),
+                       beta1=table("beta1"), beta2=table("beta2"),
+                       max_multiplier=table("max_multiplier"), stable=stable,
+                       orbits=tuple(found), curve=curve)
