@@ -79,12 +79,16 @@ class ContinuationSettings:
         the continued value by 1/15 of its range, or of an amplitude by its scale.
     max_angle : float
         Largest angle between successive tangents [rad].
+    max_drift : float
+        Largest distance of the corrected point from the predictor, as a fraction of the step.
     max_iter : int
         Corrector iterations before the step is halved.
     tol : float
-        Corrector tolerance on the scaled Newton update.
+        Corrector tolerance on the scaled Newton update (the error after that update is of its
+        square).
     rel_residual : float
-        Relative residual |P(y0) - y0| / |y0| required as well (weights of PeriodMap.scale).
+        Relative residual |P(y0) - y0| / |y0| (weights of PeriodMap.scale) required of every
+        row; a row above it gets one more Newton step at its fixed value.
     max_points : int
         Most points on the curve.
     locate_tol : float
@@ -95,8 +99,9 @@ class ContinuationSettings:
     ds_min: float = 1e-7
     ds_max: float = 0.25
     max_angle: float = 0.25
+    max_drift: float = 0.25
     max_iter: int = 8
-    tol: float = 1e-10
+    tol: float = 1e-8
     rel_residual: float = 1e-11
     max_points: int = 20000
     locate_tol: float = 1e-7
@@ -199,7 +204,7 @@ class ContinuationResult:
 # ----------------------------------------------------------------------------------------------
 def _signature(regions) -> tuple:
     """Cyclic sequence of regions of an orbit, independent of where the period starts."""
-    seq = list(regions)
+    seq = [r for k, r in enumerate(regions) if k == 0 or r != regions[k - 1]]
     if len(seq) > 1 and seq[0] == seq[-1]:
         seq = seq[:-1]
     if not seq:
@@ -216,12 +221,14 @@ class _Point:
     signature: tuple
     det_minus: float  # det(Phi - I)
     det_plus: float  # det(Phi + I)
+    det_sb: float  # symmetric runs: det(Phi_half - I); otherwise det(Phi - I)
 
 
 class _Curve:
     """The shooting function in scaled unknowns for a family lam -> PeriodMap."""
 
-    def __init__(self, make_map, omega_of, S, L, settings: ContinuationSettings):
+    def __init__(self, make_map, omega_of, S, L, settings: ContinuationSettings, symmetric: bool):
+        self.symmetric = symmetric
         self.make_map = make_map
         self.omega_of = omega_of
         self.S = np.asarray(S, dtype=float)
@@ -239,9 +246,9 @@ class _Curve:
         S, L = self.S, self.L
         y, lam = z[:4] * S, z[4] * L
         pm = self.pmap(lam)
-        yT, Phi = pm.flow(y)
+        yT, Phi = pm.shoot(y, self.symmetric)
         h = 1e-7 * max(abs(lam), L)
-        yT2, _ = self.make_map(lam + h).flow(y)
+        yT2, _ = self.make_map(lam + h).shoot(y, self.symmetric)
         J = np.empty((4, 5))
         J[:, :4] = (Phi - np.eye(4)) * S[None, :] / S[:, None]
         J[:, 4] = (yT2 - yT) / h * L / S
@@ -265,11 +272,7 @@ class _Curve:
             if not np.all(np.isfinite(dz)) or np.linalg.norm(dz) > 1e3:
                 return None
             z = z + dz
-            D = pm.scale(None)
-            y = z[:4] * self.S
-            size = max(np.linalg.norm(D * y), 1e-300)
-            res = np.linalg.norm(D * F * self.S) / size
-            if np.linalg.norm(dz) <= st.tol and res <= st.rel_residual * 1e3:
+            if np.linalg.norm(dz) <= st.tol:
                 return z, J, it
         return None
 
@@ -286,14 +289,16 @@ class _Curve:
         orbit = orbit_from_state(pm, y0, converged=True)
         if orbit.residual > self.settings.rel_residual:
             # one more Newton step at fixed lam, so that the row is a fixed point to rounding
-            y0 = y0 - np.linalg.solve(orbit.monodromy - np.eye(4), pm.flow(y0)[0] - y0)
+            G, DG = pm.shoot(y0, self.symmetric)
+            y0 = y0 - np.linalg.solve(DG - np.eye(4), G - y0)
             orbit = orbit_from_state(pm, y0, converged=True)
             z = np.concatenate([y0 / self.S, [z[4]]])
-        Phi = orbit.monodromy
+        Phi, I = orbit.monodromy, np.eye(4)
         t = self.tangent(J, previous_t)
+        det_minus = float(np.linalg.det(Phi - I))
+        det_sb = float(np.linalg.det(orbit.half_monodromy - I)) if self.symmetric else det_minus
         return _Point(z=z, tangent=t, orbit=orbit, signature=_signature(orbit.regions),
-                      det_minus=float(np.linalg.det(Phi - np.eye(4))),
-                      det_plus=float(np.linalg.det(Phi + np.eye(4))))
+                      det_minus=det_minus, det_plus=float(np.linalg.det(Phi + I)), det_sb=det_sb)
 
 
 def _stable(p: _Point) -> bool:
@@ -307,7 +312,8 @@ def _ns_test(p: _Point) -> float:
 
 
 def _tests(p: _Point) -> dict:
-    return {"fold": p.tangent[4], "+1": p.det_minus, "-1": p.det_plus, "ns": _ns_test(p)}
+    return {"fold": p.tangent[4], "+1": p.det_minus, "-1": p.det_plus, "sb": p.det_sb,
+            "ns": _ns_test(p)}
 
 
 class _Tracer:
@@ -360,21 +366,31 @@ class _Tracer:
         return best
 
     def _locate_grazing(self, a: _Point, b: _Point, b_s: float):
-        """Bisection on s for the change of the region sequence; returns (left, right, s)."""
+        """Bisection on s for the change of the region sequence.
+
+        The trial points are corrected but not evaluated in full (only their region sequence);
+        the two points that bracket the grazing are. Returns (left, right, s_left, s_right).
+        """
         lo, hi = 0.0, b_s
-        left, right = a, b
+        z_lo = z_hi = None
         tol = self.settings.locate_tol * b_s
+        curve = self.curve
         for _ in range(60):
             if hi - lo <= tol:
                 break
             s = 0.5 * (lo + hi)
-            p = self._trial(a, s)
-            if p is None:
+            res = curve.correct(a.z + s * a.tangent, a.tangent)
+            if res is None:
                 break
-            if p.signature == a.signature:
-                lo, left = s, p
+            z, J, _ = res
+            pm = curve.pmap(z[4] * curve.L)
+            _, _, segs = pm.flow(z[:4] * curve.S, record=True)
+            if _signature(tuple(seg.s for seg in segs)) == a.signature:
+                lo, z_lo = s, (z, J)
             else:
-                hi, right = s, p
+                hi, z_hi = s, (z, J)
+        left = a if z_lo is None else curve.point(*z_lo, a.tangent)
+        right = b if z_hi is None else curve.point(*z_hi, a.tangent)
         return left, right, lo, hi
 
     def _event(self, kind: str, p: _Point, index: int, change: bool, detail: str = ""):
@@ -384,15 +400,16 @@ class _Tracer:
                                        multipliers=o.multipliers, index=index,
                                        stability_change=change, detail=detail))
 
-    def _smooth_events(self, a: _Point, b: _Point, s_b: float, index: int, turned: bool):
+    def _smooth_events(self, a: _Point, b: _Point, s_b: float, index: int):
         ta, tb = _tests(a), _tests(b)
         fold = np.signbit(ta["fold"]) != np.signbit(tb["fold"])
         if fold:
             p = self._locate(a, s_b, lambda q: q.tangent[4], ta["fold"], tb["fold"])
             if p is not None:
                 self._event("fold", p, index, _stable(a) != _stable(b))
-        if np.signbit(ta["+1"]) != np.signbit(tb["+1"]) and not fold and not turned:
-            p = self._locate(a, s_b, lambda q: q.det_minus, ta["+1"], tb["+1"])
+        sb = np.signbit(ta["sb"]) != np.signbit(tb["sb"])
+        if sb and (self.curve.symmetric or not fold):
+            p = self._locate(a, s_b, lambda q: q.det_sb, ta["sb"], tb["sb"])
             if p is not None:
                 self._event("symmetry_breaking", p, index, _stable(a) != _stable(b))
         if np.signbit(ta["-1"]) != np.signbit(tb["-1"]):
@@ -424,16 +441,16 @@ class _Tracer:
             # smooth events on either side of the grazing point; sign changes across it belong
             # to the grazing (multiplier jump)
             if left is not a:
-                self._smooth_events(a, left, s_lo, index, False)
+                self._smooth_events(a, left, s_lo, index)
             detail = self._crossing_kind(left, right)
             self._event("grazing", right if change and not _stable(right) else left, index, change,
                         detail)
             if right is not b:
                 s_rb = float(right.tangent @ (b.z - right.z))
                 if s_rb > 0:
-                    self._smooth_events(right, b, s_rb, index, False)
+                    self._smooth_events(right, b, s_rb, index)
             return
-        self._smooth_events(a, b, s_b, index, False)
+        self._smooth_events(a, b, s_b, index)
 
 
 def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
@@ -442,7 +459,7 @@ def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
     L = curve.L
     pm = curve.pmap(lam0)
     y0 = pm.guess() if y_guess is None else np.asarray(y_guess, dtype=float)
-    y0, _, it, ok, res = newton(pm, y0)
+    y0, _, it, ok, res = newton(pm, y0, symmetric=curve.symmetric)
     if not ok:
         raise SimulationError(f"no periodic orbit found at the start, {name} = {lam0:.6g} (Newton failed)")
     tracer = _Tracer(curve, lam_end, name, settings)
@@ -465,7 +482,10 @@ def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
             z, J, it = res
             t_new = curve.tangent(J, a.tangent)
             angle = math.acos(min(1.0, abs(float(t_new @ a.tangent))))
-            ok = angle <= settings.max_angle or ds <= settings.ds_min
+            # the corrector must stay near the predictor: a long way off it has jumped to
+            # another branch (typically across a grazing point)
+            drift = float(np.linalg.norm(z - a.z - ds * a.tangent)) / ds
+            ok = (angle <= settings.max_angle and drift <= settings.max_drift) or ds <= settings.ds_min
         if not ok:
             if ds <= settings.ds_min:
                 o = a.orbit
@@ -484,21 +504,24 @@ def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
             frac = (target - a.z[4]) / (lam_new - a.z[4])
             pm_end = curve.pmap(target * L)
             y_g = (a.z[:4] + frac * (z[:4] - a.z[:4])) * curve.S
-            y_e, _, _, ok_e, _ = newton(pm_end, y_g)
+            y_e, _, _, ok_e, _ = newton(pm_end, y_g, symmetric=curve.symmetric)
             if ok_e:
                 z_e = np.concatenate([y_e / curve.S, [target]])
                 _, J_e, _, _ = curve.evaluate(z_e)
                 p = curve.point(z_e, J_e, a.tangent)
                 tracer.detect(a, p, float(a.tangent @ (p.z - a.z)), len(tracer.points) - 1)
                 tracer.points.append(p)
-            complete = True
+            complete = beyond
+            if not beyond:
+                message = (f"the curve turned back and left the range at its start, {name} = "
+                           f"{target * L:.6g}, without reaching {lam_end:.6g}")
             break
         p = curve.point(z, J, a.tangent)
         tracer.detect(a, p, ds, len(tracer.points) - 1)
         tracer.points.append(p)
-        if it <= 2:
+        if it <= 3:
             ds = min(ds * 1.6, settings.ds_max)
-        elif it >= 5:
+        elif it >= 6:
             ds = max(ds * 0.6, settings.ds_min)
     else:
         message = f"continuation stopped after {settings.max_points} points"
@@ -558,7 +581,7 @@ def _amplitude_scale(system: ScreenSystem, omegas) -> float:
 
 def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float = 150.0,
                        state0=None, settings: ContinuationSettings | None = None,
-                       reverse: bool = False) -> ContinuationResult:
+                       reverse: bool = False, symmetric: bool = True) -> ContinuationResult:
     """Continue the periodic orbit in w from ``omega_min`` to ``omega_max`` through every fold.
 
     Parameters
@@ -573,6 +596,11 @@ def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float 
     settings : ContinuationSettings, optional
     reverse : bool
         Start at ``omega_max`` and go down.
+    symmetric : bool
+        Continue in the space of orbits with the odd symmetry y(t + T/2) = -y(t) by shooting on
+        the half-period map (default): the curve cannot jump onto an asymmetric branch where
+        one leaves it (symmetry breaking, or grazing of a near-rigid panel), and each shot costs
+        half a period. False shoots on the full period map (any orbit).
 
     Returns
     -------
@@ -593,13 +621,14 @@ def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float 
     w_ref = 0.5 * (omega_min + omega_max)
     S = np.array([a, a, a * w_ref, a * w_ref])
     L = (omega_max - omega_min) / 15.0
-    curve = _Curve(lambda w: PeriodMap(system, w), lambda w: w, S, L, settings)
+    curve = _Curve(lambda w: PeriodMap(system, w), lambda w: w, S, L, settings, symmetric)
     lam0, lam1 = (omega_max, omega_min) if reverse else (omega_min, omega_max)
     return _run(curve, lam0, lam1, state0, "omega", settings)
 
 
 def continue_parameter(params: Params, key: str, start: float, stop: float, omega: float,
-                       state0=None, settings: ContinuationSettings | None = None) -> ContinuationResult:
+                       state0=None, settings: ContinuationSettings | None = None,
+                       symmetric: bool = True) -> ContinuationResult:
     """Continue the periodic orbit at fixed w in a design parameter from ``start`` to ``stop``.
 
     Parameters
@@ -614,6 +643,8 @@ def continue_parameter(params: Params, key: str, start: float, stop: float, omeg
         Excitation frequency [rad/s].
     state0 : array_like (4,), optional
     settings : ContinuationSettings, optional
+    symmetric : bool
+        As in :func:`continue_frequency`.
 
     Returns
     -------
@@ -642,7 +673,7 @@ def continue_parameter(params: Params, key: str, start: float, stop: float, omeg
             for v in (start, stop))
     S = np.array([a, a, a * omega, a * omega])
     L = abs(stop - start) / 15.0
-    curve = _Curve(make, lambda p: omega, S, L, settings)
+    curve = _Curve(make, lambda p: omega, S, L, settings, symmetric)
     return _run(curve, float(start), float(stop), state0, key, settings)
 
 

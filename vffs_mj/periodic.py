@@ -72,6 +72,7 @@ __all__ = [
     "periodic_orbit",
     "orbit_from_state",
     "orbit_time_series",
+    "newton",
 ]
 
 STABILITY_MARGIN = 1e-9
@@ -218,8 +219,10 @@ class PeriodMap:
         self.step = {}
         for s, reg in system.regions.items():
             Z = reg.K - omega * omega * system.M + 1j * omega * system.C
-            X = np.linalg.solve(Z, np.array([F0, 0.0], dtype=complex))
-            self.Y[s] = np.concatenate([X, 1j * omega * X])
+            # Z^-1 [F0, 0] by Cramer's rule (2 x 2)
+            det = Z[0, 0] * Z[1, 1] - Z[0, 1] * Z[1, 0]
+            X1, X2 = F0 * Z[1, 1] / det, -F0 * Z[1, 0] / det
+            self.Y[s] = np.array([X1, X2, 1j * omega * X1, 1j * omega * X2])
             self.step[s] = min(self.T, reg.shortest_period) / _SAMPLES_PER_PERIOD
 
     # --- closed form (P1) ------------------------------------------------------------------
@@ -274,10 +277,10 @@ class PeriodMap:
         return x, v
 
     # --- switching ---------------------------------------------------------------------------
-    def _exit(self, s: int, t0: float, c: np.ndarray, fresh: bool):
-        """First time after t0 at which the trajectory leaves region s, and the next region.
+    def _exit(self, s: int, t0: float, c: np.ndarray, fresh: bool, t_end: float):
+        """First time in (t0, t_end) at which the trajectory leaves region s, and the next region.
 
-        Returns (t_exit, s_next), or (T, None) when it stays in s until the end of the period.
+        Returns (t_exit, s_next), or (t_end, None) when it stays in s until t_end.
         Each exit function g (g > 0 outside the region) is sampled; an interval is a candidate
         when g changes sign over it or when g has a local maximum inside it (g' from + to -)
         that could reach zero. ``fresh``: t0 is a switching instant, where g(t0) = 0 and g < 0
@@ -285,7 +288,7 @@ class PeriodMap:
         """
         system = self.system
         if system.linear:
-            return self.T, None
+            return t_end, None
         e = system.e
         if s == 0:
             exits = ((1.0, -e, 1), (-1.0, -e, -1))  # g = sign * x2 + const, next region
@@ -293,7 +296,7 @@ class PeriodMap:
             exits = ((-1.0, e, 0),)
         else:
             exits = ((1.0, e, 0),)
-        remaining = self.T - t0
+        remaining = t_end - t0
         n_total = max(1, math.ceil(remaining / self.step[s]))
         h = remaining / n_total
         start = 0
@@ -316,7 +319,7 @@ class PeriodMap:
             if best is not None:
                 return t0 + best[0], best[1]
             start = stop
-        return self.T, None
+        return t_end, None
 
     def _first_event(self, s, t0, c, tau, g, gd, sign, const, h, fresh):
         pos = g[1:] > 0.0
@@ -351,29 +354,32 @@ class PeriodMap:
         return None
 
     # --- the period map ----------------------------------------------------------------------
-    def flow(self, y0, record: bool = False):
-        """Integrate one period from y(0) = y0 in closed form.
+    def flow(self, y0, record: bool = False, t_start: float = 0.0, t_end: float | None = None):
+        """Integrate from y(t_start) = y0 to t_end (default: one period from phase 0) in closed form.
 
         Parameters
         ----------
         y0 : array_like (4,)
-            State (x1, x2, v1, v2) at exciter phase 0 [m, m/s].
+            State (x1, x2, v1, v2) at t_start [m, m/s].
         record : bool
             Also return the segments.
+        t_start, t_end : float
+            Start and end time [s]; t_end defaults to T.
 
         Returns
         -------
         yT : ndarray (4,)
-            y(T).
+            y(t_end).
         Phi : ndarray (4, 4)
-            The monodromy d y(T) / d y0 (product of transition matrices).
+            d y(t_end) / d y0 (product of transition matrices): the monodromy for a period.
         segments : list of _Segment, only with ``record``.
         """
         system = self.system
+        t_end = self.T if t_end is None else float(t_end)
         y = np.array(y0, dtype=float)
         if not np.all(np.isfinite(y)):
             raise SimulationError(f"non-finite state {y} at w = {self.omega:.6g} rad/s")
-        t = 0.0
+        t = float(t_start)
         s = system.region_of(y[1], y[3])
         Phi = np.eye(4)
         segments = []
@@ -381,7 +387,7 @@ class PeriodMap:
         for _ in range(_MAX_SEGMENTS):
             reg = system.regions[s]
             c = self._start(s, t, y)
-            t1, nxt = self._exit(s, t, c, fresh)
+            t1, nxt = self._exit(s, t, c, fresh, t_end)
             tau = t1 - t
             E = np.exp(reg.lam * tau)
             y = self.particular(s, t1) + (reg.V @ (E * c)).real
@@ -399,6 +405,22 @@ class PeriodMap:
         if record:
             return y, Phi, segments
         return y, Phi
+
+    def shoot(self, y0, symmetric: bool = False):
+        """The map whose fixed points are the periodic orbits, and its Jacobian.
+
+        Parameters
+        ----------
+        y0 : array_like (4,)
+        symmetric : bool
+            False: the period map P(y0) = y(T), Jacobian the monodromy Phi. True: the half-period
+            map H(y0) = -y(T/2), Jacobian -Phi_half, whose fixed points are the orbits with the
+            odd symmetry y(t + T/2) = -y(t) of eq. (9)-(10).
+        """
+        if symmetric:
+            yh, Ph = self.flow(y0, t_end=0.5 * self.T)
+            return -yh, -Ph
+        return self.flow(y0)
 
     def guess(self) -> np.ndarray:
         """A starting state: the harmonic response of the slack region (eq. 13) at phase 0."""
@@ -475,6 +497,9 @@ class PeriodicOrbit:
     asymmetry : float
         |y(T/2) + y(0)| / |y(0)| in the weighted norm of :meth:`PeriodMap.scale`; zero for an
         orbit with the odd symmetry of eq. (9)-(10).
+    half_monodromy : ndarray (4, 4)
+        d y(T/2) / d y(0). For a symmetric orbit the monodromy is its square and the
+        multipliers are the squares of its eigenvalues (see :func:`newton`).
     iterations : int
         Newton iterations.
     converged : bool
@@ -501,6 +526,7 @@ class PeriodicOrbit:
     switch_times: tuple
     regions: tuple
     asymmetry: float
+    half_monodromy: np.ndarray
     iterations: int
     converged: bool
     residual: float
@@ -528,18 +554,38 @@ class PeriodicOrbit:
         return float(self.harmonics[1, 2])
 
 
-def newton(pmap: PeriodMap, y0, tol: float = 1e-12, max_iter: int = 30):
-    """Newton shooting on P(y0) = y0 at fixed w.
+def newton(pmap: PeriodMap, y0, tol: float = 1e-12, max_iter: int = 30, symmetric: bool = False):
+    """Newton shooting on G(y0) = y0 at fixed w, G the period map (or the half-period map).
+
+    Parameters
+    ----------
+    pmap : PeriodMap
+    y0 : array_like (4,)
+        Starting guess.
+    tol : float
+        Relative tolerance on the weighted Newton step.
+    max_iter : int
+    symmetric : bool
+        Shoot on the half-period map (symmetric orbits only), see :meth:`PeriodMap.shoot`.
 
     Returns
     -------
     y0 : ndarray (4,)
-    Phi : ndarray (4, 4)
-        Monodromy at the returned state.
+    jacobian : ndarray (4, 4)
+        Jacobian of G at the returned state.
     iterations : int
     converged : bool
     residual : float
-        Relative weighted residual at the returned state.
+        Relative weighted residual |G(y0) - y0| / |y0| at the returned state.
+
+    Notes
+    -----
+    For a symmetric orbit y(T/2) = -y(0) and the variational equation along the second half is
+    the same as along the first (the Jacobian of an odd vector field is even), so the monodromy
+    is Phi_half^2 and DH = -Phi_half: a fixed point of H is regular where no eigenvalue of
+    Phi_half equals -1, i.e. away from folds of symmetric orbits. An eigenvalue +1 of
+    Phi_half is a multiplier +1 of the full map that H does not see: the symmetry-breaking
+    pitchfork.
     """
     D = pmap.scale(None)
     ref = max(np.linalg.norm(D * pmap.guess()), 1e-300)
@@ -547,7 +593,7 @@ def newton(pmap: PeriodMap, y0, tol: float = 1e-12, max_iter: int = 30):
     residual = math.inf
     I = np.eye(4)
     for it in range(1, max_iter + 1):
-        yT, Phi = pmap.flow(y)
+        yT, Phi = pmap.shoot(y, symmetric)
         r = yT - y
         size = max(np.linalg.norm(D * y), ref)
         residual = np.linalg.norm(D * r) / size
@@ -559,14 +605,14 @@ def newton(pmap: PeriodMap, y0, tol: float = 1e-12, max_iter: int = 30):
             return y, Phi, it, False, residual
         y = y + dy
         if np.linalg.norm(D * dy) <= tol * size:
-            yT, Phi = pmap.flow(y)
+            yT, Phi = pmap.shoot(y, symmetric)
             residual = np.linalg.norm(D * (yT - y)) / max(np.linalg.norm(D * y), ref)
             return y, Phi, it, residual <= 1e3 * tol, residual
     return y, Phi, max_iter, False, residual
 
 
 def periodic_orbit(params: Params, omega: float, state0=None, tol: float = 1e-12,
-                   max_iter: int = 30) -> PeriodicOrbit:
+                   max_iter: int = 30, symmetric: bool = False) -> PeriodicOrbit:
     """The exact T-periodic response at w by Newton shooting.
 
     Parameters
@@ -579,6 +625,8 @@ def periodic_orbit(params: Params, omega: float, state0=None, tol: float = 1e-12
     tol : float
         Relative tolerance on the Newton step (weighted norm, see :meth:`PeriodMap.scale`).
     max_iter : int
+    symmetric : bool
+        Look for an orbit with the odd symmetry only (half-period shooting, see :func:`newton`).
 
     Returns
     -------
@@ -587,34 +635,37 @@ def periodic_orbit(params: Params, omega: float, state0=None, tol: float = 1e-12
     """
     pmap = PeriodMap(ScreenSystem(params), omega)
     y0 = pmap.guess() if state0 is None else np.asarray(state0, dtype=float)
-    y, Phi, it, ok, res = newton(pmap, y0, tol, max_iter)
-    return orbit_from_state(pmap, y, iterations=it, converged=ok, residual=res)
+    y, _, it, ok, res = newton(pmap, y0, tol, max_iter, symmetric)
+    return orbit_from_state(pmap, y, iterations=it, converged=ok)
 
 
-def _fourier(pmap: PeriodMap, seg: _Segment, k: int, row: int) -> complex:
-    """(1/T) int_{t0}^{t1} x_row(t) exp(-i k w t) dt on one segment, in closed form."""
+def _fourier(pmap: PeriodMap, seg: _Segment, ks) -> np.ndarray:
+    """(1/T) int_{t0}^{t1} (x1, x2)(t) exp(-i k w t) dt on one segment, in closed form.
+
+    Returns an array (2, len(ks)) complex. With x(t) = Im(Y e^{iwt}) + q + sum_j d_j e^{l_j (t-t0)},
+    every term is an exponential, int_{t0}^{t1} e^{mu (t - t0)} dt = (e^{mu tau} - 1) / mu.
+    """
     reg = pmap.system.regions[seg.s]
     w, T = pmap.omega, pmap.T
-    t0, t1 = seg.t0, seg.t1
-    tau = t1 - t0
+    t0, tau = seg.t0, seg.t1 - seg.t0
+    nu = -1j * w * np.asarray(ks, dtype=float)  # (k,)
 
-    def integral(mu: complex) -> complex:
-        # int_{t0}^{t1} exp(mu (t - t0)) dt
+    def integral(mu):
+        mu = np.asarray(mu, dtype=complex)
         z = mu * tau
-        if abs(z) < 1e-6:
-            return tau * (1 + z / 2 + z * z / 6)
-        return (cmath.exp(z) - 1) / mu
+        small = np.abs(z) < 1e-6
+        safe = np.where(small, 1.0, mu)
+        return np.where(small, tau * (1 + z / 2 + z * z / 6), np.expm1(z) / safe)
 
-    nu = -1j * k * w
-    base = cmath.exp(nu * t0)
-    Y = complex(pmap.Y[seg.s][row])
-    total = reg.static[row] * base * integral(nu)
-    # Im(Y e^{iwt}) = (Y e^{iwt} - conj(Y) e^{-iwt}) / (2i)
-    total += (Y * cmath.exp(1j * w * t0) * base * integral(1j * w + nu)
-              - Y.conjugate() * cmath.exp(-1j * w * t0) * base * integral(-1j * w + nu)) / 2j
-    for lj, dj in zip(reg.lam_list, reg.V[row] * seg.c):
-        total += complex(dj) * base * integral(lj + nu)
-    return total / T
+    base = np.exp(nu * t0)  # (k,)
+    Y = pmap.Y[seg.s][:2]  # (2,)
+    out = reg.static[:2, None] * (base * integral(nu))[None, :]
+    up = integral(1j * w + nu) * base * np.exp(1j * w * t0)
+    down = integral(-1j * w + nu) * base * np.exp(-1j * w * t0)
+    out = out + (Y[:, None] * up[None, :] - np.conj(Y)[:, None] * down[None, :]) / 2j
+    d = reg.V[:2] * seg.c[None, :]  # (2, 4)
+    modes = integral(reg.lam[:, None] + nu[None, :]) * base[None, :]  # (4, k)
+    return (out + d @ modes) / T
 
 
 def _extremes(pmap: PeriodMap, segments, row: int):
@@ -647,7 +698,11 @@ def orbit_from_state(pmap: PeriodMap, y0, iterations: int = 0, converged: bool =
         Newton's record, copied into the result.
     """
     y0 = np.asarray(y0, dtype=float)
-    yT, Phi, segments = pmap.flow(y0, record=True)
+    half_T = 0.5 * pmap.T
+    y_half, Phi_half, first = pmap.flow(y0, record=True, t_end=half_T)
+    yT, Phi_second, second = pmap.flow(y_half, record=True, t_start=half_T)
+    Phi = Phi_second @ Phi_half
+    segments = first + second
     D = pmap.scale(None)
     size = max(np.linalg.norm(D * y0), np.linalg.norm(D * pmap.guess()), 1e-300)
     if math.isnan(residual):
@@ -655,18 +710,11 @@ def orbit_from_state(pmap: PeriodMap, y0, iterations: int = 0, converged: bool =
     mu = np.linalg.eigvals(Phi)
     mu = mu[np.argsort(-np.abs(mu), kind="stable")]
     mmax = float(np.abs(mu).max())
-    harm = np.empty((2, 3))
-    coef = np.empty((2, 3), dtype=complex)
-    for row in (0, 1):
-        for k in (1, 2, 3):
-            X = sum(_fourier(pmap, seg, k, row) for seg in segments)
-            coef[row, k - 1] = X
-            harm[row, k - 1] = 2 * abs(X)
+    coef = sum(_fourier(pmap, seg, (1, 2, 3)) for seg in segments)
+    harm = 2 * np.abs(coef)
     beta = [float(-cmath.phase(1j * coef[row, 0])) for row in (0, 1)]
     beta = [b + 2 * math.pi if b <= -math.pi else b for b in beta]
     (h1, l1), (h2, l2) = _extremes(pmap, segments, 0), _extremes(pmap, segments, 1)
-    half = next(seg for seg in segments if seg.t0 <= 0.5 * pmap.T <= seg.t1)
-    y_half = pmap._state(half, 0.5 * pmap.T)
     asym = float(np.linalg.norm(D * (y_half + y0)) / size)
     return PeriodicOrbit(
         omega=pmap.omega,
@@ -682,8 +730,9 @@ def orbit_from_state(pmap: PeriodMap, y0, iterations: int = 0, converged: bool =
         monodromy=Phi,
         stable=bool(mmax < 1.0 - STABILITY_MARGIN),
         max_multiplier=mmax,
-        switch_times=tuple(seg.t0 for seg in segments[1:]),
-        regions=tuple(seg.s for seg in segments),
+        switch_times=tuple(seg.t0 for prev, seg in zip(segments, segments[1:]) if seg.s != prev.s),
+        regions=tuple(seg.s for k, seg in enumerate(segments) if k == 0 or seg.s != segments[k - 1].s),
+        half_monodromy=Phi_half,
         asymmetry=asym,
         iterations=int(iterations),
         converged=bool(converged),
