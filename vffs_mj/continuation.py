@@ -93,6 +93,12 @@ class ContinuationSettings:
         Most points on the curve.
     locate_tol : float
         Events are located to this fraction of the step that contains them.
+    grazing_window : float
+        A stability change at a smooth crossing closer than this (scaled arclength; 1e-3 is
+        about 0.01 rad/s over 1-150 rad/s) to a grazing point is attributed to the grazing:
+        past grazing the multipliers of a continuous piecewise-linear system grow like the
+        square root of the distance, with a coefficient that grows with k3, so for a stiff
+        panel they jump across the unit circle there.
     """
 
     ds0: float = 0.05
@@ -105,6 +111,7 @@ class ContinuationSettings:
     rel_residual: float = 1e-11
     max_points: int = 20000
     locate_tol: float = 1e-7
+    grazing_window: float = 1e-3
 
 
 @dataclass(frozen=True)
@@ -400,27 +407,27 @@ class _Tracer:
                                        multipliers=o.multipliers, index=index,
                                        stability_change=change, detail=detail))
 
-    def _smooth_events(self, a: _Point, b: _Point, s_b: float, index: int):
+    def _smooth_events(self, a: _Point, b: _Point, s_b: float) -> list:
+        """Events of the smooth test functions between a and b: a list of (type, point)."""
         ta, tb = _tests(a), _tests(b)
-        fold = np.signbit(ta["fold"]) != np.signbit(tb["fold"])
-        if fold:
-            p = self._locate(a, s_b, lambda q: q.tangent[4], ta["fold"], tb["fold"])
-            if p is not None:
-                self._event("fold", p, index, _stable(a) != _stable(b))
-        sb = np.signbit(ta["sb"]) != np.signbit(tb["sb"])
-        if sb and (self.curve.symmetric or not fold):
-            p = self._locate(a, s_b, lambda q: q.det_sb, ta["sb"], tb["sb"])
-            if p is not None:
-                self._event("symmetry_breaking", p, index, _stable(a) != _stable(b))
-        if np.signbit(ta["-1"]) != np.signbit(tb["-1"]):
-            p = self._locate(a, s_b, lambda q: q.det_plus, ta["-1"], tb["-1"])
-            if p is not None:
-                self._event("period_doubling", p, index, _stable(a) != _stable(b))
-        na, nb = ta["ns"], tb["ns"]
-        if math.isfinite(na) and math.isfinite(nb) and np.signbit(na) != np.signbit(nb):
-            p = self._locate(a, s_b, _ns_test, na, nb)
-            if p is not None:
-                self._event("neimark_sacker", p, index, _stable(a) != _stable(b))
+        found = []
+
+        def crossed(key):
+            fa, fb = ta[key], tb[key]
+            return math.isfinite(fa) and math.isfinite(fb) and np.signbit(fa) != np.signbit(fb)
+
+        fold = crossed("fold")
+        checks = [("fold", fold, lambda q: q.tangent[4], "fold"),
+                  ("symmetry_breaking", crossed("sb") and (self.curve.symmetric or not fold),
+                   lambda q: q.det_sb, "sb"),
+                  ("period_doubling", crossed("-1"), lambda q: q.det_plus, "-1"),
+                  ("neimark_sacker", crossed("ns"), _ns_test, "ns")]
+        for kind, hit, f, key in checks:
+            if hit:
+                p = self._locate(a, s_b, f, ta[key], tb[key])
+                if p is not None:
+                    found.append((kind, p))
+        return found
 
     def _crossing_kind(self, a: _Point, b: _Point) -> str:
         ta, tb = _tests(a), _tests(b)
@@ -434,23 +441,45 @@ class _Tracer:
         return ",".join(kinds)
 
     def detect(self, a: _Point, b: _Point, s_b: float, index: int):
-        """Locate every event between the accepted points a and b (b = a's step of s_b)."""
-        if a.signature != b.signature:
-            left, right, s_lo, s_hi = self._locate_grazing(a, b, s_b)
-            change = _stable(left) != _stable(right)
-            # smooth events on either side of the grazing point; sign changes across it belong
-            # to the grazing (multiplier jump)
-            if left is not a:
-                self._smooth_events(a, left, s_lo, index)
-            detail = self._crossing_kind(left, right)
-            self._event("grazing", right if change and not _stable(right) else left, index, change,
-                        detail)
-            if right is not b:
-                s_rb = float(right.tangent @ (b.z - right.z))
-                if s_rb > 0:
-                    self._smooth_events(right, b, s_rb, index)
+        """Locate every event between the accepted points a and b (b = a's step of s_b).
+
+        A grazing point splits the interval: the smooth test functions are searched on either
+        side of it. A stability change across the grazing bracket, or at a smooth crossing
+        within ``grazing_window`` of arclength from it, is a grazing-induced loss (or gain) of
+        stability: it is reported on the grazing event (``stability_change``, ``detail`` = what
+        the multipliers crossed) instead of as a separate event.
+        """
+        if a.signature == b.signature:
+            for kind, p in self._smooth_events(a, b, s_b):
+                self._event(kind, p, index, _stable(a) != _stable(b))
             return
-        self._smooth_events(a, b, s_b, index)
+        left, right, s_lo, s_hi = self._locate_grazing(a, b, s_b)
+        window = self.settings.grazing_window
+        change = _stable(left) != _stable(right)
+        detail = self._crossing_kind(left, right) if change else ""
+        before = self._smooth_events(a, left, s_lo) if left is not a else []
+        after = []
+        if right is not b:
+            s_rb = float(right.tangent @ (b.z - right.z))
+            if s_rb > 0:
+                after = self._smooth_events(right, b, s_rb)
+        kept = []
+        for side, ref, (kind, p) in [("before", left, e) for e in before] + [("after", right, e) for e in after]:
+            near = float(np.linalg.norm(p.z - ref.z)) <= window
+            flips = _stable(a if side == "before" else right) != _stable(left if side == "before" else b)
+            if near and kind != "fold" and flips:
+                change = True
+                detail = ",".join(x for x in (detail, kind) if x)
+            else:
+                kept.append((kind, p, side))
+        for kind, p, side in kept:
+            if side == "before":
+                self._event(kind, p, index, _stable(a) != _stable(left))
+        graze_point = left if _stable(left) else right
+        self._event("grazing", graze_point, index, change, detail)
+        for kind, p, side in kept:
+            if side == "after":
+                self._event(kind, p, index, _stable(right) != _stable(b))
 
 
 def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
@@ -711,7 +740,7 @@ class SolutionsAt:
 
 def solutions_at(params: Params, omegas, omega_start: float | None = None,
                  omega_stop: float | None = None,
-                 settings: ContinuationSettings | None = None) -> SolutionsAt:
+                 settings: ContinuationSettings | None = None, symmetric: bool = True) -> SolutionsAt:
     """Every periodic orbit on the continued curve at each frequency of ``omegas``.
 
     Parameters
@@ -723,6 +752,8 @@ def solutions_at(params: Params, omegas, omega_start: float | None = None,
         Range of the continuation (default half the lowest and 1.25 times the highest
         frequency); it starts at ``omega_start``, where the orbit should be unique.
     settings : ContinuationSettings, optional
+    symmetric : bool
+        As in :func:`continue_frequency` (the polishing Newton iteration uses the same map).
 
     Returns
     -------
@@ -739,7 +770,7 @@ def solutions_at(params: Params, omegas, omega_start: float | None = None,
         raise ParamError("omegas must be a 1-D array of finite frequencies > 0 [rad/s]")
     lo = 0.5 * omegas.min() if omega_start is None else omega_start
     hi = 1.25 * omegas.max() if omega_stop is None else omega_stop
-    curve = continue_frequency(params, lo, hi, settings=settings)
+    curve = continue_frequency(params, lo, hi, settings=settings, symmetric=symmetric)
     system = ScreenSystem(params)
     w_c, y_c = curve.omega, curve.state0
     found = []
@@ -752,7 +783,7 @@ def solutions_at(params: Params, omegas, omega_start: float | None = None,
             dw = w_c[k + 1] - w_c[k]
             frac = 0.5 if dw == 0 else (w - w_c[k]) / dw
             guess = y_c[k] + frac * (y_c[k + 1] - y_c[k])
-            y, _, it, ok, res = newton(pm, guess)
+            y, _, it, ok, res = newton(pm, guess, symmetric=symmetric)
             if not ok:
                 continue
             size = np.linalg.norm(D * y)
