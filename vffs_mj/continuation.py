@@ -261,14 +261,18 @@ class _Curve:
         J[:, 4] = (yT2 - yT) / h * L / S
         return (yT - y) / S, J, Phi, pm
 
-    def correct(self, z_pred, t):
-        """Newton on F = 0, t . (z - z_pred) = 0. Returns (z, J, iterations) or None."""
+    def correct(self, z_pred, t, ds=None):
+        """Newton on F = 0, t . (z - z_pred) = 0. Returns (z, J, iterations) or None.
+
+        The iterate may not wander further than max(4 ds, 0.1) from the predictor (scaled).
+        """
         st = self.settings
         z = z_pred.copy()
+        reach = 0.1 if ds is None else max(4 * ds, 0.1)
         for it in range(1, st.max_iter + 1):
             try:
                 F, J, _, pm = self.evaluate(z)
-            except SimulationError:
+            except (SimulationError, ParamError):
                 return None
             A = np.vstack([J, t])
             rhs = -np.concatenate([F, [t @ (z - z_pred)]])
@@ -276,9 +280,9 @@ class _Curve:
                 dz = np.linalg.solve(A, rhs)
             except np.linalg.LinAlgError:
                 return None
-            if not np.all(np.isfinite(dz)) or np.linalg.norm(dz) > 1e3:
-                return None
             z = z + dz
+            if not np.all(np.isfinite(dz)) or np.linalg.norm(z - z_pred) > reach:
+                return None
             if np.linalg.norm(dz) <= st.tol:
                 return z, J, it
         return None
@@ -505,7 +509,7 @@ def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
     lam_start = lam0 / L
     while len(tracer.points) < settings.max_points:
         a = tracer.points[-1]
-        res = curve.correct(a.z + ds * a.tangent, a.tangent)
+        res = curve.correct(a.z + ds * a.tangent, a.tangent, ds)
         ok = res is not None
         if ok:
             z, J, it = res
