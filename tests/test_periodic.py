@@ -52,8 +52,8 @@ def test_linear_case_equals_eq13(params, omega):
     ref = linear_response(omega, params)
     assert orbit.converged
     assert orbit.regions == (0,)
-    # Measured: relative errors <= 1.3e-15 in B1, B2, B1_h1, B2_h1 and phase errors <= 1e-15 rad
-    # (rounding of the closed form); 1e-10 as the brief asks leaves five orders of margin.
+    # Measured: largest relative error in B1, B2, B1_h1, B2_h1 and phase error 8.9e-16 (rounding
+    # of the closed form); 1e-10, the accuracy asked of the solver, leaves five orders of margin.
     for got, want in [(orbit.B1, ref.B1), (orbit.B2, ref.B2), (orbit.B1_h1, ref.B1),
                       (orbit.B2_h1, ref.B2)]:
         assert got == pytest.approx(float(want), rel=1e-10)
@@ -94,8 +94,8 @@ def test_stable_orbits_equal_dop853(params, omega, branch):
     y0 = orbit.state0 * (1 + 1e-4 * np.array([1.0, -1.0, 0.5, -0.5]))
     ref = _dop853_state(params, omega, y0, n)
     err = np.linalg.norm(D * (ref - orbit.state0)) / np.linalg.norm(D * orbit.state0)
-    # Measured: 1e-11 .. 2e-10 (the DOP853 error accumulated over up to 200 periods at
-    # rtol 1e-12; the kinks of eq. 10 cost it accuracy). 1e-8 as the brief asks.
+    # Measured: 1.4e-13 .. 1.8e-10 (the DOP853 error accumulated over 53-114 periods at rtol 1e-12;
+    # the kinks of eq. 10 cost it accuracy). Bound 1e-8: the accuracy asked, 50x the worst case.
     assert err < 1e-8
 
 
@@ -105,12 +105,13 @@ def test_time_series_consistent_with_orbit():
     assert np.allclose([ts.x1[0], ts.x2[0], ts.v1[0], ts.v2[0]], orbit.state0, rtol=0, atol=1e-15)
     # the sampled extremes can only fall short of the exact ones, by O((w dt)^2)
     assert 0 <= orbit.B2 - 0.5 * (ts.x2.max() - ts.x2.min()) < 1e-5 * orbit.B2
-    # first harmonic by FFT of 4096 samples: the signal is C^1 with jumps of its second
-    # derivative, so the trapezoidal (FFT) error is O(n^-3) ~ 1e-11 relative; measured 4e-13
+    # first and third harmonic by FFT of 4096 samples (an independent quadrature: the
+    # trapezoidal rule on a periodic signal). Measured: 4.4e-16 (h1), 1.6e-14 (h3) relative and
+    # 4.4e-15 rad; bounds 100x and more above, below the 1e-12 asked of the quadrature.
     X = np.fft.rfft(ts.x2) / len(ts.t)
-    assert 2 * abs(X[1]) == pytest.approx(orbit.B2_h1, rel=1e-9)
-    assert 2 * abs(X[3]) == pytest.approx(orbit.B2_h3, rel=1e-6, abs=1e-12)
-    assert -np.angle(1j * X[1]) == pytest.approx(orbit.beta2, abs=1e-9)
+    assert 2 * abs(X[1]) == pytest.approx(orbit.B2_h1, rel=1e-13)
+    assert 2 * abs(X[3]) == pytest.approx(orbit.B2_h3, rel=1e-11)
+    assert -np.angle(1j * X[1]) == pytest.approx(orbit.beta2, abs=1e-12)
     # accelerations from eq. (9) against the derivative of the velocity (spectral)
     k = np.fft.rfftfreq(len(ts.t), d=ts.t[1] - ts.t[0]) * 2 * np.pi
     dv = np.fft.irfft(1j * k * np.fft.rfft(ts.v2), n=len(ts.t))
@@ -136,10 +137,10 @@ def test_monodromy_equals_finite_differences(params, omega, branch):
     W = np.diag(D)
     Winv = np.diag(1 / D)
     err = np.abs(W @ (fd - orbit.monodromy) @ Winv).max() / np.abs(W @ orbit.monodromy @ Winv).max()
-    # Measured: 2e-9 (paper), 1e-9 (strong) and 1e-7 (rigid: the 1e9 N/m panel makes the map's
-    # second derivative large). Central differences with h = 1e-7: truncation h^2 |P'''| and
-    # rounding eps/h ~ 1e-9; bound 1e-6 for all three.
-    assert err < 1e-6
+    # Measured: 1.5e-9 (paper), 4.4e-10 (strong, middle branch), 1.3e-9 (rigid, unstable).
+    # Central differences with h = 1e-7 of the orbit size: rounding eps/h ~ 1e-9 dominates;
+    # bound 1e-7, 60x the worst case.
+    assert err < 1e-7
 
 
 @pytest.mark.parametrize("params, omega, branch", [(PAPER, 113.0, 0), (STRONG, 118.0, 1),
@@ -148,9 +149,9 @@ def test_liouville(params, omega, branch):
     orbit = _orbit(params, omega, branch)
     system = ScreenSystem(params)
     want = math.exp(system.trace_A * orbit.period)
-    # Measured: 1e-15 .. 1e-12 relative; 1e-9 bounds the rounding of the 4 x 4 products.
-    assert np.linalg.det(orbit.monodromy) == pytest.approx(want, rel=1e-9)
-    assert np.prod(orbit.multipliers).real == pytest.approx(want, rel=1e-9)
+    # Measured: <= 1.7e-15 relative (rounding of the 4 x 4 products); bound 1e-12.
+    assert np.linalg.det(orbit.monodromy) == pytest.approx(want, rel=1e-12)
+    assert np.prod(orbit.multipliers).real == pytest.approx(want, rel=1e-12)
 
 
 def test_symmetric_orbit_half_monodromy_squares_to_monodromy():
