@@ -557,7 +557,9 @@ def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
         elif it >= 6:
             ds = max(ds * 0.6, settings.ds_min)
     else:
-        message = f"continuation stopped after {settings.max_points} points"
+        o = tracer.points[-1].orbit
+        message = (f"continuation stopped after {settings.max_points} points at {name} = "
+                   f"{tracer.points[-1].z[4] * L:.6g}, w = {o.omega:.6g} rad/s, B2 = {o.B2 * 1e3:.4g} mm")
     result = _result(tracer, name, complete, message)
     if not complete:
         err = SimulationError(message)
