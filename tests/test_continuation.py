@@ -70,8 +70,9 @@ def test_a_real_multiplier_crosses_plus_one_at_each_fold(strong):
         i = fold.index
         assert np.sign(_det_minus(strong, i)) != np.sign(_det_minus(strong, i + 1))
         assert np.sign(_largest_real(strong, i) - 1.0) != np.sign(_largest_real(strong, i + 1) - 1.0)
-        # at the located fold the multiplier is 1 to the location accuracy (measured 2e-8)
-        assert np.min(np.abs(fold.multipliers - 1.0)) < 1e-5
+        # at the located fold a multiplier is 1 to the location accuracy (measured 1.9e-9;
+        # bound 1e-6, 500x)
+        assert np.min(np.abs(fold.multipliers - 1.0)) < 1e-6
 
 
 def test_grazing_points_lie_on_the_slack(strong):
@@ -79,8 +80,8 @@ def test_grazing_points_lie_on_the_slack(strong):
     assert len(grazing) == 2
     for g in grazing:
         # a symmetric orbit grazes when its extreme x2 = B2 touches e (located by bisection to
-        # 1e-7 of the step; measured |B2 - e| <= 4e-11 m)
-        assert g.B2 == pytest.approx(0.03, abs=1e-8)
+        # 1e-7 of the step; measured |B2 - e| <= 4.1e-11 m; bound 1e-9 m)
+        assert g.B2 == pytest.approx(0.03, abs=1e-9)
         assert not g.stability_change
 
 
@@ -121,8 +122,8 @@ def test_linear_screen_curve_equals_eq13():
     params = PAPER.replace(**{"panels.count": 0})
     result = continue_frequency(params, 1.0, 150.0)
     ref = linear_response(result.omega, params)
-    # measured 1.2e-14 relative (rows are polished to a residual of 1e-11 or less; the linear
-    # map is solved exactly by one Newton step); bound 1e-10
+    # measured 3.1e-15 relative (the linear map is solved exactly by one Newton step);
+    # bound 1e-10, the accuracy asked of the solver
     assert np.allclose(result.B1, ref.B1, rtol=1e-10, atol=0)
     assert np.allclose(result.B2, ref.B2, rtol=1e-10, atol=0)
     assert result.bifurcations == () and np.all(result.stable)
@@ -226,8 +227,9 @@ def test_parameter_continuation_folds_match_frequency_folds():
         assert np.min(np.abs(fold.multipliers - 1.0)) < 1e-5
         curve = continue_frequency(STRONG.replace(**{"panels.slack": fold.value}), 1.0, 150.0)
         w_folds = [b.omega for b in curve.events("fold")]
-        # measured 1e-6 rad/s; each fold is located to 1e-7 of its step
-        assert np.min(np.abs(np.array(w_folds) - 115.0)) < 1e-3
+        # measured 0 and 1.7e-13 rad/s; each fold is located to 1e-7 of its step (<= 2.5e-8
+        # rad/s), so bound 1e-6 rad/s
+        assert np.min(np.abs(np.array(w_folds) - 115.0)) < 1e-6
 
 
 def test_parameter_continuation_equals_orbits_at_fixed_parameter():
