@@ -109,7 +109,7 @@ class ContinuationSettings:
     max_iter: int = 8
     tol: float = 1e-8
     rel_residual: float = 1e-11
-    max_points: int = 20000
+    max_points: int = 3000
     locate_tol: float = 1e-7
     grazing_window: float = 1e-3
 
