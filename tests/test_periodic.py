@@ -18,7 +18,7 @@ from vffs_mj.periodic import (
     periodic_orbit,
 )
 
-from reference import eq9_rhs
+from vffs_mj.reference import eq9_rhs
 
 PAPER = PRESETS["paper"]
 STRONG = PAPER.replace(**{"panels.slack": 0.03, "panels.k3": 5e6})  # Fig. 9, strong case
