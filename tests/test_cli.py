@@ -77,9 +77,15 @@ def test_engine_sweep_rows_and_compare(tmp_path):
     engine = [x for x in rows if x["method"] == "mujoco"]
     assert {x["direction"] for x in engine} == {"up", "down"}
     assert len(engine) == 12 and all(x["converged"] == "true" for x in engine)
-    assert {x["method"] for x in rows} == {"analytic", "mujoco", "newmark"}
+    assert {x["method"] for x in rows} == {"analytic", "periodic", "mujoco", "newmark"}
     comp = list(csv.DictReader(open(out / "compare.csv")))
     assert {"B1_analytic_mm", "B2_analytic_mm", "B1_diff_pct", "B2_diff_pct"} <= set(comp[0])
+    assert {"B1_periodic_mm", "B2_periodic_mm", "B1_periodic_diff_pct", "B2_periodic_diff_pct"} <= set(comp[0])
+    assert {r["method"] for r in comp} == {"analytic", "mujoco", "newmark"}
+    # The engine against the exact orbits: within 0.25 % on this single-valued grid (measured
+    # 0.045 %; 5x for the steady-state test, which leaves more behind on other grids).
+    assert max(abs(float(r["B2_periodic_diff_pct"])) for r in comp if r["method"] == "mujoco") < 0.25
+    assert (out / "bifurcations.csv").read_text().startswith("type,omega_rad_s,B1_mm,B2_mm")
     assert (out / "compare.png").exists()
 
 

@@ -1,4 +1,4 @@
-"""Time marching against the analytic solution: per point, the nearest analytic branch and the difference."""
+"""The methods against each other: per point, the nearest stable analytic and exact periodic solution."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 
 from .analytic import solve_at_frequency
 from .files import write_table
-from .results import SweepResult, to_pandas
+from .results import Curve, SweepResult, to_pandas
 
 __all__ = ["Comparison", "compare", "COMPARE_COLUMNS"]
 
@@ -27,15 +27,25 @@ COMPARE_COLUMNS = (
     "analytic_solutions",
     "multivalued",
     "converged",
+    "B1_periodic_mm",
+    "B2_periodic_mm",
+    "B1_periodic_diff_pct",
+    "B2_periodic_diff_pct",
+    "B2_h1_periodic_diff_pct",
+    "periodic_solutions",
 )
-"""Columns of ``compare.csv``: ``B*_diff_pct = 100 (time marching - analytic) / analytic`` with the
-stable analytic solution at the same frequency that is nearest in B2 (the branch the sweep is on);
-``analytic_solutions`` counts the analytic solutions at that frequency (3 where multi-valued)."""
+"""Columns of ``compare.csv``, one row per point of a method: ``B*_diff_pct = 100 (method -
+analytic) / analytic`` with the stable analytic (equivalent-linearization) solution at the same
+frequency that is nearest in B2 (the branch the point is on); ``B*_periodic_diff_pct`` the same
+against the nearest stable exact periodic orbit (``B2_h1_periodic_diff_pct``: first harmonic
+against first harmonic). ``analytic_solutions`` and ``periodic_solutions`` count the solutions
+at that frequency (3 where multi-valued). Rows of ``method=analytic`` (each stable analytic
+solution at each grid frequency) carry only the periodic columns."""
 
 
 @dataclass(frozen=True)
 class Comparison:
-    """Per time-marching point: the nearest analytic solution and the differences."""
+    """Per point of every method: the nearest stable analytic and periodic solutions, differences."""
 
     result: SweepResult
     rows: tuple[dict, ...]
@@ -44,73 +54,147 @@ class Comparison:
         """Write ``compare.csv`` (:data:`COMPARE_COLUMNS`)."""
         return write_table(path, COMPARE_COLUMNS, self.rows)
 
-    def largest(self, method: str | None = None, multivalued: bool = False, key: str = "B2_diff_pct"):
+    def to_pandas(self):
+        """The rows of ``compare.csv`` as a pandas DataFrame (needs pandas)."""
+        return to_pandas(COMPARE_COLUMNS, self.rows)
+
+    def largest(self, method: str | None = None, multivalued: bool | None = False, key: str = "B2_diff_pct"):
         """The row with the largest |difference| among single- (or multi-) valued points."""
-        rows = [r for r in self.rows if r["multivalued"] == multivalued and (method is None or r["method"] == method)]
+        rows = [r for r in self.rows if (multivalued is None or r["multivalued"] == multivalued)
+                and (method is None or r["method"] == method)]
         rows = [r for r in rows if np.isfinite(r[key])]
         if not rows:
             return None
         return max(rows, key=lambda r: abs(r[key]))
 
     def summary_lines(self) -> list[str]:
+        """The largest differences of each method, as lines for the terminal."""
         lines = []
         for method in sorted({r["method"] for r in self.rows}):
-            for multi, where in ((False, "single-valued"), (True, "multi-valued")):
-                parts = []
-                for key in ("B1_diff_pct", "B2_diff_pct"):
-                    r = self.largest(method, multi, key)
-                    if r is not None:
-                        parts.append(f"{key[:2]} {r[key]:+.2f} % at {r['omega_rad_s']:.1f} rad/s ({r['direction']})")
-                if parts:
-                    lines.append(f"{method} vs analytic, largest difference where {where}: " + "; ".join(parts))
-                elif multi:
-                    lines.append(f"{method} vs analytic: the analytic curve is single-valued over the whole grid")
+            if method != "analytic":
+                for multi, where in ((False, "single-valued"), (True, "multi-valued")):
+                    parts = []
+                    for key in ("B1_diff_pct", "B2_diff_pct"):
+                        r = self.largest(method, multi, key)
+                        if r is not None:
+                            parts.append(f"{key[:2]} {r[key]:+.2f} % at {r['omega_rad_s']:.1f} rad/s ({r['direction']})")
+                    if parts:
+                        lines.append(f"{method} vs analytic, largest difference where {where}: " + "; ".join(parts))
+                    elif multi and any(np.isfinite(r["B2_diff_pct"]) for r in self.rows if r["method"] == method):
+                        lines.append(f"{method} vs analytic: the analytic curve is single-valued over the whole grid")
+            parts = []
+            for key in ("B1_periodic_diff_pct", "B2_periodic_diff_pct"):
+                r = self.largest(method, None, key)
+                if r is not None:
+                    where = f" ({r['direction']})" if r["direction"] else ""
+                    parts.append(f"{key[:2]} {r[key]:+.2f} % at {r['omega_rad_s']:.1f} rad/s{where}")
+            if parts:
+                lines.append(f"{method} vs exact periodic orbits, largest difference: " + "; ".join(parts))
         return lines
 
     def plot(self, ax=None):
-        """(a) B1, (b) B2 of every method with the analytic curve, (c) differences in %; returns the figure."""
+        """(a) B1, (b) B2 of every method with the reference curve, (c) differences in %; returns the figure."""
         from .plotting import plot_comparison
 
         return plot_comparison(self, axes=ax)
 
-    def to_pandas(self):
-        """The rows of ``compare.csv`` as a pandas DataFrame (needs pandas)."""
-        return to_pandas(COMPARE_COLUMNS, self.rows)
+
+def _pct(a, b) -> float:
+    return float(100 * (a - b) / b) if np.isfinite(a) and np.isfinite(b) and b != 0 else np.nan
+
+
+def _periodic_table(grid: Curve | None) -> dict:
+    """w -> (stable B1, B2, B2_h1 arrays, number of orbits) of the periodic grid rows."""
+    table: dict = {}
+    if grid is None:
+        return table
+    for w in np.unique(grid.omega):
+        at = grid.omega == w
+        st = at & grid.stable
+        table[float(w)] = (grid.B1[st], grid.B2[st], grid.B2_h1[st], int(np.sum(at)))
+    return table
+
+
+def _nearest(table: dict, w: float, B2: float):
+    entry = table.get(float(w))
+    if entry is None or not len(entry[1]):
+        return np.nan, np.nan, np.nan, (entry[3] if entry else 0)
+    b1, b2, h1, count = entry
+    j = int(np.argmin(np.abs(b2 - B2)))
+    return b1[j], b2[j], h1[j], count
 
 
 def compare(result: SweepResult) -> Comparison:
-    """Compare every time-marching curve of ``result`` with the analytic solution at its frequencies."""
-    rows = []
+    """Compare every point of every method with the analytic solution and the exact periodic orbits.
+
+    The reference at a point is the stable solution at the same frequency nearest in B2: where
+    the curve is multi-valued, the branch the point is on (the unstable middle branch is never
+    the reference).
+    """
     params = result.params
+    with_analytic = True  # the analytic solutions come from the parameters, cheaply, whatever ran
+    periodic = _periodic_table(result.curve("periodic", "grid"))
+    rows = []
     for c in result.curves:
-        if c.method == "analytic":
+        if c.method == "periodic":
             continue
-        sol = solve_at_frequency(c.omega, params)
-        nsol = np.sum(np.isfinite(sol.B2), axis=1)
-        dist = np.abs(sol.B2 - c.B2[:, None])
-        # Solutions come sorted by B2; where there are three (or five), the ones in between
-        # (odd positions) lie on the unstable middle branch, which no sweep can follow.
-        middle = (np.arange(sol.B2.shape[1])[None, :] % 2 == 1) & (nsol[:, None] >= 3)
-        dist[middle] = np.inf
-        j = np.nanargmin(np.where(np.isfinite(dist), dist, np.inf), axis=1)
-        i = np.arange(len(c.omega))
-        B1a, B2a = sol.B1[i, j], sol.B2[i, j]
-        for k in i:
-            rows.append(
-                {
-                    "method": c.method,
-                    "direction": c.direction,
-                    "omega_rad_s": float(c.omega[k]),
-                    "B1_mm": float(c.B1[k] * 1e3),
-                    "B2_mm": float(c.B2[k] * 1e3),
-                    "B1_analytic_mm": float(B1a[k] * 1e3),
-                    "B2_analytic_mm": float(B2a[k] * 1e3),
-                    "B1_diff_pct": float(100 * (c.B1[k] - B1a[k]) / B1a[k]),
-                    "B2_diff_pct": float(100 * (c.B2[k] - B2a[k]) / B2a[k]),
-                    "B2_h1_diff_pct": float(100 * (c.B2_h1[k] - B2a[k]) / B2a[k]) if c.B2_h1 is not None else np.nan,
-                    "analytic_solutions": int(nsol[k]),
-                    "multivalued": bool(nsol[k] > 1),
-                    "converged": bool(c.converged[k]) if c.converged is not None else True,
-                }
-            )
+        if c.method == "analytic":
+            if not periodic:
+                continue
+            # The analytic solutions at the periodic grid's frequencies, each against the orbits.
+            w_grid = np.array(sorted(periodic))
+            sol = solve_at_frequency(w_grid, params)
+            nsol = np.sum(np.isfinite(sol.B2), axis=1)
+            for i, w in enumerate(w_grid):
+                for j in range(nsol[i]):
+                    if nsol[i] >= 3 and j % 2 == 1:  # the unstable middle branch
+                        continue
+                    b1, b2 = sol.B1[i, j], sol.B2[i, j]
+                    p1, p2, ph1, pn = _nearest(periodic, w, b2)
+                    rows.append({"method": "analytic", "direction": "", "omega_rad_s": float(w),
+                                 "B1_mm": b1 * 1e3, "B2_mm": b2 * 1e3, "B1_analytic_mm": b1 * 1e3,
+                                 "B2_analytic_mm": b2 * 1e3, "B1_diff_pct": np.nan, "B2_diff_pct": np.nan,
+                                 "B2_h1_diff_pct": np.nan, "analytic_solutions": int(nsol[i]),
+                                 "multivalued": bool(nsol[i] > 1), "converged": True,
+                                 "B1_periodic_mm": p1 * 1e3, "B2_periodic_mm": p2 * 1e3,
+                                 "B1_periodic_diff_pct": _pct(b1, p1), "B2_periodic_diff_pct": _pct(b2, p2),
+                                 "B2_h1_periodic_diff_pct": _pct(b2, ph1), "periodic_solutions": pn})
+            continue
+        n = len(c.omega)
+        B1a = B2a = np.full(n, np.nan)
+        nsol = np.zeros(n, dtype=int)
+        if with_analytic:
+            sol = solve_at_frequency(c.omega, params)
+            nsol = np.sum(np.isfinite(sol.B2), axis=1)
+            dist = np.abs(sol.B2 - c.B2[:, None])
+            # Solutions come sorted by B2; where there are three (or five), the ones in between
+            # (odd positions) lie on the unstable middle branch, which no sweep can follow.
+            middle = (np.arange(sol.B2.shape[1])[None, :] % 2 == 1) & (nsol[:, None] >= 3)
+            dist[middle] = np.inf
+            j = np.argmin(np.where(np.isfinite(dist), dist, np.inf), axis=1)
+            B1a, B2a = sol.B1[np.arange(n), j], sol.B2[np.arange(n), j]
+        for k in range(n):
+            p1, p2, ph1, pn = _nearest(periodic, c.omega[k], c.B2[k])
+            h1 = c.B2_h1[k] if c.B2_h1 is not None else np.nan
+            rows.append({
+                "method": c.method,
+                "direction": c.direction,
+                "omega_rad_s": float(c.omega[k]),
+                "B1_mm": float(c.B1[k] * 1e3),
+                "B2_mm": float(c.B2[k] * 1e3),
+                "B1_analytic_mm": float(B1a[k] * 1e3),
+                "B2_analytic_mm": float(B2a[k] * 1e3),
+                "B1_diff_pct": _pct(c.B1[k], B1a[k]),
+                "B2_diff_pct": _pct(c.B2[k], B2a[k]),
+                "B2_h1_diff_pct": _pct(h1, B2a[k]),
+                "analytic_solutions": int(nsol[k]) if with_analytic else "",
+                "multivalued": bool(nsol[k] > 1) if with_analytic else bool(pn > 1),
+                "converged": bool(c.converged[k]) if c.converged is not None else True,
+                "B1_periodic_mm": p1 * 1e3,
+                "B2_periodic_mm": p2 * 1e3,
+                "B1_periodic_diff_pct": _pct(c.B1[k], p1),
+                "B2_periodic_diff_pct": _pct(c.B2[k], p2),
+                "B2_h1_periodic_diff_pct": _pct(h1, ph1),
+                "periodic_solutions": pn if periodic else "",
+            })
     return Comparison(result=result, rows=tuple(rows))

@@ -10,9 +10,9 @@ from .params import Params
 from .results import Curve, SweepResult
 
 __all__ = ["METHODS", "DEFAULT_OMEGA", "MIN_TIME_MARCHING_OMEGA", "check_time_marching_frequency", "sweep",
-           "analytic_curve", "comparison_of"]
+           "analytic_curve", "periodic_curves", "comparison_of"]
 
-METHODS = ("analytic", "mujoco", "newmark")
+METHODS = ("analytic", "periodic", "mujoco", "newmark")
 """The methods of :func:`sweep` (``all`` runs every one)."""
 
 DEFAULT_OMEGA = (1.0, 150.0, 300)
@@ -43,6 +43,61 @@ def analytic_curve(params: Params, omega) -> Curve:
     return curve.in_range(float(omega.min()), float(omega.max())).as_curve()
 
 
+_CURVE_FIELDS = ("omega", "B1", "B2", "beta1", "beta2", "B1_h1", "B2_h1", "stable", "max_multiplier")
+
+
+def _along_curve(c, grid: Curve) -> np.ndarray:
+    """Position of each grid orbit along the continued curve ``c``: k + fraction of segment k."""
+    pos = np.empty(len(grid.omega))
+    for i, (w, b2) in enumerate(zip(grid.omega, grid.B2)):
+        k = np.nonzero((c.omega[:-1] - w) * (c.omega[1:] - w) <= 0)[0]
+        dw = c.omega[k + 1] - c.omega[k]
+        frac = np.where(dw == 0, 0.5, (w - c.omega[k]) / np.where(dw == 0, 1.0, dw))
+        b_at = c.B2[k] + frac * (c.B2[k + 1] - c.B2[k])
+        j = int(np.argmin(np.abs(b_at - b2))) if len(k) else 0
+        pos[i] = k[j] + frac[j] if len(k) else np.searchsorted(c.omega, w)
+    return pos
+
+
+def periodic_curves(params: Params, omega) -> tuple[Curve, Curve, tuple]:
+    """The exact periodic orbits over the grid: the continued curve, every orbit at each grid
+    frequency, and the bifurcations (see :mod:`vffs_mj.continuation`).
+
+    Returns
+    -------
+    curve : Curve
+        ``method="periodic"``, ``direction=""``: the continued curve, in arclength order,
+        clipped to [min(omega), max(omega)].
+    grid : Curve
+        ``direction="grid"``: every periodic orbit at each grid frequency (rows sorted by w,
+        then B2), so that its rows line up with the time-marching methods'.
+    bifurcations : tuple of (str, Bifurcation)
+        ``("periodic", event)`` for every event inside the range.
+    """
+    from .continuation import solutions_at
+
+    omega = np.sort(np.atleast_1d(np.asarray(omega, dtype=float)))
+    lo, hi = float(omega.min()), float(omega.max())
+    sol = solutions_at(params, omega, omega_start=0.5 * lo, omega_stop=max(1.25 * hi, lo + 1.0))
+    c = sol.curve
+    have = np.isfinite(sol.B2)
+    rows, cols = np.nonzero(have)
+    W = np.broadcast_to(sol.omega[:, None], sol.B2.shape)
+    grid = Curve(method="periodic", direction="grid", omega=W[rows, cols], B1=sol.B1[rows, cols],
+                 B2=sol.B2[rows, cols], beta1=sol.beta1[rows, cols], beta2=sol.beta2[rows, cols],
+                 B1_h1=sol.B1_h1[rows, cols], B2_h1=sol.B2_h1[rows, cols], stable=sol.stable[rows, cols],
+                 max_multiplier=sol.max_multiplier[rows, cols])
+    # The continued points and the grid's orbits, merged in arclength order: the curve is drawn
+    # through every grid frequency, with the points where continuation took small steps.
+    position = np.concatenate([np.arange(len(c.omega), dtype=float), _along_curve(c, grid)])
+    order = np.argsort(position, kind="stable")
+    merged = {f: np.concatenate([getattr(c, f), getattr(grid, f)])[order] for f in _CURVE_FIELDS}
+    inside = (merged["omega"] >= lo) & (merged["omega"] <= hi)
+    curve = Curve(method="periodic", direction="", **{f: v[inside] for f, v in merged.items()})
+    events = tuple(("periodic", b) for b in c.bifurcations if lo <= b.omega <= hi)
+    return curve, grid, events
+
+
 def sweep(params: Params, omega=None, method: str = "analytic", direction: str = "both",
           progress: bool = False) -> SweepResult:
     """Amplitude-frequency curves of ``params`` on the grid ``omega`` [rad/s].
@@ -53,9 +108,10 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
         The screen (e.g. ``Params.preset("paper")``).
     omega : array_like, optional
         Frequencies [rad/s]; default :data:`DEFAULT_OMEGA`, 300 points from 1 to 150 rad/s.
-    method : {"analytic", "mujoco", "newmark", "all"}
-        The equivalent linearization (every branch), stepped-sine sweeps of the MuJoCo model or
-        of Newmark-beta, or all three.
+    method : {"analytic", "periodic", "mujoco", "newmark", "all"}
+        The equivalent linearization (every branch), the exact periodic orbits with their
+        stability (continued through every fold), stepped-sine sweeps of the MuJoCo model or of
+        Newmark-beta, or all four.
     direction : {"up", "down", "both"}
         Sweep directions of the time-marching methods.
     progress : bool
@@ -79,12 +135,16 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
     if direction not in ("up", "down", "both"):
         raise ParamError(f"direction '{direction}': allowed: up, down, both")
     directions = ("up", "down") if direction == "both" else (direction,)
-    if any(m != "analytic" for m in methods):
+    if any(m in ("mujoco", "newmark") for m in methods):
         check_time_marching_frequency(float(np.min(omega)))
     curves: list[Curve] = []
+    bifurcations: tuple = ()
     for m in methods:
         if m == "analytic":
             curves.append(analytic_curve(params, omega))
+        elif m == "periodic":
+            curve, grid, bifurcations = periodic_curves(params, omega)
+            curves.extend((curve, grid))
         elif m == "mujoco":
             from .mujoco_engine import mujoco_sweep
 
@@ -93,12 +153,13 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
             from .newmark import newmark_sweep
 
             curves.extend(newmark_sweep(params, omega, directions, progress=progress))
-    return SweepResult(params=params, curves=tuple(curves))
+    return SweepResult(params=params, curves=tuple(curves), bifurcations=bifurcations)
 
 
 def comparison_of(result: SweepResult):
-    """The engine-vs-analytic :class:`~vffs_mj.comparison.Comparison`, or None without both kinds of curve."""
-    if result.curve("analytic") is None or all(c.method == "analytic" for c in result.curves):
+    """The :class:`~vffs_mj.comparison.Comparison` of the methods, or None with fewer than two of them."""
+    if len({c.method for c in result.curves}) < 2 or (result.curve("analytic") is None
+                                                       and result.curve("periodic") is None):
         return None
     from .comparison import compare
 

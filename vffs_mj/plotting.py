@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_branches", "plot_sweep", "plot_comparison", "plot_time_series", "plot_study", "new_axes"]
+__all__ = ["plot_branches", "plot_bifurcations", "plot_sweep", "plot_comparison", "plot_time_series", "plot_study", "new_axes"]
 
 OMEGA_LABEL = "excitation frequency $\\omega$ [rad/s]"
 _SWEEP_STYLES = {
@@ -70,19 +70,43 @@ def _params_line(params) -> str:
             f"k1x = {s.k1x:.3g} N/m, k2x = {s.k2x:.3g} N/m")
 
 
+_EVENT_MARKERS = {"fold": ("D", "tab:red"), "period_doubling": ("s", "tab:purple"),
+                  "neimark_sacker": ("p", "tab:brown"), "symmetry_breaking": ("*", "tab:olive"),
+                  "grazing": ("o", "tab:gray")}
+
+
+def plot_bifurcations(ax, result, key: str) -> None:
+    """Mark the bifurcations of a SweepResult on the B1 or B2 axes (``key``)."""
+    for method, b in result.bifurcations:
+        marker, color = _EVENT_MARKERS.get(b.type, ("o", "k"))
+        label = b.type.replace("_", " ") + (" (stability changes)" if b.type == "grazing" and b.stability_change
+                                            else "")
+        ax.plot([b.omega], [getattr(b, key) * 1e3], marker, ms=7, color=color, mfc="none", mew=1.5, zorder=4,
+                label=label)
+
+
 def plot_sweep(result, axes=None, title: str | None = None):
-    """Fig. 11 style: (a) B1 and (b) B2 of every curve of a SweepResult against w."""
+    """Fig. 11 style: (a) B1 and (b) B2 of every curve of a SweepResult against w.
+
+    The analytic curve and the exact periodic orbits are lines (unstable branches dashed), the
+    time-marching sweeps markers; bifurcations of the periodic orbits are marked.
+    """
     fig, axes = new_axes(axes, 2, 1, figsize=(7.5, 7.5), sharex=True)
     for ax, key, name in ((axes[0], "B1", "$B_1$"), (axes[1], "B2", "$B_2$")):
         for c in result.curves:
             y = getattr(c, key) * 1e3
             if c.method == "analytic":
                 plot_branches(ax, c, key, color="k", lw=1.4, zorder=3, label="analytic (eq. 17-19)")
+            elif c.method == "periodic":
+                if c.direction == "":
+                    plot_branches(ax, c, key, color="tab:cyan", lw=2.2, zorder=2, alpha=0.8,
+                                  label="exact periodic orbits")
             else:
                 ax.plot(c.omega, y, label=c.label, **_marker_style(c))
                 if c.converged is not None and not np.all(c.converged):
                     bad = ~c.converged
                     ax.plot(c.omega[bad], y[bad], "s", ms=7, mfc="none", color="red", label="not converged")
+        plot_bifurcations(ax, result, key)
         ax.set_ylabel(f"{name} [mm]")
         ax.grid(True, alpha=0.3)
     e = result.params.panels.slack
@@ -101,12 +125,17 @@ def plot_comparison(comparison, axes=None):
     """(a) B1 and (b) B2 of every method with the analytic curve, (c) the differences in %."""
     fig, axes = new_axes(axes, 3, 1, figsize=(7.5, 9.5), sharex=True, gridspec_kw=dict(height_ratios=[2, 2, 1.6]))
     result = comparison.result
-    ana = result.curve("analytic")
-    colors = {"mujoco": "tab:blue", "newmark": "tab:green"}
+    ana, per = result.curve("analytic"), result.curve("periodic")
+    # The exact periodic orbits are the reference where they were computed.
+    ref, suffix = ("periodic", "_periodic_diff_pct") if per is not None else ("analytic", "_diff_pct")
+    colors = {"mujoco": "tab:blue", "newmark": "tab:green", "analytic": "k"}
     for ax, key, name in ((axes[0], "B1", "$B_1$"), (axes[1], "B2", "$B_2$")):
-        plot_branches(ax, ana, key, color="k", lw=1.2, zorder=3, label="analytic")
+        if ana is not None:
+            plot_branches(ax, ana, key, color="k", lw=1.2, zorder=3, label="analytic")
+        if per is not None:
+            plot_branches(ax, per, key, color="tab:cyan", lw=2.2, zorder=2, alpha=0.8, label="exact periodic orbits")
         for c in result.curves:
-            if c.method == "analytic":
+            if c.method in ("analytic", "periodic"):
                 continue
             style = _marker_style(c, n_max=80)
             style["color"] = colors.get(c.method, "tab:gray")
@@ -117,11 +146,11 @@ def plot_comparison(comparison, axes=None):
         _legend(ax)
     ax = axes[2]
     for c in result.curves:
-        if c.method == "analytic":
+        if c.method == ref or c.method == "periodic":
             continue
         rows = [r for r in comparison.rows if r["method"] == c.method and r["direction"] == c.direction]
         w = np.array([r["omega_rad_s"] for r in rows])
-        for key, ls in (("B1_diff_pct", ":"), ("B2_diff_pct", "-")):
+        for key, ls in (("B1" + suffix, ":"), ("B2" + suffix, "-")):
             ax.plot(w, [r[key] for r in rows], ls, lw=1, color=colors.get(c.method, "tab:gray"),
                     alpha=0.5 if c.direction == "down" else 1.0, label=f"{c.label} {key[:2]}")
     multi = np.array([r["omega_rad_s"] for r in comparison.rows if r["multivalued"]])
@@ -129,12 +158,13 @@ def plot_comparison(comparison, axes=None):
         for a in axes:
             a.axvspan(multi.min(), multi.max(), color="tab:red", alpha=0.08, lw=0)
     ax.axhline(0, color="k", lw=0.6)
-    ax.set_ylabel("difference [%]")
+    ax.set_ylabel(f"difference from {'exact orbits' if ref == 'periodic' else 'analytic'} [%]")
     ax.set_xlabel(OMEGA_LABEL)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, ncol=2, loc="upper left")
-    axes[0].set_title("time marching against the equivalent linearization (shaded: multi-valued)\n"
-                      + _params_line(result.params), fontsize=10)
+    against = "the exact periodic orbits" if ref == "periodic" else "the equivalent linearization"
+    axes[0].set_title(f"the methods against {against} (shaded: multi-valued)\n" + _params_line(result.params),
+                      fontsize=10)
     return fig
 
 
@@ -240,3 +270,25 @@ _STUDY_PLOTS = {"nonlinearity": _plot_nonlinearity, "classical": _plot_classical
 def plot_study(study, axes=None):
     """The figure of one of the paper's studies (a :class:`~vffs_mj.studies.StudyResult`)."""
     return _STUDY_PLOTS[study.name](study, axes)
+
+
+def plot_parameter_curve(pc, axes=None):
+    """B1 and B2 of a parameter continuation against the parameter; unstable dashed, events marked."""
+    from types import SimpleNamespace
+
+    fig, axes = new_axes(axes, 2, 1, figsize=(7.5, 6.5), sharex=True)
+    c = pc.curve
+    shown = SimpleNamespace(omega=c.value, B1=c.B1, B2=c.B2, stable=c.stable)
+    for ax, key, name in ((axes[0], "B1", "$B_1$"), (axes[1], "B2", "$B_2$")):
+        plot_branches(ax, shown, key, color="tab:cyan", lw=2.0, label="exact periodic orbits")
+        for b in c.bifurcations:
+            marker, color = _EVENT_MARKERS.get(b.type, ("o", "k"))
+            ax.plot([b.value], [getattr(b, key) * 1e3], marker, ms=7, color=color, mfc="none", mew=1.5,
+                    label=b.type.replace("_", " "))
+        ax.set_ylabel(f"{name} [mm]")
+        ax.grid(True, alpha=0.3)
+        _legend(ax)
+    axes[1].set_xlabel(f"{pc.key} [SI units]")
+    axes[0].set_title(f"continuation in {pc.key} at $\\omega$ = {pc.omega:g} rad/s\n{_params_line(pc.params)}",
+                      fontsize=10)
+    return fig

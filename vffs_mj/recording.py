@@ -149,17 +149,21 @@ def _log_curves(rec, result: SweepResult) -> None:
     colors = {("mujoco", "up"): [31, 119, 180], ("mujoco", "down"): [255, 127, 14],
               ("newmark", "up"): [44, 160, 44], ("newmark", "down"): [214, 39, 40]}
     for c in result.curves:
+        if c.direction == "grid":  # the periodic orbits at the grid: the same as the continued curve
+            continue
         for key in ("B1", "B2"):
             y = getattr(c, key) * 1e3
-            if c.method == "analytic":
+            if c.method in ("analytic", "periodic"):
                 for k, sl, stable in _branches(c):
                     order = np.argsort(c.omega[sl], kind="stable")
                     w, v = c.omega[sl][order], y[sl][order]
                     seq = np.round(w * 1e3).astype(np.int64)
                     seq, first = np.unique(seq, return_index=True)
-                    path = f"curves/{key}/analytic/branch{k}" + ("" if stable else "_unstable")
-                    rec.log(path, rr.SeriesLines(colors=[235, 235, 235] if stable else [140, 140, 140],
-                                                 names=f"analytic {key}" + ("" if stable else " (unstable)"),
+                    path = f"curves/{key}/{c.method}/branch{k}" + ("" if stable else "_unstable")
+                    shade = ([235, 235, 235] if stable else [140, 140, 140]) if c.method == "analytic" else (
+                        [70, 200, 210] if stable else [40, 110, 120])
+                    rec.log(path, rr.SeriesLines(colors=shade,
+                                                 names=f"{c.method} {key}" + ("" if stable else " (unstable)"),
                                                  widths=2.0), static=True)
                     rec.send_columns(path, indexes=[rr.TimeColumn(OMEGA_TIMELINE, sequence=seq)],
                                      columns=rr.Scalars.columns(scalars=v[first]))

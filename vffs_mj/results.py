@@ -20,7 +20,7 @@ from .params import Params
 if TYPE_CHECKING:  # annotations only
     from .model import ScreenModel
 
-__all__ = ["Trace", "Curve", "SweepResult", "TimeSeries", "CSV_COLUMNS", "TIME_SERIES_COLUMNS",
+__all__ = ["Trace", "Curve", "SweepResult", "TimeSeries", "CSV_COLUMNS", "BIFURCATION_COLUMNS", "TIME_SERIES_COLUMNS",
            "curve_rows", "write_curves_csv", "to_pandas"]
 
 CSV_COLUMNS = (
@@ -37,12 +37,21 @@ CSV_COLUMNS = (
     "branch",
     "converged",
     "periods",
+    "stable",
+    "max_multiplier",
 )
-"""Columns of ``sweep.csv``. ``B1_mm``/``B2_mm`` are amplitudes: for time marching, half the
-peak-to-peak of the last periods; ``B*_h1_mm`` and ``beta*_rad`` are the first harmonic (phase lag
-behind the exciter force). ``branch`` (analytic only) is ``stable`` or ``unstable``; ``converged``
-and ``periods`` (time marching only) say whether the steady-state test passed and after how many
-excitation periods."""
+"""Columns of ``sweep.csv``. ``B1_mm``/``B2_mm`` are amplitudes: for time marching and the exact
+periodic orbits, half the peak-to-peak (of the last periods, or of the orbit); ``B*_h1_mm`` and
+``beta*_rad`` are the first harmonic (phase lag behind the exciter force). ``branch`` (analytic
+and periodic) is ``stable`` or ``unstable``; ``converged`` and ``periods`` (time marching only) say
+whether the steady-state test passed and after how many excitation periods; ``stable`` (true or
+false) and ``max_multiplier`` (the largest modulus of the Floquet multipliers) come with the
+periodic orbits (``stable`` also with the analytic curve's branches)."""
+
+BIFURCATION_COLUMNS = ("type", "omega_rad_s", "B1_mm", "B2_mm", "method", "stability_change", "detail")
+"""Columns of ``bifurcations.csv``: ``type`` is ``fold``, ``period_doubling``, ``neimark_sacker``,
+``symmetry_breaking`` or ``grazing``; ``stability_change`` whether the orbit's stability differs
+on the two sides; ``detail`` for a grazing point what the multipliers did across it."""
 
 TIME_SERIES_COLUMNS = ("time_s", "x1_mm", "x2_mm", "panel_force_N", "exciter_force_N", "v1_mm_s", "v2_mm_s")
 """First columns of ``simulation.csv``; one ``panelN_N`` column per panel follows.
@@ -103,13 +112,15 @@ class Curve:
     B1_h1, B2_h1 : ndarray or None
         First-harmonic amplitudes [m] (time marching only).
     stable : ndarray of bool or None
-        Analytic curve: whether the point is on a stable branch.
+        Analytic curve and periodic orbits: whether the point is on a stable branch.
     converged : ndarray of bool or None
         Time marching: whether the steady-state test passed before the cap.
     periods : ndarray of int or None
         Time marching: excitation periods run at the point.
     trace : Trace or None
         Time marching: the motion over the measured periods of every point (for recordings).
+    max_multiplier : ndarray or None
+        Periodic orbits: the largest modulus of the Floquet multipliers.
     """
 
     method: str
@@ -125,6 +136,7 @@ class Curve:
     converged: np.ndarray | None = None
     periods: np.ndarray | None = None
     trace: Trace | None = field(default=None, repr=False, compare=False)
+    max_multiplier: np.ndarray | None = None
 
     @property
     def label(self) -> str:
@@ -167,6 +179,8 @@ def curve_rows(c: Curve):
             "branch": "" if c.stable is None else ("stable" if c.stable[i] else "unstable"),
             "converged": "" if c.converged is None else str(bool(c.converged[i])).lower(),
             "periods": "" if c.periods is None else str(int(c.periods[i])),
+            "stable": "" if c.stable is None else str(bool(c.stable[i])).lower(),
+            "max_multiplier": opt(c.max_multiplier, i, lambda v: f"{v:.6g}"),
         }
 
 
@@ -195,6 +209,18 @@ class SweepResult:
 
     params: Params
     curves: tuple[Curve, ...] = field(default_factory=tuple)
+    bifurcations: tuple = ()
+
+    def bifurcation_rows(self) -> list[dict]:
+        """Rows of ``bifurcations.csv`` (:data:`BIFURCATION_COLUMNS`): ``(method, Bifurcation)`` pairs."""
+        return [{"type": b.type, "omega_rad_s": f"{b.omega:.6f}", "B1_mm": f"{b.B1 * 1e3:.6g}",
+                 "B2_mm": f"{b.B2 * 1e3:.6g}", "method": method,
+                 "stability_change": str(bool(b.stability_change)).lower(), "detail": b.detail}
+                for method, b in self.bifurcations]
+
+    def bifurcations_to_csv(self, path: str | Path) -> Path:
+        """Write ``bifurcations.csv`` (:data:`BIFURCATION_COLUMNS`)."""
+        return write_table(path, BIFURCATION_COLUMNS, self.bifurcation_rows())
 
     def curve(self, method: str, direction: str = "") -> Curve | None:
         """The curve of ``method`` (and ``direction`` for time marching), or None."""
@@ -219,6 +245,8 @@ class SweepResult:
         """A short text table of the peaks of B1 and B2 of every curve."""
         lines = [f"{'curve':<16} {'B1 peak [mm]':>12} {'at [rad/s]':>10} {'B2 peak [mm]':>12} {'at [rad/s]':>10}"]
         for c in self.curves:
+            if c.direction == "grid":  # the same orbits as the continued curve
+                continue
             p = c.peaks()
             lines.append(f"{c.label:<16} {p['B1_peak'] * 1e3:12.3f} {p['B1_peak_omega']:10.2f}"
                          f" {p['B2_peak'] * 1e3:12.3f} {p['B2_peak_omega']:10.2f}")

@@ -17,7 +17,7 @@ from ..files import save_figure
 from ..params import Params, load
 
 __all__ = ["Parser", "NEGATIVE_VALUE_OPTIONS", "add_params_options", "params_from", "positive", "parse_omega", "parse_list", "one_number",
-           "prepare_dir", "prepare_file", "save_png", "join_negative_values", "OMEGA_LIMITS", "MAX_GRID"]
+           "prepare_dir", "prepare_file", "save_png", "parse_frequency", "parse_vary", "join_negative_values", "OMEGA_LIMITS", "MAX_GRID"]
 
 OMEGA_LIMITS = (1e-3, 1e5)
 """Frequencies ``--omega`` accepts [rad/s]; a screen runs at 50-150 rad/s."""
@@ -119,6 +119,47 @@ def parse_omega(text: str) -> np.ndarray:
     if n > MAX_GRID:
         raise ParamError(f"--omega '{text}': N = {n} must be <= {MAX_GRID}")
     return np.linspace(lo, hi, n)
+
+
+def parse_frequency(text: str, name: str = "--omega") -> float:
+    """One frequency [rad/s] within :data:`OMEGA_LIMITS`."""
+    w = positive(name, "rad/s")(text)
+    if not OMEGA_LIMITS[0] <= w <= OMEGA_LIMITS[1]:
+        raise ParamError(f"{name} = {text}: must lie in [{OMEGA_LIMITS[0]:g}, {OMEGA_LIMITS[1]:g}] rad/s")
+    return w
+
+
+def parse_vary(text: str, params: Params, name: str = "--vary") -> tuple[str, float, float, int | None]:
+    """``KEY=MIN:MAX`` or ``KEY=MIN:MAX:N`` -> (key, min, max, n or None), values in SI units.
+
+    The key must be one that ``--set`` accepts and both ends values it allows (checked by
+    applying them to ``params``).
+    """
+    key, sep, rng = text.partition("=")
+    key = key.strip()
+    parts = rng.split(":")
+    if not sep or not key or len(parts) not in (2, 3):
+        raise ParamError(f"{name} '{text}': expected KEY=MIN:MAX (or KEY=MIN:MAX:N), e.g. panels.slack=0:0.03")
+    try:
+        lo, hi = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise ParamError(f"{name} '{text}': MIN and MAX must be numbers (SI units)") from None
+    n = None
+    if len(parts) == 3:
+        try:
+            n = int(parts[2])
+        except ValueError:
+            raise ParamError(f"{name} '{text}': N must be an integer >= 2") from None
+        if not 2 <= n <= 10000:
+            raise ParamError(f"{name} '{text}': N = {n} must lie in [2, 10000]")
+    if not (math.isfinite(lo) and math.isfinite(hi)) or lo == hi:
+        raise ParamError(f"{name} '{text}': need two different finite values MIN and MAX")
+    for value in (lo, hi):
+        try:
+            params.replace(**{key: value})
+        except ParamError as exc:
+            raise ParamError(f"{name} '{text}': {exc}") from None
+    return key, lo, hi, n
 
 
 def parse_list(text: str, name: str, lo: float = -math.inf, hi: float = math.inf,

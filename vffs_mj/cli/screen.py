@@ -13,7 +13,8 @@ import numpy as np
 from ..errors import ParamError
 from ..frequency_sweep import check_time_marching_frequency, comparison_of, sweep
 from ..params import to_toml
-from .options import add_params_options, params_from, parse_omega, positive, prepare_dir, prepare_file, save_png
+from .options import (add_params_options, params_from, parse_frequency, parse_omega, parse_vary, positive, prepare_dir,
+                      prepare_file, save_png)
 
 __all__ = ["register", "write_sweep_outputs", "summary_lines", "MAX_SIMULATE_STEPS"]
 
@@ -24,6 +25,10 @@ MAX_SIMULATE_STEPS = 5_000_000
 def write_sweep_outputs(result, out: Path, rrd=None, comparison=None) -> list[Path]:
     """``sweep.csv``, ``sweep.png`` (and ``compare.*`` with engine and analytic curves, the recording)."""
     written = [result.to_csv(out / "sweep.csv"), save_png(result.plot(), out / "sweep.png")]
+    if result.curve("periodic") is not None:
+        written.append(result.bifurcations_to_csv(out / "bifurcations.csv"))
+    else:
+        (out / "bifurcations.csv").unlink(missing_ok=True)
     if comparison is not None:
         written.append(comparison.to_csv(out / "compare.csv"))
         written.append(save_png(comparison.plot(), out / "compare.png"))
@@ -135,6 +140,25 @@ def _cmd_simulate(args) -> int:
     return 0
 
 
+def _cmd_continue(args) -> int:
+    from ..errors import SimulationError
+    from ..parameter_curve import parameter_curve
+
+    params = params_from(args)
+    key, lo, hi, _ = parse_vary(args.vary, params)
+    omega = parse_frequency(args.omega)
+    out = prepare_dir(args.out)
+    pc = parameter_curve(params, key, lo, hi, omega)
+    written = pc.write(out)
+    if not args.quiet:
+        print(pc.summary_text(), end="")
+        for path in written:
+            print(f"wrote {path}")
+    if not pc.complete:
+        raise SimulationError(f"{pc.message} (the curve traced so far is in {out / 'continuation.csv'})")
+    return 0
+
+
 def _cmd_view(args) -> int:
     path = Path(args.file)
     if not path.is_file():
@@ -152,12 +176,15 @@ def register(sub) -> None:
         "sweep",
         help="amplitude-frequency curves B1(w), B2(w) into DIR/sweep.csv and DIR/sweep.png",
         description="Amplitude-frequency curves of the screen. The analytic curve is the "
-        "equivalent linearization (eq. 17-19) with every branch; the engine methods run "
-        "stepped-sine sweeps to steady state.",
+        "equivalent linearization (eq. 17-19) with every branch; the periodic method continues the "
+        "exact periodic orbits of eq. (9)-(10) through every fold, with their Floquet stability; the "
+        "engine methods run stepped-sine sweeps to steady state.",
     )
     add_params_options(p)
-    p.add_argument("--method", default="analytic", choices=["analytic", "mujoco", "newmark", "all"],
-                   help="analytic curve, time marching with MuJoCo or Newmark-beta, or all (default: analytic)")
+    p.add_argument("--method", default="analytic", choices=["analytic", "periodic", "mujoco", "newmark", "all"],
+                   help="analytic curve (equivalent linearization), exact periodic orbits with stability and "
+                        "bifurcations (also DIR/bifurcations.csv), time marching with MuJoCo or Newmark-beta, "
+                        "or all (default: analytic)")
     p.add_argument("--direction", default="both", choices=["up", "down", "both"],
                    help="sweep direction of the time-marching methods (default: both)")
     p.add_argument("--omega", default="1:150:300", metavar="MIN:MAX:N",
@@ -211,6 +238,22 @@ def register(sub) -> None:
     p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
     p.set_defaults(func=_cmd_simulate)
+
+    p = sub.add_parser(
+        "continue",
+        help="continue the exact periodic orbit in one parameter at a fixed frequency",
+        description="Pseudo-arclength continuation of the exact periodic orbit at the frequency --omega "
+        "in one parameter (any --set key, SI units) from MIN to MAX, through its folds, with Floquet "
+        "stability and bifurcations. Writes DIR/continuation.csv (the key's column, then the columns of "
+        "sweep.csv), DIR/bifurcations.csv and DIR/continuation.png.",
+    )
+    add_params_options(p)
+    p.add_argument("--vary", required=True, metavar="KEY=MIN:MAX",
+                   help="the parameter and its range, e.g. panels.slack=0:0.03 (SI units)")
+    p.add_argument("--omega", required=True, metavar="W", help="excitation frequency [rad/s]")
+    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    p.add_argument("--quiet", action="store_true", help="no table")
+    p.set_defaults(func=_cmd_continue)
 
     p = sub.add_parser("view", help="open a recording in the rerun viewer",
                        description="Open a .rrd recording written with --rrd in the rerun viewer.")
