@@ -643,9 +643,21 @@ def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float 
 
     Raises
     ------
+    ParamError
+        For a bad frequency range.
     SimulationError
-        When the corrector fails at the step floor or the point budget is spent; the curve
-        traced so far is attached as ``exc.partial`` (a ContinuationResult, ``complete=False``).
+        When the corrector fails at the step floor, the point budget is spent, or the curve
+        turns back out through its start; the curve traced so far is attached as
+        ``exc.partial`` (a ContinuationResult with ``complete=False`` and the message).
+
+    Notes
+    -----
+    The unknowns are scaled by S = (a, a, a w_ref, a w_ref) for the state and L = range / 15 for
+    w, with a the largest linear amplitude of the slack and of the taut screen over the range
+    (eq. 13 with k2x and with k2x + k3) and at least the slack e, and w_ref the middle of the
+    range. Each row of the result is polished to a relative residual below
+    ``settings.rel_residual`` and evaluated exactly (amplitudes from the zeros of the
+    velocities, harmonics in closed form, multipliers of the exact monodromy of eq. 9-10).
     """
     if not (0 < omega_min < omega_max) or not math.isfinite(omega_max):
         raise ParamError(f"omega range [{omega_min!r}, {omega_max!r}]: need 0 < omega_min < omega_max")

@@ -632,6 +632,22 @@ def periodic_orbit(params: Params, omega: float, state0=None, tol: float = 1e-12
     -------
     PeriodicOrbit
         Check ``converged``: a failed Newton iteration is returned with ``converged=False``.
+
+    Raises
+    ------
+    ParamError
+        For a frequency that is not finite and positive, or a defective region.
+    SimulationError
+        When a trial state is not finite or a period has more than 10,000 switches.
+
+    Notes
+    -----
+    Eq. (9)-(10) are linear in each region of the panel force, so the period map is evaluated in
+    closed form (P1) of the module docstring, segment by segment between the switching instants,
+    and its Jacobian is the product of the segments' transition matrices (identity saltation,
+    because Fk is continuous). Newton's iteration (Phi - I) dy = y0 - P(y0) then converges
+    quadratically; the amplitudes, harmonics and multipliers of the returned orbit are evaluated
+    at its state.
     """
     pmap = PeriodMap(ScreenSystem(params), omega)
     y0 = pmap.guess() if state0 is None else np.asarray(state0, dtype=float)
@@ -779,7 +795,11 @@ def orbit_time_series(orbit: PeriodicOrbit, n: int = 256) -> OrbitTimeSeries:
     Returns
     -------
     OrbitTimeSeries
-        The accelerations follow from eq. (9): M q'' = [F0 sin(w t), 0] - C q' - K q - [0, Fk].
+
+    Notes
+    -----
+    The states are the closed form (P1) of each segment; the accelerations follow from eq. (9),
+    M q'' = [F0 sin(w t), 0] - C q' - K q - [0, Fk(x2)], with Fk from eq. (10).
     """
     system = ScreenSystem(orbit.params)
     pmap = PeriodMap(system, orbit.omega)
