@@ -139,12 +139,11 @@ def test_rigid_panels_lose_stability_at_grazing(rigid):
     assert len(grazing) == 1
     g = grazing[0]
     assert 79.0 < g.omega < 80.0 and g.B2 == pytest.approx(0.006, abs=1e-8)
-    # the multipliers jump: within 0.1 rad/s past the grazing the largest exceeds 10
-    after = (rigid.omega > g.omega) & (rigid.omega < g.omega + 0.1)
-    assert np.any(rigid.max_multiplier[after] > 10.0)
-    # before it the orbit is comfortably stable (measured 0.74)
-    i = g.index
-    assert rigid.stable[i] and rigid.max_multiplier[i] < 0.8
+    # the multipliers jump: 0.01 rad/s before the grazing the largest is 0.74, 0.05 rad/s past
+    # it above 10 (measured 0.741 and 97)
+    sol = solutions_at(RIGID, [g.omega - 0.01, g.omega + 0.05])
+    assert list(sol.count) == [1, 1]
+    assert sol.max_multiplier[0, 0] < 0.8 and sol.max_multiplier[1, 0] > 10.0
 
 
 def test_rigid_band_ends_in_symmetry_breaking(rigid):

@@ -135,7 +135,10 @@ class Bifurcation:
     stability_change : bool
         The orbit's stability differs on the two sides of the event.
     detail : str
-        For grazing: what the multipliers did across it ("+1", "-1", "complex", or "").
+        For grazing: what the multipliers did across it ("+1", "-1", "complex", or the type of
+        the smooth crossing attributed to the grazing), and "not located to tolerance" when the
+        bisection could not shrink the bracket (the event then lies between rows ``index`` and
+        ``index + 1`` only).
     """
 
     type: str
@@ -264,27 +267,48 @@ class _Curve:
     def correct(self, z_pred, t, ds=None):
         """Newton on F = 0, t . (z - z_pred) = 0. Returns (z, J, iterations) or None.
 
-        The iterate may not wander further than max(4 ds, 0.1) from the predictor (scaled).
+        A step that does not reduce the residual is halved (up to six times): near a grazing
+        point of a stiff panel the map's derivative changes over a tiny distance and full
+        Newton steps can cycle. The iterate may not wander further than max(4 ds, 0.1) from
+        the predictor (scaled).
         """
         st = self.settings
-        z = z_pred.copy()
         reach = 0.1 if ds is None else max(4 * ds, 0.1)
+
+        def residual(z):
+            F, J, _, _ = self.evaluate(z)
+            G = np.concatenate([F, [t @ (z - z_pred)]])
+            return G, J
+
+        z = z_pred.copy()
+        try:
+            G, J = residual(z)
+        except (SimulationError, ParamError):
+            return None
         for it in range(1, st.max_iter + 1):
             try:
-                F, J, _, pm = self.evaluate(z)
-            except (SimulationError, ParamError):
-                return None
-            A = np.vstack([J, t])
-            rhs = -np.concatenate([F, [t @ (z - z_pred)]])
-            try:
-                dz = np.linalg.solve(A, rhs)
+                dz = np.linalg.solve(np.vstack([J, t]), -G)
             except np.linalg.LinAlgError:
                 return None
-            z = z + dz
-            if not np.all(np.isfinite(dz)) or np.linalg.norm(z - z_pred) > reach:
+            if not np.all(np.isfinite(dz)):
                 return None
             if np.linalg.norm(dz) <= st.tol:
-                return z, J, it
+                return z + dz, J, it
+            size = np.linalg.norm(G)
+            step = 1.0
+            for _ in range(7):
+                z_try = z + step * dz
+                if np.linalg.norm(z_try - z_pred) <= reach:
+                    try:
+                        G_try, J_try = residual(z_try)
+                    except (SimulationError, ParamError):
+                        G_try = None
+                    if G_try is not None and np.linalg.norm(G_try) < size:
+                        break
+                step *= 0.5
+            else:
+                return None
+            z, G, J = z_try, G_try, J_try
         return None
 
     def tangent(self, J, previous):
@@ -335,6 +359,27 @@ class _Tracer:
         self.settings = settings
         self.points: list[_Point] = []
         self.events: list[Bifurcation] = []
+        self.target_values = np.array([])  # values at which every orbit is wanted
+        self.targets = np.array([])  # the same, scaled
+        self.hits: list = []  # (target index, PeriodicOrbit or None)
+
+    def targets_between(self, la: float, lb: float):
+        """Indices of the targets t with la < t <= lb or lb <= t < la (each crossing once)."""
+        t = self.targets
+        lo, hi = min(la, lb), max(la, lb)
+        if lb >= la:
+            return np.nonzero((t > lo) & (t <= hi))[0]
+        return np.nonzero((t >= lo) & (t < hi))[0]
+
+    def hit(self, a: _Point, z_b, s_b: float, k: int):
+        """Record the orbit at target k (None when it cannot be polished)."""
+        value = float(self.target_values[k])
+        y = self.intersect(a, z_b, s_b, value / self.curve.L)
+        if y is None:
+            self.hits.append((k, None))
+            return
+        pm = self.curve.pmap(value)
+        self.hits.append((k, orbit_from_state(pm, y)))
 
     # --- trial points between two accepted ones ------------------------------------------------
     def _trial(self, a: _Point, s: float):
@@ -402,6 +447,7 @@ class _Tracer:
                 hi, z_hi = s, (z, J)
         left = a if z_lo is None else curve.point(*z_lo, a.tangent)
         right = b if z_hi is None else curve.point(*z_hi, a.tangent)
+        self._graze_located = hi - lo <= tol
         return left, right, lo, hi
 
     def _event(self, kind: str, p: _Point, index: int, change: bool, detail: str = ""):
@@ -432,6 +478,51 @@ class _Tracer:
                 if p is not None:
                     found.append((kind, p))
         return found
+
+    def intersect(self, a: _Point, z_b: np.ndarray, s_b: float, target: float):
+        """The state at lam = target (scaled) on the curve between a and z_b (a's step s_b).
+
+        Newton at fixed lam from the linear interpolation first; when it fails or lands
+        further from the interpolation than the two points are apart (another branch), regula
+        falsi on the arclength with corrected trial points brings the start close enough.
+        Returns the state y0 [m, m/s] or None.
+        """
+        curve = self.curve
+        S = curve.S
+        la, lb = a.z[4], z_b[4]
+        frac = 0.5 if lb == la else (target - la) / (lb - la)
+        guess = a.z[:4] + frac * (z_b[:4] - a.z[:4])
+        span = float(np.linalg.norm(z_b[:4] - a.z[:4]))
+        pm = curve.pmap(target * curve.L)
+
+        def polish(z4, near):
+            y, _, _, ok, _ = newton(pm, z4 * S, symmetric=curve.symmetric, max_iter=12)
+            if ok and np.linalg.norm(y / S - z4) <= near:
+                return y
+            return None
+
+        y = polish(guess, span + 1e-12)
+        if y is not None:
+            return y
+        lo, hi, flo, fhi = 0.0, s_b, la - target, lb - target
+        for _ in range(40):
+            s = hi - fhi * (hi - lo) / (fhi - flo) if fhi != flo else 0.5 * (lo + hi)
+            if not (lo < s < hi):
+                s = 0.5 * (lo + hi)
+            res = curve.correct(a.z + s * a.tangent, a.tangent)
+            if res is None:
+                return None
+            z = res[0]
+            f = z[4] - target
+            if abs(f) <= 1e-6 * (hi - lo) or abs(f) <= 1e-12 * max(1.0, abs(target)):
+                return polish(z[:4], max(10 * abs(f), 1e-9))
+            if np.signbit(f) == np.signbit(flo):
+                lo, flo = s, f
+                fhi /= 2
+            else:
+                hi, fhi = s, f
+                flo /= 2
+        return None
 
     def _crossing_kind(self, a: _Point, b: _Point) -> str:
         ta, tb = _tests(a), _tests(b)
@@ -480,6 +571,10 @@ class _Tracer:
             if side == "before":
                 self._event(kind, p, index, _stable(a) != _stable(left))
         graze_point = left if _stable(left) else right
+        if not self._graze_located:
+            # a trial point failed (e.g. a near-corner of the curve at the grazing point of a
+            # stiff panel): the grazing lies between these two points only
+            detail = ",".join(x for x in (detail, "not located to tolerance") if x)
         self._event("grazing", graze_point, index, change, detail)
         for kind, p, side in kept:
             if side == "after":
@@ -487,7 +582,7 @@ class _Tracer:
 
 
 def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
-         settings: ContinuationSettings) -> ContinuationResult:
+         settings: ContinuationSettings, targets=None):
     direction = 1.0 if lam_end >= lam0 else -1.0
     L = curve.L
     pm = curve.pmap(lam0)
@@ -496,6 +591,11 @@ def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
     if not ok:
         raise SimulationError(f"no periodic orbit found at the start, {name} = {lam0:.6g} (Newton failed)")
     tracer = _Tracer(curve, lam_end, name, settings)
+    if targets is not None:
+        tracer.target_values = np.asarray(targets, dtype=float)
+        tracer.targets = tracer.target_values / L
+        for k in np.nonzero(tracer.target_values == lam0)[0]:
+            tracer.hits.append((k, orbit_from_state(pm, y0)))
     z = np.concatenate([y0 / curve.S, [lam0 / L]])
     _, J, _, _ = curve.evaluate(z)
     e5 = np.zeros(5)
@@ -534,11 +634,10 @@ def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
         if beyond or before:
             # land exactly on the end of the range: intersect the step with lam = end
             target = lam_stop if beyond else lam_start
-            frac = (target - a.z[4]) / (lam_new - a.z[4])
-            pm_end = curve.pmap(target * L)
-            y_g = (a.z[:4] + frac * (z[:4] - a.z[:4])) * curve.S
-            y_e, _, _, ok_e, _ = newton(pm_end, y_g, symmetric=curve.symmetric)
-            if ok_e:
+            for k in tracer.targets_between(a.z[4], target):
+                tracer.hit(a, z, ds, k)
+            y_e = tracer.intersect(a, z, ds, target)
+            if y_e is not None:
                 z_e = np.concatenate([y_e / curve.S, [target]])
                 _, J_e, _, _ = curve.evaluate(z_e)
                 p = curve.point(z_e, J_e, a.tangent)
@@ -551,6 +650,8 @@ def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
             break
         p = curve.point(z, J, a.tangent)
         tracer.detect(a, p, ds, len(tracer.points) - 1)
+        for k in tracer.targets_between(a.z[4], z[4]):
+            tracer.hit(a, z, ds, k)
         tracer.points.append(p)
         if it <= 3:
             ds = min(ds * 1.6, settings.ds_max)
@@ -565,6 +666,8 @@ def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
         err = SimulationError(message)
         err.partial = result
         raise err
+    if targets is not None:
+        return result, tracer.hits
     return result
 
 
@@ -616,7 +719,8 @@ def _amplitude_scale(system: ScreenSystem, omegas) -> float:
 
 def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float = 150.0,
                        state0=None, settings: ContinuationSettings | None = None,
-                       reverse: bool = False, symmetric: bool = True) -> ContinuationResult:
+                       reverse: bool = False, symmetric: bool = True,
+                       _targets=None) -> ContinuationResult:
     """Continue the periodic orbit in w from ``omega_min`` to ``omega_max`` through every fold.
 
     Parameters
@@ -670,7 +774,7 @@ def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float 
     L = (omega_max - omega_min) / 15.0
     curve = _Curve(lambda w: PeriodMap(system, w), lambda w: w, S, L, settings, symmetric)
     lam0, lam1 = (omega_max, omega_min) if reverse else (omega_min, omega_max)
-    return _run(curve, lam0, lam1, state0, "omega", settings)
+    return _run(curve, lam0, lam1, state0, "omega", settings, _targets)
 
 
 def continue_parameter(params: Params, key: str, start: float, stop: float, omega: float,
@@ -788,28 +892,19 @@ def solutions_at(params: Params, omegas, omega_start: float | None = None,
         raise ParamError("omegas must be a 1-D array of finite frequencies > 0 [rad/s]")
     lo = 0.5 * omegas.min() if omega_start is None else omega_start
     hi = 1.25 * omegas.max() if omega_stop is None else omega_stop
-    curve = continue_frequency(params, lo, hi, settings=settings, symmetric=symmetric)
-    system = ScreenSystem(params)
-    w_c, y_c = curve.omega, curve.state0
+    curve, hits = continue_frequency(params, lo, hi, settings=settings, symmetric=symmetric,
+                                     _targets=omegas)
     found = []
-    for w in omegas:
-        pm = PeriodMap(system, w)
-        D = pm.scale(None)
-        here = []
-        idx = np.nonzero((w_c[:-1] - w) * (w_c[1:] - w) <= 0)[0]
-        for k in idx:
-            dw = w_c[k + 1] - w_c[k]
-            frac = 0.5 if dw == 0 else (w - w_c[k]) / dw
-            guess = y_c[k] + frac * (y_c[k + 1] - y_c[k])
-            y, _, it, ok, res = newton(pm, guess, symmetric=symmetric)
-            if not ok:
-                continue
-            size = np.linalg.norm(D * y)
-            if any(np.linalg.norm(D * (y - o.state0)) <= 1e-7 * size for o in here):
-                continue
-            here.append(orbit_from_state(pm, y, iterations=it, converged=True, residual=res))
-        here.sort(key=lambda o: o.B2)
-        found.append(tuple(here))
+    for i, w in enumerate(omegas):
+        here = [o for k, o in hits if k == i and o is not None]
+        distinct = []
+        for o in here:
+            D = np.array([1.0, 1.0, 1.0 / w, 1.0 / w])
+            size = np.linalg.norm(D * o.state0)
+            if all(np.linalg.norm(D * (o.state0 - q.state0)) > 1e-7 * size for q in distinct):
+                distinct.append(o)
+        distinct.sort(key=lambda o: o.B2)
+        found.append(tuple(distinct))
     n_max = max(1, max(len(f) for f in found))
     shape = (len(omegas), n_max)
 
