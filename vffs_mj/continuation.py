@@ -47,7 +47,6 @@ import numpy as np
 from .errors import ParamError, SimulationError
 from .params import Params
 from .periodic import (
-    STABILITY_MARGIN,
     PeriodicOrbit,
     PeriodMap,
     ScreenSystem,
@@ -56,6 +55,7 @@ from .periodic import (
 )
 
 __all__ = [
+    "BIFURCATION_TYPES",
     "ContinuationSettings",
     "Bifurcation",
     "ContinuationResult",
@@ -237,10 +237,9 @@ class _Point:
 class _Curve:
     """The shooting function in scaled unknowns for a family lam -> PeriodMap."""
 
-    def __init__(self, make_map, omega_of, S, L, settings: ContinuationSettings, symmetric: bool):
+    def __init__(self, make_map, S, L, settings: ContinuationSettings, symmetric: bool):
         self.symmetric = symmetric
         self.make_map = make_map
-        self.omega_of = omega_of
         self.S = np.asarray(S, dtype=float)
         self.L = float(L)
         self.settings = settings
@@ -352,9 +351,8 @@ def _tests(p: _Point) -> dict:
 
 
 class _Tracer:
-    def __init__(self, curve: _Curve, lam_end: float, name: str, settings: ContinuationSettings):
+    def __init__(self, curve: _Curve, name: str, settings: ContinuationSettings):
         self.curve = curve
-        self.lam_end = lam_end
         self.name = name
         self.settings = settings
         self.points: list[_Point] = []
@@ -559,7 +557,8 @@ class _Tracer:
             if s_rb > 0:
                 after = self._smooth_events(right, b, s_rb)
         kept = []
-        for side, ref, (kind, p) in [("before", left, e) for e in before] + [("after", right, e) for e in after]:
+        candidates = [("before", left, e) for e in before] + [("after", right, e) for e in after]
+        for side, ref, (kind, p) in candidates:
             near = float(np.linalg.norm(p.z - ref.z)) <= window
             flips = _stable(a if side == "before" else right) != _stable(left if side == "before" else b)
             if near and kind != "fold" and flips:
@@ -590,7 +589,7 @@ def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
     y0, _, it, ok, res = newton(pm, y0, symmetric=curve.symmetric)
     if not ok:
         raise SimulationError(f"no periodic orbit found at the start, {name} = {lam0:.6g} (Newton failed)")
-    tracer = _Tracer(curve, lam_end, name, settings)
+    tracer = _Tracer(curve, name, settings)
     if targets is not None:
         tracer.target_values = np.asarray(targets, dtype=float)
         tracer.targets = tracer.target_values / L
@@ -772,7 +771,7 @@ def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float 
     w_ref = 0.5 * (omega_min + omega_max)
     S = np.array([a, a, a * w_ref, a * w_ref])
     L = (omega_max - omega_min) / 15.0
-    curve = _Curve(lambda w: PeriodMap(system, w), lambda w: w, S, L, settings, symmetric)
+    curve = _Curve(lambda w: PeriodMap(system, w), S, L, settings, symmetric)
     lam0, lam1 = (omega_max, omega_min) if reverse else (omega_min, omega_max)
     return _run(curve, lam0, lam1, state0, "omega", settings, _targets)
 
@@ -824,7 +823,7 @@ def continue_parameter(params: Params, key: str, start: float, stop: float, omeg
             for v in (start, stop))
     S = np.array([a, a, a * omega, a * omega])
     L = abs(stop - start) / 15.0
-    curve = _Curve(make, lambda p: omega, S, L, settings, symmetric)
+    curve = _Curve(make, S, L, settings, symmetric)
     return _run(curve, float(start), float(stop), state0, key, settings)
 
 

@@ -307,6 +307,13 @@ class PeriodMap:
             if stop == n_total:
                 tau[-1] = remaining
             x2, v2 = self._samples(s, t0, c, tau, 1)
+            # Quick rejection: no sample is within 2 h |v2| of a threshold, so no exit function
+            # can reach zero in this chunk (the same bound as the candidate test below).
+            margin = 2.0 * h * float(np.abs(v2).max())
+            top, bottom = float(x2.max()) + margin, float(x2.min()) - margin
+            if (s == 0 and -e < bottom and top < e) or (s == 1 and bottom > e) or (s == -1 and top < -e):
+                start = stop
+                continue
             best = None
             for sign, const, nxt in exits:
                 g = sign * x2 + const
