@@ -82,6 +82,7 @@ the multipliers carry a rounding error of about 1e-12, so a point flagged stable
 _SAMPLES_PER_PERIOD = 12
 _CHUNK = 48
 _MAX_SEGMENTS = 10000
+_EIG_CACHE: dict = {}  # state matrix bytes -> (eigenvalues, eigenvectors, inverse); a few entries
 
 
 @dataclass(frozen=True)
@@ -144,20 +145,28 @@ class ScreenSystem:
 
     def _region(self, s: int, K: np.ndarray, force: np.ndarray) -> _Region:
         A = self.state_matrix(K)
-        lam, V = np.linalg.eig(A)
-        cond = np.linalg.cond(V)
-        if not np.isfinite(cond) or cond > 1e10:
-            raise ParamError(
-                f"region {s:+d} of eq. (9) is (nearly) defective (eigenvector condition {cond:.1e}): "
-                "critically damped modes are not supported"
-            )
+        key = A.tobytes()
+        if key in _EIG_CACHE:
+            lam, V, Vinv = _EIG_CACHE[key]
+        else:
+            lam, V = np.linalg.eig(A)
+            cond = np.linalg.cond(V)
+            if not np.isfinite(cond) or cond > 1e10:
+                raise ParamError(
+                    f"region {s:+d} of eq. (9) is (nearly) defective (eigenvector condition "
+                    f"{cond:.1e}): critically damped modes are not supported"
+                )
+            Vinv = np.linalg.inv(V)
+            if len(_EIG_CACHE) >= 64:
+                _EIG_CACHE.pop(next(iter(_EIG_CACHE)))
+            _EIG_CACHE[key] = (lam, V, Vinv)
         try:
             qs = np.linalg.solve(K, force)
         except np.linalg.LinAlgError:
             raise ParamError("screen.k1x = 0: the static offset of the panel force is undefined") from None
         static = np.concatenate([qs, np.zeros(2)])
         shortest = 2 * np.pi / float(np.max(np.abs(lam)))
-        return _Region(s=s, K=K, lam=lam, V=V, Vinv=np.linalg.inv(V), static=static,
+        return _Region(s=s, K=K, lam=lam, V=V, Vinv=Vinv, static=static,
                        shortest_period=shortest, lam_list=tuple(complex(v) for v in lam))
 
     def state_matrix(self, K: np.ndarray) -> np.ndarray:
