@@ -114,7 +114,7 @@ class ContinuationSettings:
     grazing_window: float = 1e-3
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Bifurcation:
     """A located event on a continued curve.
 
@@ -152,7 +152,7 @@ class Bifurcation:
     detail: str = ""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ContinuationResult:
     """A continued curve of periodic orbits, ordered along the arclength.
 
@@ -827,7 +827,7 @@ def continue_parameter(params: Params, key: str, start: float, stop: float, omeg
     return _run(curve, float(start), float(stop), state0, key, settings)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SolutionsAt:
     """Every periodic orbit at each frequency of a grid: arrays (n_omega, n_max), NaN-padded.
 

@@ -85,7 +85,7 @@ _MAX_SEGMENTS = 10000
 _EIG_CACHE: dict = {}  # state matrix bytes -> (eigenvalues, eigenvectors, inverse); a few entries
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class _Region:
     """One linear region s of eq. (9)-(10): its modes and constant-force offset."""
 
@@ -196,7 +196,7 @@ class ScreenSystem:
         return self.k3 * (np.maximum(x2 - self.e, 0.0) + np.minimum(x2 + self.e, 0.0))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class _Segment:
     """A piece of trajectory in one region: y(t) from (P1) for t0 <= t <= t1."""
 
@@ -480,7 +480,7 @@ def _refine(fun, a, b, fa, fb, tol_rel=4e-16):
     return x
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PeriodicOrbit:
     """One T-periodic response of eq. (9)-(10), T = 2 pi / w.
 
@@ -773,7 +773,7 @@ def orbit_from_state(pmap: PeriodMap, y0, iterations: int = 0, converged: bool =
     )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class OrbitTimeSeries:
     """One period of a periodic orbit sampled on t = 0, T/n, ..., (n-1) T/n.
 
