@@ -21,13 +21,25 @@ is a forward difference. The step ds shrinks when the corrector fails or needs m
 or when the tangent turns by more than a set angle, and grows when the corrector converges in
 at most two iterations; it is bounded by a floor and a ceiling.
 
+Symmetric orbits. The curve through the low-frequency response consists of orbits with the odd
+symmetry y(t + T/2) = -y(t) of eq. (9)-(10). By default the shooting function is the
+half-period one, F = -y(T/2; y0) - y0, whose Jacobian is -Phi_half - I with Phi_half the
+monodromy over half a period; the full monodromy is Phi = Phi_half^2, so the multipliers are
+mu = lambda^2 for the eigenvalues lambda of Phi_half. A multiplier mu = +1 comes either from
+lambda = -1 (a fold: -Phi_half - I is singular and w turns back) or from lambda = +1 (a
+symmetry-breaking pitchfork, invisible to the half-period problem, which continues straight
+through it on the symmetric branch). A symmetric orbit cannot have a single real multiplier
+below -1 (lambda would be imaginary, and come with its conjugate); it can period-double only
+through a complex pair of Phi_half crossing the unit circle at +-i.
+
 Events between two accepted points are detected from test functions and located by regula
 falsi (Illinois) or bisection on the arclength, each trial point being corrected on the same
 hyperplanes as above:
 
 * fold (turning point): the lam-component of the tangent changes sign; there a real multiplier
   goes through +1, so det(Phi - I) changes sign as well;
-* symmetry breaking (pitchfork): det(Phi - I) changes sign while lam does not turn back;
+* symmetry breaking (pitchfork): det(Phi_half - I) changes sign (symmetric runs), or
+  det(Phi - I) changes sign while lam does not turn back (full-period runs);
 * period doubling: det(Phi + I) changes sign (a real multiplier through -1);
 * Neimark-Sacker: a complex pair of multipliers crosses the unit circle;
 * grazing: the cyclic sequence of regions of the orbit changes (an extreme of x2 touches +-e).
@@ -35,6 +47,11 @@ hyperplanes as above:
   have jumped across the unit circle there (the period map is only C^1 at grazing, with a
   square-root-like singularity of its derivative): the event is flagged ``stability_change``
   and the sign changes of the smooth test functions across it are attributed to it.
+
+Every orbit at given values (``solutions_at``) is found during the run: wherever a step
+crosses a requested value, Newton's method at that value starts from the state interpolated
+between the step's ends, and when it fails or lands on another branch, regula falsi on the
+arclength (with corrected trial points) brings the start close enough first.
 """
 
 from __future__ import annotations
