@@ -253,3 +253,26 @@ def test_failure_keeps_the_partial_curve():
     assert isinstance(partial, ContinuationResult)
     assert not partial.complete and len(partial.omega) == 10
     assert "\n" not in str(info.value)
+
+
+# --- the same curve by other routes ---------------------------------------------------------------
+def test_full_period_shooting_finds_the_same_orbits():
+    grid = [105.0, 115.0, 125.0]
+    half = solutions_at(STRONG, grid)
+    full = solutions_at(STRONG, grid, symmetric=False)
+    assert list(full.count) == list(half.count) == [1, 3, 1]
+    # measured 4.4e-16 relative: the same fixed points by two shooting maps; bound 1e-10
+    np.testing.assert_allclose(full.B2[full.count > 0], half.B2[half.count > 0], rtol=1e-10)
+    assert np.array_equal(full.stable, half.stable)
+    for row in full.orbits:
+        for orbit in row:
+            assert orbit.asymmetry < 1e-10  # the strong case has only symmetric orbits here
+
+
+def test_downward_run_finds_the_same_folds(strong):
+    down = continue_frequency(STRONG, 1.0, 150.0, reverse=True)
+    assert down.complete and down.omega[0] == 150.0 and down.omega[-1] == 1.0
+    up_folds = sorted(b.omega for b in strong.events("fold"))
+    down_folds = sorted(b.omega for b in down.events("fold"))
+    # each run locates a fold to 1e-7 of its step (<= 2.5e-8 rad/s); measured 4.3e-14 rad/s
+    np.testing.assert_allclose(down_folds, up_folds, rtol=0, atol=1e-6)
