@@ -139,12 +139,11 @@ def test_rigid_panels_lose_stability_at_grazing(rigid):
     assert len(grazing) == 1
     g = grazing[0]
     assert 79.0 < g.omega < 80.0 and g.B2 == pytest.approx(0.006, abs=1e-8)
-    # the multipliers jump: within 0.1 rad/s past the grazing the largest exceeds 10
-    after = (rigid.omega > g.omega) & (rigid.omega < g.omega + 0.1)
-    assert np.any(rigid.max_multiplier[after] > 10.0)
-    # before it the orbit is comfortably stable (measured 0.74)
-    i = g.index
-    assert rigid.stable[i] and rigid.max_multiplier[i] < 0.8
+    # the multipliers jump: 0.01 rad/s before the grazing the largest is 0.74, 0.05 rad/s past
+    # it above 10 (measured 0.741 and 97)
+    sol = solutions_at(RIGID, [g.omega - 0.01, g.omega + 0.05])
+    assert list(sol.count) == [1, 1]
+    assert sol.max_multiplier[0, 0] < 0.8 and sol.max_multiplier[1, 0] > 10.0
 
 
 def test_rigid_band_ends_in_symmetry_breaking(rigid):
@@ -254,3 +253,26 @@ def test_failure_keeps_the_partial_curve():
     assert isinstance(partial, ContinuationResult)
     assert not partial.complete and len(partial.omega) == 10
     assert "\n" not in str(info.value)
+
+
+# --- the same curve by other routes ---------------------------------------------------------------
+def test_full_period_shooting_finds_the_same_orbits():
+    grid = [105.0, 115.0, 125.0]
+    half = solutions_at(STRONG, grid)
+    full = solutions_at(STRONG, grid, symmetric=False)
+    assert list(full.count) == list(half.count) == [1, 3, 1]
+    # measured 4.4e-16 relative: the same fixed points by two shooting maps; bound 1e-10
+    np.testing.assert_allclose(full.B2[full.count > 0], half.B2[half.count > 0], rtol=1e-10)
+    assert np.array_equal(full.stable, half.stable)
+    for row in full.orbits:
+        for orbit in row:
+            assert orbit.asymmetry < 1e-10  # the strong case has only symmetric orbits here
+
+
+def test_downward_run_finds_the_same_folds(strong):
+    down = continue_frequency(STRONG, 1.0, 150.0, reverse=True)
+    assert down.complete and down.omega[0] == 150.0 and down.omega[-1] == 1.0
+    up_folds = sorted(b.omega for b in strong.events("fold"))
+    down_folds = sorted(b.omega for b in down.events("fold"))
+    # each run locates a fold to 1e-7 of its step (<= 2.5e-8 rad/s); measured 4.3e-14 rad/s
+    np.testing.assert_allclose(down_folds, up_folds, rtol=0, atol=1e-6)

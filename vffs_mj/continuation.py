@@ -21,13 +21,25 @@ is a forward difference. The step ds shrinks when the corrector fails or needs m
 or when the tangent turns by more than a set angle, and grows when the corrector converges in
 at most two iterations; it is bounded by a floor and a ceiling.
 
+Symmetric orbits. The curve through the low-frequency response consists of orbits with the odd
+symmetry y(t + T/2) = -y(t) of eq. (9)-(10). By default the shooting function is the
+half-period one, F = -y(T/2; y0) - y0, whose Jacobian is -Phi_half - I with Phi_half the
+monodromy over half a period; the full monodromy is Phi = Phi_half^2, so the multipliers are
+mu = lambda^2 for the eigenvalues lambda of Phi_half. A multiplier mu = +1 comes either from
+lambda = -1 (a fold: -Phi_half - I is singular and w turns back) or from lambda = +1 (a
+symmetry-breaking pitchfork, invisible to the half-period problem, which continues straight
+through it on the symmetric branch). A symmetric orbit cannot have a single real multiplier
+below -1 (lambda would be imaginary, and come with its conjugate); it can period-double only
+through a complex pair of Phi_half crossing the unit circle at +-i.
+
 Events between two accepted points are detected from test functions and located by regula
 falsi (Illinois) or bisection on the arclength, each trial point being corrected on the same
 hyperplanes as above:
 
 * fold (turning point): the lam-component of the tangent changes sign; there a real multiplier
   goes through +1, so det(Phi - I) changes sign as well;
-* symmetry breaking (pitchfork): det(Phi - I) changes sign while lam does not turn back;
+* symmetry breaking (pitchfork): det(Phi_half - I) changes sign (symmetric runs), or
+  det(Phi - I) changes sign while lam does not turn back (full-period runs);
 * period doubling: det(Phi + I) changes sign (a real multiplier through -1);
 * Neimark-Sacker: a complex pair of multipliers crosses the unit circle;
 * grazing: the cyclic sequence of regions of the orbit changes (an extreme of x2 touches +-e).
@@ -35,6 +47,11 @@ hyperplanes as above:
   have jumped across the unit circle there (the period map is only C^1 at grazing, with a
   square-root-like singularity of its derivative): the event is flagged ``stability_change``
   and the sign changes of the smooth test functions across it are attributed to it.
+
+Every orbit at given values (``solutions_at``) is found during the run: wherever a step
+crosses a requested value, Newton's method at that value starts from the state interpolated
+between the step's ends, and when it fails or lands on another branch, regula falsi on the
+arclength (with corrected trial points) brings the start close enough first.
 """
 
 from __future__ import annotations
@@ -47,7 +64,6 @@ import numpy as np
 from .errors import ParamError, SimulationError
 from .params import Params
 from .periodic import (
-    STABILITY_MARGIN,
     PeriodicOrbit,
     PeriodMap,
     ScreenSystem,
@@ -56,6 +72,7 @@ from .periodic import (
 )
 
 __all__ = [
+    "BIFURCATION_TYPES",
     "ContinuationSettings",
     "Bifurcation",
     "ContinuationResult",
@@ -114,7 +131,7 @@ class ContinuationSettings:
     grazing_window: float = 1e-3
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Bifurcation:
     """A located event on a continued curve.
 
@@ -135,7 +152,10 @@ class Bifurcation:
     stability_change : bool
         The orbit's stability differs on the two sides of the event.
     detail : str
-        For grazing: what the multipliers did across it ("+1", "-1", "complex", or "").
+        For grazing: what the multipliers did across it ("+1", "-1", "complex", or the type of
+        the smooth crossing attributed to the grazing), and "not located to tolerance" when the
+        bisection could not shrink the bracket (the event then lies between rows ``index`` and
+        ``index + 1`` only).
     """
 
     type: str
@@ -149,7 +169,7 @@ class Bifurcation:
     detail: str = ""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ContinuationResult:
     """A continued curve of periodic orbits, ordered along the arclength.
 
@@ -234,10 +254,9 @@ class _Point:
 class _Curve:
     """The shooting function in scaled unknowns for a family lam -> PeriodMap."""
 
-    def __init__(self, make_map, omega_of, S, L, settings: ContinuationSettings, symmetric: bool):
+    def __init__(self, make_map, S, L, settings: ContinuationSettings, symmetric: bool):
         self.symmetric = symmetric
         self.make_map = make_map
-        self.omega_of = omega_of
         self.S = np.asarray(S, dtype=float)
         self.L = float(L)
         self.settings = settings
@@ -264,27 +283,48 @@ class _Curve:
     def correct(self, z_pred, t, ds=None):
         """Newton on F = 0, t . (z - z_pred) = 0. Returns (z, J, iterations) or None.
 
-        The iterate may not wander further than max(4 ds, 0.1) from the predictor (scaled).
+        A step that does not reduce the residual is halved (up to six times): near a grazing
+        point of a stiff panel the map's derivative changes over a tiny distance and full
+        Newton steps can cycle. The iterate may not wander further than max(4 ds, 0.1) from
+        the predictor (scaled).
         """
         st = self.settings
-        z = z_pred.copy()
         reach = 0.1 if ds is None else max(4 * ds, 0.1)
+
+        def residual(z):
+            F, J, _, _ = self.evaluate(z)
+            G = np.concatenate([F, [t @ (z - z_pred)]])
+            return G, J
+
+        z = z_pred.copy()
+        try:
+            G, J = residual(z)
+        except (SimulationError, ParamError):
+            return None
         for it in range(1, st.max_iter + 1):
             try:
-                F, J, _, pm = self.evaluate(z)
-            except (SimulationError, ParamError):
-                return None
-            A = np.vstack([J, t])
-            rhs = -np.concatenate([F, [t @ (z - z_pred)]])
-            try:
-                dz = np.linalg.solve(A, rhs)
+                dz = np.linalg.solve(np.vstack([J, t]), -G)
             except np.linalg.LinAlgError:
                 return None
-            z = z + dz
-            if not np.all(np.isfinite(dz)) or np.linalg.norm(z - z_pred) > reach:
+            if not np.all(np.isfinite(dz)):
                 return None
             if np.linalg.norm(dz) <= st.tol:
-                return z, J, it
+                return z + dz, J, it
+            size = np.linalg.norm(G)
+            step = 1.0
+            for _ in range(7):
+                z_try = z + step * dz
+                if np.linalg.norm(z_try - z_pred) <= reach:
+                    try:
+                        G_try, J_try = residual(z_try)
+                    except (SimulationError, ParamError):
+                        G_try = None
+                    if G_try is not None and np.linalg.norm(G_try) < size:
+                        break
+                step *= 0.5
+            else:
+                return None
+            z, G, J = z_try, G_try, J_try
         return None
 
     def tangent(self, J, previous):
@@ -328,13 +368,33 @@ def _tests(p: _Point) -> dict:
 
 
 class _Tracer:
-    def __init__(self, curve: _Curve, lam_end: float, name: str, settings: ContinuationSettings):
+    def __init__(self, curve: _Curve, name: str, settings: ContinuationSettings):
         self.curve = curve
-        self.lam_end = lam_end
         self.name = name
         self.settings = settings
         self.points: list[_Point] = []
         self.events: list[Bifurcation] = []
+        self.target_values = np.array([])  # values at which every orbit is wanted
+        self.targets = np.array([])  # the same, scaled
+        self.hits: list = []  # (target index, PeriodicOrbit or None)
+
+    def targets_between(self, la: float, lb: float):
+        """Indices of the targets t with la < t <= lb or lb <= t < la (each crossing once)."""
+        t = self.targets
+        lo, hi = min(la, lb), max(la, lb)
+        if lb >= la:
+            return np.nonzero((t > lo) & (t <= hi))[0]
+        return np.nonzero((t >= lo) & (t < hi))[0]
+
+    def hit(self, a: _Point, z_b, s_b: float, k: int):
+        """Record the orbit at target k (None when it cannot be polished)."""
+        value = float(self.target_values[k])
+        y = self.intersect(a, z_b, s_b, value / self.curve.L)
+        if y is None:
+            self.hits.append((k, None))
+            return
+        pm = self.curve.pmap(value)
+        self.hits.append((k, orbit_from_state(pm, y)))
 
     # --- trial points between two accepted ones ------------------------------------------------
     def _trial(self, a: _Point, s: float):
@@ -402,6 +462,7 @@ class _Tracer:
                 hi, z_hi = s, (z, J)
         left = a if z_lo is None else curve.point(*z_lo, a.tangent)
         right = b if z_hi is None else curve.point(*z_hi, a.tangent)
+        self._graze_located = hi - lo <= tol
         return left, right, lo, hi
 
     def _event(self, kind: str, p: _Point, index: int, change: bool, detail: str = ""):
@@ -432,6 +493,51 @@ class _Tracer:
                 if p is not None:
                     found.append((kind, p))
         return found
+
+    def intersect(self, a: _Point, z_b: np.ndarray, s_b: float, target: float):
+        """The state at lam = target (scaled) on the curve between a and z_b (a's step s_b).
+
+        Newton at fixed lam from the linear interpolation first; when it fails or lands
+        further from the interpolation than the two points are apart (another branch), regula
+        falsi on the arclength with corrected trial points brings the start close enough.
+        Returns the state y0 [m, m/s] or None.
+        """
+        curve = self.curve
+        S = curve.S
+        la, lb = a.z[4], z_b[4]
+        frac = 0.5 if lb == la else (target - la) / (lb - la)
+        guess = a.z[:4] + frac * (z_b[:4] - a.z[:4])
+        span = float(np.linalg.norm(z_b[:4] - a.z[:4]))
+        pm = curve.pmap(target * curve.L)
+
+        def polish(z4, near):
+            y, _, _, ok, _ = newton(pm, z4 * S, symmetric=curve.symmetric, max_iter=12)
+            if ok and np.linalg.norm(y / S - z4) <= near:
+                return y
+            return None
+
+        y = polish(guess, span + 1e-12)
+        if y is not None:
+            return y
+        lo, hi, flo, fhi = 0.0, s_b, la - target, lb - target
+        for _ in range(40):
+            s = hi - fhi * (hi - lo) / (fhi - flo) if fhi != flo else 0.5 * (lo + hi)
+            if not (lo < s < hi):
+                s = 0.5 * (lo + hi)
+            res = curve.correct(a.z + s * a.tangent, a.tangent)
+            if res is None:
+                return None
+            z = res[0]
+            f = z[4] - target
+            if abs(f) <= 1e-6 * (hi - lo) or abs(f) <= 1e-12 * max(1.0, abs(target)):
+                return polish(z[:4], max(10 * abs(f), 1e-9))
+            if np.signbit(f) == np.signbit(flo):
+                lo, flo = s, f
+                fhi /= 2
+            else:
+                hi, fhi = s, f
+                flo /= 2
+        return None
 
     def _crossing_kind(self, a: _Point, b: _Point) -> str:
         ta, tb = _tests(a), _tests(b)
@@ -468,7 +574,8 @@ class _Tracer:
             if s_rb > 0:
                 after = self._smooth_events(right, b, s_rb)
         kept = []
-        for side, ref, (kind, p) in [("before", left, e) for e in before] + [("after", right, e) for e in after]:
+        candidates = [("before", left, e) for e in before] + [("after", right, e) for e in after]
+        for side, ref, (kind, p) in candidates:
             near = float(np.linalg.norm(p.z - ref.z)) <= window
             flips = _stable(a if side == "before" else right) != _stable(left if side == "before" else b)
             if near and kind != "fold" and flips:
@@ -480,6 +587,10 @@ class _Tracer:
             if side == "before":
                 self._event(kind, p, index, _stable(a) != _stable(left))
         graze_point = left if _stable(left) else right
+        if not self._graze_located:
+            # a trial point failed (e.g. a near-corner of the curve at the grazing point of a
+            # stiff panel): the grazing lies between these two points only
+            detail = ",".join(x for x in (detail, "not located to tolerance") if x)
         self._event("grazing", graze_point, index, change, detail)
         for kind, p, side in kept:
             if side == "after":
@@ -487,7 +598,7 @@ class _Tracer:
 
 
 def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
-         settings: ContinuationSettings) -> ContinuationResult:
+         settings: ContinuationSettings, targets=None):
     direction = 1.0 if lam_end >= lam0 else -1.0
     L = curve.L
     pm = curve.pmap(lam0)
@@ -495,7 +606,12 @@ def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
     y0, _, it, ok, res = newton(pm, y0, symmetric=curve.symmetric)
     if not ok:
         raise SimulationError(f"no periodic orbit found at the start, {name} = {lam0:.6g} (Newton failed)")
-    tracer = _Tracer(curve, lam_end, name, settings)
+    tracer = _Tracer(curve, name, settings)
+    if targets is not None:
+        tracer.target_values = np.asarray(targets, dtype=float)
+        tracer.targets = tracer.target_values / L
+        for k in np.nonzero(tracer.target_values == lam0)[0]:
+            tracer.hits.append((k, orbit_from_state(pm, y0)))
     z = np.concatenate([y0 / curve.S, [lam0 / L]])
     _, J, _, _ = curve.evaluate(z)
     e5 = np.zeros(5)
@@ -534,11 +650,10 @@ def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
         if beyond or before:
             # land exactly on the end of the range: intersect the step with lam = end
             target = lam_stop if beyond else lam_start
-            frac = (target - a.z[4]) / (lam_new - a.z[4])
-            pm_end = curve.pmap(target * L)
-            y_g = (a.z[:4] + frac * (z[:4] - a.z[:4])) * curve.S
-            y_e, _, _, ok_e, _ = newton(pm_end, y_g, symmetric=curve.symmetric)
-            if ok_e:
+            for k in tracer.targets_between(a.z[4], target):
+                tracer.hit(a, z, ds, k)
+            y_e = tracer.intersect(a, z, ds, target)
+            if y_e is not None:
                 z_e = np.concatenate([y_e / curve.S, [target]])
                 _, J_e, _, _ = curve.evaluate(z_e)
                 p = curve.point(z_e, J_e, a.tangent)
@@ -551,6 +666,8 @@ def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
             break
         p = curve.point(z, J, a.tangent)
         tracer.detect(a, p, ds, len(tracer.points) - 1)
+        for k in tracer.targets_between(a.z[4], z[4]):
+            tracer.hit(a, z, ds, k)
         tracer.points.append(p)
         if it <= 3:
             ds = min(ds * 1.6, settings.ds_max)
@@ -565,6 +682,8 @@ def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
         err = SimulationError(message)
         err.partial = result
         raise err
+    if targets is not None:
+        return result, tracer.hits
     return result
 
 
@@ -616,7 +735,8 @@ def _amplitude_scale(system: ScreenSystem, omegas) -> float:
 
 def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float = 150.0,
                        state0=None, settings: ContinuationSettings | None = None,
-                       reverse: bool = False, symmetric: bool = True) -> ContinuationResult:
+                       reverse: bool = False, symmetric: bool = True,
+                       _targets=None) -> ContinuationResult:
     """Continue the periodic orbit in w from ``omega_min`` to ``omega_max`` through every fold.
 
     Parameters
@@ -643,9 +763,21 @@ def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float 
 
     Raises
     ------
+    ParamError
+        For a bad frequency range.
     SimulationError
-        When the corrector fails at the step floor or the point budget is spent; the curve
-        traced so far is attached as ``exc.partial`` (a ContinuationResult, ``complete=False``).
+        When the corrector fails at the step floor, the point budget is spent, or the curve
+        turns back out through its start; the curve traced so far is attached as
+        ``exc.partial`` (a ContinuationResult with ``complete=False`` and the message).
+
+    Notes
+    -----
+    The unknowns are scaled by S = (a, a, a w_ref, a w_ref) for the state and L = range / 15 for
+    w, with a the largest linear amplitude of the slack and of the taut screen over the range
+    (eq. 13 with k2x and with k2x + k3) and at least the slack e, and w_ref the middle of the
+    range. Each row of the result is polished to a relative residual below
+    ``settings.rel_residual`` and evaluated exactly (amplitudes from the zeros of the
+    velocities, harmonics in closed form, multipliers of the exact monodromy of eq. 9-10).
     """
     if not (0 < omega_min < omega_max) or not math.isfinite(omega_max):
         raise ParamError(f"omega range [{omega_min!r}, {omega_max!r}]: need 0 < omega_min < omega_max")
@@ -656,9 +788,9 @@ def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float 
     w_ref = 0.5 * (omega_min + omega_max)
     S = np.array([a, a, a * w_ref, a * w_ref])
     L = (omega_max - omega_min) / 15.0
-    curve = _Curve(lambda w: PeriodMap(system, w), lambda w: w, S, L, settings, symmetric)
+    curve = _Curve(lambda w: PeriodMap(system, w), S, L, settings, symmetric)
     lam0, lam1 = (omega_max, omega_min) if reverse else (omega_min, omega_max)
-    return _run(curve, lam0, lam1, state0, "omega", settings)
+    return _run(curve, lam0, lam1, state0, "omega", settings, _targets)
 
 
 def continue_parameter(params: Params, key: str, start: float, stop: float, omega: float,
@@ -708,11 +840,11 @@ def continue_parameter(params: Params, key: str, start: float, stop: float, omeg
             for v in (start, stop))
     S = np.array([a, a, a * omega, a * omega])
     L = abs(stop - start) / 15.0
-    curve = _Curve(make, lambda p: omega, S, L, settings, symmetric)
+    curve = _Curve(make, S, L, settings, symmetric)
     return _run(curve, float(start), float(stop), state0, key, settings)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class SolutionsAt:
     """Every periodic orbit at each frequency of a grid: arrays (n_omega, n_max), NaN-padded.
 
@@ -776,28 +908,19 @@ def solutions_at(params: Params, omegas, omega_start: float | None = None,
         raise ParamError("omegas must be a 1-D array of finite frequencies > 0 [rad/s]")
     lo = 0.5 * omegas.min() if omega_start is None else omega_start
     hi = 1.25 * omegas.max() if omega_stop is None else omega_stop
-    curve = continue_frequency(params, lo, hi, settings=settings, symmetric=symmetric)
-    system = ScreenSystem(params)
-    w_c, y_c = curve.omega, curve.state0
+    curve, hits = continue_frequency(params, lo, hi, settings=settings, symmetric=symmetric,
+                                     _targets=omegas)
     found = []
-    for w in omegas:
-        pm = PeriodMap(system, w)
-        D = pm.scale(None)
-        here = []
-        idx = np.nonzero((w_c[:-1] - w) * (w_c[1:] - w) <= 0)[0]
-        for k in idx:
-            dw = w_c[k + 1] - w_c[k]
-            frac = 0.5 if dw == 0 else (w - w_c[k]) / dw
-            guess = y_c[k] + frac * (y_c[k + 1] - y_c[k])
-            y, _, it, ok, res = newton(pm, guess, symmetric=symmetric)
-            if not ok:
-                continue
-            size = np.linalg.norm(D * y)
-            if any(np.linalg.norm(D * (y - o.state0)) <= 1e-7 * size for o in here):
-                continue
-            here.append(orbit_from_state(pm, y, iterations=it, converged=True, residual=res))
-        here.sort(key=lambda o: o.B2)
-        found.append(tuple(here))
+    for i, w in enumerate(omegas):
+        here = [o for k, o in hits if k == i and o is not None]
+        distinct = []
+        for o in here:
+            D = np.array([1.0, 1.0, 1.0 / w, 1.0 / w])
+            size = np.linalg.norm(D * o.state0)
+            if all(np.linalg.norm(D * (o.state0 - q.state0)) > 1e-7 * size for q in distinct):
+                distinct.append(o)
+        distinct.sort(key=lambda o: o.B2)
+        found.append(tuple(distinct))
     n_max = max(1, max(len(f) for f in found))
     shape = (len(omegas), n_max)
 

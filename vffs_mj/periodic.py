@@ -82,9 +82,10 @@ the multipliers carry a rounding error of about 1e-12, so a point flagged stable
 _SAMPLES_PER_PERIOD = 12
 _CHUNK = 48
 _MAX_SEGMENTS = 10000
+_EIG_CACHE: dict = {}  # state matrix bytes -> (eigenvalues, eigenvectors, inverse); a few entries
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class _Region:
     """One linear region s of eq. (9)-(10): its modes and constant-force offset."""
 
@@ -144,20 +145,28 @@ class ScreenSystem:
 
     def _region(self, s: int, K: np.ndarray, force: np.ndarray) -> _Region:
         A = self.state_matrix(K)
-        lam, V = np.linalg.eig(A)
-        cond = np.linalg.cond(V)
-        if not np.isfinite(cond) or cond > 1e10:
-            raise ParamError(
-                f"region {s:+d} of eq. (9) is (nearly) defective (eigenvector condition {cond:.1e}): "
-                "critically damped modes are not supported"
-            )
+        key = A.tobytes()
+        if key in _EIG_CACHE:
+            lam, V, Vinv = _EIG_CACHE[key]
+        else:
+            lam, V = np.linalg.eig(A)
+            cond = np.linalg.cond(V)
+            if not np.isfinite(cond) or cond > 1e10:
+                raise ParamError(
+                    f"region {s:+d} of eq. (9) is (nearly) defective (eigenvector condition "
+                    f"{cond:.1e}): critically damped modes are not supported"
+                )
+            Vinv = np.linalg.inv(V)
+            if len(_EIG_CACHE) >= 64:
+                _EIG_CACHE.pop(next(iter(_EIG_CACHE)))
+            _EIG_CACHE[key] = (lam, V, Vinv)
         try:
             qs = np.linalg.solve(K, force)
         except np.linalg.LinAlgError:
             raise ParamError("screen.k1x = 0: the static offset of the panel force is undefined") from None
         static = np.concatenate([qs, np.zeros(2)])
         shortest = 2 * np.pi / float(np.max(np.abs(lam)))
-        return _Region(s=s, K=K, lam=lam, V=V, Vinv=np.linalg.inv(V), static=static,
+        return _Region(s=s, K=K, lam=lam, V=V, Vinv=Vinv, static=static,
                        shortest_period=shortest, lam_list=tuple(complex(v) for v in lam))
 
     def state_matrix(self, K: np.ndarray) -> np.ndarray:
@@ -187,7 +196,7 @@ class ScreenSystem:
         return self.k3 * (np.maximum(x2 - self.e, 0.0) + np.minimum(x2 + self.e, 0.0))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class _Segment:
     """A piece of trajectory in one region: y(t) from (P1) for t0 <= t <= t1."""
 
@@ -307,6 +316,13 @@ class PeriodMap:
             if stop == n_total:
                 tau[-1] = remaining
             x2, v2 = self._samples(s, t0, c, tau, 1)
+            # Quick rejection: no sample is within 2 h |v2| of a threshold, so no exit function
+            # can reach zero in this chunk (the same bound as the candidate test below).
+            margin = 2.0 * h * float(np.abs(v2).max())
+            top, bottom = float(x2.max()) + margin, float(x2.min()) - margin
+            if (s == 0 and -e < bottom and top < e) or (s == 1 and bottom > e) or (s == -1 and top < -e):
+                start = stop
+                continue
             best = None
             for sign, const, nxt in exits:
                 g = sign * x2 + const
@@ -464,7 +480,7 @@ def _refine(fun, a, b, fa, fb, tol_rel=4e-16):
     return x
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PeriodicOrbit:
     """One T-periodic response of eq. (9)-(10), T = 2 pi / w.
 
@@ -632,6 +648,22 @@ def periodic_orbit(params: Params, omega: float, state0=None, tol: float = 1e-12
     -------
     PeriodicOrbit
         Check ``converged``: a failed Newton iteration is returned with ``converged=False``.
+
+    Raises
+    ------
+    ParamError
+        For a frequency that is not finite and positive, or a defective region.
+    SimulationError
+        When a trial state is not finite or a period has more than 10,000 switches.
+
+    Notes
+    -----
+    Eq. (9)-(10) are linear in each region of the panel force, so the period map is evaluated in
+    closed form (P1) of the module docstring, segment by segment between the switching instants,
+    and its Jacobian is the product of the segments' transition matrices (identity saltation,
+    because Fk is continuous). Newton's iteration (Phi - I) dy = y0 - P(y0) then converges
+    quadratically; the amplitudes, harmonics and multipliers of the returned orbit are evaluated
+    at its state.
     """
     pmap = PeriodMap(ScreenSystem(params), omega)
     y0 = pmap.guess() if state0 is None else np.asarray(state0, dtype=float)
@@ -741,7 +773,7 @@ def orbit_from_state(pmap: PeriodMap, y0, iterations: int = 0, converged: bool =
     )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class OrbitTimeSeries:
     """One period of a periodic orbit sampled on t = 0, T/n, ..., (n-1) T/n.
 
@@ -779,7 +811,11 @@ def orbit_time_series(orbit: PeriodicOrbit, n: int = 256) -> OrbitTimeSeries:
     Returns
     -------
     OrbitTimeSeries
-        The accelerations follow from eq. (9): M q'' = [F0 sin(w t), 0] - C q' - K q - [0, Fk].
+
+    Notes
+    -----
+    The states are the closed form (P1) of each segment; the accelerations follow from eq. (9),
+    M q'' = [F0 sin(w t), 0] - C q' - K q - [0, Fk(x2)], with Fk from eq. (10).
     """
     system = ScreenSystem(orbit.params)
     pmap = PeriodMap(system, orbit.omega)
