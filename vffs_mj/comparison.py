@@ -132,7 +132,6 @@ def compare(result: SweepResult) -> Comparison:
     the reference).
     """
     params = result.params
-    with_analytic = True  # the analytic solutions come from the parameters, cheaply, whatever ran
     periodic = _periodic_table(result.curve("periodic", "grid"))
     rows = []
     for c in result.curves:
@@ -160,19 +159,17 @@ def compare(result: SweepResult) -> Comparison:
                                  "B1_periodic_diff_pct": _pct(b1, p1), "B2_periodic_diff_pct": _pct(b2, p2),
                                  "B2_h1_periodic_diff_pct": _pct(b2, ph1), "periodic_solutions": pn})
             continue
+        # The analytic reference comes from the parameters, whether or not the analytic method ran.
         n = len(c.omega)
-        B1a = B2a = np.full(n, np.nan)
-        nsol = np.zeros(n, dtype=int)
-        if with_analytic:
-            sol = solve_at_frequency(c.omega, params)
-            nsol = np.sum(np.isfinite(sol.B2), axis=1)
-            dist = np.abs(sol.B2 - c.B2[:, None])
-            # Solutions come sorted by B2; where there are three (or five), the ones in between
-            # (odd positions) lie on the unstable middle branch, which no sweep can follow.
-            middle = (np.arange(sol.B2.shape[1])[None, :] % 2 == 1) & (nsol[:, None] >= 3)
-            dist[middle] = np.inf
-            j = np.argmin(np.where(np.isfinite(dist), dist, np.inf), axis=1)
-            B1a, B2a = sol.B1[np.arange(n), j], sol.B2[np.arange(n), j]
+        sol = solve_at_frequency(c.omega, params)
+        nsol = np.sum(np.isfinite(sol.B2), axis=1)
+        dist = np.abs(sol.B2 - c.B2[:, None])
+        # Solutions come sorted by B2; where there are three (or five), the ones in between
+        # (odd positions) lie on the unstable middle branch, which no sweep can follow.
+        middle = (np.arange(sol.B2.shape[1])[None, :] % 2 == 1) & (nsol[:, None] >= 3)
+        dist[middle] = np.inf
+        j = np.argmin(np.where(np.isfinite(dist), dist, np.inf), axis=1)
+        B1a, B2a = sol.B1[np.arange(n), j], sol.B2[np.arange(n), j]
         for k in range(n):
             p1, p2, ph1, pn = _nearest(periodic, c.omega[k], c.B2[k])
             h1 = c.B2_h1[k] if c.B2_h1 is not None else np.nan
@@ -187,8 +184,8 @@ def compare(result: SweepResult) -> Comparison:
                 "B1_diff_pct": _pct(c.B1[k], B1a[k]),
                 "B2_diff_pct": _pct(c.B2[k], B2a[k]),
                 "B2_h1_diff_pct": _pct(h1, B2a[k]),
-                "analytic_solutions": int(nsol[k]) if with_analytic else "",
-                "multivalued": bool(nsol[k] > 1) if with_analytic else bool(pn > 1),
+                "analytic_solutions": int(nsol[k]),
+                "multivalued": bool(nsol[k] > 1),
                 "converged": bool(c.converged[k]) if c.converged is not None else True,
                 "B1_periodic_mm": p1 * 1e3,
                 "B2_periodic_mm": p2 * 1e3,
