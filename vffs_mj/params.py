@@ -16,6 +16,7 @@ __all__ = [
     "ParamError",
     "ScreenParams",
     "PanelParams",
+    "ExciterParams",
     "Params",
     "PRESETS",
     "load",
@@ -109,11 +110,52 @@ class PanelParams:
 
 
 @dataclass(frozen=True)
+class ExciterParams:
+    """The exciter as a rotor driven by a motor of limited torque (``mjcf/exciter/``).
+
+    Only the rotor-driven runs (:mod:`vffs_mj.exciter`: ``vffs runup``, ``vffs rundown``) read
+    these; the paper's model (eq. 9) prescribes the exciter's speed and needs none of them. The
+    defaults and their sources are in ``mjcf/exciter/README.md``.
+
+    Parameters
+    ----------
+    motor : str
+        ``induction``: an induction motor on a frequency converter, torque kv (W - w) near the
+        synchronous speed W set by the converter (a MuJoCo ``velocity`` actuator); ``dcmotor``:
+        MuJoCo's ``dcmotor`` actuator with the same linear torque-speed line, voltage W.
+    inertia : float
+        Moment of inertia of the rotating parts about the shaft, without m0 r^2 (motor rotor and
+        the eccentric blocks about their own centre of mass) [kg m^2].
+    kv : float
+        Slope of the torque-speed line near synchronous speed: rated torque / rated slip speed
+        [N m s/rad].
+    torque_limit : float
+        Largest motor torque (the converter's current limit) [N m].
+    bearing_damping : float
+        Viscous loss torque of bearings and fan per unit speed [N m s/rad].
+    ramp_time : float
+        Time in which the converter ramps its frequency from 0 to the target [s].
+    """
+
+    motor: str = "induction"
+    inertia: float = 0.22
+    kv: float = 9.55
+    torque_limit: float = 60.0
+    bearing_damping: float = 0.006
+    ramp_time: float = 10.0
+
+
+MOTORS = ("induction", "dcmotor")
+"""Motor models of :class:`ExciterParams` (``exciter.motor``)."""
+
+
+@dataclass(frozen=True)
 class Params:
-    """All parameters of one screen: the screen body and its panels."""
+    """All parameters of one screen: the screen body, its panels and its exciter's motor."""
 
     screen: ScreenParams = ScreenParams()
     panels: PanelParams = PanelParams()
+    exciter: ExciterParams = ExciterParams()
 
     @classmethod
     def preset(cls, name: str = "paper") -> "Params":
@@ -173,7 +215,15 @@ _PANEL_RULES = {
     "k3": ("float", 0.0, False, "N/m"),
     "slack": ("float", 0.0, False, "m"),
 }
-_TABLES = {"screen": _SCREEN_RULES, "panels": _PANEL_RULES}
+_EXCITER_RULES = {
+    "motor": ("choice", MOTORS, False, ""),
+    "inertia": ("float", 0.0, True, "kg m^2"),
+    "kv": ("float", 0.0, True, "N m s/rad"),
+    "torque_limit": ("float", 0.0, True, "N m"),
+    "bearing_damping": ("float", 0.0, False, "N m s/rad"),
+    "ramp_time": ("float", 0.0, True, "s"),
+}
+_TABLES = {"screen": _SCREEN_RULES, "panels": _PANEL_RULES, "exciter": _EXCITER_RULES}
 
 
 def _suggest(name: str, options) -> str:
@@ -181,8 +231,12 @@ def _suggest(name: str, options) -> str:
     return f" (did you mean '{close[0]}'?)" if close else ""
 
 
-def _check_value(key: str, value: Any, rule) -> float | int:
+def _check_value(key: str, value: Any, rule) -> float | int | str:
     kind, lower, strict, unit = rule
+    if kind == "choice":
+        if value not in lower:
+            raise ParamError(f"{key} = {value!r}: allowed: {', '.join(lower)}")
+        return value
     if kind == "int":
         if isinstance(value, bool) or not isinstance(value, int):
             raise ParamError(f"{key} = {value!r}: must be an integer")
@@ -217,7 +271,7 @@ def from_mapping(data: Mapping[str, Any], base: Params | None = None) -> Params:
         raise ParamError("the configuration must be a table with [screen] and [panels]")
     for table, entries in data.items():
         if table not in _TABLES:
-            raise ParamError(f"unknown table [{table}]{_suggest(table, _TABLES)}; allowed: screen, panels")
+            raise ParamError(f"unknown table [{table}]{_suggest(table, _TABLES)}; allowed: {', '.join(_TABLES)}")
         if not isinstance(entries, Mapping):
             raise ParamError(f"'{table}' must be a table ([{table}]), not {entries!r}")
         for key in entries:
@@ -255,7 +309,11 @@ def from_mapping(data: Mapping[str, Any], base: Params | None = None) -> Params:
         else:
             panel_kw["stiffness"] = 2.0 * k3 / count
     panels = dataclasses.replace(base.panels, **panel_kw)
-    return Params(screen=screen, panels=panels)
+    exciter = dataclasses.replace(base.exciter, **{
+        name: _check_value(f"exciter.{name}", value, _EXCITER_RULES[name])
+        for name, value in dict(data.get("exciter", {})).items()
+    })
+    return Params(screen=screen, panels=panels, exciter=exciter)
 
 
 def load(path: str | Path | None = None, overrides=(), preset: str = "paper") -> Params:
@@ -327,6 +385,8 @@ def to_toml(params: Params) -> str:
     """The parameters as TOML in the layout that :func:`load` reads back."""
 
     def fmt(value) -> str:
+        if isinstance(value, str):
+            return f'"{value}"'
         return str(value) if isinstance(value, int) else repr(float(value))
 
     lines = ["[screen]  # SI units (Table 2 of the paper)"]
@@ -336,4 +396,8 @@ def to_toml(params: Params) -> str:
     lines.append(f"[panels]  # global stiffness k3 = count/2 x stiffness = {params.panels.k3:g} N/m")
     for f in fields(PanelParams):
         lines.append(f"{f.name} = {fmt(getattr(params.panels, f.name))}")
+    lines.append("")
+    lines.append("[exciter]  # the motor of the rotor-driven runs (vffs runup, vffs rundown)")
+    for f in fields(ExciterParams):
+        lines.append(f"{f.name} = {fmt(getattr(params.exciter, f.name))}")
     return "\n".join(lines) + "\n"
