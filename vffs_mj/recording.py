@@ -31,7 +31,7 @@ from .files import write_atomic
 from .model import ScreenModel, build, exciter_force
 from .results import Curve, SweepResult, Trace
 
-__all__ = ["log_sweep", "log_simulation", "screen_geometry"]
+__all__ = ["log_sweep", "log_simulation", "log_run", "screen_geometry"]
 
 SIM_TIME = "sim_time"
 OMEGA_TIMELINE = "omega_mrad_s"
@@ -281,4 +281,61 @@ def log_simulation(series, path: str | Path) -> Path:
         _log_motion(rec, series.screen, series.time, series.x1, series.x2, series.exciter_force)
 
     fill.blueprint = _blueprint(with_curves=False)
+    return _save(path, fill)
+
+
+def log_run(result, path: str | Path, max_samples: int = 20000) -> Path:
+    """Write a recording of a run-up or run-down (a :class:`~vffs_mj.exciter.RunResult`).
+
+    Besides the screen of :func:`log_simulation`, ``screen/main_frame/rotor`` is the rotor: its
+    eccentric block (static, in the rotor's frame) turned by the logged rotation about the shaft;
+    ``screen/exciter_force`` is the x component of the rotor's inertia force on the frame,
+    m0 r (w^2 sin(phi) - w' cos(phi)); ``signals/rotor_speed_rad_s``, ``converter_rad_s`` and
+    ``motor_torque_Nm`` join the displacements on ``sim_time``.
+    """
+    rotor = result.rotor
+    screen = rotor.screen
+    m = rotor.model
+    step = max(1, int(np.ceil(len(result.time) / max_samples)))
+    k = np.arange(0, len(result.time), step)
+    time, phi, w = result.time[k], result.rotor_angle[k], result.rotor_speed[k]
+    alpha = np.gradient(result.rotor_speed, result.time)[k]
+    s = result.params.screen
+    force = s.m0 * s.r * (w * w * np.sin(phi) - alpha * np.cos(phi))
+
+    def fill(rec):
+        screen_geometry(rec, screen)
+        _log_motion(rec, screen, time, result.x1[k], result.x2[k], force, extra={
+            "rotor_speed_rad_s": w, "converter_rad_s": result.converter[k],
+            "motor_torque_Nm": result.motor_torque[k]})
+        d = mujoco.MjData(m)
+        mujoco.mj_kinematics(m, d)
+        body = m.body("exciter_rotor").id
+        offset = d.xpos[body] - d.xpos[m.body("main_frame").id]
+        rec.log("screen/main_frame/rotor/block", rr.Boxes3D(
+            centers=[[0.0, -s.r, 0.0]], half_sizes=[[0.07, 0.05, 0.06]], colors=[[215, 50, 30, 255]],
+            fill_mode="solid"), static=True)
+        rec.log("screen/main_frame/rotor/shaft", rr.Cylinders3D(
+            centers=[[0.0, 0.0, 0.0]], radii=[0.04], lengths=[0.18], colors=[[140, 140, 148, 255]],
+            fill_mode="solid"), static=True)
+        quat = np.c_[np.zeros((len(phi), 2)), np.sin(phi / 2), np.cos(phi / 2)]  # about z, xyzw
+        rec.send_columns("screen/main_frame/rotor", indexes=[rr.TimeColumn(SIM_TIME, duration=time)],
+                         columns=rr.Transform3D.columns(translation=np.tile(offset, (len(time), 1)),
+                                                        quaternion=quat))
+
+    fill.blueprint = rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial3DView(origin="screen", name="screen with its rotor (MuJoCo model)"),
+            rrb.Vertical(
+                rrb.TimeSeriesView(origin="signals", contents=["$origin/rotor_speed_rad_s", "$origin/converter_rad_s"],
+                                   name="rotor speed and converter frequency [rad/s]"),
+                rrb.TimeSeriesView(origin="signals", contents=["$origin/motor_torque_Nm"], name="motor torque [N m]"),
+                rrb.TimeSeriesView(origin="signals", contents=["$origin/x1_mm", "$origin/x2_mm"],
+                                   name="displacements x1, x2 [mm]"),
+            ),
+            column_shares=[3, 2],
+        ),
+        rrb.TimePanel(timeline=SIM_TIME, play_state="playing", loop_mode="all"),
+        collapse_panels=False,
+    )
     return _save(path, fill)

@@ -11,7 +11,7 @@ import sys
 
 from .. import __version__
 from ..errors import ParamError, SimulationError
-from . import panel, screen
+from . import exciter, panel, screen
 from .options import Parser
 
 __all__ = ["main", "main_entry", "build_parser"]
@@ -28,6 +28,7 @@ def build_parser() -> Parser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     screen.register(sub)
     panel.register(sub)
+    exciter.register(sub)
     return parser
 
 

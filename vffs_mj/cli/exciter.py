@@ -1,0 +1,137 @@
+"""The exciter's commands: ``vffs runup``, ``vffs rundown`` (rotor-driven screen) and ``vffs measure``."""
+
+from __future__ import annotations
+
+from ..errors import ParamError
+from ..exciter import MAX_OMEGA, MAX_RAMP_TIME
+from .options import add_params_options, params_from, positive, prepare_dir, prepare_file, save_png
+
+__all__ = ["register"]
+
+DEFAULT_RAMP_HELP = ("converter ramp time [s] (default: exciter.ramp_time, 10 s, a usual acceleration time "
+                     "of a frequency converter for a motor of this size)")
+
+
+def _omega(text: str, option: str) -> float:
+    value = positive(option, "rad/s")(text)
+    if value > MAX_OMEGA:
+        raise ParamError(f"{option} = {text}: must be <= {MAX_OMEGA:g} [rad/s]")
+    return value
+
+
+def _ramp_time(text) -> float | None:
+    if text is None:
+        return None
+    value = positive("--ramp-time", "s")(text)
+    if value > MAX_RAMP_TIME:
+        raise ParamError(f"--ramp-time = {text}: must be <= {MAX_RAMP_TIME:g} [s]")
+    return value
+
+
+def _run(args, kind: str) -> int:
+    from ..exciter import run_down, run_up
+
+    params = params_from(args)
+    omega = _omega(args.to if kind == "runup" else args.from_, "--to" if kind == "runup" else "--from")
+    ramp_time = _ramp_time(args.ramp_time)
+    if args.rrd:
+        prepare_file(args.rrd, "--rrd")
+    out = prepare_dir(args.out)
+    if kind == "runup":
+        result = run_up(params, omega, ramp_time=ramp_time, progress=not args.quiet)
+    else:
+        result = run_down(params, omega, ramp_time=ramp_time, coast=args.coast, progress=not args.quiet)
+    written = [result.to_csv(out / f"{kind}.csv"), save_png(result.plot(), out / f"{kind}.png", dpi=120)]
+    if args.rrd:
+        from ..recording import log_run
+
+        written.append(log_run(result, args.rrd))
+    if not args.quiet:
+        for line in result.summary_lines():
+            print(line)
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
+def _cmd_runup(args) -> int:
+    return _run(args, "runup")
+
+
+def _cmd_rundown(args) -> int:
+    return _run(args, "rundown")
+
+
+def _cmd_measure(args) -> int:
+    from ..measure import measure, read_accelerations
+
+    params = params_from(args)
+    record = read_accelerations(args.file)
+    out = prepare_dir(args.out)
+    result = measure(record, params=params)
+    written = [result.to_csv(out / "sweep.csv"), save_png(result.plot(), out / "sweep.png", dpi=120)]
+    if not args.quiet:
+        for line in result.summary_lines():
+            print(line)
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
+def _common(p, with_ramp: bool = True) -> None:
+    add_params_options(p)
+    if with_ramp:
+        p.add_argument("--ramp-time", metavar="SECONDS", help=DEFAULT_RAMP_HELP)
+    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording of the run")
+    p.add_argument("--quiet", action="store_true", help="print nothing but errors, no progress bar")
+
+
+def register(sub) -> None:
+    """Add ``runup``, ``rundown`` and ``measure`` to the ``vffs`` sub-commands."""
+    p = sub.add_parser(
+        "runup",
+        help="start the rotor-driven screen from rest: DIR/runup.csv, DIR/runup.png",
+        description="Start the screen with its exciter as a rotor on an induction motor (mjcf/exciter/): "
+        "the frequency converter ramps the motor's synchronous speed linearly from 0 to W in --ramp-time "
+        "seconds, then holds it until the screen is steady. Writes DIR/runup.csv (time_s,rotor_speed_rad_s,"
+        "motor_torque_Nm,x1_mm,x2_mm,a1_g,a3_g,converter_rad_s,rotor_angle_rad,v1_mm_s,v2_mm_s) and "
+        "DIR/runup.png, and prints the largest amplitude through the first resonance against the steady "
+        "value there and the time to reach the operating speed (within 1 %). The motor is [exciter] of "
+        "the parameters (vffs config shows it).",
+    )
+    p.add_argument("--to", required=True, metavar="W",
+                   help="the converter's final frequency: the motor's synchronous speed [rad/s] (the paper's "
+                   "screen: 98.6)")
+    _common(p)
+    p.set_defaults(func=_cmd_runup)
+
+    p = sub.add_parser(
+        "rundown",
+        help="stop the rotor-driven screen from its steady state: DIR/rundown.csv, DIR/rundown.png",
+        description="Stop the screen from its steady state at the converter frequency W: the converter "
+        "ramps it linearly to 0 in --ramp-time seconds and holds 0 until the screen is at rest, or with "
+        "--coast the motor is switched off and the rotor runs down until it is slower than 5 % of W. "
+        "Writes DIR/rundown.csv (the columns of runup.csv) and DIR/rundown.png.",
+    )
+    p.add_argument("--from", required=True, metavar="W", dest="from_",
+                   help="the converter's frequency before the stop [rad/s]")
+    p.add_argument("--coast", action="store_true", help="switch the motor off instead of ramping down")
+    _common(p)
+    p.set_defaults(func=_cmd_rundown)
+
+    p = sub.add_parser(
+        "measure",
+        help="amplitude-frequency curves from accelerometer records: DIR/sweep.csv, DIR/sweep.png",
+        description="The paper's test pipeline (Section IV.A, Fig. 8): from the accelerations of the two "
+        "frames (columns time_s and a1_g, a3_g, or a1_m_s2, a3_m_s2; rotor_speed_rad_s if present, else "
+        "the speed is estimated from the signal; other columns are ignored) integrate twice with drift "
+        "removal and extract B1 (main frame) and B2 (relative, a2 = a1 - a3) against the speed. Writes "
+        "DIR/sweep.csv (method=measured, the columns of vffs sweep) and DIR/sweep.png with the analytic "
+        "curve of the parameters for reference. Reads the runup.csv of vffs runup as it is.",
+    )
+    p.add_argument("file", metavar="FILE.csv", help="CSV with time_s and the frame accelerations")
+    add_params_options(p)
+    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.set_defaults(func=_cmd_measure)
