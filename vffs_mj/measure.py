@@ -1,0 +1,356 @@
+"""From accelerometer records to amplitude-frequency curves: the paper's test pipeline (Section IV.A, Fig. 8).
+
+The paper's test measured the two frames with accelerometers at their centroids while a frequency
+converter swept the motor, and integrated the accelerations twice to displacements. Here the
+same is done to a CSV record: only ``time_s`` and the frames' accelerations are needed
+(``rotor_speed_rad_s`` is used where present; every other column, the true displacements among
+them, is ignored).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy import signal
+
+from .errors import ParamError
+from .params import Params
+from .results import Curve, SweepResult
+
+__all__ = ["G", "MIN_ROWS", "AccelerationRecord", "MeasureSettings", "Measurement", "read_accelerations",
+           "integrate_twice", "estimate_speed", "measure"]
+
+G = 9.80665
+"""Standard gravity [m/s^2], the unit of the ``_g`` columns."""
+MIN_ROWS = 200
+"""Fewest samples a record must have."""
+
+
+@dataclass(frozen=True)
+class AccelerationRecord:
+    """Accelerations of the two frames against time.
+
+    Attributes
+    ----------
+    time : ndarray
+        [s], strictly increasing.
+    a1 : ndarray
+        Acceleration of the main frame x1'' [m/s^2].
+    a3 : ndarray
+        Acceleration of the floating frame x3'' [m/s^2] (x3 = x1 - x2).
+    speed : ndarray or None
+        Rotor speed [rad/s] when the record has it.
+    source : str
+        Where it came from (for messages).
+    """
+
+    time: np.ndarray
+    a1: np.ndarray
+    a3: np.ndarray
+    speed: np.ndarray | None = None
+    source: str = ""
+
+
+def read_accelerations(path: str | Path) -> AccelerationRecord:
+    """Read ``time_s`` and ``a1_g``/``a3_g`` (or ``a1_m_s2``/``a3_m_s2``) and, if present, ``rotor_speed_rad_s``.
+
+    Raises
+    ------
+    ParamError
+        One line for a missing or unreadable file, a missing column, too few rows, a value that is
+        not a finite number, or a time column that does not increase.
+    """
+    path = Path(path)
+    try:
+        with open(path, newline="", encoding="utf-8") as fh:
+            rows = list(csv.reader(fh))
+    except FileNotFoundError:
+        raise ParamError(f"'{path}' does not exist") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ParamError(f"'{path}' cannot be read: {getattr(exc, 'strerror', None) or type(exc).__name__}") from None
+    if not rows:
+        raise ParamError(f"'{path}' is empty: expected a CSV with time_s, a1_g and a3_g")
+    header = [h.strip() for h in rows[0]]
+    index = {name: i for i, name in enumerate(header)}
+    if "time_s" not in index:
+        raise ParamError(f"'{path}': no column time_s (columns: {', '.join(header[:8])})")
+    unit = None
+    for suffix, scale in (("_g", G), ("_m_s2", 1.0)):
+        if f"a1{suffix}" in index and f"a3{suffix}" in index:
+            unit = (suffix, scale)
+            break
+    if unit is None:
+        raise ParamError(f"'{path}': needs the columns a1_g and a3_g (or a1_m_s2 and a3_m_s2)")
+    data = rows[1:]
+    if len(data) < MIN_ROWS:
+        raise ParamError(f"'{path}': {len(data)} rows, need at least {MIN_ROWS}")
+    names = ["time_s", f"a1{unit[0]}", f"a3{unit[0]}"] + (["rotor_speed_rad_s"] if "rotor_speed_rad_s" in index else [])
+    cols = {}
+    for name in names:
+        j = index[name]
+        values = np.empty(len(data))
+        for i, row in enumerate(data):
+            try:
+                values[i] = float(row[j])
+            except (ValueError, IndexError):
+                cell = row[j] if j < len(row) else ""
+                raise ParamError(f"'{path}' line {i + 2}, column {name}: {cell!r} is not a number") from None
+            if not math.isfinite(values[i]):
+                raise ParamError(f"'{path}' line {i + 2}, column {name}: {row[j]!r} is not a finite number")
+        cols[name] = values
+    t = cols["time_s"]
+    if np.any(np.diff(t) <= 0):
+        i = int(np.nonzero(np.diff(t) <= 0)[0][0])
+        raise ParamError(f"'{path}' line {i + 3}: time_s must increase ({t[i]:g} then {t[i + 1]:g})")
+    return AccelerationRecord(time=t, a1=cols[names[1]] * unit[1], a3=cols[names[2]] * unit[1],
+                              speed=cols.get("rotor_speed_rad_s"), source=str(path))
+
+
+@dataclass(frozen=True)
+class MeasureSettings:
+    """How accelerations become amplitudes.
+
+    Parameters
+    ----------
+    highpass_hz : float
+        Corner of the 4th-order Butterworth high-pass (zero phase) applied to the acceleration and
+        after each integration, which removes the sensor offset and the drift of integration [Hz].
+    lowpass_factor : float
+        Low-pass corner as a multiple of the highest speed (removes noise above the harmonics).
+    revolutions : int
+        Revolutions per analysis window.
+    harmonics : int
+        Harmonics of the rotor speed fitted in each window (the panels make x2 non-sinusoidal).
+    bin_width : float
+        Width of the speed bins the windows are averaged into [rad/s].
+    edge_periods : float
+        Samples closer to the record's ends than this many periods of the high-pass corner are not
+        used: there the filter's start-up (the record cut mid-oscillation) shifts the displacement.
+    """
+
+    highpass_hz: float = 1.0
+    lowpass_factor: float = 6.0
+    revolutions: int = 3
+    harmonics: int = 4
+    bin_width: float = 1.0
+    edge_periods: float = 1.5
+
+
+def _uniform(rec: AccelerationRecord):
+    t = rec.time
+    dt = float(np.median(np.diff(t)))
+    if np.allclose(np.diff(t), dt, rtol=1e-3):
+        return t, rec.a1, rec.a3, rec.speed, dt
+    tu = np.arange(t[0], t[-1], dt)
+    interp = lambda y: None if y is None else np.interp(tu, t, y)  # noqa: E731
+    return tu, interp(rec.a1), interp(rec.a3), interp(rec.speed), dt
+
+
+def integrate_twice(a: np.ndarray, dt: float, highpass_hz: float, lowpass_hz: float | None = None) -> np.ndarray:
+    """Displacement from acceleration: high-pass, integrate, high-pass, integrate, high-pass.
+
+    The high-pass (4th-order Butterworth, forward and backward so without phase shift) removes a
+    sensor offset and the drift that each integration (trapezoidal rule) adds; ``lowpass_hz``
+    optionally removes noise far above the signal first.
+    """
+    fs = 1.0 / dt
+    hp = signal.butter(4, highpass_hz, "highpass", fs=fs, output="sos")
+    # Pad by three time constants of the high-pass, so that its start-up at the record's ends
+    # (odd extension) has died out inside the padding.
+    pad = min(len(a) - 1, int(3 * fs / highpass_hz))
+    y = a - np.mean(a)
+    if lowpass_hz is not None and lowpass_hz < 0.45 * fs:
+        y = signal.sosfiltfilt(signal.butter(4, lowpass_hz, "lowpass", fs=fs, output="sos"), y, padlen=pad, padtype="even")
+    y = signal.sosfiltfilt(hp, y, padlen=pad, padtype="even")
+    for _ in range(2):
+        y = np.concatenate([[0.0], np.cumsum(0.5 * dt * (y[1:] + y[:-1]))])
+        y = signal.sosfiltfilt(hp, y - np.polyval(np.polyfit(np.arange(len(y)), y, 1), np.arange(len(y))),
+                               padlen=pad, padtype="even")
+    return y
+
+
+def estimate_speed(t: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Speed and phase of the excitation from the upward zero crossings of a displacement.
+
+    A Schmitt trigger (thresholds +-0.2 of the local RMS) counts one cycle per upward crossing, so
+    noise cannot add crossings; the phase is 2 pi per cycle, linear in time between crossings,
+    and the speed its derivative (smoothed over three cycles).
+
+    Returns
+    -------
+    speed, phase : ndarray
+        [rad/s] and [rad] at the times ``t`` (NaN before the first and after the last crossing).
+    """
+    n = len(x)
+    win = max(3, n // 200)
+    rms = np.sqrt(np.convolve(x * x, np.ones(win) / win, mode="same"))
+    hi, lo = 0.2 * rms, -0.2 * rms
+    crossings = []
+    armed = False
+    for i in range(1, n):
+        if x[i] < lo[i]:
+            armed = True
+        elif armed and x[i] > hi[i]:
+            # Refine: the last sign change before the upper threshold.
+            j = i
+            while j > 0 and x[j - 1] > 0:
+                j -= 1
+            if j > 0:
+                crossings.append(t[j - 1] + (t[j] - t[j - 1]) * (-x[j - 1]) / (x[j] - x[j - 1]))
+            armed = False
+    tc = np.asarray(crossings)
+    if len(tc) < 5:
+        raise ParamError("cannot estimate the speed: fewer than 5 oscillation cycles in the record")
+    cycles = np.arange(len(tc))
+    phase = np.interp(t, tc, 2 * np.pi * cycles, left=np.nan, right=np.nan)
+    # Speed over three cycles, centred.
+    w = np.full(len(tc), np.nan)
+    w[1:-1] = 2 * np.pi * 2 / (tc[2:] - tc[:-2])
+    w[0], w[-1] = w[1], w[-2]
+    speed = np.interp(t, tc, w, left=np.nan, right=np.nan)
+    return speed, phase
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """The curves recovered from a record, with the analytic curve of the given parameters beside them.
+
+    Attributes
+    ----------
+    sweep : SweepResult
+        One curve, method ``measured``, direction ``up`` or ``down`` (how the speed went).
+    reference : Curve
+        The analytic curve (eq. 17-19) of ``sweep.params`` over the same speeds, for the plot.
+    speed_source : str
+        ``column`` (``rotor_speed_rad_s``) or ``estimated`` (zero crossings).
+    """
+
+    sweep: SweepResult
+    reference: Curve
+    speed_source: str
+
+    @property
+    def curve(self) -> Curve:
+        return self.sweep.curves[0]
+
+    def to_csv(self, path: str | Path) -> Path:
+        """``sweep.csv`` (the columns of :data:`vffs_mj.results.CSV_COLUMNS`), measured rows only."""
+        return self.sweep.to_csv(path)
+
+    def plot(self, ax=None):
+        """The measured points over the analytic curve, Fig. 11 style; returns the figure."""
+        both = SweepResult(params=self.sweep.params, curves=(self.reference, self.curve))
+        return both.plot(ax=ax, title=f"measured from accelerations (speed: {self.speed_source})")
+
+    def summary_lines(self) -> list[str]:
+        c = self.curve
+        p = c.peaks()
+        return [f"measured {len(c.omega)} points from {c.omega.min():.1f} to {c.omega.max():.1f} rad/s "
+                f"({c.direction}, speed {self.speed_source}); B1 peak {p['B1_peak'] * 1e3:.3f} mm at "
+                f"{p['B1_peak_omega']:.1f} rad/s, B2 peak {p['B2_peak'] * 1e3:.3f} mm at {p['B2_peak_omega']:.1f} rad/s"]
+
+
+def _window_fit(t, phase, x, harmonics):
+    """Least-squares fit of mean, trend and harmonics of the phase; half peak-to-peak of the periodic part."""
+    tc = t - t.mean()
+    cols = [np.ones_like(t), tc]
+    for h in range(1, harmonics + 1):
+        cols += [np.cos(h * phase), np.sin(h * phase)]
+    A = np.column_stack(cols)
+    coef, *_ = np.linalg.lstsq(A, x, rcond=None)
+    grid = np.linspace(0, 2 * np.pi, 181)
+    periodic = sum(coef[2 * h] * np.cos(h * grid) + coef[2 * h + 1] * np.sin(h * grid)
+                   for h in range(1, harmonics + 1))
+    return 0.5 * float(np.ptp(periodic))
+
+
+def measure(record: AccelerationRecord, params: Params | None = None,
+            settings: MeasureSettings | None = None) -> Measurement:
+    """Amplitude-frequency curves B1(w), B2(w) from the frames' accelerations.
+
+    Parameters
+    ----------
+    record : AccelerationRecord
+    params : Params, optional
+        Only for the reference curve in the plot (default: the paper's screen).
+    settings : MeasureSettings, optional
+
+    Returns
+    -------
+    Measurement
+
+    Notes
+    -----
+    a2 = a1 - a3 is the relative acceleration (x2 = x1 - x3, eq. 5). Each is integrated twice to
+    a displacement (:func:`integrate_twice`); over windows of a few revolutions the displacement is
+    fitted by a mean, a trend and the first harmonics of the rotor's phase, and the half
+    peak-to-peak of the fitted periodic part is the amplitude at the window's mean speed. The
+    windows are averaged in speed bins. Speeds below twice the high-pass corner are dropped
+    (the filter would take amplitude off them).
+    """
+    settings = settings or MeasureSettings()
+    params = params or Params()
+    t, a1, a3, speed, dt = _uniform(record)
+    w_top = float(np.nanmax(speed)) if speed is not None else 0.5 * math.pi / dt / settings.lowpass_factor
+    lowpass = settings.lowpass_factor * max(w_top, 1.0) / (2 * math.pi)
+    x1 = integrate_twice(a1, dt, settings.highpass_hz, lowpass)
+    x2 = integrate_twice(a1 - a3, dt, settings.highpass_hz, lowpass)
+    edge = settings.edge_periods / settings.highpass_hz
+    inner = (t >= t[0] + edge) & (t <= t[-1] - edge)
+    if np.count_nonzero(inner) < MIN_ROWS // 2:
+        raise ParamError(f"'{record.source}': the record is too short: {t[-1] - t[0]:.3g} s, need more than "
+                         f"{2 * edge:.3g} s (the high-pass's settling at both ends is dropped)")
+    if speed is not None:
+        source = "column"
+        phase = np.concatenate([[0.0], np.cumsum(0.5 * dt * (speed[1:] + speed[:-1]))])
+    else:
+        source = "estimated"
+        x3 = x1 - x2
+        # The floating frame moves most: its crossings are the clearest.
+        speed, phase = np.full(len(t), np.nan), np.full(len(t), np.nan)
+        speed[inner], phase[inner] = estimate_speed(t[inner], (x3 if np.std(x3) > np.std(x1) else x1)[inner])
+    w_min = 2 * (2 * math.pi * settings.highpass_hz)
+    ok = np.isfinite(phase) & np.isfinite(speed) & inner
+    rev = np.full(len(t), -1, dtype=np.int64)
+    rev[ok] = np.floor(np.abs(phase[ok]) / (2 * np.pi)).astype(np.int64)
+    omega, B1, B2 = [], [], []
+    # Windows of `revolutions` whole revolutions, one revolution apart.
+    first = {}
+    for i in np.nonzero(ok)[0]:
+        first.setdefault(int(rev[i]), i)
+    for k in sorted(first):
+        end_rev = k + settings.revolutions
+        if end_rev not in first:
+            continue
+        sel = np.arange(first[k], first[end_rev])
+        sel = sel[ok[sel]]
+        if len(sel) < 8 * settings.harmonics:
+            continue
+        w = float(np.mean(speed[sel]))
+        span = phase[sel[-1]] - phase[sel[0]]
+        if w < w_min or span < 2 * np.pi * settings.revolutions * 0.9:
+            continue
+        omega.append(w)
+        B1.append(_window_fit(t[sel], phase[sel], x1[sel], settings.harmonics))
+        B2.append(_window_fit(t[sel], phase[sel], x2[sel], settings.harmonics))
+    if len(omega) < 2:
+        raise ParamError(f"'{record.source}': too few whole revolutions above {w_min:.1f} rad/s to measure a curve")
+    omega, B1, B2 = (np.asarray(v) for v in (omega, B1, B2))
+    bins = np.floor(omega / settings.bin_width).astype(np.int64)
+    keys = np.unique(bins)
+    wb = np.array([omega[bins == b].mean() for b in keys])
+    b1 = np.array([B1[bins == b].mean() for b in keys])
+    b2 = np.array([B2[bins == b].mean() for b in keys])
+    direction = "up" if np.nanmean(np.diff(speed[ok])) >= 0 else "down"
+    order = np.argsort(wb) if direction == "up" else np.argsort(wb)[::-1]
+    nan = np.full(len(wb), np.nan)
+    curve = Curve(method="measured", direction=direction, omega=wb[order], B1=b1[order], B2=b2[order],
+                  beta1=nan, beta2=nan)
+    from .frequency_sweep import analytic_curve
+
+    reference = analytic_curve(params, np.linspace(max(wb.min(), 1.0), wb.max(), 200))
+    return Measurement(sweep=SweepResult(params=params, curves=(curve,)), reference=reference, speed_source=source)
