@@ -387,7 +387,7 @@ class RunResult:
         """Work of the motor against the energy dissipated and stored over the run [J].
 
         The motor's work is the trapezoidal integral of torque x speed over each step with the
-        converter frequency that was held over that step; the dissipation the integral of
+        converter frequency that was held over that step (0 when coasting); the dissipation the integral of
         c1x x1'^2 + c2x x2'^2 + (bearing) w^2. ``error`` is work - dissipated - stored change,
         ``relative`` that over the work.
         """
@@ -395,9 +395,12 @@ class RunResult:
         t, w = self.time, self.rotor_speed
         dt = np.diff(t)
         c = self.step_ctrl
-        start = self.rotor.motor_torque(c, w[:-1]) * w[:-1]
-        end = self.rotor.motor_torque(c, w[1:]) * w[1:]
-        work = float(np.sum(0.5 * dt * (start + end)))
+        if self.coast:
+            work = 0.0
+        else:
+            start = self.rotor.motor_torque(c, w[:-1]) * w[:-1]
+            end = self.rotor.motor_torque(c, w[1:]) * w[1:]
+            work = float(np.sum(0.5 * dt * (start + end)))
         loss = s.c1x * self.v1 ** 2 + s.c2x * self.v2 ** 2 + e.bearing_damping * w ** 2
         dissipated = float(np.sum(0.5 * dt * (loss[:-1] + loss[1:])))
         stored = float(self.kinetic[-1] + self.potential[-1] - self.kinetic[0] - self.potential[0])

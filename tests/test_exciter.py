@@ -1,0 +1,205 @@
+"""The rotor-driven screen (mjcf/exciter, vffs_mj.exciter): masses, energy, limits, the CLI."""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from vffs_mj import exciter
+from vffs_mj.analytic import linear_response
+from vffs_mj.cli import main
+from vffs_mj.errors import ParamError
+from vffs_mj.mujoco_engine import MujocoSettings, Stepper
+from vffs_mj.model import build as build_screen
+from vffs_mj.params import Params
+
+# A rotor so heavy and a motor so stiff that the speed is constant to ~1e-6: the ideal source of
+# eq. (9). kv / (J + m0 r^2) ~ 1 1/s keeps the explicit RK4 far from its stability limit.
+STIFF = {"exciter.inertia": 1e5, "exciter.kv": 1e5, "exciter.torque_limit": 1e9}
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return Params.preset("paper")
+
+
+@pytest.fixture(scope="module")
+def default_runup(paper):
+    return exciter.run_up(paper, 98.6)
+
+
+def test_mass_matrix_keeps_the_moving_mass_of_eq_9(paper):
+    # Closed form: with the rotor's mass m0 at radius r (x = r sin(phi)), the mass matrix in
+    # (x1, x2, phi) is [[m1+m2+m3, -(m2+m3/2), m0 r cos(phi)], [., m2+m3/2, 0],
+    # [., 0, J + m0 r^2]] (eq. 9 for the frames: the main frame body carries m1 + m3/2 - m0).
+    s, e = paper.screen, paper.exciter
+    rm = exciter.build(paper)
+    m, d = rm.model, mujoco.MjData(rm.model)
+    assert m.body("main_frame").mass[0] == pytest.approx(s.m1 + s.m3 / 2 - s.m0, rel=1e-12)
+    for phi in (0.0, 0.7, 2.0):
+        d.qpos[rm.qpos_phi] = phi
+        mujoco.mj_forward(m, d)
+        M = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, M)
+        i, j, k = rm.dof_x1, rm.dof_x2, rm.dof_phi
+        assert M[i, i] == pytest.approx(s.m1 + s.m2 + s.m3, rel=1e-12)
+        assert M[i, j] == pytest.approx(-(s.m2 + s.m3 / 2), rel=1e-12)
+        assert M[j, j] == pytest.approx(s.m2 + s.m3 / 2, rel=1e-12)
+        assert M[i, k] == pytest.approx(s.m0 * s.r * math.cos(phi), rel=1e-9, abs=1e-12)
+        assert M[j, k] == pytest.approx(0.0, abs=1e-12)
+        assert M[k, k] == pytest.approx(e.inertia + s.m0 * s.r ** 2, rel=1e-12)
+
+
+def test_rotor_heavier_than_the_frame_is_refused(paper):
+    with pytest.raises(ParamError, match=r"^screen\.m0 = 950\.0: must be < m1 \+ m3/2"):
+        exciter.build(paper.replace(**{"screen.m0": 950.0}))
+
+
+def test_energy_balance_over_the_default_run_up(default_runup):
+    # Motor work = dissipated + change of kinetic and potential energy (springs, panels). The
+    # trapezoidal quadrature of the sampled power is second order in the 1 ms step; the error
+    # measured on this run is 1.5e-6 of the work: 1e-5 is that times a margin of ~7 (halving the
+    # integrator's accuracy, or dropping the panels' energy, breaks it by orders of magnitude).
+    bal = default_runup.energy_balance()
+    assert bal["work"] > 1e4  # about 15 kJ: 12.5 kJ dissipated, 2.9 kJ stored
+    assert abs(bal["relative"]) < 1e-5, bal
+
+
+def test_default_run_up_passes_the_first_resonance(default_runup, paper):
+    r = default_runup.first_resonance()
+    w1, w2 = exciter.natural_frequencies(paper)
+    # Undamped first mode of eq. (9): sqrt(k1x / (m1+m2+m3)) corrected by the shear mode, ~22 rad/s.
+    assert 21.0 < w1 < 23.0
+    # The analytic steady peak of B1 near the first resonance: eq. (13) at 22.8 rad/s, 9.48 mm.
+    assert r["B1_steady"] == pytest.approx(linear_response(np.array([r["omega_B1_steady"]]), paper).B1[0], rel=1e-3)
+    assert r["B1_transient"] > 0.5 * r["B1_steady"]
+    # The motor reaches its operating speed, a slip below the converter's 98.6 rad/s: at a steady
+    # speed the slip torque kv (W - w) carries the mean resistive torque (about 24 N m).
+    final = default_runup.final_speed()
+    assert 90.0 < final < 98.6
+    # It comes within 1 % of it when the ramp's setpoint, one slip ahead, is there:
+    # t ~ ramp (0.99 w_final + slip) / W ~ 9.9 s.
+    slip = 98.6 - final
+    assert default_runup.time_to_speed() == pytest.approx(10.0 * (0.99 * final + slip) / 98.6, abs=0.3)
+
+
+def test_constant_speed_with_a_stiff_motor_is_eq_13(paper):
+    # Without panels the rotor at a constant speed is eq. (9) exactly; its steady amplitudes are
+    # eq. (13) at the rotor's speed (a slip of T_res / kv below the converter's, up to 1e-3 rad/s
+    # near the second resonance, where it matters). Measured difference (first harmonic by least
+    # squares over the last 2 s): < 2e-6 at 40-100 rad/s; the tolerance 2e-5 is 10 times that.
+    p = paper.replace(**{"panels.count": 0, **STIFF})
+    for w in (40.0, 70.0, 100.0):
+        run = exciter.run_at_speed(p, w, duration=8.0)
+        last = run.time > run.time[-1] - 2.0
+        speed = float(np.mean(run.rotor_speed[last]))
+        assert np.ptp(run.rotor_speed[last]) < 1e-6 * w and abs(speed - w) < 2e-5 * w
+        phi = run.rotor_angle[last]
+        A = np.column_stack([np.sin(phi), np.cos(phi), np.ones(last.sum())])
+        b1 = np.hypot(*np.linalg.lstsq(A, run.x1[last], rcond=None)[0][:2])
+        b2 = np.hypot(*np.linalg.lstsq(A, run.x2[last], rcond=None)[0][:2])
+        ref = linear_response(np.array([speed]), p)
+        assert b1 == pytest.approx(ref.B1[0], rel=2e-5)
+        assert b2 == pytest.approx(ref.B2[0], rel=2e-5)
+
+
+def test_constant_speed_with_a_stiff_motor_matches_the_ideal_force_model(paper):
+    # With panels: the ideal-force MuJoCo model's steady point (Stepper.steady_point, eq. 9-10)
+    # against the rotor model held at the same speed. Half peak-to-peak over the last 2 s;
+    # measured difference 3e-5 (B1) / 1e-5 (B2) at 100 rad/s; tolerance 3e-4 for the rotor run's
+    # sampling of the extremes (64 steps a revolution: 1 - cos(pi/64) ~ 1.2e-3 at worst, far less
+    # with the panels' flat-topped x2; measured, not assumed).
+    w = 100.0
+    p = paper.replace(**STIFF)
+    point, _ = Stepper(build_screen(p), MujocoSettings()).steady_point(np.zeros(
+        mujoco.mj_stateSize(build_screen(p).model, mujoco.mjtState.mjSTATE_FULLPHYSICS)), w)
+    run = exciter.run_at_speed(p, w, duration=10.0, settings=exciter.RunSettings(steps_per_revolution=256))
+    last = run.time > run.time[-1] - 2.0
+    assert 0.5 * np.ptp(run.x1[last]) == pytest.approx(point.amplitude[0], rel=3e-4)
+    assert 0.5 * np.ptp(run.x2[last]) == pytest.approx(point.amplitude[1], rel=3e-4)
+
+
+def test_slow_ramp_envelope_converges_to_the_steady_amplitudes(paper):
+    # A heavy rotor (no speed ripple) ramped slowly without panels: the per-revolution envelope
+    # against eq. (13). The error is the sweep-rate lag, first order in the ramp rate: measured
+    # 1.85 % (60 s ramp) and 0.93 % (120 s) for B1 near its antiresonance at 89 rad/s, 1.0 % and
+    # 0.53 % for B2. Tolerances: 1.5 % at 120 s (0.93 % with a margin of 1.6), and the error must
+    # halve with the rate (ratio 1.6-2.4).
+    p = paper.replace(**{"panels.count": 0, "exciter.inertia": 20.0, "exciter.kv": 200.0,
+                         "exciter.torque_limit": 1e6})
+    errors = []
+    for ramp in (60.0, 120.0):
+        run = exciter.run_up(p, 100.0, ramp_time=ramp, settings=exciter.RunSettings(max_hold=2.0))
+        env = run.envelope()
+        sel = (env.omega > 30) & (env.omega < 95)
+        ref = linear_response(env.omega[sel], p)
+        errors.append(max(np.max(np.abs(env.B1[sel] / ref.B1 - 1)), np.max(np.abs(env.B2[sel] / ref.B2 - 1))))
+    assert errors[1] < 0.015, errors
+    assert 1.6 < errors[0] / errors[1] < 2.4, errors
+
+
+def test_dcmotor_is_the_same_torque_speed_line(paper):
+    # MuJoCo's dcmotor with K = 1 V s/rad and R = 1/kv gives K (V - K w) / R = kv (V - w), the
+    # induction motor's line (closed form); the runs agree to rounding.
+    a = exciter.run_up(paper, 60.0, ramp_time=3.0, settings=exciter.RunSettings(max_hold=1.0))
+    b = exciter.run_up(paper.replace(**{"exciter.motor": "dcmotor"}), 60.0, ramp_time=3.0,
+                       settings=exciter.RunSettings(max_hold=1.0))
+    n = min(len(a.time), len(b.time))
+    np.testing.assert_allclose(b.rotor_speed[:n], a.rotor_speed[:n], rtol=0, atol=1e-9)
+
+
+def test_coast_down_passes_the_resonance_and_balances_energy(paper):
+    run = exciter.run_down(paper, 98.6, coast=True, settings=exciter.RunSettings(coast_stop=0.15))
+    assert run.rotor_speed[-1] < 0.15 * 98.6
+    assert np.all(run.motor_torque == 0.0)
+    # No motor: the kinetic energy lost is what the dampers and bearings took (same quadrature).
+    bal = run.energy_balance()
+    assert bal["work"] == 0.0
+    # Measured 2.3e-5 of the dissipated energy over the 88 s coast; 1e-4 is that times ~4.
+    assert abs(bal["error"]) < 1e-4 * bal["dissipated"], bal
+
+
+def test_cli_runup_writes_the_contract(tmp_path):
+    out = tmp_path / "run"
+    assert main(["runup", "--to", "60", "--ramp-time", "3", "--out", str(out), "--quiet"]) == 0
+    header = (out / "runup.csv").read_text().splitlines()[0].split(",")
+    assert header[:7] == ["time_s", "rotor_speed_rad_s", "motor_torque_Nm", "x1_mm", "x2_mm", "a1_g", "a3_g"]
+    assert (out / "runup.png").stat().st_size > 10000
+
+
+def test_cli_rundown_prints_its_lines(tmp_path, capsys):
+    out = tmp_path / "down"
+    assert main(["rundown", "--from", "60", "--ramp-time", "2", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "first resonance" in text and "rundown.csv" in text
+    assert (out / "rundown.csv").exists() and (out / "rundown.png").exists()
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["runup", "--to", "-3"], "--to = -3: must be a finite number > 0 [rad/s]"),
+    (["runup", "--to", "abc"], "--to 'abc': must be a number [rad/s]"),
+    (["runup", "--to", "5000"], "--to = 5000: must be <= 1000 [rad/s]"),
+    (["runup", "--to", "98.6", "--ramp-time", "0"], "--ramp-time = 0: must be a finite number > 0 [s]"),
+    (["runup", "--to", "98.6", "--set", "exciter.kv=-1"], "exciter.kv = -1.0: must be > 0 [N m s/rad]"),
+    (["runup", "--to", "98.6", "--set", "exciter.motor='steam'"], "exciter.motor = 'steam': allowed: induction, dcmotor"),
+    (["runup", "--to", "98.6", "--set", "exciter.inertai=1"], "unknown key 'exciter.inertai' (did you mean 'inertia'?)"),
+    (["runup", "--to", "98.6", "--set", "exciter.ramp_time=0"], "exciter.ramp_time = 0.0: must be > 0 [s]"),
+    (["rundown", "--from", "0"], "--from = 0: must be a finite number > 0 [rad/s]"),
+    (["rundown", "--from", "98.6", "--ramp-time", "-1"], "--ramp-time = -1: must be a finite number > 0 [s]"),
+])
+def test_cli_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys, argv, message):
+    out = tmp_path / "never"
+    assert main([*argv, "--out", str(out), "--rrd", str(tmp_path / "never.rrd")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("vffs: error: ") and message in err, err
+    assert not out.exists() and not (tmp_path / "never.rrd").exists()
+
+
+def test_runup_recording(tmp_path, default_runup):
+    from rerun.chunk import RrdReader  # noqa: F401 (the reader exists in the pinned rerun-sdk)
+
+    from vffs_mj.recording import log_run
+
+    path = log_run(default_runup, tmp_path / "runup.rrd", max_samples=2000)
+    assert path.stat().st_size > 10000
