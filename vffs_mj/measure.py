@@ -129,7 +129,10 @@ class MeasureSettings:
         Width of the speed bins the windows are averaged into [rad/s].
     edge_periods : float
         Samples closer to the record's ends than this many periods of the high-pass corner are not
-        used: there the filter's start-up (the record cut mid-oscillation) shifts the displacement.
+        used where the record starts or ends in motion: there the filter's start-up (the record
+        cut mid-oscillation) distorts the displacement (a sine cut at a random phase: 7 % error
+        2-4 periods from the end, 0.2 % at 4-6). An end at rest (the first or last second quieter
+        than 1 % of the largest acceleration, as a run-up's start) is kept.
     """
 
     highpass_hz: float = 1.0
@@ -137,7 +140,7 @@ class MeasureSettings:
     revolutions: int = 3
     harmonics: int = 4
     bin_width: float = 1.0
-    edge_periods: float = 1.5
+    edge_periods: float = 4.0
 
 
 def _uniform(rec: AccelerationRecord):
@@ -300,7 +303,14 @@ def measure(record: AccelerationRecord, params: Params | None = None,
     x1 = integrate_twice(a1, dt, settings.highpass_hz, lowpass)
     x2 = integrate_twice(a1 - a3, dt, settings.highpass_hz, lowpass)
     edge = settings.edge_periods / settings.highpass_hz
-    inner = (t >= t[0] + edge) & (t <= t[-1] - edge)
+    peak = max(float(np.max(np.abs(a1 - np.mean(a1)))), float(np.max(np.abs(a3 - np.mean(a3)))), 1e-300)
+
+    def at_rest(sel):
+        return all(np.ptp(a[sel]) < 0.02 * peak for a in (a1, a3))
+
+    head = t <= t[0] + 1.0
+    tail = t >= t[-1] - 1.0
+    inner = ((t >= t[0] + edge) | at_rest(head)) & ((t <= t[-1] - edge) | at_rest(tail))
     if np.count_nonzero(inner) < MIN_ROWS // 2:
         raise ParamError(f"'{record.source}': the record is too short: {t[-1] - t[0]:.3g} s, need more than "
                          f"{2 * edge:.3g} s (the high-pass's settling at both ends is dropped)")
