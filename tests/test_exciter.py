@@ -203,3 +203,19 @@ def test_runup_recording(tmp_path, default_runup):
 
     path = log_run(default_runup, tmp_path / "runup.rrd", max_samples=2000)
     assert path.stat().st_size > 10000
+
+
+def test_sommerfeld_script_quick(tmp_path):
+    # Smoke test of analysis/sommerfeld.py on its reduced grid (3 torque limits).
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    proc = subprocess.run([sys.executable, str(root / "analysis" / "sommerfeld.py"), "--quick", "--out", str(tmp_path)],
+                          capture_output=True, text=True, cwd=root, env=dict(os.environ, MPLBACKEND="Agg"), timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "captured band" in proc.stdout and (tmp_path / "sommerfeld.png").exists()
+    rows = (tmp_path / "sommerfeld.csv").read_text().splitlines()
+    assert len(rows) == 4

@@ -423,9 +423,9 @@ class RunResult:
             lines.append(f"operating speed {final:.2f} rad/s (converter {self.omega:g} rad/s) within 1 % "
                          f"after {t:.2f} s (ramp {self.ramp_time:g} s)")
         else:
-            how = "coasting" if self.coast else f"ramp {self.ramp_time:g} s"
-            lines.append(f"rotor at {final:.2f} rad/s after {self.time[-1]:.2f} s ({how}); within 1 % of "
-                         f"{self.omega:g} rad/s of that after {t:.2f} s")
+            how = "coasting" if self.coast else f"converter ramp {self.ramp_time:g} s"
+            lines.append(f"run-down from {self.omega:g} rad/s ({how}): the rotor within 1 % of {self.omega:g} rad/s "
+                         f"of its final {final:.2f} rad/s after {t:.2f} s; run ends at {self.time[-1]:.2f} s")
         steady = self.envelope()
         if len(steady.B1):
             lines.append(f"end of run: B1 {steady.B1[-1] * 1e3:.3f} mm, B2 {steady.B2[-1] * 1e3:.3f} mm")
