@@ -197,12 +197,39 @@ def test_cli_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys, argv, me
 
 
 def test_runup_recording(tmp_path, default_runup):
-    from rerun.chunk import RrdReader  # noqa: F401 (the reader exists in the pinned rerun-sdk)
+    # Read back: the rotor's rotation about z is logged as a quaternion (sin, cos of phi/2), the
+    # rotor speed on sim_time, one blueprint.
+    import pyarrow as pa
+    from rerun.chunk import RrdReader
 
     from vffs_mj.recording import log_run
 
     path = log_run(default_runup, tmp_path / "runup.rrd", max_samples=2000)
-    assert path.stat().st_size > 10000
+    cols = {}
+    for chunk in RrdReader(path).stream().to_chunks():
+        cols.setdefault(chunk.entity_path, []).append(chunk.to_record_batch())
+
+    def values(entity, column):
+        out = []
+        for b in cols[entity]:
+            if column in b.schema.names:
+                c = b.column(column)
+                while pa.types.is_list(c.type) or pa.types.is_large_list(c.type) or pa.types.is_fixed_size_list(c.type):
+                    c = c.flatten()
+                out.append(np.asarray(c.to_numpy(zero_copy_only=False), dtype=float))
+        return np.concatenate(out)
+
+    for entity in ("/screen/main_frame", "/screen/main_frame/rotor", "/screen/main_frame/rotor/block",
+                   "/signals/rotor_speed_rad_s", "/signals/motor_torque_Nm", "/signals/x1_mm"):
+        assert entity in cols, entity
+    step = int(np.ceil(len(default_runup.time) / 2000))
+    speed = values("/signals/rotor_speed_rad_s", "Scalars:scalars")
+    np.testing.assert_allclose(speed, default_runup.rotor_speed[::step], rtol=1e-12)
+    quat = values("/screen/main_frame/rotor", "Transform3D:quaternion").reshape(-1, 4)
+    phi = default_runup.rotor_angle[::step]
+    np.testing.assert_allclose(quat[:, 2], np.sin(phi / 2), atol=1e-6)  # stored as float32
+    np.testing.assert_allclose(quat[:, 3], np.cos(phi / 2), atol=1e-6)
+    assert len(RrdReader(path).blueprints()) == 1
 
 
 def test_sommerfeld_script_quick(tmp_path):

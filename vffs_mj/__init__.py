@@ -10,6 +10,7 @@ The library in one screen::
     result.to_csv("sweep.csv")
     series = vf.simulate(params, omega=100.0, duration=1.0)
     study = vf.run_study("slack", params)
+    start = vf.run_up(params, to_omega=98.6)       # the screen driven by a rotor on a motor
 
 Subpackages: :mod:`vffs_mj.panel` (one screen panel, Section II) and :mod:`vffs_mj.cli` (the
 ``vffs`` command, a thin layer on this API).
@@ -20,6 +21,7 @@ __version__ = "0.2.0"
 from .analytic import AnalyticCurve, amplitude_curve, equivalent_stiffness, linear_response, solve_at_frequency
 from .comparison import Comparison, compare
 from .errors import ParamError, SimulationError, VffsError
+from .exciter import RunResult, run_down, run_up
 from .frequency_sweep import METHODS, analytic_curve, sweep
 from .model import ScreenModel, build, export_xml
 from .mujoco_engine import MujocoSettings, mujoco_sweep, simulate
@@ -41,4 +43,5 @@ __all__ = [
     "compare", "Comparison",
     "run_study", "STUDIES", "StudyResult",
     "log_sweep", "log_simulation",
+    "run_up", "run_down", "RunResult",
 ]
