@@ -58,9 +58,10 @@ def test_rotor_heavier_than_the_frame_is_refused(paper):
 
 def test_energy_balance_over_the_default_run_up(default_runup):
     # Motor work = dissipated + change of kinetic and potential energy (springs, panels). The
-    # trapezoidal quadrature of the sampled power is second order in the 1 ms step; the error
-    # measured on this run is 1.5e-6 of the work: 1e-5 is that times a margin of ~7 (halving the
-    # integrator's accuracy, or dropping the panels' energy, breaks it by orders of magnitude).
+    # trapezoidal quadrature of the sampled power converges with the step: the error measured on
+    # this run is 1.5e-6 of the work at 1 ms (6.5e-7 at 0.5 ms, 1.1e-5 at 2 ms); 1e-5 is the
+    # 1 ms value times a margin of ~7. Leaving out the panels' energy (14 J at the end of the
+    # run) would break it by a factor of 100.
     bal = default_runup.energy_balance()
     assert bal["work"] > 1e4  # about 15 kJ: 12.5 kJ dissipated, 2.9 kJ stored
     assert abs(bal["relative"]) < 1e-5, bal
@@ -105,19 +106,24 @@ def test_constant_speed_with_a_stiff_motor_is_eq_13(paper):
 
 
 def test_constant_speed_with_a_stiff_motor_matches_the_ideal_force_model(paper):
-    # With panels: the ideal-force MuJoCo model's steady point (Stepper.steady_point, eq. 9-10)
-    # against the rotor model held at the same speed. Half peak-to-peak over the last 2 s;
-    # measured difference 3e-5 (B1) / 1e-5 (B2) at 100 rad/s; tolerance 3e-4 for the rotor run's
-    # sampling of the extremes (64 steps a revolution: 1 - cos(pi/64) ~ 1.2e-3 at worst, far less
-    # with the panels' flat-topped x2; measured, not assumed).
+    # With panels: the ideal-force MuJoCo model's steady point (Stepper.steady_point, eq. 9-10, at
+    # 256 steps a period and a steady tolerance of 1e-7) against the rotor model held at the same
+    # speed (256 steps a revolution), half peak-to-peak over the last 2 s. Measured difference
+    # -6.9e-5 (B1) / -4.0e-5 (B2) at 100 rad/s, the size of the rotor run's unrefined sampling
+    # of the extremes (1 - cos(pi/256) = 7.5e-5); tolerance 2e-4, about 3 times that. (With the
+    # engine's defaults, 48 steps and tol 1e-4, the reference itself is off by 2.4e-4.)
+    from vffs_mj.steady import SteadyState
+
     w = 100.0
     p = paper.replace(**STIFF)
-    point, _ = Stepper(build_screen(p), MujocoSettings()).steady_point(np.zeros(
-        mujoco.mj_stateSize(build_screen(p).model, mujoco.mjtState.mjSTATE_FULLPHYSICS)), w)
+    stepper = Stepper(build_screen(p), MujocoSettings(steps_per_period=256,
+                                                      steady=SteadyState(tol=1e-7, max_periods=1000)))
+    point, _ = stepper.steady_point(stepper.rest_state(), w)
+    assert point.converged
     run = exciter.run_at_speed(p, w, duration=10.0, settings=exciter.RunSettings(steps_per_revolution=256))
     last = run.time > run.time[-1] - 2.0
-    assert 0.5 * np.ptp(run.x1[last]) == pytest.approx(point.amplitude[0], rel=3e-4)
-    assert 0.5 * np.ptp(run.x2[last]) == pytest.approx(point.amplitude[1], rel=3e-4)
+    assert 0.5 * np.ptp(run.x1[last]) == pytest.approx(point.amplitude[0], rel=2e-4)
+    assert 0.5 * np.ptp(run.x2[last]) == pytest.approx(point.amplitude[1], rel=2e-4)
 
 
 def test_slow_ramp_envelope_converges_to_the_steady_amplitudes(paper):
