@@ -252,3 +252,16 @@ def test_sommerfeld_script_quick(tmp_path):
     assert "captured band" in proc.stdout and (tmp_path / "sommerfeld.png").exists()
     rows = (tmp_path / "sommerfeld.csv").read_text().splitlines()
     assert len(rows) == 4
+
+
+def test_exciter_table_round_trips_through_toml(tmp_path, paper):
+    from vffs_mj.params import load, to_toml
+
+    p = paper.replace(**{"exciter.motor": "dcmotor", "exciter.kv": 3.5, "exciter.inertia": 0.4,
+                         "exciter.torque_limit": 25.0, "exciter.bearing_damping": 0.0, "exciter.ramp_time": 4.0})
+    f = tmp_path / "p.toml"
+    f.write_text(to_toml(p))
+    assert load(f) == p
+    # A file without [exciter] keeps the defaults (the table is optional).
+    f.write_text("[screen]\nm1 = 900.0\n")
+    assert load(f).exciter == paper.exciter
