@@ -265,3 +265,16 @@ def test_exciter_table_round_trips_through_toml(tmp_path, paper):
     # A file without [exciter] keeps the defaults (the table is optional).
     f.write_text("[screen]\nm1 = 900.0\n")
     assert load(f).exciter == paper.exciter
+
+
+def test_exported_screen_with_rotor_loads_and_steps_without_warnings(tmp_path, paper):
+    path = exciter.export_xml(paper, tmp_path / "screen_rotor.xml")
+    m = mujoco.MjModel.from_xml_path(str(path))
+    d = mujoco.MjData(m)
+    assert m.nu == 1 and m.actuator(0).name == "exciter_motor"
+    assert m.body("main_frame").mass[0] + m.body("exciter_rotor").mass[0] == pytest.approx(916 + 39 / 2)
+    for _ in range(3000):
+        d.ctrl[0] = 50.0
+        mujoco.mj_step(m, d)
+    assert np.all(d.warning.number == 0)
+    assert 40.0 < d.qvel[m.jnt_dofadr[m.joint("exciter_rotor").id]] < 50.0

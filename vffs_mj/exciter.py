@@ -36,6 +36,7 @@ __all__ = [
     "Envelope",
     "build_spec",
     "build",
+    "export_xml",
     "natural_frequencies",
     "run_up",
     "run_down",
@@ -221,6 +222,20 @@ def build(params: Params) -> RotorModel:
                       dof_x2=int(model.jnt_dofadr[model.joint("shear").id]),
                       dof_phi=int(model.jnt_dofadr[rotor]),
                       actuator=int(model.actuator(PREFIX + "motor").id))
+
+
+def export_xml(params: Params, path: str | Path, scene: bool = True) -> Path:
+    """Write the screen with its rotor as one standalone MJCF (with floor and lights if ``scene``).
+
+    ``python -m mujoco.viewer --mjcf FILE.xml`` opens it; the motor's control is the converter
+    frequency [rad/s].
+    """
+    from .files import write_data_atomic
+    from .model import SCREEN_SCENE_XML, SCREEN_XML
+
+    spec = build_spec(params, SCREEN_SCENE_XML if scene else SCREEN_XML)
+    spec.compile()
+    return write_data_atomic(path, spec.to_xml())
 
 
 def natural_frequencies(params: Params) -> tuple[float, float]:
