@@ -699,6 +699,7 @@ def run_up(params: Params, to_omega: float, ramp_time: float | None = None,
         state = states[-1]
         bar.advance()
     more, more_ctrl, state = _hold(it, state, to_omega, settings, settings.max_hold, bar=bar)
+    bar.advance(max(0, bar.total - bar.done))  # a hold that ended early leaves the bar short
     bar.close()
     return _assemble("runup", to_omega, ramp_time, False, rotor, it, start, pieces + more, ctrls + more_ctrl)
 
@@ -755,6 +756,7 @@ def run_down(params: Params, from_omega: float, ramp_time: float | None = None, 
             state = states[-1]
             bar.advance()
         more, more_ctrl, state = _hold(it, state, 0.0, settings, settings.max_hold, bar=bar)
+    bar.advance(max(0, bar.total - bar.done))  # a hold that ended early leaves the bar short
     bar.close()
     return _assemble("rundown", from_omega, ramp_time, coast, rotor, it, start, pieces + more, ctrls + more_ctrl)
 
