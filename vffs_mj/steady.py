@@ -3,8 +3,9 @@
 The MuJoCo (:mod:`vffs_mj.mujoco_engine`) and Newmark-beta (:mod:`vffs_mj.newmark`) sweeps share
 this contract and this loop (:func:`march_to_steady`); each brings only its own stepping. A point
 is integrated in whole excitation periods of N samples each, and it has reached its steady state
-when the amplitude of every period differs from the previous one by less than ``tol`` (relative)
-for ``window`` periods in a row.
+when the estimated distance of its amplitudes to their steady values is below ``tol`` (relative):
+the last changes times q / (1 - q), with q the decay ratio of the changes per period
+(:func:`is_converged`).
 """
 
 from __future__ import annotations
@@ -23,7 +24,9 @@ __all__ = [
     "points_to_curve",
     "sweep_trace",
     "period_amplitudes",
+    "period_extremes",
     "is_converged",
+    "remaining_change",
     "first_harmonic",
     "half_peak_to_peak",
     "measure",
@@ -38,10 +41,10 @@ class SteadyState:
     Parameters
     ----------
     tol : float
-        Largest relative change of the per-period amplitude (half peak-to-peak) of x1 and x2
-        between consecutive periods [-].
+        Largest estimated relative distance of the per-period amplitudes (half peak-to-peak) of
+        x1 and x2 to their steady values [-].
     window : int
-        Number of consecutive periods that must each satisfy ``tol``.
+        Periods per block of changes from which the decay ratio is estimated (two blocks).
     min_periods : int
         Fewest periods run at a point.
     max_periods : int
@@ -50,6 +53,11 @@ class SteadyState:
         Periods at the end of a point over which amplitudes and first harmonics are taken.
     chunk_periods : int
         Periods integrated between two convergence checks.
+    max_ratio : float
+        Estimated per-period decay ratio of the transient at or above which a point counts as not
+        decaying, whatever its last change [-] (see :func:`remaining_change`).
+    noise : float
+        Relative change below which the amplitudes count as settled to round-off [-].
     """
 
     tol: float = 1e-4
@@ -57,7 +65,9 @@ class SteadyState:
     min_periods: int = 6
     max_periods: int = 400
     measure_periods: int = 3
-    chunk_periods: int = 6
+    chunk_periods: int = 3
+    max_ratio: float = 0.98
+    noise: float = 1e-11
 
     def __post_init__(self):
         if not (0 < self.tol < 1):
@@ -74,18 +84,56 @@ def period_amplitudes(x: np.ndarray, n: int) -> np.ndarray:
     return 0.5 * (blocks.max(axis=-1) - blocks.min(axis=-1))
 
 
-def is_converged(amplitudes: np.ndarray, settings: SteadyState) -> bool:
-    """Whether the last ``window`` period-to-period changes are all below ``tol``.
+def remaining_change(amplitudes: np.ndarray, settings: SteadyState) -> np.ndarray:
+    """Estimated distance of the last measured periods to their steady values, relative, per row.
 
-    ``amplitudes`` has shape (..., periods); every leading row (x1, x2, ...) must pass.
+    The transient decays geometrically, by the largest Floquet multiplier q each period, so after a
+    change d the quantity still has sum_k d q^k = d q / (1 - q) to go. q is estimated from the
+    changes themselves: q = (D2 / D1)^(1/w), with D2 the largest relative change of the last
+    w = ``window`` periods and D1 that of the w periods before (maxima, so that a beating
+    transient from a complex pair of multipliers is not taken for a fast one). The measurement
+    spans ``measure_periods``, so the changes within it are added. A ratio at or above
+    ``max_ratio`` counts as not decaying (inf), unless the changes are at the round-off floor
+    ``noise`` (a settled point's periods repeat to ~1e-13).
+
+    ``amplitudes`` has shape (..., periods) with at least 2 * window + 1 periods; returns shape (...).
     """
-    a = np.asarray(amplitudes)
-    if a.shape[-1] < max(settings.min_periods, settings.window + 1):
-        return False
-    last = a[..., -(settings.window + 1):]
+    st = settings
+    a = np.asarray(amplitudes, dtype=float)
+    w = st.window
+    last = a[..., -(2 * w + 1):]
     scale = np.maximum(np.abs(last[..., 1:]), 1e-15)
     change = np.abs(np.diff(last, axis=-1)) / scale
-    return bool(np.all(change < settings.tol))
+    d1 = change[..., :w].max(axis=-1)
+    d2 = change[..., w:].max(axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        q = np.where(d1 > 0, (d2 / np.where(d1 > 0, d1, 1.0)) ** (1.0 / w), 0.0)
+        tail = d2 * q / (1.0 - np.minimum(q, st.max_ratio))
+    within = change[..., change.shape[-1] - (st.measure_periods - 1):].sum(axis=-1) if st.measure_periods > 1 else 0.0
+    rest = np.where(q < st.max_ratio, tail + within, np.inf)
+    return np.where(d2 <= st.noise, d2, rest)
+
+
+def period_extremes(x: np.ndarray, n: int) -> np.ndarray:
+    """Largest and smallest value of each whole period of ``x``: shape (..., 2, periods)."""
+    x = np.asarray(x)
+    periods = x.shape[-1] // n
+    blocks = x[..., : periods * n].reshape(*x.shape[:-1], periods, n)
+    return np.stack([blocks.max(axis=-1), blocks.min(axis=-1)], axis=-2)
+
+
+def is_converged(amplitudes: np.ndarray, settings: SteadyState) -> bool:
+    """Whether every row's estimated remaining change (:func:`remaining_change`) is below ``tol``.
+
+    ``amplitudes`` has shape (..., periods); every leading row (x1, x2, ...) must pass. This
+    bounds the distance to the steady state, not merely the last change: next to a fold, where
+    the transient decays by a multiplier close to 1, a small change per period still leaves a
+    large error, and the point runs on.
+    """
+    a = np.asarray(amplitudes)
+    if a.shape[-1] < max(settings.min_periods, 2 * settings.window + 1):
+        return False
+    return bool(np.all(remaining_change(a, settings) < settings.tol))
 
 
 def first_harmonic(x: np.ndarray, n: int, offset: float = 1.0):
@@ -210,7 +258,7 @@ def march_to_steady(advance, omega, n: int, settings: SteadyState, offset: float
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
     lanes = len(omega)
     keep = st.measure_periods * n
-    amps: list[np.ndarray] = [np.empty((2, 0)) for _ in range(lanes)]
+    amps: list[np.ndarray] = [np.empty((4, 0)) for _ in range(lanes)]
     tails: list[np.ndarray] = [np.empty((2, 0)) for _ in range(lanes)]
     results: list[PointResult | None] = [None] * lanes
     active = np.arange(lanes)
@@ -222,7 +270,9 @@ def march_to_steady(advance, omega, n: int, settings: SteadyState, offset: float
         still = []
         for j, k in enumerate(active):
             tails[k] = np.concatenate([tails[k], x[j]], axis=1)[:, -keep:]
-            amps[k] = np.concatenate([amps[k], period_amplitudes(x[j], n)], axis=1)
+            # Each period's largest and smallest x1 and x2: what the measurement takes its
+            # amplitudes from (a drifting offset changes them, not the per-period amplitude).
+            amps[k] = np.concatenate([amps[k], period_extremes(x[j], n).reshape(4, -1)], axis=1)
             done = is_converged(amps[k], st)
             if done or periods >= st.max_periods:
                 results[k] = measure(tails[k], n, omega[k], periods, done, st, offset=offset)
