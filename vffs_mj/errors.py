@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["VffsError", "ParamError", "SimulationError"]
+__all__ = ["VffsError", "ParamError", "SimulationError", "Interrupted"]
 
 
 class VffsError(Exception):
@@ -22,3 +22,17 @@ class SimulationError(VffsError, RuntimeError):
 
     The command line prints it as ``vffs: simulation failed: <message>`` and exits with status 1.
     """
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C during a computation that stopped its workers cleanly and kept what had finished.
+
+    A KeyboardInterrupt, so that code which does not know it still stops. ``partial`` holds the
+    result computed so far (e.g. a :class:`~vffs_mj.results.SweepResult` with the finished points,
+    the point cut short flagged ``converged=False``), or None when nothing had finished.
+    The command line writes it and exits with status 130.
+    """
+
+    def __init__(self, partial=None):
+        super().__init__("interrupted")
+        self.partial = partial

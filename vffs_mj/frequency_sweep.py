@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .analytic import amplitude_curve
-from .errors import ParamError
+from .errors import Interrupted, ParamError
 from .params import Params
 from .results import Curve, SweepResult
 
@@ -65,6 +65,11 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
     -------
     SweepResult
         ``.plot()``, ``.to_csv(path)``, ``.to_pandas()``, ``.curve(method, direction)``.
+
+    Raises
+    ------
+    Interrupted
+        On Ctrl-C; ``partial`` is a SweepResult of what finished (or None).
     """
     if omega is None:
         lo, hi, n = DEFAULT_OMEGA
@@ -82,17 +87,23 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
     if any(m != "analytic" for m in methods):
         check_time_marching_frequency(float(np.min(omega)))
     curves: list[Curve] = []
-    for m in methods:
-        if m == "analytic":
-            curves.append(analytic_curve(params, omega))
-        elif m == "mujoco":
-            from .mujoco_engine import mujoco_sweep
+    try:
+        for m in methods:
+            if m == "analytic":
+                curves.append(analytic_curve(params, omega))
+            elif m == "mujoco":
+                from .mujoco_engine import mujoco_sweep
 
-            curves.extend(mujoco_sweep(params, omega, directions, progress=progress))
-        elif m == "newmark":
-            from .newmark import newmark_sweep
+                curves.extend(mujoco_sweep(params, omega, directions, progress=progress))
+            elif m == "newmark":
+                from .newmark import newmark_sweep
 
-            curves.extend(newmark_sweep(params, omega, directions, progress=progress))
+                curves.extend(newmark_sweep(params, omega, directions, progress=progress))
+    except KeyboardInterrupt as exc:
+        # Ctrl-C: what finished (whole methods, and a MuJoCo sweep's finished points).
+        if isinstance(exc, Interrupted) and exc.partial:
+            curves.extend(exc.partial)
+        raise Interrupted(SweepResult(params=params, curves=tuple(curves)) if curves else None) from None
     return SweepResult(params=params, curves=tuple(curves))
 
 

@@ -11,7 +11,7 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from .errors import SimulationError
+from .errors import Interrupted, SimulationError
 from .model import ScreenModel, build, exciter_control, exciter_force
 from .params import Params
 from .progress import Progress
@@ -121,8 +121,11 @@ class Stepper:
             raise SimulationError(f"MuJoCo warned {', '.join(which)} at w = {omega:.3f} rad/s")
         return out[0]
 
-    def steady_point(self, state: np.ndarray, omega: float) -> tuple[PointResult, np.ndarray]:
-        """Run one frequency until steady (or the cap); returns the result and the final state."""
+    def steady_point(self, state: np.ndarray, omega: float, stop=None) -> tuple[PointResult | None, np.ndarray]:
+        """Run one frequency until steady (or the cap); returns the result and the final state.
+
+        With ``stop`` (a ``threading.Event``) set, the point ends after the chunk being run,
+        unconverged (None if not one period was run)."""
         n = self.settings.steps_for(omega)
         box = [state]
 
@@ -131,17 +134,25 @@ class Stepper:
             box[0] = states[-1]
             return states[:, self.iq].T[None]
 
-        (result,) = march_to_steady(advance, [omega], n, self.settings.steady)
+        (result,) = march_to_steady(advance, [omega], n, self.settings.steady, stop=stop)
         return result, box[0]
 
 
-def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | None = None) -> list[PointResult]:
-    """Stepped-sine sweep over ``omega`` in the given order, each point from the previous state."""
+def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | None = None,
+                    stop=None, out: list | None = None) -> list[PointResult]:
+    """Stepped-sine sweep over ``omega`` in the given order, each point from the previous state.
+
+    ``stop`` (a ``threading.Event``) ends the sweep after the chunk being run; the points are
+    appended to ``out`` (a new list by default) as they finish, so that they survive an error.
+    """
     state = stepper.rest_state()
-    out = []
+    out = [] if out is None else out
     for w in omega:
-        result, state = stepper.steady_point(state, float(w))
-        out.append(result)
+        if stop is not None and stop.is_set():
+            break
+        result, state = stepper.steady_point(state, float(w), stop=stop)
+        if result is not None:
+            out.append(result)
         if progress is not None:
             progress.advance()
     return out
@@ -165,30 +176,50 @@ def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: Muj
     -------
     list of Curve
         One per direction, rows in sweep order; ``B1``/``B2`` are half peak-to-peak.
+
+    Raises
+    ------
+    Interrupted
+        On Ctrl-C, after every worker has stopped; ``partial`` is the list of curves of the points
+        that finished (the one cut short flagged unconverged).
     """
     settings = settings or MujocoSettings()
     screen = build(params)
     grid = np.sort(np.asarray(omega, dtype=float))
     bar = Progress(total=len(grid) * len(directions), label="mujoco sweep", enabled=progress)
-    results: dict[str, list[PointResult]] = {}
+    results: dict[str, list[PointResult]] = {d: [] for d in directions}
     errors: list[BaseException] = []
+    stop = threading.Event()
 
     def work(direction):
         try:
             order = grid if direction == "up" else grid[::-1]
-            results[direction] = sweep_direction(Stepper(screen, settings), order, bar)
+            sweep_direction(Stepper(screen, settings), order, bar, stop=stop, out=results[direction])
         except BaseException as exc:  # re-raised in the calling thread
             errors.append(exc)
+            stop.set()  # the other direction stops too
 
     threads = [threading.Thread(target=work, args=(d,), daemon=True) for d in directions]
     for t in threads:
         t.start()
-    for t in threads:
-        t.join()
+    interrupted = False
+    # The workers must end before this thread does: Python exiting while a thread is inside
+    # mujoco.rollout crashes the process. So Ctrl-C only sets ``stop``, and the workers, which
+    # check it after every chunk of a few periods (milliseconds), return what they finished.
+    while any(t.is_alive() for t in threads):
+        try:
+            for t in threads:
+                t.join(0.05)
+        except KeyboardInterrupt:
+            interrupted = True
+            stop.set()
     bar.close()
     if errors:
         raise errors[0]
-    return [points_to_curve(results[d], d, method="mujoco") for d in directions]
+    curves = [points_to_curve(results[d], d, method="mujoco") for d in directions if results[d]]
+    if interrupted:
+        raise Interrupted(curves)
+    return curves
 
 
 engine_sweep = mujoco_sweep

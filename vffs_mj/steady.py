@@ -231,7 +231,8 @@ def measure(x: np.ndarray, n: int, omega: float, periods: int, converged: bool, 
                        periods=periods, steps=periods * n, trace=tail, dt=2 * np.pi / omega / n)
 
 
-def march_to_steady(advance, omega, n: int, settings: SteadyState, offset: float = 1.0) -> list[PointResult]:
+def march_to_steady(advance, omega, n: int, settings: SteadyState, offset: float = 1.0,
+                    stop=None) -> list[PointResult]:
     """Integrate every lane in chunks of whole periods until it is steady or reaches the cap.
 
     Parameters
@@ -247,6 +248,9 @@ def march_to_steady(advance, omega, n: int, settings: SteadyState, offset: float
     settings : SteadyState
     offset : float
         Position of the samples within their step, see :func:`first_harmonic`.
+    stop : threading.Event, optional
+        Checked before every chunk: once set, the lanes still running are measured from what
+        they have and returned unconverged (a lane without a single period: None).
 
     Returns
     -------
@@ -264,6 +268,11 @@ def march_to_steady(advance, omega, n: int, settings: SteadyState, offset: float
     active = np.arange(lanes)
     periods = 0
     while len(active):
+        if stop is not None and stop.is_set():
+            for k in active:
+                if tails[k].shape[1] >= n:
+                    results[k] = measure(tails[k], n, omega[k], periods, False, st, offset=offset)
+            break
         chunk = min(st.chunk_periods, st.max_periods - periods)
         x = advance(active, chunk)
         periods += chunk

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ParamError
+from ..errors import Interrupted, ParamError
 from ..frequency_sweep import check_time_marching_frequency, comparison_of, sweep
 from ..params import to_toml
 from .options import add_params_options, params_from, parse_omega, positive, prepare_dir, prepare_file, save_png
@@ -58,7 +58,10 @@ def _cmd_sweep(args) -> int:
     if args.rrd:
         prepare_file(args.rrd, "--rrd")
     out = prepare_dir(args.out)
-    result = sweep(params, omega, method=args.method, direction=args.direction, progress=not args.quiet)
+    try:
+        result = sweep(params, omega, method=args.method, direction=args.direction, progress=not args.quiet)
+    except Interrupted as exc:
+        return _write_interrupted(exc.partial, out, len(omega), rrd=args.rrd)
     comparison = comparison_of(result)
     written = write_sweep_outputs(result, out, rrd=args.rrd, comparison=comparison)
     if not args.quiet:
@@ -68,6 +71,20 @@ def _cmd_sweep(args) -> int:
         for path in written:
             print(f"wrote {path}")
     return 0
+
+
+def _write_interrupted(partial, out: Path, n_grid: int, rrd=None) -> int:
+    """Ctrl-C during a sweep: write the finished points in the usual files, say so in one line, 130."""
+    if partial is None:
+        print("vffs: interrupted: nothing had finished, nothing written", file=sys.stderr)
+        return 130
+    write_sweep_outputs(partial, out, comparison=comparison_of(partial))
+    kept = ", ".join(f"{c.label} {len(c.omega)}" + ("" if c.method == "analytic" else f"/{n_grid}")
+                     for c in partial.curves)
+    no_rrd = "; no recording" if rrd else ""
+    print(f"vffs: interrupted: kept the finished points in {out / 'sweep.csv'} ({kept}; the point cut "
+          f"short is flagged converged=false{no_rrd})", file=sys.stderr)
+    return 130
 
 
 def _cmd_config(args) -> int:
