@@ -19,7 +19,12 @@ def test_ctrl_c_during_a_mujoco_sweep_stops_the_workers_and_keeps_the_finished_p
     proc = subprocess.Popen([sys.executable, "-m", "vffs_mj.cli", "sweep", "--method", "mujoco",
                              "--omega", "1:150:2000", "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(5.0)
+    # The output folder is created (and probed) just before the computation starts.
+    for _ in range(600):
+        if out.is_dir() or proc.poll() is not None:
+            break
+        time.sleep(0.1)
+    time.sleep(3.0)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err  # not 139 (segfault) nor 1
@@ -30,3 +35,38 @@ def test_ctrl_c_during_a_mujoco_sweep_stops_the_workers_and_keeps_the_finished_p
     assert all(np.isfinite(float(r["B2_mm"])) for r in rows)
     assert sum(r["converged"] == "false" for r in rows) <= 2  # at most the point cut short a direction
     assert not list(out.glob(".*.part"))
+
+
+def test_stiff_panels_the_step_resolves_the_fastest_mode(paper):
+    # k3 = 1e9 N/m: the stretched screen's fastest mode is at 2029 rad/s (M^-1 K of eq. 9 with
+    # k2x + k3). With the step from the excitation period alone (48 steps), MuJoCo gave B2 =
+    # 10-27 mm at 100-145 rad/s where Newmark-beta gives 6.2-6.4 mm. Reference: Newmark-beta at
+    # 2048 steps a period (3e-5 from 8192 steps); RK4 at 16 steps a mode period was measured
+    # within 1.1e-4 of it: tolerance 1e-3.
+    from vffs_mj.model import highest_natural_frequency
+    from vffs_mj.mujoco_engine import MujocoSettings, Stepper
+    from vffs_mj.model import build
+    from vffs_mj.newmark import NewmarkSettings, newmark_steady
+
+    params = paper.replace(**{"panels.k3": 1e9})
+    assert highest_natural_frequency(params) == pytest.approx(2028.6, rel=1e-3)
+    omega = np.array([100.0, 145.0])
+    ref, _ = newmark_steady(params, omega, settings=NewmarkSettings(steps_per_period=2048))
+    screen = build(params)
+    for settings, ok in ((MujocoSettings(), True), (MujocoSettings(steps_per_mode_period=3), False)):
+        stepper = Stepper(screen, settings)
+        errs = []
+        for w, r in zip(omega, ref):
+            got, _ = stepper.steady_point(stepper.rest_state(), float(w))
+            errs.append(np.max(np.abs(got.amplitude / r.amplitude - 1)))
+        assert (max(errs) < 1e-3) == ok, errs
+    assert 6.1e-3 < ref[0].amplitude[1] < 6.5e-3
+
+
+def test_quiet_keeps_the_not_converged_warnings(tmp_path):
+    r = run_cli("sweep", "--omega", "2990:3000:2", "--method", "mujoco", "--direction", "up", "--quiet",
+                "--out", str(tmp_path))
+    assert r.returncode == 0 and r.stdout == ""
+    lines = r.stderr.strip().splitlines()
+    assert lines and all(line.startswith("vffs: warning: ") for line in lines)
+    assert "not converged" in lines[0] and "2990" in lines[0]

@@ -71,6 +71,6 @@ def test_strong_nonlinearity_up_and_down_sweeps_part_inside_the_multivalued_regi
 
 
 def test_divergence_is_reported(paper):
-    settings = EngineSettings(steps_per_period=8, dt_max=1.0)
+    settings = EngineSettings(steps_per_period=8, dt_max=1.0, steps_per_mode_period=1)  # far too coarse
     with pytest.raises(SimulationError, match="rad/s"):
         engine_sweep(paper, [10.0], ("up",), settings=settings)

@@ -27,12 +27,19 @@ def test_slow_decay_is_not_converged_while_fast_decay_is():
     assert is_converged(np.vstack([fast[:12]] * 2), st)
 
 
-def test_no_decay_is_never_converged_but_round_off_is():
+def test_a_drift_that_does_not_decay_is_never_converged_but_a_small_fluctuation_is():
     st = SteadyState(tol=1e-4)
-    flat_noise = 1 + 5e-6 * np.cos(np.arange(20) * 2.0)  # changes ~1e-5 that do not decay
-    assert not is_converged(np.vstack([flat_noise] * 2), st)
-    settled = 1 + 1e-14 * np.cos(np.arange(20) * 2.0)  # round-off of a settled point
+    k = np.arange(20)
+    drift = 1 + 1e-3 * 0.995 ** k  # changes 5e-6 a period, all of one sign, still 1e-3 to go
+    assert not is_converged(np.vstack([drift] * 2), st)
+    settled = 1 + 1e-14 * np.cos(k * 2.0)  # round-off of a settled point
     assert is_converged(np.vstack([settled] * 2), st)
+    # The panels' kinks make some points fluctuate from period to period without decaying: a
+    # fluctuation of both signs counts at its size (changes plus the ones inside the measurement).
+    small = 1 + 5e-6 * np.cos(k * 2.0)
+    assert is_converged(np.vstack([small] * 2), st)
+    large = 1 + 5e-5 * np.cos(k * 2.0)
+    assert not is_converged(np.vstack([large] * 2), st)
 
 
 STRONG = {"panels.slack": 0.03, "panels.k3": 5e6}  # Fig. 9, strong case

@@ -16,6 +16,7 @@ __all__ = [
     "AnalyticCurve",
     "amplitude_curve",
     "solve_at_frequency",
+    "first_pull_frequency",
 ]
 
 
@@ -360,3 +361,18 @@ def solve_at_frequency(omega, params: Params, n_grid: int = 3000) -> FrequencySo
     W = np.broadcast_to(omega[:, None], out.shape).copy()
     r = linear_response(W, params, equivalent_stiffness(out, k3, e))
     return FrequencySolutions(omega=W, B1=r.B1, B2=out, beta1=r.beta1, beta2=r.beta2)
+
+
+def first_pull_frequency(params: Params) -> float:
+    """Lowest frequency at which the panels can pull in a steady state [rad/s] (inf: never).
+
+    Below the first frequency where the slack screen's linear amplitude (eq. 13) exceeds e, the
+    steady state is that linear one (the panels stiffen the screen, bending its peaks to the
+    right, never to the left). The time integrations need to resolve the stretched screen's
+    fastest mode only above it (Newmark-beta) or near it (RK4, whose stability needs it).
+    """
+    if not params.panels.count or params.panels.k3 <= 0:
+        return float("inf")
+    scan = np.geomspace(1e-2, 1e5, 20001)
+    above = scan[linear_response(scan, params).B2 > params.panels.slack]
+    return float(above[0]) * (1 - 1e-3) if len(above) else math.inf

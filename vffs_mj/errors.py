@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-__all__ = ["VffsError", "ParamError", "SimulationError", "Interrupted"]
+import warnings
+
+__all__ = ["VffsError", "ParamError", "SimulationError", "Interrupted", "VffsWarning", "warn"]
 
 
 class VffsError(Exception):
@@ -36,3 +38,14 @@ class Interrupted(KeyboardInterrupt):
     def __init__(self, partial=None):
         super().__init__("interrupted")
         self.partial = partial
+
+
+class VffsWarning(UserWarning):
+    """A result that is computed but doubtful: points not converged, a likely unit slip, an
+    option without effect. The command line prints it as ``vffs: warning: <message>`` on stderr,
+    also with ``--quiet``."""
+
+
+def warn(message: str) -> None:
+    """Issue a :class:`VffsWarning` (one line: what, the value, what it likely means)."""
+    warnings.warn(message, VffsWarning, stacklevel=2)

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 
 from .analytic import amplitude_curve
-from .errors import Interrupted, ParamError
+from .errors import Interrupted, ParamError, warn
 from .params import Params
 from .results import Curve, SweepResult
 
-__all__ = ["METHODS", "DEFAULT_OMEGA", "MIN_TIME_MARCHING_OMEGA", "check_time_marching_frequency", "sweep",
+__all__ = ["METHODS", "DEFAULT_OMEGA", "warn_unconverged", "MIN_TIME_MARCHING_OMEGA", "check_time_marching_frequency", "sweep",
            "analytic_curve", "comparison_of"]
 
 METHODS = ("analytic", "mujoco", "newmark")
@@ -104,7 +104,18 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
         if isinstance(exc, Interrupted) and exc.partial:
             curves.extend(exc.partial)
         raise Interrupted(SweepResult(params=params, curves=tuple(curves)) if curves else None) from None
+    warn_unconverged(curves)
     return SweepResult(params=params, curves=tuple(curves))
+
+
+def warn_unconverged(curves) -> None:
+    """A :class:`~vffs_mj.errors.VffsWarning` for every time-marching curve with points that hit the cap."""
+    for c in curves:
+        if c.converged is not None and not np.all(c.converged):
+            bad = c.omega[~c.converged]
+            warn(f"{c.label}: {len(bad)} of {len(c.omega)} point(s) not converged at the cap of "
+                 f"{int(np.max(c.periods))} periods, e.g. w = {bad[0]:.2f} rad/s: their amplitudes are "
+                 "not steady (converged=false in sweep.csv, red in the plot)")
 
 
 def comparison_of(result: SweepResult):

@@ -22,6 +22,7 @@ __all__ = [
     "panel_force",
     "exciter_force",
     "exciter_control",
+    "highest_natural_frequency",
 ]
 
 MJCF_DIR = Path(str(resources.files("vffs_mj") / "mjcf"))
@@ -47,6 +48,23 @@ def panel_force(x2, k3: float, e: float):
     """
     x2 = np.asarray(x2, dtype=float)
     return k3 * (np.maximum(x2 - e, 0.0) + np.minimum(x2 + e, 0.0))
+
+
+def highest_natural_frequency(params: Params, stretched: bool = True) -> float:
+    """The highest natural frequency of the screen in its stiffest regime [rad/s].
+
+    With the panels of one side stretched, eq. (9) is linear with the mass matrix
+    [[m1 + m2 + m3, -(m2 + m3/2)], [-(m2 + m3/2), m2 + m3/2]] and the stiffness
+    diag(k1x, k2x + k3); this is the square root of the larger eigenvalue of M^-1 K. It bounds the
+    time step of the integrators: 115 rad/s on the paper's screen, 2029 rad/s with k3 = 1e9 N/m.
+    With ``stretched=False``, the slack regime's (k3 left out): 106 rad/s.
+    """
+    s, p = params.screen, params.panels
+    k3 = p.k3 if p.count and stretched else 0.0
+    m = s.floating_mass
+    mass = np.array([[s.total_mass, -m], [-m, m]])
+    stiff = np.diag([s.k1x, s.k2x + k3])
+    return float(np.sqrt(np.max(np.linalg.eigvals(np.linalg.solve(mass, stiff)).real)))
 
 
 def exciter_force(params: Params, omega, t):

@@ -11,8 +11,9 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from .errors import Interrupted, SimulationError
-from .model import ScreenModel, build, exciter_control, exciter_force
+from .errors import Interrupted, SimulationError, warn
+from .analytic import first_pull_frequency
+from .model import ScreenModel, build, exciter_control, exciter_force, highest_natural_frequency
 from .params import Params
 from .progress import Progress
 from .results import Curve, TimeSeries
@@ -22,6 +23,8 @@ __all__ = [
     "MujocoSettings",
     "EngineSettings",
     "Stepper",
+    "steps_per_period",
+    "fastest_modes",
     "mujoco_sweep",
     "engine_sweep",
     "sweep_direction",
@@ -48,8 +51,11 @@ class MujocoSettings:
         Fewest steps per excitation period; the time step is T / N with N an integer, so that a
         period is a whole number of steps.
     dt_max : float
-        Largest time step [s]; at low frequencies N grows to keep dt <= dt_max (the natural
-        frequencies, up to ~130 rad/s here, must stay resolved).
+        Largest time step [s]; at low frequencies N grows to keep dt <= dt_max.
+    steps_per_mode_period : int
+        Fewest steps per period of the screen's fastest mode
+        (:func:`~vffs_mj.model.highest_natural_frequency`, the panels stretched): the time step
+        follows the model too, not only the excitation.
     steady : SteadyState
         Convergence test and measurement.
 
@@ -59,21 +65,52 @@ class MujocoSettings:
     48 steps a period is within 1e-3 of the reference everywhere it was tested, including a
     stepped sweep through the second resonance, where the panels' kink falling anywhere inside a
     step makes the error vary from one frequency to the next (32 steps: 2.3e-3 there).
+
+    A stiff screen has a mode far above the excitation (k3 = 1e9 N/m: 2029 rad/s), which the
+    kinks of the panel force excite every period; 48 steps of the excitation period do not resolve
+    it (B2 10-27 mm instead of 6.2-6.4 mm at 100-145 rad/s). Measured against Newmark-beta at
+    8192 steps a period (k3 = 1e9 N/m, 100, 120, 145 rad/s), RK4's largest error is 3.3e-2 at 4
+    steps a period of that mode, 2.9e-3 at 6, 1.3e-3 at 8, 1.1e-3 at 12, 1.1e-4 at 16 and at most
+    3.4e-4 at 24 and 32: hence 16. On the paper's screen (115 rad/s) the bound is dt <= 3.4 ms,
+    close to ``dt_max``: it changes only the points below 38 rad/s.
     """
 
     integrator: str = "rk4"
     steps_per_period: int = 48
     dt_max: float = 4e-3
     steady: SteadyState = SteadyState()
+    steps_per_mode_period: int = 16
 
-    def steps_for(self, omega: float) -> int:
-        """Steps per excitation period at ``omega`` [rad/s]."""
+    def steps_for(self, omega: float, omega_max: float = 0.0) -> int:
+        """Steps per excitation period at ``omega`` [rad/s] for a model whose fastest mode is
+        ``omega_max`` [rad/s] (:func:`~vffs_mj.model.highest_natural_frequency`)."""
         period = 2 * math.pi / omega
-        return max(self.steps_per_period, math.ceil(period / self.dt_max - 1e-9))
+        dt = min(self.dt_max, 2 * math.pi / (self.steps_per_mode_period * omega_max)) if omega_max > 0 else self.dt_max
+        return max(self.steps_per_period, math.ceil(period / dt - 1e-9))
 
 
 EngineSettings = MujocoSettings
 """Former name of :class:`MujocoSettings`."""
+
+
+def fastest_modes(params: Params) -> tuple[float, float, float]:
+    """(stretched, slack, from): the fastest mode with the panels stretched and slack [rad/s], and
+    the frequency from which the stretched one bounds the step [rad/s].
+
+    RK4 must resolve the stretched screen's fastest mode wherever the panels may pull (its
+    stability needs it, not only its accuracy); below half the first frequency at which they can
+    pull (:func:`~vffs_mj.analytic.first_pull_frequency`) the screen is slack and its own fastest
+    mode suffices.
+    """
+    return (highest_natural_frequency(params), highest_natural_frequency(params, stretched=False),
+            0.5 * first_pull_frequency(params))
+
+
+def steps_per_period(params: Params, omega: float, settings: MujocoSettings | None = None, modes=None) -> int:
+    """Steps per excitation period of the MuJoCo method at ``omega`` [rad/s] for the screen ``params``."""
+    settings = settings or MujocoSettings()
+    stretched, slack, start = modes or fastest_modes(params)
+    return settings.steps_for(omega, stretched if omega >= start else slack)
 
 
 class Stepper:
@@ -97,6 +134,11 @@ class Stepper:
         # Offsets in the full-physics state: time, then qpos, then qvel.
         self.iq = 1 + np.array([screen.qpos_x1, screen.qpos_x2])
         self.iv = 1 + self.model.nq + np.array([screen.qpos_x1, screen.qpos_x2])
+        self._modes = fastest_modes(screen.params)
+
+    def steps_for(self, omega: float) -> int:
+        """Steps per excitation period at ``omega`` for this model (see :func:`steps_per_period`)."""
+        return steps_per_period(self.screen.params, omega, self.settings, modes=self._modes)
 
     def rest_state(self) -> np.ndarray:
         return np.zeros(self.nstate)
@@ -126,7 +168,7 @@ class Stepper:
 
         With ``stop`` (a ``threading.Event``) set, the point ends after the chunk being run,
         unconverged (None if not one period was run)."""
-        n = self.settings.steps_for(omega)
+        n = self.steps_for(omega)
         box = [state]
 
         def advance(active, periods):
@@ -251,8 +293,13 @@ def simulate(params: Params, omega: float, duration: float, from_rest: bool = Tr
     stepper = Stepper(screen, settings)
     state = stepper.rest_state()
     if not from_rest:
-        _, state = stepper.steady_point(state, omega)
-    n = settings.steps_for(omega)
+        start, state = stepper.steady_point(state, omega)
+        if not start.converged:
+            warn(f"omega = {omega:g} rad/s: the stepped point from rest did not reach its steady state in "
+                 f"{start.periods} periods (the free vibration of the screen's modes, at "
+                 f"{highest_natural_frequency(params, False):.0f} rad/s and below, outlasts them); the run "
+                 "starts from where it got, so x1 and x2 still carry that transient")
+    n = stepper.steps_for(omega)
     periods = max(1, math.ceil(duration * omega / (2 * math.pi)))
     states = stepper.run(state, omega, n, periods)
     dt = 2 * math.pi / omega / n

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .analytic import solve_at_frequency
+from .analytic import first_pull_frequency, solve_at_frequency
 from .errors import SimulationError
-from .model import panel_force
+from .model import highest_natural_frequency, panel_force
 from .params import Params
 from .progress import Progress
 from .results import Curve
@@ -43,17 +43,27 @@ class NewmarkSettings:
     The average-acceleration rule is the trapezoidal rule: unconditionally stable, no numerical
     damping, and for a linear system its steady state at w is the exact one at the warped
     frequency (2/dt) tan(w dt/2), a relative shift of (w dt)^2/12 = 5e-5 at 256 steps a period,
-    whatever the natural frequencies. So the step follows the excitation period, and ``dt_max``
-    only keeps slow points from taking huge steps through their transients.
+    whatever the natural frequencies. But a stiff screen's fastest mode (k3 = 1e9 N/m: 2029
+    rad/s), which the panels' kinks excite every period, is then off by its own period error
+    (w_max dt)^2/12: measured at k3 = 1e9 N/m against 8192 steps a period, 256 steps give
+    6.0e-3 at 120 rad/s, 1024 steps 1.1e-4. So the step also keeps ``steps_per_mode_period``
+    steps in a period of the fastest mode (32, rounded up to a power of two: 1024 steps at
+    120 rad/s), at the frequencies where the panels can pull (elsewhere the steady state is
+    linear). ``dt_max`` only keeps slow points from taking huge steps through their transients.
     """
 
     steps_per_period: int = 256
     dt_max: float = 0.02
     steady: SteadyState = SteadyState()
+    steps_per_mode_period: int = 32
 
-    def steps_for(self, omega: float) -> int:
-        """Steps per excitation period at ``omega`` [rad/s] (a power of two)."""
-        need = max(self.steps_per_period, math.ceil(2 * math.pi / omega / self.dt_max - 1e-9))
+    def steps_for(self, omega: float, omega_max: float = 0.0) -> int:
+        """Steps per excitation period at ``omega`` [rad/s] (a power of two), for a model whose
+        fastest mode is ``omega_max`` [rad/s] (:func:`~vffs_mj.model.highest_natural_frequency`)."""
+        dt = self.dt_max
+        if omega_max > 0:
+            dt = min(dt, 2 * math.pi / (self.steps_per_mode_period * omega_max))
+        need = max(self.steps_per_period, math.ceil(2 * math.pi / omega / dt - 1e-9))
         return 1 << (need - 1).bit_length()
 
 
@@ -155,7 +165,9 @@ def newmark_steady(params: Params, omega, state0=None, settings: NewmarkSettings
     L = len(omega)
     final = np.zeros((L, 4)) if state0 is None else np.array(state0, dtype=float).reshape(L, 4)
     results: list[PointResult | None] = [None] * L
-    counts = np.array([settings.steps_for(w) for w in omega])
+    fastest = highest_natural_frequency(params)
+    pulls = omega >= first_pull_frequency(params)
+    counts = np.array([settings.steps_for(w, fastest if pull else 0.0) for w, pull in zip(omega, pulls)])
     for n in np.unique(counts):
         lanes = np.nonzero(counts == n)[0]
 

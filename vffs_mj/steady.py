@@ -57,7 +57,8 @@ class SteadyState:
         Estimated per-period decay ratio of the transient at or above which a point counts as not
         decaying, whatever its last change [-] (see :func:`remaining_change`).
     noise : float
-        Relative change below which the amplitudes count as settled to round-off [-].
+        Fraction of ``tol``: changes below ``noise * tol`` that do not decay are a persistent
+        fluctuation (the panels' kinks from one period to the next), not a transient, and pass [-].
     """
 
     tol: float = 1e-4
@@ -67,7 +68,7 @@ class SteadyState:
     measure_periods: int = 3
     chunk_periods: int = 3
     max_ratio: float = 0.98
-    noise: float = 1e-11
+    noise: float = 0.01
 
     def __post_init__(self):
         if not (0 < self.tol < 1):
@@ -93,8 +94,9 @@ def remaining_change(amplitudes: np.ndarray, settings: SteadyState) -> np.ndarra
     w = ``window`` periods and D1 that of the w periods before (maxima, so that a beating
     transient from a complex pair of multipliers is not taken for a fast one). The measurement
     spans ``measure_periods``, so the changes within it are added. A ratio at or above
-    ``max_ratio`` counts as not decaying (inf), unless the changes are at the round-off floor
-    ``noise`` (a settled point's periods repeat to ~1e-13).
+    ``max_ratio`` counts as not decaying: a drift of one sign over the last ``window`` periods
+    is then unbounded (inf) unless it stays below ``noise * tol`` (bounded by d / noise as if q
+    were 1 - noise); changes of both signs are a persistent fluctuation, counted at its size.
 
     ``amplitudes`` has shape (..., periods) with at least 2 * window + 1 periods; returns shape (...).
     """
@@ -110,8 +112,14 @@ def remaining_change(amplitudes: np.ndarray, settings: SteadyState) -> np.ndarra
         q = np.where(d1 > 0, (d2 / np.where(d1 > 0, d1, 1.0)) ** (1.0 / w), 0.0)
         tail = d2 * q / (1.0 - np.minimum(q, st.max_ratio))
     within = change[..., change.shape[-1] - (st.measure_periods - 1):].sum(axis=-1) if st.measure_periods > 1 else 0.0
-    rest = np.where(q < st.max_ratio, tail + within, np.inf)
-    return np.where(d2 <= st.noise, d2, rest)
+    # Not decaying: a drift in one direction is a transient too slow to bound (next to a fold);
+    # changes of both signs without decay are a persistent fluctuation (the panels' kinks falling
+    # differently from one period to the next), whose size is the measurement's uncertainty.
+    signed = np.diff(last, axis=-1)[..., w:]
+    drift = np.all(signed > 0, axis=-1) | np.all(signed < 0, axis=-1)
+    rest = np.where(q < st.max_ratio, tail + within, np.where(drift, np.inf, d2 + within))
+    # A fluctuation that does not decay is bounded as a transient with q = 1 - noise would be.
+    return np.where(d2 <= st.noise * st.tol, np.minimum(rest, d2 / st.noise), rest)
 
 
 def period_extremes(x: np.ndarray, n: int) -> np.ndarray:

@@ -1,16 +1,18 @@
 """The ``vffs`` command line: a thin layer that parses, calls the library, and writes files.
 
 Every user mistake ends in one line ``vffs: error: ...`` and exit status 2; a failed simulation
-in ``vffs: simulation failed: ...`` and status 1; Ctrl-C in status 130.
+in ``vffs: simulation failed: ...`` and status 1; Ctrl-C in status 130. Doubtful results give
+``vffs: warning: ...`` lines on stderr, also with ``--quiet``.
 """
 
 from __future__ import annotations
 
 import os
 import sys
+import warnings
 
 from .. import __version__
-from ..errors import ParamError, SimulationError
+from ..errors import ParamError, SimulationError, VffsWarning
 from . import panel, screen
 from .options import Parser
 
@@ -41,7 +43,11 @@ def main(argv=None) -> int:
         parser.print_help()
         return 2
     try:
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():
+            # Warnings are never silenced (--quiet silences progress and tables only).
+            warnings.simplefilter("always", VffsWarning)
+            warnings.showwarning = _show_warning
+            return int(args.func(args) or 0)
     except ParamError as exc:
         print(f"vffs: error: {exc}", file=sys.stderr)
         return 2
@@ -55,6 +61,14 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("vffs: interrupted", file=sys.stderr)
         return 130
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """``vffs: warning: ...`` on stderr for the package's warnings; others as Python prints them."""
+    if issubclass(category, VffsWarning):
+        print(f"vffs: warning: {message}", file=sys.stderr)
+    else:
+        sys.stderr.write(warnings.formatwarning(message, category, filename, lineno, line))
 
 
 def main_entry() -> None:

@@ -39,12 +39,8 @@ def write_sweep_outputs(result, out: Path, rrd=None, comparison=None) -> list[Pa
 
 
 def summary_lines(result, comparison=None) -> list[str]:
-    """Extra lines for the terminal: unconverged points, and the comparison's largest differences."""
-    lines = []
-    for c in result.curves:
-        if c.converged is not None and not np.all(c.converged):
-            bad = c.omega[~c.converged]
-            lines.append(f"{c.label}: {len(bad)} point(s) not converged at the cap, e.g. w = {bad[0]:.2f} rad/s")
+    """Extra lines for the terminal: the comparison's largest differences."""
+    lines = []  # points not converged are warnings (stderr, also with --quiet), see sweep()
     if comparison is not None:
         lines.extend(comparison.summary_lines())
     return lines
@@ -120,7 +116,7 @@ def _cmd_study(args) -> int:
 
 
 def _cmd_simulate(args) -> int:
-    from ..mujoco_engine import MujocoSettings, simulate
+    from ..mujoco_engine import simulate, steps_per_period
 
     params = params_from(args)
     omega = positive("--omega", "rad/s")(args.omega)
@@ -129,7 +125,7 @@ def _cmd_simulate(args) -> int:
     if duration < 2 * math.pi / omega:
         raise ParamError(f"--duration {args.duration}: shorter than one period at w = {omega:g} rad/s "
                          f"({2 * math.pi / omega:.4g} s)")
-    steps = math.ceil(duration * omega / (2 * math.pi)) * MujocoSettings().steps_for(omega)
+    steps = math.ceil(duration * omega / (2 * math.pi)) * steps_per_period(params, omega)
     if steps > MAX_SIMULATE_STEPS:
         raise ParamError(f"--duration {args.duration}: {steps:,} steps at w = {omega:g} rad/s, more than "
                          f"{MAX_SIMULATE_STEPS:,}; shorten it")
