@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-__all__ = ["VffsError", "ParamError", "SimulationError"]
+import warnings
+
+__all__ = ["VffsError", "ParamError", "SimulationError", "Interrupted", "VffsWarning", "warn"]
 
 
 class VffsError(Exception):
@@ -22,3 +24,28 @@ class SimulationError(VffsError, RuntimeError):
 
     The command line prints it as ``vffs: simulation failed: <message>`` and exits with status 1.
     """
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C during a computation that stopped its workers cleanly and kept what had finished.
+
+    A KeyboardInterrupt, so that code which does not know it still stops. ``partial`` holds the
+    result computed so far (e.g. a :class:`~vffs_mj.results.SweepResult` with the finished points,
+    the point cut short flagged ``converged=False``), or None when nothing had finished.
+    The command line writes it and exits with status 130.
+    """
+
+    def __init__(self, partial=None):
+        super().__init__("interrupted")
+        self.partial = partial
+
+
+class VffsWarning(UserWarning):
+    """A result that is computed but doubtful: points not converged, a likely unit slip, an
+    option without effect. The command line prints it as ``vffs: warning: <message>`` on stderr,
+    also with ``--quiet``."""
+
+
+def warn(message: str) -> None:
+    """Issue a :class:`VffsWarning` (one line: what, the value, what it likely means)."""
+    warnings.warn(message, VffsWarning, stacklevel=2)

@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 
 from .analytic import amplitude_curve
-from .errors import ParamError
+from .errors import Interrupted, ParamError, warn
 from .params import Params
 from .results import Curve, SweepResult
 
-__all__ = ["METHODS", "DEFAULT_OMEGA", "MIN_TIME_MARCHING_OMEGA", "check_time_marching_frequency", "sweep",
-           "analytic_curve", "periodic_curves", "comparison_of"]
+__all__ = ["METHODS", "DEFAULT_OMEGA", "warn_unconverged", "MIN_TIME_MARCHING_OMEGA", "check_time_marching_frequency",
+           "sweep", "analytic_curve", "periodic_curves", "comparison_of"]
 
 METHODS = ("analytic", "periodic", "mujoco", "newmark")
 """The methods of :func:`sweep` (``all`` runs every one)."""
@@ -121,6 +121,11 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
     -------
     SweepResult
         ``.plot()``, ``.to_csv(path)``, ``.to_pandas()``, ``.curve(method, direction)``.
+
+    Raises
+    ------
+    Interrupted
+        On Ctrl-C; ``partial`` is a SweepResult of what finished (or None).
     """
     if omega is None:
         lo, hi, n = DEFAULT_OMEGA
@@ -139,21 +144,39 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
         check_time_marching_frequency(float(np.min(omega)))
     curves: list[Curve] = []
     bifurcations: tuple = ()
-    for m in methods:
-        if m == "analytic":
-            curves.append(analytic_curve(params, omega))
-        elif m == "periodic":
-            curve, grid, bifurcations = periodic_curves(params, omega)
-            curves.extend((curve, grid))
-        elif m == "mujoco":
-            from .mujoco_engine import mujoco_sweep
+    try:
+        for m in methods:
+            if m == "analytic":
+                curves.append(analytic_curve(params, omega))
+            elif m == "periodic":
+                curve, grid, bifurcations = periodic_curves(params, omega)
+                curves.extend((curve, grid))
+            elif m == "mujoco":
+                from .mujoco_engine import mujoco_sweep
 
-            curves.extend(mujoco_sweep(params, omega, directions, progress=progress))
-        elif m == "newmark":
-            from .newmark import newmark_sweep
+                curves.extend(mujoco_sweep(params, omega, directions, progress=progress))
+            elif m == "newmark":
+                from .newmark import newmark_sweep
 
-            curves.extend(newmark_sweep(params, omega, directions, progress=progress))
+                curves.extend(newmark_sweep(params, omega, directions, progress=progress))
+    except KeyboardInterrupt as exc:
+        # Ctrl-C: what finished (whole methods, and a MuJoCo sweep's finished points).
+        if isinstance(exc, Interrupted) and exc.partial:
+            curves.extend(exc.partial)
+        raise Interrupted(SweepResult(params=params, curves=tuple(curves), bifurcations=bifurcations)
+                          if curves else None) from None
+    warn_unconverged(curves)
     return SweepResult(params=params, curves=tuple(curves), bifurcations=bifurcations)
+
+
+def warn_unconverged(curves) -> None:
+    """A :class:`~vffs_mj.errors.VffsWarning` for every time-marching curve with points that hit the cap."""
+    for c in curves:
+        if c.converged is not None and not np.all(c.converged):
+            bad = c.omega[~c.converged]
+            warn(f"{c.label}: {len(bad)} of {len(c.omega)} point(s) not converged at the cap of "
+                 f"{int(np.max(c.periods))} periods, e.g. w = {bad[0]:.2f} rad/s: their amplitudes are "
+                 "not steady (converged=false in sweep.csv, red in the plot)")
 
 
 def comparison_of(result: SweepResult):

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ParamError
+from ..errors import Interrupted, ParamError
 from ..frequency_sweep import check_time_marching_frequency, comparison_of, sweep
 from ..params import to_toml
 from .options import (add_params_options, params_from, parse_frequency, parse_omega, parse_vary, positive, prepare_dir,
@@ -44,12 +44,8 @@ def write_sweep_outputs(result, out: Path, rrd=None, comparison=None) -> list[Pa
 
 
 def summary_lines(result, comparison=None) -> list[str]:
-    """Extra lines for the terminal: unconverged points, and the comparison's largest differences."""
-    lines = []
-    for c in result.curves:
-        if c.converged is not None and not np.all(c.converged):
-            bad = c.omega[~c.converged]
-            lines.append(f"{c.label}: {len(bad)} point(s) not converged at the cap, e.g. w = {bad[0]:.2f} rad/s")
+    """Extra lines for the terminal: the comparison's largest differences."""
+    lines = []  # points not converged are warnings (stderr, also with --quiet), see sweep()
     if comparison is not None:
         lines.extend(comparison.summary_lines())
     return lines
@@ -63,7 +59,10 @@ def _cmd_sweep(args) -> int:
     if args.rrd:
         prepare_file(args.rrd, "--rrd")
     out = prepare_dir(args.out)
-    result = sweep(params, omega, method=args.method, direction=args.direction, progress=not args.quiet)
+    try:
+        result = sweep(params, omega, method=args.method, direction=args.direction, progress=not args.quiet)
+    except Interrupted as exc:
+        return _write_interrupted(exc.partial, out, len(omega), rrd=args.rrd)
     comparison = comparison_of(result)
     written = write_sweep_outputs(result, out, rrd=args.rrd, comparison=comparison)
     if not args.quiet:
@@ -73,6 +72,20 @@ def _cmd_sweep(args) -> int:
         for path in written:
             print(f"wrote {path}")
     return 0
+
+
+def _write_interrupted(partial, out: Path, n_grid: int, rrd=None) -> int:
+    """Ctrl-C during a sweep: write the finished points in the usual files, say so in one line, 130."""
+    if partial is None:
+        print("vffs: interrupted: nothing had finished, nothing written", file=sys.stderr)
+        return 130
+    write_sweep_outputs(partial, out, comparison=comparison_of(partial))
+    kept = ", ".join(f"{c.label} {len(c.omega)}" + ("" if c.method == "analytic" else f"/{n_grid}")
+                     for c in partial.curves)
+    no_rrd = "; no recording" if rrd else ""
+    print(f"vffs: interrupted: kept the finished points in {out / 'sweep.csv'} ({kept}; the point cut "
+          f"short is flagged converged=false{no_rrd})", file=sys.stderr)
+    return 130
 
 
 def _cmd_config(args) -> int:
@@ -108,7 +121,7 @@ def _cmd_study(args) -> int:
 
 
 def _cmd_simulate(args) -> int:
-    from ..mujoco_engine import MujocoSettings, simulate
+    from ..mujoco_engine import simulate, steps_per_period
 
     params = params_from(args)
     omega = positive("--omega", "rad/s")(args.omega)
@@ -117,7 +130,7 @@ def _cmd_simulate(args) -> int:
     if duration < 2 * math.pi / omega:
         raise ParamError(f"--duration {args.duration}: shorter than one period at w = {omega:g} rad/s "
                          f"({2 * math.pi / omega:.4g} s)")
-    steps = math.ceil(duration * omega / (2 * math.pi)) * MujocoSettings().steps_for(omega)
+    steps = math.ceil(duration * omega / (2 * math.pi)) * steps_per_period(params, omega)
     if steps > MAX_SIMULATE_STEPS:
         raise ParamError(f"--duration {args.duration}: {steps:,} steps at w = {omega:g} rad/s, more than "
                          f"{MAX_SIMULATE_STEPS:,}; shorten it")
