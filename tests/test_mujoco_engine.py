@@ -28,10 +28,9 @@ def linear_sweeps():
 
 def test_linear_case_amplitudes_match_eq13(linear_sweeps):
     # count = 0: the model is linear and eq. (13) is its exact steady state. Measured on this grid:
-    # first harmonics within 6.4e-5 (up) and 1.5e-4 (down); half peak-to-peak within 8.8e-4 (the
-    # down-sweep near 105 rad/s, where the steady-state test's last change of 1e-4 leaves the
-    # most of the transient). Tolerances: 2.5e-4 on the first harmonic and 1.5e-3 on half
-    # peak-to-peak. Dropping the exciter's held-control correction (mid-step sample and sinc
+    # first harmonics within 5.7e-5; half peak-to-peak within 9.9e-4 (the down-sweep's B1, whose
+    # sampled extremes carry the most error). Tolerances: 2.5e-4 on the first harmonic (4x) and
+    # 1.5e-3 on half peak-to-peak (1.5x). Dropping the exciter's held-control correction (mid-step sample and sinc
     # factor) moves the first harmonics to 7.6e-4.
     params, curves = linear_sweeps
     exact = linear_response(GRID, params)
@@ -45,7 +44,7 @@ def test_linear_case_amplitudes_match_eq13(linear_sweeps):
 
 
 def test_linear_case_phases_match_eq13(linear_sweeps):
-    # The phase lags alpha1, alpha2 of eq. (13). Measured: within 1.3e-4 rad; tolerance 1e-3 rad.
+    # The phase lags alpha1, alpha2 of eq. (13). Measured: within 7.9e-5 rad; tolerance 1e-3 rad.
     # A control held half a step late shifts every phase by pi / N = 0.065 rad at N = 48.
     params, curves = linear_sweeps
     exact = linear_response(GRID, params)
