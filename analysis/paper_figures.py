@@ -50,6 +50,14 @@ def accuracy_report(studies: dict, panel: dict | None) -> str:
         lines.append(f"| analytic B2 at 80.8 rad/s, e = 6 mm | {at['B2_proposed_mm']:.3f} mm | 6.44 mm, Section IV.A.3 |")
         comp = compare(classical.parts[0][1])
         rows = [r for r in comp.rows if r["method"] == "mujoco"]
+        for m in ("analytic", "mujoco", "newmark"):
+            pts = [r for r in comp.rows if r["method"] == m and np.isfinite(r["B2_periodic_diff_pct"])]
+            if pts:
+                b1 = max(abs(r["B1_periodic_diff_pct"]) for r in pts)
+                b2 = max(abs(r["B2_periodic_diff_pct"]) for r in pts)
+                what = "equivalent linearization" if m == "analytic" else m
+                lines.append(f"| {what} vs exact periodic orbits, paper's screen, 1-98.6 rad/s, B1 / B2 | "
+                             f"{b1:.3f} % / {b2:.3f} % (largest) | exact orbits of eq. (9)-(10) |")
         for key in ("B1_diff_pct", "B2_diff_pct"):
             worst = max(rows, key=lambda r: abs(r[key]))
             lines.append(f"| MuJoCo vs analytic, paper's screen, {key[:2]}, 1-98.6 rad/s (single-valued) | "
@@ -71,6 +79,27 @@ def accuracy_report(studies: dict, panel: dict | None) -> str:
             lines.append(f"| {r['method']} vs nearest analytic solution, {r['case']} case, every sweep point, B2 | "
                          f"{r['max_B2_diff_all_pct']:.1f} % at {r['max_B2_diff_all_omega_rad_s']:.1f} rad/s | "
                          "every point is on a stable branch; beyond an analytic fold the EL has no such branch |")
+        for r in nonlin.table:
+            if r["method"] == "periodic" or not np.isfinite(r.get("max_B2_periodic_diff_pct", np.nan)):
+                continue
+            what = "equivalent linearization" if r["method"] == "analytic" else r["method"]
+            lines.append(f"| {what} vs exact periodic orbits, {r['case']} case, every point, B1 / B2 (half "
+                         f"peak-to-peak) / B2 (first harmonic) | {r['max_B1_periodic_diff_pct']:.3f} % / "
+                         f"{r['max_B2_periodic_diff_pct']:.3f} % / {r['max_B2_h1_periodic_diff_pct']:.3f} % (largest) | "
+                         "exact orbits of eq. (9)-(10) |")
+        strong_rows = {r["method"]: r for r in nonlin.table if r["case"] == "strong"}
+        ex = strong_rows.get("periodic")
+        if ex is not None and np.isfinite(ex["multivalued_from_rad_s"]):
+            an = strong_rows["analytic"]
+            lines.append(f"| strong case, exact folds / equivalent linearization's folds | {ex['multivalued_from_rad_s']:.3f} "
+                         f"and {ex['multivalued_to_rad_s']:.3f} rad/s / {an['multivalued_from_rad_s']:.3f} and "
+                         f"{an['multivalued_to_rad_s']:.3f} rad/s ({an['jump_down_minus_fold_rad_s']:+.2f}, "
+                         f"{an['jump_up_minus_fold_rad_s']:+.2f} rad/s) | continuation of the exact orbits |")
+            for m in ("mujoco", "newmark"):
+                r = strong_rows[m]
+                lines.append(f"| strong case, {m} jumps (midpoints of the 0.5 rad/s grid) minus the exact folds, "
+                             f"up / down | {r['jump_up_minus_fold_rad_s']:+.3f} / {r['jump_down_minus_fold_rad_s']:+.3f} "
+                             "rad/s | a stepped sweep jumps at a fold |")
         strong = {r["method"]: r for r in nonlin.table if r["case"] == "strong"}
         a, m = strong["analytic"], strong["mujoco"]
         lines.append(f"| strong case, multi-valued range: analytic / MuJoCo sweeps | {a['multivalued_from_rad_s']:.1f}-"

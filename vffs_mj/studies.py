@@ -135,10 +135,11 @@ def jump_frequency(curve) -> float:
 def nonlinearity(base: Params, quick: bool = False, progress: bool = False) -> StudyResult:
     """Fig. 9: weak (e = 30 mm, k3 = 5e5 N/m) and strong (k3 = 5e6 N/m) nonlinearity.
 
-    The analytic curve (every branch) against the MuJoCo and Newmark up and down sweeps. The
-    table gives, per case and method, the largest difference to the nearest stable analytic
-    solution where the analytic curve is single-valued, the analytic multi-valued range and the
-    jump frequency of each sweep direction.
+    The analytic curve (every branch) and the exact periodic orbits against the MuJoCo and
+    Newmark up and down sweeps. The table gives, per case and method, the largest difference to
+    the nearest stable analytic solution where the analytic curve is single-valued, the
+    multi-valued range and the jump frequency of each sweep direction, and every method's
+    largest difference from the exact orbits and distance of its jumps (folds) from the exact folds.
     """
     cases = {"weak": 5e5, "strong": 5e6}
     grid = _grid(80.0, 140.0, 0.5, quick)
@@ -149,6 +150,23 @@ def nonlinearity(base: Params, quick: bool = False, progress: bool = False) -> S
         parts.append(({"case": case, "slack_m": 0.03, "k3_N_per_m": k3}, result))
         analytic = amplitude_curve(params)
         multi = analytic.multivalued_range
+        # The exact periodic orbits are the reference: their folds are where a stepped sweep
+        # must jump (a run-up at the upper fold, a run-down at the lower one).
+        folds = sorted(b.omega for m, b in result.bifurcations if m == "periodic" and b.type == "fold")
+        fold_lo, fold_hi = (folds[0], folds[-1]) if len(folds) >= 2 else (np.nan, np.nan)
+        comparison = compare(result)
+
+        def vs_exact(method):
+            pts = [r for r in comparison.rows if r["method"] == method]
+            return {f"max_{k}_periodic_diff_pct": max((abs(r[f"{k}_periodic_diff_pct"]) for r in pts
+                                                       if np.isfinite(r[f"{k}_periodic_diff_pct"])), default=np.nan)
+                    for k in ("B1", "B2", "B2_h1")}
+
+        rows.append({
+            "case": case, "slack_m": 0.03, "k3_N_per_m": k3, "method": "periodic",
+            "multivalued_from_rad_s": fold_lo, "multivalued_to_rad_s": fold_hi,
+            "jump_up_sweep_rad_s": fold_hi, "jump_down_sweep_rad_s": fold_lo,
+        })
         rows.append({
             "case": case, "slack_m": 0.03, "k3_N_per_m": k3, "method": "analytic",
             "multivalued_from_rad_s": multi[0] if multi else np.nan,
@@ -156,8 +174,10 @@ def nonlinearity(base: Params, quick: bool = False, progress: bool = False) -> S
             # A run-up leaves the upper branch at the right fold, a run-down the lower one at the left.
             "jump_up_sweep_rad_s": multi[1] if multi else np.nan,
             "jump_down_sweep_rad_s": multi[0] if multi else np.nan,
+            "jump_up_minus_fold_rad_s": (multi[1] - fold_hi) if multi else np.nan,
+            "jump_down_minus_fold_rad_s": (multi[0] - fold_lo) if multi else np.nan,
+            **vs_exact("analytic"),
         })
-        comparison = compare(result)
         for method in ("mujoco", "newmark"):
             single = [r for r in comparison.rows if r["method"] == method and not r["multivalued"]]
             inside = [r for r in comparison.rows if r["method"] == method and r["multivalued"]]
@@ -184,16 +204,24 @@ def nonlinearity(base: Params, quick: bool = False, progress: bool = False) -> S
                 "multivalued_to_rad_s": _both_band(up, down)[1],
                 "jump_up_sweep_rad_s": jump_frequency(up),
                 "jump_down_sweep_rad_s": jump_frequency(down),
+                "jump_up_minus_fold_rad_s": jump_frequency(up) - fold_hi,
+                "jump_down_minus_fold_rad_s": jump_frequency(down) - fold_lo,
+                **vs_exact(method),
             })
     columns = ("case", "slack_m", "k3_N_per_m", "method", "max_B1_diff_pct", "max_B2_diff_pct",
                "max_B2_diff_omega_rad_s", "max_B2_diff_multivalued_pct", "max_B2_diff_all_pct",
                "max_B2_diff_all_omega_rad_s", "multivalued_from_rad_s",
-               "multivalued_to_rad_s", "jump_up_sweep_rad_s", "jump_down_sweep_rad_s")
+               "multivalued_to_rad_s", "jump_up_sweep_rad_s", "jump_down_sweep_rad_s",
+               "jump_up_minus_fold_rad_s", "jump_down_minus_fold_rad_s", "max_B1_periodic_diff_pct",
+               "max_B2_periodic_diff_pct", "max_B2_h1_periodic_diff_pct")
 
     notes = ("max_B*_diff_pct: time marching minus the nearest analytic solution, over the points where the "
              "analytic curve is single-valued and both sweep directions agree; ..._multivalued_pct: inside the "
              "analytic multi-valued range; ..._all_pct: every point of both sweeps, including those on an upper "
-             "branch that time marching holds beyond the analytic fold.",)
+             "branch that time marching holds beyond the analytic fold. Against the exact periodic orbits (the "
+             "reference): max_*_periodic_diff_pct over every point, B2_h1 comparing first harmonics; "
+             "jump_*_minus_fold_rad_s: a method's jump (the EL's fold) minus the exact fold; the periodic rows "
+             "give the exact folds.",)
     return StudyResult("nonlinearity", "Fig. 9: analytic vs time marching", tuple(parts), tuple(rows), columns,
                        notes)
 
