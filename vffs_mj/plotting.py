@@ -59,7 +59,7 @@ def _legend(ax, **kw) -> None:
     handles, labels = ax.get_legend_handles_labels()
     uniq = dict(zip(labels, handles))
     if uniq:
-        ax.legend(uniq.values(), uniq.keys(), fontsize=8, loc="upper left", **kw)
+        ax.legend(uniq.values(), uniq.keys(), fontsize=8, loc=kw.pop("loc", "best"), **kw)
 
 
 def _params_line(params) -> str:
@@ -116,8 +116,14 @@ def plot_sweep(result, axes=None, title: str | None = None):
     axes[0].set_title(f"{head}\n(a) main frame", fontsize=10)
     axes[1].set_title("(b) relative displacement of the two frames", fontsize=10)
     axes[1].set_xlabel(OMEGA_LABEL)
+    # One legend for both panels (they show the same curves), where it hides the least.
+    handles, labels = [], []
     for ax in axes:
-        _legend(ax)
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            if lab not in labels:
+                handles.append(h)
+                labels.append(lab)
+    axes[0].legend(handles, labels, fontsize=8, loc="best")
     return fig
 
 
