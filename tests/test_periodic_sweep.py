@@ -108,3 +108,28 @@ def test_cli_continue_bad_input(tmp_path, args, needle):
     assert r.returncode == 2, r.stderr
     assert needle in r.stderr and len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
     assert not out.exists()
+
+
+def test_time_marching_never_reports_a_period_1_amplitude_where_the_orbit_is_unstable():
+    # Near-rigid panels (k3 = 1e9 N/m): the exact symmetric period-1 orbit is unstable over
+    # 79.4-98.9 rad/s (grazing, then symmetry breaking). Newmark-beta there must not converge to
+    # a period-1 amplitude, and must say what it found instead.
+    from vffs_mj.newmark import newmark_steady
+    from vffs_mj.params import PRESETS
+    from vffs_mj.periodic import periodic_orbit
+
+    from vffs_mj.continuation import solutions_at
+
+    params = PRESETS["paper"].replace(**{"panels.k3": 1e9})
+    inside, outside = [86.0, 96.0], [70.0, 105.0]
+    orbits = solutions_at(params, inside + outside, omega_start=20.0, omega_stop=120.0)
+    assert list(orbits.count) == [1, 1, 1, 1]  # the symmetric period-1 orbit
+    assert list(orbits.stable[:, 0]) == [False, False, True, True]
+    # An orbit that Newton did not reach is never flagged stable (from a poor start at 96 rad/s).
+    o = periodic_orbit(params, 96.0)
+    assert o.converged or not o.stable
+    results, _ = newmark_steady(params, inside + outside)
+    for r in results[:2]:
+        assert not r.converged and r.response != "period-1", (r.omega, r.response)
+    for r in results[2:]:
+        assert r.converged and r.response == "period-1", r.omega

@@ -174,9 +174,12 @@ def warn_unconverged(curves) -> None:
     for c in curves:
         if c.converged is not None and not np.all(c.converged):
             bad = c.omega[~c.converged]
+            kinds = "" if c.response is None else ", ".join(
+                f"{k} {int(np.sum(c.response[~c.converged] == k))}" for k in sorted(set(c.response[~c.converged])))
             warn(f"{c.label}: {len(bad)} of {len(c.omega)} point(s) not converged at the cap of "
                  f"{int(np.max(c.periods))} periods, e.g. w = {bad[0]:.2f} rad/s: their amplitudes are "
-                 "not steady (converged=false in sweep.csv, red in the plot)")
+                 "not steady period-1 ones (converged=false in sweep.csv, red in the plot)"
+                 + (f"; the responses there: {kinds} (column response)" if kinds else ""))
 
 
 def comparison_of(result: SweepResult):

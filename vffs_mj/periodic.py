@@ -503,7 +503,7 @@ class PeriodicOrbit:
     monodromy : ndarray (4, 4)
         d y(T) / d y(0).
     stable : bool
-        All |mu| < 1 - STABILITY_MARGIN.
+        Newton converged and all |mu| < 1 - STABILITY_MARGIN.
     max_multiplier : float
         Largest |mu|.
     switch_times : tuple of float
@@ -760,7 +760,8 @@ def orbit_from_state(pmap: PeriodMap, y0, iterations: int = 0, converged: bool =
         harmonics=harm,
         multipliers=mu,
         monodromy=Phi,
-        stable=bool(mmax < 1.0 - STABILITY_MARGIN),
+        # An orbit Newton did not converge to is no orbit: it is never flagged stable.
+        stable=bool(converged and mmax < 1.0 - STABILITY_MARGIN),
         max_multiplier=mmax,
         switch_times=tuple(seg.t0 for prev, seg in zip(segments, segments[1:]) if seg.s != prev.s),
         regions=tuple(seg.s for k, seg in enumerate(segments) if k == 0 or seg.s != segments[k - 1].s),

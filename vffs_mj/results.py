@@ -39,6 +39,7 @@ CSV_COLUMNS = (
     "periods",
     "stable",
     "max_multiplier",
+    "response",
 )
 """Columns of ``sweep.csv``. ``B1_mm``/``B2_mm`` are amplitudes: for time marching and the exact
 periodic orbits, half the peak-to-peak (of the last periods, or of the orbit); ``B*_h1_mm`` and
@@ -46,7 +47,9 @@ periodic orbits, half the peak-to-peak (of the last periods, or of the orbit); `
 and periodic) is ``stable`` or ``unstable``; ``converged`` and ``periods`` (time marching only) say
 whether the steady-state test passed and after how many excitation periods; ``stable`` (true or
 false) and ``max_multiplier`` (the largest modulus of the Floquet multipliers) come with the
-periodic orbits (``stable`` also with the analytic curve's branches)."""
+periodic orbits (``stable`` also with the analytic curve's branches); ``response`` (time
+marching) is ``period-1`` where the point converged and otherwise what the response is
+(``period-2``, ... or ``not periodic``): its B1, B2 are then not period-1 amplitudes."""
 
 BIFURCATION_COLUMNS = ("type", "omega_rad_s", "B1_mm", "B2_mm", "method", "stability_change", "detail")
 """Columns of ``bifurcations.csv``: ``type`` is ``fold``, ``period_doubling``, ``neimark_sacker``,
@@ -121,6 +124,8 @@ class Curve:
         Time marching: the motion over the measured periods of every point (for recordings).
     max_multiplier : ndarray or None
         Periodic orbits: the largest modulus of the Floquet multipliers.
+    response : ndarray of str or None
+        Time marching: ``period-1``, ``period-2``, ... or ``not periodic`` (see ``steady.response_kind``).
     """
 
     method: str
@@ -137,6 +142,7 @@ class Curve:
     periods: np.ndarray | None = None
     trace: Trace | None = field(default=None, repr=False, compare=False)
     max_multiplier: np.ndarray | None = None
+    response: np.ndarray | None = None
 
     @property
     def label(self) -> str:
@@ -181,6 +187,7 @@ def curve_rows(c: Curve):
             "periods": "" if c.periods is None else str(int(c.periods[i])),
             "stable": "" if c.stable is None else str(bool(c.stable[i])).lower(),
             "max_multiplier": opt(c.max_multiplier, i, lambda v: f"{v:.6g}"),
+            "response": "" if c.response is None else str(c.response[i]),
         }
 
 

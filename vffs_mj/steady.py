@@ -10,6 +10,7 @@ the last changes times q / (1 - q), with q the decay ratio of the changes per pe
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,6 +22,7 @@ __all__ = [
     "SteadyState",
     "SimulationError",
     "march_to_steady",
+    "response_kind",
     "points_to_curve",
     "sweep_trace",
     "period_amplitudes",
@@ -194,6 +196,10 @@ class PointResult:
         x1 and x2 over the measured periods (m = measure_periods x samples per period).
     dt : float
         Sample spacing of ``trace`` [s].
+    response : str
+        ``period-1`` for a converged point; for one at the cap what it is instead
+        (:func:`response_kind`: ``period-2`` ... or ``not periodic``), so that no period-1
+        amplitude is reported where the response is not period-1.
     """
 
     omega: float
@@ -205,6 +211,26 @@ class PointResult:
     steps: int
     trace: np.ndarray
     dt: float
+    response: str = "period-1"
+
+
+def response_kind(extremes: np.ndarray, tol: float = 1e-3, max_period: int = 4, repeats: int = 3) -> str:
+    """What a response is, from the per-period extremes of its last periods (shape (rows, periods)).
+
+    ``period-k`` for the smallest k <= ``max_period`` with which the extremes repeat, to ``tol``
+    of their size, over the last ``repeats`` x k periods; ``not periodic`` when none does (a
+    quasi-periodic or chaotic response, or one still drifting).
+    """
+    e = np.asarray(extremes, dtype=float)
+    scale = max(float(np.max(np.abs(e[:, -repeats * max_period:]))) if e.size else 0.0, 1e-15)
+    for k in range(1, max_period + 1):
+        need = repeats * k + k
+        if e.shape[1] < need:
+            break
+        last = e[:, -need:]
+        if np.all(np.abs(last[:, k:] - last[:, :-k]) <= tol * scale):
+            return f"period-{k}"
+    return "not periodic"
 
 
 def _extreme(y: np.ndarray, sign: float) -> float:
@@ -293,6 +319,8 @@ def march_to_steady(advance, omega, n: int, settings: SteadyState, offset: float
             done = is_converged(amps[k], st)
             if done or periods >= st.max_periods:
                 results[k] = measure(tails[k], n, omega[k], periods, done, st, offset=offset)
+                if not done:
+                    results[k] = dataclasses.replace(results[k], response=response_kind(amps[k]))
             else:
                 still.append(k)
         active = np.array(still, dtype=int)
@@ -331,5 +359,6 @@ def points_to_curve(points: list[PointResult], direction: str, method: str) -> C
         B2_h1=col(lambda p: p.h1[1]),
         converged=col(lambda p: p.converged),
         periods=col(lambda p: p.periods),
+        response=col(lambda p: p.response),
         trace=sweep_trace(points),
     )
