@@ -43,7 +43,19 @@ def analytic_curve(params: Params, omega) -> Curve:
     return curve.in_range(float(omega.min()), float(omega.max())).as_curve()
 
 
-_CURVE_FIELDS = ("omega", "B1", "B2", "beta1", "beta2", "B1_h1", "B2_h1", "stable", "max_multiplier")
+_CURVE_FIELDS = ("omega", "B1", "B2", "beta1", "beta2", "B1_h1", "B2_h1", "stable", "max_multiplier", "operating")
+
+
+def _operating_table(params: Params, omega, states) -> np.ndarray:
+    """Operating quantities (SI, columns of OPERATING_COLUMNS) of the orbits through ``states``."""
+    from .operating import OPERATING_UNITS, operating_from_state
+
+    attrs = [a for a, _ in OPERATING_UNITS.values()]
+    out = np.empty((len(omega), len(attrs)))
+    for i, (w, y) in enumerate(zip(omega, states)):
+        op = operating_from_state(params, float(w), y)
+        out[i] = [getattr(op, a) for a in attrs]
+    return out
 
 
 def _along_curve(c, grid: Curve) -> np.ndarray:
@@ -83,15 +95,19 @@ def periodic_curves(params: Params, omega) -> tuple[Curve, Curve, tuple]:
     have = np.isfinite(sol.B2)
     rows, cols = np.nonzero(have)
     W = np.broadcast_to(sol.omega[:, None], sol.B2.shape)
+    grid_states = [sol.orbits[i][j].state0 for i, j in zip(rows, cols)]
     grid = Curve(method="periodic", direction="grid", omega=W[rows, cols], B1=sol.B1[rows, cols],
                  B2=sol.B2[rows, cols], beta1=sol.beta1[rows, cols], beta2=sol.beta2[rows, cols],
                  B1_h1=sol.B1_h1[rows, cols], B2_h1=sol.B2_h1[rows, cols], stable=sol.stable[rows, cols],
-                 max_multiplier=sol.max_multiplier[rows, cols])
+                 max_multiplier=sol.max_multiplier[rows, cols],
+                 operating=_operating_table(params, W[rows, cols], grid_states))
+    c_operating = _operating_table(params, c.omega, c.state0)
     # The continued points and the grid's orbits, merged in arclength order: the curve is drawn
     # through every grid frequency, with the points where continuation took small steps.
     position = np.concatenate([np.arange(len(c.omega), dtype=float), _along_curve(c, grid)])
     order = np.argsort(position, kind="stable")
-    merged = {f: np.concatenate([getattr(c, f), getattr(grid, f)])[order] for f in _CURVE_FIELDS}
+    merged = {f: np.concatenate([c_operating if f == "operating" else getattr(c, f), getattr(grid, f)])[order]
+              for f in _CURVE_FIELDS}
     inside = (merged["omega"] >= lo) & (merged["omega"] <= hi)
     curve = Curve(method="periodic", direction="", **{f: v[inside] for f, v in merged.items()})
     events = tuple(("periodic", b) for b in c.bifurcations if lo <= b.omega <= hi)

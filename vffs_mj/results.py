@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .files import write_table
+from .operating import OPERATING_COLUMNS, OPERATING_UNITS
 from .params import Params
 
 if TYPE_CHECKING:  # annotations only
@@ -39,6 +40,7 @@ CSV_COLUMNS = (
     "periods",
     "stable",
     "max_multiplier",
+    *OPERATING_COLUMNS,
 )
 """Columns of ``sweep.csv``. ``B1_mm``/``B2_mm`` are amplitudes: for time marching and the exact
 periodic orbits, half the peak-to-peak (of the last periods, or of the orbit); ``B*_h1_mm`` and
@@ -46,7 +48,9 @@ periodic orbits, half the peak-to-peak (of the last periods, or of the orbit); `
 and periodic) is ``stable`` or ``unstable``; ``converged`` and ``periods`` (time marching only) say
 whether the steady-state test passed and after how many excitation periods; ``stable`` (true or
 false) and ``max_multiplier`` (the largest modulus of the Floquet multipliers) come with the
-periodic orbits (``stable`` also with the analytic curve's branches)."""
+periodic orbits (``stable`` also with the analytic curve's branches). The last columns are the
+operating quantities of :mod:`vffs_mj.operating` (``X3_mm``, ``a1_g``, ..., ``stretched_fraction``),
+computed for the periodic orbits only and empty for the other methods."""
 
 BIFURCATION_COLUMNS = ("type", "omega_rad_s", "B1_mm", "B2_mm", "method", "stability_change", "detail")
 """Columns of ``bifurcations.csv``: ``type`` is ``fold``, ``period_doubling``, ``neimark_sacker``,
@@ -121,6 +125,9 @@ class Curve:
         Time marching: the motion over the measured periods of every point (for recordings).
     max_multiplier : ndarray or None
         Periodic orbits: the largest modulus of the Floquet multipliers.
+    operating : ndarray (n, 8) or None
+        Periodic orbits: the operating quantities in SI units, one column per
+        :data:`~vffs_mj.operating.OPERATING_COLUMNS` entry (see :class:`~vffs_mj.operating.OperatingPoint`).
     """
 
     method: str
@@ -137,6 +144,7 @@ class Curve:
     periods: np.ndarray | None = None
     trace: Trace | None = field(default=None, repr=False, compare=False)
     max_multiplier: np.ndarray | None = None
+    operating: np.ndarray | None = None
 
     @property
     def label(self) -> str:
@@ -181,7 +189,16 @@ def curve_rows(c: Curve):
             "periods": "" if c.periods is None else str(int(c.periods[i])),
             "stable": "" if c.stable is None else str(bool(c.stable[i])).lower(),
             "max_multiplier": opt(c.max_multiplier, i, lambda v: f"{v:.6g}"),
+            **_operating_cells(c, i),
         }
+
+
+def _operating_cells(c: Curve, i: int) -> dict:
+    """The operating columns of row ``i`` in their units ('' where not computed)."""
+    if c.operating is None:
+        return {}
+    return {col: ("" if not np.isfinite(v) else f"{v * OPERATING_UNITS[col][1]:.6g}")
+            for col, v in zip(OPERATING_COLUMNS, c.operating[i])}
 
 
 def write_curves_csv(path: str | Path, parts) -> Path:

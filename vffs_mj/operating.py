@@ -1,0 +1,160 @@
+"""Operating-point quantities of an exact periodic orbit: amplitudes, accelerations and forces.
+
+The quantities a designer reads off a running screen, from one period of the exact orbit
+(:func:`vffs_mj.periodic.orbit_time_series`): x1 is the main frame, x2 the relative motion of
+the two frames (the shear springs' and the panels' elongation, the paper's B2) and x3 = x1 - x2
+the floating frame's own displacement.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .params import Params
+from .periodic import PeriodicOrbit, PeriodMap, ScreenSystem, orbit_time_series
+
+__all__ = ["G", "OPERATING_COLUMNS", "OPERATING_UNITS", "OperatingPoint", "operating_point",
+           "operating_from_state", "peak"]
+
+G = 9.80665
+"""Standard gravity [m/s^2]: accelerations in g are divided by it."""
+
+OPERATING_COLUMNS = ("X3_mm", "a1_g", "a3_g", "a2_g", "F_foundation_N", "F_shear_N", "F_panel_N",
+                     "stretched_fraction")
+"""CSV columns of the operating quantities, in this order (see :class:`OperatingPoint`)."""
+
+OPERATING_UNITS = {"X3_mm": ("X3", 1e3), "a1_g": ("a1", 1 / G), "a3_g": ("a3", 1 / G), "a2_g": ("a2", 1 / G),
+                   "F_foundation_N": ("F_foundation", 1.0), "F_shear_N": ("F_shear", 1.0),
+                   "F_panel_N": ("F_panel", 1.0), "stretched_fraction": ("stretched_fraction", 1.0)}
+"""Column -> (attribute of :class:`OperatingPoint` in SI, factor from SI to the column's unit)."""
+
+_SAMPLES = 2048
+
+
+@dataclass(frozen=True)
+class OperatingPoint:
+    """Peak quantities of one periodic orbit (SI units).
+
+    Attributes
+    ----------
+    omega : float
+        Excitation frequency [rad/s].
+    X3 : float
+        Half peak-to-peak of the floating frame's displacement x3 = x1 - x2 [m].
+    a1, a3, a2 : float
+        Peak |x1''|, |x3''| = |x1'' - x2''| and |x2''| [m/s^2] (main frame, floating frame,
+        relative motion).
+    F_foundation : float
+        Peak |k1x x1 + c1x x1'|, the force of the isolation springs on the foundation [N].
+    F_shear : float
+        Peak |k2x x2 + c2x x2'|, the force in the shear springs [N].
+    F_panel : float
+        Peak tension of one panel [N]: the peak |Fk| of eq. (10) divided by count/2 (half the
+        panels pull at a time); NaN without panels.
+    stretched_fraction : float
+        Fraction of the period with |x2| > e (the panels taut).
+    """
+
+    omega: float
+    X3: float
+    a1: float
+    a3: float
+    a2: float
+    F_foundation: float
+    F_shear: float
+    F_panel: float
+    stretched_fraction: float
+
+    def row(self) -> dict:
+        """The :data:`OPERATING_COLUMNS` as numbers in their columns' units."""
+        return {col: getattr(self, attr) * f for col, (attr, f) in OPERATING_UNITS.items()}
+
+    def value(self, column: str) -> float:
+        """One column's value in its unit (e.g. ``"a3_g"``)."""
+        attr, f = OPERATING_UNITS[column]
+        return getattr(self, attr) * f
+
+
+def peak(values: np.ndarray) -> float:
+    """Largest |value| of a periodic sampled signal, refined by a parabola through the
+    neighbours of the largest sample (the samples cover one period, the end point left out)."""
+    a = np.abs(np.asarray(values, dtype=float))
+    n = len(a)
+    i = int(np.argmax(a))
+    y0, y1, y2 = a[(i - 1) % n], a[i], a[(i + 1) % n]
+    den = y0 - 2 * y1 + y2
+    if den >= 0 or n < 3:
+        return float(y1)
+    return float(y1 - 0.125 * (y2 - y0) ** 2 / den)
+
+
+def operating_point(orbit: PeriodicOrbit, n: int = _SAMPLES) -> OperatingPoint:
+    """The operating quantities of an exact periodic orbit.
+
+    Parameters
+    ----------
+    orbit : PeriodicOrbit
+    n : int
+        Samples of the period (peaks refined by a parabola: relative error about (pi/n)^4).
+
+    Returns
+    -------
+    OperatingPoint
+
+    Notes
+    -----
+    x3 = x1 - x2 and x3'' = x1'' - x2'' with the accelerations from eq. (9); the foundation force
+    is that of the isolation springs, k1x x1 + c1x x1', the shear force k2x x2 + c2x x2', and one
+    panel pulls with |Fk(x2)| / (count / 2) of eq. (10). The stretched fraction is exact: the
+    durations of the segments outside |x2| <= e between the switching instants.
+    """
+    ts = orbit_time_series(orbit, n)
+    return _from_series(orbit.params, orbit.omega, ts, orbit.state0)
+
+
+def operating_from_state(params: Params, omega: float, state0, n: int = _SAMPLES) -> OperatingPoint:
+    """:func:`operating_point` of the periodic orbit through ``state0`` at phase 0 (no Newton)."""
+    orbit = _Bare(omega=float(omega), state0=np.asarray(state0, dtype=float), params=params)
+    ts = orbit_time_series(orbit, n)
+    return _from_series(params, omega, ts, orbit.state0)
+
+
+@dataclass(frozen=True)
+class _Bare:
+    """The fields of a PeriodicOrbit that :func:`orbit_time_series` reads."""
+
+    omega: float
+    state0: np.ndarray
+    params: Params
+
+
+def _from_series(params: Params, omega: float, ts, state0) -> OperatingPoint:
+    s, p = params.screen, params.panels
+    x3 = ts.x1 - ts.x2
+    a3 = ts.a1 - ts.a2
+    mid = 0.5 * (x3.max() + x3.min())
+    X3 = peak(x3 - mid)  # x3 of a symmetric orbit has no mean; the centring keeps others exact
+    system = ScreenSystem(params)
+    if system.linear:
+        stretched = float(np.mean(np.abs(ts.x2) > p.slack)) if p.count else 0.0
+        if p.count and p.slack == 0.0:
+            stretched = 1.0
+    else:
+        pmap = PeriodMap(system, omega)
+        _, _, segments = pmap.flow(np.asarray(state0, dtype=float), record=True)
+        stretched = sum(seg.t1 - seg.t0 for seg in segments if seg.s != 0) / pmap.T
+    F_panel = peak(ts.panel_force) / (p.count / 2) if p.count else math.nan
+    return OperatingPoint(
+        omega=float(omega),
+        X3=X3,
+        a1=peak(ts.a1),
+        a3=peak(a3),
+        a2=peak(ts.a2),
+        F_foundation=peak(s.k1x * ts.x1 + s.c1x * ts.v1),
+        F_shear=peak(s.k2x * ts.x2 + s.c2x * ts.v2),
+        F_panel=F_panel,
+        stretched_fraction=float(stretched),
+    )
