@@ -1,0 +1,82 @@
+"""vffs design / map: every solution of a target, its margins, and bad input (one line, exit 2)."""
+
+import csv
+import math
+
+import pytest
+
+from vffs_mj.cli import main
+from vffs_mj.continuation import solutions_at
+from vffs_mj.design import design
+from vffs_mj.operating import operating_point
+from vffs_mj.params import PRESETS
+from vffs_mj.periodic import periodic_orbit
+
+PAPER = PRESETS["paper"]
+STRONG = PAPER.replace(**{"panels.slack": 0.03, "panels.k3": 5e6})
+
+
+def test_paper_target_met_and_sensitivity():
+    r = design(PAPER, 100.0, "B2_mm", 15.0, "panels.slack", 0.0, 0.03)
+    assert len(r.designs) == 1
+    d = r.designs[0]
+    # the orbit at the found slack, by an independent Newton shooting from eq. (13)'s guess
+    orbit = periodic_orbit(PAPER.replace(**{"panels.slack": d.value}), 100.0)
+    assert orbit.B2 * 1e3 == pytest.approx(15.0, rel=1e-8)
+    assert d.stable and orbit.stable
+    h = 1e-5
+    up = periodic_orbit(PAPER.replace(**{"panels.slack": d.value + h}), 100.0).B2 * 1e3
+    dn = periodic_orbit(PAPER.replace(**{"panels.slack": d.value - h}), 100.0).B2 * 1e3
+    assert d.sensitivity == pytest.approx((up - dn) / (2 * h), rel=1e-4)
+    # the paper's screen has no fold at 50-150 rad/s (docs/periodic.md): no jump on either side
+    assert math.isnan(d.fold_below) and math.isnan(d.fold_above)
+    assert d.quantities["a3_g"] == pytest.approx(operating_point(orbit).row()["a3_g"], rel=1e-6)
+
+
+def test_strong_case_every_branch_and_fold_margins():
+    # docs/periodic.md: folds of the strong case at 121.2549 and 111.3209 rad/s
+    sol = solutions_at(STRONG, [115.0])
+    B2 = sorted(o.B2 for o in sol.orbits[0])
+    assert len(B2) == 3
+    target = 1e3 * B2[2]  # the upper branch's amplitude at e = 30 mm
+    r = design(STRONG, 115.0, "B2_mm", target, "panels.slack", 0.029, 0.031)
+    upper = [d for d in r.designs if abs(d.value - 0.03) < 1e-7]
+    assert len(upper) == 1
+    d = upper[0]
+    assert d.stable
+    assert d.fold_above == pytest.approx(121.2549, abs=2e-3)
+    assert math.isnan(d.fold_below)  # the upper branch runs down in w without a fold
+    assert d.margin_above == pytest.approx(121.2549 - 115.0, abs=2e-3)
+
+
+def test_cli_design_writes_and_unreached_target(tmp_path, capsys):
+    assert main(["design", "--omega", "100", "--target", "B2_mm=15", "--vary", "panels.slack=0:0.03",
+                 "--out", str(tmp_path)]) == 0
+    rows = list(csv.DictReader(open(tmp_path / "design.csv")))
+    assert len(rows) == 1 and rows[0]["stable"] == "true"
+    assert list(rows[0])[:2] == ["panels.slack", "omega_rad_s"]
+    assert (tmp_path / "design.png").stat().st_size > 0
+    assert len(list(csv.DictReader(open(tmp_path / "design_curve.csv")))) > 10
+    capsys.readouterr()
+    assert main(["design", "--omega", "100", "--target", "B2_mm=50", "--vary", "panels.slack=0:0.03",
+                 "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "not reached; B2_mm spans 13.33" in out
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--target", "Q_mm=1", "--vary", "panels.slack=0:0.03"], "unknown column 'Q_mm'"),
+    (["--target", "B2_mm", "--vary", "panels.slack=0:0.03"], "expected COLUMN=VALUE"),
+    (["--target", "B2_mm=abc", "--vary", "panels.slack=0:0.03"], "VALUE must be a number"),
+    (["--target", "B2_mm=15", "--vary", "panels.slak=0:0.03"], "unknown key"),
+    (["--target", "B2_mm=15", "--vary", "panels.slack=0"], "expected KEY=MIN:MAX"),
+    (["--target", "B2_mm=15", "--vary", "panels.slack=-1:0.03"], "panels.slack"),
+    (["--target", "B2_mm=15", "--vary", "panels.slack=0:0.03", "--omega", "-3"], "--omega"),
+])
+def test_design_bad_input(tmp_path, capsys, argv, words):
+    full = ["design", "--omega", "100", *argv, "--out", str(tmp_path)]
+    if argv[-2] == "--omega":
+        full = ["design", *argv, "--out", str(tmp_path)]
+    assert main(full) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith("vffs: error:") and words in err, err

@@ -1,0 +1,438 @@
+"""Design at the operating point: every value of one parameter that meets a target, with its margins.
+
+At a fixed excitation frequency W the exact periodic orbit is continued in one parameter
+(:func:`vffs_mj.continuation.continue_parameter`, through its folds); every sign change of
+quantity - target along the continued curve is refined by Brent's method on the segment between
+the two rows (Newton shooting at each trial value, started from the state interpolated between
+the rows). For each solution: its Floquet stability, the folds in w along its branch (a
+continuation in w from the design over [0.5 W, 1.5 W]: the first fold met going down in w and
+going up in w from W, where the response would jump), the distance to the nearest fold of the
+parameter curve, the sensitivity d(target)/d(parameter) and the operating quantities.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .continuation import ContinuationResult, continue_frequency, continue_parameter
+from .errors import ParamError, SimulationError
+from .files import save_figure, write_table
+from .operating import OPERATING_COLUMNS, operating_from_state
+from .params import Params
+from .periodic import PeriodMap, ScreenSystem, newton, orbit_from_state
+
+__all__ = ["TARGET_COLUMNS", "Design", "DesignResult", "design", "quantities", "fold_margins",
+           "parse_target"]
+
+TARGET_COLUMNS = ("B1_mm", "B2_mm", *OPERATING_COLUMNS)
+"""Quantities a target may be set on (CSV column names, with their units)."""
+
+DESIGN_COLUMNS = ("omega_rad_s", "stable", "max_multiplier", "fold_below_rad_s", "fold_above_rad_s",
+                  "margin_below_rad_s", "margin_above_rad_s", "parameter_margin", "sensitivity",
+                  "B1_mm", "B2_mm", *OPERATING_COLUMNS)
+"""Columns of ``design.csv`` after the varied parameter's own column (named by its key, SI)."""
+
+CURVE_COLUMNS = ("omega_rad_s", "stable", "max_multiplier", "B1_mm", "B2_mm", *OPERATING_COLUMNS)
+"""Columns of ``design_curve.csv`` after the parameter's column (a last column ``curve`` numbers
+the parameter curves, one per branch at the lower bound)."""
+
+
+def parse_target(text: str) -> tuple[str, float]:
+    """``COLUMN=VALUE`` -> (column, value in the column's unit); ParamError naming what is wrong."""
+    col, sep, val = str(text).partition("=")
+    col = col.strip()
+    if not sep or not col:
+        raise ParamError(f"--target '{text}': expected COLUMN=VALUE, e.g. B2_mm=15")
+    if col not in TARGET_COLUMNS:
+        raise ParamError(f"--target '{text}': unknown column '{col}'; allowed: {', '.join(TARGET_COLUMNS)}")
+    try:
+        value = float(val)
+    except ValueError:
+        raise ParamError(f"--target '{text}': VALUE must be a number (in the unit of {col})") from None
+    if not math.isfinite(value):
+        raise ParamError(f"--target '{text}': VALUE must be finite")
+    return col, value
+
+
+def quantities(params: Params, omega: float, state0) -> dict:
+    """B1_mm, B2_mm and the operating columns of the orbit through ``state0`` (column units)."""
+    orbit = orbit_from_state(PeriodMap(ScreenSystem(params), omega), state0)
+    q = {"B1_mm": orbit.B1 * 1e3, "B2_mm": orbit.B2 * 1e3}
+    q.update(operating_from_state(params, omega, orbit.state0).row())
+    return q
+
+
+def _curve_quantities(params: Params, key: str, curve: ContinuationResult) -> list[dict]:
+    rows = []
+    for v, w, y in zip(curve.value, curve.omega, curve.state0):
+        rows.append(quantities(params.replace(**{key: float(v)}), float(w), y))
+    return rows
+
+
+def fold_margins(curve: ContinuationResult, omega: float, B2: float) -> tuple[float, float]:
+    """The folds in w met along the branch of the orbit at (``omega``, ``B2``) of a curve
+    continued in w: (fold below ``omega``, fold above ``omega``) [rad/s], NaN where the branch
+    reaches the end of the range without one (no jump on that side within the range)."""
+    w = curve.omega
+    k = np.nonzero((w[:-1] - omega) * (w[1:] - omega) <= 0)[0]
+    if len(k) == 0:
+        return math.nan, math.nan
+    dw = w[k + 1] - w[k]
+    frac = np.where(dw == 0, 0.5, (omega - w[k]) / np.where(dw == 0, 1.0, dw))
+    b_at = curve.B2[k] + frac * (curve.B2[k + 1] - curve.B2[k])
+    j = int(np.argmin(np.abs(b_at - B2)))
+    pos = k[j] + frac[j]
+    folds = curve.events("fold")
+    forward = [b for b in folds if b.index + 0.5 > pos]
+    backward = [b for b in folds if b.index + 0.5 <= pos]
+    below, above = math.nan, math.nan
+    for b in (min(forward, key=lambda b: b.index) if forward else None,
+              max(backward, key=lambda b: b.index) if backward else None):
+        if b is None:
+            continue
+        if b.omega < omega:
+            below = b.omega if math.isnan(below) else max(below, b.omega)
+        else:
+            above = b.omega if math.isnan(above) else min(above, b.omega)
+    return below, above
+
+
+@dataclass(frozen=True)
+class Design:
+    """One parameter value that meets the target.
+
+    Attributes
+    ----------
+    value : float
+        The parameter [SI unit of the key].
+    omega : float
+        Operating frequency [rad/s].
+    stable : bool
+    max_multiplier : float
+    fold_below, fold_above : float
+        The folds in w along the solution's branch below and above the operating frequency
+        [rad/s]; NaN where there is none in [0.5 W, 1.5 W] (no jump on that side).
+    parameter_margin : float
+        Distance to the nearest fold of the parameter curve next to the solution [SI]; NaN if none.
+    sensitivity : float
+        d(target quantity)/d(parameter) [target's unit per SI unit of the parameter].
+    quantities : dict
+        B1_mm, B2_mm and the operating columns.
+    state0 : ndarray (4,)
+    """
+
+    value: float
+    omega: float
+    stable: bool
+    max_multiplier: float
+    fold_below: float
+    fold_above: float
+    parameter_margin: float
+    sensitivity: float
+    quantities: dict
+    state0: np.ndarray
+
+    @property
+    def margin_below(self) -> float:
+        return self.omega - self.fold_below
+
+    @property
+    def margin_above(self) -> float:
+        return self.fold_above - self.omega
+
+    def row(self, key: str) -> dict:
+        return {key: f"{self.value:.9g}", "omega_rad_s": self.omega, "stable": self.stable,
+                "max_multiplier": self.max_multiplier, "fold_below_rad_s": self.fold_below,
+                "fold_above_rad_s": self.fold_above, "margin_below_rad_s": self.margin_below,
+                "margin_above_rad_s": self.margin_above, "parameter_margin": self.parameter_margin,
+                "sensitivity": self.sensitivity, **self.quantities}
+
+
+@dataclass(frozen=True)
+class DesignResult:
+    """Every solution of a target at the operating point, and the continued parameter curve.
+
+    Attributes
+    ----------
+    params : Params
+    key : str
+        The varied parameter.
+    bounds : tuple of float
+        Its range [SI].
+    omega : float
+        Operating frequency [rad/s].
+    target : str
+        The target's column, e.g. ``B2_mm``.
+    target_value : float
+        In the column's unit.
+    designs : tuple of Design
+        Sorted by the parameter's value.
+    curves : tuple of ContinuationResult
+        The parameter curves, one through each orbit at the lower bound that is not on an earlier
+        one (possibly partial: ``complete``, ``message``).
+    curve_rows : tuple of tuple of dict
+        The quantities of every row of each curve.
+    """
+
+    params: Params
+    key: str
+    bounds: tuple
+    omega: float
+    target: str
+    target_value: float
+    designs: tuple
+    curves: tuple
+    curve_rows: tuple
+
+    @property
+    def curve(self) -> ContinuationResult:
+        """The first parameter curve."""
+        return self.curves[0]
+
+    @property
+    def target_range(self) -> tuple[float, float]:
+        """Smallest and largest target quantity along the curve."""
+        v = [r[self.target] for rows in self.curve_rows for r in rows]
+        return float(np.nanmin(v)), float(np.nanmax(v))
+
+    def rows(self) -> list[dict]:
+        return [d.row(self.key) for d in self.designs]
+
+    def to_csv(self, path: str | Path) -> Path:
+        """``design.csv``: one row per solution."""
+        return write_table(path, (self.key, *DESIGN_COLUMNS), self.rows())
+
+    def curve_to_csv(self, path: str | Path) -> Path:
+        """``design_curve.csv``: every row of the continued curve with its quantities."""
+        rows = [{self.key: f"{v:.9g}", "omega_rad_s": w, "stable": bool(st), "max_multiplier": mm, **q,
+                 "curve": n}
+                for n, (c, qs) in enumerate(zip(self.curves, self.curve_rows))
+                for v, w, st, mm, q in zip(c.value, c.omega, c.stable, c.max_multiplier, qs)]
+        return write_table(path, (self.key, *CURVE_COLUMNS, "curve"), rows)
+
+    def summary_text(self) -> str:
+        lo, hi = self.bounds
+        head = (f"{self.target} = {self.target_value:g} at w = {self.omega:g} rad/s, "
+                f"{self.key} in [{lo:g}, {hi:g}]")
+        if not self.designs:
+            a, b = self.target_range
+            text = (f"{head}: not reached; {self.target} spans {a:.6g} to {b:.6g} there\n")
+        else:
+            lines = [f"{head}: {len(self.designs)} solution(s)",
+                     f"{self.key:>16} {'stable':>6} {'fold below':>10} {'fold above':>10} "
+                     f"{'param margin':>12} {'sensitivity':>12} {'B1_mm':>8} {'B2_mm':>8} {'a3_g':>7} "
+                     f"{'F_panel_N':>9}"]
+
+            def f(v, fmt):
+                return format(v, fmt) if math.isfinite(v) else "-"
+
+            for d in self.designs:
+                q = d.quantities
+                lines.append(f"{d.value:16.6g} {str(d.stable).lower():>6} {f(d.fold_below, '10.3f')} "
+                             f"{f(d.fold_above, '10.3f')} {f(d.parameter_margin, '12.4g')} "
+                             f"{f(d.sensitivity, '12.4g')} {q['B1_mm']:8.3f} {q['B2_mm']:8.3f} "
+                             f"{q['a3_g']:7.3f} {f(q['F_panel_N'], '9.1f')}")
+            text = "\n".join(lines) + "\n"
+        for c in self.curves:
+            if not c.complete and "turned back" not in c.message:
+                text += f"  a parameter curve is incomplete: {c.message}\n"
+        return text
+
+    def plot(self, ax=None):
+        """The target quantity against the parameter: unstable parts dashed, the target line, the
+        solutions marked (filled: stable). Returns the matplotlib Figure."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            fig, ax = plt.subplots(figsize=(7, 4.5), layout="constrained")
+        else:
+            fig = ax.figure
+        for c, rows in zip(self.curves, self.curve_rows):
+            x = np.asarray(c.value)
+            y = np.array([r[self.target] for r in rows])
+            st = np.asarray(c.stable)
+            for k in range(len(x) - 1):
+                stable = st[k] and st[k + 1]
+                ax.plot(x[k:k + 2], y[k:k + 2], color="C0", ls="-" if stable else "--", lw=1.6)
+            for b in c.events("fold"):
+                ax.axvline(b.value, color="0.6", lw=0.8, ls=":")
+        ax.plot([], [], color="C0", ls="-", label="stable")
+        ax.plot([], [], color="C0", ls="--", label="unstable")
+        ax.axhline(self.target_value, color="C3", lw=1, label=f"target {self.target} = {self.target_value:g}")
+        for d in self.designs:
+            ax.plot(d.value, d.quantities[self.target], "o", color="C3",
+                    mfc="C3" if d.stable else "white", ms=7)
+        ax.set_xlabel(f"{self.key} [SI]")
+        ax.set_ylabel(self.target)
+        ax.set_title(f"w = {self.omega:g} rad/s")
+        ax.legend(loc="best", fontsize=8)
+        ax.grid(alpha=0.3)
+        return fig
+
+    def write(self, out: str | Path) -> list[Path]:
+        """``design.csv``, ``design_curve.csv`` and ``design.png`` in ``out``."""
+        import matplotlib.pyplot as plt
+
+        out = Path(out)
+        fig = self.plot()
+        try:
+            png = save_figure(fig, out / "design.png")
+        finally:
+            plt.close(fig)
+        return [self.to_csv(out / "design.csv"), self.curve_to_csv(out / "design_curve.csv"), png]
+
+
+def _solve_at(params: Params, key: str, value: float, omega: float, guess):
+    p = params.replace(**{key: float(value)})
+    pm = PeriodMap(ScreenSystem(p), omega)
+    y, _, _, ok, _ = newton(pm, guess, symmetric=True)
+    if not ok:
+        raise SimulationError(f"Newton failed at {key} = {value:.9g}")
+    return p, y
+
+
+def _refine(params, key, omega, target, value, curve, k, f_a, f_b):
+    """The root of quantity - target on the segment k, k+1 of the parameter curve."""
+    va, vb = float(curve.value[k]), float(curve.value[k + 1])
+    ya, yb = curve.state0[k], curve.state0[k + 1]
+    scale = np.array([1.0, 1.0, 1.0 / omega, 1.0 / omega])
+
+    def g(f):
+        guess = ya + f * (yb - ya)
+        p, y = _solve_at(params, key, va + f * (vb - va), omega, guess)
+        # the segment is short: a solution far from the chord is on another branch
+        gap = np.linalg.norm(scale * (y - guess)) / max(np.linalg.norm(scale * (yb - ya)), 1e-300)
+        if gap > 5.0:
+            raise SimulationError("Newton left the branch")
+        return quantities(p, omega, y)[target] - value
+
+    if va == vb:
+        f = 0.5
+    else:
+        f = brentq(g, 0.0, 1.0, xtol=1e-12, rtol=1e-12, maxiter=60) if f_a * f_b < 0 else (0.0 if f_a == 0 else 1.0)
+    guess = ya + f * (yb - ya)
+    p, y = _solve_at(params, key, va + f * (vb - va), omega, guess)
+    return va + f * (vb - va), p, y
+
+
+def design(params: Params, omega: float, target: str, value: float, key: str, lo: float, hi: float,
+           frequency_range: tuple[float, float] = (0.5, 1.5)) -> DesignResult:
+    """Every value of ``key`` in [lo, hi] at which ``target`` equals ``value`` at ``omega``.
+
+    Parameters
+    ----------
+    params : Params
+    omega : float
+        Operating frequency W [rad/s].
+    target : str
+        One of :data:`TARGET_COLUMNS` (e.g. ``"B2_mm"``, ``"a3_g"``).
+    value : float
+        The target, in the column's unit.
+    key : str
+        The varied parameter (a ``--set`` key), its bounds ``lo``, ``hi`` in SI units.
+    frequency_range : (float, float)
+        The continuation in w from each design runs over [a W, b W].
+
+    Returns
+    -------
+    DesignResult
+        With no designs when the target is not reached (``target_range`` says what is).
+
+    Raises
+    ------
+    ParamError
+        For an unknown target or key, or bounds the key does not accept.
+    """
+    if target not in TARGET_COLUMNS:
+        raise ParamError(f"target '{target}': allowed: {', '.join(TARGET_COLUMNS)}")
+    omega = float(omega)
+    curves, all_rows, designs = [], [], []
+    for curve in _parameter_curves(params, key, float(lo), float(hi), omega):
+        rows = _curve_quantities(params, key, curve)
+        designs.extend(_designs_on(params, key, float(lo), float(hi), omega, target, value, curve, rows,
+                                   frequency_range))
+        curves.append(curve)
+        all_rows.append(tuple(rows))
+    designs.sort(key=lambda d: d.value)
+    return DesignResult(params=params, key=key, bounds=(float(lo), float(hi)), omega=omega, target=target,
+                        target_value=float(value), designs=tuple(designs), curves=tuple(curves),
+                        curve_rows=tuple(all_rows))
+
+
+def _parameter_curves(params: Params, key: str, lo: float, hi: float, omega: float) -> list:
+    """The parameter curves through every orbit at ``lo`` (each branch once).
+
+    The orbits at the start value are all those on the frequency curve at ``omega``
+    (:func:`solutions_at`); a start that lies on a curve already traced (one that turned back
+    through a fold and left the range at its start) is skipped.
+    """
+    from .continuation import solutions_at
+
+    try:
+        starts = list(solutions_at(params.replace(**{key: lo}), [omega]).orbits[0])
+    except SimulationError:
+        starts = []
+    curves = []
+    scale = np.array([1.0, 1.0, 1.0 / omega, 1.0 / omega])
+    for orbit in starts or [None]:
+        y0 = None if orbit is None else orbit.state0
+        if y0 is not None and any(
+                np.linalg.norm(scale * (c.state0[i] - y0)) <= 1e-6 * np.linalg.norm(scale * y0)
+                for c in curves for i in range(len(c.value)) if abs(c.value[i] - lo) <= 1e-9 * abs(hi - lo)):
+            continue
+        try:
+            curve = continue_parameter(params, key, lo, hi, omega, state0=y0)
+        except SimulationError as exc:
+            curve = getattr(exc, "partial", None)
+            if curve is None:
+                continue
+        curves.append(curve)
+    if not curves:
+        raise SimulationError(f"no periodic orbit found at {key} = {lo:g}, w = {omega:g} rad/s")
+    return curves
+
+
+def _designs_on(params, key, lo, hi, omega, target, value, curve, rows, frequency_range) -> list:
+    """The solutions on one parameter curve (see :func:`design`)."""
+    q = np.array([r[target] for r in rows]) - value
+    folds = curve.events("fold")
+    designs = []
+    for k in range(len(q) - 1):
+        if not (q[k] == 0 or q[k] * q[k + 1] < 0) or (k > 0 and q[k] == 0 and q[k - 1] * q[k + 1] > 0):
+            continue
+        try:
+            v, p, y = _refine(params, key, omega, target, value, curve, k, q[k], q[k + 1])
+        except (SimulationError, ValueError):
+            continue
+        orbit = orbit_from_state(PeriodMap(ScreenSystem(p), omega), y)
+        # sensitivity: central difference on the branch, with Newton from the solution
+        h = 1e-5 * abs(hi - lo)
+        try:
+            pp, yp = _solve_at(params, key, v + h, omega, y)
+            pm, ym = _solve_at(params, key, v - h, omega, y)
+            sens = (quantities(pp, omega, yp)[target] - quantities(pm, omega, ym)[target]) / (2 * h)
+        except (SimulationError, ParamError):
+            sens = math.nan
+        # folds in w along the design's branch
+        a, b = frequency_range
+        try:
+            wc = continue_frequency(p, a * omega, b * omega)
+        except SimulationError as exc:
+            wc = getattr(exc, "partial", None)
+        below, above = fold_margins(wc, omega, orbit.B2) if wc is not None else (math.nan, math.nan)
+        # nearest fold of the parameter curve next to the solution (the first met either way)
+        nxt = [f for f in folds if f.index >= k]
+        prv = [f for f in folds if f.index < k]
+        near = [f for f in (min(nxt, key=lambda f: f.index) if nxt else None,
+                            max(prv, key=lambda f: f.index) if prv else None) if f is not None]
+        pmargin = min((abs(f.value - v) for f in near), default=math.nan)
+        designs.append(Design(value=float(v), omega=omega, stable=orbit.stable,
+                              max_multiplier=orbit.max_multiplier, fold_below=below, fold_above=above,
+                              parameter_margin=pmargin, sensitivity=float(sens),
+                              quantities=quantities(p, omega, y), state0=y))
+    return designs
