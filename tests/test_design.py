@@ -80,3 +80,96 @@ def test_design_bad_input(tmp_path, capsys, argv, words):
     assert main(full) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and err.startswith("vffs: error:") and words in err, err
+
+
+# --- vffs map ---------------------------------------------------------------------------------
+MAP_ARGS = ["map", "--omega", "115", "--set", "panels.slack=0.03", "--set", "panels.k3=5e6",
+            "--vary", "panels.slack=0.025:0.035:4", "--vary", "panels.k3=4e6:5e6:2", "--target", "B2_mm=30"]
+
+
+def test_map_in_process_and_files(tmp_path):
+    import xarray as xr
+
+    from vffs_mj.design_map import design_map
+
+    assert main([*MAP_ARGS, "--workers", "0", "--quiet", "--out", str(tmp_path)]) == 0
+    ds = xr.open_dataset(tmp_path / "map.nc", engine="scipy")
+    assert ds["B2_mm"].shape == (2, 4)
+    rows = list(csv.DictReader(open(tmp_path / "map.csv")))
+    assert len(rows) == 8 and list(rows[0])[:2] == ["panels.k3", "panels.slack"]
+    # the cell at e = 30 mm, k3 = 5e6 N/m: the strong case at 115 rad/s has three orbits, two stable
+    # (docs/periodic.md: unstable between the folds 111.32 and 121.25 rad/s)
+    m = design_map(STRONG, 115.0, "panels.slack", [0.025, 0.03], "panels.k3", [5e6], workers=0)
+    sol = solutions_at(STRONG, [115.0])
+    assert m.data["n_orbits"][0, 1] == 3 and m.data["n_stable"][0, 1] == 2
+    top = max(o.B2 for o in sol.orbits[0] if o.stable)
+    assert m.data["B2_mm"][0, 1] == pytest.approx(top * 1e3, rel=1e-8)
+    assert (tmp_path / "map.png").stat().st_size > 0
+
+
+def _start_cluster(tmp_path):
+    import subprocess
+    import sys
+    import time
+
+    sched_file = tmp_path / "scheduler.json"
+    procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                               "--port", "0", "--no-dashboard", "--scheduler-file", str(sched_file)],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    deadline = time.time() + 30
+    while not sched_file.exists() and time.time() < deadline:
+        time.sleep(0.2)
+    import json
+
+    address = json.loads(sched_file.read_text())["address"]
+    for _ in range(2):
+        procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
+                                       "--no-dashboard", "--nworkers", "1"],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+    from distributed import Client
+
+    with Client(address, timeout="20s") as c:
+        c.wait_for_workers(2, timeout=30)
+    return address, procs
+
+
+def test_map_on_a_remote_cluster_matches_the_local_run(tmp_path):
+    local, remote = tmp_path / "local", tmp_path / "remote"
+    assert main([*MAP_ARGS, "--workers", "0", "--quiet", "--out", str(local)]) == 0
+    address, procs = None, []
+    try:
+        address, procs = _start_cluster(tmp_path)
+        assert main([*MAP_ARGS, "--scheduler", address, "--quiet", "--out", str(remote)]) == 0
+    finally:
+        for p in procs:
+            p.kill()
+        for p in procs:
+            p.wait(timeout=10)
+    assert (local / "map.csv").read_text() == (remote / "map.csv").read_text()
+
+
+def test_map_unreachable_scheduler(tmp_path, capsys):
+    import time
+
+    t = time.perf_counter()
+    assert main([*MAP_ARGS, "--scheduler", "tcp://127.0.0.1:9", "--out", str(tmp_path)]) == 2
+    assert time.perf_counter() - t < 8
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--scheduler 'tcp://127.0.0.1:9': cannot connect" in err
+
+
+@pytest.mark.parametrize("vary, words", [
+    (["--vary", "panels.slack=0:0.03:4"], "give exactly two"),
+    (["--vary", "panels.slack=0:0.03", "--vary", "screen.k2x=2e6:3e6:3"], "a map needs N"),
+    (["--vary", "panels.slack=0:0.03:4", "--vary", "screen.k2=2e6:3e6:3"], "unknown key"),
+    (["--vary", "panels.slack=0:0.03:1", "--vary", "screen.k2x=2e6:3e6:3"], "N = 1"),
+    (["--vary", "panels.slack=0:0.03:4", "--vary", "panels.slack=0:0.02:3"], "must differ"),
+    (["--vary", "panels.slack=0:0.03:4", "--vary", "screen.k2x=2e6:3e6:3", "--target", "nope=1"],
+     "unknown column"),
+    (["--vary", "panels.slack=0:0.03:4", "--vary", "screen.k2x=2e6:3e6:3", "--workers", "x"], "--workers"),
+])
+def test_map_bad_input(tmp_path, capsys, vary, words):
+    assert main(["map", "--omega", "100", *vary, "--workers", "0", "--out", str(tmp_path)] if "--workers" not in vary
+                else ["map", "--omega", "100", *vary, "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith("vffs: error:") and words in err, err

@@ -24,8 +24,53 @@ def _cmd_design(args) -> int:
     return 0
 
 
+def _workers(text):
+    from ..errors import ParamError
+
+    try:
+        n = int(text)
+    except ValueError:
+        raise ParamError(f"--workers '{text}': must be an integer >= 0") from None
+    if not 0 <= n <= 256:
+        raise ParamError(f"--workers = {n}: must lie in [0, 256] (0: in this process)")
+    return n
+
+
+def _cmd_map(args) -> int:
+    import numpy as np
+
+    from ..design import parse_target
+    from ..design_map import connect, design_map
+    from ..errors import ParamError
+
+    params = params_from(args)
+    omega = parse_frequency(args.omega)
+    if len(args.vary) != 2:
+        raise ParamError(f"--vary: give exactly two, KEY=MIN:MAX:N each (got {len(args.vary)})")
+    grids = []
+    for text in args.vary:
+        key, lo, hi, n = parse_vary(text, params)
+        if n is None:
+            raise ParamError(f"--vary '{text}': a map needs N, e.g. {key}={lo:g}:{hi:g}:20")
+        grids.append((key, np.linspace(lo, hi, n)))
+    target = parse_target(args.target) if args.target else None
+    workers = _workers(args.workers) if args.workers is not None else None
+    out = prepare_dir(args.out)
+    if args.scheduler:
+        connect(args.scheduler).close()  # fail at once, before any work, if it cannot be reached
+    (k1, v1), (k2, v2) = grids
+    result = design_map(params, omega, k1, v1, k2, v2, target=target, scheduler=args.scheduler,
+                        workers=workers, progress=not args.quiet)
+    written = result.write(out)
+    if not args.quiet:
+        print(result.summary_text(), end="")
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
 def register(sub) -> None:
-    """Add ``design`` to the ``vffs`` sub-commands."""
+    """Add ``design`` and ``map`` to the ``vffs`` sub-commands."""
     p = sub.add_parser(
         "design",
         help="every value of one parameter that meets a target at the operating frequency",
@@ -45,3 +90,23 @@ def register(sub) -> None:
     p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
     p.add_argument("--quiet", action="store_true", help="no table")
     p.set_defaults(func=_cmd_design)
+
+    p = sub.add_parser(
+        "map",
+        help="operating quantities over a grid of two parameters: DIR/map.nc, DIR/map.csv, DIR/map.png",
+        description="At the operating frequency --omega, the exact orbits over a grid of two parameters: "
+        "the orbit is continued in the first along each row (one dask task a row), each cell gets the "
+        "number of coexisting (stable) orbits, the quantities of the stable one of largest B2 and the "
+        "distance to the nearest fold in the first parameter. Rows run on --scheduler, else on a local "
+        "cluster of one process per core (--workers N; 0: in this process).",
+    )
+    add_params_options(p)
+    p.add_argument("--omega", required=True, metavar="W", help="operating frequency [rad/s]")
+    p.add_argument("--vary", required=True, action="append", default=[], metavar="KEY=MIN:MAX:N",
+                   help="give twice: the first is the map's x axis (continued), the second its rows (SI units)")
+    p.add_argument("--target", metavar="COLUMN=VALUE", help="draw this contour, e.g. B2_mm=15")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler, e.g. tcp://127.0.0.1:8786")
+    p.add_argument("--workers", metavar="N", help="processes of the local cluster (default: one per core; 0: none)")
+    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    p.add_argument("--quiet", action="store_true", help="no table, no progress bar")
+    p.set_defaults(func=_cmd_map)

@@ -1,0 +1,317 @@
+"""Design maps: the operating quantities over a grid of two parameters at a fixed frequency.
+
+Each row of the map (one value of the second parameter) is one task: the exact orbit at W is
+continued in the first parameter over its whole range from every orbit at its lower bound
+(:func:`vffs_mj.design._parameter_curves`), and each cell's orbits are the intersections of these
+curves with the cell's value (Newton shooting from the state interpolated along the curve). A
+cell reports how many orbits and how many stable orbits coexist there (two stable or more: a
+jump between them is possible), the quantities of the stable orbit with the largest B2 (the
+worst case of the coexisting responses; of the least unstable orbit where none is stable), and
+the distance in the first parameter to the nearest fold of the row's curve.
+
+Rows run on a dask cluster: a given scheduler, a local cluster of one process per core, or in
+this process (``workers=0``); each row is computed by the same deterministic function, so the
+results are the same value for value whichever runs them.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .design import TARGET_COLUMNS, _parameter_curves
+from .errors import ParamError, SimulationError
+from .files import save_figure, write_atomic, write_table
+from .operating import OPERATING_COLUMNS, operating_from_state
+from .params import Params
+from .periodic import PeriodMap, ScreenSystem, newton, orbit_from_state
+
+__all__ = ["MAP_VARIABLES", "DesignMap", "design_map", "map_row", "connect"]
+
+MAP_VARIABLES = ("n_orbits", "n_stable", "stable", "B1_mm", "B2_mm", *OPERATING_COLUMNS, "fold_margin")
+"""Variables of the map (columns of ``map.csv`` after the two parameters). ``fold_margin`` is in
+the SI unit of the first parameter."""
+
+_SAMPLES = 512  # samples of a period for the operating quantities (peaks refined: ~1e-5 relative)
+
+
+def map_row(params: Params, key1: str, values1, key2: str, value2: float, omega: float) -> dict:
+    """One row of the map: every variable of :data:`MAP_VARIABLES` at each value of ``key1``.
+
+    Returns a dict of 1-D float arrays (``stable`` as 0/1, NaN where no orbit was found).
+    """
+    values1 = np.asarray(values1, dtype=float)
+    p_row = params.replace(**{key2: float(value2)})
+    n = len(values1)
+    out = {v: np.full(n, np.nan) for v in MAP_VARIABLES}
+    out["n_orbits"][:] = 0
+    out["n_stable"][:] = 0
+    lo, hi = float(values1[0]), float(values1[-1])
+    try:
+        curves = _parameter_curves(p_row, key1, lo, hi, float(omega))
+    except SimulationError:
+        return out
+    scale = np.array([1.0, 1.0, 1.0 / omega, 1.0 / omega])
+    for i, v in enumerate(values1):
+        p = p_row.replace(**{key1: float(v)})
+        pm = PeriodMap(ScreenSystem(p), float(omega))
+        orbits, margins = [], []
+        for c in curves:
+            x = c.value
+            ks = np.nonzero((x[:-1] - v) * (x[1:] - v) <= 0)[0]
+            for k in ks:
+                d = x[k + 1] - x[k]
+                f = 0.5 if d == 0 else (v - x[k]) / d
+                guess = c.state0[k] + f * (c.state0[k + 1] - c.state0[k])
+                y, _, _, ok, _ = newton(pm, guess, symmetric=True)
+                if not ok:
+                    continue
+                if any(np.linalg.norm(scale * (y - o.state0)) <= 1e-7 * np.linalg.norm(scale * y) for o in orbits):
+                    continue
+                orbits.append(orbit_from_state(pm, y))
+            margins.extend(abs(b.value - v) for b in c.events("fold"))
+        if not orbits:
+            continue
+        stable = [o for o in orbits if o.stable]
+        pick = max(stable, key=lambda o: o.B2) if stable else min(orbits, key=lambda o: o.max_multiplier)
+        op = operating_from_state(p, float(omega), pick.state0, n=_SAMPLES).row()
+        out["n_orbits"][i] = len(orbits)
+        out["n_stable"][i] = len(stable)
+        out["stable"][i] = float(pick.stable)
+        out["B1_mm"][i] = pick.B1 * 1e3
+        out["B2_mm"][i] = pick.B2 * 1e3
+        for col in OPERATING_COLUMNS:
+            out[col][i] = op[col]
+        out["fold_margin"][i] = min(margins) if margins else math.nan
+    return out
+
+
+@dataclass(frozen=True)
+class DesignMap:
+    """The map over (``key2``, ``key1``): arrays of shape (len(values2), len(values1)).
+
+    Attributes
+    ----------
+    params : Params
+    omega : float
+        Operating frequency [rad/s].
+    key1, key2 : str
+        The parameters (first: the continued one, the map's x axis).
+    values1, values2 : ndarray
+        Their grids [SI].
+    data : dict of str -> ndarray
+        :data:`MAP_VARIABLES`.
+    target : tuple (column, value) or None
+    """
+
+    params: Params
+    omega: float
+    key1: str
+    key2: str
+    values1: np.ndarray
+    values2: np.ndarray
+    data: dict
+    target: tuple | None = None
+
+    @property
+    def multi_valued(self) -> np.ndarray:
+        """Cells with two or more coexisting stable orbits (a jump is possible)."""
+        return self.data["n_stable"] >= 2
+
+    def to_xarray(self):
+        """An ``xarray.Dataset`` with the two parameters as coordinates."""
+        import xarray as xr
+
+        dims = (self.key2, self.key1)
+        ds = xr.Dataset({v: (dims, self.data[v]) for v in MAP_VARIABLES},
+                        coords={self.key1: self.values1, self.key2: self.values2})
+        ds.attrs.update(omega_rad_s=self.omega, picked="stable orbit of largest B2 (else least unstable)")
+        if self.target is not None:
+            ds.attrs.update(target=self.target[0], target_value=float(self.target[1]))
+        return ds
+
+    def to_netcdf(self, path: str | Path) -> Path:
+        """``map.nc`` (NetCDF 3 through scipy: no extra C library)."""
+        ds = self.to_xarray()
+        return write_atomic(path, lambda tmp: ds.to_netcdf(tmp, engine="scipy"))
+
+    def rows(self) -> list[dict]:
+        rows = []
+        for j, v2 in enumerate(self.values2):
+            for i, v1 in enumerate(self.values1):
+                row = {self.key2: f"{v2:.9g}", self.key1: f"{v1:.9g}"}
+                for v in MAP_VARIABLES:
+                    x = self.data[v][j, i]
+                    if v in ("n_orbits", "n_stable"):
+                        row[v] = str(int(x))
+                    elif v == "stable":
+                        row[v] = "" if not np.isfinite(x) else str(bool(x)).lower()
+                    else:
+                        row[v] = float(x)
+                rows.append(row)
+        return rows
+
+    def to_csv(self, path: str | Path) -> Path:
+        """``map.csv``: one row per cell."""
+        return write_table(path, (self.key2, self.key1, *MAP_VARIABLES), self.rows())
+
+    def plot(self, ax=None):
+        """Heatmaps of the target quantity (B2_mm without a target), the number of stable orbits
+        and the fold margin; the target's contour and the multi-valued region (hatched).
+        Returns the matplotlib Figure (``ax``: three Axes, optional)."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            fig, axes = plt.subplots(1, 3, figsize=(15, 4.5), layout="constrained")
+        else:
+            axes = list(ax)
+            fig = axes[0].figure
+        col = self.target[0] if self.target else "B2_mm"
+        X, Y = np.meshgrid(self.values1, self.values2)
+        multi = self.multi_valued.astype(float)
+        for a, var in zip(axes, (col, "n_stable", "fold_margin")):
+            m = a.pcolormesh(X, Y, self.data[var], shading="auto", cmap="viridis")
+            fig.colorbar(m, ax=a, label=var)
+            if np.any(multi > 0) and np.any(multi == 0):
+                a.contourf(X, Y, multi, levels=[0.5, 1.5], colors="none", hatches=["//"])
+                a.contour(X, Y, multi, levels=[0.5], colors="w", linewidths=0.8)
+            elif np.all(multi > 0):
+                a.contourf(X, Y, multi, levels=[0.5, 1.5], colors="none", hatches=["//"])
+            if self.target is not None:
+                z = self.data[col]
+                if np.nanmin(z) < self.target[1] < np.nanmax(z):
+                    a.contour(X, Y, z, levels=[self.target[1]], colors="r", linewidths=1.5)
+            a.set_xlabel(self.key1)
+            a.set_ylabel(self.key2)
+            a.set_title(var)
+        fig.suptitle(f"w = {self.omega:g} rad/s; hatched: two or more stable responses"
+                     + (f"; red: {col} = {self.target[1]:g}" if self.target else ""))
+        return fig
+
+    def summary_text(self) -> str:
+        n = self.data["n_stable"]
+        lines = [f"{self.key1} x {self.key2}: {n.size} cells at w = {self.omega:g} rad/s; "
+                 f"{int(np.sum(n >= 2))} with two or more stable responses, {int(np.sum(n == 0))} with none"]
+        if self.target is not None:
+            col, val = self.target
+            z = self.data[col]
+            lines.append(f"{col}: {np.nanmin(z):.6g} to {np.nanmax(z):.6g} over the map (target {val:g})")
+        return "\n".join(lines) + "\n"
+
+    def write(self, out: str | Path) -> list[Path]:
+        """``map.nc``, ``map.csv`` and ``map.png`` in ``out``."""
+        import matplotlib.pyplot as plt
+
+        out = Path(out)
+        fig = self.plot()
+        try:
+            png = save_figure(fig, out / "map.png")
+        finally:
+            plt.close(fig)
+        return [self.to_netcdf(out / "map.nc"), self.to_csv(out / "map.csv"), png]
+
+
+def connect(address: str, timeout: float = 3.0):
+    """A ``distributed.Client`` of the scheduler at ``address``; ParamError when unreachable."""
+    from distributed import Client
+
+    try:
+        return Client(address, timeout=f"{timeout}s")
+    except (OSError, TimeoutError) as exc:
+        raise ParamError(f"--scheduler '{address}': cannot connect within {timeout:g} s "
+                         f"({type(exc).__name__})") from None
+    except ValueError as exc:
+        raise ParamError(f"--scheduler '{address}': not a scheduler address ({exc})") from None
+
+
+def run_rows(func, args_list, scheduler: str | None = None, workers: int | None = None, progress=None):
+    """Run ``func(*args)`` for each entry of ``args_list`` on dask; results in the input order.
+
+    ``scheduler``: the address of a running scheduler; otherwise ``workers`` processes of a local
+    cluster (default one per core), or this process alone with ``workers=0``.
+    """
+    if scheduler is None and workers == 0:
+        results = []
+        for args in args_list:
+            results.append(func(*args))
+            if progress is not None:
+                progress.advance()
+        return results
+    from distributed import LocalCluster, as_completed
+
+    cluster = None
+    if scheduler is not None:
+        client = connect(scheduler)
+    else:
+        n = workers or os.cpu_count() or 1
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+        from distributed import Client
+
+        client = Client(cluster)
+    try:
+        futures = [client.submit(func, *args, pure=False) for args in args_list]
+        index = {f.key: i for i, f in enumerate(futures)}
+        results = [None] * len(futures)
+        for fut in as_completed(futures):
+            results[index[fut.key]] = fut.result()
+            if progress is not None:
+                progress.advance()
+        return results
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def design_map(params: Params, omega: float, key1: str, values1, key2: str, values2,
+               target: tuple | None = None, scheduler: str | None = None, workers: int | None = None,
+               progress: bool = False) -> DesignMap:
+    """The map of the operating quantities over ``values2`` x ``values1`` at ``omega``.
+
+    Parameters
+    ----------
+    params : Params
+    omega : float
+        Operating frequency [rad/s].
+    key1, values1 : str, array_like
+        The first parameter (continued along each row; the map's x axis) and its grid [SI].
+    key2, values2 : str, array_like
+        The second parameter (one task per value) and its grid [SI].
+    target : (str, float), optional
+        A column of :data:`~vffs_mj.design.TARGET_COLUMNS` and its value, drawn as a contour.
+    scheduler : str, optional
+        Address of a dask scheduler (``tcp://host:port``) to run the rows on.
+    workers : int, optional
+        Without a scheduler: processes of the local cluster (default: one per core); 0 runs the
+        rows in this process.
+    progress : bool
+        A progress bar on stderr (one step a row).
+
+    Returns
+    -------
+    DesignMap
+    """
+    from .progress import Progress
+
+    if key1 == key2:
+        raise ParamError(f"--vary: the two parameters must differ (both are '{key1}')")
+    if target is not None and target[0] not in TARGET_COLUMNS:
+        raise ParamError(f"target '{target[0]}': allowed: {', '.join(TARGET_COLUMNS)}")
+    values1 = np.asarray(values1, dtype=float)
+    values2 = np.asarray(values2, dtype=float)
+    for key, vals in ((key1, values1), (key2, values2)):
+        for v in (vals.min(), vals.max()):
+            params.replace(**{key: float(v)})
+    bar = Progress(len(values2), "map", enabled=progress)
+    try:
+        rows = run_rows(map_row, [(params, key1, values1, key2, float(v2), float(omega)) for v2 in values2],
+                        scheduler=scheduler, workers=workers, progress=bar)
+    finally:
+        bar.close()
+    data = {v: np.vstack([r[v] for r in rows]) for v in MAP_VARIABLES}
+    return DesignMap(params=params, omega=float(omega), key1=key1, key2=key2, values1=values1,
+                     values2=values2, data=data, target=target)
