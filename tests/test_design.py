@@ -83,8 +83,8 @@ def test_design_bad_input(tmp_path, capsys, argv, words):
 
 
 # --- vffs map ---------------------------------------------------------------------------------
-MAP_ARGS = ["map", "--omega", "115", "--set", "panels.slack=0.03", "--set", "panels.k3=5e6",
-            "--vary", "panels.slack=0.025:0.035:4", "--vary", "panels.k3=4e6:5e6:2", "--target", "B2_mm=30"]
+MAP_ARGS = ["map", "--omega", "100", "--vary", "panels.slack=0.004:0.008:4", "--vary", "screen.k2x=2.6e6:2.8e6:2",
+            "--target", "B2_mm=16"]
 
 
 def test_map_in_process_and_files(tmp_path):
@@ -96,7 +96,7 @@ def test_map_in_process_and_files(tmp_path):
     ds = xr.open_dataset(tmp_path / "map.nc", engine="scipy")
     assert ds["B2_mm"].shape == (2, 4)
     rows = list(csv.DictReader(open(tmp_path / "map.csv")))
-    assert len(rows) == 8 and list(rows[0])[:2] == ["panels.k3", "panels.slack"]
+    assert len(rows) == 8 and list(rows[0])[:2] == ["screen.k2x", "panels.slack"]
     # the cell at e = 30 mm, k3 = 5e6 N/m: the strong case at 115 rad/s has three orbits, two stable
     # (docs/periodic.md: unstable between the folds 111.32 and 121.25 rad/s)
     m = design_map(STRONG, 115.0, "panels.slack", [0.025, 0.03], "panels.k3", [5e6], workers=0)
@@ -140,12 +140,15 @@ def test_map_on_a_remote_cluster_matches_the_local_run(tmp_path):
     try:
         address, procs = _start_cluster(tmp_path)
         assert main([*MAP_ARGS, "--scheduler", address, "--quiet", "--out", str(remote)]) == 0
+        assert main([*ROBUST_ARGS, "--scheduler", address, "--quiet", "--out", str(remote)]) == 0
     finally:
         for p in procs:
             p.kill()
         for p in procs:
             p.wait(timeout=10)
     assert (local / "map.csv").read_text() == (remote / "map.csv").read_text()
+    assert main([*ROBUST_ARGS, "--workers", "0", "--quiet", "--out", str(local)]) == 0
+    assert (local / "robust.csv").read_text() == (remote / "robust.csv").read_text()
 
 
 def test_map_unreachable_scheduler(tmp_path, capsys):
@@ -171,5 +174,43 @@ def test_map_unreachable_scheduler(tmp_path, capsys):
 def test_map_bad_input(tmp_path, capsys, vary, words):
     assert main(["map", "--omega", "100", *vary, "--workers", "0", "--out", str(tmp_path)] if "--workers" not in vary
                 else ["map", "--omega", "100", *vary, "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith("vffs: error:") and words in err, err
+
+
+# --- vffs robust ------------------------------------------------------------------------------
+ROBUST_ARGS = ["robust", "--omega", "100", "--samples", "4", "--scatter", "screen.k2x=10%",
+               "--scatter", "panels.slack=uniform:0.001", "--seed", "3"]
+
+
+def test_robust_seeded_and_independent(tmp_path):
+    from vffs_mj.robust import parse_scatter, robust
+
+    sc = [parse_scatter("screen.k2x=10%", PAPER), parse_scatter("panels.slack=uniform:0.001", PAPER)]
+    r = robust(PAPER, 100.0, 3, sc, seed=3, workers=0, batch=2)
+    rng = __import__("numpy").random.default_rng(3)
+    k2x = PAPER.screen.k2x * (1 + 0.1 * rng.standard_normal(3))
+    e = PAPER.panels.slack + rng.uniform(-0.001, 0.001, 3)
+    assert r.values[:, 0] == pytest.approx(k2x) and r.values[:, 1] == pytest.approx(e)
+    orbit = periodic_orbit(PAPER.replace(**{"screen.k2x": k2x[1], "panels.slack": e[1]}), 100.0)
+    assert r.rows[1]["B2_mm"] == pytest.approx(orbit.B2 * 1e3, rel=1e-8)
+    assert r.p_multi_valued == 0.0  # the paper's screen is single-valued at 100 rad/s
+    r.write(tmp_path)
+    assert len(list(csv.DictReader(open(tmp_path / "robust.csv")))) == 3
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--scatter", "screen.k2x"], "expected KEY=SPREAD"),
+    (["--scatter", "screen.k2x=ten%"], "SPREAD must be a number"),
+    (["--scatter", "screen.k2x=-1%"], ">= 0"),
+    (["--scatter", "screen.kx=1%"], "unknown key"),
+    (["--scatter", "screen.k2x=1%", "--samples", "0"], "--samples = 0"),
+    (["--scatter", "screen.k2x=1%", "--seed", "x"], "--seed"),
+])
+def test_robust_bad_input(tmp_path, capsys, argv, words):
+    full = ["robust", "--omega", "100", "--workers", "0", "--out", str(tmp_path), *argv]
+    if "--samples" not in argv:
+        full += ["--samples", "2"]
+    assert main(full) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and err.startswith("vffs: error:") and words in err, err

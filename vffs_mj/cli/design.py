@@ -1,4 +1,4 @@
-"""The design commands: ``vffs design`` (and ``vffs map``) at the operating point."""
+"""The design commands at the operating point: ``vffs design``, ``vffs map``, ``vffs robust``."""
 
 from __future__ import annotations
 
@@ -69,8 +69,43 @@ def _cmd_map(args) -> int:
     return 0
 
 
+def _integer(text, name, lo, hi):
+    from ..errors import ParamError
+
+    try:
+        n = int(text)
+    except ValueError:
+        raise ParamError(f"{name} '{text}': must be an integer") from None
+    if not lo <= n <= hi:
+        raise ParamError(f"{name} = {n}: must lie in [{lo}, {hi}]")
+    return n
+
+
+def _cmd_robust(args) -> int:
+    from ..design_map import connect
+    from ..robust import parse_scatter, robust
+
+    params = params_from(args)
+    omega = parse_frequency(args.omega)
+    samples = _integer(args.samples, "--samples", 1, 1_000_000)
+    seed = _integer(args.seed, "--seed", 0, 2**63 - 1)
+    scatters = [parse_scatter(t, params) for t in args.scatter]
+    workers = _workers(args.workers) if args.workers is not None else None
+    out = prepare_dir(args.out)
+    if args.scheduler:
+        connect(args.scheduler).close()
+    result = robust(params, omega, samples, scatters, seed=seed, scheduler=args.scheduler, workers=workers,
+                    progress=not args.quiet)
+    written = result.write(out)
+    if not args.quiet:
+        print(result.summary_text(), end="")
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
 def register(sub) -> None:
-    """Add ``design`` and ``map`` to the ``vffs`` sub-commands."""
+    """Add ``design``, ``map`` and ``robust`` to the ``vffs`` sub-commands."""
     p = sub.add_parser(
         "design",
         help="every value of one parameter that meets a target at the operating frequency",
@@ -110,3 +145,24 @@ def register(sub) -> None:
     p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
     p.add_argument("--quiet", action="store_true", help="no table, no progress bar")
     p.set_defaults(func=_cmd_map)
+
+    p = sub.add_parser(
+        "robust",
+        help="Monte Carlo over the scatter of parameters at the operating point: DIR/robust.csv, DIR/robust.png",
+        description="Draw --samples screens with the parameters of --scatter spread around their values "
+        "(KEY=10%%: normal, relative standard deviation; KEY=0.001: absolute, SI; uniform:SPREAD for a "
+        "uniform distribution of that half-width), seeded; at --omega find every periodic orbit of each, "
+        "and report the distributions of the quantities and the probability of two or more stable "
+        "responses (jump-prone). Batches run on --scheduler, else a local cluster (--workers N; 0: none).",
+    )
+    add_params_options(p)
+    p.add_argument("--omega", required=True, metavar="W", help="operating frequency [rad/s]")
+    p.add_argument("--samples", required=True, metavar="N", help="number of samples")
+    p.add_argument("--scatter", required=True, action="append", default=[], metavar="KEY=SPREAD",
+                   help="e.g. screen.k2x=10%% or panels.slack=0.001 or panels.slack=uniform:0.002 (repeatable)")
+    p.add_argument("--seed", default="0", metavar="S", help="seed of the generator (default: 0)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler, e.g. tcp://127.0.0.1:8786")
+    p.add_argument("--workers", metavar="N", help="processes of the local cluster (default: one per core; 0: none)")
+    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    p.add_argument("--quiet", action="store_true", help="no table, no progress bar")
+    p.set_defaults(func=_cmd_robust)

@@ -1,0 +1,241 @@
+"""Robustness at the operating point: Monte Carlo over the scatter of the parameters.
+
+Every sample is a screen whose parameters are drawn around the nominal ones (normal or uniform,
+relative or absolute spread, from one seeded generator in the calling process, so the samples do
+not depend on where they run); at the operating frequency W every periodic orbit on the
+frequency curve is found (:func:`vffs_mj.continuation.solutions_at`), the stable ones counted
+(two or more: the screen can jump between responses) and the quantities of the stable orbit of
+largest B2 kept (the worst case of the coexisting responses).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .continuation import solutions_at
+from .errors import ParamError, SimulationError
+from .files import save_figure, write_table
+from .operating import OPERATING_COLUMNS, operating_from_state
+from .params import Params
+
+__all__ = ["Scatter", "parse_scatter", "RobustResult", "robust", "sample_batch", "ROBUST_COLUMNS"]
+
+ROBUST_COLUMNS = ("n_orbits", "n_stable", "stable", "B1_mm", "B2_mm", *OPERATING_COLUMNS)
+"""Columns of ``robust.csv`` after ``sample`` and the scattered parameters (SI)."""
+
+
+@dataclass(frozen=True)
+class Scatter:
+    """The spread of one parameter.
+
+    Attributes
+    ----------
+    key : str
+    spread : float
+        Standard deviation (normal) or half-width (uniform): a fraction of the nominal value
+        when ``relative``, else in the key's SI unit.
+    relative : bool
+    uniform : bool
+    """
+
+    key: str
+    spread: float
+    relative: bool
+    uniform: bool
+
+    def draw(self, nominal: float, rng: np.random.Generator, n: int) -> np.ndarray:
+        width = self.spread * abs(nominal) if self.relative else self.spread
+        if self.uniform:
+            return nominal + rng.uniform(-width, width, n)
+        return nominal + width * rng.standard_normal(n)
+
+
+def parse_scatter(text: str, params: Params) -> Scatter:
+    """``KEY=SPREAD``: ``screen.k2x=10%`` (relative), ``panels.slack=0.001`` (absolute, SI),
+    ``uniform:`` before the spread for a uniform distribution of that half-width."""
+    key, sep, val = str(text).partition("=")
+    key, val = key.strip(), val.strip()
+    if not sep or not key or not val:
+        raise ParamError(f"--scatter '{text}': expected KEY=SPREAD, e.g. screen.k2x=10% or panels.slack=0.001")
+    uniform = val.startswith("uniform:")
+    if uniform:
+        val = val[len("uniform:"):]
+    relative = val.endswith("%")
+    try:
+        spread = float(val[:-1] if relative else val)
+    except ValueError:
+        raise ParamError(f"--scatter '{text}': SPREAD must be a number, a percentage or uniform:SPREAD") from None
+    if not math.isfinite(spread) or spread < 0:
+        raise ParamError(f"--scatter '{text}': SPREAD must be finite and >= 0")
+    try:
+        nominal = _nominal(params, key)
+        params.replace(**{key: nominal})
+    except ParamError as exc:
+        raise ParamError(f"--scatter '{text}': {exc}") from None
+    return Scatter(key=key, spread=spread / 100 if relative else spread, relative=relative, uniform=uniform)
+
+
+def _nominal(params: Params, key: str) -> float:
+    section, _, name = key.partition(".")
+    try:
+        value = getattr(getattr(params, section), name)
+    except AttributeError:
+        params.replace(**{key: 1.0})  # raises the library's own message (did you mean ...)
+        raise ParamError(f"unknown key '{key}'") from None
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        raise ParamError(f"{key}: not a number that can scatter")
+    return float(value)
+
+
+def sample_batch(params: Params, keys, values, omega: float) -> list[dict]:
+    """The rows of :data:`ROBUST_COLUMNS` for a batch of samples (``values``: (n, len(keys)))."""
+    rows = []
+    for vals in values:
+        row = {c: math.nan for c in ROBUST_COLUMNS}
+        row.update(n_orbits=0, n_stable=0)
+        try:
+            p = params.replace(**{k: float(v) for k, v in zip(keys, vals)})
+            sol = solutions_at(p, [omega])
+        except (ParamError, SimulationError):
+            rows.append(row)  # a sample the parameters reject, or no curve: left empty
+            continue
+        orbits = sol.orbits[0]
+        stable = [o for o in orbits if o.stable]
+        row.update(n_orbits=len(orbits), n_stable=len(stable))
+        if orbits:
+            pick = max(stable, key=lambda o: o.B2) if stable else min(orbits, key=lambda o: o.max_multiplier)
+            row.update(stable=float(pick.stable), B1_mm=pick.B1 * 1e3, B2_mm=pick.B2 * 1e3,
+                       **operating_from_state(p, omega, pick.state0, n=512).row())
+        rows.append(row)
+    return rows
+
+
+@dataclass(frozen=True)
+class RobustResult:
+    """The Monte Carlo samples at the operating point.
+
+    Attributes
+    ----------
+    params : Params
+    omega : float
+    scatters : tuple of Scatter
+    values : ndarray (n, len(scatters))
+        The drawn parameters [SI].
+    rows : tuple of dict
+        :data:`ROBUST_COLUMNS` of each sample.
+    seed : int
+    """
+
+    params: Params
+    omega: float
+    scatters: tuple
+    values: np.ndarray
+    rows: tuple
+    seed: int
+
+    def column(self, name: str) -> np.ndarray:
+        return np.array([r[name] for r in self.rows], dtype=float)
+
+    @property
+    def p_multi_valued(self) -> float:
+        """Fraction of the samples with two or more stable responses (jump-prone)."""
+        return float(np.mean(self.column("n_stable") >= 2))
+
+    def to_csv(self, path: str | Path) -> Path:
+        keys = [s.key for s in self.scatters]
+        rows = []
+        for i, (vals, r) in enumerate(zip(self.values, self.rows)):
+            row = {"sample": str(i), **{k: f"{v:.9g}" for k, v in zip(keys, vals)}, **r}
+            row["n_orbits"], row["n_stable"] = str(int(r["n_orbits"])), str(int(r["n_stable"]))
+            row["stable"] = "" if not np.isfinite(r["stable"]) else str(bool(r["stable"])).lower()
+            rows.append(row)
+        return write_table(path, ("sample", *keys, *ROBUST_COLUMNS), rows)
+
+    def summary_text(self) -> str:
+        n = len(self.rows)
+        lines = [f"{n} samples at w = {self.omega:g} rad/s (seed {self.seed}): "
+                 f"P(two or more stable responses) = {self.p_multi_valued:.3f}, "
+                 f"{int(np.sum(self.column('n_orbits') == 0))} without an orbit",
+                 f"{'quantity':<20} {'mean':>10} {'std':>10} {'p5':>10} {'p95':>10}"]
+        for c in ("B1_mm", "B2_mm", *OPERATING_COLUMNS):
+            x = self.column(c)
+            x = x[np.isfinite(x)]
+            if len(x):
+                lines.append(f"{c:<20} {x.mean():10.4g} {x.std():10.4g} {np.percentile(x, 5):10.4g} "
+                             f"{np.percentile(x, 95):10.4g}")
+        return "\n".join(lines) + "\n"
+
+    def plot(self, ax=None):
+        """Histograms of B2_mm, a3_g, F_panel_N and F_foundation_N; returns the Figure."""
+        import matplotlib.pyplot as plt
+
+        names = ("B2_mm", "a3_g", "F_panel_N", "F_foundation_N")
+        if ax is None:
+            fig, axes = plt.subplots(2, 2, figsize=(9, 6.5), layout="constrained")
+            axes = axes.ravel()
+        else:
+            axes = list(ax)
+            fig = axes[0].figure
+        multi = self.column("n_stable") >= 2
+        for a, c in zip(axes, names):
+            x = self.column(c)
+            ok = np.isfinite(x)
+            if np.any(ok):
+                bins = np.histogram_bin_edges(x[ok], bins=20)
+                a.hist([x[ok & ~multi], x[ok & multi]], bins=bins, stacked=True, color=["C0", "C3"],
+                       label=["single stable response", "two or more (jump-prone)"])
+            a.set_xlabel(c)
+            a.set_ylabel("samples")
+        axes[0].legend(fontsize=8)
+        fig.suptitle(f"{len(self.rows)} samples at w = {self.omega:g} rad/s; "
+                     f"P(jump-prone) = {self.p_multi_valued:.3f}")
+        return fig
+
+    def write(self, out: str | Path) -> list[Path]:
+        """``robust.csv`` and ``robust.png`` in ``out``."""
+        import matplotlib.pyplot as plt
+
+        out = Path(out)
+        fig = self.plot()
+        try:
+            png = save_figure(fig, out / "robust.png")
+        finally:
+            plt.close(fig)
+        return [self.to_csv(out / "robust.csv"), png]
+
+
+def robust(params: Params, omega: float, samples: int, scatters, seed: int = 0, scheduler: str | None = None,
+           workers: int | None = None, batch: int = 8, progress: bool = False) -> RobustResult:
+    """Monte Carlo over ``scatters`` at ``omega`` [rad/s]: ``samples`` screens, seeded.
+
+    The samples are drawn here (``numpy.random.default_rng(seed)``, one parameter after the
+    other) and run in batches of ``batch`` on dask (see :func:`vffs_mj.design_map.run_rows`:
+    ``scheduler``, or a local cluster of ``workers`` processes, or this process with 0), so the
+    result does not depend on where it runs.
+    """
+    from .design_map import run_rows
+    from .progress import Progress
+
+    if samples < 1:
+        raise ParamError(f"--samples = {samples}: must be >= 1")
+    scatters = tuple(scatters)
+    if not scatters:
+        raise ParamError("--scatter: give at least one, e.g. screen.k2x=10%")
+    keys = [s.key for s in scatters]
+    if len(set(keys)) != len(keys):
+        raise ParamError(f"--scatter: a parameter is given twice ({', '.join(keys)})")
+    rng = np.random.default_rng(seed)
+    values = np.column_stack([s.draw(_nominal(params, s.key), rng, samples) for s in scatters])
+    chunks = [values[i:i + batch] for i in range(0, samples, batch)]
+    bar = Progress(len(chunks), "robust", enabled=progress)
+    try:
+        parts = run_rows(sample_batch, [(params, keys, c, float(omega)) for c in chunks],
+                         scheduler=scheduler, workers=workers, progress=bar)
+    finally:
+        bar.close()
+    rows = tuple(r for part in parts for r in part)
+    return RobustResult(params=params, omega=float(omega), scatters=scatters, values=values, rows=rows, seed=seed)
