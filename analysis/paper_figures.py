@@ -71,7 +71,7 @@ def accuracy_report(studies: dict, panel: dict | None) -> str:
                              f"{100 * _relmax(mj.B1, nm.B1):.3f} % / {100 * _relmax(mj.B2, nm.B2):.3f} % (largest) | "
                              "two independent time integrations |")
         for r in nonlin.table:
-            if r["method"] == "analytic":
+            if r["method"] not in ("mujoco", "newmark"):
                 continue
             lines.append(f"| {r['method']} vs analytic, {r['case']} case, where the analytic curve is single-valued "
                          f"and both sweeps agree, B1 / B2 | {r['max_B1_diff_pct']:.2f} % / {r['max_B2_diff_pct']:.2f} % "

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .files import write_table
+from .operating import OPERATING_COLUMNS, OPERATING_UNITS
 from .params import Params
 
 if TYPE_CHECKING:  # annotations only
@@ -40,6 +41,7 @@ CSV_COLUMNS = (
     "stable",
     "max_multiplier",
     "response",
+    *OPERATING_COLUMNS,
 )
 """Columns of ``sweep.csv``. ``B1_mm``/``B2_mm`` are amplitudes: for time marching and the exact
 periodic orbits, half the peak-to-peak (of the last periods, or of the orbit); ``B*_h1_mm`` and
@@ -49,7 +51,9 @@ whether the steady-state test passed and after how many excitation periods; ``st
 false) and ``max_multiplier`` (the largest modulus of the Floquet multipliers) come with the
 periodic orbits (``stable`` also with the analytic curve's branches); ``response`` (time
 marching) is ``period-1`` where the point converged and otherwise what the response is
-(``period-2``, ... or ``not periodic``): its B1, B2 are then not period-1 amplitudes."""
+(``period-2``, ... or ``not periodic``): its B1, B2 are then not period-1 amplitudes. The last columns are the
+operating quantities of :mod:`vffs_mj.operating` (``X3_mm``, ``a1_g``, ..., ``stretched_fraction``),
+computed for the periodic orbits only and empty for the other methods."""
 
 BIFURCATION_COLUMNS = ("type", "omega_rad_s", "B1_mm", "B2_mm", "method", "stability_change", "detail")
 """Columns of ``bifurcations.csv``: ``type`` is ``fold``, ``period_doubling``, ``neimark_sacker``,
@@ -126,6 +130,9 @@ class Curve:
         Periodic orbits: the largest modulus of the Floquet multipliers.
     response : ndarray of str or None
         Time marching: ``period-1``, ``period-2``, ... or ``not periodic`` (see ``steady.response_kind``).
+    operating : ndarray (n, 8) or None
+        Periodic orbits: the operating quantities in SI units, one column per
+        :data:`~vffs_mj.operating.OPERATING_COLUMNS` entry (see :class:`~vffs_mj.operating.OperatingPoint`).
     """
 
     method: str
@@ -143,6 +150,7 @@ class Curve:
     trace: Trace | None = field(default=None, repr=False, compare=False)
     max_multiplier: np.ndarray | None = None
     response: np.ndarray | None = None
+    operating: np.ndarray | None = None
 
     @property
     def label(self) -> str:
@@ -188,7 +196,16 @@ def curve_rows(c: Curve):
             "stable": "" if c.stable is None else str(bool(c.stable[i])).lower(),
             "max_multiplier": opt(c.max_multiplier, i, lambda v: f"{v:.6g}"),
             "response": "" if c.response is None else str(c.response[i]),
+            **_operating_cells(c, i),
         }
+
+
+def _operating_cells(c: Curve, i: int) -> dict:
+    """The operating columns of row ``i`` in their units ('' where not computed)."""
+    if c.operating is None:
+        return {}
+    return {col: ("" if not np.isfinite(v) else f"{v * OPERATING_UNITS[col][1]:.6g}")
+            for col, v in zip(OPERATING_COLUMNS, c.operating[i])}
 
 
 def write_curves_csv(path: str | Path, parts) -> Path:

@@ -13,7 +13,7 @@ import warnings
 
 from .. import __version__
 from ..errors import ParamError, SimulationError, VffsWarning
-from . import exciter, panel, screen
+from . import design, exciter, panel, screen
 from .options import Parser
 
 __all__ = ["main", "main_entry", "build_parser"]
@@ -31,6 +31,7 @@ def build_parser() -> Parser:
     screen.register(sub)
     panel.register(sub)
     exciter.register(sub)
+    design.register(sub)
     return parser
 
 

@@ -1,0 +1,216 @@
+"""vffs design / map: every solution of a target, its margins, and bad input (one line, exit 2)."""
+
+import csv
+import math
+
+import pytest
+
+from vffs_mj.cli import main
+from vffs_mj.continuation import solutions_at
+from vffs_mj.design import design
+from vffs_mj.operating import operating_point
+from vffs_mj.params import PRESETS
+from vffs_mj.periodic import periodic_orbit
+
+PAPER = PRESETS["paper"]
+STRONG = PAPER.replace(**{"panels.slack": 0.03, "panels.k3": 5e6})
+
+
+def test_paper_target_met_and_sensitivity():
+    r = design(PAPER, 100.0, "B2_mm", 15.0, "panels.slack", 0.0, 0.03)
+    assert len(r.designs) == 1
+    d = r.designs[0]
+    # the orbit at the found slack, by an independent Newton shooting from eq. (13)'s guess
+    orbit = periodic_orbit(PAPER.replace(**{"panels.slack": d.value}), 100.0)
+    assert orbit.B2 * 1e3 == pytest.approx(15.0, rel=1e-8)
+    assert d.stable and orbit.stable
+    h = 1e-5
+    up = periodic_orbit(PAPER.replace(**{"panels.slack": d.value + h}), 100.0).B2 * 1e3
+    dn = periodic_orbit(PAPER.replace(**{"panels.slack": d.value - h}), 100.0).B2 * 1e3
+    assert d.sensitivity == pytest.approx((up - dn) / (2 * h), rel=1e-4)
+    # the paper's screen has no fold at 50-150 rad/s (docs/periodic.md): no jump on either side
+    assert math.isnan(d.fold_below) and math.isnan(d.fold_above)
+    assert d.quantities["a3_g"] == pytest.approx(operating_point(orbit).row()["a3_g"], rel=1e-6)
+
+
+def test_strong_case_every_branch_and_fold_margins():
+    # docs/periodic.md: folds of the strong case at 121.2549 and 111.3209 rad/s
+    sol = solutions_at(STRONG, [115.0])
+    B2 = sorted(o.B2 for o in sol.orbits[0])
+    assert len(B2) == 3
+    target = 1e3 * B2[2]  # the upper branch's amplitude at e = 30 mm
+    r = design(STRONG, 115.0, "B2_mm", target, "panels.slack", 0.029, 0.031)
+    upper = [d for d in r.designs if abs(d.value - 0.03) < 1e-7]
+    assert len(upper) == 1
+    d = upper[0]
+    assert d.stable
+    assert d.fold_above == pytest.approx(121.2549, abs=2e-3)
+    assert math.isnan(d.fold_below)  # the upper branch runs down in w without a fold
+    assert d.margin_above == pytest.approx(121.2549 - 115.0, abs=2e-3)
+
+
+def test_cli_design_writes_and_unreached_target(tmp_path, capsys):
+    assert main(["design", "--omega", "100", "--target", "B2_mm=15", "--vary", "panels.slack=0:0.03",
+                 "--out", str(tmp_path)]) == 0
+    rows = list(csv.DictReader(open(tmp_path / "design.csv")))
+    assert len(rows) == 1 and rows[0]["stable"] == "true"
+    assert list(rows[0])[:2] == ["panels.slack", "omega_rad_s"]
+    assert (tmp_path / "design.png").stat().st_size > 0
+    assert len(list(csv.DictReader(open(tmp_path / "design_curve.csv")))) > 10
+    capsys.readouterr()
+    assert main(["design", "--omega", "100", "--target", "B2_mm=50", "--vary", "panels.slack=0:0.03",
+                 "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "not reached; B2_mm spans 13.33" in out
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--target", "Q_mm=1", "--vary", "panels.slack=0:0.03"], "unknown column 'Q_mm'"),
+    (["--target", "B2_mm", "--vary", "panels.slack=0:0.03"], "expected COLUMN=VALUE"),
+    (["--target", "B2_mm=abc", "--vary", "panels.slack=0:0.03"], "VALUE must be a number"),
+    (["--target", "B2_mm=15", "--vary", "panels.slak=0:0.03"], "unknown key"),
+    (["--target", "B2_mm=15", "--vary", "panels.slack=0"], "expected KEY=MIN:MAX"),
+    (["--target", "B2_mm=15", "--vary", "panels.slack=-1:0.03"], "panels.slack"),
+    (["--target", "B2_mm=15", "--vary", "panels.slack=0:0.03", "--omega", "-3"], "--omega"),
+])
+def test_design_bad_input(tmp_path, capsys, argv, words):
+    full = ["design", "--omega", "100", *argv, "--out", str(tmp_path)]
+    if argv[-2] == "--omega":
+        full = ["design", *argv, "--out", str(tmp_path)]
+    assert main(full) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith("vffs: error:") and words in err, err
+
+
+# --- vffs map ---------------------------------------------------------------------------------
+MAP_ARGS = ["map", "--omega", "100", "--vary", "panels.slack=0.004:0.008:4", "--vary", "screen.k2x=2.6e6:2.8e6:2",
+            "--target", "B2_mm=16"]
+
+
+def test_map_in_process_and_files(tmp_path):
+    import xarray as xr
+
+    from vffs_mj.design_map import design_map
+
+    assert main([*MAP_ARGS, "--workers", "0", "--quiet", "--out", str(tmp_path)]) == 0
+    ds = xr.open_dataset(tmp_path / "map.nc", engine="scipy")
+    assert ds["B2_mm"].shape == (2, 4)
+    rows = list(csv.DictReader(open(tmp_path / "map.csv")))
+    assert len(rows) == 8 and list(rows[0])[:2] == ["screen.k2x", "panels.slack"]
+    # the cell at e = 30 mm, k3 = 5e6 N/m: the strong case at 115 rad/s has three orbits, two stable
+    # (docs/periodic.md: unstable between the folds 111.32 and 121.25 rad/s)
+    m = design_map(STRONG, 115.0, "panels.slack", [0.025, 0.03], "panels.k3", [5e6], workers=0)
+    sol = solutions_at(STRONG, [115.0])
+    assert m.data["n_orbits"][0, 1] == 3 and m.data["n_stable"][0, 1] == 2
+    top = max(o.B2 for o in sol.orbits[0] if o.stable)
+    assert m.data["B2_mm"][0, 1] == pytest.approx(top * 1e3, rel=1e-8)
+    assert (tmp_path / "map.png").stat().st_size > 0
+
+
+def _start_cluster(tmp_path):
+    import subprocess
+    import sys
+    import time
+
+    sched_file = tmp_path / "scheduler.json"
+    procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                               "--port", "0", "--no-dashboard", "--scheduler-file", str(sched_file)],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    deadline = time.time() + 30
+    while not sched_file.exists() and time.time() < deadline:
+        time.sleep(0.2)
+    import json
+
+    address = json.loads(sched_file.read_text())["address"]
+    for _ in range(2):
+        procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
+                                       "--no-dashboard", "--nworkers", "1"],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+    from distributed import Client
+
+    with Client(address, timeout="20s") as c:
+        c.wait_for_workers(2, timeout=30)
+    return address, procs
+
+
+def test_map_on_a_remote_cluster_matches_the_local_run(tmp_path):
+    local, remote = tmp_path / "local", tmp_path / "remote"
+    assert main([*MAP_ARGS, "--workers", "0", "--quiet", "--out", str(local)]) == 0
+    address, procs = None, []
+    try:
+        address, procs = _start_cluster(tmp_path)
+        assert main([*MAP_ARGS, "--scheduler", address, "--quiet", "--out", str(remote)]) == 0
+        assert main([*ROBUST_ARGS, "--scheduler", address, "--quiet", "--out", str(remote)]) == 0
+    finally:
+        for p in procs:
+            p.kill()
+        for p in procs:
+            p.wait(timeout=10)
+    assert (local / "map.csv").read_text() == (remote / "map.csv").read_text()
+    assert main([*ROBUST_ARGS, "--workers", "0", "--quiet", "--out", str(local)]) == 0
+    assert (local / "robust.csv").read_text() == (remote / "robust.csv").read_text()
+
+
+def test_map_unreachable_scheduler(tmp_path, capsys):
+    import time
+
+    t = time.perf_counter()
+    assert main([*MAP_ARGS, "--scheduler", "tcp://127.0.0.1:9", "--out", str(tmp_path)]) == 2
+    assert time.perf_counter() - t < 8
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--scheduler 'tcp://127.0.0.1:9': cannot connect" in err
+
+
+@pytest.mark.parametrize("vary, words", [
+    (["--vary", "panels.slack=0:0.03:4"], "give exactly two"),
+    (["--vary", "panels.slack=0:0.03", "--vary", "screen.k2x=2e6:3e6:3"], "a map needs N"),
+    (["--vary", "panels.slack=0:0.03:4", "--vary", "screen.k2=2e6:3e6:3"], "unknown key"),
+    (["--vary", "panels.slack=0:0.03:1", "--vary", "screen.k2x=2e6:3e6:3"], "N = 1"),
+    (["--vary", "panels.slack=0:0.03:4", "--vary", "panels.slack=0:0.02:3"], "must differ"),
+    (["--vary", "panels.slack=0:0.03:4", "--vary", "screen.k2x=2e6:3e6:3", "--target", "nope=1"],
+     "unknown column"),
+    (["--vary", "panels.slack=0:0.03:4", "--vary", "screen.k2x=2e6:3e6:3", "--workers", "x"], "--workers"),
+])
+def test_map_bad_input(tmp_path, capsys, vary, words):
+    assert main(["map", "--omega", "100", *vary, "--workers", "0", "--out", str(tmp_path)] if "--workers" not in vary
+                else ["map", "--omega", "100", *vary, "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith("vffs: error:") and words in err, err
+
+
+# --- vffs robust ------------------------------------------------------------------------------
+ROBUST_ARGS = ["robust", "--omega", "100", "--samples", "4", "--scatter", "screen.k2x=10%",
+               "--scatter", "panels.slack=uniform:0.001", "--seed", "3"]
+
+
+def test_robust_seeded_and_independent(tmp_path):
+    from vffs_mj.robust import parse_scatter, robust
+
+    sc = [parse_scatter("screen.k2x=10%", PAPER), parse_scatter("panels.slack=uniform:0.001", PAPER)]
+    r = robust(PAPER, 100.0, 3, sc, seed=3, workers=0, batch=2)
+    rng = __import__("numpy").random.default_rng(3)
+    k2x = PAPER.screen.k2x * (1 + 0.1 * rng.standard_normal(3))
+    e = PAPER.panels.slack + rng.uniform(-0.001, 0.001, 3)
+    assert r.values[:, 0] == pytest.approx(k2x) and r.values[:, 1] == pytest.approx(e)
+    orbit = periodic_orbit(PAPER.replace(**{"screen.k2x": k2x[1], "panels.slack": e[1]}), 100.0)
+    assert r.rows[1]["B2_mm"] == pytest.approx(orbit.B2 * 1e3, rel=1e-8)
+    assert r.p_multi_valued == 0.0  # the paper's screen is single-valued at 100 rad/s
+    r.write(tmp_path)
+    assert len(list(csv.DictReader(open(tmp_path / "robust.csv")))) == 3
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--scatter", "screen.k2x"], "expected KEY=SPREAD"),
+    (["--scatter", "screen.k2x=ten%"], "SPREAD must be a number"),
+    (["--scatter", "screen.k2x=-1%"], ">= 0"),
+    (["--scatter", "screen.kx=1%"], "unknown key"),
+    (["--scatter", "screen.k2x=1%", "--samples", "0"], "--samples = 0"),
+    (["--scatter", "screen.k2x=1%", "--seed", "x"], "--seed"),
+])
+def test_robust_bad_input(tmp_path, capsys, argv, words):
+    full = ["robust", "--omega", "100", "--workers", "0", "--out", str(tmp_path), *argv]
+    if "--samples" not in argv:
+        full += ["--samples", "2"]
+    assert main(full) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith("vffs: error:") and words in err, err

@@ -1,0 +1,168 @@
+"""The design commands at the operating point: ``vffs design``, ``vffs map``, ``vffs robust``."""
+
+from __future__ import annotations
+
+from .options import add_params_options, params_from, parse_frequency, parse_vary, prepare_dir
+
+__all__ = ["register"]
+
+
+def _cmd_design(args) -> int:
+    from ..design import design, parse_target
+
+    params = params_from(args)
+    omega = parse_frequency(args.omega)
+    target, value = parse_target(args.target)
+    key, lo, hi, _ = parse_vary(args.vary, params)
+    out = prepare_dir(args.out)
+    result = design(params, omega, target, value, key, lo, hi)
+    written = result.write(out)
+    if not args.quiet:
+        print(result.summary_text(), end="")
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
+def _workers(text):
+    from ..errors import ParamError
+
+    try:
+        n = int(text)
+    except ValueError:
+        raise ParamError(f"--workers '{text}': must be an integer >= 0") from None
+    if not 0 <= n <= 256:
+        raise ParamError(f"--workers = {n}: must lie in [0, 256] (0: in this process)")
+    return n
+
+
+def _cmd_map(args) -> int:
+    import numpy as np
+
+    from ..design import parse_target
+    from ..design_map import connect, design_map
+    from ..errors import ParamError
+
+    params = params_from(args)
+    omega = parse_frequency(args.omega)
+    if len(args.vary) != 2:
+        raise ParamError(f"--vary: give exactly two, KEY=MIN:MAX:N each (got {len(args.vary)})")
+    grids = []
+    for text in args.vary:
+        key, lo, hi, n = parse_vary(text, params)
+        if n is None:
+            raise ParamError(f"--vary '{text}': a map needs N, e.g. {key}={lo:g}:{hi:g}:20")
+        grids.append((key, np.linspace(lo, hi, n)))
+    target = parse_target(args.target) if args.target else None
+    workers = _workers(args.workers) if args.workers is not None else None
+    out = prepare_dir(args.out)
+    if args.scheduler:
+        connect(args.scheduler).close()  # fail at once, before any work, if it cannot be reached
+    (k1, v1), (k2, v2) = grids
+    result = design_map(params, omega, k1, v1, k2, v2, target=target, scheduler=args.scheduler,
+                        workers=workers, progress=not args.quiet)
+    written = result.write(out)
+    if not args.quiet:
+        print(result.summary_text(), end="")
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
+def _integer(text, name, lo, hi):
+    from ..errors import ParamError
+
+    try:
+        n = int(text)
+    except ValueError:
+        raise ParamError(f"{name} '{text}': must be an integer") from None
+    if not lo <= n <= hi:
+        raise ParamError(f"{name} = {n}: must lie in [{lo}, {hi}]")
+    return n
+
+
+def _cmd_robust(args) -> int:
+    from ..design_map import connect
+    from ..robust import parse_scatter, robust
+
+    params = params_from(args)
+    omega = parse_frequency(args.omega)
+    samples = _integer(args.samples, "--samples", 1, 1_000_000)
+    seed = _integer(args.seed, "--seed", 0, 2**63 - 1)
+    scatters = [parse_scatter(t, params) for t in args.scatter]
+    workers = _workers(args.workers) if args.workers is not None else None
+    out = prepare_dir(args.out)
+    if args.scheduler:
+        connect(args.scheduler).close()
+    result = robust(params, omega, samples, scatters, seed=seed, scheduler=args.scheduler, workers=workers,
+                    progress=not args.quiet)
+    written = result.write(out)
+    if not args.quiet:
+        print(result.summary_text(), end="")
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
+def register(sub) -> None:
+    """Add ``design``, ``map`` and ``robust`` to the ``vffs`` sub-commands."""
+    p = sub.add_parser(
+        "design",
+        help="every value of one parameter that meets a target at the operating frequency",
+        description="At the operating frequency --omega, continue the exact periodic orbit in the "
+        "parameter of --vary and find every value at which the --target quantity is met, with its "
+        "stability, the folds in w along its branch (where the response would jump), the distance to "
+        "the nearest fold in the parameter, the sensitivity and the forces. Writes DIR/design.csv, "
+        "DIR/design_curve.csv and DIR/design.png.",
+    )
+    add_params_options(p)
+    p.add_argument("--omega", required=True, metavar="W", help="operating frequency [rad/s]")
+    p.add_argument("--target", required=True, metavar="COLUMN=VALUE",
+                   help="e.g. B2_mm=15 or a3_g=12 (B1_mm, B2_mm, X3_mm, a1_g, a3_g, a2_g, F_foundation_N, "
+                        "F_shear_N, F_panel_N, stretched_fraction)")
+    p.add_argument("--vary", required=True, metavar="KEY=MIN:MAX",
+                   help="the parameter and its bounds, e.g. panels.slack=0:0.03 (SI units)")
+    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    p.add_argument("--quiet", action="store_true", help="no table")
+    p.set_defaults(func=_cmd_design)
+
+    p = sub.add_parser(
+        "map",
+        help="operating quantities over a grid of two parameters: DIR/map.nc, DIR/map.csv, DIR/map.png",
+        description="At the operating frequency --omega, the exact orbits over a grid of two parameters: "
+        "the orbit is continued in the first along each row (one dask task a row), each cell gets the "
+        "number of coexisting (stable) orbits, the quantities of the stable one of largest B2 and the "
+        "distance to the nearest fold in the first parameter. Rows run on --scheduler, else on a local "
+        "cluster of one process per core (--workers N; 0: in this process).",
+    )
+    add_params_options(p)
+    p.add_argument("--omega", required=True, metavar="W", help="operating frequency [rad/s]")
+    p.add_argument("--vary", required=True, action="append", default=[], metavar="KEY=MIN:MAX:N",
+                   help="give twice: the first is the map's x axis (continued), the second its rows (SI units)")
+    p.add_argument("--target", metavar="COLUMN=VALUE", help="draw this contour, e.g. B2_mm=15")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler, e.g. tcp://127.0.0.1:8786")
+    p.add_argument("--workers", metavar="N", help="processes of the local cluster (default: one per core; 0: none)")
+    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    p.add_argument("--quiet", action="store_true", help="no table, no progress bar")
+    p.set_defaults(func=_cmd_map)
+
+    p = sub.add_parser(
+        "robust",
+        help="Monte Carlo over the scatter of parameters at the operating point: DIR/robust.csv, DIR/robust.png",
+        description="Draw --samples screens with the parameters of --scatter spread around their values "
+        "(KEY=10%%: normal, relative standard deviation; KEY=0.001: absolute, SI; uniform:SPREAD for a "
+        "uniform distribution of that half-width), seeded; at --omega find every periodic orbit of each, "
+        "and report the distributions of the quantities and the probability of two or more stable "
+        "responses (jump-prone). Batches run on --scheduler, else a local cluster (--workers N; 0: none).",
+    )
+    add_params_options(p)
+    p.add_argument("--omega", required=True, metavar="W", help="operating frequency [rad/s]")
+    p.add_argument("--samples", required=True, metavar="N", help="number of samples")
+    p.add_argument("--scatter", required=True, action="append", default=[], metavar="KEY=SPREAD",
+                   help="e.g. screen.k2x=10%% or panels.slack=0.001 or panels.slack=uniform:0.002 (repeatable)")
+    p.add_argument("--seed", default="0", metavar="S", help="seed of the generator (default: 0)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler, e.g. tcp://127.0.0.1:8786")
+    p.add_argument("--workers", metavar="N", help="processes of the local cluster (default: one per core; 0: none)")
+    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    p.add_argument("--quiet", action="store_true", help="no table, no progress bar")
+    p.set_defaults(func=_cmd_robust)
