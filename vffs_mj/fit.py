@@ -47,7 +47,7 @@ from .files import save_figure, write_data_atomic, write_table
 from .params import Params, to_toml
 
 __all__ = ["FIT_KEYS", "MEASURES", "POOR_FIT", "MeasuredCurve", "FitResult", "read_measured", "parse_bounds",
-           "model_amplitudes", "fit", "FIT_COLUMNS", "FIT_PARAM_COLUMNS"]
+           "model_amplitudes", "fit", "check_keys", "FIT_COLUMNS", "FIT_PARAM_COLUMNS"]
 
 FIT_KEYS = {
     "screen.k1x": "N/m",
@@ -113,7 +113,7 @@ class MeasuredCurve:
             bad = ~(np.isfinite(arr) & (arr > 0))
             if bad.any():
                 i = int(np.argmax(bad))
-                raise ParamError(f"{self._where()}{name} = {arr[i]!r} at point {i + 1}: must be a finite number > 0")
+                raise ParamError(f"{self._where()}{name} = {float(arr[i])!r} [SI] at point {i + 1}: must be a finite number > 0")
         bad = ~np.isin(self.direction, ("up", "down"))
         if bad.any():
             raise ParamError(f"{self._where()}direction '{self.direction[np.argmax(bad)]}': allowed: up, down")
@@ -178,9 +178,14 @@ def read_measured(path: str | Path, method: str | None = None) -> MeasuredCurve:
         except ValueError:
             raise ParamError(f"{path}: {col} '{text}' in data row {i + 1} is not a number") from None
 
-    omega = np.array([number(r, i, "omega_rad_s") for i, r in enumerate(rows)])
-    B1 = np.array([number(r, i, "B1_mm") for i, r in enumerate(rows)]) * 1e-3
-    B2 = np.array([number(r, i, "B2_mm") for i, r in enumerate(rows)]) * 1e-3
+    values = {}
+    for col in _REQUIRED:
+        values[col] = np.array([number(r, i, col) for i, r in enumerate(rows)])
+        bad = ~(np.isfinite(values[col]) & (values[col] > 0))
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise ParamError(f"{path}: {col} = {rows[i][col].strip()} in data row {i + 1}: must be a finite number > 0")
+    omega, B1, B2 = values["omega_rad_s"], values["B1_mm"] * 1e-3, values["B2_mm"] * 1e-3
     direction = np.array([(r.get("direction") or "").strip() or "up" for r in rows], dtype=object)
     return MeasuredCurve(omega=omega, direction=direction, B1=B1, B2=B2, method=method, source=str(path))
 
@@ -238,7 +243,7 @@ def _get(params: Params, key: str) -> float:
     return float(getattr(getattr(params, table), name))
 
 
-def _check_keys(keys) -> list[str]:
+def check_keys(keys) -> list[str]:
     keys = [k.strip() for k in keys]
     if not keys or any(not k for k in keys):
         raise ParamError(f"--fit '{','.join(keys)}': name at least one parameter; allowed: {', '.join(FIT_KEYS)}")
@@ -636,7 +641,7 @@ def fit(data: MeasuredCurve, start: Params, keys, bounds: dict | None = None, me
     from scipy.stats import qmc, t as student_t
 
     t0 = time.perf_counter()
-    keys = _check_keys(keys)
+    keys = check_keys(keys)
     if measure not in MEASURES:
         raise ParamError(f"--measure '{measure}': allowed: {', '.join(MEASURES)}")
     if 2 * len(data) <= len(keys):

@@ -11,7 +11,7 @@ import sys
 
 from .. import __version__
 from ..errors import ParamError, SimulationError
-from . import exciter, panel, screen
+from . import exciter, fit, panel, screen
 from .options import Parser
 
 __all__ = ["main", "main_entry", "build_parser"]
@@ -29,6 +29,7 @@ def build_parser() -> Parser:
     screen.register(sub)
     panel.register(sub)
     exciter.register(sub)
+    fit.register(sub)
     return parser
 
 
