@@ -45,6 +45,8 @@ import numpy as np
 from .errors import ParamError, SimulationError
 from .files import save_figure, write_data_atomic, write_table
 from .params import Params, to_toml
+# _extremes and _fourier are the periodic module's one copy of the amplitude and harmonic integrals.
+from .periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, _extremes, _fourier, newton, periodic_orbit
 
 __all__ = ["FIT_KEYS", "MEASURES", "POOR_FIT", "MeasuredCurve", "FitResult", "read_measured", "parse_bounds",
            "model_amplitudes", "fit", "check_keys", "FIT_COLUMNS", "FIT_PARAM_COLUMNS"]
@@ -308,32 +310,52 @@ def model_amplitudes(params: Params, data: MeasuredCurve, measure: str = "pp", w
     B1, B2 = np.empty(n), np.empty(n)
     states = np.empty((n, 4))
     jump = np.zeros(n, dtype=bool)
-    from .periodic import periodic_orbit
-
+    system = ScreenSystem(params)
     for d in ("up", "down"):
         idx = np.flatnonzero(data.direction == d)
         idx = idx[np.argsort(data.omega[idx], kind="stable")]
         if d == "down":
             idx = idx[::-1]
-        prev = None
+        prev = None  # (state, B2) of the previous point of this sweep
         for i in idx:
             w = float(data.omega[i])
-            orbit = None
+            point = None
             if warm is not None:
-                o = periodic_orbit(params, w, state0=warm[i], symmetric=True)
-                if o.converged and o.stable:
-                    orbit = o
-            if orbit is None:
-                o = periodic_orbit(params, w, state0=None if prev is None else prev.state0, symmetric=True)
-                if o.converged and o.stable:
-                    orbit = o
-                else:
-                    orbit = _jump_target(params, w, prev.B2 if prev is not None else o.B2)
-                    jump[i] = prev is not None
-            prev = orbit
-            B1[i], B2[i] = _amp(orbit, measure)
-            states[i] = orbit.state0
+                point = _symmetric_point(system, w, warm[i], measure)
+            if point is None:
+                point = _symmetric_point(system, w, None if prev is None else prev[0], measure)
+            if point is None:
+                # Newton failed or found an unstable orbit: the sweep jumps.
+                fallback = periodic_orbit(params, w, state0=None if prev is None else prev[0], symmetric=True)
+                orbit = _jump_target(params, w, prev[1] if prev is not None else fallback.B2)
+                point = (*_amp(orbit, measure), orbit.state0, orbit.B2)
+                jump[i] = prev is not None
+            B1[i], B2[i], states[i] = point[0], point[1], point[2]
+            prev = (point[2], point[3])
     return B1, B2, states, jump
+
+
+def _symmetric_point(system, w: float, y0, measure: str):
+    """(B1, B2, state0, B2 half peak-to-peak) of the stable symmetric orbit Newton finds from y0, or None.
+
+    The same orbit as :func:`vffs_mj.periodic.periodic_orbit` with ``symmetric=True``, at a third
+    of its cost: an orbit with y(t + T/2) = -y(t) has its extremes and its first harmonic on half
+    a period (the odd harmonics' integrals over the two halves are equal), and its multipliers
+    are the squares of the eigenvalues of the half-period monodromy (:func:`newton`).
+    """
+    pmap = PeriodMap(system, w)
+    y, G, _, ok, _ = newton(pmap, pmap.guess() if y0 is None else y0, symmetric=True)
+    if not ok:
+        return None
+    if np.max(np.abs(np.linalg.eigvals(-G)) ** 2) >= 1.0 - STABILITY_MARGIN:
+        return None
+    _, _, segments = pmap.flow(y, record=True, t_end=0.5 * pmap.T)
+    (h1, l1), (h2, l2) = _extremes(pmap, segments, 0), _extremes(pmap, segments, 1)
+    pp = (max(h1, -l1), max(h2, -l2))
+    if measure == "pp":
+        return pp[0], pp[1], y, pp[1]
+    coef = 2.0 * sum(_fourier(pmap, seg, (1,)) for seg in segments)
+    return 2.0 * abs(coef[0, 0]), 2.0 * abs(coef[1, 0]), y, pp[1]
 
 
 @dataclass(frozen=True)
@@ -585,6 +607,7 @@ class _Problem:
         _, r0, states = self._last
         J = np.empty((len(r0), len(u)))
         uhi = self.to_u(self.hi)
+        steps, shifted = [], []
         for k in range(len(u)):
             h = self.step * max(1.0, abs(u[k])) if not self.log[k] else self.step
             # Step inside the bounds: backwards at the upper bound.
@@ -592,13 +615,20 @@ class _Problem:
                 h = -h
             up = u.copy()
             up[k] += h
-            rk = self.curve(up, warm=states)[0] - self.target
-            J[:, k] = (rk - r0) / h
+            steps.append(h)
+            shifted.append(self.params(up))
+        # Each column's curve starts from the unperturbed orbits: Newton needs one or two steps.
+        # (Two processes for the columns did not pay on 2 cores: see analysis/fit_benchmark.py.)
+        columns = [model_amplitudes(p, self.data, self.measure, warm=states) for p in shifted]
+        columns = [np.concatenate([c[0], c[1]]) for c in columns]
+        self.evaluations += len(columns)
+        for k, (h, col) in enumerate(zip(steps, columns)):
+            J[:, k] = (col - self.target - r0) / h
         return J
 
 
 def fit(data: MeasuredCurve, start: Params, keys, bounds: dict | None = None, measure: str = "pp",
-        starts: int | None = None, seed: int = 0, step: float = 1e-6) -> FitResult:
+        starts: int | None = None, seed: int = 0, step: float = 1e-6, tol: float = 1e-8) -> FitResult:
     """Fit the parameters ``keys`` of ``start`` to the measured curve ``data`` by nonlinear least squares.
 
     Parameters
@@ -620,6 +650,9 @@ def fit(data: MeasuredCurve, start: Params, keys, bounds: dict | None = None, me
         Seed of the spread starts.
     step : float
         Forward-difference step in the scaled unknowns.
+    tol : float
+        ``ftol`` and ``xtol`` of :func:`scipy.optimize.least_squares` (relative change of the sum of
+        squares and of the scaled unknowns at which it stops).
 
     Returns
     -------
@@ -644,6 +677,8 @@ def fit(data: MeasuredCurve, start: Params, keys, bounds: dict | None = None, me
     keys = check_keys(keys)
     if measure not in MEASURES:
         raise ParamError(f"--measure '{measure}': allowed: {', '.join(MEASURES)}")
+    if starts is not None and starts < 0:
+        raise ParamError(f"starts = {starts}: must be >= 0")
     if 2 * len(data) <= len(keys):
         raise ParamError(f"{len(data)} measured point(s) give {2 * len(data)} amplitudes: too few for "
                          f"{len(keys)} parameter(s) (need more amplitudes than parameters)")
@@ -659,7 +694,7 @@ def fit(data: MeasuredCurve, start: Params, keys, bounds: dict | None = None, me
     def solve(u0):
         u0 = np.clip(u0, ulo, uhi)
         res = least_squares(prob.residual, u0, jac=prob.jacobian, bounds=(ulo, uhi), method="trf",
-                            x_scale=1.0, xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=100)
+                            x_scale=1.0, xtol=tol, ftol=tol, gtol=tol, max_nfev=100)
         return res
 
     noise = _noise(data)
