@@ -29,7 +29,7 @@ from vffs_mj.params import PRESETS  # noqa: E402
 TRUTH = {"screen.k1x": 630000.0, "screen.c1x": 9866.0, "screen.k2x": 3.24e6, "screen.c2x": 2084.0,
          "panels.k3": 605000.0, "panels.slack": 0.0075}
 NOISE = 0.1e-3  # [m]
-COLUMNS = ("parameters", "points", "wall_s", "curves", "max_abs_z", "max_rel_error")
+COLUMNS = ("parameters", "points", "wall_s", "cpu_s", "curves", "max_abs_z", "max_rel_error")
 
 
 def measured(n: int, seed: int = 0) -> MeasuredCurve:
@@ -50,18 +50,18 @@ def main(argv=None) -> int:
     data = measured(n)
     four = ["screen.k2x", "screen.c2x", "panels.k3", "panels.slack"]
     rows = []
-    print("| parameters | points | wall time [s] | model curves | max abs (fit - truth)/se | max rel. error |")
-    print("|---|---|---|---|---|---|")
+    print("| parameters | points | wall time [s] | CPU time [s] | model curves | max abs (fit - truth)/se | max rel. error |")
+    print("|---|---|---|---|---|---|---|")
     cases = [four, list(TRUTH)] if not args.quick else [four]
     for keys in cases:
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         r = fit(data, PRESETS["paper"], keys)
-        wall = time.perf_counter() - t
+        wall, cpu = time.perf_counter() - t, time.process_time() - c
         true = np.array([TRUTH[k] for k in keys])
         z = np.max(np.abs((r.values - true) / r.stderr))
         rel = np.max(np.abs(r.values / true - 1))
-        rows.append(dict(zip(COLUMNS, (len(keys), n, wall, r.evaluations, z, rel))))
-        print(f"| {len(keys)} | {n} | {wall:.2f} | {r.evaluations} | {z:.2f} | {rel:.4f} |")
+        rows.append(dict(zip(COLUMNS, (len(keys), n, wall, cpu, r.evaluations, z, rel))))
+        print(f"| {len(keys)} | {n} | {wall:.2f} | {cpu:.2f} | {r.evaluations} | {z:.2f} | {rel:.4f} |")
         if keys is cases[-1]:
             print()
             print(r.table())

@@ -48,7 +48,7 @@ from .params import Params, to_toml
 # _extremes and _fourier are the periodic module's one copy of the amplitude and harmonic integrals.
 from .periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, _extremes, _fourier, newton, periodic_orbit
 
-__all__ = ["FIT_KEYS", "MEASURES", "POOR_FIT", "MeasuredCurve", "FitResult", "read_measured", "parse_bounds",
+__all__ = ["FIT_KEYS", "MEASURES", "CORRELATED", "POOR_FIT", "MeasuredCurve", "FitResult", "read_measured", "parse_bounds",
            "model_amplitudes", "fit", "check_keys", "FIT_COLUMNS", "FIT_PARAM_COLUMNS"]
 
 FIT_KEYS = {
@@ -64,6 +64,11 @@ FIT_KEYS = {
 
 MEASURES = ("pp", "h1")
 """Amplitude measures: ``pp`` half peak-to-peak (``B1``, ``B2``), ``h1`` first harmonic."""
+
+CORRELATED = 0.99
+"""|Correlation| above which two fitted parameters are reported as not separable by the data. The
+standard errors already include the correlation; above 0.99 the pair is nearly degenerate (the
+data fix one combination of the two, and the errors hinge on a nearly singular J^T J)."""
 
 POOR_FIT = 3.0
 """Residual s above this many times the noise estimated from the data: restart from spread points."""
@@ -728,7 +733,7 @@ def fit(data: MeasuredCurve, start: Params, keys, bounds: dict | None = None, me
     q = float(student_t.ppf(0.975, max(m - n, 1)))
     for i in range(n):
         for j in range(i + 1, n):
-            if abs(corr[i, j]) > 0.95:
+            if abs(corr[i, j]) > CORRELATED:
                 warnings.append(f"{keys[i]} and {keys[j]} are correlated {corr[i, j]:+.3f}: the data cannot "
                                 "separate them (fix one with --set)")
     if any(k in keys for k in ("panels.slack", "panels.k3", "panels.stiffness")):
