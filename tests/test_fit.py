@@ -183,3 +183,18 @@ def test_library_errors():
                                      "panels.slack"])
     with pytest.raises(ParamError, match="--measure 'rms'"):
         fit(data, PRESETS["paper"], ["screen.k2x"], measure="rms")
+
+
+def test_first_harmonic_measure():
+    # A MuJoCo sweep's first harmonics, fitted with --measure h1: one parameter, no noise.
+    truth = PRESETS["paper"].replace(**{"screen.k2x": 3.24e6})
+    curve = mujoco_sweep(truth, np.linspace(80.0, 130.0, 12), ("up",))[0]
+    data = MeasuredCurve(omega=curve.omega, direction=np.array(["up"] * 12, dtype=object),
+                         B1=curve.B1_h1, B2=curve.B2_h1)
+    r = fit(data, PRESETS["paper"], ["screen.k2x"], measure="h1")
+    # Measured error 1.8e-5 (MuJoCo's own error against the exact model); tolerance 5x.
+    assert r.value("screen.k2x") == pytest.approx(3.24e6, rel=1e-4)
+    # The same data read as half peak-to-peak leave a 7x larger residual (measured 2.0e-5 m
+    # against 2.8e-6 m): the measure matters and is the one used.
+    wrong = fit(data, PRESETS["paper"], ["screen.k2x"], measure="pp")
+    assert r.rms < 0.3 * wrong.rms

@@ -708,10 +708,16 @@ def fit(data: MeasuredCurve, start: Params, keys, bounds: dict | None = None, me
 
     if starts is None:
         starts = 4 if _poor(results[0].fun, noise) else 0
+    failed = 0
     if starts:
         sampler = qmc.Halton(d=n, scramble=True, seed=seed)
         for z in sampler.random(starts):
-            results.append(solve(ulo + z * (uhi - ulo)))
+            try:
+                results.append(solve(ulo + z * (uhi - ulo)))
+            except SimulationError:
+                # A start far from the data may reach parameters without a stable orbit at some
+                # measured frequency: that start is dropped, the others stand.
+                failed += 1
     best = min(results, key=lambda r: r.cost)
     u = best.x
     prob.residual(u)
@@ -753,6 +759,9 @@ def fit(data: MeasuredCurve, start: Params, keys, bounds: dict | None = None, me
         if not any(np.all(np.abs(res.x - o) <= 3 * np.where(np.isfinite(se_u), se_u, 0) + 1e-9) for o in minima):
             minima.append(res.x)
     s = math.sqrt(s2)
+    if failed:
+        warnings.append(f"{failed} of {starts} spread start(s) reached parameters without a stable orbit at a "
+                        "measured frequency and were dropped")
     if _poor(r, noise):
         warnings.append(f"the residual (robust scale {_robust(r) * 1e3:.3g} mm) is {_robust(r) / noise:.1f} times "
                         f"the noise of the data ({noise * 1e3:.3g} mm): a local minimum, or the model does not "
