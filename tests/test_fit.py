@@ -14,7 +14,7 @@ import pytest
 
 from vffs_mj.cli import main
 from vffs_mj.errors import ParamError
-from vffs_mj.fit import MeasuredCurve, fit, model_amplitudes, read_measured
+from vffs_mj.fit import MeasuredCurve, _noise as data_noise, fit, model_amplitudes, read_measured
 from vffs_mj.mujoco_engine import mujoco_sweep
 from vffs_mj.params import PRESETS, load
 
@@ -198,3 +198,21 @@ def test_first_harmonic_measure():
     # against 2.8e-6 m): the measure matters and is the one used.
     wrong = fit(data, PRESETS["paper"], ["screen.k2x"], measure="pp")
     assert r.rms < 0.3 * wrong.rms
+
+
+def test_a_local_minimum_is_detected_and_left(tmp_path):
+    # From k2x at a third of the truth, the first descent stops in a local minimum whose residual
+    # is far above the noise the data show by themselves; the spread starts find the true one.
+    truth = PRESETS["paper"].replace(**TRUTH)
+    data = read_measured(noisy_csv(tmp_path / "m.csv", truth, np.linspace(60.0, 130.0, 30)))
+    # The noise from the second differences alone (no model): 0.1 mm added, measured 0.11 mm
+    # (fewer points, farther apart, and the curvature of the curve dominates); within 50 %.
+    assert 0.5 * NOISE < data_noise(data) < 1.5 * NOISE
+    start = truth.replace(**{"screen.k2x": 1.08e6})
+    single = fit(data, start, ["screen.k2x"], bounds={"screen.k2x": (5e5, 6e6)}, starts=0)
+    # stuck, and says so (by default this test starts 4 more fits; 2 here, to save time)
+    assert single.value("screen.k2x") < 2e6 and "times the noise of the data" in " ".join(single.warnings)
+    r = fit(data, start, ["screen.k2x"], bounds={"screen.k2x": (5e5, 6e6)}, starts=2)
+    assert r.starts == 3 and r.minima >= 2 and not r.warnings
+    # Measured 0.03 % off the truth (30 points); tolerance 1 %.
+    assert r.value("screen.k2x") == pytest.approx(3.24e6, rel=0.01)
