@@ -76,7 +76,7 @@ POOR_FIT = 3.0
 FIT_COLUMNS = ("omega_rad_s", "direction", "B1_mm", "B2_mm", "B1_fit_mm", "B2_fit_mm", "B1_residual_mm",
                "B2_residual_mm", "branch_jump")
 """Columns of ``fit.csv``: measured and fitted amplitudes, residual = fit - measured, and whether the
-model's sweep jumped to the other stable branch at the point."""
+model's sweep fell back to the other stable branch at the point (see :func:`model_amplitudes`)."""
 
 FIT_PARAM_COLUMNS = ("key", "value", "stderr", "ci95_low", "ci95_high", "start", "lower", "upper", "unit")
 """First columns of ``fit_params.csv`` (SI units, named in ``unit``); ``corr_<key>`` columns follow."""
@@ -309,7 +309,10 @@ def model_amplitudes(params: Params, data: MeasuredCurve, measure: str = "pp", w
     states : ndarray (n, 4)
         The orbits' states at phase 0.
     jump : ndarray of bool
-        Points where the sweep fell to the other stable branch.
+        Points where Newton from the previous orbit failed or found an unstable orbit, so that
+        the point took the other stable orbit of :func:`solutions_at`. (Where Newton lands on
+        the other stable branch by itself, because the one it left has ended at a fold, the jump
+        is not flagged.)
     """
     n = len(data)
     B1, B2 = np.empty(n), np.empty(n)
