@@ -13,7 +13,7 @@ import warnings
 
 from .. import __version__
 from ..errors import ParamError, SimulationError, VffsWarning
-from . import design, exciter, panel, screen
+from . import design, exciter, fit, panel, screen
 from .options import Parser
 
 __all__ = ["main", "main_entry", "build_parser"]
@@ -32,6 +32,7 @@ def build_parser() -> Parser:
     panel.register(sub)
     exciter.register(sub)
     design.register(sub)
+    fit.register(sub)
     return parser
 
 
