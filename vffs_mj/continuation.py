@@ -68,7 +68,6 @@ from .periodic import (
     PeriodMap,
     ScreenSystem,
     newton,
-    orbit_from_state,
 )
 
 __all__ = [
@@ -337,12 +336,12 @@ class _Curve:
         lam = z[4] * self.L
         pm = self.pmap(lam)
         y0 = z[:4] * self.S
-        orbit = orbit_from_state(pm, y0, converged=True)
+        orbit = pm.orbit(y0, converged=True)
         if orbit.residual > self.settings.rel_residual:
             # one more Newton step at fixed lam, so that the row is a fixed point to rounding
             G, DG = pm.shoot(y0, self.symmetric)
             y0 = y0 - np.linalg.solve(DG - np.eye(4), G - y0)
-            orbit = orbit_from_state(pm, y0, converged=True)
+            orbit = pm.orbit(y0, converged=True)
             z = np.concatenate([y0 / self.S, [z[4]]])
         Phi, I = orbit.monodromy, np.eye(4)
         t = self.tangent(J, previous_t)
@@ -394,7 +393,7 @@ class _Tracer:
             self.hits.append((k, None))
             return
         pm = self.curve.pmap(value)
-        self.hits.append((k, orbit_from_state(pm, y)))
+        self.hits.append((k, pm.orbit(y)))
 
     # --- trial points between two accepted ones ------------------------------------------------
     def _trial(self, a: _Point, s: float):
@@ -611,7 +610,7 @@ def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
         tracer.target_values = np.asarray(targets, dtype=float)
         tracer.targets = tracer.target_values / L
         for k in np.nonzero(tracer.target_values == lam0)[0]:
-            tracer.hits.append((k, orbit_from_state(pm, y0)))
+            tracer.hits.append((k, pm.orbit(y0)))
     z = np.concatenate([y0 / curve.S, [lam0 / L]])
     _, J, _, _ = curve.evaluate(z)
     e5 = np.zeros(5)
@@ -736,7 +735,7 @@ def _amplitude_scale(system: ScreenSystem, omegas) -> float:
 def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float = 150.0,
                        state0=None, settings: ContinuationSettings | None = None,
                        reverse: bool = False, symmetric: bool = True,
-                       _targets=None) -> ContinuationResult:
+                       _targets=None, period_map=None) -> ContinuationResult:
     """Continue the periodic orbit in w from ``omega_min`` to ``omega_max`` through every fold.
 
     Parameters
@@ -756,6 +755,12 @@ def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float 
         the half-period map (default): the curve cannot jump onto an asymmetric branch where
         one leaves it (symmetry breaking, or grazing of a near-rigid panel), and each shot costs
         half a period. False shoots on the full period map (any orbit).
+    period_map : callable, optional
+        w -> a period map with the interface of :class:`~vffs_mj.periodic.PeriodMap`
+        (``shoot(y0, symmetric)``, ``guess()``, ``scale(y0)``, ``orbit(y0, ...)``), e.g. the
+        MuJoCo model's (:func:`vffs_mj.mujoco_periodic.mujoco_map_family`); default the exact
+        map of ``params``. A map whose orbits carry no region record (``regions=()``) has no
+        grazing events.
 
     Returns
     -------
@@ -788,7 +793,8 @@ def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float 
     w_ref = 0.5 * (omega_min + omega_max)
     S = np.array([a, a, a * w_ref, a * w_ref])
     L = (omega_max - omega_min) / 15.0
-    curve = _Curve(lambda w: PeriodMap(system, w), S, L, settings, symmetric)
+    make = period_map or (lambda w: PeriodMap(system, w))
+    curve = _Curve(make, S, L, settings, symmetric)
     lam0, lam1 = (omega_max, omega_min) if reverse else (omega_min, omega_max)
     return _run(curve, lam0, lam1, state0, "omega", settings, _targets)
 

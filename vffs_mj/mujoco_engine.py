@@ -121,6 +121,43 @@ class Stepper:
             raise SimulationError(f"MuJoCo warned {', '.join(which)} at w = {omega:.3f} rad/s")
         return out[0]
 
+    def state_of(self, y) -> np.ndarray:
+        """Full-physics states of (x1, x2, v1, v2) rows [m, m/s]: shape (k, nstate)."""
+        y = np.atleast_2d(np.asarray(y, dtype=float))
+        out = np.zeros((len(y), self.nstate))
+        out[:, self.iq] = y[:, :2]
+        out[:, self.iv] = y[:, 2:]
+        return out
+
+    def run_batch(self, y, omega: float, n: int, nstep: int, nthread: int = 2) -> np.ndarray:
+        """Integrate ``nstep`` steps (period of ``n`` steps) from every row of ``y`` in one rollout.
+
+        The rows (x1, x2, v1, v2) at exciter phase 0 run in one ``mujoco.rollout`` call across
+        ``nthread`` threads (one MjData each). Returns (k, nstep, 4): x1, x2, v1, v2 after each step.
+        """
+        init = self.state_of(y)
+        k = len(init)
+        self.model.opt.timestep = 2 * math.pi / omega / n
+        periods = math.ceil(nstep / n)
+        control = np.tile(exciter_control(omega, n), periods)[:nstep].reshape(1, nstep, 1)
+        nthread = max(1, min(nthread, k))
+        pool = getattr(self, "_pool", None)
+        if pool is None or len(pool) < nthread:
+            pool = self._pool = [mujoco.MjData(self.model) for _ in range(nthread)]
+        for d in pool:
+            d.warning.number[:] = 0
+        out = np.empty((k, nstep, self.nstate))
+        rollout.rollout([self.model] * k, pool[:nthread], init, np.broadcast_to(control, (k, nstep, 1)).copy(),
+                        state=out, nstep=nstep, skip_checks=True)
+        sel = np.concatenate([self.iq, self.iv])
+        traj = out[:, :, sel]
+        if not np.all(np.isfinite(traj)):
+            raise SimulationError(f"MuJoCo diverged at w = {omega:.3f} rad/s (time step "
+                                  f"{self.model.opt.timestep:.3g} s)")
+        if any(np.any(d.warning.number) for d in pool[:nthread]):
+            raise SimulationError(f"MuJoCo warned at w = {omega:.3f} rad/s")
+        return traj
+
     def steady_point(self, state: np.ndarray, omega: float) -> tuple[PointResult, np.ndarray]:
         """Run one frequency until steady (or the cap); returns the result and the final state."""
         n = self.settings.steps_for(omega)

@@ -438,6 +438,10 @@ class PeriodMap:
             return -yh, -Ph
         return self.flow(y0)
 
+    def orbit(self, y0, iterations: int = 0, converged: bool = True, residual: float = math.nan):
+        """The :class:`PeriodicOrbit` through the fixed point y0 (:func:`orbit_from_state`)."""
+        return orbit_from_state(self, y0, iterations=iterations, converged=converged, residual=residual)
+
     def guess(self) -> np.ndarray:
         """A starting state: the harmonic response of the slack region (eq. 13) at phase 0."""
         return self.particular(0, 0.0)

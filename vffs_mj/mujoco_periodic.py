@@ -1,0 +1,165 @@
+"""Periodic orbits of the MuJoCo screen model: its period map, shooting, continuation, shooting sweeps.
+
+The MuJoCo model integrated with a whole number N of steps a period (``MujocoSettings``) has a
+period map y(0) -> y(T) on the state y = (x1, x2, v1, v2) at exciter phase 0, like the exact
+piecewise-linear system (:class:`vffs_mj.periodic.PeriodMap`). :class:`MujocoPeriodMap` gives it
+the same interface (``shoot``, ``guess``, ``scale``, ``orbit``), so that Newton shooting
+(:func:`vffs_mj.periodic.newton`) and the continuation with its event detection
+(:mod:`vffs_mj.continuation`) run on it unchanged.
+
+Jacobian. The monodromy is a difference quotient of the state: the 2 x 4 (central) or 4
+(forward) perturbed initial states and the nominal one run in ONE ``mujoco.rollout`` call,
+across threads. A perturbation of column j is dy_j = eps |D y0| / D_j, D = (1, 1, 1/w, 1/w) the
+weights of ``PeriodMap.scale``. The RK4 map of the piecewise-linear panel force is piecewise
+polynomial in y0 with kinks where a stage crosses x2 = +-e: a difference quotient across a kink
+errs by the kink's share of the step, rounding by 1e-16 / eps. ``eps`` (DEFAULT_EPS) is the value
+that minimised the error of the multipliers against the exact monodromy in
+``analysis/mujoco_periodic.py`` (README, "Periodic orbits of the MuJoCo model").
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .errors import ParamError
+from .mujoco_engine import MujocoSettings, Stepper
+from .model import build
+from .params import Params
+from .periodic import STABILITY_MARGIN, PeriodicOrbit, PeriodMap, ScreenSystem
+from .steady import first_harmonic, half_peak_to_peak
+
+__all__ = ["DEFAULT_EPS", "MujocoPeriodMap", "mujoco_map_family"]
+
+DEFAULT_EPS = 1e-6
+"""Relative perturbation of the difference-quotient monodromy (see the module docstring)."""
+
+
+class MujocoPeriodMap:
+    """The period map of the MuJoCo model at one frequency, with a difference-quotient Jacobian.
+
+    Parameters
+    ----------
+    stepper : Stepper
+        Model and settings (integrator, steps a period); its model's time step is set per call.
+    omega : float
+        Excitation frequency [rad/s].
+    eps : float
+        Relative perturbation size of the Jacobian.
+    central : bool
+        Central differences (8 perturbed states) or forward (4).
+    nthread : int
+        Threads of the batched rollout.
+    """
+
+    def __init__(self, stepper: Stepper, omega: float, eps: float = DEFAULT_EPS, central: bool = True,
+                 nthread: int = 2):
+        omega = float(omega)
+        if not math.isfinite(omega) or omega <= 0:
+            raise ParamError(f"omega = {omega!r}: must be a finite number > 0 [rad/s]")
+        self.stepper = stepper
+        self.omega = omega
+        self.T = 2 * math.pi / omega
+        self.n = stepper.settings.steps_for(omega)
+        if self.n % 2:
+            self.n += 1  # the half-period map needs an even count
+        self.eps = float(eps)
+        self.central = central
+        self.nthread = nthread
+        self._exact = PeriodMap(ScreenSystem(stepper.screen.params), omega)
+        self.periods_run = 0.0  # periods integrated, perturbed trajectories included
+
+    def guess(self) -> np.ndarray:
+        """The slack screen's harmonic response (eq. 13) at phase 0, as the exact map's."""
+        return self._exact.guess()
+
+    def scale(self, y0) -> np.ndarray:
+        """Weights (1, 1, 1/w, 1/w)."""
+        return self._exact.scale(y0)
+
+    def _perturbations(self, y0):
+        D = self.scale(None)
+        size = max(np.linalg.norm(D * y0), np.linalg.norm(D * self.guess()), 1e-300)
+        h = self.eps * size / D
+        rows = [y0]
+        for j in range(4):
+            e = np.zeros(4)
+            e[j] = h[j]
+            rows.append(y0 + e)
+            if self.central:
+                rows.append(y0 - e)
+        return np.array(rows), h
+
+    def _jacobian(self, ends, h):
+        J = np.empty((4, 4))
+        for j in range(4):
+            if self.central:
+                J[:, j] = (ends[1 + 2 * j] - ends[2 + 2 * j]) / (2 * h[j])
+            else:
+                J[:, j] = (ends[1 + j] - ends[0]) / h[j]
+        return J
+
+    def integrate(self, rows, nstep: int) -> np.ndarray:
+        """All rows for ``nstep`` steps in one rollout: (k, nstep, 4)."""
+        self.periods_run += len(rows) * nstep / self.n
+        return self.stepper.run_batch(rows, self.omega, self.n, nstep, self.nthread)
+
+    def shoot(self, y0, symmetric: bool = False):
+        """P(y0) and its Jacobian (or -y(T/2) and -Phi_half with ``symmetric``), as ``PeriodMap.shoot``."""
+        y0 = np.asarray(y0, dtype=float)
+        rows, h = self._perturbations(y0)
+        nstep = self.n // 2 if symmetric else self.n
+        ends = self.integrate(rows, nstep)[:, -1]
+        J = self._jacobian(ends, h)
+        if symmetric:
+            return -ends[0], -J
+        return ends[0], J
+
+    def flow(self, y0, record: bool = False, **_):
+        """y(T) and the monodromy (no segments: the MuJoCo orbit has no region record)."""
+        yT, J = self.shoot(y0)
+        return (yT, J, []) if record else (yT, J)
+
+    def orbit(self, y0, iterations: int = 0, converged: bool = True, residual: float = math.nan) -> PeriodicOrbit:
+        """The orbit through y0: amplitudes sampled after each step as the stepped sweeps sample
+        them (:func:`vffs_mj.steady.half_peak_to_peak`, :func:`~vffs_mj.steady.first_harmonic`),
+        multipliers of the difference-quotient monodromy."""
+        y0 = np.asarray(y0, dtype=float)
+        rows, h = self._perturbations(y0)
+        traj = self.integrate(rows, self.n)
+        half = self.n // 2
+        Phi = self._jacobian(traj[:, -1], h)
+        Phi_half = self._jacobian(traj[:, half - 1], h)
+        x = traj[0, :, :2].T
+        D = self.scale(None)
+        size = max(np.linalg.norm(D * y0), np.linalg.norm(D * self.guess()), 1e-300)
+        if math.isnan(residual):
+            residual = float(np.linalg.norm(D * (traj[0, -1] - y0)) / size)
+        amp = half_peak_to_peak(x)
+        harm = np.empty((2, 3))
+        for k in (1, 2, 3):
+            harm[:, k - 1] = first_harmonic(x, self.n / k)[0]
+        _, lag = first_harmonic(x, self.n)
+        mu = np.linalg.eigvals(Phi)
+        mu = mu[np.argsort(-np.abs(mu), kind="stable")]
+        mmax = float(np.abs(mu).max())
+        return PeriodicOrbit(
+            omega=self.omega, state0=y0.copy(), B1=float(amp[0]), B2=float(amp[1]),
+            B1_h1=float(harm[0, 0]), B2_h1=float(harm[1, 0]), beta1=float(lag[0]), beta2=float(lag[1]),
+            harmonics=harm, multipliers=mu, monodromy=Phi, stable=bool(mmax < 1.0 - STABILITY_MARGIN),
+            max_multiplier=mmax, switch_times=(), regions=(),
+            asymmetry=float(np.linalg.norm(D * (traj[0, half - 1] + y0)) / size),
+            half_monodromy=Phi_half, iterations=int(iterations), converged=bool(converged),
+            residual=float(residual), params=self.stepper.screen.params)
+
+
+def mujoco_map_family(params: Params, settings: MujocoSettings | None = None, eps: float = DEFAULT_EPS,
+                      central: bool = True, nthread: int = 2):
+    """A function w -> MujocoPeriodMap on one model (the family the continuation follows)."""
+    stepper = Stepper(build(params), settings or MujocoSettings())
+
+    def make(omega):
+        return MujocoPeriodMap(stepper, omega, eps=eps, central=central, nthread=nthread)
+
+    return make
