@@ -115,6 +115,10 @@ class ContinuationSettings:
         past grazing the multipliers of a continuous piecewise-linear system grow like the
         square root of the distance, with a coefficient that grows with k3, so for a stiff
         panel they jump across the unit circle there.
+    corner_steps : bool
+        Where the corrector fails at the step floor, try longer steps across a corner of the
+        curve before giving up (for piecewise-smooth maps such as the MuJoCo model's; the exact
+        map does not need it).
     """
 
     ds0: float = 0.05
@@ -128,6 +132,7 @@ class ContinuationSettings:
     max_points: int = 3000
     locate_tol: float = 1e-7
     grazing_window: float = 1e-3
+    corner_steps: bool = False
 
 
 @dataclass(frozen=True, eq=False)
@@ -596,6 +601,38 @@ class _Tracer:
                 self._event(kind, p, index, _stable(right) != _stable(b))
 
 
+def _corner(curve: _Curve, tracer: _Tracer, a: _Point, settings: ContinuationSettings):
+    """Step across a corner of the curve, where the corrector fails at the step floor.
+
+    A period map that is only piecewise smooth in y0 (a fixed-step integration of the
+    piecewise-linear panel force: its stages cross x2 = +-e) has a curve of zeros with corners;
+    one near a fold can turn the curve back by more than 90 degrees, where no hyperplane
+    normal to the old tangent meets it. Steps of 10 to 10,000 times the floor are tried; the
+    first corrected point is accepted, its tangent oriented away from ``a``, and a fold is
+    recorded at ``a`` when w turned back across the step and the regula falsi found none.
+    Returns the step to go on with, or None.
+    """
+    for k in (10.0, 100.0, 1000.0, 10000.0):
+        ds = k * settings.ds_min
+        res = curve.correct(a.z + ds * a.tangent, a.tangent, ds)
+        if res is None:
+            continue
+        z, J, _ = res
+        away = z - a.z
+        if float(np.linalg.norm(away)) <= 0.0:
+            continue
+        p = curve.point(z, J, away / np.linalg.norm(away))
+        index = len(tracer.points) - 1
+        before = len(tracer.events)
+        tracer.detect(a, p, ds, index)
+        turned = np.signbit(a.tangent[4]) != np.signbit(p.tangent[4])
+        if turned and not any(e.type == "fold" for e in tracer.events[before:]):
+            tracer._event("fold", a, index, _stable(a) != _stable(p), "corner of the curve")
+        tracer.points.append(p)
+        return ds
+    return None
+
+
 def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
          settings: ContinuationSettings, targets=None):
     direction = 1.0 if lam_end >= lam0 else -1.0
@@ -635,6 +672,11 @@ def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
             drift = float(np.linalg.norm(z - a.z - ds * a.tangent)) / ds
             ok = (angle <= settings.max_angle and drift <= settings.max_drift) or ds <= settings.ds_min
         if not ok:
+            if ds <= settings.ds_min and settings.corner_steps:
+                corner = _corner(curve, tracer, a, settings)
+                if corner is not None:
+                    ds = corner
+                    continue
             if ds <= settings.ds_min:
                 o = a.orbit
                 message = (f"continuation stopped at {name} = {a.z[4] * L:.6g}, w = {o.omega:.6g} rad/s, "

@@ -9,11 +9,15 @@ from .errors import ParamError
 from .params import Params
 from .results import Curve, SweepResult
 
-__all__ = ["METHODS", "DEFAULT_OMEGA", "MIN_TIME_MARCHING_OMEGA", "check_time_marching_frequency", "sweep",
+__all__ = ["METHODS", "EXTRA_METHODS", "DEFAULT_OMEGA", "MIN_TIME_MARCHING_OMEGA", "check_time_marching_frequency", "sweep",
            "analytic_curve", "periodic_curves", "comparison_of"]
 
 METHODS = ("analytic", "periodic", "mujoco", "newmark")
-"""The methods of :func:`sweep` (``all`` runs every one)."""
+"""The methods of :func:`sweep` that ``all`` runs."""
+
+EXTRA_METHODS = ("mujoco-periodic",)
+"""Methods of :func:`sweep` that ``all`` leaves out (the slowest): the MuJoCo model's periodic
+orbits continued through its folds (:func:`vffs_mj.mujoco_periodic.mujoco_continuation`)."""
 
 DEFAULT_OMEGA = (1.0, 150.0, 300)
 """The default grid: 300 frequencies from 1 to 150 rad/s inclusive (``--omega 1:150:300``)."""
@@ -98,8 +102,30 @@ def periodic_curves(params: Params, omega) -> tuple[Curve, Curve, tuple]:
     return curve, grid, events
 
 
+def mujoco_periodic_curve(params: Params, omega) -> tuple[Curve, tuple]:
+    """The MuJoCo model's continued curve over [min(omega), max(omega)] and its bifurcations.
+
+    Returns
+    -------
+    curve : Curve
+        ``method="mujoco-periodic"``, ``direction=""``, in arclength order, with ``stable`` and
+        ``max_multiplier``; amplitudes sampled as the stepped sweeps sample them.
+    bifurcations : tuple of (str, Bifurcation)
+        ``("mujoco-periodic", event)`` inside the range.
+    """
+    from .mujoco_periodic import mujoco_continuation
+
+    omega = np.atleast_1d(np.asarray(omega, dtype=float))
+    lo, hi = float(omega.min()), float(omega.max())
+    c = mujoco_continuation(params, max(0.5 * lo, MIN_TIME_MARCHING_OMEGA), max(1.25 * hi, lo + 1.0))
+    inside = (c.omega >= lo) & (c.omega <= hi)
+    curve = Curve(method="mujoco-periodic", direction="", **{f: getattr(c, f)[inside] for f in _CURVE_FIELDS})
+    events = tuple(("mujoco-periodic", b) for b in c.bifurcations if lo <= b.omega <= hi)
+    return curve, events
+
+
 def sweep(params: Params, omega=None, method: str = "analytic", direction: str = "both",
-          progress: bool = False) -> SweepResult:
+          progress: bool = False, steady: str = "transient") -> SweepResult:
     """Amplitude-frequency curves of ``params`` on the grid ``omega`` [rad/s].
 
     Parameters
@@ -108,14 +134,19 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
         The screen (e.g. ``Params.preset("paper")``).
     omega : array_like, optional
         Frequencies [rad/s]; default :data:`DEFAULT_OMEGA`, 300 points from 1 to 150 rad/s.
-    method : {"analytic", "periodic", "mujoco", "newmark", "all"}
+    method : {"analytic", "periodic", "mujoco", "newmark", "all", "mujoco-periodic"}
         The equivalent linearization (every branch), the exact periodic orbits with their
         stability (continued through every fold), stepped-sine sweeps of the MuJoCo model or of
-        Newmark-beta, or all four.
+        Newmark-beta, or all four; ``mujoco-periodic`` (not in ``all``): the MuJoCo model's
+        periodic orbits continued through its folds, with stability.
     direction : {"up", "down", "both"}
         Sweep directions of the time-marching methods.
     progress : bool
         Show a progress bar on stderr (only when stderr is a terminal).
+    steady : {"transient", "shooting"}
+        How a stepped point of the MuJoCo sweep reaches its steady state: time marching, or
+        Newton shooting from the predicted orbit with time marching where that fails or is
+        unstable (:func:`vffs_mj.mujoco_periodic.shooting_point`).
 
     Returns
     -------
@@ -130,12 +161,14 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
         raise ParamError("omega: the frequencies must be finite and > 0 [rad/s]")
     methods = METHODS if method == "all" else (method,)
     for m in methods:
-        if m not in METHODS:
-            raise ParamError(f"method '{m}': allowed: {', '.join(METHODS)}, all")
+        if m not in METHODS + EXTRA_METHODS:
+            raise ParamError(f"method '{m}': allowed: {', '.join(METHODS + EXTRA_METHODS)}, all")
+    if steady not in ("transient", "shooting"):
+        raise ParamError(f"steady '{steady}': allowed: transient, shooting")
     if direction not in ("up", "down", "both"):
         raise ParamError(f"direction '{direction}': allowed: up, down, both")
     directions = ("up", "down") if direction == "both" else (direction,)
-    if any(m in ("mujoco", "newmark") for m in methods):
+    if any(m in ("mujoco", "newmark", "mujoco-periodic") for m in methods):
         check_time_marching_frequency(float(np.min(omega)))
     curves: list[Curve] = []
     bifurcations: tuple = ()
@@ -148,11 +181,15 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
         elif m == "mujoco":
             from .mujoco_engine import mujoco_sweep
 
-            curves.extend(mujoco_sweep(params, omega, directions, progress=progress))
+            curves.extend(mujoco_sweep(params, omega, directions, progress=progress, steady=steady))
         elif m == "newmark":
             from .newmark import newmark_sweep
 
             curves.extend(newmark_sweep(params, omega, directions, progress=progress))
+        elif m == "mujoco-periodic":
+            curve, events = mujoco_periodic_curve(params, omega)
+            curves.append(curve)
+            bifurcations = bifurcations + events
     return SweepResult(params=params, curves=tuple(curves), bifurcations=bifurcations)
 
 

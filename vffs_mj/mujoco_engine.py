@@ -11,7 +11,7 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from .errors import SimulationError
+from .errors import ParamError, SimulationError
 from .model import ScreenModel, build, exciter_control, exciter_force
 from .params import Params
 from .progress import Progress
@@ -172,12 +172,38 @@ class Stepper:
         return result, box[0]
 
 
-def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | None = None) -> list[PointResult]:
-    """Stepped-sine sweep over ``omega`` in the given order, each point from the previous state."""
+STEADY_MODES = ("transient", "shooting")
+"""How a stepped point reaches its steady state: time marching, or Newton shooting with time
+marching as the fallback (:func:`vffs_mj.mujoco_periodic.shooting_point`)."""
+
+
+def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | None = None,
+                    steady: str = "transient") -> list[PointResult]:
+    """Stepped-sine sweep over ``omega`` in the given order, each point from the previous state.
+
+    With ``steady="shooting"`` each point is Newton shooting from a secant predictor through
+    the two previous points' orbits (the previous orbit at the second point), falling back to
+    time marching from the previous state where the orbit is not found or is unstable.
+    """
+    if steady not in STEADY_MODES:
+        raise ParamError(f"steady '{steady}': allowed: {', '.join(STEADY_MODES)}")
     state = stepper.rest_state()
     out = []
+    sel = np.concatenate([stepper.iq, stepper.iv])
+    history: list[tuple[float, np.ndarray]] = []
     for w in omega:
-        result, state = stepper.steady_point(state, float(w))
+        w = float(w)
+        if steady == "shooting" and history:
+            from .mujoco_periodic import shooting_point
+
+            predictor = None
+            if len(history) >= 2:
+                (w0, y0), (w1, y1) = history[-2], history[-1]
+                predictor = y1 + (y1 - y0) * (w - w1) / (w1 - w0)
+            result, state, _ = shooting_point(stepper, state, w, predictor)
+        else:
+            result, state = stepper.steady_point(state, w)
+        history.append((w, state[sel].copy()))
         out.append(result)
         if progress is not None:
             progress.advance()
@@ -185,7 +211,7 @@ def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | No
 
 
 def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: MujocoSettings | None = None,
-                 progress: bool = False) -> list[Curve]:
+                 progress: bool = False, steady: str = "transient") -> list[Curve]:
     """Stepped-sine sweeps of the MuJoCo model, the directions run concurrently (one thread each).
 
     Parameters
@@ -197,6 +223,8 @@ def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: Muj
     settings : EngineSettings, optional
     progress : bool
         Progress bar on stderr (shown only when stderr is a terminal).
+    steady : {"transient", "shooting"}
+        How each point reaches its steady state (see :func:`sweep_direction`).
 
     Returns
     -------
@@ -213,7 +241,7 @@ def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: Muj
     def work(direction):
         try:
             order = grid if direction == "up" else grid[::-1]
-            results[direction] = sweep_direction(Stepper(screen, settings), order, bar)
+            results[direction] = sweep_direction(Stepper(screen, settings), order, bar, steady)
         except BaseException as exc:  # re-raised in the calling thread
             errors.append(exc)
 

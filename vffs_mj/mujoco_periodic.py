@@ -27,10 +27,10 @@ from .errors import ParamError
 from .mujoco_engine import MujocoSettings, Stepper
 from .model import build
 from .params import Params
-from .periodic import STABILITY_MARGIN, PeriodicOrbit, PeriodMap, ScreenSystem
-from .steady import first_harmonic, half_peak_to_peak
+from .periodic import STABILITY_MARGIN, PeriodicOrbit, PeriodMap, ScreenSystem, newton
+from .steady import PointResult, first_harmonic, half_peak_to_peak, measure
 
-__all__ = ["DEFAULT_EPS", "MujocoPeriodMap", "mujoco_map_family"]
+__all__ = ["DEFAULT_EPS", "MujocoPeriodMap", "mujoco_map_family", "mujoco_continuation", "shooting_point"]
 
 DEFAULT_EPS = 1e-6
 """Relative perturbation of the difference-quotient monodromy (see the module docstring)."""
@@ -51,19 +51,23 @@ class MujocoPeriodMap:
         Central differences (8 perturbed states) or forward (4).
     nthread : int
         Threads of the batched rollout.
+    n : int, optional
+        Steps a period; default ``settings.steps_for(omega)`` rounded up to an even count (the
+        half-period map of the symmetric continuation needs one).
     """
 
     def __init__(self, stepper: Stepper, omega: float, eps: float = DEFAULT_EPS, central: bool = True,
-                 nthread: int = 2):
+                 nthread: int = 2, n: int | None = None):
         omega = float(omega)
         if not math.isfinite(omega) or omega <= 0:
             raise ParamError(f"omega = {omega!r}: must be a finite number > 0 [rad/s]")
         self.stepper = stepper
         self.omega = omega
         self.T = 2 * math.pi / omega
-        self.n = stepper.settings.steps_for(omega)
-        if self.n % 2:
-            self.n += 1  # the half-period map needs an even count
+        if n is None:
+            n = stepper.settings.steps_for(omega)
+            n += n % 2  # the half-period map needs an even count
+        self.n = int(n)
         self.eps = float(eps)
         self.central = central
         self.nthread = nthread
@@ -163,3 +167,88 @@ def mujoco_map_family(params: Params, settings: MujocoSettings | None = None, ep
         return MujocoPeriodMap(stepper, omega, eps=eps, central=central, nthread=nthread)
 
     return make
+
+
+def mujoco_continuation(params: Params, omega_min: float, omega_max: float,
+                        settings: MujocoSettings | None = None, continuation=None, eps: float = DEFAULT_EPS):
+    """The MuJoCo model's periodic orbits continued in w over [omega_min, omega_max].
+
+    The continuation of :func:`vffs_mj.continuation.continue_frequency` (its predictor-corrector
+    and event detection) on :class:`MujocoPeriodMap`, with corner steps on (the fixed-step
+    integration of the panels' kink makes the curve piecewise smooth). When the curve stops
+    early, the curve traced so far is returned (``complete=False``, ``message`` says where).
+
+    Returns
+    -------
+    ContinuationResult
+    """
+    from .continuation import ContinuationSettings, continue_frequency
+    from .errors import SimulationError
+
+    st = continuation or ContinuationSettings(ds_min=1e-5, max_angle=0.5, tol=1e-7, rel_residual=1e-9,
+                                              corner_steps=True)
+    make = mujoco_map_family(params, settings, eps=eps)
+    try:
+        return continue_frequency(params, omega_min, omega_max, settings=st, period_map=make)
+    except SimulationError as exc:
+        if getattr(exc, "partial", None) is None:
+            raise
+        return exc.partial
+
+
+def shooting_point(stepper: Stepper, state: np.ndarray, omega: float, predictor=None,
+                   eps: float = DEFAULT_EPS) -> tuple[PointResult, np.ndarray, bool]:
+    """One stepped-sweep point by Newton shooting, time marching where shooting cannot stand in.
+
+    Parameters
+    ----------
+    stepper : Stepper
+    state : ndarray
+        The previous point's final full-physics state (phase 0).
+    omega : float
+        [rad/s].
+    predictor : array_like (4,), optional
+        Predicted (x1, x2, v1, v2) of the orbit (default: that of ``state``).
+    eps : float
+        Perturbation of the forward-difference monodromy.
+
+    Returns
+    -------
+    result : PointResult
+        ``periods`` counts every period integrated at the point, perturbed ones included.
+    state : ndarray
+        Final full-physics state.
+    shot : bool
+        Whether the point is the shooting orbit (False: time marching ran).
+
+    Notes
+    -----
+    Newton's iteration on the full period map (N steps, as the time marching) starts from the
+    predictor; each iteration integrates the nominal and four perturbed states in one rollout.
+    A converged orbit with every multiplier inside the unit circle is the point, measured on one
+    period integrated from it and sampled as :func:`vffs_mj.steady.march_to_steady` samples
+    (:func:`vffs_mj.steady.measure`). Otherwise (Newton failed, or the orbit is unstable: the
+    branch ended at a fold) the point is time-marched from ``state``
+    (:meth:`Stepper.steady_point`), so that the sweep jumps where a physical run-up does.
+    """
+    n = stepper.settings.steps_for(omega)
+    pmap = MujocoPeriodMap(stepper, omega, eps=eps, central=False, n=n)
+    y_prev = state[np.concatenate([stepper.iq, stepper.iv])]
+    y0 = y_prev if predictor is None else np.asarray(predictor, dtype=float)
+    try:
+        y, Phi, _, ok, _ = newton(pmap, y0, tol=1e-10, max_iter=8)
+    except Exception:  # a wild Newton step can make MuJoCo diverge: fall back to marching
+        ok = False
+    if ok:
+        ok = float(np.abs(np.linalg.eigvals(Phi)).max()) < 1.0 - STABILITY_MARGIN
+    spent = int(math.ceil(pmap.periods_run - 1e-9))
+    if ok:
+        full = stepper.state_of(y)[0]
+        states = stepper.run(full, omega, n, 1)
+        x = states[:, stepper.iq].T
+        r = measure(x, n, omega, spent + 1, True, stepper.settings.steady)
+        return r, states[-1], True
+    r, final = stepper.steady_point(state, omega)
+    r = PointResult(omega=r.omega, amplitude=r.amplitude, h1=r.h1, lag=r.lag, converged=r.converged,
+                    periods=r.periods + spent, steps=(r.periods + spent) * n, trace=r.trace, dt=r.dt)
+    return r, final, False
