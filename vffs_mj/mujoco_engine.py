@@ -191,6 +191,7 @@ def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | No
     out = []
     sel = np.concatenate([stepper.iq, stepper.iv])
     history: list[tuple[float, np.ndarray]] = []
+    Phi = None
     for w in omega:
         w = float(w)
         if steady == "shooting" and history:
@@ -200,7 +201,7 @@ def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | No
             if len(history) >= 2:
                 (w0, y0), (w1, y1) = history[-2], history[-1]
                 predictor = y1 + (y1 - y0) * (w - w1) / (w1 - w0)
-            result, state, _ = shooting_point(stepper, state, w, predictor)
+            result, state, Phi = shooting_point(stepper, state, w, predictor, Phi)
         else:
             result, state = stepper.steady_point(state, w)
         history.append((w, state[sel].copy()))

@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from .errors import ParamError
+from .errors import ParamError, SimulationError
 from .mujoco_engine import MujocoSettings, Stepper
 from .model import build
 from .params import Params
@@ -196,9 +196,9 @@ def mujoco_continuation(params: Params, omega_min: float, omega_max: float,
         return exc.partial
 
 
-def shooting_point(stepper: Stepper, state: np.ndarray, omega: float, predictor=None,
-                   eps: float = DEFAULT_EPS) -> tuple[PointResult, np.ndarray, bool]:
-    """One stepped-sweep point by Newton shooting, time marching where shooting cannot stand in.
+def shooting_point(stepper: Stepper, state: np.ndarray, omega: float, predictor=None, jacobian=None,
+                   eps: float = DEFAULT_EPS, tol: float = 1e-9, max_iter: int = 8):
+    """One stepped-sweep point by shooting, time marching where shooting cannot stand in.
 
     Parameters
     ----------
@@ -209,8 +209,14 @@ def shooting_point(stepper: Stepper, state: np.ndarray, omega: float, predictor=
         [rad/s].
     predictor : array_like (4,), optional
         Predicted (x1, x2, v1, v2) of the orbit (default: that of ``state``).
+    jacobian : ndarray (4, 4), optional
+        A monodromy near the orbit's (the previous point's), for the chord iteration; default
+        one computed at the predictor.
     eps : float
         Perturbation of the forward-difference monodromy.
+    tol : float
+        Relative weighted step at which the iteration stops.
+    max_iter : int
 
     Returns
     -------
@@ -218,37 +224,63 @@ def shooting_point(stepper: Stepper, state: np.ndarray, omega: float, predictor=
         ``periods`` counts every period integrated at the point, perturbed ones included.
     state : ndarray
         Final full-physics state.
-    shot : bool
-        Whether the point is the shooting orbit (False: time marching ran).
+    monodromy : ndarray (4, 4) or None
+        At the orbit, when it is the point (None after time marching).
 
     Notes
     -----
-    Newton's iteration on the full period map (N steps, as the time marching) starts from the
-    predictor; each iteration integrates the nominal and four perturbed states in one rollout.
-    A converged orbit with every multiplier inside the unit circle is the point, measured on one
-    period integrated from it and sampled as :func:`vffs_mj.steady.march_to_steady` samples
-    (:func:`vffs_mj.steady.measure`). Otherwise (Newton failed, or the orbit is unstable: the
-    branch ended at a fold) the point is time-marched from ``state``
-    (:meth:`Stepper.steady_point`), so that the sweep jumps where a physical run-up does.
+    The fixed point of the period map (N steps, as the time marching) is found from the
+    predictor by Broyden's method: (J - I) dy = y - P(y) starting with J the given monodromy,
+    updated by rank one along each step, one nominal period an iteration; where that does not
+    converge in ``max_iter`` (near grazing), by up to four Newton iterations with fresh
+    difference Jacobians. Then the nominal and four perturbed states run one period in one
+    batched rollout: the nominal one is the measured period (sampled as
+    :func:`vffs_mj.steady.march_to_steady` samples, :func:`vffs_mj.steady.measure`) and the
+    perturbed ones give the orbit's monodromy. A fixed point whose multipliers are all inside
+    the unit circle is the point. Otherwise (no convergence, or an unstable orbit: the branch
+    ended at a fold) the point is time-marched from ``state`` (:meth:`Stepper.steady_point`),
+    so that the sweep jumps where a physical run-up does.
     """
     n = stepper.settings.steps_for(omega)
     pmap = MujocoPeriodMap(stepper, omega, eps=eps, central=False, n=n)
-    y_prev = state[np.concatenate([stepper.iq, stepper.iv])]
-    y0 = y_prev if predictor is None else np.asarray(predictor, dtype=float)
+    sel = np.concatenate([stepper.iq, stepper.iv])
+    y = state[sel].copy() if predictor is None else np.array(predictor, dtype=float)
+    D = pmap.scale(None)
+    ok = False
     try:
-        y, Phi, _, ok, _ = newton(pmap, y0, tol=1e-10, max_iter=8)
-    except Exception:  # a wild Newton step can make MuJoCo diverge: fall back to marching
-        ok = False
-    if ok:
-        ok = float(np.abs(np.linalg.eigvals(Phi)).max()) < 1.0 - STABILITY_MARGIN
+        if jacobian is None:
+            _, jacobian = pmap.shoot(y)
+        A = jacobian - np.eye(4)
+        F = pmap.integrate(y[None], n)[0, -1] - y
+        for _ in range(max_iter):
+            dy = np.linalg.solve(A, -F)
+            y = y + dy
+            size = max(np.linalg.norm(D * y), 1e-300)
+            if np.linalg.norm(D * dy) <= tol * size:
+                ok = True
+                break
+            F_new = pmap.integrate(y[None], n)[0, -1] - y
+            # Broyden's update of A = J - I along the step (weighted by D)
+            A = A + np.outer(F_new - F - A @ dy, D * D * dy) / float((D * dy) @ (D * dy))
+            F = F_new
+        if not ok:
+            # near grazing the secant model can stall: Newton with fresh difference Jacobians
+            y, _, _, ok, _ = newton(pmap, y, tol=tol, max_iter=4)
+            size = max(np.linalg.norm(D * y), 1e-300)
+        if ok:
+            rows, h = pmap._perturbations(y)
+            traj = pmap.integrate(rows, n)
+            Phi = pmap._jacobian(traj[:, -1], h)
+            resid = np.linalg.norm(D * (traj[0, -1] - y)) / size
+            ok = resid <= 1e3 * tol and float(np.abs(np.linalg.eigvals(Phi)).max()) < 1.0 - STABILITY_MARGIN
+    except (np.linalg.LinAlgError, SimulationError):
+        ok = False  # a wild step can make MuJoCo diverge: time marching decides
     spent = int(math.ceil(pmap.periods_run - 1e-9))
     if ok:
-        full = stepper.state_of(y)[0]
-        states = stepper.run(full, omega, n, 1)
-        x = states[:, stepper.iq].T
-        r = measure(x, n, omega, spent + 1, True, stepper.settings.steady)
-        return r, states[-1], True
+        x = traj[0, :, :2].T
+        r = measure(x, n, omega, spent, True, stepper.settings.steady)
+        return r, stepper.state_of(traj[0, -1])[0], Phi
     r, final = stepper.steady_point(state, omega)
     r = PointResult(omega=r.omega, amplitude=r.amplitude, h1=r.h1, lag=r.lag, converged=r.converged,
                     periods=r.periods + spent, steps=(r.periods + spent) * n, trace=r.trace, dt=r.dt)
-    return r, final, False
+    return r, final, None
