@@ -25,7 +25,7 @@ MAX_SIMULATE_STEPS = 5_000_000
 def write_sweep_outputs(result, out: Path, rrd=None, comparison=None) -> list[Path]:
     """``sweep.csv``, ``sweep.png`` (and ``compare.*`` with engine and analytic curves, the recording)."""
     written = [result.to_csv(out / "sweep.csv"), save_png(result.plot(), out / "sweep.png")]
-    if result.curve("periodic") is not None:
+    if result.curve("periodic") is not None or result.curve("mujoco-periodic") is not None:
         written.append(result.bifurcations_to_csv(out / "bifurcations.csv"))
     else:
         (out / "bifurcations.csv").unlink(missing_ok=True)
@@ -63,7 +63,8 @@ def _cmd_sweep(args) -> int:
     if args.rrd:
         prepare_file(args.rrd, "--rrd")
     out = prepare_dir(args.out)
-    result = sweep(params, omega, method=args.method, direction=args.direction, progress=not args.quiet)
+    result = sweep(params, omega, method=args.method, direction=args.direction, progress=not args.quiet,
+                   steady=args.steady)
     comparison = comparison_of(result)
     written = write_sweep_outputs(result, out, rrd=args.rrd, comparison=comparison)
     if not args.quiet:
@@ -181,10 +182,16 @@ def register(sub) -> None:
         "engine methods run stepped-sine sweeps to steady state.",
     )
     add_params_options(p)
-    p.add_argument("--method", default="analytic", choices=["analytic", "periodic", "mujoco", "newmark", "all"],
+    p.add_argument("--method", default="analytic",
+                   choices=["analytic", "periodic", "mujoco", "newmark", "all", "mujoco-periodic"],
                    help="analytic curve (equivalent linearization), exact periodic orbits with stability and "
                         "bifurcations (also DIR/bifurcations.csv), time marching with MuJoCo or Newmark-beta, "
-                        "or all (default: analytic)")
+                        "or all (default: analytic); mujoco-periodic (not in all, the slowest): the MuJoCo "
+                        "model's periodic orbits continued through its folds, with stability and bifurcations")
+    p.add_argument("--steady", default="transient", choices=["transient", "shooting"],
+                   help="how a stepped MuJoCo point reaches its steady state: time marching, or Newton "
+                        "shooting with time marching where it fails or the orbit is unstable "
+                        "(default: transient)")
     p.add_argument("--direction", default="both", choices=["up", "down", "both"],
                    help="sweep direction of the time-marching methods (default: both)")
     p.add_argument("--omega", default="1:150:300", metavar="MIN:MAX:N",

@@ -1,0 +1,180 @@
+"""Period maps of time integrations, their difference-quotient monodromy, and shooting stepped points.
+
+A time integration with a whole number N of steps a period (MuJoCo's, Newmark-beta's) has a
+period map y(0) -> y(T) on the state y = (x1, x2, v1, v2) at exciter phase 0, like the exact
+piecewise-linear system (:class:`vffs_mj.periodic.PeriodMap`). :class:`DifferenceMap` gives it
+the same interface (``shoot``, ``guess``, ``scale``), so that Newton shooting
+(:func:`vffs_mj.periodic.newton`) and the continuation (:mod:`vffs_mj.continuation`) run on it;
+a subclass brings only ``integrate``, which runs several initial states in one batched call.
+
+Jacobian. The monodromy is a difference quotient of the state: the nominal state and 4
+(forward) or 2 x 4 (central) perturbed ones run in ONE call. Column j is perturbed by
+dy_j = eps |D y0| / D_j, D = (1, 1, 1/w, 1/w). A fixed-step integration of the piecewise-linear
+panel force is piecewise polynomial in y0, with kinks where a stage crosses x2 = +-e; a quotient
+across a kink errs by the kink's share of the perturbation, rounding by 1e-16 / eps. The
+measured error of the multipliers against the exact monodromy (``analysis/mujoco_periodic.py``,
+README "Periodic orbits of the MuJoCo model") is flat, at the integrator's own error, from
+eps = 1e-3 to 1e-8 and grows below (rounding): DEFAULT_EPS = 1e-6 sits in the middle of the flat
+range, three decades from both ends.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .errors import ParamError, SimulationError
+from .params import Params
+from .periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, newton
+
+__all__ = ["DEFAULT_EPS", "DifferenceMap", "shoot_orbit"]
+
+DEFAULT_EPS = 1e-6
+"""Relative perturbation of the difference-quotient monodromy (see the module docstring)."""
+
+
+class DifferenceMap:
+    """The period map of a time integration at one frequency, with a difference-quotient Jacobian.
+
+    Subclasses implement :meth:`integrate`.
+
+    Parameters
+    ----------
+    params : Params
+    omega : float
+        Excitation frequency [rad/s].
+    n : int
+        Steps a period.
+    eps : float
+        Relative perturbation size of the Jacobian.
+    central : bool
+        Central differences (8 perturbed states) or forward (4).
+    """
+
+    def __init__(self, params: Params, omega: float, n: int, eps: float = DEFAULT_EPS, central: bool = True):
+        omega = float(omega)
+        if not math.isfinite(omega) or omega <= 0:
+            raise ParamError(f"omega = {omega!r}: must be a finite number > 0 [rad/s]")
+        self.params = params
+        self.omega = omega
+        self.T = 2 * math.pi / omega
+        self.n = int(n)
+        self.eps = float(eps)
+        self.central = central
+        self._exact = PeriodMap(ScreenSystem(params), omega)
+        self.periods_run = 0.0  # periods integrated, perturbed trajectories included
+
+    def integrate(self, rows, nstep: int):
+        """Integrate every row (x1, x2, v1, v2) at phase 0 for ``nstep`` steps, in one call.
+
+        Returns (x, end): x1, x2 after each step, shape (k, 2, nstep), and the final states (k, 4).
+        Adds the periods to ``periods_run``.
+        """
+        raise NotImplementedError
+
+    def guess(self) -> np.ndarray:
+        """The slack screen's harmonic response (eq. 13) at phase 0, as the exact map's."""
+        return self._exact.guess()
+
+    def scale(self, y0) -> np.ndarray:
+        """Weights (1, 1, 1/w, 1/w)."""
+        return self._exact.scale(y0)
+
+    def perturbed(self, y0):
+        """The nominal state and its perturbations (rows), and the perturbation sizes (4,)."""
+        D = self.scale(None)
+        size = max(np.linalg.norm(D * y0), np.linalg.norm(D * self.guess()), 1e-300)
+        h = self.eps * size / D
+        rows = [y0]
+        for j in range(4):
+            e = np.zeros(4)
+            e[j] = h[j]
+            rows.append(y0 + e)
+            if self.central:
+                rows.append(y0 - e)
+        return np.array(rows), h
+
+    def jacobian(self, ends, h) -> np.ndarray:
+        """The difference quotient from the end states of :meth:`perturbed`'s rows."""
+        J = np.empty((4, 4))
+        for j in range(4):
+            if self.central:
+                J[:, j] = (ends[1 + 2 * j] - ends[2 + 2 * j]) / (2 * h[j])
+            else:
+                J[:, j] = (ends[1 + j] - ends[0]) / h[j]
+        return J
+
+    def shoot(self, y0, symmetric: bool = False):
+        """P(y0) and its Jacobian (or -y(T/2) and -Phi_half with ``symmetric``), as ``PeriodMap.shoot``."""
+        y0 = np.asarray(y0, dtype=float)
+        rows, h = self.perturbed(y0)
+        _, ends = self.integrate(rows, self.n // 2 if symmetric else self.n)
+        J = self.jacobian(ends, h)
+        if symmetric:
+            return -ends[0], -J
+        return ends[0], J
+
+
+def shoot_orbit(pmap: DifferenceMap, y0, jacobian=None, tol: float = 1e-9, max_iter: int = 8):
+    """A stable periodic orbit of ``pmap`` from the predicted state y0, or None.
+
+    Parameters
+    ----------
+    pmap : DifferenceMap
+    y0 : array_like (4,)
+        Predicted state at phase 0.
+    jacobian : ndarray (4, 4), optional
+        A monodromy near the orbit's (the previous point's); default one computed at y0.
+    tol : float
+        Relative weighted step at which the iteration stops.
+    max_iter : int
+
+    Returns
+    -------
+    (x, y_end, monodromy) or None
+        x1, x2 over one period from the orbit (2, n), the state after it, the monodromy there;
+        None when the iteration does not converge or the orbit is not stable.
+
+    Notes
+    -----
+    Broyden's method from y0: (J - I) dy = y - P(y) starting with J the given monodromy,
+    updated by rank one along each step (weights D), one nominal period an iteration; where that
+    does not converge in ``max_iter`` (near grazing the secant model can stall), up to four
+    Newton iterations with fresh difference Jacobians. Then the nominal and the perturbed states
+    run one period in one call: the nominal one is the measured period and the perturbed ones
+    give the orbit's monodromy, whose multipliers must all lie inside the unit circle.
+    """
+    y = np.array(y0, dtype=float)
+    D = pmap.scale(None)
+    n = pmap.n
+    ok = False
+    try:
+        if jacobian is None:
+            _, jacobian = pmap.shoot(y)
+        A = jacobian - np.eye(4)
+        F = pmap.integrate(y[None], n)[1][0] - y
+        for _ in range(max_iter):
+            dy = np.linalg.solve(A, -F)
+            y = y + dy
+            if np.linalg.norm(D * dy) <= tol * max(np.linalg.norm(D * y), 1e-300):
+                ok = True
+                break
+            F_new = pmap.integrate(y[None], n)[1][0] - y
+            A = A + np.outer(F_new - F - A @ dy, D * D * dy) / float((D * dy) @ (D * dy))
+            F = F_new
+        if not ok:
+            y, _, _, ok, _ = newton(pmap, y, tol=tol, max_iter=4)
+        if not ok:
+            return None
+        rows, h = pmap.perturbed(y)
+        x, ends = pmap.integrate(rows, n)
+    except (np.linalg.LinAlgError, SimulationError):
+        return None  # a wild step can make the integration diverge: time marching decides
+    Phi = pmap.jacobian(ends, h)
+    size = max(np.linalg.norm(D * y), 1e-300)
+    if np.linalg.norm(D * (ends[0] - y)) > 1e3 * tol * size:
+        return None
+    if float(np.abs(np.linalg.eigvals(Phi)).max()) >= 1.0 - STABILITY_MARGIN:
+        return None
+    return x[0], ends[0], Phi
