@@ -144,9 +144,9 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
     progress : bool
         Show a progress bar on stderr (only when stderr is a terminal).
     steady : {"transient", "shooting"}
-        How a stepped point of the MuJoCo sweep reaches its steady state: time marching, or
-        Newton shooting from the predicted orbit with time marching where that fails or is
-        unstable (:func:`vffs_mj.mujoco_periodic.shooting_point`).
+        How a stepped point of the MuJoCo and Newmark sweeps reaches its steady state: time
+        marching, or shooting from the predicted orbit with time marching where that fails or
+        is unstable (:func:`vffs_mj.shooting.shoot_orbit`).
 
     Returns
     -------
@@ -185,7 +185,7 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
         elif m == "newmark":
             from .newmark import newmark_sweep
 
-            curves.extend(newmark_sweep(params, omega, directions, progress=progress))
+            curves.extend(newmark_sweep(params, omega, directions, progress=progress, steady=steady))
         elif m == "mujoco-periodic":
             curve, events = mujoco_periodic_curve(params, omega)
             curves.append(curve)

@@ -15,14 +15,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from .analytic import solve_at_frequency
-from .errors import SimulationError
+from .errors import ParamError, SimulationError
 from .model import panel_force
 from .params import Params
 from .progress import Progress
 from .results import Curve
-from .steady import PointResult, SteadyState, march_to_steady, points_to_curve
+from .shooting import DifferenceMap, shoot_orbit
+from .steady import PointResult, SteadyState, march_to_steady, measure, points_to_curve
 
-__all__ = ["NewmarkSettings", "newmark_steady", "newmark_sweep", "harmonic_state", "branch_states", "integrate"]
+__all__ = ["NewmarkSettings", "NewmarkPeriodMap", "newmark_steady", "newmark_sweep", "harmonic_state",
+           "branch_states", "integrate"]
 
 
 @dataclass(frozen=True)
@@ -206,16 +208,65 @@ def _sweep_rounds(params, grid, settings):
     return results
 
 
+class NewmarkPeriodMap(DifferenceMap):
+    """The period map of the Newmark-beta integration at one frequency (the perturbed states are
+    lanes of one :func:`integrate` call); see :class:`vffs_mj.shooting.DifferenceMap`."""
+
+    def integrate(self, rows, nstep: int):
+        if nstep % self.n:
+            raise ValueError("the Newmark period map integrates whole periods")
+        rows = np.atleast_2d(np.asarray(rows, dtype=float))
+        self.periods_run += len(rows) * nstep / self.n
+        return integrate(self.params, np.full(len(rows), self.omega), rows, self.n, nstep // self.n)
+
+
+def _sweep_shooting(params, grid, settings):
+    """A stepped sweep over ``grid`` (in order), each point shot from a secant predictor
+    (:func:`vffs_mj.shooting.shoot_orbit`), time-marched from the previous state where no
+    stable orbit is found; as :func:`vffs_mj.mujoco_engine.sweep_direction` with ``shooting``."""
+    state = np.zeros(4)
+    out, history, Phi = [], [], None
+    for w in grid:
+        w = float(w)
+        n = settings.steps_for(w)
+        found, spent = None, 0
+        if history:
+            pmap = NewmarkPeriodMap(params, w, n)
+            predictor = state
+            if len(history) >= 2:
+                (w0, y0), (w1, y1) = history[-2], history[-1]
+                predictor = y1 + (y1 - y0) * (w - w1) / (w1 - w0)
+            found = shoot_orbit(pmap, predictor, Phi)
+            spent = int(math.ceil(pmap.periods_run - 1e-9))
+        if found is not None:
+            x, state, Phi = found
+            r = measure(x, n, w, spent, True, settings.steady)
+        else:
+            (r,), final = newmark_steady(params, [w], state[None], settings)
+            state, Phi = final[0], None
+            if spent:
+                r = PointResult(omega=r.omega, amplitude=r.amplitude, h1=r.h1, lag=r.lag, converged=r.converged,
+                                periods=r.periods + spent, steps=(r.periods + spent) * n, trace=r.trace, dt=r.dt)
+        history.append((w, state.copy()))
+        out.append(r)
+    return out
+
+
 def newmark_sweep(params: Params, omega, directions=("up", "down"), settings: NewmarkSettings | None = None,
-                  progress: bool = False) -> list[Curve]:
-    """Up and down stepped-sine sweeps with Newmark-beta (same contract as the MuJoCo sweeps)."""
+                  progress: bool = False, steady: str = "transient") -> list[Curve]:
+    """Up and down stepped-sine sweeps with Newmark-beta (same contract as the MuJoCo sweeps).
+
+    ``steady="shooting"``: each point by shooting, as the MuJoCo sweeps' (``sweep_direction``).
+    """
+    if steady not in ("transient", "shooting"):
+        raise ParamError(f"steady '{steady}': allowed: transient, shooting")
     settings = settings or NewmarkSettings()
     grid = np.sort(np.asarray(omega, dtype=float))
     bar = Progress(total=len(grid) * len(directions), label="newmark sweep", enabled=progress)
     curves = []
     for d in directions:
         order = grid if d == "up" else grid[::-1]
-        pts = _sweep_rounds(params, order, settings)
+        pts = (_sweep_shooting if steady == "shooting" else _sweep_rounds)(params, order, settings)
         curves.append(points_to_curve(pts, d, method="newmark"))
         bar.advance(len(grid))
     bar.close()
