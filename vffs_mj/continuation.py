@@ -607,20 +607,33 @@ def _corner(curve: _Curve, tracer: _Tracer, a: _Point, settings: ContinuationSet
     A period map that is only piecewise smooth in y0 (a fixed-step integration of the
     piecewise-linear panel force: its stages cross x2 = +-e) has a curve of zeros with corners;
     one near a fold can turn the curve back by more than 90 degrees, where no hyperplane
-    normal to the old tangent meets it. Steps of 10 to 10,000 times the floor are tried; the
-    first corrected point is accepted, its tangent oriented away from ``a``, and a fold is
+    normal to the old tangent meets it. Steps of 10 to 10,000 times the floor are tried along
+    the tangent, then along the tangent reflected in lam (the curve turning back); the first
+    corrected point that does not lie back along the curve already traced is accepted, its tangent oriented away from ``a``, and a fold is
     recorded at ``a`` when w turned back across the step and the regula falsi found none.
     Returns the step to go on with, or None.
     """
-    for k in (10.0, 100.0, 1000.0, 10000.0):
-        ds = k * settings.ds_min
-        res = curve.correct(a.z + ds * a.tangent, a.tangent, ds)
+    back = a.tangent.copy()
+    back[4] = -back[4]  # the curve turning back in lam: the tangent reflected in lam
+    tries = [(k * settings.ds_min, t) for t in (a.tangent, back) for k in (10.0, 100.0, 1000.0, 10000.0)]
+    for ds, t in tries:
+        res = curve.correct(a.z + ds * t, t, ds)
         if res is None:
             continue
         z, J, _ = res
         away = z - a.z
         if float(np.linalg.norm(away)) <= 0.0:
             continue
+        if len(tracer.points) > 1:
+            # not back along the curve already traced (the chord to the last point at least as
+            # far from a as the new one)
+            dist = float(np.linalg.norm(away))
+            back_z = next((q.z for q in reversed(tracer.points[:-1]) if np.linalg.norm(q.z - a.z) >= dist),
+                          tracer.points[0].z)
+            seg = back_z - a.z
+            u = float(np.clip(away @ seg / max(float(seg @ seg), 1e-300), 0.0, 1.0))
+            if np.linalg.norm(away - u * seg) < 0.3 * np.linalg.norm(away):
+                continue
         p = curve.point(z, J, away / np.linalg.norm(away))
         index = len(tracer.points) - 1
         before = len(tracer.events)

@@ -30,7 +30,7 @@ from .periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, newton
 
 __all__ = ["DEFAULT_EPS", "DifferenceMap", "shoot_orbit"]
 
-DEFAULT_EPS = 1e-6
+DEFAULT_EPS = 1e-4
 """Relative perturbation of the difference-quotient monodromy (see the module docstring)."""
 
 

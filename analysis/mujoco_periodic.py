@@ -1,0 +1,197 @@
+"""Periodic orbits of the MuJoCo model against the exact ones, and shooting against transient sweeps.
+
+Prints markdown tables and writes them to OUT/mujoco_periodic.md:
+
+1. the perturbation size of the difference-quotient monodromy: the error of the MuJoCo
+   monodromy and multipliers against the exact ones (``vffs_mj.periodic``) for several eps;
+2. the MuJoCo model's continued curve against the exact one (strong case of Fig. 9): orbits
+   (half peak-to-peak and first harmonic) along the whole curve, multipliers, and folds;
+3. stepped sweeps with ``steady="shooting"`` against ``"transient"``: agreement, jumps and the
+   error of both against the exact orbits;
+4. the benchmark: the 301-point up+down sweep of the paper's screen with both, their ratio,
+   and the scipy baseline (quoted from the README's benchmark table, see BASELINE_S).
+
+Usage: python analysis/mujoco_periodic.py [--quick] [--out DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+from vffs_mj.continuation import continue_frequency
+from vffs_mj.mujoco_engine import MujocoSettings, Stepper, mujoco_sweep
+from vffs_mj.mujoco_periodic import MujocoPeriodMap, mujoco_continuation
+from vffs_mj.model import build
+from vffs_mj.params import PRESETS
+from vffs_mj.continuation import solutions_at
+from vffs_mj.periodic import newton, periodic_orbit
+
+BASELINE_S = 27.6
+"""The scipy baseline of the 301-point up+down sweep [s], quoted from the README's benchmark table
+(`analysis/benchmark.py` is edited elsewhere; it is not imported)."""
+
+
+def strong_case():
+    return PRESETS["paper"].replace(**{"panels.slack": 0.03, "panels.k3": 5e6})
+
+
+def table(header, rows):
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def eps_study(params, exact_curve, quick):
+    """Monodromy error against the exact one for several eps, at stable and unstable orbits."""
+    stepper = Stepper(build(params), MujocoSettings())
+    picks = []
+    for want in (True, False):
+        idx = np.nonzero(exact_curve.stable == want & (exact_curve.n_switches > 0))[0]
+        if len(idx):
+            picks.append(idx[len(idx) // 2])
+    epss = (1e-3, 1e-5, 1e-6, 1e-7, 1e-9) if quick else (1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
+    rows = []
+    for i in picks:
+        w, y = float(exact_curve.omega[i]), exact_curve.state0[i]
+        ex = periodic_orbit(params, w, state0=y)
+        # the MuJoCo orbit near the exact one (its own fixed point)
+        base = MujocoPeriodMap(stepper, w)
+        y_mj, *_ = newton(base, ex.state0, tol=1e-11)
+        mu_ex = np.sort(np.abs(ex.multipliers))
+        for central in (True, False):
+            for eps in epss:
+                m = MujocoPeriodMap(stepper, w, eps=eps, central=central)
+                o = m.orbit(y_mj)
+                err_mu = float(np.abs(np.sort(np.abs(o.multipliers)) - mu_ex).max())
+                err_phi = float(np.abs(o.monodromy - ex.monodromy).max() / np.abs(ex.monodromy).max())
+                rows.append((f"{w:.3f}", "stable" if ex.stable else "unstable", "central" if central else "forward",
+                             f"{eps:.0e}", f"{err_phi:.2e}", f"{err_mu:.2e}"))
+    return table(("w [rad/s]", "orbit", "difference", "eps", "max rel. error of Phi", "max error of |mu|"), rows)
+
+
+def curve_study(params, lo, hi):
+    t0 = time.perf_counter()
+    exact = continue_frequency(params, lo, hi)
+    t_exact = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    mj = mujoco_continuation(params, lo, hi)
+    t_mj = time.perf_counter() - t0
+    # every MuJoCo orbit against the exact orbit at its frequency, on its branch
+    sol = solutions_at(params, mj.omega, omega_start=lo, omega_stop=hi)
+    errs = {"B1": [], "B2": [], "B1_h1": [], "B2_h1": [], "mu": []}
+    stab_agree = 0
+    compared = 0
+    for k, w in enumerate(mj.omega):
+        orbits = sol.orbits[k]
+        if not orbits:
+            continue
+        o = min(orbits, key=lambda q: abs(q.B2 - mj.B2[k]))
+        compared += 1
+        for f in ("B1", "B2", "B1_h1", "B2_h1"):
+            errs[f].append(abs(getattr(mj, f)[k] - getattr(o, f)) / getattr(o, f))
+        errs["mu"].append(abs(mj.max_multiplier[k] - o.max_multiplier))
+        stab_agree += bool(mj.stable[k]) == bool(o.stable)
+    rows = [(f, f"{np.max(v):.2e}", f"{np.median(v):.2e}") for f, v in errs.items()]
+    t1 = table(("quantity", "max error", "median error"), rows)
+    folds_ex = sorted(b.omega for b in exact.events("fold"))
+    folds_mj = sorted(b.omega for b in mj.events("fold"))
+    frows = []
+    for f in folds_ex:
+        near = min(folds_mj, key=lambda g: abs(g - f)) if folds_mj else float("nan")
+        frows.append((f"{f:.4f}", f"{near:.4f}", f"{near - f:+.4f}"))
+    t2 = table(("exact fold [rad/s]", "nearest MuJoCo fold [rad/s]", "difference [rad/s]"), frows)
+    summary = (f"MuJoCo curve: {len(mj.omega)} points ({compared} compared), complete={mj.complete}, "
+               f"{t_mj:.1f} s (exact: {len(exact.omega)} points, {t_exact:.1f} s); stability agrees at "
+               f"{stab_agree}/{compared} points; MuJoCo folds: {', '.join(f'{g:.4f}' for g in folds_mj)}; "
+               f"other events: {', '.join(sorted({b.type for b in mj.bifurcations if b.type != 'fold'})) or 'none'}")
+    return t1, t2, summary
+
+
+def _jump(c):
+    order = np.argsort(c.omega) if c.direction == "up" else np.argsort(-c.omega)
+    w, b = c.omega[order], c.B2[order]
+    k = int(np.argmax(np.abs(np.diff(b)) / np.minimum(b[:-1], b[1:])))
+    return f"{w[k]:.2f} -> {w[k + 1]:.2f}"
+
+
+def _error_vs_exact(params, c):
+    """Max relative error of B2 (half peak-to-peak) and B2_h1 against the exact orbit on the same branch."""
+    sol = solutions_at(params, np.unique(c.omega))
+    where = {w: i for i, w in enumerate(sol.omega)}
+    e_b, e_h = [], []
+    for w, b, h in zip(c.omega, c.B2, c.B2_h1):
+        orbits = [o for o in sol.orbits[where[w]] if o.stable]
+        if not orbits:
+            continue
+        o = min(orbits, key=lambda q: abs(q.B2 - b))
+        e_b.append(abs(b - o.B2) / o.B2)
+        e_h.append(abs(h - o.B2_h1) / o.B2_h1)
+    return max(e_b), max(e_h)
+
+
+def sweep_study(params, grid, label):
+    out = {}
+    rows = []
+    for mode in ("transient", "shooting"):
+        t0 = time.perf_counter()
+        curves = mujoco_sweep(params, grid, steady=mode)
+        out[mode] = (time.perf_counter() - t0, curves)
+    for mode, (t, curves) in out.items():
+        for c in curves:
+            eb, eh = _error_vs_exact(params, c)
+            rows.append((label, mode, c.direction, f"{t:.2f}", int(c.periods.sum()), _jump(c),
+                         f"{eb:.2e}", f"{eh:.2e}", bool(np.all(c.converged))))
+    diffs = []
+    for a, b in zip(out["transient"][1], out["shooting"][1]):
+        diffs.append(float(np.max(np.abs(a.B2 - b.B2) / b.B2)))
+    ratio = out["transient"][0] / out["shooting"][0]
+    return rows, ratio, max(diffs), (out["transient"][0], out["shooting"][0])
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="reduced grids (a smoke test)")
+    ap.add_argument("--out", default="results/mujoco_periodic", metavar="DIR", help="output folder")
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    params = strong_case()
+    lo, hi = (105.0, 128.0) if args.quick else (50.0, 150.0)
+    parts = ["# Periodic orbits of the MuJoCo model", ""]
+    exact = continue_frequency(params, lo, hi)
+    parts += ["## Perturbation size of the monodromy (strong case, RK4, 48 steps a period)", "",
+              eps_study(params, exact, args.quick), ""]
+    t1, t2, summary = curve_study(params, lo, hi)
+    parts += [f"## The continued curve against the exact one, w in [{lo:g}, {hi:g}] rad/s", "",
+              "Relative errors of the amplitudes, absolute error of the largest |multiplier|, each MuJoCo "
+              "orbit against the exact orbit at its frequency on the same branch:", "", t1, "", t2, "",
+              summary, ""]
+    header = ("case", "steady", "direction", "wall [s]", "periods", "jump", "max rel. err. B2 vs exact",
+              "max rel. err. B2_h1 vs exact", "all converged")
+    rows, ratio_s, diff_s, _ = sweep_study(params, np.arange(lo, hi + 1e-9, 0.5), "strong")
+    parts += ["## Stepped sweeps: shooting against transient (strong case, steps of 0.5 rad/s)", "",
+              table(header, rows), "",
+              f"speed-up of shooting: {ratio_s:.2f}x; largest relative B2 difference shooting vs transient: "
+              f"{diff_s:.2e}", ""]
+    paper = PRESETS["paper"]
+    grid = np.linspace(1, 150, 61 if args.quick else 301)
+    rows, ratio_b, diff_b, (t_tr, t_sh) = sweep_study(paper, grid, "paper")
+    parts += [f"## Benchmark: {len(grid)}-point up+down sweep of the paper's screen", "",
+              table(header, rows), "",
+              f"shooting is {ratio_b:.2f}x faster than transient stepping; largest relative B2 difference "
+              f"{diff_b:.2e}. Against the scipy baseline of the 301-point sweep ({BASELINE_S} s, quoted "
+              f"from the README's benchmark table): transient {BASELINE_S / t_tr:.1f}x, shooting "
+              f"{BASELINE_S / t_sh:.1f}x" + (" (the quick grid has fewer points: not comparable)" if args.quick
+                                              else "") + ".", ""]
+    text = "\n".join(parts)
+    print(text)
+    (out / "mujoco_periodic.md").write_text(text + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
