@@ -35,7 +35,7 @@ def test_every_script_is_smoke_tested():
     assert set(SCRIPTS) <= tested | set(EXTRA_QUICK), set(SCRIPTS) - tested
 
 
-EXTRA_QUICK = {"sommerfeld.py": "sommerfeld.csv"}
+EXTRA_QUICK = {"sommerfeld.py": "sommerfeld.csv", "mujoco_periodic.py": "mujoco_periodic.md"}
 """Scripts smoke-tested by the generic quick run below: name -> the file or folder it writes."""
 
 

@@ -17,7 +17,7 @@ from .params import Params
 from .progress import Progress
 from .results import Curve, TimeSeries
 from .periodic import STABILITY_MARGIN, PeriodicOrbit
-from .shooting import DEFAULT_EPS, DifferenceMap, shoot_orbit
+from .shooting import DEFAULT_EPS, REFRESH_POINTS, DifferenceMap, shoot_orbit
 from .steady import (PointResult, SteadyState, first_harmonic, half_peak_to_peak, march_to_steady, measure,
                      points_to_curve)
 
@@ -257,7 +257,7 @@ class MujocoPeriodMap(DifferenceMap):
 
 
 def shooting_point(stepper: Stepper, state: np.ndarray, omega: float, predictor=None, jacobian=None,
-                   eps: float = DEFAULT_EPS):
+                   eps: float = DEFAULT_EPS, fresh: bool = True):
     """One stepped-sweep point of the MuJoCo model by shooting, time marching where it cannot stand in.
 
     Parameters
@@ -273,6 +273,8 @@ def shooting_point(stepper: Stepper, state: np.ndarray, omega: float, predictor=
         The previous point's monodromy (see :func:`vffs_mj.shooting.shoot_orbit`).
     eps : float
         Perturbation of the forward-difference monodromy.
+    fresh : bool
+        Compute the difference-quotient monodromy at the orbit even far from a fold.
 
     Returns
     -------
@@ -282,6 +284,8 @@ def shooting_point(stepper: Stepper, state: np.ndarray, omega: float, predictor=
         Final full-physics state.
     monodromy : ndarray (4, 4) or None
         At the orbit, when it is the point (None after time marching).
+    fresh : bool
+        Whether the monodromy is a difference quotient.
 
     Notes
     -----
@@ -296,16 +300,16 @@ def shooting_point(stepper: Stepper, state: np.ndarray, omega: float, predictor=
     pmap = MujocoPeriodMap(stepper, omega, eps=eps, central=False, n=n)
     sel = np.concatenate([stepper.iq, stepper.iv])
     y0 = state[sel] if predictor is None else predictor
-    found = shoot_orbit(pmap, y0, jacobian)
+    found = shoot_orbit(pmap, y0, jacobian, fresh=fresh)
     spent = int(math.ceil(pmap.periods_run - 1e-9))
     if found is not None:
-        x, y_end, Phi = found
+        x, y_end, Phi, fresh = found
         r = measure(x, n, omega, spent, True, stepper.settings.steady)
-        return r, stepper.state_of(y_end)[0], Phi
+        return r, stepper.state_of(y_end)[0], Phi, fresh
     r, final = stepper.steady_point(state, omega)
     r = PointResult(omega=r.omega, amplitude=r.amplitude, h1=r.h1, lag=r.lag, converged=r.converged,
                     periods=r.periods + spent, steps=(r.periods + spent) * n, trace=r.trace, dt=r.dt)
-    return r, final, None
+    return r, final, None, False
 
 
 STEADY_MODES = ("transient", "shooting")
@@ -327,7 +331,7 @@ def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | No
     out = []
     sel = np.concatenate([stepper.iq, stepper.iv])
     history: list[tuple[float, np.ndarray]] = []
-    Phi = None
+    Phi, age = None, 0
     for w in omega:
         w = float(w)
         if steady == "shooting" and history:
@@ -335,7 +339,9 @@ def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | No
             if len(history) >= 2:
                 (w0, y0), (w1, y1) = history[-2], history[-1]
                 predictor = y1 + (y1 - y0) * (w - w1) / (w1 - w0)
-            result, state, Phi = shooting_point(stepper, state, w, predictor, Phi)
+            result, state, Phi, fresh = shooting_point(stepper, state, w, predictor, Phi,
+                                                       fresh=age >= REFRESH_POINTS)
+            age = 0 if fresh else age + 1
         else:
             result, state = stepper.steady_point(state, w)
         history.append((w, state[sel].copy()))

@@ -20,7 +20,7 @@ from .model import panel_force
 from .params import Params
 from .progress import Progress
 from .results import Curve
-from .shooting import DifferenceMap, shoot_orbit
+from .shooting import REFRESH_POINTS, DifferenceMap, shoot_orbit
 from .steady import PointResult, SteadyState, march_to_steady, measure, points_to_curve
 
 __all__ = ["NewmarkSettings", "NewmarkPeriodMap", "newmark_steady", "newmark_sweep", "harmonic_state",
@@ -225,7 +225,7 @@ def _sweep_shooting(params, grid, settings):
     (:func:`vffs_mj.shooting.shoot_orbit`), time-marched from the previous state where no
     stable orbit is found; as :func:`vffs_mj.mujoco_engine.sweep_direction` with ``shooting``."""
     state = np.zeros(4)
-    out, history, Phi = [], [], None
+    out, history, Phi, age = [], [], None, 0
     for w in grid:
         w = float(w)
         n = settings.steps_for(w)
@@ -236,10 +236,11 @@ def _sweep_shooting(params, grid, settings):
             if len(history) >= 2:
                 (w0, y0), (w1, y1) = history[-2], history[-1]
                 predictor = y1 + (y1 - y0) * (w - w1) / (w1 - w0)
-            found = shoot_orbit(pmap, predictor, Phi)
+            found = shoot_orbit(pmap, predictor, Phi, fresh=age >= REFRESH_POINTS)
             spent = int(math.ceil(pmap.periods_run - 1e-9))
         if found is not None:
-            x, state, Phi = found
+            x, state, Phi, fresh = found
+            age = 0 if fresh else age + 1
             r = measure(x, n, w, spent, True, settings.steady)
         else:
             (r,), final = newmark_steady(params, [w], state[None], settings)

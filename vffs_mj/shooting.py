@@ -28,7 +28,7 @@ from .errors import ParamError, SimulationError
 from .params import Params
 from .periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, newton
 
-__all__ = ["DEFAULT_EPS", "DifferenceMap", "shoot_orbit"]
+__all__ = ["DEFAULT_EPS", "SECANT_TRUST", "REFRESH_POINTS", "DifferenceMap", "shoot_orbit"]
 
 DEFAULT_EPS = 1e-4
 """Relative perturbation of the difference-quotient monodromy (see the module docstring)."""
@@ -116,7 +116,17 @@ class DifferenceMap:
         return ends[0], J
 
 
-def shoot_orbit(pmap: DifferenceMap, y0, jacobian=None, tol: float = 1e-9, max_iter: int = 8):
+SECANT_TRUST = 0.95
+"""Largest |multiplier| of the secant (Broyden) monodromy that :func:`shoot_orbit` trusts for the
+stability of an orbit; above it, and when asked, the difference quotient is computed."""
+
+REFRESH_POINTS = 8
+"""A stepped shooting sweep recomputes the difference-quotient monodromy at least every this many
+points (in between, the secant one carried from point to point serves, see ``shoot_orbit``)."""
+
+
+def shoot_orbit(pmap: DifferenceMap, y0, jacobian=None, tol: float = 1e-8, max_iter: int = 8,
+                fresh: bool = True):
     """A stable periodic orbit of ``pmap`` from the predicted state y0, or None.
 
     Parameters
@@ -129,12 +139,16 @@ def shoot_orbit(pmap: DifferenceMap, y0, jacobian=None, tol: float = 1e-9, max_i
     tol : float
         Relative weighted step at which the iteration stops.
     max_iter : int
+    fresh : bool
+        Always compute the difference-quotient monodromy at the orbit; otherwise only where the
+        secant one has a multiplier above SECANT_TRUST (or Newton ran).
 
     Returns
     -------
-    (x, y_end, monodromy) or None
-        x1, x2 over one period from the orbit (2, n), the state after it, the monodromy there;
-        None when the iteration does not converge or the orbit is not stable.
+    (x, y_end, monodromy, fresh) or None
+        x1, x2 over one period from the orbit (2, n), the state after it, the monodromy there
+        and whether it is a difference quotient (False: the secant one); None when the
+        iteration does not converge or the orbit is not stable.
 
     Notes
     -----
@@ -143,7 +157,10 @@ def shoot_orbit(pmap: DifferenceMap, y0, jacobian=None, tol: float = 1e-9, max_i
     does not converge in ``max_iter`` (near grazing the secant model can stall), up to four
     Newton iterations with fresh difference Jacobians. Then the nominal and the perturbed states
     run one period in one call: the nominal one is the measured period and the perturbed ones
-    give the orbit's monodromy, whose multipliers must all lie inside the unit circle.
+    give the orbit's monodromy, whose multipliers must all lie inside the unit circle. Away from
+    a fold (secant multipliers below SECANT_TRUST, when ``fresh`` is False) the perturbed
+    states are skipped and the secant monodromy stands in: the stability of an orbit with
+    |mu| < 0.95 does not hang on the secant model's error (~1e-2 at most).
     """
     y = np.array(y0, dtype=float)
     D = pmap.scale(None)
@@ -165,16 +182,22 @@ def shoot_orbit(pmap: DifferenceMap, y0, jacobian=None, tol: float = 1e-9, max_i
             F = F_new
         if not ok:
             y, _, _, ok, _ = newton(pmap, y, tol=tol, max_iter=4)
+            fresh = True
         if not ok:
             return None
-        rows, h = pmap.perturbed(y)
-        x, ends = pmap.integrate(rows, n)
+        Phi = A + np.eye(4)
+        fresh = fresh or float(np.abs(np.linalg.eigvals(Phi)).max()) > SECANT_TRUST
+        if fresh:
+            rows, h = pmap.perturbed(y)
+            x, ends = pmap.integrate(rows, n)
+            Phi = pmap.jacobian(ends, h)
+        else:
+            x, ends = pmap.integrate(y[None], n)
     except (np.linalg.LinAlgError, SimulationError):
         return None  # a wild step can make the integration diverge: time marching decides
-    Phi = pmap.jacobian(ends, h)
     size = max(np.linalg.norm(D * y), 1e-300)
     if np.linalg.norm(D * (ends[0] - y)) > 1e3 * tol * size:
         return None
     if float(np.abs(np.linalg.eigvals(Phi)).max()) >= 1.0 - STABILITY_MARGIN:
         return None
-    return x[0], ends[0], Phi
+    return x[0], ends[0], Phi, fresh
