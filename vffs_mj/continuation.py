@@ -609,7 +609,8 @@ def _corner(curve: _Curve, tracer: _Tracer, a: _Point, settings: ContinuationSet
     one near a fold can turn the curve back by more than 90 degrees, where no hyperplane
     normal to the old tangent meets it. Steps of 10 to 10,000 times the floor are tried along
     the tangent, then along the tangent reflected in lam (the curve turning back); the first
-    corrected point that does not lie back along the curve already traced is accepted, its tangent oriented away from ``a``, and a fold is
+    corrected point that does not lie back along the curve already traced is accepted, its
+    tangent oriented away from ``a``, and a fold is
     recorded at ``a`` when w turned back across the step and the regula falsi found none.
     Returns the step to go on with, or None.
     """

@@ -1,7 +1,7 @@
 """Periodic orbits of the MuJoCo screen model: its period map, continuation, and shooting points.
 
-:class:`~vffs_mj.mujoco_engine.MujocoPeriodMap` (defined next to the stepper it runs on) is one period of ``mujoco.rollout`` from a state (x1, x2, v1, v2) at
-exciter phase 0 (a :class:`vffs_mj.shooting.DifferenceMap`: the monodromy is a difference
+:class:`~vffs_mj.mujoco_engine.MujocoPeriodMap` (defined next to the stepper it runs on) is
+one period of ``mujoco.rollout`` from a state (x1, x2, v1, v2) at exciter phase 0 (a :class:`vffs_mj.shooting.DifferenceMap`: the monodromy is a difference
 quotient, the perturbed states batched in one rollout call across threads). The continuation
 of :mod:`vffs_mj.continuation` runs on it (:func:`mujoco_continuation`), and the stepped sweeps
 use it to shoot each point (:func:`shooting_point`).
