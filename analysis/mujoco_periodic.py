@@ -80,34 +80,40 @@ def curve_study(params, lo, hi):
     t0 = time.perf_counter()
     mj = mujoco_continuation(params, lo, hi)
     t_mj = time.perf_counter() - t0
-    # every MuJoCo orbit against the exact orbit at its frequency, on its branch
+    # every MuJoCo orbit against the exact orbit at its frequency on the same branch (the
+    # nearest in B2); within 0.1 rad/s of an exact fold the branches are too close, or missing
+    # on one side of the shifted MuJoCo fold, for "the same branch" to be defined
+    folds_ex = sorted(b.omega for b in exact.events("fold"))
     sol = solutions_at(params, mj.omega, omega_start=lo, omega_stop=hi)
-    errs = {"B1": [], "B2": [], "B1_h1": [], "B2_h1": [], "mu": []}
-    stab_agree = 0
-    compared = 0
+    errs = {"B1": [], "B2": [], "B1_h1": [], "B2_h1": [], "|mu|max": []}
+    disagree, compared, skipped = [], 0, 0
     for k, w in enumerate(mj.omega):
         orbits = sol.orbits[k]
-        if not orbits:
+        if not orbits or min(abs(w - f) for f in folds_ex) < 0.1:
+            skipped += 1
             continue
         o = min(orbits, key=lambda q: abs(q.B2 - mj.B2[k]))
         compared += 1
         for f in ("B1", "B2", "B1_h1", "B2_h1"):
             errs[f].append(abs(getattr(mj, f)[k] - getattr(o, f)) / getattr(o, f))
-        errs["mu"].append(abs(mj.max_multiplier[k] - o.max_multiplier))
-        stab_agree += bool(mj.stable[k]) == bool(o.stable)
+        errs["|mu|max"].append(abs(mj.max_multiplier[k] - o.max_multiplier) / o.max_multiplier)
+        if bool(mj.stable[k]) != bool(o.stable):
+            disagree.append(w)
     rows = [(f, f"{np.max(v):.2e}", f"{np.median(v):.2e}") for f, v in errs.items()]
-    t1 = table(("quantity", "max error", "median error"), rows)
-    folds_ex = sorted(b.omega for b in exact.events("fold"))
+    t1 = table(("quantity", "max rel. error", "median rel. error"), rows)
     folds_mj = sorted(b.omega for b in mj.events("fold"))
     frows = []
-    for f in folds_ex:
-        near = min(folds_mj, key=lambda g: abs(g - f)) if folds_mj else float("nan")
-        frows.append((f"{f:.4f}", f"{near:.4f}", f"{near - f:+.4f}"))
-    t2 = table(("exact fold [rad/s]", "nearest MuJoCo fold [rad/s]", "difference [rad/s]"), frows)
-    summary = (f"MuJoCo curve: {len(mj.omega)} points ({compared} compared), complete={mj.complete}, "
-               f"{t_mj:.1f} s (exact: {len(exact.omega)} points, {t_exact:.1f} s); stability agrees at "
-               f"{stab_agree}/{compared} points; MuJoCo folds: {', '.join(f'{g:.4f}' for g in folds_mj)}; "
-               f"other events: {', '.join(sorted({b.type for b in mj.bifurcations if b.type != 'fold'})) or 'none'}")
+    for f, outer in zip(folds_ex, (min, max)):
+        g = outer(folds_mj) if folds_mj else float("nan")
+        frows.append((f"{f:.4f}", f"{g:.4f}", f"{g - f:+.4f}"))
+    t2 = table(("exact fold [rad/s]", "outermost MuJoCo fold [rad/s]", "difference [rad/s]"), frows)
+    where = (f" (at {', '.join(f'{w:.3f}' for w in disagree[:6])}{' ...' if len(disagree) > 6 else ''})"
+             if disagree else "")
+    summary = (f"MuJoCo curve: {len(mj.omega)} points, complete={mj.complete}, {t_mj:.1f} s (exact: "
+               f"{len(exact.omega)} points, {t_exact:.1f} s); {compared} compared ({skipped} within 0.1 rad/s "
+               f"of an exact fold left out); stability differs at {len(disagree)}{where}; all MuJoCo folds: "
+               f"{', '.join(f'{g:.4f}' for g in folds_mj)}; other events: "
+               f"{', '.join(sorted({b.type for b in mj.bifurcations if b.type != 'fold'})) or 'none'}")
     return t1, t2, summary
 
 
@@ -137,19 +143,22 @@ def sweep_study(params, grid, label):
     out = {}
     rows = []
     for mode in ("transient", "shooting"):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         curves = mujoco_sweep(params, grid, steady=mode)
-        out[mode] = (time.perf_counter() - t0, curves)
-    for mode, (t, curves) in out.items():
+        out[mode] = (time.perf_counter() - t0, curves, time.process_time() - c0)
+    for mode, (t, curves, cpu) in out.items():
         for c in curves:
             eb, eh = _error_vs_exact(params, c)
-            rows.append((label, mode, c.direction, f"{t:.2f}", int(c.periods.sum()), _jump(c),
+            rows.append((label, mode, c.direction, f"{t:.2f}", f"{cpu:.2f}", int(c.periods.sum()), _jump(c),
                          f"{eb:.2e}", f"{eh:.2e}", bool(np.all(c.converged))))
     diffs = []
     for a, b in zip(out["transient"][1], out["shooting"][1]):
         diffs.append(float(np.max(np.abs(a.B2 - b.B2) / b.B2)))
     ratio = out["transient"][0] / out["shooting"][0]
-    return rows, ratio, max(diffs), (out["transient"][0], out["shooting"][0])
+    cpu_ratio = out["transient"][2] / out["shooting"][2]
+    per_ratio = (sum(int(c.periods.sum()) for c in out["transient"][1])
+                 / sum(int(c.periods.sum()) for c in out["shooting"][1]))
+    return rows, (ratio, cpu_ratio, per_ratio), max(diffs), (out["transient"][0], out["shooting"][0])
 
 
 def main(argv=None) -> int:
@@ -167,23 +176,25 @@ def main(argv=None) -> int:
               eps_study(params, exact, args.quick), ""]
     t1, t2, summary = curve_study(params, lo, hi)
     parts += [f"## The continued curve against the exact one, w in [{lo:g}, {hi:g}] rad/s", "",
-              "Relative errors of the amplitudes, absolute error of the largest |multiplier|, each MuJoCo "
-              "orbit against the exact orbit at its frequency on the same branch:", "", t1, "", t2, "",
+              "Each MuJoCo orbit against the exact orbit at its frequency on the same branch:", "", t1, "",
+              t2, "",
               summary, ""]
-    header = ("case", "steady", "direction", "wall [s]", "periods", "jump", "max rel. err. B2 vs exact",
+    header = ("case", "steady", "direction", "wall [s]", "CPU [s]", "periods", "largest B2 step", "max rel. err. B2 vs exact",
               "max rel. err. B2_h1 vs exact", "all converged")
     rows, ratio_s, diff_s, _ = sweep_study(params, np.arange(lo, hi + 1e-9, 0.5), "strong")
     parts += ["## Stepped sweeps: shooting against transient (strong case, steps of 0.5 rad/s)", "",
               table(header, rows), "",
-              f"speed-up of shooting: {ratio_s:.2f}x; largest relative B2 difference shooting vs transient: "
+              "speed-up of shooting (wall / CPU / periods): " + " / ".join(f"{r:.2f}x" for r in ratio_s)
+              + f"; largest relative B2 difference shooting vs transient: "
               f"{diff_s:.2e}", ""]
     paper = PRESETS["paper"]
     grid = np.linspace(1, 150, 61 if args.quick else 301)
     rows, ratio_b, diff_b, (t_tr, t_sh) = sweep_study(paper, grid, "paper")
     parts += [f"## Benchmark: {len(grid)}-point up+down sweep of the paper's screen", "",
               table(header, rows), "",
-              f"shooting is {ratio_b:.2f}x faster than transient stepping; largest relative B2 difference "
-              f"{diff_b:.2e}. Against the scipy baseline of the 301-point sweep ({BASELINE_S} s, quoted "
+              "shooting against transient stepping (wall / CPU / periods): "
+              + " / ".join(f"{r:.2f}x" for r in ratio_b) + "; largest relative B2 difference "
+              + f"{diff_b:.2e}. Against the scipy baseline of the 301-point sweep ({BASELINE_S} s, quoted "
               f"from the README's benchmark table): transient {BASELINE_S / t_tr:.1f}x, shooting "
               f"{BASELINE_S / t_sh:.1f}x" + (" (the quick grid has fewer points: not comparable)" if args.quick
                                               else "") + ".", ""]

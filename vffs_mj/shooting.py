@@ -13,9 +13,14 @@ dy_j = eps |D y0| / D_j, D = (1, 1, 1/w, 1/w). A fixed-step integration of the p
 panel force is piecewise polynomial in y0, with kinks where a stage crosses x2 = +-e; a quotient
 across a kink errs by the kink's share of the perturbation, rounding by 1e-16 / eps. The
 measured error of the multipliers against the exact monodromy (``analysis/mujoco_periodic.py``,
-README "Periodic orbits of the MuJoCo model") is flat, at the integrator's own error, from
-eps = 1e-3 to 1e-8 and grows below (rounding): DEFAULT_EPS = 1e-6 sits in the middle of the flat
-range, three decades from both ends.
+README "Periodic orbits of the MuJoCo model"; strong case, RK4 at 48 steps a period) is flat at
+the integration's own error from eps = 1e-3 to 1e-9 (stable orbit at 117.7 rad/s: 1.98e-5;
+unstable at 116.3 rad/s: 2.81e-2, flat in the steps a period as well, i.e. the model's, not
+the quotient's); it grows at 1e-2 (1.7e-3 on the stable orbit: the perturbation straddles
+many kinks) and rounding shows from 1e-10. DEFAULT_EPS = 1e-4 lies a decade inside the large
+end of the flat range: a quotient over a larger step averages the kinks, which the
+continuation's corrector needs (at 1e-6 the strong case's curve stopped at a corner at
+120.52 rad/s; at 1e-4 it goes through).
 """
 
 from __future__ import annotations
