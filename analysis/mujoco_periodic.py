@@ -85,7 +85,8 @@ def curve_study(params, lo, hi):
     # on one side of the shifted MuJoCo fold, for "the same branch" to be defined
     folds_ex = sorted(b.omega for b in exact.events("fold"))
     sol = solutions_at(params, mj.omega, omega_start=lo, omega_stop=hi)
-    errs = {"B1": [], "B2": [], "B1_h1": [], "B2_h1": [], "|mu|max": []}
+    groups = ("no panel contact", "panel contact")
+    errs = {g: {"B1": [], "B2": [], "B1_h1": [], "B2_h1": [], "|mu|max": []} for g in groups}
     disagree, compared, skipped = [], 0, 0
     for k, w in enumerate(mj.omega):
         orbits = sol.orbits[k]
@@ -94,13 +95,15 @@ def curve_study(params, lo, hi):
             continue
         o = min(orbits, key=lambda q: abs(q.B2 - mj.B2[k]))
         compared += 1
+        e = errs[groups[len(o.switch_times) > 0]]
         for f in ("B1", "B2", "B1_h1", "B2_h1"):
-            errs[f].append(abs(getattr(mj, f)[k] - getattr(o, f)) / getattr(o, f))
-        errs["|mu|max"].append(abs(mj.max_multiplier[k] - o.max_multiplier) / o.max_multiplier)
+            e[f].append(abs(getattr(mj, f)[k] - getattr(o, f)) / getattr(o, f))
+        e["|mu|max"].append(abs(mj.max_multiplier[k] - o.max_multiplier) / o.max_multiplier)
         if bool(mj.stable[k]) != bool(o.stable):
             disagree.append(w)
-    rows = [(f, f"{np.max(v):.2e}", f"{np.median(v):.2e}") for f, v in errs.items()]
-    t1 = table(("quantity", "max rel. error", "median rel. error"), rows)
+    rows = [(g, f, len(v), f"{np.max(v):.2e}", f"{np.median(v):.2e}") for g in groups
+            for f, v in errs[g].items() if v]
+    t1 = table(("orbits", "quantity", "points", "max rel. error", "median rel. error"), rows)
     folds_mj = sorted(b.omega for b in mj.events("fold"))
     frows = []
     for f, outer in zip(folds_ex, (min, max)):
