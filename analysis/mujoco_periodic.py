@@ -53,7 +53,7 @@ def eps_study(params, exact_curve, quick):
         idx = np.nonzero(exact_curve.stable == want & (exact_curve.n_switches > 0))[0]
         if len(idx):
             picks.append(idx[len(idx) // 2])
-    epss = (1e-3, 1e-5, 1e-6, 1e-7, 1e-9) if quick else (1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
+    epss = (1e-3, 1e-6) if quick else (1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
     rows = []
     for i in picks:
         w, y = float(exact_curve.omega[i]), exact_curve.state0[i]
@@ -184,14 +184,15 @@ def main(argv=None) -> int:
               summary, ""]
     header = ("case", "steady", "direction", "wall [s]", "CPU [s]", "periods", "largest B2 step", "max rel. err. B2 vs exact",
               "max rel. err. B2_h1 vs exact", "all converged")
-    rows, ratio_s, diff_s, _ = sweep_study(params, np.arange(lo, hi + 1e-9, 0.5), "strong")
-    parts += ["## Stepped sweeps: shooting against transient (strong case, steps of 0.5 rad/s)", "",
+    rows, ratio_s, diff_s, _ = sweep_study(params, np.arange(lo, hi + 1e-9, 1.0 if args.quick else 0.5), "strong")
+    parts += [f"## Stepped sweeps: shooting against transient (strong case, steps of {1.0 if args.quick else 0.5} rad/s)",
+              "",
               table(header, rows), "",
               "speed-up of shooting (wall / CPU / periods): " + " / ".join(f"{r:.2f}x" for r in ratio_s)
               + f"; largest relative B2 difference shooting vs transient: "
               f"{diff_s:.2e}", ""]
     paper = PRESETS["paper"]
-    grid = np.linspace(1, 150, 61 if args.quick else 301)
+    grid = np.linspace(1, 150, 31 if args.quick else 301)
     rows, ratio_b, diff_b, (t_tr, t_sh) = sweep_study(paper, grid, "paper")
     parts += [f"## Benchmark: {len(grid)}-point up+down sweep of the paper's screen", "",
               table(header, rows), "",
