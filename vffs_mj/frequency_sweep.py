@@ -10,7 +10,7 @@ from .params import Params
 from .results import Curve, SweepResult
 
 __all__ = ["METHODS", "EXTRA_METHODS", "DEFAULT_OMEGA", "MIN_TIME_MARCHING_OMEGA", "check_time_marching_frequency", "sweep",
-           "analytic_curve", "periodic_curves", "comparison_of"]
+           "analytic_curve", "periodic_curves", "mujoco_periodic_curve", "comparison_of"]
 
 METHODS = ("analytic", "periodic", "mujoco", "newmark")
 """The methods of :func:`sweep` that ``all`` runs."""
