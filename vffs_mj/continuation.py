@@ -68,7 +68,6 @@ from .periodic import (
     PeriodMap,
     ScreenSystem,
     newton,
-    orbit_from_state,
 )
 
 __all__ = [
@@ -116,6 +115,10 @@ class ContinuationSettings:
         past grazing the multipliers of a continuous piecewise-linear system grow like the
         square root of the distance, with a coefficient that grows with k3, so for a stiff
         panel they jump across the unit circle there.
+    corner_steps : bool
+        Where the corrector fails at the step floor, try longer steps across a corner of the
+        curve before giving up (for piecewise-smooth maps such as the MuJoCo model's; the exact
+        map does not need it).
     """
 
     ds0: float = 0.05
@@ -129,6 +132,7 @@ class ContinuationSettings:
     max_points: int = 3000
     locate_tol: float = 1e-7
     grazing_window: float = 1e-3
+    corner_steps: bool = False
 
 
 @dataclass(frozen=True, eq=False)
@@ -337,12 +341,12 @@ class _Curve:
         lam = z[4] * self.L
         pm = self.pmap(lam)
         y0 = z[:4] * self.S
-        orbit = orbit_from_state(pm, y0, converged=True)
+        orbit = pm.orbit(y0, converged=True)
         if orbit.residual > self.settings.rel_residual:
             # one more Newton step at fixed lam, so that the row is a fixed point to rounding
             G, DG = pm.shoot(y0, self.symmetric)
             y0 = y0 - np.linalg.solve(DG - np.eye(4), G - y0)
-            orbit = orbit_from_state(pm, y0, converged=True)
+            orbit = pm.orbit(y0, converged=True)
             z = np.concatenate([y0 / self.S, [z[4]]])
         Phi, I = orbit.monodromy, np.eye(4)
         t = self.tangent(J, previous_t)
@@ -394,7 +398,7 @@ class _Tracer:
             self.hits.append((k, None))
             return
         pm = self.curve.pmap(value)
-        self.hits.append((k, orbit_from_state(pm, y)))
+        self.hits.append((k, pm.orbit(y)))
 
     # --- trial points between two accepted ones ------------------------------------------------
     def _trial(self, a: _Point, s: float):
@@ -597,6 +601,52 @@ class _Tracer:
                 self._event(kind, p, index, _stable(right) != _stable(b))
 
 
+def _corner(curve: _Curve, tracer: _Tracer, a: _Point, settings: ContinuationSettings):
+    """Step across a corner of the curve, where the corrector fails at the step floor.
+
+    A period map that is only piecewise smooth in y0 (a fixed-step integration of the
+    piecewise-linear panel force: its stages cross x2 = +-e) has a curve of zeros with corners;
+    one near a fold can turn the curve back by more than 90 degrees, where no hyperplane
+    normal to the old tangent meets it. Steps of 10 to 10,000 times the floor are tried along
+    the tangent, then along the tangent reflected in lam (the curve turning back); the first
+    corrected point that does not lie back along the curve already traced is accepted, its
+    tangent oriented away from ``a``, and a fold is
+    recorded at ``a`` when w turned back across the step and the regula falsi found none.
+    Returns the step to go on with, or None.
+    """
+    back = a.tangent.copy()
+    back[4] = -back[4]  # the curve turning back in lam: the tangent reflected in lam
+    tries = [(k * settings.ds_min, t) for t in (a.tangent, back) for k in (10.0, 100.0, 1000.0, 10000.0)]
+    for ds, t in tries:
+        res = curve.correct(a.z + ds * t, t, ds)
+        if res is None:
+            continue
+        z, J, _ = res
+        away = z - a.z
+        if float(np.linalg.norm(away)) <= 0.0:
+            continue
+        if len(tracer.points) > 1:
+            # not back along the curve already traced (the chord to the last point at least as
+            # far from a as the new one)
+            dist = float(np.linalg.norm(away))
+            back_z = next((q.z for q in reversed(tracer.points[:-1]) if np.linalg.norm(q.z - a.z) >= dist),
+                          tracer.points[0].z)
+            seg = back_z - a.z
+            u = float(np.clip(away @ seg / max(float(seg @ seg), 1e-300), 0.0, 1.0))
+            if np.linalg.norm(away - u * seg) < 0.3 * np.linalg.norm(away):
+                continue
+        p = curve.point(z, J, away / np.linalg.norm(away))
+        index = len(tracer.points) - 1
+        before = len(tracer.events)
+        tracer.detect(a, p, ds, index)
+        turned = np.signbit(a.tangent[4]) != np.signbit(p.tangent[4])
+        if turned and not any(e.type == "fold" for e in tracer.events[before:]):
+            tracer._event("fold", a, index, _stable(a) != _stable(p), "corner of the curve")
+        tracer.points.append(p)
+        return ds
+    return None
+
+
 def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
          settings: ContinuationSettings, targets=None):
     direction = 1.0 if lam_end >= lam0 else -1.0
@@ -611,7 +661,7 @@ def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
         tracer.target_values = np.asarray(targets, dtype=float)
         tracer.targets = tracer.target_values / L
         for k in np.nonzero(tracer.target_values == lam0)[0]:
-            tracer.hits.append((k, orbit_from_state(pm, y0)))
+            tracer.hits.append((k, pm.orbit(y0)))
     z = np.concatenate([y0 / curve.S, [lam0 / L]])
     _, J, _, _ = curve.evaluate(z)
     e5 = np.zeros(5)
@@ -636,6 +686,11 @@ def _run(curve: _Curve, lam0: float, lam_end: float, y_guess, name: str,
             drift = float(np.linalg.norm(z - a.z - ds * a.tangent)) / ds
             ok = (angle <= settings.max_angle and drift <= settings.max_drift) or ds <= settings.ds_min
         if not ok:
+            if ds <= settings.ds_min and settings.corner_steps:
+                corner = _corner(curve, tracer, a, settings)
+                if corner is not None:
+                    ds = corner
+                    continue
             if ds <= settings.ds_min:
                 o = a.orbit
                 message = (f"continuation stopped at {name} = {a.z[4] * L:.6g}, w = {o.omega:.6g} rad/s, "
@@ -736,7 +791,7 @@ def _amplitude_scale(system: ScreenSystem, omegas) -> float:
 def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float = 150.0,
                        state0=None, settings: ContinuationSettings | None = None,
                        reverse: bool = False, symmetric: bool = True,
-                       _targets=None) -> ContinuationResult:
+                       _targets=None, period_map=None) -> ContinuationResult:
     """Continue the periodic orbit in w from ``omega_min`` to ``omega_max`` through every fold.
 
     Parameters
@@ -756,6 +811,12 @@ def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float 
         the half-period map (default): the curve cannot jump onto an asymmetric branch where
         one leaves it (symmetry breaking, or grazing of a near-rigid panel), and each shot costs
         half a period. False shoots on the full period map (any orbit).
+    period_map : callable, optional
+        w -> a period map with the interface of :class:`~vffs_mj.periodic.PeriodMap`
+        (``shoot(y0, symmetric)``, ``guess()``, ``scale(y0)``, ``orbit(y0, ...)``), e.g. the
+        MuJoCo model's (:func:`vffs_mj.mujoco_periodic.mujoco_map_family`); default the exact
+        map of ``params``. A map whose orbits carry no region record (``regions=()``) has no
+        grazing events.
 
     Returns
     -------
@@ -788,7 +849,8 @@ def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float 
     w_ref = 0.5 * (omega_min + omega_max)
     S = np.array([a, a, a * w_ref, a * w_ref])
     L = (omega_max - omega_min) / 15.0
-    curve = _Curve(lambda w: PeriodMap(system, w), S, L, settings, symmetric)
+    make = period_map or (lambda w: PeriodMap(system, w))
+    curve = _Curve(make, S, L, settings, symmetric)
     lam0, lam1 = (omega_max, omega_min) if reverse else (omega_min, omega_max)
     return _run(curve, lam0, lam1, state0, "omega", settings, _targets)
 

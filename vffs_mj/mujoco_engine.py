@@ -11,13 +11,16 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from .errors import Interrupted, SimulationError, warn
+from .errors import Interrupted, ParamError, SimulationError, warn
 from .analytic import first_pull_frequency
 from .model import ScreenModel, build, exciter_control, exciter_force, highest_natural_frequency
 from .params import Params
 from .progress import Progress
 from .results import Curve, TimeSeries
-from .steady import PointResult, SteadyState, march_to_steady, points_to_curve
+from .periodic import STABILITY_MARGIN, PeriodicOrbit
+from .shooting import DEFAULT_EPS, REFRESH_POINTS, DifferenceMap, shoot_orbit
+from .steady import (PointResult, SteadyState, first_harmonic, half_peak_to_peak, march_to_steady, measure,
+                     points_to_curve)
 
 __all__ = [
     "MujocoSettings",
@@ -25,6 +28,9 @@ __all__ = [
     "Stepper",
     "steps_per_period",
     "fastest_modes",
+    "MujocoPeriodMap",
+    "shooting_point",
+    "STEADY_MODES",
     "mujoco_sweep",
     "engine_sweep",
     "sweep_direction",
@@ -163,6 +169,43 @@ class Stepper:
             raise SimulationError(f"MuJoCo warned {', '.join(which)} at w = {omega:.3f} rad/s")
         return out[0]
 
+    def state_of(self, y) -> np.ndarray:
+        """Full-physics states of (x1, x2, v1, v2) rows [m, m/s]: shape (k, nstate)."""
+        y = np.atleast_2d(np.asarray(y, dtype=float))
+        out = np.zeros((len(y), self.nstate))
+        out[:, self.iq] = y[:, :2]
+        out[:, self.iv] = y[:, 2:]
+        return out
+
+    def run_batch(self, y, omega: float, n: int, nstep: int, nthread: int = 2) -> np.ndarray:
+        """Integrate ``nstep`` steps (period of ``n`` steps) from every row of ``y`` in one rollout.
+
+        The rows (x1, x2, v1, v2) at exciter phase 0 run in one ``mujoco.rollout`` call across
+        ``nthread`` threads (one MjData each). Returns (k, nstep, 4): x1, x2, v1, v2 after each step.
+        """
+        init = self.state_of(y)
+        k = len(init)
+        self.model.opt.timestep = 2 * math.pi / omega / n
+        periods = math.ceil(nstep / n)
+        control = np.tile(exciter_control(omega, n), periods)[:nstep].reshape(1, nstep, 1)
+        nthread = max(1, min(nthread, k))
+        pool = getattr(self, "_pool", None)
+        if pool is None or len(pool) < nthread:
+            pool = self._pool = [mujoco.MjData(self.model) for _ in range(nthread)]
+        for d in pool:
+            d.warning.number[:] = 0
+        out = np.empty((k, nstep, self.nstate))
+        rollout.rollout([self.model] * k, pool[:nthread], init, np.broadcast_to(control, (k, nstep, 1)).copy(),
+                        state=out, nstep=nstep, skip_checks=True)
+        sel = np.concatenate([self.iq, self.iv])
+        traj = out[:, :, sel]
+        if not np.all(np.isfinite(traj)):
+            raise SimulationError(f"MuJoCo diverged at w = {omega:.3f} rad/s (time step "
+                                  f"{self.model.opt.timestep:.3g} s)")
+        if any(np.any(d.warning.number) for d in pool[:nthread]):
+            raise SimulationError(f"MuJoCo warned at w = {omega:.3f} rad/s")
+        return traj
+
     def steady_point(self, state: np.ndarray, omega: float, stop=None) -> tuple[PointResult | None, np.ndarray]:
         """Run one frequency until steady (or the cap); returns the result and the final state.
 
@@ -180,19 +223,177 @@ class Stepper:
         return result, box[0]
 
 
+class MujocoPeriodMap(DifferenceMap):
+    """The period map of the MuJoCo model at one frequency, with a difference-quotient Jacobian.
+
+    Parameters
+    ----------
+    stepper : Stepper
+        Model and settings (integrator, steps a period); its model's time step is set per call.
+    omega : float
+        Excitation frequency [rad/s].
+    eps : float
+        Relative perturbation size of the Jacobian (see :mod:`vffs_mj.shooting`).
+    central : bool
+        Central differences (8 perturbed states) or forward (4).
+    nthread : int
+        Threads of the batched rollout.
+    n : int, optional
+        Steps a period; default ``settings.steps_for(omega)`` rounded up to an even count (the
+        half-period map of the symmetric continuation needs one).
+    """
+
+    def __init__(self, stepper: Stepper, omega: float, eps: float = DEFAULT_EPS, central: bool = True,
+                 nthread: int = 2, n: int | None = None):
+        if n is None:
+            n = stepper.steps_for(float(omega))
+            n += n % 2
+        super().__init__(stepper.screen.params, omega, n, eps, central)
+        self.stepper = stepper
+        self.nthread = nthread
+
+    def trajectories(self, rows, nstep: int) -> np.ndarray:
+        """All rows for ``nstep`` steps in one rollout: (k, nstep, 4) states after each step."""
+        self.periods_run += len(rows) * nstep / self.n
+        return self.stepper.run_batch(rows, self.omega, self.n, nstep, self.nthread)
+
+    def integrate(self, rows, nstep: int):
+        traj = self.trajectories(rows, nstep)
+        return traj[:, :, :2].transpose(0, 2, 1), traj[:, -1]
+
+    def flow(self, y0, record: bool = False, **_):
+        """y(T) and the monodromy (no segments: the MuJoCo orbit has no region record)."""
+        yT, J = self.shoot(y0)
+        return (yT, J, []) if record else (yT, J)
+
+    def orbit(self, y0, iterations: int = 0, converged: bool = True, residual: float = math.nan) -> PeriodicOrbit:
+        """The orbit through y0: amplitudes sampled after each step as the stepped sweeps sample
+        them (:func:`vffs_mj.steady.half_peak_to_peak`, :func:`~vffs_mj.steady.first_harmonic`),
+        multipliers of the difference-quotient monodromy."""
+        y0 = np.asarray(y0, dtype=float)
+        rows, h = self.perturbed(y0)
+        traj = self.trajectories(rows, self.n)
+        half = self.n // 2
+        Phi = self.jacobian(traj[:, -1], h)
+        Phi_half = self.jacobian(traj[:, half - 1], h)
+        x = traj[0, :, :2].T
+        D = self.scale(None)
+        size = max(np.linalg.norm(D * y0), np.linalg.norm(D * self.guess()), 1e-300)
+        if math.isnan(residual):
+            residual = float(np.linalg.norm(D * (traj[0, -1] - y0)) / size)
+        amp = half_peak_to_peak(x)
+        harm = np.empty((2, 3))
+        for k in (1, 2, 3):
+            harm[:, k - 1] = first_harmonic(x, self.n / k)[0]
+        _, lag = first_harmonic(x, self.n)
+        mu = np.linalg.eigvals(Phi)
+        mu = mu[np.argsort(-np.abs(mu), kind="stable")]
+        mmax = float(np.abs(mu).max())
+        return PeriodicOrbit(
+            omega=self.omega, state0=y0.copy(), B1=float(amp[0]), B2=float(amp[1]),
+            B1_h1=float(harm[0, 0]), B2_h1=float(harm[1, 0]), beta1=float(lag[0]), beta2=float(lag[1]),
+            harmonics=harm, multipliers=mu, monodromy=Phi, stable=bool(mmax < 1.0 - STABILITY_MARGIN),
+            max_multiplier=mmax, switch_times=(), regions=(),
+            asymmetry=float(np.linalg.norm(D * (traj[0, half - 1] + y0)) / size),
+            half_monodromy=Phi_half, iterations=int(iterations), converged=bool(converged),
+            residual=float(residual), params=self.stepper.screen.params)
+
+
+
+
+def shooting_point(stepper: Stepper, state: np.ndarray, omega: float, predictor=None, jacobian=None,
+                   eps: float = DEFAULT_EPS, fresh: bool = True):
+    """One stepped-sweep point of the MuJoCo model by shooting, time marching where it cannot stand in.
+
+    Parameters
+    ----------
+    stepper : Stepper
+    state : ndarray
+        The previous point's final full-physics state (phase 0).
+    omega : float
+        [rad/s].
+    predictor : array_like (4,), optional
+        Predicted (x1, x2, v1, v2) of the orbit (default: that of ``state``).
+    jacobian : ndarray (4, 4), optional
+        The previous point's monodromy (see :func:`vffs_mj.shooting.shoot_orbit`).
+    eps : float
+        Perturbation of the forward-difference monodromy.
+    fresh : bool
+        Compute the difference-quotient monodromy at the orbit even far from a fold.
+
+    Returns
+    -------
+    result : PointResult
+        ``periods`` counts every period integrated at the point, perturbed ones included.
+    state : ndarray
+        Final full-physics state.
+    monodromy : ndarray (4, 4) or None
+        At the orbit, when it is the point (None after time marching).
+    fresh : bool
+        Whether the monodromy is a difference quotient.
+
+    Notes
+    -----
+    :func:`~vffs_mj.shooting.shoot_orbit` on the full period map (N steps, as the time marching).
+    A stable orbit is the point, measured on one period from it sampled as
+    :func:`vffs_mj.steady.march_to_steady` samples (:func:`vffs_mj.steady.measure`).
+    Otherwise (no convergence, or an unstable orbit: the branch ended at a fold) the point is
+    time-marched from ``state`` (:meth:`Stepper.steady_point`), so that the sweep jumps where a
+    physical run-up does.
+    """
+    n = stepper.steps_for(omega)
+    pmap = MujocoPeriodMap(stepper, omega, eps=eps, central=False, n=n)
+    sel = np.concatenate([stepper.iq, stepper.iv])
+    y0 = state[sel] if predictor is None else predictor
+    found = shoot_orbit(pmap, y0, jacobian, fresh=fresh)
+    spent = int(math.ceil(pmap.periods_run - 1e-9))
+    if found is not None:
+        x, y_end, Phi, fresh = found
+        r = measure(x, n, omega, spent, True, stepper.settings.steady)
+        return r, stepper.state_of(y_end)[0], Phi, fresh
+    r, final = stepper.steady_point(state, omega)
+    r = PointResult(omega=r.omega, amplitude=r.amplitude, h1=r.h1, lag=r.lag, converged=r.converged,
+                    periods=r.periods + spent, steps=(r.periods + spent) * n, trace=r.trace, dt=r.dt)
+    return r, final, None, False
+
+
+STEADY_MODES = ("transient", "shooting")
+"""How a stepped point reaches its steady state: time marching, or Newton shooting with time
+marching as the fallback (:func:`vffs_mj.mujoco_periodic.shooting_point`)."""
+
+
 def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | None = None,
-                    stop=None, out: list | None = None) -> list[PointResult]:
+                    stop=None, out: list | None = None, steady: str = "transient") -> list[PointResult]:
     """Stepped-sine sweep over ``omega`` in the given order, each point from the previous state.
 
     ``stop`` (a ``threading.Event``) ends the sweep after the chunk being run; the points are
     appended to ``out`` (a new list by default) as they finish, so that they survive an error.
+    With ``steady="shooting"`` each point is Newton shooting from a secant predictor through
+    the two previous points' orbits (the previous orbit at the second point), falling back to
+    time marching from the previous state where the orbit is not found or is unstable.
     """
+    if steady not in STEADY_MODES:
+        raise ParamError(f"steady '{steady}': allowed: {', '.join(STEADY_MODES)}")
     state = stepper.rest_state()
     out = [] if out is None else out
+    sel = np.concatenate([stepper.iq, stepper.iv])
+    history: list[tuple[float, np.ndarray]] = []
+    Phi, age = None, 0
     for w in omega:
         if stop is not None and stop.is_set():
             break
-        result, state = stepper.steady_point(state, float(w), stop=stop)
+        w = float(w)
+        if steady == "shooting" and history:
+            predictor = None
+            if len(history) >= 2:
+                (w0, y0), (w1, y1) = history[-2], history[-1]
+                predictor = y1 + (y1 - y0) * (w - w1) / (w1 - w0)
+            result, state, Phi, fresh = shooting_point(stepper, state, w, predictor, Phi,
+                                                       fresh=age >= REFRESH_POINTS)
+            age = 0 if fresh else age + 1
+        else:
+            result, state = stepper.steady_point(state, w, stop=stop)
+        history.append((w, state[sel].copy()))
         if result is not None:
             out.append(result)
         if progress is not None:
@@ -201,7 +402,7 @@ def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | No
 
 
 def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: MujocoSettings | None = None,
-                 progress: bool = False) -> list[Curve]:
+                 progress: bool = False, steady: str = "transient") -> list[Curve]:
     """Stepped-sine sweeps of the MuJoCo model, the directions run concurrently (one thread each).
 
     Parameters
@@ -213,6 +414,8 @@ def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: Muj
     settings : EngineSettings, optional
     progress : bool
         Progress bar on stderr (shown only when stderr is a terminal).
+    steady : {"transient", "shooting"}
+        How each point reaches its steady state (see :func:`sweep_direction`).
 
     Returns
     -------
@@ -236,7 +439,8 @@ def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: Muj
     def work(direction):
         try:
             order = grid if direction == "up" else grid[::-1]
-            sweep_direction(Stepper(screen, settings), order, bar, stop=stop, out=results[direction])
+            sweep_direction(Stepper(screen, settings), order, bar, stop=stop, out=results[direction],
+                            steady=steady)
         except BaseException as exc:  # re-raised in the calling thread
             errors.append(exc)
             stop.set()  # the other direction stops too
