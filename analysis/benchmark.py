@@ -25,6 +25,9 @@ What it measures
 (e) The same for the Newmark-beta sweep (``newmark_sweep``, numpy, vectorised over frequencies);
     its steps are lane-steps (one frequency advanced by one step), counting the re-runs of its
     sweep rounds.
+(f) Memory: the peak resident set size of ``vffs sweep`` (a fresh process per grid size, read
+    with ``resource.getrusage(RUSAGE_CHILDREN)``), by method and number of frequencies, its own
+    table; a process that only imports the package is the floor.
 
 Run
 ---
@@ -296,6 +299,44 @@ def fmt_row(cells) -> str:
     return "| " + " | ".join(cells) + " |"
 
 
+MEMORY_CASES = {
+    # (method, --direction): grid sizes (full run; --quick takes the first of each)
+    ("analytic", "both"): (300, 5000, 10000, 100000),
+    ("newmark", "up"): (300, 2000, 5000),
+    ("mujoco", "up"): (300, 2000),
+}
+
+
+def peak_rss_mb(args: list[str]) -> float:
+    """Peak RSS [MB] of ``python -m vffs_mj.cli ARGS`` run in a fresh child process (alone)."""
+    import subprocess
+
+    code = ("import resource, subprocess, sys; "
+            "r = subprocess.run([sys.executable, '-m', 'vffs_mj.cli', *sys.argv[1:]], capture_output=True); "
+            "assert r.returncode == 0, r.stderr.decode()[-500:]; "
+            "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
+    out = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, check=True)
+    return int(out.stdout.strip()) / 1024.0
+
+
+def memory_table(quick: bool, workdir: Path) -> tuple[str, list[str]]:
+    """(f): markdown table and CSV lines of the peak RSS by method and grid size."""
+    floor = peak_rss_mb(["config"])
+    lines = ["| method | direction | points | peak RSS [MB] | above the import floor [MB] | per point [kB] |",
+             "|---|---|---:|---:|---:|---:|"]
+    csv_lines = ["method,direction,points,peak_rss_mb"]
+    for (method, direction), sizes in MEMORY_CASES.items():
+        for n in sizes[:1] if quick else sizes:
+            rss = peak_rss_mb(["sweep", "--method", method, "--direction", direction, "--omega", f"1:150:{n}",
+                               "--out", str(workdir / f"mem_{method}_{n}"), "--quiet"])
+            lines.append(fmt_row([method, direction, str(n), f"{rss:.0f}", f"{rss - floor:.0f}",
+                                  f"{1024 * (rss - floor) / n:.1f}"]))
+            csv_lines.append(f"{method},{direction},{n},{rss:.1f}")
+    lines.append(f"\n(f) import floor (`vffs config`): {floor:.0f} MB; every row a fresh `vffs sweep` process "
+                 "writing its usual files (csv, png).")
+    return "\n".join(lines), csv_lines
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         description="Wall time and throughput of the engine sweep of the paper's screen against a "
@@ -450,12 +491,17 @@ def main(argv=None) -> int:
     ]
     notes.append(f"- load average at the end: {os.getloadavg()[0]:.2f} (other processes on the 2 cores "
                  "inflate the 2-thread numbers)")
-    text = "\n".join([table, "", *notes])
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        mem_table, mem_csv = memory_table(quick, Path(tmp))
+    text = "\n".join([table, "", *notes, "", "## Memory", "", mem_table])
     print(text, flush=True)
     if args.out is not None:
         write_data_atomic(args.out / "benchmark.md", "# Benchmark\n\n" + text + "\n")
         write_data_atomic(args.out / "benchmark.csv", "\n".join(csv_lines) + "\n")
-        print(f"\nwrote {args.out / 'benchmark.md'} and {args.out / 'benchmark.csv'}")
+        write_data_atomic(args.out / "memory.csv", "\n".join(mem_csv) + "\n")
+        print(f"\nwrote {args.out / 'benchmark.md'}, {args.out / 'benchmark.csv'} and {args.out / 'memory.csv'}")
     return 0
 
 

@@ -70,3 +70,24 @@ def test_quiet_keeps_the_not_converged_warnings(tmp_path):
     lines = r.stderr.strip().splitlines()
     assert lines and all(line.startswith("vffs: warning: ") for line in lines)
     assert "not converged" in lines[0] and "2990" in lines[0]
+
+
+def test_analytic_memory_is_linear_in_the_grid_with_a_small_constant(paper):
+    # Before: a (n_omega, 3000) bracketing grid and several like it, ~150 MB at 2000 frequencies
+    # (1.45 GB at 5000 through the CLI); now batches of 128 frequencies.
+    import tracemalloc
+
+    from vffs_mj.analytic import solve_at_frequency
+
+    omega = np.linspace(1.0, 150.0, 2000)
+    tracemalloc.start()
+    try:
+        sol = solve_at_frequency(omega, paper)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 40e6, peak
+    # The batches join up: the same solutions as one frequency at a time.
+    for k in (0, 127, 128, 1999):
+        one = solve_at_frequency(omega[k:k + 1], paper)
+        np.testing.assert_allclose(sol.B2[k, :one.B2.shape[1]], one.B2[0], rtol=1e-12)

@@ -324,8 +324,28 @@ def solve_at_frequency(omega, params: Params, n_grid: int = 3000) -> FrequencySo
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
     if np.any(~np.isfinite(omega)) or np.any(omega <= 0):
         raise ValueError("omega must be finite and > 0 [rad/s]")
-    k3, e = params.panels.k3, params.panels.slack
     top = _max_amplitude(params) * 1.01
+    # In batches of frequencies: the bracketing grid is (batch, n_grid), so the memory stays
+    # linear in len(omega) with a small constant (a few MB a batch).
+    parts = [_solve_batch(omega[i:i + _BATCH], params, n_grid, top) for i in range(0, len(omega), _BATCH)]
+    width = max(p.B2.shape[1] for p in parts)
+
+    def cat(name):
+        return np.concatenate([np.pad(getattr(p, name), ((0, 0), (0, width - p.B2.shape[1])),
+                                      constant_values=np.nan) for p in parts])
+
+    B2 = cat("B2")
+    W = np.broadcast_to(omega[:, None], B2.shape).copy()
+    return FrequencySolutions(omega=W, B1=cat("B1"), B2=B2, beta1=cat("beta1"), beta2=cat("beta2"))
+
+
+_BATCH = 128
+"""Frequencies solved at once by :func:`solve_at_frequency`."""
+
+
+def _solve_batch(omega, params: Params, n_grid: int, top: float) -> "FrequencySolutions":
+    """:func:`solve_at_frequency` for one batch of frequencies (``top``: the bound on B2)."""
+    k3, e = params.panels.k3, params.panels.slack
     # Below the smaller of the two linear amplitudes (k_e = 0 and k_e = k3) no root can lie where
     # k_e is constant; a factor 1/2 keeps the first bracket open.
     low = 0.5 * np.minimum(

@@ -151,6 +151,10 @@ def integrate(params: Params, omega, state, n: int, periods: int):
     return out, np.concatenate([q, v], axis=1)
 
 
+MAX_LANES = 512
+"""Most frequencies Newmark-beta integrates at once (memory: ~25 kB a lane a chunk)."""
+
+
 def newmark_steady(params: Params, omega, state0=None, settings: NewmarkSettings | None = None):
     """Steady state at every frequency of ``omega`` from ``state0`` (default: rest), vectorised.
 
@@ -168,8 +172,11 @@ def newmark_steady(params: Params, omega, state0=None, settings: NewmarkSettings
     fastest = highest_natural_frequency(params)
     pulls = omega >= first_pull_frequency(params)
     counts = np.array([settings.steps_for(w, fastest if pull else 0.0) for w, pull in zip(omega, pulls)])
-    for n in np.unique(counts):
-        lanes = np.nonzero(counts == n)[0]
+    groups = [np.nonzero(counts == n)[0] for n in np.unique(counts)]
+    # Bounded batches of lanes: the samples of a chunk are (lanes, 2, chunk x n) floats.
+    batches = [g[i:i + MAX_LANES] for g in groups for i in range(0, len(g), MAX_LANES)]
+    for lanes in batches:
+        n = counts[lanes[0]]
 
         def advance(active, periods, lanes=lanes, n=int(n)):
             x, final[lanes[active]] = integrate(params, omega[lanes[active]], final[lanes[active]], n, periods)
