@@ -91,3 +91,30 @@ def test_analytic_memory_is_linear_in_the_grid_with_a_small_constant(paper):
     for k in (0, 127, 128, 1999):
         one = solve_at_frequency(omega[k:k + 1], paper)
         np.testing.assert_allclose(sol.B2[k, :one.B2.shape[1]], one.B2[0], rtol=1e-12)
+
+
+def test_a_late_write_error_names_the_users_file_and_leaves_nothing(tmp_path):
+    from vffs_mj.files import write_atomic
+
+    target = tmp_path / "sweep.csv"
+
+    def fail(tmp):
+        tmp.write_text("half")
+        raise OSError(28, "No space left on device", str(tmp))
+
+    with pytest.raises(OSError) as info:
+        write_atomic(target, fail)
+    assert info.value.filename == str(target) and ".part" not in str(info.value)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("args", [
+    ("sweep", "--rrd", "/proc/x.rrd"), ("sweep", "--out", "/proc"), ("export-mjcf", "-o", "/proc/x.xml"),
+    ("simulate", "--omega", "100", "--duration", "1", "--rrd", "/proc/a.rrd"), ("study", "slack", "--out", "/proc"),
+    ("panel", "stiffness", "--out", "/proc"),
+])
+def test_outputs_are_checked_before_computing(args, tmp_path):
+    r = run_cli(*args, cwd=tmp_path)
+    assert r.returncode == 2 and r.stderr.startswith("vffs: error: ") and r.stderr.count("\n") == 1
+    assert "/proc" in r.stderr and ".part" not in r.stderr
+    assert not (tmp_path / "results" / "sweep.csv").exists()

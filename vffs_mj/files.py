@@ -17,6 +17,11 @@ def write_atomic(path: str | Path, write: Callable[[Path], object]) -> Path:
 
     The temporary file sits next to ``path`` (``.NAME.part``) so that the final rename is atomic;
     it is removed whatever happens, so a failure never leaves a half-written file behind.
+
+    Raises
+    ------
+    OSError
+        With ``filename`` the final ``path`` (never the temporary name).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -24,9 +29,15 @@ def write_atomic(path: str | Path, write: Callable[[Path], object]) -> Path:
     try:
         write(tmp)
         os.replace(tmp, path)
+    except OSError as exc:
+        # Name the user's file, not the temporary one.
+        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
     finally:
-        if tmp.exists():
-            tmp.unlink()
+        try:
+            if tmp.exists():
+                tmp.unlink()
+        except OSError:
+            pass
     return path
 
 
