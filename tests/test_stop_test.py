@@ -46,22 +46,27 @@ STRONG = {"panels.slack": 0.03, "panels.k3": 5e6}  # Fig. 9, strong case
 
 
 def test_next_to_the_fold_the_stepped_points_are_within_tol_of_the_steady_state(paper):
-    # A stepped up-sweep on the upper branch of the strong case towards its fold near 121 rad/s,
-    # where the transient's multiplier approaches 1; each point is continued from its final
-    # state for hundreds of periods with tol = 1e-12 as the reference. With the former test
-    # (three changes below 1e-4) these points were 1.2-1.9e-4 off; now the measured error is
-    # below 1.6e-5 (margin 6 against the promise tol = 1e-4).
+    # The strong case's upper branch, started from the analytic upper branch at 116 rad/s and
+    # stepped up to 121 rad/s, next to the fold (~121.3 rad/s) where the transient's multiplier
+    # approaches 1; each point is continued from its final state for hundreds of periods with
+    # tol = 1e-12 as the reference. With the former test (three changes below 1e-4) stepped
+    # points here were 1.2-1.9e-4 off; now the measured error is below 1.3e-5 (margin 7
+    # against the promise tol = 1e-4).
+    from vffs_mj.newmark import branch_states
+
     params = paper.replace(**STRONG)
     settings = MujocoSettings()
     screen = build(params)
     stepper = Stepper(screen, settings)
     tight = Stepper(screen, dataclasses.replace(settings, steady=SteadyState(tol=1e-12, max_periods=1500)))
     state = stepper.rest_state()
+    upper = branch_states(params, 116.0)[-1]
+    state[stepper.iq], state[stepper.iv] = upper[:2], upper[2:]
     worst = 0.0
-    for w in np.arange(112.0, 121.6, 0.5):
+    for w in np.arange(116.0, 121.1, 0.5):
         r, state = stepper.steady_point(state, float(w))
         ref, _ = tight.steady_point(state, float(w))
         assert r.converged and ref.converged
         worst = max(worst, float(np.max(np.abs(r.amplitude / ref.amplitude - 1))))
-    assert r.amplitude[1] > 0.015  # still on the upper branch at 121.5 rad/s
+    assert r.amplitude[1] > 0.04  # still on the upper branch at 121 rad/s (B2 = 41 mm)
     assert worst < settings.steady.tol

@@ -11,7 +11,7 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from .errors import Interrupted, SimulationError, warn
+from .errors import Interrupted, ParamError, SimulationError, warn
 from .analytic import first_pull_frequency
 from .model import ScreenModel, build, exciter_control, exciter_force, highest_natural_frequency
 from .params import Params
@@ -269,7 +269,7 @@ engine_sweep = mujoco_sweep
 
 
 def simulate(params: Params, omega: float, duration: float, from_rest: bool = True,
-             settings: MujocoSettings | None = None) -> TimeSeries:
+             settings: MujocoSettings | None = None, branch: str | None = None) -> TimeSeries:
     """Integrate the MuJoCo model at one frequency for ``duration`` seconds.
 
     Parameters
@@ -283,6 +283,11 @@ def simulate(params: Params, omega: float, duration: float, from_rest: bool = Tr
         Start from rest; with False, start from the steady state found by a stepped point at
         ``omega`` from rest (the branch reached from rest).
     settings : MujocoSettings, optional
+    branch : {"upper", "lower"}, optional
+        Where the response is multi-valued: start the stepped point from the harmonic state of
+        the analytic branch with the largest (``upper``) or smallest (``lower``) B2
+        (:func:`~vffs_mj.newmark.branch_states`) instead of from rest, so that it settles on that
+        branch (implies ``from_rest=False``).
 
     Returns
     -------
@@ -292,6 +297,20 @@ def simulate(params: Params, omega: float, duration: float, from_rest: bool = Tr
     screen = build(params)
     stepper = Stepper(screen, settings)
     state = stepper.rest_state()
+    if branch is not None:
+        from .newmark import branch_states
+
+        if branch not in ("upper", "lower"):
+            raise ParamError(f"branch '{branch}': allowed: upper, lower")
+        states = branch_states(params, omega)
+        if len(states) < 2:
+            warn(f"--branch {branch}: the analytic response at {omega:g} rad/s is single-valued; "
+                 "the run starts from its one branch")
+        if len(states):
+            pick = states[-1] if branch == "upper" else states[0]
+            state[stepper.iq] = pick[:2]
+            state[stepper.iv] = pick[2:]
+        from_rest = False
     if not from_rest:
         start, state = stepper.steady_point(state, omega)
         if not start.converged:

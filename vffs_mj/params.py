@@ -276,7 +276,7 @@ def load(path: str | Path | None = None, overrides=(), preset: str = "paper") ->
     if path is not None:
         path = Path(path)
         try:
-            text = path.read_text(encoding="utf-8")
+            text = path.read_text(encoding="utf-8-sig")  # a byte-order mark is accepted
         except FileNotFoundError:
             raise ParamError(f"config file '{path}' does not exist") from None
         except (OSError, UnicodeDecodeError) as exc:

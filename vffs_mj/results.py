@@ -141,6 +141,25 @@ class Curve:
             "B2_peak_omega": float(self.omega[j]),
         }
 
+    def resonance_peak(self, name: str) -> tuple[float, float, bool]:
+        """(value, omega, is_peak) of ``B1`` or ``B2``: the largest interior maximum, where the curve
+        turns [m, rad/s, -]; without one, the largest value (at the end of the range) and False.
+
+        Time-marching curves are taken in order of frequency, the analytic one along the curve.
+        """
+        b = np.asarray(getattr(self, name), dtype=float)
+        w = np.asarray(self.omega, dtype=float)
+        if self.direction:
+            order = np.argsort(w, kind="stable")
+            b, w = b[order], w[order]
+        if len(b) >= 3:
+            inner = np.nonzero((b[1:-1] >= b[:-2]) & (b[1:-1] >= b[2:]) & ((b[1:-1] > b[:-2]) | (b[1:-1] > b[2:])))[0] + 1
+            if len(inner):
+                k = int(inner[np.nanargmax(b[inner])])
+                return float(b[k]), float(w[k]), True
+        k = int(np.nanargmax(b))
+        return float(b[k]), float(w[k]), False
+
     def rows(self):
         """The curve's rows of ``sweep.csv`` (:data:`CSV_COLUMNS`), as formatted strings."""
         return curve_rows(self)
@@ -216,12 +235,19 @@ class SweepResult:
         return to_pandas(CSV_COLUMNS, self.rows())
 
     def peak_table(self) -> str:
-        """A short text table of the peaks of B1 and B2 of every curve."""
+        """A short text table of the peaks of B1 and B2 of every curve (where the curve turns;
+        a value at the end of the grid is marked ``*``, see :meth:`Curve.resonance_peak`)."""
         lines = [f"{'curve':<16} {'B1 peak [mm]':>12} {'at [rad/s]':>10} {'B2 peak [mm]':>12} {'at [rad/s]':>10}"]
+        at_end = False
         for c in self.curves:
-            p = c.peaks()
-            lines.append(f"{c.label:<16} {p['B1_peak'] * 1e3:12.3f} {p['B1_peak_omega']:10.2f}"
-                         f" {p['B2_peak'] * 1e3:12.3f} {p['B2_peak_omega']:10.2f}")
+            cells = []
+            for name in ("B1", "B2"):
+                value, w, peak = c.resonance_peak(name)
+                at_end |= not peak
+                cells.append(f"{value * 1e3:12.3f} {w:9.2f}{' ' if peak else '*'}")
+            lines.append(f"{c.label:<16} {cells[0]} {cells[1]}")
+        if at_end:
+            lines.append("* no peak in the range: the largest value, at the end of the grid")
         return "\n".join(lines) + "\n"
 
     def plot(self, ax=None, title: str | None = None):

@@ -98,10 +98,13 @@ def positive(name: str, unit: str):
 
 
 def parse_omega(text: str) -> np.ndarray:
-    """``"MIN:MAX:N"`` -> N frequencies from MIN to MAX inclusive [rad/s]."""
+    """``"MIN:MAX:N"`` -> N frequencies from MIN to MAX inclusive [rad/s]; ``"W"`` (or ``"W:W:1"``)
+    -> the one frequency W."""
     parts = text.split(":")
+    if len(parts) == 1:
+        parts = [text, text, "1"]
     if len(parts) != 3:
-        raise ParamError(f"--omega '{text}': expected MIN:MAX:N, e.g. 1:150:300 (rad/s)")
+        raise ParamError(f"--omega '{text}': expected MIN:MAX:N, e.g. 1:150:300, or one frequency W (rad/s)")
     try:
         lo, hi = float(parts[0]), float(parts[1])
     except ValueError:
@@ -110,12 +113,16 @@ def parse_omega(text: str) -> np.ndarray:
         n = int(parts[2])
     except ValueError:
         raise ParamError(f"--omega '{text}': N must be an integer >= 2") from None
+    if n == 1 and lo == hi and math.isfinite(lo) and lo > 0:
+        if not OMEGA_LIMITS[0] <= lo <= OMEGA_LIMITS[1]:
+            raise ParamError(f"--omega '{text}': frequencies must lie in [{OMEGA_LIMITS[0]:g}, {OMEGA_LIMITS[1]:g}] rad/s")
+        return np.array([lo])
     if not (math.isfinite(lo) and math.isfinite(hi)) or lo <= 0 or hi <= lo:
-        raise ParamError(f"--omega '{text}': need 0 < MIN < MAX, both finite [rad/s]")
+        raise ParamError(f"--omega '{text}': need 0 < MIN < MAX, both finite [rad/s] (or one frequency W)")
     if lo < OMEGA_LIMITS[0] or hi > OMEGA_LIMITS[1]:
         raise ParamError(f"--omega '{text}': frequencies must lie in [{OMEGA_LIMITS[0]:g}, {OMEGA_LIMITS[1]:g}] rad/s")
     if n < 2:
-        raise ParamError(f"--omega '{text}': N = {n} must be >= 2")
+        raise ParamError(f"--omega '{text}': N = {n} must be >= 2 (N = 1 only with MIN = MAX, or give one frequency W)")
     if n > MAX_GRID:
         raise ParamError(f"--omega '{text}': N = {n} must be <= {MAX_GRID}")
     return np.linspace(lo, hi, n)

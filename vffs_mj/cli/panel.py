@@ -7,6 +7,7 @@ import math
 from ..panel import material
 from ..panel.spectral import FS_HZ, NPERSEG
 from ..panel.studies import peak_table, spectrum_study, stiffness_study
+from ..errors import ParamError
 from .options import one_number, parse_list, prepare_dir
 
 __all__ = ["register", "MIN_DURATION_S"]
@@ -52,6 +53,11 @@ def _cmd_stiffness(args) -> int:
     return 0
 
 
+def _cmd_panel_alone(args) -> int:
+    raise ParamError("vffs panel needs a study: 'vffs panel spectrum' (force spectra, Fig. 4-5) or "
+                     "'vffs panel stiffness' (the panel's stiffness, Fig. 6); see 'vffs panel --help'")
+
+
 def _add_sim_options(p) -> None:
     p.add_argument("--freq-hz", default="12", help="excitation frequency [Hz] (default 12)")
     p.add_argument("--duration-s", default="10.24",
@@ -59,7 +65,7 @@ def _add_sim_options(p) -> None:
                         "window at 2000 Hz); default 10.24 (9 windows)")
     p.add_argument("--transient-s", default="2.0",
                    help="simulated time discarded first [s], at least 0.5 (the amplitude ramp)")
-    p.add_argument("--out", required=True, help="output folder (created if missing)")
+    p.add_argument("--out", default="results", metavar="DIR", help="output folder, created if missing (default: results)")
 
 
 def register(sub) -> None:
@@ -75,16 +81,19 @@ def register(sub) -> None:
         "panel", help="MuJoCo model of one screen panel: force spectra and stiffness (Fig. 4-6)",
         description="Simulate one polyurethane screen panel (mjcf/panel) between a fixed and a "
                     "moving beam and analyse the force at the fixed end.")
-    panel_sub = p.add_subparsers(dest="panel_command", metavar="spectrum|stiffness", required=True)
+    panel_sub = p.add_subparsers(dest="panel_command", metavar="spectrum|stiffness")
+    p.set_defaults(func=_cmd_panel_alone)
     s = panel_sub.add_parser(
         "spectrum", help="force time series and Welch PSD for slack/amplitude cases (Fig. 4, 5)",
         description="Run every combination of --slack-mm and --amplitude-mm; write force and PSD "
-                    "CSVs, panel_spectrum.png and panel_peaks.csv (PSD in N^2/Hz) into --out; print the table.")
+                    "CSVs, panel_spectrum.png and panel_peaks.csv into --out; print the table. The "
+                    "psd_f1, psd_f2, psd_f3 columns are the force's power spectral density at 1, 2 and 3 "
+                    "times the excitation frequency [N^2/Hz].")
     s.add_argument("--slack-mm", default="-6,-3,0,3,6",
                    help="slack lengths e [mm], comma list (negative: pre-stretched)")
     s.add_argument("--amplitude-mm", default="6", help="relative amplitudes A2 [mm], comma list")
     _add_sim_options(s)
-    s.add_argument("--quiet", action="store_true", help="print only the table")
+    s.add_argument("--quiet", action="store_true", help="print only the table (no progress bar); warnings still go to stderr")
     s.set_defaults(func=_cmd_spectrum)
     s = panel_sub.add_parser(
         "stiffness", help="force against displacement, e = -6 mm, A2 = 6 mm (Fig. 6)",
@@ -92,4 +101,5 @@ def register(sub) -> None:
                     "fixed-end force against the moving end's displacement; prints "
                     "'stiffness: <value> N/m' (usable as --set panels.stiffness=<value>).")
     _add_sim_options(s)
+    s.add_argument("--quiet", action="store_true", help="print only the stiffness line")
     s.set_defaults(func=_cmd_stiffness)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import Interrupted, ParamError
+from ..errors import Interrupted, ParamError, warn
 from ..frequency_sweep import check_time_marching_frequency, comparison_of, sweep
 from ..params import to_toml
 from .options import add_params_options, params_from, parse_omega, positive, prepare_dir, prepare_file, save_png
@@ -53,9 +53,13 @@ def _cmd_sweep(args) -> int:
         check_time_marching_frequency(float(omega.min()))
     if args.rrd:
         prepare_file(args.rrd, "--rrd")
+    if args.direction is not None and args.method == "analytic":
+        warn(f"--direction {args.direction} has no effect with --method analytic (the analytic curve has every "
+             "branch, not a sweep direction); use --method mujoco, newmark or all")
     out = prepare_dir(args.out)
     try:
-        result = sweep(params, omega, method=args.method, direction=args.direction, progress=not args.quiet)
+        result = sweep(params, omega, method=args.method, direction=args.direction or "both",
+                       progress=not args.quiet)
     except Interrupted as exc:
         return _write_interrupted(exc.partial, out, len(omega), rrd=args.rrd)
     comparison = comparison_of(result)
@@ -132,7 +136,9 @@ def _cmd_simulate(args) -> int:
     if args.rrd:
         prepare_file(args.rrd, "--rrd")
     out = prepare_dir(args.out)
-    series = simulate(params, omega, duration, from_rest=args.from_rest)
+    if args.branch and args.from_rest:
+        raise ParamError("--branch and --from-rest: give one of them (--branch starts on an analytic branch)")
+    series = simulate(params, omega, duration, from_rest=args.from_rest, branch=args.branch)
     written = [series.to_csv(out / "simulation.csv"), save_png(series.plot(), out / "simulation.png", dpi=120)]
     if args.rrd:
         from ..recording import log_simulation
@@ -171,13 +177,14 @@ def register(sub) -> None:
     add_params_options(p)
     p.add_argument("--method", default="analytic", choices=["analytic", "mujoco", "newmark", "all"],
                    help="analytic curve, time marching with MuJoCo or Newmark-beta, or all (default: analytic)")
-    p.add_argument("--direction", default="both", choices=["up", "down", "both"],
-                   help="sweep direction of the time-marching methods (default: both)")
+    p.add_argument("--direction", default=None, choices=["up", "down", "both"],
+                   help="sweep direction of the time-marching methods (default: both; the analytic "
+                        "method has none)")
     p.add_argument("--omega", default="1:150:300", metavar="MIN:MAX:N",
-                   help="N frequencies from MIN to MAX inclusive [rad/s] (default: 1:150:300)")
+                   help="N frequencies from MIN to MAX inclusive, or one frequency W [rad/s] (default: 1:150:300)")
     p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
     p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording of the sweep")
-    p.add_argument("--quiet", action="store_true", help="no table, no progress bar")
+    p.add_argument("--quiet", action="store_true", help="no table, no progress bar (warnings still go to stderr)")
     p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("config", help="print the resolved parameters as TOML",
@@ -205,7 +212,7 @@ def register(sub) -> None:
     add_params_options(p)
     p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
     p.add_argument("--quick", action="store_true", help="a coarser frequency grid (for smoke tests)")
-    p.add_argument("--quiet", action="store_true", help="no table, no progress bar")
+    p.add_argument("--quiet", action="store_true", help="no table, no progress bar (warnings still go to stderr)")
     p.set_defaults(func=_cmd_study)
 
     p = sub.add_parser(
@@ -220,9 +227,12 @@ def register(sub) -> None:
     p.add_argument("--duration", required=True, metavar="S", help="simulated time [s]")
     p.add_argument("--from-rest", action="store_true",
                    help="start from rest (default: from the steady state reached by a stepped point at W)")
+    p.add_argument("--branch", choices=["upper", "lower"],
+                   help="where the response is multi-valued: start on the analytic branch with the largest "
+                        "(upper) or smallest (lower) B2 and settle there (default: the branch reached from rest)")
     p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
     p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording")
-    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.add_argument("--quiet", action="store_true", help="print nothing but errors and warnings")
     p.set_defaults(func=_cmd_simulate)
 
     p = sub.add_parser("view", help="open a recording in the rerun viewer",
