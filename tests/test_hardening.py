@@ -118,3 +118,24 @@ def test_outputs_are_checked_before_computing(args, tmp_path):
     assert r.returncode == 2 and r.stderr.startswith("vffs: error: ") and r.stderr.count("\n") == 1
     assert "/proc" in r.stderr and ".part" not in r.stderr
     assert not (tmp_path / "results" / "sweep.csv").exists()
+
+
+def test_studies_keep_the_users_values_and_compare_with_the_paper_only_on_its_screen(paper):
+    from vffs_mj.params import load
+    from vffs_mj.studies import run_study
+
+    mine = paper.replace(**{"panels.k3": 500000.0})
+    study = run_study("slack", mine)
+    assert {row["k3_N_per_m"] for row in study.table} == {500000.0}
+    assert not study.compares_with_paper and "Fig." not in study.title
+    assert "paper_B1_peak_mm" not in study.columns and any("Not the paper's screen" in n for n in study.notes)
+    assert "k3 = count/2 x stiffness = 500000 N/m" in study.params_toml()
+    stiff = run_study("stiffness", paper.replace(**{"panels.slack": 0.02}))
+    assert {row["slack_m"] for row in stiff.table} == {0.02} and "Fig." not in stiff.title
+    ours = run_study("slack", paper)
+    assert ours.compares_with_paper and ours.title.startswith("Fig. 14") and "paper_B1_peak_mm" in ours.columns
+    # NAME_params.toml reads back as --config.
+    import tempfile, pathlib
+    f = pathlib.Path(tempfile.mkdtemp()) / "slack_params.toml"
+    f.write_text(study.params_toml())
+    assert load(f).panels.k3 == 500000.0

@@ -13,7 +13,8 @@ from .comparison import compare
 from .errors import ParamError
 from .files import format_value, save_figure, write_table
 from .frequency_sweep import sweep as run_sweep
-from .params import Params
+from .files import write_data_atomic
+from .params import Params, to_toml
 from .results import SweepResult, write_curves_csv
 
 __all__ = ["STUDIES", "StudyResult", "check_study", "run_study", "nonlinearity", "classical", "stiffness", "slack",
@@ -53,6 +54,11 @@ class StudyResult:
         The column of ``parts`` that labels each case in the figure's legend.
     compares_with_paper : bool
         Whether the paper's published numbers apply (the rest of the screen is the paper's).
+    params : Params or None
+        The parameters the study started from (preset, file, overrides): every value it does
+        not vary, written beside the table as ``NAME_params.toml``.
+    varied : str
+        What the study varies (one line).
     """
 
     name: str
@@ -63,6 +69,8 @@ class StudyResult:
     notes: tuple = ()
     legend_key: str = ""
     compares_with_paper: bool = True
+    params: Params | None = None
+    varied: str = ""
 
     def legend(self, extra: dict) -> str:
         """Legend text of one case of ``parts``."""
@@ -99,8 +107,15 @@ class StudyResult:
         """The curves of every case (the columns of ``sweep.csv`` plus the varied parameter)."""
         return write_curves_csv(path, self.parts)
 
+    def params_toml(self) -> str:
+        """What the study varies and, as TOML that ``--config`` reads, every value it keeps."""
+        head = [f"# vffs study {self.name}: varies {self.varied}",
+                "# every other value is the one below (the paper's preset, then --config, then --set)",
+                f"# compared with the paper's numbers: {'yes' if self.compares_with_paper else 'no (not the paper screen)'}"]
+        return "\n".join(head) + "\n" + (to_toml(self.params) if self.params is not None else "")
+
     def write(self, out: str | Path) -> list[Path]:
-        """``NAME.csv`` (curves), ``NAME_table.csv`` and ``NAME.png`` in ``out``."""
+        """``NAME.csv`` (curves), ``NAME_table.csv``, ``NAME.png`` and ``NAME_params.toml`` in ``out``."""
         import matplotlib.pyplot as plt
 
         out = Path(out)
@@ -110,7 +125,40 @@ class StudyResult:
         finally:
             plt.close(fig)
         return [self.to_csv(out / f"{self.name}.csv"),
-                write_table(out / f"{self.name}_table.csv", self.columns, self.table), png]
+                write_table(out / f"{self.name}_table.csv", self.columns, self.table), png,
+                write_data_atomic(out / f"{self.name}_params.toml", self.params_toml())]
+
+
+def _differs_from_paper(base: Params, ignore: tuple[str, ...]) -> list[str]:
+    """The values of ``base`` other than ``ignore`` (``screen.*``, ``panels.k3``, ``panels.slack``,
+    ``panels.count``) that are not the paper's (Table 2, Section IV.A.3), as ``key = value``."""
+    from dataclasses import fields
+
+    paper = Params.preset("paper")
+    out = []
+    for f in fields(paper.screen):
+        key = f"screen.{f.name}"
+        a, b = getattr(base.screen, f.name), getattr(paper.screen, f.name)
+        if key not in ignore and not np.isclose(a, b, rtol=1e-9, atol=0):
+            out.append(f"{key} = {a:g}")
+    for key, a, b in (("panels.k3", base.panels.k3 if base.panels.count else 0.0, paper.panels.k3),
+                      ("panels.slack", base.panels.slack, paper.panels.slack)):
+        if key not in ignore and not np.isclose(a, b, rtol=1e-9, atol=0):
+            out.append(f"{key} = {a:g}")
+    return out
+
+
+def _paper_note(differs: list[str]) -> tuple[str, ...]:
+    if not differs:
+        return ()
+    return (f"Not the paper's screen ({', '.join(differs)}): no comparison with the paper's numbers, "
+            "and no 'Fig.' in the title.",)
+
+
+def _kept_note(base: Params, varied: str, name: str, shown: str = "") -> str:
+    shown = f"{shown}, " if shown else ""
+    return (f"Varied: {varied}. Kept from the preset, --config and --set: every other value "
+            f"({shown}m1 = {base.screen.m1:g} kg, ...; all in {name}_params.toml).")
 
 
 def _grid(lo: float, hi: float, step: float, quick: bool) -> np.ndarray:
@@ -135,7 +183,9 @@ def jump_frequency(curve) -> float:
 def nonlinearity(base: Params, quick: bool = False, progress: bool = False) -> StudyResult:
     """Fig. 9: weak (e = 30 mm, k3 = 5e5 N/m) and strong (k3 = 5e6 N/m) nonlinearity.
 
-    The analytic curve (every branch) against the MuJoCo and Newmark up and down sweeps. The
+    Varies the panels (e and k3, the paper's two cases); every other value comes from ``base``
+    (the frames' masses, springs, dampers, the exciter). The title says "Fig. 9" only when those
+    are the paper's. The analytic curve (every branch) against the MuJoCo and Newmark up and down sweeps. The
     table gives, per case and method, the largest difference to the nearest stable analytic
     solution where the analytic curve is single-valued, the analytic multi-valued range and the
     jump frequency of each sweep direction.
@@ -194,8 +244,12 @@ def nonlinearity(base: Params, quick: bool = False, progress: bool = False) -> S
              "analytic curve is single-valued and both sweep directions agree; ..._multivalued_pct: inside the "
              "analytic multi-valued range; ..._all_pct: every point of both sweeps, including those on an upper "
              "branch that time marching holds beyond the analytic fold.",)
-    return StudyResult("nonlinearity", "Fig. 9: analytic vs time marching", tuple(parts), tuple(rows), columns,
-                       notes)
+    differs = _differs_from_paper(base, ("panels.k3", "panels.slack"))
+    varied = "panels.slack = 30 mm with panels.k3 = 5e5 (weak) and 5e6 N/m (strong)"
+    notes = notes + (_kept_note(base, varied, "nonlinearity"),) + _paper_note(differs)
+    title = ("Fig. 9: " if not differs else "") + "analytic vs time marching"
+    return StudyResult("nonlinearity", title, tuple(parts), tuple(rows), columns, notes,
+                       compares_with_paper=not differs, params=base, varied=varied)
 
 
 def _both_band(up, down) -> tuple[float, float]:
@@ -209,7 +263,10 @@ def _both_band(up, down) -> tuple[float, float]:
 
 
 def classical(base: Params, quick: bool = False, progress: bool = False) -> StudyResult:
-    """Fig. 11-12: the classical model (no panels, eq. 20) against the proposed one, 0-98.6 rad/s."""
+    """Fig. 11-12: the classical model (no panels, eq. 20) against the proposed one, 0-98.6 rad/s.
+
+    Varies only the panel count (``base`` against ``panels.count = 0``); the paper's 6.44 mm at
+    80.8 rad/s is quoted only when ``base`` is the paper's screen."""
     grid = _grid(1.0, 98.6, 0.4, quick)
     proposed = base
     classic = base.replace(**{"panels.count": 0})
@@ -228,8 +285,10 @@ def classical(base: Params, quick: bool = False, progress: bool = False) -> Stud
                      "B2_classical_excess_pct": 100 * (b2c - b2p) / b2p})
     at808 = next(r for r in rows if abs(r["omega_rad_s"] - 80.8) < 1e-9)
     at986 = next(r for r in rows if abs(r["omega_rad_s"] - 98.6) < 1e-9)
+    differs = _differs_from_paper(base, ())
+    paper_ref = " (paper, Section IV.A.3: 6.44 mm)" if not differs else ""
     notes = (
-        f"Proposed model at 80.8 rad/s: B2 = {at808['B2_proposed_mm']:.3f} mm (paper, Section IV.A.3: 6.44 mm).",
+        f"Proposed model at 80.8 rad/s: B2 = {at808['B2_proposed_mm']:.3f} mm{paper_ref}.",
         f"Classical model at 98.6 rad/s: B2 = {at986['B2_classical_mm']:.2f} mm, "
         f"{at986['B2_classical_excess_pct']:.1f} % above the proposed model's {at986['B2_proposed_mm']:.2f} mm "
         "(the paper measures the classical model's error there as 40.69 % against its experiment).",
@@ -237,7 +296,12 @@ def classical(base: Params, quick: bool = False, progress: bool = False) -> Stud
     columns = ("omega_rad_s", "B1_proposed_mm", "B1_classical_mm", "B2_proposed_mm", "B2_classical_mm",
                "B2_classical_excess_pct")
 
-    return StudyResult("classical", "Fig. 11-12: classical vs proposed", parts, tuple(rows), columns, notes)
+    varied = "panels.count = 0 (classical) against the given panels (proposed)"
+    notes = notes + (_kept_note(base, varied, "classical", f"k3 = {base.panels.k3:g} N/m, "
+                                                           f"e = {base.panels.slack * 1e3:g} mm"),) + _paper_note(differs)
+    title = ("Fig. 11-12: " if not differs else "") + "classical vs proposed"
+    return StudyResult("classical", title, parts, tuple(rows), columns, notes,
+                       compares_with_paper=not differs, params=base, varied=varied)
 
 
 def _peak_rows(cases, second_from: float = 50.0):
@@ -255,42 +319,64 @@ def _peak_rows(cases, second_from: float = 50.0):
 
 
 def stiffness(base: Params, quick: bool = False, progress: bool = False) -> StudyResult:
-    """Fig. 13: k3 = 0, 25, 50, 100, 200 % of k2x with e = 6 mm; second-resonance peaks."""
+    """Fig. 13: k3 = 0, 25, 50, 100, 200 % of k2x; second-resonance peaks.
+
+    Varies only k3. Every other value, the slack e included, is ``base``'s: the preset's
+    e = 6 mm (the paper's Fig. 13) unless ``--config`` or ``--set panels.slack=...`` gave another.
+    The title says "Fig. 13" only when the rest is the paper's screen.
+    """
     k2x = base.screen.k2x
+    e = base.panels.slack
     cases = []
     for pct in (0, 25, 50, 100, 200):
         k3 = pct / 100 * k2x
-        extra = {"k3_pct_of_k2x": pct, "k3_N_per_m": k3, "slack_m": 0.006}
-        cases.append((extra, base.replace(**{"panels.slack": 0.006, "panels.k3": k3})))
+        extra = {"k3_pct_of_k2x": pct, "k3_N_per_m": k3, "slack_m": e}
+        cases.append((extra, base.replace(**{"panels.k3": k3})))
     parts, rows = _peak_rows(cases)
     columns = ("k3_pct_of_k2x", "k3_N_per_m", "slack_m", "B1_peak_mm", "B1_peak_omega_rad_s", "B2_peak_mm",
                "B2_peak_omega_rad_s", "multivalued")
-    notes = ("Peaks of the second resonance (w > 50 rad/s) on the analytic curve, all branches.",)
-    return StudyResult("stiffness", "Fig. 13: panel stiffness", tuple(parts), tuple(rows), columns, notes,
-                       legend_key="k3_pct_of_k2x")
+    differs = _differs_from_paper(base, ("panels.k3",))
+    varied = "panels.k3 = 0, 25, 50, 100, 200 % of screen.k2x"
+    notes = ("Peaks of the second resonance (w > 50 rad/s) on the analytic curve, all branches.",
+             _kept_note(base, varied, "stiffness", f"e = {e * 1e3:g} mm")) + _paper_note(differs)
+    title = ("Fig. 13: " if not differs else "") + "panel stiffness"
+    return StudyResult("stiffness", title, tuple(parts), tuple(rows), columns, notes,
+                       legend_key="k3_pct_of_k2x", compares_with_paper=not differs, params=base, varied=varied)
 
 
 def slack(base: Params, quick: bool = False, progress: bool = False) -> StudyResult:
-    """Fig. 14: e = 6, 12, 18, 24 mm with k3 = 484,000 N/m; peaks against Section IV.B.2."""
+    """Fig. 14: e = 6, 12, 18, 24 mm; peaks against Section IV.B.2.
+
+    Varies only e. Every other value, k3 included, is ``base``'s: the preset's k3 = 484,000 N/m
+    (the paper's Fig. 14) unless ``--config`` or ``--set`` gave another. The paper's peaks are
+    compared (``compares_with_paper``, the ``paper_*`` and ``diff_*`` columns, "Fig. 14" in the
+    title) only when the rest is the paper's screen.
+    """
+    k3 = base.panels.k3
     cases = []
     for e_mm in (6, 12, 18, 24):
-        extra = {"slack_m": e_mm / 1000, "k3_N_per_m": 484000.0}
-        cases.append((extra, base.replace(**{"panels.slack": e_mm / 1000, "panels.k3": 484000.0})))
+        extra = {"slack_m": e_mm / 1000, "k3_N_per_m": k3}
+        cases.append((extra, base.replace(**{"panels.slack": e_mm / 1000})))
     parts, rows = _peak_rows(cases)
-    for row in rows:
-        w_p, b1_p, b2_p = PAPER_SLACK_PEAKS[round(row["slack_m"], 6)]
-        row.update({
-            "paper_B1_peak_omega_rad_s": w_p, "paper_B1_peak_mm": b1_p, "paper_B2_peak_mm": b2_p,
-            "diff_B1_peak_omega_pct": 100 * (row["B1_peak_omega_rad_s"] / w_p - 1),
-            "diff_B1_peak_pct": 100 * (row["B1_peak_mm"] / b1_p - 1),
-            "diff_B2_peak_pct": 100 * (row["B2_peak_mm"] / b2_p - 1),
-        })
-    columns = ("slack_m", "k3_N_per_m", "B1_peak_mm", "B1_peak_omega_rad_s", "B2_peak_mm", "B2_peak_omega_rad_s",
-               "paper_B1_peak_mm", "paper_B1_peak_omega_rad_s", "paper_B2_peak_mm", "diff_B1_peak_pct",
-               "diff_B1_peak_omega_pct", "diff_B2_peak_pct")
-    notes = ("Paper: Section IV.B.2 (NOTES.md: the listed frequencies are where B1 peaks).",)
-    return StudyResult("slack", "Fig. 14: slack length", tuple(parts), tuple(rows), columns, notes,
-                       legend_key="slack_m")
+    differs = _differs_from_paper(base, ("panels.slack",))
+    columns = ("slack_m", "k3_N_per_m", "B1_peak_mm", "B1_peak_omega_rad_s", "B2_peak_mm", "B2_peak_omega_rad_s")
+    varied = "panels.slack = 6, 12, 18, 24 mm"
+    notes = (_kept_note(base, varied, "slack", f"k3 = {k3:g} N/m"),) + _paper_note(differs)
+    if not differs:
+        for row in rows:
+            w_p, b1_p, b2_p = PAPER_SLACK_PEAKS[round(row["slack_m"], 6)]
+            row.update({
+                "paper_B1_peak_omega_rad_s": w_p, "paper_B1_peak_mm": b1_p, "paper_B2_peak_mm": b2_p,
+                "diff_B1_peak_omega_pct": 100 * (row["B1_peak_omega_rad_s"] / w_p - 1),
+                "diff_B1_peak_pct": 100 * (row["B1_peak_mm"] / b1_p - 1),
+                "diff_B2_peak_pct": 100 * (row["B2_peak_mm"] / b2_p - 1),
+            })
+        columns += ("paper_B1_peak_mm", "paper_B1_peak_omega_rad_s", "paper_B2_peak_mm", "diff_B1_peak_pct",
+                    "diff_B1_peak_omega_pct", "diff_B2_peak_pct")
+        notes = ("Paper: Section IV.B.2 (NOTES.md: the listed frequencies are where B1 peaks).",) + notes
+    title = ("Fig. 14: " if not differs else "") + "slack length"
+    return StudyResult("slack", title, tuple(parts), tuple(rows), columns, notes, legend_key="slack_m",
+                       compares_with_paper=not differs, params=base, varied=varied)
 
 
 _FUNCS = {"nonlinearity": nonlinearity, "classical": classical, "stiffness": stiffness, "slack": slack}

@@ -204,9 +204,13 @@ def register(sub) -> None:
     p = sub.add_parser(
         "study",
         help="one of the paper's studies: DIR/NAME.csv, DIR/NAME_table.csv, DIR/NAME.png",
-        description="Reproduce one of the paper's studies: nonlinearity (Fig. 9), classical "
-        "(Fig. 11-12), stiffness (Fig. 13), slack (Fig. 14). Writes the curves (the columns of "
-        "sweep.csv plus the varied parameter), the table and a figure, and prints the table.",
+        description="Reproduce one of the paper's studies: nonlinearity (Fig. 9: e = 30 mm, k3 = 5e5 and "
+        "5e6 N/m), classical (Fig. 11-12: without panels), stiffness (Fig. 13: k3 = 0-200 %% of k2x), slack "
+        "(Fig. 14: e = 6-24 mm). A study varies only its own parameter; every other value comes from the "
+        "preset, --config and --set, so the paper's e = 6 mm (stiffness) and k3 = 484,000 N/m (slack) "
+        "apply unless you give another. Only on the paper's screen are the paper's numbers compared and "
+        "the figure titled 'Fig. N'. Writes the curves (the columns of sweep.csv plus the varied parameter), "
+        "NAME_table.csv, NAME.png and NAME_params.toml (what was varied, every value kept), and prints the table.",
     )
     p.add_argument("name", metavar="NAME", help=f"one of: {', '.join(STUDIES)}")
     add_params_options(p)
