@@ -139,3 +139,17 @@ def test_studies_keep_the_users_values_and_compare_with_the_paper_only_on_its_sc
     f = pathlib.Path(tempfile.mkdtemp()) / "slack_params.toml"
     f.write_text(study.params_toml())
     assert load(f).panels.k3 == 500000.0
+
+
+def test_view_refuses_a_csv_and_says_when_there_is_no_display(tmp_path):
+    import os
+
+    csv_file = tmp_path / "sweep.csv"
+    csv_file.write_text("method,direction\n")
+    r = run_cli("view", str(csv_file))
+    assert r.returncode == 2 and "is not a rerun recording" in r.stderr and r.stderr.count("\n") == 1
+    rrd = tmp_path / "x.rrd"
+    rrd.write_bytes(b"RRF2" + bytes(60))
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    r = run_cli("view", str(rrd), env=env)
+    assert r.returncode == 2 and "no display" in r.stderr and r.stderr.count("\n") == 1

@@ -154,13 +154,41 @@ def _cmd_simulate(args) -> int:
     return 0
 
 
+RRD_MAGIC = (b"RRF2", b"RRF0", b"RRIO")
+"""First bytes of a rerun recording (.rrd)."""
+
+
 def _cmd_view(args) -> int:
+    import os
+
     path = Path(args.file)
     if not path.is_file():
         raise ParamError(f"recording '{path}' does not exist")
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(4)
+    except OSError as exc:
+        raise ParamError(f"recording '{path}': cannot be read ({exc.strerror or exc})") from None
+    if head not in RRD_MAGIC:
+        raise ParamError(f"'{path}' is not a rerun recording (a .rrd written with --rrd starts with 'RRF2'; "
+                         f"this file starts with {head!r})")
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise ParamError(f"no display to open the viewer on (neither DISPLAY nor WAYLAND_DISPLAY is set); "
+                         f"copy '{path}' to a machine with one and run 'rerun {path.name}' there")
     exe = shutil.which("rerun")
-    cmd = [exe, str(path)] if exe else [sys.executable, "-m", "rerun", str(path)]
-    return subprocess.call(cmd)
+    base = [exe] if exe else [sys.executable, "-m", "rerun"]
+    # The viewer's own server listens on this machine only; its log lines (with colour codes) are
+    # not shown: a failure ends in one line.
+    env = dict(os.environ, RUST_LOG=os.environ.get("RUST_LOG", "error"), NO_COLOR="1")
+    proc = subprocess.run([*base, "--bind", "127.0.0.1", str(path)], env=env, stdout=subprocess.DEVNULL,
+                          stderr=subprocess.PIPE, text=True)
+    if proc.returncode not in (0, 130, -2):
+        last = [line for line in proc.stderr.splitlines() if line.strip()][-1:] or [f"exit status {proc.returncode}"]
+        import re
+
+        reason = re.sub("\x1b\\[[0-9;]*m", "", last[0]).strip()
+        raise ParamError(f"the rerun viewer failed on '{path}': {reason}")
+    return 0
 
 
 def register(sub) -> None:
