@@ -153,3 +153,33 @@ def test_view_refuses_a_csv_and_says_when_there_is_no_display(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     r = run_cli("view", str(rrd), env=env)
     assert r.returncode == 2 and "no display" in r.stderr and r.stderr.count("\n") == 1
+
+
+def test_likely_unit_slips_are_warned_with_the_likely_intent(tmp_path):
+    r = run_cli("sweep", "--set", "panels.slack=6", "--set", "screen.m1=0.916", "--omega", "60:130:20",
+                "--out", str(tmp_path), "--quiet")
+    assert r.returncode == 0
+    assert "vffs: warning: panels.slack = 6 m is larger than any relative amplitude on the grid" in r.stderr
+    assert "the panels never pull; did you mean 0.006 (6 mm)?" in r.stderr
+    assert "vffs: warning: screen.m1 = 0.916 kg is below a kilogram" in r.stderr and "did you mean 916" in r.stderr
+
+
+def test_a_mujoco_blow_up_is_one_error_line_and_leaves_no_log_file(tmp_path, paper):
+    import mujoco
+
+    from vffs_mj.errors import SimulationError
+    from vffs_mj.mujoco_engine import MujocoSettings, mujoco_sweep
+
+    before = mujoco.get_mju_user_warning()
+    settings = MujocoSettings(steps_per_period=8, dt_max=1.0, steps_per_mode_period=1)  # far too coarse
+    import os
+
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        with pytest.raises(SimulationError, match="newmark"):
+            mujoco_sweep(paper, [10.0], ("up",), settings=settings)
+    finally:
+        os.chdir(cwd)
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+    assert mujoco.get_mju_user_warning() is before  # the handler is restored

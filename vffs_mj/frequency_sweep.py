@@ -105,7 +105,25 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
             curves.extend(exc.partial)
         raise Interrupted(SweepResult(params=params, curves=tuple(curves)) if curves else None) from None
     warn_unconverged(curves)
+    _warn_slack(params, omega, next((c for c in curves if c.method == "analytic"), None))
     return SweepResult(params=params, curves=tuple(curves))
+
+
+def _warn_slack(params: Params, omega, analytic: Curve | None) -> None:
+    """A warning when the panels never pull on the grid: the slack exceeds every B2 the analytic
+    curve reaches there (likely a slack typed in mm as metres)."""
+    p = params.panels
+    if not p.count or p.k3 <= 0 or p.slack <= 0:
+        return
+    if analytic is None:
+        analytic = analytic_curve(params, omega)
+    if not len(analytic.B2):
+        return
+    top = float(np.nanmax(analytic.B2))
+    if p.slack > top:
+        hint = f"; did you mean {p.slack / 1000:g} ({p.slack:g} mm)?" if p.slack / 1000 < top else ""
+        warn(f"panels.slack = {p.slack:g} m is larger than any relative amplitude on the grid (largest B2 = "
+             f"{top * 1e3:.3g} mm): the panels never pull{hint}")
 
 
 def warn_unconverged(curves) -> None:

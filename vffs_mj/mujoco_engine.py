@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import math
 import threading
@@ -93,6 +94,35 @@ EngineSettings = MujocoSettings
 """Former name of :class:`MujocoSettings`."""
 
 
+_WARNINGS: list[str] = []
+"""MuJoCo's warning texts while :func:`mujoco_warnings_captured` is active."""
+_WARNINGS_LOCK = threading.Lock()
+_WARNINGS_DEPTH = [0]
+
+
+@contextlib.contextmanager
+def mujoco_warnings_captured():
+    """Route MuJoCo's warnings into :data:`_WARNINGS` instead of stderr and ``MUJOCO_LOG.TXT``.
+
+    MuJoCo's handler is process-wide; it is set on entry and the previous one restored on exit
+    (nested uses share one). Stepper.run turns a warning into a SimulationError with its text.
+    """
+    with _WARNINGS_LOCK:
+        _WARNINGS_DEPTH[0] += 1
+        if _WARNINGS_DEPTH[0] == 1:
+            previous = mujoco.get_mju_user_warning()
+            _WARNINGS_DEPTH.append(previous)
+            _WARNINGS.clear()
+            mujoco.set_mju_user_warning(lambda msg: _WARNINGS.append(str(msg).strip()))
+    try:
+        yield
+    finally:
+        with _WARNINGS_LOCK:
+            _WARNINGS_DEPTH[0] -= 1
+            if _WARNINGS_DEPTH[0] == 0:
+                mujoco.set_mju_user_warning(_WARNINGS_DEPTH.pop())
+
+
 def fastest_modes(params: Params) -> tuple[float, float, float]:
     """(stretched, slack, from): the fastest mode with the panels stretched and slack [rad/s], and
     the frequency from which the stretched one bounds the step [rad/s].
@@ -156,11 +186,16 @@ class Stepper:
         if not np.all(np.isfinite(out[0, -1])) or not np.all(np.isfinite(out[0, :, self.iq])):
             raise SimulationError(
                 f"MuJoCo diverged at w = {omega:.3f} rad/s (time step {self.model.opt.timestep:.3g} s): "
-                "reduce EngineSettings.dt_max or raise steps_per_period, or check the parameters"
+                "--method newmark (unconditionally stable) may get through; or reduce MujocoSettings.dt_max, "
+                "raise steps_per_period, or check the parameters"
             )
         if np.any(self.data.warning.number):
             which = [mujoco.mjtWarning(i).name for i in np.nonzero(self.data.warning.number)[0]]
-            raise SimulationError(f"MuJoCo warned {', '.join(which)} at w = {omega:.3f} rad/s")
+            text = f" ({_WARNINGS[-1]})" if _WARNINGS else ""
+            raise SimulationError(
+                f"MuJoCo warned {', '.join(which)} at w = {omega:.3f} rad/s{text}, time step "
+                f"{self.model.opt.timestep:.3g} s; --method newmark (unconditionally stable) may get through, "
+                "or check the parameters")
         return out[0]
 
     def steady_point(self, state: np.ndarray, omega: float, stop=None) -> tuple[PointResult | None, np.ndarray]:
@@ -242,6 +277,8 @@ def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: Muj
             stop.set()  # the other direction stops too
 
     threads = [threading.Thread(target=work, args=(d,), daemon=True) for d in directions]
+    captured = mujoco_warnings_captured()
+    captured.__enter__()
     for t in threads:
         t.start()
     interrupted = False
@@ -255,6 +292,7 @@ def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: Muj
         except KeyboardInterrupt:
             interrupted = True
             stop.set()
+    captured.__exit__(None, None, None)
     bar.close()
     if errors:
         raise errors[0]
@@ -293,7 +331,11 @@ def simulate(params: Params, omega: float, duration: float, from_rest: bool = Tr
     -------
     TimeSeries
     """
-    settings = settings or MujocoSettings()
+    with mujoco_warnings_captured():
+        return _simulate(params, omega, duration, from_rest, settings or MujocoSettings(), branch)
+
+
+def _simulate(params, omega, duration, from_rest, settings, branch) -> TimeSeries:
     screen = build(params)
     stepper = Stepper(screen, settings)
     state = stepper.rest_state()

@@ -290,7 +290,27 @@ def load(path: str | Path | None = None, overrides=(), preset: str = "paper") ->
             params = from_mapping(data, base=params)
         except ParamError as exc:
             raise ParamError(f"{path}: {exc}") from None
-    return apply_overrides(params, [parse_override(text) for text in overrides])
+    params = apply_overrides(params, [parse_override(text) for text in overrides])
+    from .errors import warn
+
+    for line in plausibility_warnings(params):
+        warn(line)
+    return params
+
+
+def plausibility_warnings(params: Params) -> list[str]:
+    """Values that are valid but almost surely a unit slip, each as one line with the likely intent.
+
+    Masses below a kilogram (Table 2: 39-916 kg; a value typed in tonnes); the slack against the
+    amplitudes is checked with the grid (:func:`~vffs_mj.frequency_sweep.sweep`).
+    """
+    out = []
+    for name in ("m1", "m2", "m3", "m0"):
+        value = getattr(params.screen, name)
+        if 0 < value < 1.0:
+            out.append(f"screen.{name} = {value:g} kg is below a kilogram (the paper's screen: 39-916 kg); "
+                       f"did you mean {value * 1000:g} (the value in kg, not tonnes)?")
+    return out
 
 
 def parse_override(text: str) -> tuple[str, Any]:
