@@ -246,13 +246,41 @@ def build(params: Params, xml: str | Path = SCREEN_XML) -> ScreenModel:
     )
 
 
+PAPER_SLACK = 0.006
+"""The slack e of the XML's ``panel`` default class [m] (its springlength is L0 + e)."""
+
+
 def export_xml(params: Params, path: str | Path, scene: bool = True) -> Path:
-    """Write a standalone MJCF with ``params`` applied (with floor and lights if ``scene``)."""
+    """Write a standalone MJCF with ``params`` applied (with floor and lights if ``scene``).
+
+    The default classes carry the applied values, and a comment at the top gives them and says
+    how to drive the exciter (ctrl = w^2 sin(w t)), which the file alone cannot do.
+    """
     from .files import write_data_atomic
 
     spec = build_spec(params, SCREEN_SCENE_XML if scene else SCREEN_XML)
+    # The default classes carry the applied values too (not the paper's), so that the file reads
+    # consistently; every element also has them set explicitly.
+    s, p = params.screen, params.panels
+    for cls, stiffness, damping in (("isolation_spring", s.k1x, s.c1x), ("shear_spring", s.k2x, s.c2x)):
+        d = spec.find_default(cls)
+        if d is not None:
+            d.joint.stiffness[0], d.joint.damping[0] = stiffness, damping
+    d = spec.find_default("panel")
+    if d is not None and p.count:
+        d.tendon.stiffness[0] = p.stiffness
+        d.tendon.springlength = [0.0, float(d.tendon.springlength[1]) - PAPER_SLACK + p.slack]
     spec.compile()
-    return write_data_atomic(path, spec.to_xml())
+    xml = spec.to_xml()
+    note = (f"<!-- Exported by vffs-mj with k1x = {s.k1x:g} N/m, c1x = {s.c1x:g} N s/m, k2x = {s.k2x:g} N/m, "
+            f"c2x = {s.c2x:g} N s/m, {p.count} panels of {p.stiffness:g} N/m (k3 = {p.k3:g} N/m), "
+            f"slack e = {p.slack:g} m.\n"
+            f"     The exciter is a motor with gear m0 r = {s.unbalance:g} kg m: set its control every step to\n"
+            "     data.ctrl[exciter] = w^2 sin(w t) (w in rad/s) for the force m0 r w^2 sin(w t) of eq. (9);\n"
+            "     without it (as in MuJoCo's viewer) the screen rests. -->\n")
+    head_end = xml.index(">", xml.index("<mujoco")) + 1
+    xml = xml[:head_end] + "\n" + note + xml[head_end:].lstrip("\n")
+    return write_data_atomic(path, xml)
 
 
 def exciter_control(omega: float, n: int) -> np.ndarray:

@@ -134,15 +134,18 @@ def _log_motion(rec, screen: ScreenModel, time, x1, x2, exciter_force, extra=Non
 
 
 def _branches(c: Curve):
-    """Split the analytic curve into pieces that are single-valued in w (one entity each)."""
-    w = c.omega
-    rising = np.diff(w) > 0
-    cuts = np.nonzero(rising[1:] != rising[:-1])[0] + 1
-    start = 0
-    for k, end in enumerate([*cuts, len(w) - 1]):
-        sl = slice(start, end + 1)
-        yield k, sl, bool(c.stable[start:end + 1].mean() > 0.5) if c.stable is not None else True
-        start = end
+    """Split the analytic curve into runs of the ``stable`` flag (the ``branch`` column of
+    sweep.csv), one entity each: (index, slice, stable). Neighbouring runs share their boundary
+    point so that the lines join; a curve that is stable throughout is one branch."""
+    n = len(c.omega)
+    stable = np.ones(n, dtype=bool) if c.stable is None else np.asarray(c.stable, dtype=bool)
+    if n == 0:
+        return
+    cuts = np.nonzero(stable[1:] != stable[:-1])[0] + 1
+    bounds = [0, *cuts.tolist(), n]
+    for k in range(len(bounds) - 1):
+        lo, hi = bounds[k], bounds[k + 1]
+        yield k, slice(max(lo - 1, 0) if not stable[lo] else lo, min(hi + 1, n) if not stable[lo] else hi), bool(stable[lo])
 
 
 def _log_curves(rec, result: SweepResult) -> None:
