@@ -183,3 +183,48 @@ def test_a_mujoco_blow_up_is_one_error_line_and_leaves_no_log_file(tmp_path, pap
         os.chdir(cwd)
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
     assert mujoco.get_mju_user_warning() is before  # the handler is restored
+
+
+@pytest.mark.parametrize("args, expected", [
+    (("sweep", "--omega", "-1:150:10"), "--omega '-1:150:10': need 0 < MIN < MAX"),
+    (("sweep", "--omega", "0"), "--omega '0': the frequency must be a finite number > 0"),
+    (("sweep", "--omega", "99:101:1"), "N = 1 only with MIN = MAX"),
+    (("material", "--shore", "abc"), "--shore: 'abc' is not a number"),
+    (("panel",), "vffs panel needs a study"),
+])
+def test_one_line_errors(args, expected, tmp_path):
+    r = run_cli(*args, cwd=tmp_path)
+    assert r.returncode == 2 and expected in r.stderr and r.stderr.count("\n") == 1, r.stderr
+
+
+def test_single_frequency_and_peaks_only_where_the_curve_turns(tmp_path, capsys):
+    from vffs_mj.cli import main
+
+    assert main(["sweep", "--omega", "100", "--out", str(tmp_path)]) == 0
+    rows = list(csv.DictReader(open(tmp_path / "sweep.csv")))
+    assert rows and all(float(r["omega_rad_s"]) == 100.0 for r in rows)
+    capsys.readouterr()
+    assert main(["sweep", "--omega", "99:101:3", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "101.00*" in out and "no peak in the range" in out
+    assert main(["sweep", "--omega", "60:130:40", "--out", str(tmp_path)]) == 0
+    assert "*" not in capsys.readouterr().out.split("wrote")[0]
+
+
+def test_bom_toml_is_read(tmp_path):
+    from vffs_mj.params import load
+
+    f = tmp_path / "bom.toml"
+    f.write_bytes(b"\xef\xbb\xbf[screen]\nm1 = 900.0\n")
+    assert load(f).screen.m1 == 900.0
+
+
+def test_simulate_branch_starts_on_the_chosen_branch(paper):
+    # Fig. 9's strong case at 115 rad/s is multi-valued: the stepped point from rest lands on the
+    # lower branch (B2 ~ 24 mm); --branch upper starts from the analytic upper branch (~38 mm).
+    from vffs_mj.mujoco_engine import simulate
+
+    params = paper.replace(**{"panels.slack": 0.03, "panels.k3": 5e6})
+    up = simulate(params, 115.0, 0.2, branch="upper")
+    low = simulate(params, 115.0, 0.2, branch="lower")
+    assert np.ptp(up.x2) / 2 > 0.035 and np.ptp(low.x2) / 2 < 0.03

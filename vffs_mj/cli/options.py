@@ -102,6 +102,12 @@ def parse_omega(text: str) -> np.ndarray:
     -> the one frequency W."""
     parts = text.split(":")
     if len(parts) == 1:
+        try:
+            single = float(text)
+        except ValueError:
+            raise ParamError(f"--omega '{text}': expected MIN:MAX:N, e.g. 1:150:300, or one frequency W (rad/s)") from None
+        if not math.isfinite(single) or single <= 0:
+            raise ParamError(f"--omega '{text}': the frequency must be a finite number > 0 [rad/s]")
         parts = [text, text, "1"]
     if len(parts) != 3:
         raise ParamError(f"--omega '{text}': expected MIN:MAX:N, e.g. 1:150:300, or one frequency W (rad/s)")
