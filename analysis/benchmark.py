@@ -300,11 +300,15 @@ def fmt_row(cells) -> str:
 
 
 MEMORY_CASES = {
-    # (method, --direction): grid sizes (full run; --quick takes the first of each)
+    # (method, --direction): grid sizes (the full run)
     ("analytic", "both"): (300, 5000, 10000, 100000),
     ("newmark", "up"): (300, 2000, 5000),
     ("mujoco", "up"): (300, 2000),
 }
+
+
+QUICK_MEMORY_CASES = {("analytic", "both"): (300,), ("newmark", "up"): (30,)}
+"""--quick: two small runs, enough to exercise the table."""
 
 
 def peak_rss_mb(args: list[str]) -> float:
@@ -325,8 +329,9 @@ def memory_table(quick: bool, workdir: Path) -> tuple[str, list[str]]:
     lines = ["| method | direction | points | peak RSS [MB] | above the import floor [MB] | per point [kB] |",
              "|---|---|---:|---:|---:|---:|"]
     csv_lines = ["method,direction,points,peak_rss_mb"]
-    for (method, direction), sizes in MEMORY_CASES.items():
-        for n in sizes[:1] if quick else sizes:
+    cases = QUICK_MEMORY_CASES if quick else MEMORY_CASES
+    for (method, direction), sizes in cases.items():
+        for n in sizes:
             rss = peak_rss_mb(["sweep", "--method", method, "--direction", direction, "--omega", f"1:150:{n}",
                                "--out", str(workdir / f"mem_{method}_{n}"), "--quiet"])
             lines.append(fmt_row([method, direction, str(n), f"{rss:.0f}", f"{rss - floor:.0f}",
