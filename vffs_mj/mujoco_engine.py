@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import math
 import threading
@@ -99,6 +100,35 @@ EngineSettings = MujocoSettings
 """Former name of :class:`MujocoSettings`."""
 
 
+_WARNINGS: list[str] = []
+"""MuJoCo's warning texts while :func:`mujoco_warnings_captured` is active."""
+_WARNINGS_LOCK = threading.Lock()
+_WARNINGS_DEPTH = [0]
+
+
+@contextlib.contextmanager
+def mujoco_warnings_captured():
+    """Route MuJoCo's warnings into :data:`_WARNINGS` instead of stderr and ``MUJOCO_LOG.TXT``.
+
+    MuJoCo's handler is process-wide; it is set on entry and the previous one restored on exit
+    (nested uses share one). Stepper.run turns a warning into a SimulationError with its text.
+    """
+    with _WARNINGS_LOCK:
+        _WARNINGS_DEPTH[0] += 1
+        if _WARNINGS_DEPTH[0] == 1:
+            previous = mujoco.get_mju_user_warning()
+            _WARNINGS_DEPTH.append(previous)
+            _WARNINGS.clear()
+            mujoco.set_mju_user_warning(lambda msg: _WARNINGS.append(str(msg).strip()))
+    try:
+        yield
+    finally:
+        with _WARNINGS_LOCK:
+            _WARNINGS_DEPTH[0] -= 1
+            if _WARNINGS_DEPTH[0] == 0:
+                mujoco.set_mju_user_warning(_WARNINGS_DEPTH.pop())
+
+
 def fastest_modes(params: Params) -> tuple[float, float, float]:
     """(stretched, slack, from): the fastest mode with the panels stretched and slack [rad/s], and
     the frequency from which the stretched one bounds the step [rad/s].
@@ -162,11 +192,16 @@ class Stepper:
         if not np.all(np.isfinite(out[0, -1])) or not np.all(np.isfinite(out[0, :, self.iq])):
             raise SimulationError(
                 f"MuJoCo diverged at w = {omega:.3f} rad/s (time step {self.model.opt.timestep:.3g} s): "
-                "reduce EngineSettings.dt_max or raise steps_per_period, or check the parameters"
+                "--method newmark (unconditionally stable) may get through; or reduce MujocoSettings.dt_max, "
+                "raise steps_per_period, or check the parameters"
             )
         if np.any(self.data.warning.number):
             which = [mujoco.mjtWarning(i).name for i in np.nonzero(self.data.warning.number)[0]]
-            raise SimulationError(f"MuJoCo warned {', '.join(which)} at w = {omega:.3f} rad/s")
+            text = f" ({_WARNINGS[-1]})" if _WARNINGS else ""
+            raise SimulationError(
+                f"MuJoCo warned {', '.join(which)} at w = {omega:.3f} rad/s{text}, time step "
+                f"{self.model.opt.timestep:.3g} s; --method newmark (unconditionally stable) may get through, "
+                "or check the parameters")
         return out[0]
 
     def state_of(self, y) -> np.ndarray:
@@ -446,6 +481,8 @@ def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: Muj
             stop.set()  # the other direction stops too
 
     threads = [threading.Thread(target=work, args=(d,), daemon=True) for d in directions]
+    captured = mujoco_warnings_captured()
+    captured.__enter__()
     for t in threads:
         t.start()
     interrupted = False
@@ -459,6 +496,7 @@ def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: Muj
         except KeyboardInterrupt:
             interrupted = True
             stop.set()
+    captured.__exit__(None, None, None)
     bar.close()
     if errors:
         raise errors[0]
@@ -473,7 +511,7 @@ engine_sweep = mujoco_sweep
 
 
 def simulate(params: Params, omega: float, duration: float, from_rest: bool = True,
-             settings: MujocoSettings | None = None) -> TimeSeries:
+             settings: MujocoSettings | None = None, branch: str | None = None) -> TimeSeries:
     """Integrate the MuJoCo model at one frequency for ``duration`` seconds.
 
     Parameters
@@ -487,15 +525,38 @@ def simulate(params: Params, omega: float, duration: float, from_rest: bool = Tr
         Start from rest; with False, start from the steady state found by a stepped point at
         ``omega`` from rest (the branch reached from rest).
     settings : MujocoSettings, optional
+    branch : {"upper", "lower"}, optional
+        Where the response is multi-valued: start the stepped point from the harmonic state of
+        the analytic branch with the largest (``upper``) or smallest (``lower``) B2
+        (:func:`~vffs_mj.newmark.branch_states`) instead of from rest, so that it settles on that
+        branch (implies ``from_rest=False``).
 
     Returns
     -------
     TimeSeries
     """
-    settings = settings or MujocoSettings()
+    with mujoco_warnings_captured():
+        return _simulate(params, omega, duration, from_rest, settings or MujocoSettings(), branch)
+
+
+def _simulate(params, omega, duration, from_rest, settings, branch) -> TimeSeries:
     screen = build(params)
     stepper = Stepper(screen, settings)
     state = stepper.rest_state()
+    if branch is not None:
+        from .newmark import branch_states
+
+        if branch not in ("upper", "lower"):
+            raise ParamError(f"branch '{branch}': allowed: upper, lower")
+        states = branch_states(params, omega)
+        if len(states) < 2:
+            warn(f"--branch {branch}: the analytic response at {omega:g} rad/s is single-valued; "
+                 "the run starts from its one branch")
+        if len(states):
+            pick = states[-1] if branch == "upper" else states[0]
+            state[stepper.iq] = pick[:2]
+            state[stepper.iv] = pick[2:]
+        from_rest = False
     if not from_rest:
         start, state = stepper.steady_point(state, omega)
         if not start.converged:

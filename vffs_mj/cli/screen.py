@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import Interrupted, ParamError
+from ..errors import Interrupted, ParamError, warn
 from ..frequency_sweep import check_time_marching_frequency, comparison_of, sweep
 from ..params import to_toml
 from .options import (add_params_options, params_from, parse_frequency, parse_omega, parse_vary, positive, prepare_dir,
@@ -58,10 +58,13 @@ def _cmd_sweep(args) -> int:
         check_time_marching_frequency(float(omega.min()))
     if args.rrd:
         prepare_file(args.rrd, "--rrd")
+    if args.direction is not None and args.method == "analytic":
+        warn(f"--direction {args.direction} has no effect with --method analytic (the analytic curve has every "
+             "branch, not a sweep direction); use --method mujoco, newmark or all")
     out = prepare_dir(args.out)
     try:
-        result = sweep(params, omega, method=args.method, direction=args.direction, progress=not args.quiet,
-                       steady=args.steady)
+        result = sweep(params, omega, method=args.method, direction=args.direction or "both",
+                       progress=not args.quiet, steady=args.steady)
     except Interrupted as exc:
         return _write_interrupted(exc.partial, out, len(omega), rrd=args.rrd)
     comparison = comparison_of(result)
@@ -138,7 +141,9 @@ def _cmd_simulate(args) -> int:
     if args.rrd:
         prepare_file(args.rrd, "--rrd")
     out = prepare_dir(args.out)
-    series = simulate(params, omega, duration, from_rest=args.from_rest)
+    if args.branch and args.from_rest:
+        raise ParamError("--branch and --from-rest: give one of them (--branch starts on an analytic branch)")
+    series = simulate(params, omega, duration, from_rest=args.from_rest, branch=args.branch)
     written = [series.to_csv(out / "simulation.csv"), save_png(series.plot(), out / "simulation.png", dpi=120)]
     if args.rrd:
         from ..recording import log_simulation
@@ -173,13 +178,41 @@ def _cmd_continue(args) -> int:
     return 0
 
 
+RRD_MAGIC = (b"RRF2", b"RRF0", b"RRIO")
+"""First bytes of a rerun recording (.rrd)."""
+
+
 def _cmd_view(args) -> int:
+    import os
+
     path = Path(args.file)
     if not path.is_file():
         raise ParamError(f"recording '{path}' does not exist")
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(4)
+    except OSError as exc:
+        raise ParamError(f"recording '{path}': cannot be read ({exc.strerror or exc})") from None
+    if head not in RRD_MAGIC:
+        raise ParamError(f"'{path}' is not a rerun recording (a .rrd written with --rrd starts with 'RRF2'; "
+                         f"this file starts with {head!r})")
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise ParamError(f"no display to open the viewer on (neither DISPLAY nor WAYLAND_DISPLAY is set); "
+                         f"copy '{path}' to a machine with one and run 'rerun {path.name}' there")
     exe = shutil.which("rerun")
-    cmd = [exe, str(path)] if exe else [sys.executable, "-m", "rerun", str(path)]
-    return subprocess.call(cmd)
+    base = [exe] if exe else [sys.executable, "-m", "rerun"]
+    # The viewer's own server listens on this machine only; its log lines (with colour codes) are
+    # not shown: a failure ends in one line.
+    env = dict(os.environ, RUST_LOG=os.environ.get("RUST_LOG", "error"), NO_COLOR="1")
+    proc = subprocess.run([*base, "--bind", "127.0.0.1", str(path)], env=env, stdout=subprocess.DEVNULL,
+                          stderr=subprocess.PIPE, text=True)
+    if proc.returncode not in (0, 130, -2):
+        last = [line for line in proc.stderr.splitlines() if line.strip()][-1:] or [f"exit status {proc.returncode}"]
+        import re
+
+        reason = re.sub("\x1b\\[[0-9;]*m", "", last[0]).strip()
+        raise ParamError(f"the rerun viewer failed on '{path}': {reason}")
+    return 0
 
 
 def register(sub) -> None:
@@ -205,13 +238,14 @@ def register(sub) -> None:
                    help="how a stepped MuJoCo point reaches its steady state: time marching, or Newton "
                         "shooting with time marching where it fails or the orbit is unstable "
                         "(default: transient)")
-    p.add_argument("--direction", default="both", choices=["up", "down", "both"],
-                   help="sweep direction of the time-marching methods (default: both)")
+    p.add_argument("--direction", default=None, choices=["up", "down", "both"],
+                   help="sweep direction of the time-marching methods (default: both; the analytic "
+                        "and periodic methods have none)")
     p.add_argument("--omega", default="1:150:300", metavar="MIN:MAX:N",
-                   help="N frequencies from MIN to MAX inclusive [rad/s] (default: 1:150:300)")
+                   help="N frequencies from MIN to MAX inclusive, or one frequency W [rad/s] (default: 1:150:300)")
     p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
     p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording of the sweep")
-    p.add_argument("--quiet", action="store_true", help="no table, no progress bar")
+    p.add_argument("--quiet", action="store_true", help="no table, no progress bar (warnings still go to stderr)")
     p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("config", help="print the resolved parameters as TOML",
@@ -231,15 +265,19 @@ def register(sub) -> None:
     p = sub.add_parser(
         "study",
         help="one of the paper's studies: DIR/NAME.csv, DIR/NAME_table.csv, DIR/NAME.png",
-        description="Reproduce one of the paper's studies: nonlinearity (Fig. 9), classical "
-        "(Fig. 11-12), stiffness (Fig. 13), slack (Fig. 14). Writes the curves (the columns of "
-        "sweep.csv plus the varied parameter), the table and a figure, and prints the table.",
+        description="Reproduce one of the paper's studies: nonlinearity (Fig. 9: e = 30 mm, k3 = 5e5 and "
+        "5e6 N/m), classical (Fig. 11-12: without panels), stiffness (Fig. 13: k3 = 0-200 %% of k2x), slack "
+        "(Fig. 14: e = 6-24 mm). A study varies only its own parameter; every other value comes from the "
+        "preset, --config and --set, so the paper's e = 6 mm (stiffness) and k3 = 484,000 N/m (slack) "
+        "apply unless you give another. Only on the paper's screen are the paper's numbers compared and "
+        "the figure titled 'Fig. N'. Writes the curves (the columns of sweep.csv plus the varied parameter), "
+        "NAME_table.csv, NAME.png and NAME_params.toml (what was varied, every value kept), and prints the table.",
     )
     p.add_argument("name", metavar="NAME", help=f"one of: {', '.join(STUDIES)}")
     add_params_options(p)
     p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
     p.add_argument("--quick", action="store_true", help="a coarser frequency grid (for smoke tests)")
-    p.add_argument("--quiet", action="store_true", help="no table, no progress bar")
+    p.add_argument("--quiet", action="store_true", help="no table, no progress bar (warnings still go to stderr)")
     p.set_defaults(func=_cmd_study)
 
     p = sub.add_parser(
@@ -254,9 +292,12 @@ def register(sub) -> None:
     p.add_argument("--duration", required=True, metavar="S", help="simulated time [s]")
     p.add_argument("--from-rest", action="store_true",
                    help="start from rest (default: from the steady state reached by a stepped point at W)")
+    p.add_argument("--branch", choices=["upper", "lower"],
+                   help="where the response is multi-valued: start on the analytic branch with the largest "
+                        "(upper) or smallest (lower) B2 and settle there (default: the branch reached from rest)")
     p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
     p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording")
-    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.add_argument("--quiet", action="store_true", help="print nothing but errors and warnings")
     p.set_defaults(func=_cmd_simulate)
 
     p = sub.add_parser(
