@@ -9,7 +9,7 @@ from typing import Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
-__all__ = ["write_atomic", "write_data_atomic", "write_table", "format_value", "save_figure"]
+__all__ = ["write_atomic", "write_data_atomic", "write_table", "read_csv_rows", "format_value", "save_figure"]
 
 
 def write_atomic(path: str | Path, write: Callable[[Path], object]) -> Path:
@@ -51,6 +51,27 @@ def write_data_atomic(path: str | Path, data: str | bytes) -> Path:
             tmp.write_text(data, encoding="utf-8")
 
     return write_atomic(path, write)
+
+
+def read_csv_rows(path: str | Path, what: str = "") -> list[list[str]]:
+    """Every row of a CSV file (the header first), as lists of strings.
+
+    Raises
+    ------
+    ParamError
+        One line, ``{what}'{path}' does not exist`` or ``... cannot be read: reason``.
+    """
+    from .errors import ParamError
+
+    path = Path(path)
+    try:
+        with open(path, newline="", encoding="utf-8") as fh:
+            return list(csv.reader(fh))
+    except FileNotFoundError:
+        raise ParamError(f"{what}'{path}' does not exist") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        reason = getattr(exc, "strerror", None) or type(exc).__name__
+        raise ParamError(f"{what}'{path}' cannot be read: {reason}") from None
 
 
 def format_value(v) -> str:

@@ -43,7 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import ParamError, SimulationError
-from .files import save_figure, write_data_atomic, write_table
+from .files import read_csv_rows, save_figure, write_data_atomic, write_table
 from .params import Params, to_toml
 # _extremes and _fourier are the periodic module's one copy of the amplitude and harmonic integrals.
 from .periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, _extremes, _fourier, newton, periodic_orbit
@@ -151,13 +151,10 @@ def read_measured(path: str | Path, method: str | None = None) -> MeasuredCurve:
         amplitude or frequency that is not > 0, an unknown direction or fewer than two points.
     """
     path = Path(path)
-    try:
-        with open(path, newline="", encoding="utf-8") as fh:
-            rows = list(csv.DictReader(fh))
-    except FileNotFoundError:
-        raise ParamError(f"measured file '{path}' does not exist") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ParamError(f"measured file '{path}' cannot be read: {getattr(exc, 'strerror', None) or type(exc).__name__}") from None
+    table = read_csv_rows(path, "measured file ")
+    # As csv.DictReader reads: blank lines skipped, missing fields None.
+    header = table[0] if table else []
+    rows = [{h: (r[i] if i < len(r) else None) for i, h in enumerate(header)} for r in table[1:] if r]
     columns = set(rows[0]) if rows else set()
     missing = [c for c in _REQUIRED if c not in columns]
     if missing:

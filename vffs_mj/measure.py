@@ -9,7 +9,6 @@ them, is ignored).
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,6 +17,7 @@ import numpy as np
 from scipy import signal
 
 from .errors import ParamError
+from .files import read_csv_rows
 from .params import Params
 from .results import Curve, SweepResult
 
@@ -65,13 +65,7 @@ def read_accelerations(path: str | Path) -> AccelerationRecord:
         not a finite number, or a time column that does not increase.
     """
     path = Path(path)
-    try:
-        with open(path, newline="", encoding="utf-8") as fh:
-            rows = list(csv.reader(fh))
-    except FileNotFoundError:
-        raise ParamError(f"'{path}' does not exist") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ParamError(f"'{path}' cannot be read: {getattr(exc, 'strerror', None) or type(exc).__name__}") from None
+    rows = read_csv_rows(path)
     if not rows:
         raise ParamError(f"'{path}' is empty: expected a CSV with time_s, a1_g and a3_g")
     header = [h.strip() for h in rows[0]]

@@ -11,7 +11,7 @@ from .continuation import ContinuationResult, continue_parameter
 from .errors import SimulationError
 from .files import save_figure, write_table
 from .params import Params
-from .results import BIFURCATION_COLUMNS, CSV_COLUMNS, Curve, curve_rows
+from .results import BIFURCATION_COLUMNS, CSV_COLUMNS, Curve, bifurcation_row, curve_rows
 
 __all__ = ["ParameterCurve", "parameter_curve"]
 
@@ -58,10 +58,7 @@ class ParameterCurve:
         return write_table(path, (self.key, *CSV_COLUMNS), self.rows())
 
     def bifurcation_rows(self) -> list[dict]:
-        return [{"type": b.type, "omega_rad_s": f"{b.omega:.6f}", "B1_mm": f"{b.B1 * 1e3:.6g}",
-                 "B2_mm": f"{b.B2 * 1e3:.6g}", "method": "periodic",
-                 "stability_change": str(bool(b.stability_change)).lower(), "detail": b.detail,
-                 self.key: f"{b.value:.9g}"} for b in self.curve.bifurcations]
+        return [{**bifurcation_row("periodic", b), self.key: f"{b.value:.9g}"} for b in self.curve.bifurcations]
 
     def bifurcations_to_csv(self, path: str | Path) -> Path:
         return write_table(path, (*BIFURCATION_COLUMNS, self.key), self.bifurcation_rows())

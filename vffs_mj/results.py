@@ -22,7 +22,7 @@ if TYPE_CHECKING:  # annotations only
     from .model import ScreenModel
 
 __all__ = ["Trace", "Curve", "SweepResult", "TimeSeries", "CSV_COLUMNS", "BIFURCATION_COLUMNS", "TIME_SERIES_COLUMNS",
-           "curve_rows", "write_curves_csv", "to_pandas"]
+           "curve_rows", "bifurcation_row", "write_curves_csv", "to_pandas"]
 
 CSV_COLUMNS = (
     "method",
@@ -227,6 +227,13 @@ def _operating_cells(c: Curve, i: int) -> dict:
             for col, v in zip(OPERATING_COLUMNS, c.operating[i])}
 
 
+def bifurcation_row(method: str, b) -> dict:
+    """One row of ``bifurcations.csv`` (:data:`BIFURCATION_COLUMNS`) for an event of ``method``."""
+    return {"type": b.type, "omega_rad_s": f"{b.omega:.6f}", "B1_mm": f"{b.B1 * 1e3:.6g}",
+            "B2_mm": f"{b.B2 * 1e3:.6g}", "method": method,
+            "stability_change": str(bool(b.stability_change)).lower(), "detail": b.detail}
+
+
 def write_curves_csv(path: str | Path, parts) -> Path:
     """Write several results into one CSV: ``parts`` is a list of (extra columns, SweepResult).
 
@@ -256,10 +263,7 @@ class SweepResult:
 
     def bifurcation_rows(self) -> list[dict]:
         """Rows of ``bifurcations.csv`` (:data:`BIFURCATION_COLUMNS`): ``(method, Bifurcation)`` pairs."""
-        return [{"type": b.type, "omega_rad_s": f"{b.omega:.6f}", "B1_mm": f"{b.B1 * 1e3:.6g}",
-                 "B2_mm": f"{b.B2 * 1e3:.6g}", "method": method,
-                 "stability_change": str(bool(b.stability_change)).lower(), "detail": b.detail}
-                for method, b in self.bifurcations]
+        return [bifurcation_row(method, b) for method, b in self.bifurcations]
 
     def bifurcations_to_csv(self, path: str | Path) -> Path:
         """Write ``bifurcations.csv`` (:data:`BIFURCATION_COLUMNS`)."""
