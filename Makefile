@@ -1,17 +1,25 @@
 # Two commands do all the set-up on a fresh machine: `make demo` and `make test`.
+# Both install the locked dependency set (requirements-lock.txt, CPython 3.11 on Linux), then the
+# package itself without its dependencies, so a fresh machine runs exactly what the suite passed with.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+LOCK := requirements-lock.txt
+# The extras that the lock holds (the test tools; the docs extra joins when the site exists).
+LOCK_EXTRAS := --extra test
+UV_VERSION := 0.13.15
+LATEST := .venv-latest
 
-.PHONY: demo test figures benchmark clean
+.PHONY: demo test test-latest lock figures benchmark clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
-$(STAMP): $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+# --no-build-isolation: the package is built with the locked setuptools, nothing unlocked comes in.
+$(STAMP): $(BIN)/python pyproject.toml $(LOCK)
+	$(BIN)/python -m pip install --quiet -r $(LOCK)
+	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 
 # The paper's screen (Table 2, 8 panels of 121,000 N/m, e = 6 mm): analytic curve, MuJoCo
@@ -21,6 +29,22 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+# Re-resolve the whole tree within pyproject's ranges (newest allowed versions) into the lock.
+# Run `make test` afterwards: the lock should only move to versions the suite passes with.
+lock: $(BIN)/python
+	$(BIN)/python -m pip install --quiet uv==$(UV_VERSION)
+	$(BIN)/uv pip compile pyproject.toml $(LOCK_EXTRAS) --python-version 3.11 --python-platform linux \
+	  --upgrade --quiet --custom-compile-command "make lock" -o $(LOCK)
+
+# The newest versions pyproject allows, in an environment of their own: drift seen on purpose.
+test-latest:
+	rm -rf $(LATEST)
+	$(PYTHON) -m venv $(LATEST)
+	$(LATEST)/bin/python -m pip install --quiet --upgrade pip
+	$(LATEST)/bin/python -m pip install --quiet --upgrade -e '.[test]'
+	$(LATEST)/bin/python -m pip freeze --exclude-editable > $(LATEST)/versions.txt
+	VFFS_UNLOCKED=1 $(LATEST)/bin/python -m pytest
 
 figures: $(STAMP)
 	$(BIN)/python analysis/paper_figures.py --out figures
