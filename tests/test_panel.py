@@ -1,9 +1,13 @@
 """The MuJoCo panel model (mjcf/panel, vffs_mj.panel) against Section II.C of the paper.
 
-Each case is simulated once (module-scoped fixture) with a 4.096 s record after a 1.5 s
-transient: three 4096-sample Welch windows. The force is periodic in the steady state, so the
-PSD at the harmonics does not depend on how many windows are averaged; one would do, three
-show that the record is steady.
+Each case is simulated once (module-scoped fixture) after a 1.5 s transient. Always stretched,
+the force is periodic and one short record (4.096 s, three Welch windows) gives its spectrum. In
+the mixed and slack regimes the panel's motion is chaotic (a 1e-12 rad change of one hinge angle
+at the start has grown to the size of the force after 1.5-3.4 s: analysis/panel_chaos.py), so a
+record's PSD is one realisation: those cases get 32.768 s records (31 Welch segments) and the
+claims of Section II.C are tested on the segments' statistics, with margins of three standard
+errors of the mean (``HarmonicStats.sem``, counting only the 16 non-overlapping segments as
+independent).
 """
 
 import dataclasses
@@ -16,6 +20,8 @@ import pytest
 from vffs_mj import cli, panel
 from vffs_mj.panel import spectral
 
+pytestmark = pytest.mark.xdist_group("panel")  # one worker simulates the cases once
+
 MM = 1e-3
 W12 = 2 * math.pi * 12.0
 PANEL = panel.Panel()
@@ -23,15 +29,26 @@ CASES = {  # (slack e, amplitude A2) [mm], Fig. 4 and Fig. 5 of the paper
     "stretched": (-6, 6), "mixed_-3": (-3, 6), "mixed_0": (0, 6), "mixed_3": (3, 6),
     "slack_6": (6, 6), "slack_A4": (6, 4),
 }
+LONG = {"mixed_0", "mixed_3", "slack_A4"}  # the chaotic cases the harmonic claims are about
+SIGMAS = 3.0  # margins: three standard errors of the segments' mean
 
 
 @pytest.fixture(scope="module")
 def runs():
     out = {}
     for name, (e, a) in CASES.items():
-        out[name] = panel.simulate_panel(PANEL, panel.Drive(e * MM, a * MM, W12), duration=4.096,
-                                   transient=1.5)
+        out[name] = panel.simulate_panel(PANEL, panel.Drive(e * MM, a * MM, W12),
+                                         duration=32.768 if name in LONG else 4.096, transient=1.5)
     return out
+
+
+def low(st, k):
+    """Lower bound of harmonic k's mean PSD: mean - 3 standard errors."""
+    return st.mean[k] - SIGMAS * st.sem[k]
+
+
+def high(st, k):
+    return st.mean[k] + SIGMAS * st.sem[k]
 
 
 @pytest.mark.parametrize("path", [panel.PANEL_XML, panel.PANEL_SCENE_XML])
@@ -95,25 +112,66 @@ def test_stretched_psd_equals_its_first_harmonic(runs):
     assert p2 < 0.05 * p1 and p3 < 0.05 * p1
 
 
+def test_the_chaotic_regimes_are_chaotic_and_the_stretched_one_is_not():
+    # Two starts 1e-12 rad apart in one hinge angle: always stretched the difference decays; in the
+    # mixed regime it reaches the size of the force within the record (measured: 1.46 s at e = 0).
+    def gap(e_mm):
+        d = panel.Drive(e_mm * MM, 6 * MM, W12)
+        a = panel.simulate_panel(PANEL, d, duration=2.5, transient=0.5)
+        b = panel.simulate_panel(PANEL, d, duration=2.5, transient=0.5, perturbation=1e-12)
+        return np.max(np.abs(a.force - b.force)[-500:]), np.std(a.force)
+
+    g_stretched, _ = gap(-6)
+    g_mixed, sd = gap(0)
+    assert g_stretched < 1e-6  # N: the 1e-12 start stays a rounding-level difference
+    assert g_mixed > 0.1 * sd  # the two runs are unrelated by the end
+
+
+def test_segment_statistics_reproduce_welch(runs):
+    # The Welch PSD is the mean of the segments' periodograms (scipy.signal.welch, independently)
+    run = runs["mixed_0"]
+    st = run.harmonic_stats()
+    assert st.segments == 31
+    assert np.allclose(st.welch, run.harmonics(), rtol=1e-12)
+    assert np.all(st.mean >= st.welch * (1 - 1e-12))  # each segment's peak is its largest bin near k f0
+
+
 def test_mixed_regimes_have_harmonics(runs):
-    # Section II.C.1: with both tension and slack the force has 2nd and 3rd harmonics
-    slack = runs["slack_A4"].harmonics()  # Delta L = -2 mm: always slack
+    # Section II.C.1: with both tension and slack the force has 2nd and 3rd harmonics, well above
+    # the always-slack case (Delta L = -2 mm). Measured over 63 segments (analysis/panel_chaos.py):
+    # 2nd harmonic 99-122 x the slack case's, 3rd 8-14 x, the 3rd with a spread (std) as large as
+    # its mean. Tested at 3 standard errors: the 2nd at least 20 x, the 3rd above.
+    slack = runs["slack_A4"].harmonic_stats()
     for name in ("mixed_0", "mixed_3"):
-        p = runs[name].harmonics()
-        assert p[1] > 5 * slack[1] and p[2] > 5 * slack[2], name
-        assert p[0] > p[1] > p[2], name  # fundamental highest, then 2nd, then 3rd (Section V.1)
+        st = runs[name].harmonic_stats()
+        assert low(st, 1) > 20 * high(slack, 1), name
+        assert low(st, 2) > high(slack, 2), name
+        # fundamental highest, then 2nd, then 3rd (Section V.1)
+        assert low(st, 0) > high(st, 1) and low(st, 1) > high(st, 2), name
+
+
+def test_stretched_harmonics_are_deterministic_across_solver_settings(runs):
+    # Always stretched the force is periodic: its harmonics do not depend on the integrator or the
+    # step within 1 % (measured on 8.192 s records: 0.01 % at f0, 0.32-0.44 % at 2 f0 and 3 f0
+    # for 25 or 100 us against 50 us, 0.27-0.36 % with RK4).
+    base = runs["stretched"].harmonics()
+    d = panel.Drive(-6 * MM, 6 * MM, W12)
+    for changes in ({"timestep": 1e-4}, {"integrator": "RK4"}):
+        h = panel.simulate_panel(dataclasses.replace(PANEL, **changes), d, duration=4.096, transient=1.5).harmonics()
+        assert np.allclose(h, base, rtol=0.01), changes
 
 
 def test_always_slack_is_small(runs):
     # Section II.C.2: always slack, PSD nearly zero compared with the stretched case
-    assert runs["slack_A4"].harmonics()[0] < 0.01 * runs["stretched"].harmonics()[0]
+    assert high(runs["slack_A4"].harmonic_stats(), 0) < 0.01 * runs["stretched"].harmonics()[0]
 
 
 def test_fundamental_rises_as_slack_falls(runs):
-    # Fig. 4: PSD at 12 Hz 0.13e5, 0.31e5, 1.37e5, 2.71e5, 3.65e5 for e = 6, 3, 0, -3, -6 mm
+    # Fig. 4: PSD at 12 Hz 0.13e5, 0.31e5, 1.37e5, 2.71e5, 3.65e5 for e = 6, 3, 0, -3, -6 mm;
+    # each step at 3 standard errors of the segments' mean
     order = ["slack_6", "mixed_3", "mixed_0", "mixed_-3", "stretched"]
-    p1 = [runs[n].harmonics()[0] for n in order]
-    assert all(a < b for a, b in zip(p1, p1[1:]))
+    stats = [runs[n].harmonic_stats() for n in order]
+    assert all(high(a, 0) < low(b, 0) for a, b in zip(stats, stats[1:]))
 
 
 def test_cli_spectrum_writes_peaks(tmp_path, capsys):
@@ -122,7 +180,8 @@ def test_cli_spectrum_writes_peaks(tmp_path, capsys):
                    "2.048", "--transient-s", "0.5", "--out", str(out), "--quiet"])
     assert rc == 0
     lines = (out / "panel_peaks.csv").read_text().splitlines()
-    assert lines[0] == "slack_mm,amplitude_mm,tension_mm,regime,psd_f1,psd_f2,psd_f3"
+    assert lines[0] == ",".join(panel.studies.PEAK_COLUMNS)
+    assert lines[0].startswith("slack_mm,amplitude_mm,tension_mm,regime,psd_f1,psd_f2,psd_f3,")  # the contract, extended
     assert lines[1].startswith("6,4,-2,always_slack,")
     assert (out / "panel_spectrum.png").stat().st_size > 0
     assert not list(out.glob(".*.part"))  # results.write_atomic's temporary names

@@ -16,15 +16,18 @@ results are the same value for value whichever runs them.
 
 from __future__ import annotations
 
+import logging
 import math
 import os
+import signal
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .design import TARGET_COLUMNS, _parameter_curves
-from .errors import ParamError, SimulationError
+from .errors import Interrupted, ParamError, SimulationError
+from .interrupts import children_ignore_sigint
 from .files import save_figure, write_atomic, write_table
 from .operating import OPERATING_COLUMNS, operating_from_state
 from .params import Params
@@ -119,6 +122,17 @@ class DesignMap:
     values2: np.ndarray
     data: dict
     target: tuple | None = None
+    finished: np.ndarray | None = None
+
+    @property
+    def partial(self) -> bool:
+        """Whether an interrupt left rows uncomputed (NaN in ``data``; see ``finished``)."""
+        return self.finished is not None and not bool(np.all(self.finished))
+
+    @property
+    def rows_finished(self) -> np.ndarray:
+        """Which rows (values of ``key2``) were computed."""
+        return np.ones(len(self.values2), bool) if self.finished is None else np.asarray(self.finished, bool)
 
     @property
     def multi_valued(self) -> np.ndarray:
@@ -135,6 +149,8 @@ class DesignMap:
         ds.attrs.update(omega_rad_s=self.omega, picked="stable orbit of largest B2 (else least unstable)")
         if self.target is not None:
             ds.attrs.update(target=self.target[0], target_value=float(self.target[1]))
+        if self.partial:
+            ds.attrs.update(partial=1, rows_finished=int(np.sum(self.rows_finished)), rows=len(self.values2))
         return ds
 
     def to_netcdf(self, path: str | Path) -> Path:
@@ -145,6 +161,8 @@ class DesignMap:
     def rows(self) -> list[dict]:
         rows = []
         for j, v2 in enumerate(self.values2):
+            if not self.rows_finished[j]:
+                continue  # an interrupted map: the rows that finished
             for i, v1 in enumerate(self.values1):
                 row = {self.key2: f"{v2:.9g}", self.key1: f"{v1:.9g}"}
                 for v in MAP_VARIABLES:
@@ -159,7 +177,7 @@ class DesignMap:
         return rows
 
     def to_csv(self, path: str | Path) -> Path:
-        """``map.csv``: one row per cell."""
+        """``map.csv``: one row per cell (of the finished rows only, in an interrupted map)."""
         return write_table(path, (self.key2, self.key1, *MAP_VARIABLES), self.rows())
 
     def plot(self, ax=None):
@@ -191,7 +209,8 @@ class DesignMap:
             a.set_xlabel(self.key1)
             a.set_ylabel(self.key2)
             a.set_title(var)
-        fig.suptitle(f"w = {self.omega:g} rad/s; hatched: two or more stable responses"
+        partial = f"partial ({int(np.sum(self.rows_finished))} of {len(self.values2)} rows); " if self.partial else ""
+        fig.suptitle(f"{partial}w = {self.omega:g} rad/s; hatched: two or more stable responses"
                      + (f"; red: {col} = {self.target[1]:g}" if self.target else ""))
         return fig
 
@@ -205,17 +224,19 @@ class DesignMap:
             lines.append(f"{col}: {np.nanmin(z):.6g} to {np.nanmax(z):.6g} over the map (target {val:g})")
         return "\n".join(lines) + "\n"
 
-    def write(self, out: str | Path) -> list[Path]:
-        """``map.nc``, ``map.csv`` and ``map.png`` in ``out``."""
-        import matplotlib.pyplot as plt
-
+    def write(self, out: str | Path, plot: bool = True) -> list[Path]:
+        """``map.nc``, ``map.csv`` and (``plot``) ``map.png`` in ``out``."""
         out = Path(out)
-        fig = self.plot()
-        try:
-            png = save_figure(fig, out / "map.png")
-        finally:
-            plt.close(fig)
-        return [self.to_netcdf(out / "map.nc"), self.to_csv(out / "map.csv"), png]
+        written = [self.to_netcdf(out / "map.nc"), self.to_csv(out / "map.csv")]
+        if plot:
+            import matplotlib.pyplot as plt
+
+            fig = self.plot()
+            try:
+                written.append(save_figure(fig, out / "map.png"))
+            finally:
+                plt.close(fig)
+        return written
 
 
 def connect(address: str, timeout: float = 3.0):
@@ -236,13 +257,22 @@ def run_rows(func, args_list, scheduler: str | None = None, workers: int | None 
 
     ``scheduler``: the address of a running scheduler; otherwise ``workers`` processes of a local
     cluster (default one per core), or this process alone with ``workers=0``.
+
+    Raises
+    ------
+    Interrupted
+        On Ctrl-C: the pending tasks are cancelled, the local cluster is closed quietly, and
+        ``partial`` is the list of results with None where a task had not finished.
     """
+    results = [None] * len(args_list)
     if scheduler is None and workers == 0:
-        results = []
-        for args in args_list:
-            results.append(func(*args))
-            if progress is not None:
-                progress.advance()
+        try:
+            for i, args in enumerate(args_list):
+                results[i] = func(*args)
+                if progress is not None:
+                    progress.advance()
+        except KeyboardInterrupt:
+            raise Interrupted(results) from None
         return results
     from distributed import LocalCluster, as_completed
 
@@ -250,24 +280,53 @@ def run_rows(func, args_list, scheduler: str | None = None, workers: int | None 
     if scheduler is not None:
         client = connect(scheduler)
     else:
-        n = workers or os.cpu_count() or 1
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
         from distributed import Client
 
+        n = workers or os.cpu_count() or 1
+        # The worker processes ignore Ctrl-C (a terminal sends it to the whole process group):
+        # this process cancels and closes them, and they print nothing.
+        with children_ignore_sigint():
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                                   silence_logs=logging.ERROR)
         client = Client(cluster)
+    futures = []
+    interrupted = False
     try:
         futures = [client.submit(func, *args, pure=False) for args in args_list]
         index = {f.key: i for i, f in enumerate(futures)}
-        results = [None] * len(futures)
         for fut in as_completed(futures):
             results[index[fut.key]] = fut.result()
             if progress is not None:
                 progress.advance()
-        return results
+    except KeyboardInterrupt:
+        interrupted = True
     finally:
+        if interrupted:
+            _quiet_dask()
+            client.cancel(futures)
+            if cluster is not None:  # our own workers: stopped at once, not after their running task
+                for nanny in cluster.workers.values():
+                    _kill(getattr(nanny, "pid", None))
         client.close()
         if cluster is not None:
             cluster.close()
+    if interrupted:
+        raise Interrupted(results)
+    return results
+
+
+def _kill(pid) -> None:
+    if pid:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except OSError:
+            pass
+
+
+def _quiet_dask() -> None:
+    """No log lines from dask while an interrupted run closes its cluster (the command says it in one)."""
+    for name in ("distributed", "tornado", "asyncio"):
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
 
 
 def design_map(params: Params, omega: float, key1: str, values1, key2: str, values2,
@@ -310,11 +369,19 @@ def design_map(params: Params, omega: float, key1: str, values1, key2: str, valu
         for v in (vals.min(), vals.max()):
             params.replace(**{key: float(v)})
     bar = Progress(len(values2), "map", enabled=progress)
+    interrupted = False
     try:
         rows = run_rows(map_row, [(params, key1, values1, key2, float(v2), float(omega)) for v2 in values2],
                         scheduler=scheduler, workers=workers, progress=bar)
+    except Interrupted as exc:
+        rows, interrupted = exc.partial, True
     finally:
         bar.close()
-    data = {v: np.vstack([r[v] for r in rows]) for v in MAP_VARIABLES}
-    return DesignMap(params=params, omega=float(omega), key1=key1, key2=key2, values1=values1,
-                     values2=values2, data=data, target=target)
+    finished = np.array([r is not None for r in rows])
+    empty = np.full(len(values1), np.nan)
+    data = {v: np.vstack([empty if r is None else r[v] for r in rows]) for v in MAP_VARIABLES}
+    result = DesignMap(params=params, omega=float(omega), key1=key1, key2=key2, values1=values1,
+                       values2=values2, data=data, target=target, finished=finished if interrupted else None)
+    if interrupted:
+        raise Interrupted(result if finished.any() else None)
+    return result

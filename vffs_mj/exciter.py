@@ -9,6 +9,7 @@ lets the screen hold back the rotor (Sommerfeld effect).
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,8 +18,8 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from .errors import ParamError, SimulationError
-from .files import write_table
+from .errors import Interrupted, ParamError, SimulationError
+from .files import save_figure, write_table
 from .model import MJCF_DIR, ScreenModel, build_spec as build_screen_spec
 from .params import Params
 from .progress import Progress
@@ -294,6 +295,10 @@ class RunResult:
     kinetic, potential : ndarray
         Kinetic energy of frames and rotor, and the energy stored in the springs and panels [J].
     rotor : RotorModel
+    step_ctrl : ndarray
+        The converter frequency held over each integration step [rad/s].
+    interrupted : bool
+        The run was cut short by Ctrl-C: it ends at the last finished chunk.
     """
 
     kind: str
@@ -315,6 +320,7 @@ class RunResult:
     potential: np.ndarray
     rotor: RotorModel = field(repr=False)
     step_ctrl: np.ndarray = field(repr=False, default=None)
+    interrupted: bool = False
 
     @property
     def params(self) -> Params:
@@ -426,6 +432,9 @@ class RunResult:
 
     def summary_lines(self) -> list[str]:
         """The lines ``vffs runup`` / ``vffs rundown`` print."""
+        if self.interrupted:
+            return [f"interrupted at t = {self.time[-1]:.2f} s: converter {self.converter[-1]:.2f} rad/s, rotor "
+                    f"{self.rotor_speed[-1]:.2f} rad/s"]
         r = self.first_resonance()
         lines = [
             f"first resonance (rotor below {r['omega_split']:.1f} rad/s): largest B1 {r['B1_transient'] * 1e3:.3f} mm "
@@ -463,6 +472,20 @@ class RunResult:
         """Write ``time_s,rotor_speed_rad_s,motor_torque_Nm,x1_mm,x2_mm,a1_g,a3_g,...`` atomically."""
         cols = self.columns
         return write_table(path, cols, (dict(zip(cols, (f"{v:.9g}" for v in row))) for row in self.table()))
+
+    def write(self, out: str | Path, plot: bool = True) -> list[Path]:
+        """``KIND.csv`` and (``plot``) ``KIND.png`` in ``out`` (KIND: runup, rundown or hold)."""
+        out = Path(out)
+        written = [self.to_csv(out / f"{self.kind}.csv")]
+        if plot:
+            import matplotlib.pyplot as plt
+
+            fig = self.plot()
+            try:
+                written.append(save_figure(fig, out / f"{self.kind}.png", dpi=120))
+            finally:
+                plt.close(fig)
+        return written
 
     def plot(self, ax=None):
         """Speeds and torque, displacements against time, and the envelope over the steady curve.
@@ -560,10 +583,14 @@ def _amplitudes(states: np.ndarray, it: _Integrator) -> np.ndarray:
 
 
 def _hold(it: _Integrator, state, ctrl_value: float, settings: RunSettings, limit: float,
-          stop=None, bar: Progress | None = None):
-    """Integrate at a constant converter frequency in chunks until steady (or ``stop``/``limit``)."""
+          stop=None, bar: Progress | None = None, pieces: list | None = None, ctrls: list | None = None):
+    """Integrate at a constant converter frequency in chunks until steady (or ``stop``/``limit``).
+
+    The chunks are appended to ``pieces`` and ``ctrls`` (new lists by default) as they finish, so
+    that they survive an interrupt."""
     n = max(1, int(round(settings.chunk / it.dt)))
-    pieces, ctrls = [], []
+    pieces = [] if pieces is None else pieces
+    ctrls = [] if ctrls is None else ctrls
     prev, calm = None, 0
     held = 0.0
     while held < limit - 1e-12:
@@ -656,10 +683,13 @@ def _ramp(omega_from: float, omega_to: float, ramp_time: float, dt: float) -> np
     return omega_from + (omega_to - omega_from) * frac
 
 
-def _run_ramp(it: _Integrator, state: np.ndarray, ramp: np.ndarray, settings: RunSettings, bar):
+def _run_ramp(it: _Integrator, state: np.ndarray, ramp: np.ndarray, settings: RunSettings, bar,
+              pieces: list | None = None, ctrls: list | None = None):
     """Integrate the converter's ramp (one control a step) in chunks of ``settings.chunk``
-    seconds, advancing the bar after each; returns (state pieces, their controls, last state)."""
-    pieces, ctrls = [], []
+    seconds, advancing the bar after each; returns (state pieces, their controls, last state).
+    The chunks are appended to ``pieces`` and ``ctrls`` as they finish (see :func:`_hold`)."""
+    pieces = [] if pieces is None else pieces
+    ctrls = [] if ctrls is None else ctrls
     per_chunk = max(1, int(round(settings.chunk / it.dt)))
     for k in range(0, len(ramp), per_chunk):
         c = ramp[k:k + per_chunk]
@@ -704,11 +734,16 @@ def run_up(params: Params, to_omega: float, ramp_time: float | None = None,
     start = it.initial()
     bar = Progress(total=int(ramp_time / settings.chunk) + 1 + int(settings.max_hold / settings.chunk),
                    label="run-up", enabled=progress)
-    pieces, ctrls, state = _run_ramp(it, start, _ramp(0.0, to_omega, ramp_time, it.dt), settings, bar)
-    more, more_ctrl, state = _hold(it, state, to_omega, settings, settings.max_hold, bar=bar)
+    pieces, ctrls = [], []
+    try:
+        _, _, state = _run_ramp(it, start, _ramp(0.0, to_omega, ramp_time, it.dt), settings, bar, pieces, ctrls)
+        _hold(it, state, to_omega, settings, settings.max_hold, bar=bar, pieces=pieces, ctrls=ctrls)
+    except KeyboardInterrupt:
+        bar.close()
+        raise _interrupted("runup", to_omega, ramp_time, False, rotor, it, start, pieces, ctrls) from None
     bar.advance(max(0, bar.total - bar.done))  # a hold that ended early leaves the bar short
     bar.close()
-    return _assemble("runup", to_omega, ramp_time, False, rotor, it, start, pieces + more, ctrls + more_ctrl)
+    return _assemble("runup", to_omega, ramp_time, False, rotor, it, start, pieces, ctrls)
 
 
 def run_down(params: Params, from_omega: float, ramp_time: float | None = None, coast: bool = False,
@@ -743,21 +778,34 @@ def run_down(params: Params, from_omega: float, ramp_time: float | None = None, 
     it = _Integrator(rotor, settings.timestep(from_omega))
     total = int(settings.max_hold / settings.chunk) * 2 + int(ramp_time / settings.chunk) + 1
     bar = Progress(total=total, label="run-down", enabled=progress)
-    _, _, start = _hold(it, it.initial(from_omega), from_omega, settings, settings.max_hold, bar=bar)
-    start = start.copy()
-    pieces, ctrls, state = [], [], start
-    if coast:
-        it.coast()
-        stop_speed = settings.coast_stop * from_omega
-        more, more_ctrl, state = _hold(it, state, 0.0, settings, settings.max_coast,
-                                       stop=lambda st: bool(st[-1, it.iv[2]] < stop_speed), bar=bar)
-        ramp_time = 0.0
-    else:
-        pieces, ctrls, state = _run_ramp(it, state, _ramp(from_omega, 0.0, ramp_time, it.dt), settings, bar)
-        more, more_ctrl, state = _hold(it, state, 0.0, settings, settings.max_hold, bar=bar)
+    pieces, ctrls = [], []
+    start = None
+    ramp_time = 0.0 if coast else ramp_time
+    try:
+        _, _, start = _hold(it, it.initial(from_omega), from_omega, settings, settings.max_hold, bar=bar)
+        start = start.copy()
+        if coast:
+            it.coast()
+            stop_speed = settings.coast_stop * from_omega
+            _hold(it, start, 0.0, settings, settings.max_coast, stop=lambda st: bool(st[-1, it.iv[2]] < stop_speed),
+                  bar=bar, pieces=pieces, ctrls=ctrls)
+        else:
+            _, _, state = _run_ramp(it, start, _ramp(from_omega, 0.0, ramp_time, it.dt), settings, bar, pieces, ctrls)
+            _hold(it, state, 0.0, settings, settings.max_hold, bar=bar, pieces=pieces, ctrls=ctrls)
+    except KeyboardInterrupt:
+        bar.close()
+        raise _interrupted("rundown", from_omega, ramp_time, coast, rotor, it, start, pieces, ctrls) from None
     bar.advance(max(0, bar.total - bar.done))  # a hold that ended early leaves the bar short
     bar.close()
-    return _assemble("rundown", from_omega, ramp_time, coast, rotor, it, start, pieces + more, ctrls + more_ctrl)
+    return _assemble("rundown", from_omega, ramp_time, coast, rotor, it, start, pieces, ctrls)
+
+
+def _interrupted(kind, omega, ramp_time, coast, rotor, it, start, pieces, ctrls) -> Interrupted:
+    """Ctrl-C during a run: the run up to the last finished chunk, flagged ``interrupted``."""
+    if start is None or not pieces:
+        return Interrupted(None)
+    run = _assemble(kind, omega, ramp_time, coast, rotor, it, start, pieces, ctrls)
+    return Interrupted(dataclasses.replace(run, interrupted=True))
 
 
 def run_at_speed(params: Params, omega: float, duration: float, settings: RunSettings | None = None) -> RunResult:

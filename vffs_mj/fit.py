@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ParamError, SimulationError
+from .errors import Interrupted, ParamError, SimulationError
 from .files import read_csv_rows, save_figure, write_data_atomic, write_table
 from .params import Params, to_toml
 # _extremes and _fourier are the periodic module's one copy of the amplitude and harmonic integrals.
@@ -78,7 +78,8 @@ FIT_COLUMNS = ("omega_rad_s", "direction", "B1_mm", "B2_mm", "B1_fit_mm", "B2_fi
 model's sweep fell back to the other stable branch at the point (see :func:`model_amplitudes`)."""
 
 FIT_PARAM_COLUMNS = ("key", "value", "stderr", "ci95_low", "ci95_high", "start", "lower", "upper", "unit")
-"""First columns of ``fit_params.csv`` (SI units, named in ``unit``); ``corr_<key>`` columns follow."""
+"""First columns of ``fit_params.csv`` (SI units, named in ``unit``); ``corr_<key>`` columns follow,
+then ``converged`` (false for a fit cut short by Ctrl-C: the best parameters so far)."""
 
 _REQUIRED = ("omega_rad_s", "B1_mm", "B2_mm")
 
@@ -399,6 +400,9 @@ class FitResult:
         Wall time of the fit [s].
     warnings : tuple of str
         Parameters the data cannot separate, and other doubts.
+    converged : bool
+        False for a fit cut short by Ctrl-C: ``values`` are the best evaluated so far, without
+        standard errors, intervals or correlations (NaN).
     """
 
     keys: tuple
@@ -423,6 +427,7 @@ class FitResult:
     evaluations: int
     seconds: float
     warnings: tuple = field(default_factory=tuple)
+    converged: bool = True
 
     def value(self, key: str) -> float:
         """The fitted value of ``key``."""
@@ -450,16 +455,19 @@ class FitResult:
                    "ci95_high": self.ci_high[k], "start": self.start[k], "lower": self.lower[k],
                    "upper": self.upper[k], "unit": FIT_KEYS[key]}
             row.update({f"corr_{other}": self.correlation[k, j] for j, other in enumerate(self.keys)})
+            row["converged"] = str(self.converged).lower()
             rows.append(row)
         return rows
 
     def params_to_csv(self, path: str | Path) -> Path:
         """Write ``fit_params.csv``: each value, its standard error, 95 % interval and correlations."""
-        return write_table(path, list(FIT_PARAM_COLUMNS) + [f"corr_{k}" for k in self.keys], self.param_rows())
+        return write_table(path, list(FIT_PARAM_COLUMNS) + [f"corr_{k}" for k in self.keys] + ["converged"],
+                           self.param_rows())
 
     def to_toml(self) -> str:
         """The fitted parameters as TOML that ``--config`` reads back."""
-        return to_toml(self.params)
+        head = "" if self.converged else "# interrupted: the best parameters so far, the fit had not converged\n"
+        return head + to_toml(self.params)
 
     def table(self) -> str:
         """The fitted values, standard errors, intervals and correlations as a text table."""
@@ -523,18 +531,19 @@ class FitResult:
         fig.suptitle(f"fit on {len(d)} points: {fitted_text}", fontsize=9)
         return fig
 
-    def write(self, out: str | Path) -> list[Path]:
-        """Write ``fit.toml``, ``fit_params.csv``, ``fit.csv`` and ``fit.png`` into the folder ``out``."""
-        import matplotlib.pyplot as plt
-
+    def write(self, out: str | Path, plot: bool = True) -> list[Path]:
+        """Write ``fit.toml``, ``fit_params.csv``, ``fit.csv`` and (``plot``) ``fit.png`` into ``out``."""
         out = Path(out)
         written = [write_data_atomic(out / "fit.toml", self.to_toml()), self.params_to_csv(out / "fit_params.csv"),
                    self.to_csv(out / "fit.csv")]
-        fig = self.plot()
-        try:
-            written.append(save_figure(fig, out / "fit.png"))
-        finally:
-            plt.close(fig)
+        if plot:
+            import matplotlib.pyplot as plt
+
+            fig = self.plot()
+            try:
+                written.append(save_figure(fig, out / "fit.png"))
+            finally:
+                plt.close(fig)
         return written
 
 
@@ -577,6 +586,7 @@ class _Problem:
         self.target = np.concatenate([data.B1, data.B2])
         self.evaluations = 0
         self._last = None  # (u, residual, states) of the last unperturbed evaluation
+        self.best = None  # (cost, u, residual, jump) of the best unperturbed evaluation so far
 
     def to_u(self, p):
         p = np.asarray(p, dtype=float)
@@ -599,9 +609,12 @@ class _Problem:
         return np.concatenate([B1, B2]), states, jump
 
     def residual(self, u):
-        model, states, _ = self.curve(u)
+        model, states, jump = self.curve(u)
         r = model - self.target
         self._last = (np.array(u, dtype=float), r, states)
+        cost = float(r @ r)
+        if self.best is None or cost < self.best[0]:
+            self.best = (cost, np.array(u, dtype=float), r, jump)
         return r
 
     def jacobian(self, u):
@@ -629,6 +642,25 @@ class _Problem:
         for k, (h, col) in enumerate(zip(steps, columns)):
             J[:, k] = (col - self.target - r0) / h
         return J
+
+
+def _interrupted_fit(prob: _Problem, data: MeasuredCurve, keys, p0, measure: str, noise: float, starts: int,
+                     t0: float) -> FitResult | None:
+    """Ctrl-C during a fit: the best evaluation so far as a result flagged not converged (no statistics)."""
+    if prob.best is None:
+        return None
+    cost, u, r, jump = prob.best
+    n, m = len(keys), len(prob.target)
+    nan = np.full(n, np.nan)
+    model = r + prob.target
+    values = np.clip(prob.to_p(u), prob.lo, prob.hi)
+    return FitResult(keys=tuple(keys), values=values, stderr=nan, ci_low=nan, ci_high=nan, start=p0, lower=prob.lo,
+                     upper=prob.hi, correlation=np.full((n, n), np.nan), params=prob.params(u), data=data,
+                     B1_fit=model[:m // 2], B2_fit=model[m // 2:], jump=np.asarray(jump, bool), measure=measure,
+                     rms=math.sqrt(cost / max(m - n, 1)), noise=noise, minima=0, starts=starts,
+                     evaluations=prob.evaluations, seconds=time.perf_counter() - t0,
+                     warnings=("interrupted: the best parameters so far, the fit had not converged",),
+                     converged=False)
 
 
 def fit(data: MeasuredCurve, start: Params, keys, bounds: dict | None = None, measure: str = "pp",
@@ -702,21 +734,24 @@ def fit(data: MeasuredCurve, start: Params, keys, bounds: dict | None = None, me
         return res
 
     noise = _noise(data)
-    results = [solve(prob.to_u(p0))]
     m, n = len(prob.target), len(keys)
-
-    if starts is None:
-        starts = 4 if _poor(results[0].fun, noise) else 0
+    results = []
     failed = 0
-    if starts:
-        sampler = qmc.Halton(d=n, scramble=True, seed=seed)
-        for z in sampler.random(starts):
-            try:
-                results.append(solve(ulo + z * (uhi - ulo)))
-            except SimulationError:
-                # A start far from the data may reach parameters without a stable orbit at some
-                # measured frequency: that start is dropped, the others stand.
-                failed += 1
+    try:
+        results.append(solve(prob.to_u(p0)))
+        if starts is None:
+            starts = 4 if _poor(results[0].fun, noise) else 0
+        if starts:
+            sampler = qmc.Halton(d=n, scramble=True, seed=seed)
+            for z in sampler.random(starts):
+                try:
+                    results.append(solve(ulo + z * (uhi - ulo)))
+                except SimulationError:
+                    # A start far from the data may reach parameters without a stable orbit at some
+                    # measured frequency: that start is dropped, the others stand.
+                    failed += 1
+    except KeyboardInterrupt:
+        raise Interrupted(_interrupted_fit(prob, data, keys, p0, measure, noise, len(results) + 1, t0)) from None
     best = min(results, key=lambda r: r.cost)
     u = best.x
     prob.residual(u)

@@ -13,6 +13,7 @@ import numpy as np
 from mujoco import rollout
 
 from .errors import Interrupted, ParamError, SimulationError, warn
+from .interrupts import sigint_sets
 from .analytic import first_pull_frequency
 from .model import ScreenModel, build, exciter_control, exciter_force, highest_natural_frequency
 from .params import Params
@@ -469,7 +470,8 @@ def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: Muj
     bar = Progress(total=len(grid) * len(directions), label="mujoco sweep", enabled=progress)
     results: dict[str, list[PointResult]] = {d: [] for d in directions}
     errors: list[BaseException] = []
-    stop = threading.Event()
+    stop, interrupt = threading.Event(), threading.Event()
+    done = {d: threading.Event() for d in directions}
 
     def work(direction):
         try:
@@ -479,29 +481,25 @@ def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: Muj
         except BaseException as exc:  # re-raised in the calling thread
             errors.append(exc)
             stop.set()  # the other direction stops too
+        finally:
+            done[direction].set()
 
     threads = [threading.Thread(target=work, args=(d,), daemon=True) for d in directions]
-    captured = mujoco_warnings_captured()
-    captured.__enter__()
-    for t in threads:
-        t.start()
-    interrupted = False
     # The workers must end before this thread does: Python exiting while a thread is inside
-    # mujoco.rollout crashes the process. So Ctrl-C only sets ``stop``, and the workers, which
-    # check it after every chunk of a few periods (milliseconds), return what they finished.
-    while any(t.is_alive() for t in threads):
-        try:
-            for t in threads:
-                t.join(0.05)
-        except KeyboardInterrupt:
-            interrupted = True
-            stop.set()
-    captured.__exit__(None, None, None)
+    # mujoco.rollout crashes the process. So Ctrl-C only sets ``stop`` (vffs_mj.interrupts), the
+    # workers check it after every chunk of a few periods (milliseconds) and set their own "done"
+    # event when they return; this thread waits for those events, not for is_alive().
+    with mujoco_warnings_captured(), sigint_sets(stop, interrupt):
+        for t in threads:
+            t.start()
+        for d in directions:
+            while not done[d].wait(0.05):
+                pass
     bar.close()
     if errors:
         raise errors[0]
     curves = [points_to_curve(results[d], d, method="mujoco") for d in directions if results[d]]
-    if interrupted:
+    if interrupt.is_set():
         raise Interrupted(curves)
     return curves
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .continuation import solutions_at
-from .errors import ParamError, SimulationError
+from .errors import Interrupted, ParamError, SimulationError
 from .files import save_figure, write_table
 from .operating import OPERATING_COLUMNS, operating_from_state
 from .params import Params
@@ -136,6 +136,18 @@ class RobustResult:
     values: np.ndarray
     rows: tuple
     seed: int
+    index: np.ndarray | None = None
+    requested: int | None = None
+
+    @property
+    def samples(self) -> np.ndarray:
+        """The number of each sample in the seeded draw (all of them unless interrupted)."""
+        return np.arange(len(self.rows)) if self.index is None else np.asarray(self.index)
+
+    @property
+    def partial(self) -> bool:
+        """Whether an interrupt left samples uncomputed (only the finished ones are held)."""
+        return self.requested is not None and len(self.rows) < self.requested
 
     def column(self, name: str) -> np.ndarray:
         return np.array([r[name] for r in self.rows], dtype=float)
@@ -148,7 +160,7 @@ class RobustResult:
     def to_csv(self, path: str | Path) -> Path:
         keys = [s.key for s in self.scatters]
         rows = []
-        for i, (vals, r) in enumerate(zip(self.values, self.rows)):
+        for i, vals, r in zip(self.samples, self.values, self.rows):
             row = {"sample": str(i), **{k: f"{v:.9g}" for k, v in zip(keys, vals)}, **r}
             row["n_orbits"], row["n_stable"] = str(int(r["n_orbits"])), str(int(r["n_stable"]))
             row["stable"] = "" if not np.isfinite(r["stable"]) else str(bool(r["stable"])).lower()
@@ -191,21 +203,24 @@ class RobustResult:
             a.set_xlabel(c)
             a.set_ylabel("samples")
         axes[0].legend(fontsize=8)
-        fig.suptitle(f"{len(self.rows)} samples at w = {self.omega:g} rad/s; "
+        partial = f"partial ({len(self.rows)} of {self.requested} samples); " if self.partial else ""
+        fig.suptitle(f"{partial}{len(self.rows)} samples at w = {self.omega:g} rad/s; "
                      f"P(jump-prone) = {self.p_multi_valued:.3f}")
         return fig
 
-    def write(self, out: str | Path) -> list[Path]:
-        """``robust.csv`` and ``robust.png`` in ``out``."""
-        import matplotlib.pyplot as plt
-
+    def write(self, out: str | Path, plot: bool = True) -> list[Path]:
+        """``robust.csv`` and (``plot``) ``robust.png`` in ``out``."""
         out = Path(out)
-        fig = self.plot()
-        try:
-            png = save_figure(fig, out / "robust.png")
-        finally:
-            plt.close(fig)
-        return [self.to_csv(out / "robust.csv"), png]
+        written = [self.to_csv(out / "robust.csv")]
+        if plot:
+            import matplotlib.pyplot as plt
+
+            fig = self.plot()
+            try:
+                written.append(save_figure(fig, out / "robust.png"))
+            finally:
+                plt.close(fig)
+        return written
 
 
 def robust(params: Params, omega: float, samples: int, scatters, seed: int = 0, scheduler: str | None = None,
@@ -232,10 +247,21 @@ def robust(params: Params, omega: float, samples: int, scatters, seed: int = 0, 
     values = np.column_stack([s.draw(_nominal(params, s.key), rng, samples) for s in scatters])
     chunks = [values[i:i + batch] for i in range(0, samples, batch)]
     bar = Progress(len(chunks), "robust", enabled=progress)
+    interrupted = False
     try:
         parts = run_rows(sample_batch, [(params, keys, c, float(omega)) for c in chunks],
                          scheduler=scheduler, workers=workers, progress=bar)
+    except Interrupted as exc:
+        parts, interrupted = exc.partial, True
     finally:
         bar.close()
-    rows = tuple(r for part in parts for r in part)
-    return RobustResult(params=params, omega=float(omega), scatters=scatters, values=values, rows=rows, seed=seed)
+    if not interrupted:
+        rows = tuple(r for part in parts for r in part)
+        return RobustResult(params=params, omega=float(omega), scatters=scatters, values=values, rows=rows,
+                            seed=seed)
+    index = np.concatenate([np.arange(i * batch, i * batch + len(c)) for i, (c, part) in
+                            enumerate(zip(chunks, parts)) if part is not None] or [np.zeros(0, int)])
+    rows = tuple(r for part in parts if part is not None for r in part)
+    result = RobustResult(params=params, omega=float(omega), scatters=scatters, values=values[index], rows=rows,
+                          seed=seed, index=index, requested=samples)
+    raise Interrupted(result if rows else None)

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from .options import add_params_options, params_from, parse_frequency, parse_vary, prepare_dir
+from ..errors import Interrupted
+from .options import add_params_options, keep_interrupted, params_from, parse_frequency, parse_vary, prepare_dir
 
 __all__ = ["register"]
 
@@ -59,8 +60,12 @@ def _cmd_map(args) -> int:
     if args.scheduler:
         connect(args.scheduler).close()  # fail at once, before any work, if it cannot be reached
     (k1, v1), (k2, v2) = grids
-    result = design_map(params, omega, k1, v1, k2, v2, target=target, scheduler=args.scheduler,
-                        workers=workers, progress=not args.quiet)
+    try:
+        result = design_map(params, omega, k1, v1, k2, v2, target=target, scheduler=args.scheduler,
+                            workers=workers, progress=not args.quiet)
+    except Interrupted as exc:
+        return keep_interrupted(exc.partial, out, lambda m: f"{int(m.rows_finished.sum())} of {len(m.values2)} rows "
+                                "(map.nc says partial = 1)")
     written = result.write(out)
     if not args.quiet:
         print(result.summary_text(), end="")
@@ -94,8 +99,11 @@ def _cmd_robust(args) -> int:
     out = prepare_dir(args.out)
     if args.scheduler:
         connect(args.scheduler).close()
-    result = robust(params, omega, samples, scatters, seed=seed, scheduler=args.scheduler, workers=workers,
-                    progress=not args.quiet)
+    try:
+        result = robust(params, omega, samples, scatters, seed=seed, scheduler=args.scheduler, workers=workers,
+                        progress=not args.quiet)
+    except Interrupted as exc:
+        return keep_interrupted(exc.partial, out, lambda r: f"{len(r.rows)} of {r.requested} samples")
     written = result.write(out)
     if not args.quiet:
         print(result.summary_text(), end="")

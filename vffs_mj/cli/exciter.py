@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from ..errors import ParamError
+from ..errors import Interrupted, ParamError
 from ..exciter import MAX_OMEGA, MAX_RAMP_TIME
-from .options import add_params_options, params_from, positive, prepare_dir, prepare_file, save_png
+from .options import add_params_options, keep_interrupted, params_from, positive, prepare_dir, prepare_file, save_png
 
 __all__ = ["register"]
 
@@ -37,11 +37,15 @@ def _run(args, kind: str) -> int:
     if args.rrd:
         prepare_file(args.rrd, "--rrd")
     out = prepare_dir(args.out)
-    if kind == "runup":
-        result = run_up(params, omega, ramp_time=ramp_time, progress=not args.quiet)
-    else:
-        result = run_down(params, omega, ramp_time=ramp_time, coast=args.coast, progress=not args.quiet)
-    written = [result.to_csv(out / f"{kind}.csv"), save_png(result.plot(), out / f"{kind}.png", dpi=120)]
+    try:
+        if kind == "runup":
+            result = run_up(params, omega, ramp_time=ramp_time, progress=not args.quiet)
+        else:
+            result = run_down(params, omega, ramp_time=ramp_time, coast=args.coast, progress=not args.quiet)
+    except Interrupted as exc:
+        return keep_interrupted(exc.partial, out, lambda r: f"the run up to t = {r.time[-1]:.2f} s "
+                                f"(converter {r.converter[-1]:.1f} rad/s{', no recording' if args.rrd else ''})")
+    written = result.write(out)
     if args.rrd:
         from ..recording import log_run
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..errors import ParamError
+from ..errors import Interrupted, ParamError
 from ..fit import FIT_KEYS, check_keys, fit, parse_bounds, read_measured
-from .options import add_params_options, params_from, prepare_dir
+from .options import add_params_options, keep_interrupted, params_from, prepare_dir
 
 __all__ = ["register"]
 
@@ -23,7 +23,11 @@ def _cmd_fit(args) -> int:
     if not args.quiet:
         taken = f"the rows of method '{data.method}'" if data.method else "every row"
         print(f"{args.measured}: {len(data)} points ({taken}); fitting {', '.join(keys)}", file=sys.stderr)
-    result = fit(data, params, keys, bounds=bounds, measure=args.measure, starts=args.starts)
+    try:
+        result = fit(data, params, keys, bounds=bounds, measure=args.measure, starts=args.starts)
+    except Interrupted as exc:
+        return keep_interrupted(exc.partial, out, lambda r: f"the best parameters of {r.evaluations} model curves, "
+                                "not converged (fit_params.csv: converged = false)")
     written = result.write(out)
     for line in result.warnings:
         print(f"vffs: warning: {line}", file=sys.stderr)

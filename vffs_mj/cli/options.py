@@ -17,7 +17,8 @@ from ..files import save_figure
 from ..params import Params, load
 
 __all__ = ["Parser", "NEGATIVE_VALUE_OPTIONS", "add_params_options", "params_from", "positive", "parse_omega", "parse_list", "one_number",
-           "prepare_dir", "prepare_file", "save_png", "parse_frequency", "parse_vary", "join_negative_values", "OMEGA_LIMITS", "MAX_GRID"]
+           "prepare_dir", "prepare_file", "save_png", "parse_frequency", "parse_vary", "join_negative_values", "OMEGA_LIMITS", "MAX_GRID",
+           "keep_interrupted"]
 
 OMEGA_LIMITS = (1e-3, 1e5)
 """Frequencies ``--omega`` accepts [rad/s]; a screen runs at 50-150 rad/s."""
@@ -259,3 +260,20 @@ def save_png(fig, path: str | Path, dpi: int = 130) -> Path:
         return save_figure(fig, path, dpi=dpi)
     finally:
         plt.close(fig)
+
+
+def keep_interrupted(partial, out: Path, kept) -> int:
+    """Ctrl-C: write a partial result's data files (no plot), say so in one line; exit status 130.
+
+    ``kept(partial)`` gives the line's account of what finished, e.g. "7 of 20 rows". The
+    plot is left out so that the command ends within a moment of the interrupt (drawing it
+    means importing matplotlib, seconds on a loaded machine); a complete run draws it.
+    """
+    if partial is None:
+        print("vffs: interrupted: nothing had finished, nothing written", file=sys.stderr)
+        return 130
+    written = partial.write(out, plot=False)
+    names = ", ".join(p.name for p in written)
+    print(f"vffs: interrupted: kept {kept(partial)} in {out}/ ({names}; no plot: a complete run draws it)",
+          file=sys.stderr)
+    return 130

@@ -21,16 +21,26 @@ MAX_SIMULATE_STEPS = 5_000_000
 """Most steps ``vffs simulate`` takes (the series is kept in memory: ~40 bytes a step)."""
 
 
-def write_sweep_outputs(result, out: Path, rrd=None, comparison=None) -> list[Path]:
-    """``sweep.csv``, ``sweep.png`` (and ``compare.*`` with engine and analytic curves, the recording)."""
-    written = [result.to_csv(out / "sweep.csv"), save_png(result.plot(), out / "sweep.png")]
+def write_sweep_outputs(result, out: Path, rrd=None, comparison=None, plot: bool = True) -> list[Path]:
+    """``sweep.csv``, ``sweep.png`` (and ``compare.*`` with engine and analytic curves, the recording).
+
+    Without ``plot`` no figure is drawn and any left from an earlier run is removed (it would not
+    match the files written now)."""
+    written = [result.to_csv(out / "sweep.csv")]
+    if plot:
+        written.append(save_png(result.plot(), out / "sweep.png"))
+    else:
+        (out / "sweep.png").unlink(missing_ok=True)
     if result.curve("periodic") is not None or result.curve("mujoco-periodic") is not None:
         written.append(result.bifurcations_to_csv(out / "bifurcations.csv"))
     else:
         (out / "bifurcations.csv").unlink(missing_ok=True)
     if comparison is not None:
         written.append(comparison.to_csv(out / "compare.csv"))
-        written.append(save_png(comparison.plot(), out / "compare.png"))
+        if plot:
+            written.append(save_png(comparison.plot(), out / "compare.png"))
+        else:
+            (out / "compare.png").unlink(missing_ok=True)
     else:
         # A comparison left from an earlier run would no longer match sweep.csv.
         for stale in (out / "compare.csv", out / "compare.png"):
@@ -82,12 +92,12 @@ def _write_interrupted(partial, out: Path, n_grid: int, rrd=None) -> int:
     if partial is None:
         print("vffs: interrupted: nothing had finished, nothing written", file=sys.stderr)
         return 130
-    write_sweep_outputs(partial, out, comparison=comparison_of(partial))
+    write_sweep_outputs(partial, out, comparison=comparison_of(partial), plot=False)
     kept = ", ".join(f"{c.label} {len(c.omega)}" + ("" if c.method == "analytic" else f"/{n_grid}")
                      for c in partial.curves)
     no_rrd = "; no recording" if rrd else ""
     print(f"vffs: interrupted: kept the finished points in {out / 'sweep.csv'} ({kept}; the point cut "
-          f"short is flagged converged=false{no_rrd})", file=sys.stderr)
+          f"short is flagged converged=false{no_rrd}; no plot: a complete run draws it)", file=sys.stderr)
     return 130
 
 

@@ -32,6 +32,9 @@ PANEL_SCENE_XML = PANEL_XML.with_name("scene.xml")
 """The panel model with floor, light and cameras."""
 
 _XML_LINKS = 16  # number of links written out in panel.xml
+INTEGRATORS = {"Euler": mujoco.mjtIntegrator.mjINT_EULER, "RK4": mujoco.mjtIntegrator.mjINT_RK4,
+               "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+               "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT}
 
 
 @dataclass(frozen=True)
@@ -69,6 +72,9 @@ class Panel:
         Integration step [s]; must divide the 0.5 ms sampling period.
     gravity : float
         Gravitational acceleration, perpendicular to the panel plane [m/s^2]; 0 removes it.
+    integrator : str
+        MuJoCo integrator: ``"Euler"`` (semi-implicit, panel.xml's), ``"RK4"``,
+        ``"implicitfast"`` or ``"implicit"``.
     """
 
     length: float = 0.328
@@ -84,6 +90,11 @@ class Panel:
     n_links: int = 16
     timestep: float = 5e-5
     gravity: float = 9.81
+    integrator: str = "Euler"
+
+    def __post_init__(self):
+        if self.integrator not in INTEGRATORS:
+            raise ValueError(f"integrator '{self.integrator}': allowed: {', '.join(INTEGRATORS)}")
 
     @property
     def open_area(self) -> float:
@@ -207,6 +218,14 @@ class PanelRun:
         """PSD at the fundamental and its harmonics [N^2/Hz] (see :func:`spectral.harmonic_psd`)."""
         return spectral.harmonic_psd(self.spectrum(), self.drive.freq_hz, orders)
 
+    def harmonic_stats(self, orders=(1, 2, 3)) -> spectral.HarmonicStats:
+        """The harmonics' PSD over the record's Welch segments: mean, spread and the Welch value.
+
+        In the mixed and slack regimes the panel's motion is chaotic (README, "One screen
+        panel"): one record's PSD is one realisation, and these statistics are what it means.
+        """
+        return spectral.harmonic_stats(self.force, self.drive.freq_hz, orders, self.fs_hz)
+
     def to_csv(self, path) -> Path:
         """Write ``time_s,x2_mm,force_N`` atomically."""
         rows = ({"time_s": f"{t:.6f}", "x2_mm": f"{x * 1e3:.6f}", "force_N": f"{f:.6f}"}
@@ -261,6 +280,7 @@ def build_panel_spec(panel: Panel, slack: float) -> mujoco.MjSpec:
     ei = panel.effective_modulus * panel.width * panel.thickness**3 / 12.0
     beta = panel.damping_time
     spec.option.timestep = panel.timestep
+    spec.option.integrator = INTEGRATORS[panel.integrator]
     spec.option.gravity = [0.0, 0.0, -panel.gravity]
     for j in spec.joints:
         if j.name.startswith("stretch_"):
@@ -356,7 +376,7 @@ def _prescribed(t, drive: Drive, ramp: float):
 
 
 def simulate_panel(panel: Panel, drive: Drive, duration: float = 10.24, transient: float = 2.0,
-             ramp: float = 0.5, fs_hz: float = spectral.FS_HZ) -> PanelRun:
+                   ramp: float = 0.5, fs_hz: float = spectral.FS_HZ, perturbation: float = 0.0) -> PanelRun:
     """Simulate the panel under the prescribed motion and sample the fixed-end force.
 
     Parameters
@@ -373,6 +393,9 @@ def simulate_panel(panel: Panel, drive: Drive, duration: float = 10.24, transien
         Duration of the half-cosine ramp of the amplitude from 0 to A2 [s].
     fs_hz : float
         Sampling frequency of the record [Hz].
+    perturbation : float
+        Added to the first inner hinge's angle ``bend_1`` at the start [rad]: the runs of an
+        ensemble, or the sensitivity of the chaotic regimes (``analysis/panel_chaos.py``).
 
     Returns
     -------
@@ -392,6 +415,7 @@ def simulate_panel(panel: Panel, drive: Drive, duration: float = 10.24, transien
     model = build_panel_model(panel, drive.slack)
     data = mujoco.MjData(model)
     data.qpos[:] = initial_qpos(model, panel, drive.slack)
+    data.qpos[model.joint("bend_1").qposadr[0]] += perturbation
     per = 1.0 / (fs_hz * model.opt.timestep)
     every = int(round(per))
     if abs(per - every) > 1e-6 or every < 1:

@@ -5,22 +5,33 @@ from __future__ import annotations
 import numpy as np
 
 from ..plotting import new_axes
+from .spectral import segment_psds
 
 __all__ = ["plot_spectra", "plot_stiffness"]
 
 
 def plot_spectra(runs, axes=None):
-    """(a) the force over four steady periods, (b) its Welch PSD on a log scale (harmonics visible)."""
+    """(a) the force over four steady periods, (b) its Welch PSD on a log scale (harmonics visible),
+    with a band from the 16th to the 84th percentile of the segments' periodograms (the spread of one
+    realisation, one standard deviation each side for a normal spread; a log scale needs
+    percentiles, mean - std is often below zero): the panel is chaotic in the mixed and slack regimes."""
     fig, (ax1, ax2) = new_axes(axes, 1, 2, figsize=(11, 4.2))
     for run in runs:
         label = f"e = {run.drive.slack * 1e3:g} mm, A2 = {run.drive.amplitude * 1e3:g} mm"
         n = int(round(4 / run.drive.freq_hz * run.fs_hz))  # four periods of the steady state
         ax1.plot(run.time[-n:] - run.time[-n], run.force[-n:], lw=1.0, label=label)
-        sp = run.spectrum()
-        m = (sp.freq_hz <= 50.0) & (sp.freq_hz > 0)
-        ax2.semilogy(sp.freq_hz[m], np.maximum(sp.psd[m], 1e-6), lw=1.0, label=label)
+        seg = segment_psds(run.force, run.fs_hz)
+        m = (seg.freq_hz <= 50.0) & (seg.freq_hz > 0)
+        mean = seg.psd.mean(axis=0)[m]
+        (line,) = ax2.semilogy(seg.freq_hz[m], np.maximum(mean, 1e-6), lw=1.0, label=label)
+        if seg.psd.shape[0] > 1:
+            lo, hi = np.percentile(seg.psd[:, m], [16, 84], axis=0)
+            ax2.fill_between(seg.freq_hz[m], np.maximum(lo, 1e-6), hi, color=line.get_color(), alpha=0.15, lw=0)
     ax1.set(xlabel="time [s]", ylabel="force at the fixed end [N]", title="(a) force, steady state")
-    ax2.set(xlabel="frequency [Hz]", ylabel="PSD [N$^2$/Hz]", title="(b) power spectral density (Welch)")
+    n = min(segment_psds(r.force, r.fs_hz).psd.shape[0] for r in runs) if runs else 0
+    ax2.set(xlabel="frequency [Hz]", ylabel="PSD [N$^2$/Hz]",
+            title=f"(b) Welch PSD; band: 16-84 % of the {n} segments")
+    ax2.set_ylim(bottom=1e-1)
     ax1.grid(alpha=0.3)
     ax2.grid(alpha=0.3, which="both")
     ax2.legend(fontsize=8)

@@ -17,6 +17,9 @@ __all__ = [
     "enbw_hz",
     "sinusoid_peak_psd",
     "harmonic_psd",
+    "segment_psds",
+    "HarmonicStats",
+    "harmonic_stats",
 ]
 
 FS_HZ = 2000.0
@@ -141,3 +144,98 @@ def harmonic_psd(spectrum: Spectrum, f0_hz: float, orders=(1, 2, 3), halfwidth_b
         lo, hi = max(i - halfwidth_bins, 0), min(i + halfwidth_bins + 1, spectrum.psd.size)
         out.append(float(np.max(spectrum.psd[lo:hi])))
     return np.array(out)
+
+
+def segment_psds(x, fs_hz: float = FS_HZ) -> Spectrum:
+    """The periodogram of every Welch segment (the paper's window, overlap and nfft), unaveraged.
+
+    Parameters
+    ----------
+    x : array_like
+        Force samples [N]; at least :data:`NPERSEG` of them.
+    fs_hz : float
+        Sampling frequency [Hz].
+
+    Returns
+    -------
+    Spectrum
+        ``psd`` of shape (segments, bins) [N^2/Hz]; its mean over the segments is
+        :func:`welch_psd`. The segments start every ``NPERSEG - NOVERLAP`` samples.
+    """
+    x = np.asarray(x, dtype=float)
+    if x.size < NPERSEG:
+        raise ValueError(f"{x.size} samples are fewer than one Welch window of {NPERSEG}")
+    f, _, z = sps.spectrogram(
+        x, fs=fs_hz, window="hamming", nperseg=NPERSEG, noverlap=NOVERLAP, nfft=NFFT,
+        scaling="density", mode="psd", return_onesided=True, detrend="constant",
+    )
+    return Spectrum(freq_hz=f, psd=z.T)
+
+
+@dataclass(frozen=True)
+class HarmonicStats:
+    """The PSD at the harmonics as statistics over the Welch segments of a record.
+
+    A chaotic force (the panel in its mixed and slack regimes) has no single spectrum: each
+    segment's periodogram is one realisation. ``welch`` is the PSD of the mean spectrum (the
+    paper's Welch estimate), ``mean`` and ``std`` the mean and sample standard deviation of
+    each segment's peak at the harmonic, over ``segments`` segments (50 % overlap: about
+    ``segments / 2`` independent ones where the force decorrelates within a segment).
+
+    Attributes
+    ----------
+    welch, mean, std : ndarray
+        One value per harmonic order [N^2/Hz].
+    segments : int
+        Number of Welch segments.
+    """
+
+    welch: np.ndarray
+    mean: np.ndarray
+    std: np.ndarray
+    segments: int
+
+    @property
+    def relative_spread(self) -> np.ndarray:
+        """``std / mean`` per harmonic [-]."""
+        return self.std / self.mean
+
+    @property
+    def independent(self) -> int:
+        """Segments counted as independent: the non-overlapping ones, ``(segments + 1) // 2``.
+
+        Conservative: beside the 50 % overlap, nothing else ties two segments of a chaotic
+        record together once it has lost its memory (1.5-3.4 s for the panel, README)."""
+        return (self.segments + 1) // 2
+
+    @property
+    def sem(self) -> np.ndarray:
+        """Standard error of ``mean``: ``std / sqrt(independent)`` [N^2/Hz]."""
+        return self.std / np.sqrt(self.independent)
+
+
+def harmonic_stats(x, f0_hz: float, orders=(1, 2, 3), fs_hz: float = FS_HZ) -> HarmonicStats:
+    """Each harmonic's PSD peak per Welch segment, and the Welch (mean-spectrum) value.
+
+    Parameters
+    ----------
+    x : array_like
+        Force samples [N]; at least :data:`NPERSEG` of them.
+    f0_hz : float
+        Fundamental frequency [Hz].
+    orders : sequence of int
+        Harmonic orders k.
+    fs_hz : float
+        Sampling frequency [Hz].
+
+    Returns
+    -------
+    HarmonicStats
+        The peaks are taken as in :func:`harmonic_psd` (the largest bin within one bin of k f0).
+    """
+    seg = segment_psds(x, fs_hz)
+    per = np.array([harmonic_psd(Spectrum(seg.freq_hz, p), f0_hz, orders) for p in seg.psd])
+    welch = harmonic_psd(Spectrum(seg.freq_hz, seg.psd.mean(axis=0)), f0_hz, orders)
+    n = per.shape[0]
+    std = per.std(axis=0, ddof=1) if n > 1 else np.full(len(orders), np.nan)
+    return HarmonicStats(welch=welch, mean=per.mean(axis=0), std=std, segments=n)

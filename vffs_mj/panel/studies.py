@@ -10,6 +10,7 @@ from ..errors import SimulationError
 from ..files import save_figure, write_table
 from ..progress import Progress
 from .model import Drive, Panel, PanelRun, fit_stiffness, simulate_panel
+from .spectral import HarmonicStats
 
 __all__ = ["PEAK_COLUMNS", "PeakRow", "SpectrumStudy", "StiffnessStudy", "spectrum_study", "stiffness_study",
            "peak_table", "PAPER_OMEGA"]
@@ -17,8 +18,12 @@ __all__ = ["PEAK_COLUMNS", "PeakRow", "SpectrumStudy", "StiffnessStudy", "spectr
 PAPER_OMEGA = 2 * math.pi * 12.0
 """The paper's excitation of the panel, 12 Hz [rad/s] (Section II.C)."""
 
-PEAK_COLUMNS = ("slack_mm", "amplitude_mm", "tension_mm", "regime", "psd_f1", "psd_f2", "psd_f3")
-"""Columns of ``panel_peaks.csv``; ``psd_f1..3`` are the force's PSD at f0, 2 f0, 3 f0 in N^2/Hz."""
+PEAK_COLUMNS = ("slack_mm", "amplitude_mm", "tension_mm", "regime", "psd_f1", "psd_f2", "psd_f3",
+                "psd_f1_mean", "psd_f1_std", "psd_f2_mean", "psd_f2_std", "psd_f3_mean", "psd_f3_std", "segments")
+"""Columns of ``panel_peaks.csv``: ``psd_f1..3`` the force's Welch PSD at f0, 2 f0, 3 f0 in N^2/Hz (the
+paper's estimate); ``psd_fK_mean`` and ``psd_fK_std`` the mean and standard deviation of that peak
+over the record's ``segments`` Welch segments. In the mixed and slack regimes the panel is chaotic
+and a spectrum is a statistic: the spread says how far one record's value can be trusted."""
 
 
 @dataclass(frozen=True)
@@ -32,7 +37,9 @@ class PeakRow:
     regime : str
         Regime of Section II.B.
     psd : tuple of float
-        PSD at f0, 2 f0, 3 f0 [N^2/Hz].
+        Welch PSD at f0, 2 f0, 3 f0 [N^2/Hz].
+    stats : HarmonicStats, optional
+        The same peaks over the record's Welch segments (mean, spread).
     """
 
     slack: float
@@ -40,6 +47,7 @@ class PeakRow:
     tension: float
     regime: str
     psd: tuple
+    stats: HarmonicStats | None = None
 
     @property
     def slack_mm(self) -> float:
@@ -55,9 +63,15 @@ class PeakRow:
 
     def row(self) -> dict:
         """The row of ``panel_peaks.csv`` (:data:`PEAK_COLUMNS`), formatted."""
-        return {"slack_mm": f"{self.slack_mm:g}", "amplitude_mm": f"{self.amplitude_mm:g}",
-                "tension_mm": f"{self.tension_mm:g}", "regime": self.regime,
-                **{f"psd_f{k + 1}": f"{v:.6g}" for k, v in enumerate(self.psd)}}
+        row = {"slack_mm": f"{self.slack_mm:g}", "amplitude_mm": f"{self.amplitude_mm:g}",
+               "tension_mm": f"{self.tension_mm:g}", "regime": self.regime,
+               **{f"psd_f{k + 1}": f"{v:.6g}" for k, v in enumerate(self.psd)}}
+        if self.stats is not None:
+            for k in range(3):
+                row[f"psd_f{k + 1}_mean"] = f"{self.stats.mean[k]:.6g}"
+                row[f"psd_f{k + 1}_std"] = f"{self.stats.std[k]:.6g}"
+            row["segments"] = str(self.stats.segments)
+        return row
 
 
 def _tag(run: PanelRun) -> str:
@@ -135,7 +149,8 @@ def spectrum_study(slacks, amplitudes, omega: float = PAPER_OMEGA, duration: flo
         for a in amplitudes:
             d = Drive(slack=float(e), amplitude=float(a), omega=float(omega))
             run = _checked(simulate_panel(pm, d, duration=duration, transient=transient))
-            rows.append(PeakRow(d.slack, d.amplitude, d.tension, d.regime, tuple(run.harmonics())))
+            st = run.harmonic_stats()
+            rows.append(PeakRow(d.slack, d.amplitude, d.tension, d.regime, tuple(st.welch), st))
             runs.append(run)
             bar.advance()
     bar.close()
@@ -185,9 +200,13 @@ def stiffness_study(omega: float = PAPER_OMEGA, duration: float = 10.24, transie
 def peak_table(rows) -> str:
     """The rows as a fixed-width text table (mm, N^2/Hz)."""
     lines = [f"{'slack_mm':>9} {'amplitude_mm':>12} {'tension_mm':>10} {'regime':<20}"
-             f" {'psd_f1':>11} {'psd_f2':>11} {'psd_f3':>11}   (PSD in N^2/Hz)"]
+             f" {'psd_f1':>11} {'psd_f2':>11} {'psd_f3':>11}   (Welch PSD in N^2/Hz"
+             + ("; +- the std over the segments)" if any(r.stats is not None for r in rows) else ")")]
     for r in rows:
-        lines.append(f"{r.slack_mm:>9g} {r.amplitude_mm:>12g} {r.tension_mm:>10g} {r.regime:<20}"
-                     + "".join(f" {v:>11.4g}" for v in r.psd))
+        cells = "".join(f" {v:>11.4g}" for v in r.psd)
+        spread = ""
+        if r.stats is not None:
+            spread = f"   +- {' / '.join(f'{v:.2g}' for v in r.stats.std)} ({r.stats.segments} segments)"
+        lines.append(f"{r.slack_mm:>9g} {r.amplitude_mm:>12g} {r.tension_mm:>10g} {r.regime:<20}{cells}{spread}")
     return "\n".join(lines)
 

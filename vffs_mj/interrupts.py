@@ -1,0 +1,61 @@
+"""Ctrl-C that stops work cleanly: a SIGINT handler that only sets a flag, child processes that ignore it.
+
+The long computations keep what finished when interrupted (:class:`~vffs_mj.errors.Interrupted`).
+Where worker threads run (the MuJoCo sweeps), a KeyboardInterrupt raised in the waiting thread is
+a hazard: on Python 3.11 one that arrives inside ``Thread.join(timeout)`` can mark a running
+thread as finished (CPython issue 90882). So there the handler only sets an event, the workers
+check it, each sets its own "done" event when it ends, and the main thread waits for those.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+from contextlib import contextmanager
+
+__all__ = ["sigint_sets", "children_ignore_sigint"]
+
+
+def _in_main_thread() -> bool:
+    return threading.current_thread() is threading.main_thread()
+
+
+@contextmanager
+def sigint_sets(*events: threading.Event):
+    """Inside the block, SIGINT (Ctrl-C) sets ``events`` instead of raising KeyboardInterrupt.
+
+    The previous handler is restored on leaving. Outside the main thread, where Python cannot
+    install signal handlers, nothing changes (Ctrl-C reaches the main thread as usual).
+    """
+    if not _in_main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        for e in events:
+            e.set()
+
+    previous = signal.signal(signal.SIGINT, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+@contextmanager
+def children_ignore_sigint():
+    """Processes started inside the block ignore SIGINT (an ignored signal survives fork and exec).
+
+    A terminal sends Ctrl-C to the whole process group: dask's worker processes would each raise
+    KeyboardInterrupt and print a traceback. Ignoring it, they are stopped by their parent, which
+    cancels and closes them. A SIGINT that arrives inside the block itself is lost (the block only
+    starts processes, about a second).
+    """
+    if not _in_main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
