@@ -126,3 +126,27 @@ def test_panel_force_is_eq10():
     k3, e = 484000.0, 0.006
     for x2, want in ((0.0, 0.0), (e, 0.0), (-e, 0.0), (0.01, k3 * 0.004), (-0.01, -k3 * 0.004), (0.005, 0.0)):
         assert panel_force(x2, k3, e) == pytest.approx(want, abs=1e-9)
+
+
+@pytest.mark.parametrize("changes", [{}, {"screen.m1": 458.0, "screen.m2": 155.0, "screen.m3": 60.0,
+                                          "screen.k1x": 9e4, "screen.c2x": 1800.0, "panels.count": 12,
+                                          "panels.stiffness": 9e4, "panels.slack": 0.004}])
+def test_the_compiled_mjcf_has_the_matrices_and_panel_law_of_physics(paper, changes):
+    # The MJCF keeps its own structure (bodies, joints, tendons); compiled, it must carry the
+    # M, C, K and the panel law that every other solver takes from vffs_mj.physics.
+    from vffs_mj import physics
+
+    params = paper.replace(**changes)
+    eq = physics.equations(params)
+    sm = build(params)
+    m, d = sm.model, mujoco.MjData(sm.model)
+    mujoco.mj_forward(m, d)
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    dofs = [m.jnt_dofadr[m.joint("main").id], m.jnt_dofadr[m.joint("shear").id]]
+    np.testing.assert_allclose(M[np.ix_(dofs, dofs)], eq.M, rtol=1e-12)
+    np.testing.assert_allclose(np.diag(m.dof_damping[dofs]), eq.C, rtol=1e-12)
+    np.testing.assert_allclose(np.diag(m.jnt_stiffness[[m.joint("main").id, m.joint("shear").id]]), eq.K,
+                               rtol=1e-12)
+    x2 = np.linspace(-0.03, 0.03, 61) + 1e-5 * np.sqrt(2)
+    np.testing.assert_allclose(panel_generalized_force(sm, x2), eq.panel_force(x2), rtol=1e-9, atol=1e-9)

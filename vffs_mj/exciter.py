@@ -22,6 +22,7 @@ from .errors import Interrupted, ParamError, SimulationError
 from .files import save_figure, write_table
 from .model import MJCF_DIR, ScreenModel, build_spec as build_screen_spec
 from .params import Params
+from .physics import G, natural_frequencies
 from .progress import Progress
 
 __all__ = [
@@ -51,7 +52,6 @@ ROTOR_SCENE_XML = MJCF_DIR / "exciter" / "scene.xml"
 PREFIX = "exciter_"
 """Prefix of the rotor's names once attached to the screen (``exciter_rotor``, ``exciter_motor``)."""
 
-G = 9.80665
 """Standard gravity [m/s^2]: the accelerations are written in g (``a1_g``, ``a3_g``)."""
 
 RUN_COLUMNS = ("time_s", "rotor_speed_rad_s", "motor_torque_Nm", "x1_mm", "x2_mm", "a1_g", "a3_g",
@@ -237,18 +237,6 @@ def export_xml(params: Params, path: str | Path, scene: bool = True) -> Path:
     spec = build_spec(params, SCREEN_SCENE_XML if scene else SCREEN_XML)
     spec.compile()
     return write_data_atomic(path, spec.to_xml())
-
-
-def natural_frequencies(params: Params) -> tuple[float, float]:
-    """Undamped natural frequencies of eq. (9) without panels [rad/s], lowest first.
-
-    det(K - w^2 M) = 0 with M = [[m1+m2+m3, -(m2+m3/2)], [-(m2+m3/2), m2+m3/2]], K = diag(k1x, k2x).
-    """
-    s = params.screen
-    M = np.array([[s.total_mass, -s.floating_mass], [-s.floating_mass, s.floating_mass]])
-    K = np.diag([s.k1x, s.k2x])
-    w2 = np.sort(np.real(np.linalg.eigvals(np.linalg.solve(M, K))))
-    return float(np.sqrt(w2[0])), float(np.sqrt(w2[1]))
 
 
 @dataclass(frozen=True)

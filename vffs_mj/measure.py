@@ -19,12 +19,12 @@ from scipy import signal
 from .errors import ParamError
 from .files import read_csv_rows
 from .params import Params
+from .physics import G
 from .results import Curve, SweepResult
 
 __all__ = ["G", "MIN_ROWS", "AccelerationRecord", "MeasureSettings", "Measurement", "read_accelerations",
            "integrate_twice", "estimate_speed", "measure"]
 
-G = 9.80665
 """Standard gravity [m/s^2], the unit of the ``_g`` columns."""
 MIN_ROWS = 200
 """Fewest samples a record must have."""

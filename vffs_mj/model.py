@@ -10,6 +10,7 @@ import mujoco
 import numpy as np
 
 from .params import Params
+from .physics import exciter_force, highest_natural_frequency, panel_force  # eq. (9)-(10), written once
 
 __all__ = [
     "MJCF_DIR",
@@ -32,45 +33,6 @@ SCREEN_XML = MJCF_DIR / "screen" / "screen.xml"
 """The mechanism: frames, springs, beams, panels, exciter."""
 SCREEN_SCENE_XML = MJCF_DIR / "screen" / "scene.xml"
 """The mechanism with floor, lights and camera, for MuJoCo's viewer."""
-
-
-def panel_force(x2, k3: float, e: float):
-    """The panels' restoring force, eq. (10): k3 (x2 - e) above e, k3 (x2 + e) below -e, 0 between.
-
-    Parameters
-    ----------
-    x2 : array_like
-        Relative displacement of the frames [m].
-    k3 : float
-        Global panel stiffness [N/m] (half the panels pull at a time).
-    e : float
-        Slack length [m].
-    """
-    x2 = np.asarray(x2, dtype=float)
-    return k3 * (np.maximum(x2 - e, 0.0) + np.minimum(x2 + e, 0.0))
-
-
-def highest_natural_frequency(params: Params, stretched: bool = True) -> float:
-    """The highest natural frequency of the screen in its stiffest regime [rad/s].
-
-    With the panels of one side stretched, eq. (9) is linear with the mass matrix
-    [[m1 + m2 + m3, -(m2 + m3/2)], [-(m2 + m3/2), m2 + m3/2]] and the stiffness
-    diag(k1x, k2x + k3); this is the square root of the larger eigenvalue of M^-1 K. It bounds the
-    time step of the integrators: 115 rad/s on the paper's screen, 2029 rad/s with k3 = 1e9 N/m.
-    With ``stretched=False``, the slack regime's (k3 left out): 106 rad/s.
-    """
-    s, p = params.screen, params.panels
-    k3 = p.k3 if p.count and stretched else 0.0
-    m = s.floating_mass
-    mass = np.array([[s.total_mass, -m], [-m, m]])
-    stiff = np.diag([s.k1x, s.k2x + k3])
-    return float(np.sqrt(np.max(np.linalg.eigvals(np.linalg.solve(mass, stiff)).real)))
-
-
-def exciter_force(params: Params, omega, t):
-    """The exciter's force on the main frame, m0 r w^2 sin(w t) [N] (eq. 9)."""
-    omega = np.asarray(omega, dtype=float)
-    return params.screen.unbalance * omega * omega * np.sin(omega * np.asarray(t, dtype=float))
 
 
 def _panel_tendons(spec: mujoco.MjSpec):

@@ -16,7 +16,7 @@ import numpy as np
 
 from .analytic import first_pull_frequency, solve_at_frequency
 from .errors import ParamError, SimulationError
-from .model import highest_natural_frequency, panel_force
+from .physics import equations, highest_natural_frequency, panel_force
 from .params import Params
 from .progress import Progress
 from .results import Curve
@@ -70,11 +70,8 @@ class NewmarkSettings:
 
 
 def _system(params: Params):
-    s, p = params.screen, params.panels
-    M = np.array([[s.total_mass, -s.floating_mass], [-s.floating_mass, s.floating_mass]])
-    C = np.diag([s.c1x, s.c2x])
-    K = np.diag([s.k1x, s.k2x])
-    return M, C, K, p.k3 if p.count else 0.0, p.slack
+    eq = equations(params)
+    return eq.M, eq.C, eq.K, eq.k3, eq.e
 
 
 def integrate(params: Params, omega, state, n: int, periods: int):

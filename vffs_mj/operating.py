@@ -14,12 +14,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .params import Params
+from .physics import G
 from .periodic import PeriodicOrbit, PeriodMap, ScreenSystem, orbit_time_series
 
 __all__ = ["G", "OPERATING_COLUMNS", "OPERATING_UNITS", "OperatingPoint", "operating_point",
            "operating_from_state", "peak"]
 
-G = 9.80665
 """Standard gravity [m/s^2]: accelerations in g are divided by it."""
 
 OPERATING_COLUMNS = ("X3_mm", "a1_g", "a3_g", "a2_g", "F_foundation_N", "F_shear_N", "F_panel_N",

@@ -62,6 +62,7 @@ import numpy as np
 
 from .errors import ParamError, SimulationError
 from .params import Params
+from .physics import equations
 
 __all__ = [
     "STABILITY_MARGIN",
@@ -121,27 +122,17 @@ class ScreenSystem:
     """
 
     def __init__(self, params: Params):
-        s, p = params.screen, params.panels
+        eq = equations(params)
         self.params = params
-        self.M = np.array([[s.total_mass, -s.floating_mass], [-s.floating_mass, s.floating_mass]])
-        self.C = np.diag([s.c1x, s.c2x])
-        self.K = np.diag([s.k1x, s.k2x])
-        self.k3 = float(p.k3) if p.count else 0.0
-        self.e = float(p.slack)
-        self.unbalance = s.unbalance
+        self.equations = eq
+        self.M, self.C, self.K = eq.M, eq.C, eq.K
+        self.k3, self.e, self.unbalance = eq.k3, eq.e, eq.unbalance
         self.Minv = np.linalg.inv(self.M)
         self.trace_A = float(-np.trace(self.Minv @ self.C))
-        self.linear = self.k3 == 0.0 or self.e == 0.0
-        if self.linear:
-            K = self.K.copy()
-            K[1, 1] += self.k3  # e = 0: Fk = k3 x2 everywhere
-            self.regions = {0: self._region(0, K, np.zeros(2))}
-        else:
-            self.regions = {}
-            for r in (-1, 0, 1):
-                K = self.K.copy()
-                K[1, 1] += abs(r) * self.k3
-                self.regions[r] = self._region(r, K, np.array([0.0, r * self.k3 * self.e]))
+        self.linear = eq.linear
+        # e = 0: Fk = k3 x2 everywhere, one region whose stiffness includes k3
+        self.regions = {r: self._region(r, eq.stiffness(r), eq.region_force(r))
+                        for r in ((0,) if self.linear else (-1, 0, 1))}
 
     def _region(self, s: int, K: np.ndarray, force: np.ndarray) -> _Region:
         A = self.state_matrix(K)
@@ -190,10 +181,7 @@ class ScreenSystem:
 
     def panel_force(self, x2):
         """Eq. (10): Fk(x2) [N]."""
-        x2 = np.asarray(x2, dtype=float)
-        if self.linear:
-            return self.k3 * x2
-        return self.k3 * (np.maximum(x2 - self.e, 0.0) + np.minimum(x2 + self.e, 0.0))
+        return self.equations.panel_force(x2)
 
 
 @dataclass(frozen=True, eq=False)
