@@ -21,7 +21,7 @@ from scipy.optimize import brentq
 
 from .continuation import ContinuationResult, continue_frequency, continue_parameter
 from .errors import ParamError, SimulationError
-from .files import save_figure, write_table
+from .files import write_plot, write_table
 from .operating import OPERATING_COLUMNS, operating_from_state
 from .params import Params
 from .periodic import PeriodMap, ScreenSystem, newton, orbit_from_state
@@ -276,14 +276,8 @@ class DesignResult:
 
     def write(self, out: str | Path) -> list[Path]:
         """``design.csv``, ``design_curve.csv`` and ``design.png`` in ``out``."""
-        import matplotlib.pyplot as plt
-
         out = Path(out)
-        fig = self.plot()
-        try:
-            png = save_figure(fig, out / "design.png")
-        finally:
-            plt.close(fig)
+        png = write_plot(self, out / "design.png")
         return [self.to_csv(out / "design.csv"), self.curve_to_csv(out / "design_curve.csv"), png]
 
 

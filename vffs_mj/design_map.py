@@ -28,8 +28,8 @@ import numpy as np
 from .design import TARGET_COLUMNS, _parameter_curves
 from .errors import Interrupted, ParamError, SimulationError
 from .interrupts import children_ignore_sigint
-from .files import save_figure, write_atomic, write_table
-from .operating import OPERATING_COLUMNS, operating_from_state
+from .files import write_atomic, write_plot, write_table
+from .operating import OPERATING_COLUMNS, operating_from_state, pick_orbit
 from .params import Params
 from .periodic import PeriodMap, ScreenSystem, _orbit_and_segments, newton
 
@@ -82,7 +82,7 @@ def map_row(params: Params, key1: str, values1, key2: str, value2: float, omega:
         if not orbits:
             continue
         stable = [o for o in orbits if o.stable]
-        pick = max(stable, key=lambda o: o.B2) if stable else min(orbits, key=lambda o: o.max_multiplier)
+        pick = pick_orbit(orbits)
         op = operating_from_state(p, float(omega), pick.state0, n=_SAMPLES, pmap=pm,
                                   segments=segments[orbits.index(pick)]).row()
         out["n_orbits"][i] = len(orbits)
@@ -229,13 +229,7 @@ class DesignMap:
         out = Path(out)
         written = [self.to_netcdf(out / "map.nc"), self.to_csv(out / "map.csv")]
         if plot:
-            import matplotlib.pyplot as plt
-
-            fig = self.plot()
-            try:
-                written.append(save_figure(fig, out / "map.png"))
-            finally:
-                plt.close(fig)
+            written.append(write_plot(self, out / "map.png"))
         return written
 
 

@@ -19,7 +19,7 @@ import numpy as np
 from mujoco import rollout
 
 from .errors import Interrupted, ParamError, SimulationError
-from .files import save_figure, write_table
+from .files import write_plot, write_table
 from .model import MJCF_DIR, ScreenModel, build_spec as build_screen_spec
 from .params import Params
 from .physics import G, natural_frequencies
@@ -466,13 +466,7 @@ class RunResult:
         out = Path(out)
         written = [self.to_csv(out / f"{self.kind}.csv")]
         if plot:
-            import matplotlib.pyplot as plt
-
-            fig = self.plot()
-            try:
-                written.append(save_figure(fig, out / f"{self.kind}.png", dpi=120))
-            finally:
-                plt.close(fig)
+            written.append(write_plot(self, out / f"{self.kind}.png", dpi=120))
         return written
 
     def plot(self, ax=None):

@@ -105,3 +105,14 @@ def write_table(path: str | Path, columns: Sequence[str], rows: Iterable[Mapping
 def save_figure(fig, path: str | Path, dpi: int = 130) -> Path:
     """Save a matplotlib figure as PNG atomically (the figure stays open: the caller owns it)."""
     return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format="png"))
+
+
+def write_plot(result, path: str | Path, dpi: int = 130) -> Path:
+    """Draw ``result.plot()``, save it as PNG atomically and close the figure (a result's ``write``)."""
+    import matplotlib.pyplot as plt
+
+    fig = result.plot()
+    try:
+        return save_figure(fig, path, dpi=dpi)
+    finally:
+        plt.close(fig)

@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import Interrupted, ParamError, SimulationError
-from .files import read_csv_rows, save_figure, write_data_atomic, write_table
+from .files import read_csv_rows, write_data_atomic, write_plot, write_table
 from .params import Params, to_toml
 # _extremes and _fourier are the periodic module's one copy of the amplitude and harmonic integrals.
 from .periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, _extremes, _fourier, newton, periodic_orbit
@@ -537,13 +537,7 @@ class FitResult:
         written = [write_data_atomic(out / "fit.toml", self.to_toml()), self.params_to_csv(out / "fit_params.csv"),
                    self.to_csv(out / "fit.csv")]
         if plot:
-            import matplotlib.pyplot as plt
-
-            fig = self.plot()
-            try:
-                written.append(save_figure(fig, out / "fit.png"))
-            finally:
-                plt.close(fig)
+            written.append(write_plot(self, out / "fit.png"))
         return written
 
 

@@ -14,10 +14,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .params import Params
+from .peaks import refined_max
 from .physics import G
 from .periodic import PeriodicOrbit, PeriodMap, ScreenSystem, orbit_time_series
 
-__all__ = ["G", "OPERATING_COLUMNS", "OPERATING_UNITS", "OperatingPoint", "operating_point",
+__all__ = ["G", "OPERATING_COLUMNS", "OPERATING_UNITS", "OperatingPoint", "operating_point", "pick_orbit",
            "operating_from_state", "peak"]
 
 """Standard gravity [m/s^2]: accelerations in g are divided by it."""
@@ -79,16 +80,21 @@ class OperatingPoint:
 
 
 def peak(values: np.ndarray) -> float:
-    """Largest |value| of a periodic sampled signal, refined by a parabola through the
-    neighbours of the largest sample (the samples cover one period, the end point left out)."""
-    a = np.abs(np.asarray(values, dtype=float))
-    n = len(a)
-    i = int(np.argmax(a))
-    y0, y1, y2 = a[(i - 1) % n], a[i], a[(i + 1) % n]
-    den = y0 - 2 * y1 + y2
-    if den >= 0 or n < 3:
-        return float(y1)
-    return float(y1 - 0.125 * (y2 - y0) ** 2 / den)
+    """Largest |value| of a periodic sampled signal (the samples cover one period, the end point
+    left out), refined by parabolas (:func:`vffs_mj.peaks.refined_max`)."""
+    return refined_max(np.abs(np.asarray(values, dtype=float)), periodic=True)
+
+
+def pick_orbit(orbits):
+    """The orbit whose quantities a design reports among those coexisting at one operating point.
+
+    The stable orbit of largest B2 (the worst case of the responses the screen can settle on),
+    else, none being stable, the least unstable one (smallest largest multiplier); None for none.
+    """
+    if not orbits:
+        return None
+    stable = [o for o in orbits if o.stable]
+    return max(stable, key=lambda o: o.B2) if stable else min(orbits, key=lambda o: o.max_multiplier)
 
 
 def operating_point(orbit: PeriodicOrbit, n: int = _SAMPLES) -> OperatingPoint:

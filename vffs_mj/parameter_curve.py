@@ -9,7 +9,7 @@ import numpy as np
 
 from .continuation import ContinuationResult, continue_parameter
 from .errors import SimulationError
-from .files import save_figure, write_table
+from .files import write_plot, write_table
 from .params import Params
 from .results import BIFURCATION_COLUMNS, CSV_COLUMNS, Curve, bifurcation_row, curve_rows
 
@@ -82,14 +82,8 @@ class ParameterCurve:
 
     def write(self, out: str | Path) -> list[Path]:
         """``continuation.csv``, ``bifurcations.csv`` and ``continuation.png`` in ``out``."""
-        import matplotlib.pyplot as plt
-
         out = Path(out)
-        fig = self.plot()
-        try:
-            png = save_figure(fig, out / "continuation.png")
-        finally:
-            plt.close(fig)
+        png = write_plot(self, out / "continuation.png")
         return [self.to_csv(out / "continuation.csv"), self.bifurcations_to_csv(out / "bifurcations.csv"), png]
 
 

@@ -18,8 +18,8 @@ import numpy as np
 
 from .continuation import solutions_at
 from .errors import Interrupted, ParamError, SimulationError
-from .files import save_figure, write_table
-from .operating import OPERATING_COLUMNS, operating_from_state
+from .files import write_plot, write_table
+from .operating import OPERATING_COLUMNS, operating_from_state, pick_orbit
 from .params import Params
 
 __all__ = ["Scatter", "parse_scatter", "RobustResult", "robust", "sample_batch", "ROBUST_COLUMNS"]
@@ -107,7 +107,7 @@ def sample_batch(params: Params, keys, values, omega: float) -> list[dict]:
         stable = [o for o in orbits if o.stable]
         row.update(n_orbits=len(orbits), n_stable=len(stable))
         if orbits:
-            pick = max(stable, key=lambda o: o.B2) if stable else min(orbits, key=lambda o: o.max_multiplier)
+            pick = pick_orbit(orbits)
             row.update(stable=float(pick.stable), B1_mm=pick.B1 * 1e3, B2_mm=pick.B2 * 1e3,
                        **operating_from_state(p, omega, pick.state0, n=512).row())
         rows.append(row)
@@ -213,13 +213,7 @@ class RobustResult:
         out = Path(out)
         written = [self.to_csv(out / "robust.csv")]
         if plot:
-            import matplotlib.pyplot as plt
-
-            fig = self.plot()
-            try:
-                written.append(save_figure(fig, out / "robust.png"))
-            finally:
-                plt.close(fig)
+            written.append(write_plot(self, out / "robust.png"))
         return written
 
 

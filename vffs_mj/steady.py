@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import SimulationError
+from .peaks import refined_max
 from .results import Curve, Trace
 
 __all__ = [
@@ -234,24 +235,8 @@ def response_kind(extremes: np.ndarray, tol: float = 1e-3, max_period: int = 4, 
 
 
 def _extreme(y: np.ndarray, sign: float) -> float:
-    """Largest value of sign*y, refined by a parabola through the sample and its neighbours.
-
-    Sampled extremes fall short of the true ones by up to 1 - cos(pi/N) of the amplitude
-    (1.2e-3 at 64 samples a period); the parabola takes that to O(N^-4). Every local maximum is
-    refined and the largest refined value taken: with two nearly equal humps a period (the
-    panels' harmonics), refining only the largest sample would jump between them as the samples
-    shift by round-off (6e-4 of B1 on the upper branch of Fig. 9's strong case).
-    """
-    z = sign * np.asarray(y, dtype=float)
-    best = float(np.max(z))
-    if len(z) >= 3:
-        a, b, c = z[:-2], z[1:-1], z[2:]
-        curv = a - 2 * b + c
-        peak = (b >= a) & (b >= c) & (curv < 0)
-        if np.any(peak):
-            a, b, c, curv = a[peak], b[peak], c[peak], curv[peak]
-            best = max(best, float(np.max(b - (c - a) ** 2 / (8 * curv))))
-    return sign * best
+    """Largest value of sign*y, refined by parabolas (:func:`vffs_mj.peaks.refined_max`)."""
+    return sign * refined_max(sign * np.asarray(y, dtype=float))
 
 
 def half_peak_to_peak(x: np.ndarray) -> np.ndarray:

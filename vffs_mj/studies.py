@@ -11,7 +11,7 @@ import numpy as np
 from .analytic import amplitude_curve, solve_at_frequency
 from .comparison import compare
 from .errors import ParamError
-from .files import format_value, save_figure, write_table
+from .files import format_value, write_plot, write_table
 from .frequency_sweep import sweep as run_sweep
 from .files import write_data_atomic
 from .params import Params, to_toml
@@ -116,14 +116,8 @@ class StudyResult:
 
     def write(self, out: str | Path) -> list[Path]:
         """``NAME.csv`` (curves), ``NAME_table.csv``, ``NAME.png`` and ``NAME_params.toml`` in ``out``."""
-        import matplotlib.pyplot as plt
-
         out = Path(out)
-        fig = self.plot()
-        try:
-            png = save_figure(fig, out / f"{self.name}.png")
-        finally:
-            plt.close(fig)
+        png = write_plot(self, out / f"{self.name}.png")
         return [self.to_csv(out / f"{self.name}.csv"),
                 write_table(out / f"{self.name}_table.csv", self.columns, self.table), png,
                 write_data_atomic(out / f"{self.name}_params.toml", self.params_toml())]

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import SimulationError
-from ..files import save_figure, write_table
+from ..files import write_plot, write_table
 from ..progress import Progress
 from .model import Drive, Panel, PanelRun, fit_stiffness, simulate_panel
 from .spectral import HarmonicStats
@@ -105,8 +105,6 @@ class SpectrumStudy:
 
     def write(self, out: str | Path) -> list[Path]:
         """``force_TAG.csv``, ``psd_TAG.csv`` per case, ``panel_peaks.csv``, ``panel_spectrum.png``."""
-        import matplotlib.pyplot as plt
-
         out = Path(out)
         written = []
         for run in self.runs:
@@ -117,11 +115,7 @@ class SpectrumStudy:
                                        ({"freq_hz": f"{f:.6f}", "psd_N2_per_hz": f"{p:.6g}"}
                                         for f, p in zip(sp.freq_hz, sp.psd))))
         written.append(self.to_csv(out / "panel_peaks.csv"))
-        fig = self.plot()
-        try:
-            written.append(save_figure(fig, out / "panel_spectrum.png", dpi=120))
-        finally:
-            plt.close(fig)
+        written.append(write_plot(self, out / "panel_spectrum.png", dpi=120))
         return written
 
 
@@ -178,14 +172,8 @@ class StiffnessStudy:
 
     def write(self, out: str | Path) -> list[Path]:
         """``panel_stiffness.csv`` and ``panel_stiffness.png``."""
-        import matplotlib.pyplot as plt
-
         out = Path(out)
-        fig = self.plot()
-        try:
-            png = save_figure(fig, out / "panel_stiffness.png", dpi=120)
-        finally:
-            plt.close(fig)
+        png = write_plot(self, out / "panel_stiffness.png", dpi=120)
         return [self.to_csv(out / "panel_stiffness.csv"), png]
 
 
