@@ -76,3 +76,31 @@ def test_example_script_runs(tmp_path):
     for name in ("sweep.csv", "compare.csv", "simulation.csv", "sweep.png", "simulation.png", "sweep.rrd"):
         assert (tmp_path / "out" / name).stat().st_size > 0, name
     assert "multi-valued between" in proc.stdout
+
+
+LABELS = {"method", "direction", "branch", "response"}
+"""Text columns of the exported tables: labels, not quantities."""
+
+
+def test_every_exported_table_has_numeric_columns():
+    # Issue #20 item 1: to_pandas() gave strings ('9.97663' as the largest B2, the string max).
+    pd = pytest.importorskip("pandas")
+    p = vf.Params.preset("paper")
+    sweep = vf.sweep(p, np.linspace(40, 130, 31), method="periodic")
+    both = vf.sweep(p, np.linspace(90, 110, 5), method="newmark")
+    tables = {"sweep periodic": sweep.to_pandas(), "sweep newmark": both.to_pandas(),
+              "comparison": vf.compare(both).to_pandas() if hasattr(vf, "compare") else None,
+              "simulation": vf.simulate(p, omega=100.0, duration=0.2).to_pandas()}
+    for name, df in tables.items():
+        if df is None:
+            continue
+        for col in df.columns:
+            if col in LABELS:
+                continue
+            assert pd.api.types.is_numeric_dtype(df[col]) or pd.api.types.is_bool_dtype(df[col]), (name, col, df[col].dtype)
+    df = tables["sweep periodic"]
+    largest = df.loc[df.method == "periodic", "B2_mm"].max()
+    assert isinstance(largest, float) and largest == pytest.approx(max(c.B2.max() for c in sweep.curves
+                                                                        if c.method == "periodic") * 1e3, rel=1e-5)
+    assert df.stable.dtype == bool
+    assert tables["sweep newmark"].periods.dtype.kind == "i"  # whole periods, an integer column

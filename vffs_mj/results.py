@@ -65,8 +65,35 @@ TIME_SERIES_COLUMNS = ("time_s", "x1_mm", "x2_mm", "panel_force_N", "exciter_for
 ``panel_force_N`` is the sum of the panels' tensions (never negative: a panel only pulls)."""
 
 
+def _typed_column(values):
+    """One column of table cells (strings as written to CSV, or Python values) in its own dtype:
+    booleans (``true``/``false``), integers, floats (NaN for an empty cell), else text."""
+    import numpy as np
+
+    def empty(v):
+        return v is None or v == "" or (isinstance(v, float) and v != v)
+
+    full = [v for v in values if not empty(v)]
+    if not full:
+        return np.full(len(values), np.nan)
+    if all(isinstance(v, (bool, np.bool_)) or v in ("true", "false") for v in full):
+        if len(full) == len(values):
+            return np.array([v is True or v == "true" or (isinstance(v, np.bool_) and bool(v)) for v in values])
+        return np.array([np.nan if empty(v) else float(v is True or v == "true") for v in values])
+    try:
+        nums = [np.nan if empty(v) else float(v) for v in values]
+    except (TypeError, ValueError):
+        return np.array(["" if empty(v) else str(v) for v in values], dtype=object)
+    if len(full) == len(values) and all(isinstance(v, (int, np.integer)) or (isinstance(v, str) and v.lstrip("-").isdigit())
+                                        for v in full):
+        return np.array([int(v) for v in values], dtype=np.int64)
+    return np.array(nums, dtype=float)
+
+
 def to_pandas(columns, rows):
-    """A pandas DataFrame of ``rows`` (mappings) with ``columns``; pandas is optional.
+    """A pandas DataFrame of ``rows`` (mappings) with ``columns``, each column in its own dtype:
+    floats (NaN where a cell is empty), integers, booleans, or text for the labels (method,
+    direction, ...); pandas is optional.
 
     Raises
     ------
@@ -77,7 +104,8 @@ def to_pandas(columns, rows):
         import pandas as pd
     except ImportError:
         raise ImportError("to_pandas() needs pandas, which vffs-mj does not install: pip install pandas") from None
-    return pd.DataFrame([{c: r.get(c) for c in columns} for r in rows], columns=list(columns))
+    rows = list(rows)
+    return pd.DataFrame({c: _typed_column([r.get(c) for r in rows]) for c in columns}, columns=list(columns))
 
 
 @dataclass(frozen=True)
