@@ -57,7 +57,8 @@ def main(argv=None) -> int:
     from distributed import Client, LocalCluster
 
     t = time.perf_counter()
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                           dashboard_address="127.0.0.1:0")
     client = Client(cluster)
     startup = time.perf_counter() - t
     try:

@@ -6,6 +6,7 @@ import math
 import pytest
 
 from vffs_mj.cli import main
+from vffs_mj.errors import ParamError
 from vffs_mj.continuation import solutions_at
 from vffs_mj.design import design
 from vffs_mj.operating import operating_point
@@ -223,3 +224,38 @@ def test_robust_bad_input(tmp_path, capsys, argv, words):
     assert main(full) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and err.startswith("vffs: error:") and words in err, err
+
+
+def test_robust_redraws_samples_outside_the_allowed_values_and_says_so(tmp_path):
+    # Issue #20 item 5: screen.k2x=500% kept negative stiffnesses (-4.5e6 N/m) in robust.csv
+    # without a word. A normal scatter of 500 % puts P(k2x < 0) = P(z < -0.2) = 42 % of the draws
+    # below zero; each is drawn again: every sample allowed, and a warning says the distribution is
+    # truncated.
+    import numpy as np
+
+    from vffs_mj.errors import VffsWarning
+    from vffs_mj.robust import draw_samples, parse_scatter, robust
+
+    sc = [parse_scatter("screen.k2x=500%", PAPER)]
+    values, refused = draw_samples(PAPER, sc, 400, seed=1)
+    assert np.all(values[:, 0] >= 0)
+    assert 0.30 < refused / 400 < 0.90  # 42 % of the first draw, then of the redraws: ~0.42/0.58 = 0.72
+    with pytest.warns(VffsWarning, match="truncated"):
+        r = robust(PAPER, 100.0, 4, sc, seed=1, workers=0)
+    assert np.all(r.values >= 0)
+    # A stiffness must lie in [0, 1e12] N/m (params.MAX_VALUE): a uniform +-1e14 N/m scatter is
+    # allowed in 0.5 % of the draws; after 100 rounds each sample is still refused with
+    # probability 0.995^100 = 0.61, so one of 20 is all but certain to be
+    with pytest.raises(ParamError, match="smaller spread"):
+        draw_samples(PAPER, [parse_scatter("screen.k2x=uniform:1e14", PAPER)], 20, 0)
+
+
+def test_robust_plot_of_identical_samples_does_not_lose_the_samples(tmp_path):
+    # Issue #20 item 5: --scatter panels.slack=1 (panels that never pull: every sample the same
+    # linear screen) ended in "ValueError: Too many bins" from the histogram, and robust.csv was lost.
+    from vffs_mj.robust import parse_scatter, robust
+
+    r = robust(PAPER, 100.0, 4, [parse_scatter("panels.slack=1", PAPER)], seed=0, workers=0)
+    written = r.write(tmp_path)
+    assert {p.name for p in written} == {"robust.csv", "robust.png"}
+    assert len(list(csv.DictReader(open(tmp_path / "robust.csv")))) == 4

@@ -15,6 +15,7 @@ import pty
 import re
 import select
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -128,7 +129,21 @@ def test_ctrl_c_during_a_map_keeps_the_finished_rows_and_closes_the_cluster_quie
     no_part_files(out)
 
 
-def test_ctrl_c_during_a_monte_carlo_keeps_the_finished_samples(tmp_path):
+@pytest.fixture
+def port_8787_taken():
+    """Another cluster's dashboard on dask's default port (as a user with a notebook cluster has,
+    or a concurrent test): the command must not warn about it."""
+    s = socket.socket()
+    try:
+        s.bind(("127.0.0.1", 8787))
+        s.listen()
+    except OSError:
+        pass  # taken already: just as good
+    yield
+    s.close()
+
+
+def test_ctrl_c_during_a_monte_carlo_keeps_the_finished_samples(tmp_path, port_8787_taken):
     out = tmp_path / "robust"
     rc, _, text = interrupt_when(["robust", "--omega", "115", "--set", "panels.slack=0.03", "--set", "panels.k3=5e6",
                                   "--samples", "400", "--scatter", "panels.slack=0.002", "--workers", "2",

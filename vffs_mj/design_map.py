@@ -279,9 +279,11 @@ def run_rows(func, args_list, scheduler: str | None = None, workers: int | None 
         n = workers or os.cpu_count() or 1
         # The worker processes ignore Ctrl-C (a terminal sends it to the whole process group):
         # this process cancels and closes them, and they print nothing.
+        # On 127.0.0.1 only; the scheduler's HTTP server on a free port (with the dashboard off it
+        # still binds 8787 and warns when another cluster holds it).
         with children_ignore_sigint():
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                                   silence_logs=logging.ERROR)
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                   dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
         client = Client(cluster)
     futures = []
     interrupted = False

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .continuation import solutions_at
-from .errors import Interrupted, ParamError, SimulationError
+from .errors import Interrupted, ParamError, SimulationError, warn
 from .files import write_plot, write_table
 from .operating import OPERATING_COLUMNS, operating_from_state, pick_orbit
 from .params import Params
@@ -197,7 +197,7 @@ class RobustResult:
             x = self.column(c)
             ok = np.isfinite(x)
             if np.any(ok):
-                bins = np.histogram_bin_edges(x[ok], bins=20)
+                bins = _bins(x[ok])
                 a.hist([x[ok & ~multi], x[ok & multi]], bins=bins, stacked=True, color=["C0", "C3"],
                        label=["single stable response", "two or more (jump-prone)"])
             a.set_xlabel(c)
@@ -215,6 +215,63 @@ class RobustResult:
         if plot:
             written.append(write_plot(self, out / "robust.png"))
         return written
+
+
+def _bins(x: np.ndarray, n: int = 20) -> np.ndarray:
+    """Common histogram edges for both groups; a spread below round-off (every sample the same
+    screen response, e.g. panels that never pull) gets one bin around the value, not an error."""
+    lo, hi = float(np.min(x)), float(np.max(x))
+    if hi - lo <= 1e-9 * max(abs(lo), abs(hi), 1e-300):
+        half = 0.5 * max(abs(lo) * 1e-3, 1e-12)
+        return np.array([lo - half, hi + half])
+    return np.histogram_bin_edges(x, bins=n)
+
+
+MAX_REDRAWS = 100
+"""Rounds of redrawing the samples whose parameters fall outside their allowed values."""
+
+
+def draw_samples(params: Params, scatters, samples: int, seed: int) -> tuple[np.ndarray, int]:
+    """The seeded draw of ``samples`` screens, each inside the parameters' allowed values.
+
+    A sample with a value the parameters refuse (a negative stiffness from a wide normal scatter,
+    a slack below zero) is drawn again, all its scattered parameters together, from the same
+    generator, up to :data:`MAX_REDRAWS` rounds: the distribution is truncated to the allowed
+    values. Returns the values (samples, len(scatters)) and how many draws were refused.
+
+    Raises
+    ------
+    ParamError
+        When samples still fall outside after every round: the spread reaches far past the allowed
+        values, and the Monte Carlo would describe a different distribution than the one asked for.
+    """
+    rng = np.random.default_rng(seed)
+    nominal = [_nominal(params, s.key) for s in scatters]
+    keys = [s.key for s in scatters]
+
+    def draw(n):
+        return np.column_stack([s.draw(v, rng, n) for s, v in zip(scatters, nominal)])
+
+    def allowed(row) -> bool:
+        try:
+            params.replace(**{k: float(v) for k, v in zip(keys, row)})
+            return True
+        except ParamError:
+            return False
+
+    values = draw(samples)
+    refused = 0
+    bad = np.array([not allowed(r) for r in values])
+    for _ in range(MAX_REDRAWS):
+        if not bad.any():
+            break
+        refused += int(bad.sum())
+        values[bad] = draw(int(bad.sum()))
+        bad[bad] = [not allowed(r) for r in values[bad]]
+    if bad.any():
+        raise ParamError(f"scatter {', '.join(f'{s.key}' for s in scatters)}: {int(bad.sum())} of {samples} samples "
+                         f"still fall outside the allowed values after {MAX_REDRAWS} redraws; give a smaller spread")
+    return values, refused
 
 
 def robust(params: Params, omega: float, samples: int, scatters, seed: int = 0, scheduler: str | None = None,
@@ -237,8 +294,10 @@ def robust(params: Params, omega: float, samples: int, scatters, seed: int = 0, 
     keys = [s.key for s in scatters]
     if len(set(keys)) != len(keys):
         raise ParamError(f"--scatter: a parameter is given twice ({', '.join(keys)})")
-    rng = np.random.default_rng(seed)
-    values = np.column_stack([s.draw(_nominal(params, s.key), rng, samples) for s in scatters])
+    values, refused = draw_samples(params, scatters, samples, seed)
+    if refused:
+        warn(f"{refused} draw(s) fell outside the parameters' allowed values and were drawn again: the "
+             f"distribution of {', '.join(keys)} is truncated to them (a spread that large reaches beyond them)")
     chunks = [values[i:i + batch] for i in range(0, samples, batch)]
     bar = Progress(len(chunks), "robust", enabled=progress)
     interrupted = False
