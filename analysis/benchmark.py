@@ -9,7 +9,7 @@ What it measures
     of the linear amplitude of each state component) of eq. (9)-(10), written here from the
     paper, run with the same steady-state contract (``SteadyState()``: period by period from
     the previous point's final state until the estimated remaining change of the per-period
-    half peak-to-peak of x1 and x2 is below ``tol``, ``vffs_mj.steady.is_converged``, the
+    half peak-to-peak of x1 and x2 is below ``tol``, ``vffs_mj.marching.steady.is_converged``, the
     criterion the engine applies), a stepped sweep up then down, sequentially, in one thread. It is run on a
     subset of the grid (every 10th frequency: 31 points per direction). Each timed point is
     preceded by an untimed lead-in point at its neighbour on the full grid, so that it starts from
@@ -54,17 +54,17 @@ import numpy as np
 from mujoco import rollout
 from scipy.integrate import solve_ivp
 
-from vffs_mj import mujoco_engine as engine_mod
-from vffs_mj import newmark as newmark_mod
+from vffs_mj.mj import engine as engine_mod
+from vffs_mj.marching import newmark as newmark_mod
 from vffs_mj.files import write_data_atomic
-from vffs_mj.model import build
-from vffs_mj.mujoco_engine import MujocoSettings as EngineSettings
-from vffs_mj.mujoco_engine import Stepper
-from vffs_mj.mujoco_engine import mujoco_sweep as engine_sweep
-from vffs_mj.newmark import NewmarkSettings, newmark_sweep
+from vffs_mj.mj.model import build
+from vffs_mj.mj.engine import MujocoSettings as EngineSettings
+from vffs_mj.mj.engine import Stepper
+from vffs_mj.mj.engine import mujoco_sweep as engine_sweep
+from vffs_mj.marching.newmark import NewmarkSettings, newmark_sweep
 from vffs_mj.params import PRESETS, Params
-from vffs_mj.reference import eq9_rhs  # the independent eq. 9 right-hand side of the tests
-from vffs_mj.steady import SteadyState, half_peak_to_peak, is_converged
+from vffs_mj.marching.reference import eq9_rhs  # the independent eq. 9 right-hand side of the tests
+from vffs_mj.marching.steady import SteadyState, half_peak_to_peak, is_converged
 
 TABLE_HEADER = "| method | wall time [s] | points | steps | steps/s | speed-up vs baseline [x] |"
 """First line of the printed table (the smoke test looks for it)."""

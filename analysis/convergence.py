@@ -44,14 +44,14 @@ from scipy.integrate import solve_ivp
 from vffs_mj.analytic import linear_response
 from vffs_mj.errors import SimulationError
 from vffs_mj.files import write_data_atomic
-from vffs_mj.model import build
-from vffs_mj.mujoco_engine import MujocoSettings as EngineSettings
-from vffs_mj.mujoco_engine import Stepper
-from vffs_mj.mujoco_engine import mujoco_sweep as engine_sweep
-from vffs_mj.newmark import NewmarkSettings, newmark_steady, newmark_sweep
+from vffs_mj.mj.model import build
+from vffs_mj.mj.engine import MujocoSettings as EngineSettings
+from vffs_mj.mj.engine import Stepper
+from vffs_mj.mj.engine import mujoco_sweep as engine_sweep
+from vffs_mj.marching.newmark import NewmarkSettings, newmark_steady, newmark_sweep
 from vffs_mj.params import PRESETS, Params
-from vffs_mj.reference import eq9_rhs  # the independent eq. 9 right-hand side of the tests
-from vffs_mj.steady import SteadyState
+from vffs_mj.marching.reference import eq9_rhs  # the independent eq. 9 right-hand side of the tests
+from vffs_mj.marching.steady import SteadyState
 
 ACCURACY = 1e-3
 """The accuracy a setting must meet (relative, every amplitude, both cases)."""

@@ -23,7 +23,7 @@ import numpy as np
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-from vffs_mj.design_map import design_map  # noqa: E402
+from vffs_mj.sizing.maps import design_map  # noqa: E402
 from vffs_mj.files import write_data_atomic, write_table  # noqa: E402
 from vffs_mj.params import Params  # noqa: E402
 

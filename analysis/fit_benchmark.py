@@ -22,8 +22,8 @@ import numpy as np
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 from vffs_mj.files import write_table  # noqa: E402
-from vffs_mj.fit import MeasuredCurve, fit  # noqa: E402
-from vffs_mj.mujoco_engine import mujoco_sweep  # noqa: E402
+from vffs_mj.calibration.fitting import MeasuredCurve, fit  # noqa: E402
+from vffs_mj.mj.engine import mujoco_sweep  # noqa: E402
 from vffs_mj.params import PRESETS  # noqa: E402
 
 TRUTH = {"screen.k1x": 630000.0, "screen.c1x": 9866.0, "screen.k2x": 3.24e6, "screen.c2x": 2084.0,

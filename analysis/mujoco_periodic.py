@@ -3,7 +3,7 @@
 Prints markdown tables and writes them to OUT/mujoco_periodic.md:
 
 1. the perturbation size of the difference-quotient monodromy: the error of the MuJoCo
-   monodromy and multipliers against the exact ones (``vffs_mj.periodic``) for several eps;
+   monodromy and multipliers against the exact ones (``vffs_mj.exact.periodic``) for several eps;
 2. the MuJoCo model's continued curve against the exact one (strong case of Fig. 9): orbits
    (half peak-to-peak and first harmonic) along the whole curve, multipliers, and folds;
 3. stepped sweeps with ``steady="shooting"`` against ``"transient"``: agreement, jumps and the
@@ -22,13 +22,13 @@ from pathlib import Path
 
 import numpy as np
 
-from vffs_mj.continuation import continue_frequency
-from vffs_mj.mujoco_engine import MujocoSettings, Stepper, mujoco_sweep
-from vffs_mj.mujoco_periodic import MujocoPeriodMap, mujoco_continuation
-from vffs_mj.model import build
+from vffs_mj.exact.continuation import continue_frequency
+from vffs_mj.mj.engine import MujocoSettings, Stepper, mujoco_sweep
+from vffs_mj.mj.periodic import MujocoPeriodMap, mujoco_continuation
+from vffs_mj.mj.model import build
 from vffs_mj.params import PRESETS
-from vffs_mj.continuation import solutions_at
-from vffs_mj.periodic import newton, periodic_orbit
+from vffs_mj.exact.continuation import solutions_at
+from vffs_mj.exact.periodic import newton, periodic_orbit
 
 BASELINE_S = 27.6
 """The scipy baseline of the 301-point up+down sweep [s], quoted from the README's benchmark table

@@ -11,7 +11,7 @@ The case: the paper's screen with 0.3 x its damping (c1x = 2959.8, c2x = 781.5 N
 5e7 N/m, e = 30 mm and 4 x the unbalance (m0 = 195.12 kg). Printed: the events of the frequency
 continuation over 1-150 rad/s; a bisection in w at fixed frequency (Newton, no continuation); the
 moduli of the critical pair from a difference monodromy of DOP853 one-period integrations
-(``vffs_mj.reference.eq9_rhs``) at each point and 0.1 rad/s either side; the response on either
+(``vffs_mj.marching.reference.eq9_rhs``) at each point and 0.1 rad/s either side; the response on either
 side by long DOP853 runs (decay rate and rotation on the stable side; on the unstable side of the
 upper point the size and rotation number of the invariant curve of the stroboscopic points, and
 the bifurcation frequency extrapolated from the size; past the lower point, where the response
@@ -38,11 +38,11 @@ from multiprocessing import Pool
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from vffs_mj.continuation import ContinuationSettings, continue_frequency, continue_parameter
+from vffs_mj.exact.continuation import ContinuationSettings, continue_frequency, continue_parameter
 from vffs_mj.errors import SimulationError
 from vffs_mj.params import PRESETS
-from vffs_mj.periodic import periodic_orbit
-from vffs_mj.reference import eq9_rhs
+from vffs_mj.exact.periodic import periodic_orbit
+from vffs_mj.marching.reference import eq9_rhs
 
 PAPER = PRESETS["paper"]
 CASE = PAPER.replace(**{"screen.c1x": 2959.8, "screen.c2x": 781.5, "panels.k3": 5e7,

@@ -25,9 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from vffs_mj.continuation import continue_frequency
+from vffs_mj.exact.continuation import continue_frequency
 from vffs_mj.files import write_data_atomic
-from vffs_mj.mujoco_engine import mujoco_sweep
+from vffs_mj.mj.engine import mujoco_sweep
 from vffs_mj.params import PRESETS
 
 

@@ -3,9 +3,9 @@
 Usage: python analysis/ramp_rate.py [--quick] [--out DIR] [--ramps S,S,...]
 
 For each converter ramp time (0 -> 98.6 rad/s, the paper's test range) the rotor-driven paper
-screen is run up (``vffs_mj.exciter.run_up``). Its accelerations get the sensor errors of
+screen is run up (``vffs_mj.machine.exciter.run_up``). Its accelerations get the sensor errors of
 ``tests/test_measure.py`` (0.005 g RMS white noise, offsets +0.05 g and -0.03 g) and go through
-``vffs_mj.measure``. Over 40-95 rad/s (issue #12's band) the script prints the worst relative
+``vffs_mj.machine.measurement``. Over 40-95 rad/s (issue #12's band) the script prints the worst relative
 distance from the exact steady curve (the periodic orbits of eq. 9-10) of
 
 * ``run``: the run's own per-revolution half peak-to-peak of the true x1, x2 (``RunResult.envelope``);
@@ -31,10 +31,10 @@ import numpy as np
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-from vffs_mj.exciter import G, run_up  # noqa: E402
+from vffs_mj.machine.exciter import G, run_up  # noqa: E402
 from vffs_mj.files import write_table  # noqa: E402
-from vffs_mj.frequency_sweep import analytic_curve, periodic_curves  # noqa: E402
-from vffs_mj.measure import AccelerationRecord, measure  # noqa: E402
+from vffs_mj.sweeps import analytic_curve, periodic_curves  # noqa: E402
+from vffs_mj.machine.measurement import AccelerationRecord, measure  # noqa: E402
 from vffs_mj.params import Params  # noqa: E402
 
 TARGET = 98.6

@@ -17,7 +17,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import mujoco  # noqa: E402
 
 from vffs_mj.files import write_atomic  # noqa: E402
-from vffs_mj.model import SCREEN_SCENE_XML, build  # noqa: E402
+from vffs_mj.mj.model import SCREEN_SCENE_XML, build  # noqa: E402
 from vffs_mj.params import load  # noqa: E402
 
 

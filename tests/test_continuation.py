@@ -1,4 +1,4 @@
-"""Continuation of the exact periodic orbits (vffs_mj.continuation): folds, grazing, symmetry
+"""Continuation of the exact periodic orbits (vffs_mj.exact.continuation): folds, grazing, symmetry
 breaking, period doubling, parameter continuation, every solution on a frequency grid."""
 
 import time
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from vffs_mj.analytic import linear_response
-from vffs_mj.continuation import (
+from vffs_mj.exact.continuation import (
     ContinuationResult,
     ContinuationSettings,
     continue_frequency,
@@ -16,7 +16,7 @@ from vffs_mj.continuation import (
 )
 from vffs_mj.errors import ParamError, SimulationError
 from vffs_mj.params import PRESETS
-from vffs_mj.periodic import PeriodMap, ScreenSystem, periodic_orbit
+from vffs_mj.exact.periodic import PeriodMap, ScreenSystem, periodic_orbit
 
 PAPER = PRESETS["paper"]
 STRONG = PAPER.replace(**{"panels.slack": 0.03, "panels.k3": 5e6})  # Fig. 9, strong case

@@ -7,11 +7,11 @@ import pytest
 
 from vffs_mj.cli import main
 from vffs_mj.errors import ParamError
-from vffs_mj.continuation import solutions_at
-from vffs_mj.design import design
-from vffs_mj.operating import operating_point
+from vffs_mj.exact.continuation import solutions_at
+from vffs_mj.sizing.targets import design
+from vffs_mj.exact.operating import operating_point
 from vffs_mj.params import PRESETS
-from vffs_mj.periodic import periodic_orbit
+from vffs_mj.exact.periodic import periodic_orbit
 
 PAPER = PRESETS["paper"]
 STRONG = PAPER.replace(**{"panels.slack": 0.03, "panels.k3": 5e6})
@@ -91,7 +91,7 @@ MAP_ARGS = ["map", "--omega", "100", "--vary", "panels.slack=0.004:0.008:4", "--
 def test_map_in_process_and_files(tmp_path):
     import xarray as xr
 
-    from vffs_mj.design_map import design_map
+    from vffs_mj.sizing.maps import design_map
 
     assert main([*MAP_ARGS, "--workers", "0", "--quiet", "--out", str(tmp_path)]) == 0
     ds = xr.open_dataset(tmp_path / "map.nc", engine="scipy")
@@ -194,7 +194,7 @@ ROBUST_ARGS = ["robust", "--omega", "100", "--samples", "4", "--scatter", "scree
 
 
 def test_robust_seeded_and_independent(tmp_path):
-    from vffs_mj.robust import parse_scatter, robust
+    from vffs_mj.sizing.robustness import parse_scatter, robust
 
     sc = [parse_scatter("screen.k2x=10%", PAPER), parse_scatter("panels.slack=uniform:0.001", PAPER)]
     r = robust(PAPER, 100.0, 3, sc, seed=3, workers=0, batch=2)
@@ -234,7 +234,7 @@ def test_robust_redraws_samples_outside_the_allowed_values_and_says_so(tmp_path)
     import numpy as np
 
     from vffs_mj.errors import VffsWarning
-    from vffs_mj.robust import draw_samples, parse_scatter, robust
+    from vffs_mj.sizing.robustness import draw_samples, parse_scatter, robust
 
     sc = [parse_scatter("screen.k2x=500%", PAPER)]
     values, refused = draw_samples(PAPER, sc, 400, seed=1)
@@ -253,7 +253,7 @@ def test_robust_redraws_samples_outside_the_allowed_values_and_says_so(tmp_path)
 def test_robust_plot_of_identical_samples_does_not_lose_the_samples(tmp_path):
     # Issue #20 item 5: --scatter panels.slack=1 (panels that never pull: every sample the same
     # linear screen) ended in "ValueError: Too many bins" from the histogram, and robust.csv was lost.
-    from vffs_mj.robust import parse_scatter, robust
+    from vffs_mj.sizing.robustness import parse_scatter, robust
 
     r = robust(PAPER, 100.0, 4, [parse_scatter("panels.slack=1", PAPER)], seed=0, workers=0)
     written = r.write(tmp_path)

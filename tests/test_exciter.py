@@ -1,4 +1,4 @@
-"""The rotor-driven screen (mjcf/exciter, vffs_mj.exciter): masses, energy, limits, the CLI."""
+"""The rotor-driven screen (mjcf/exciter, vffs_mj.machine.exciter): masses, energy, limits, the CLI."""
 
 import math
 
@@ -6,12 +6,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from vffs_mj import exciter
+from vffs_mj.machine import exciter
 from vffs_mj.analytic import linear_response
 from vffs_mj.cli import main
 from vffs_mj.errors import ParamError
-from vffs_mj.mujoco_engine import MujocoSettings, Stepper
-from vffs_mj.model import build as build_screen
+from vffs_mj.mj.engine import MujocoSettings, Stepper
+from vffs_mj.mj.model import build as build_screen
 from vffs_mj.params import Params
 
 # A rotor so heavy and a motor so stiff that the speed is constant to ~1e-6: the ideal source of
@@ -113,7 +113,7 @@ def test_constant_speed_with_a_stiff_motor_matches_the_ideal_force_model(paper):
     # -6.9e-5 (B1) / -4.0e-5 (B2) at 100 rad/s, the size of the rotor run's unrefined sampling
     # of the extremes (1 - cos(pi/256) = 7.5e-5); tolerance 2e-4, about 3 times that. (With the
     # engine's defaults, 48 steps and tol 1e-4, the reference itself is off by 2.4e-4.)
-    from vffs_mj.steady import SteadyState
+    from vffs_mj.marching.steady import SteadyState
 
     w = 100.0
     p = paper.replace(**STIFF)
@@ -209,7 +209,7 @@ def test_runup_recording(tmp_path, default_runup):
     import pyarrow as pa
     from rerun.chunk import RrdReader
 
-    from vffs_mj.recording import log_run
+    from vffs_mj.output.rerun import log_run
 
     path = log_run(default_runup, tmp_path / "runup.rrd", max_samples=2000)
     cols = {}

@@ -1,4 +1,4 @@
-"""Calibration (vffs_mj.fit, vffs fit) on synthetic measurements of the MuJoCo model.
+"""Calibration (vffs_mj.calibration.fitting, vffs fit) on synthetic measurements of the MuJoCo model.
 
 The measurements come from stepped sweeps of the MuJoCo model (an independent integration of
 eq. (9)-(10), not the exact periodic model that the fit uses), with seeded noise; the expected
@@ -14,8 +14,8 @@ import pytest
 
 from vffs_mj.cli import main
 from vffs_mj.errors import ParamError
-from vffs_mj.fit import MeasuredCurve, _noise as data_noise, fit, model_amplitudes, read_measured
-from vffs_mj.mujoco_engine import mujoco_sweep
+from vffs_mj.calibration.fitting import MeasuredCurve, _noise as data_noise, fit, model_amplitudes, read_measured
+from vffs_mj.mj.engine import mujoco_sweep
 from vffs_mj.params import PRESETS, load
 
 # The synthetic screen: the paper's screen (Table 2) with k2x +20 %, c2x -20 %, k3 +25 % and

@@ -21,10 +21,10 @@ def test_stiff_panels_the_step_resolves_the_fastest_mode(paper):
     # 10-27 mm at 100-145 rad/s where Newmark-beta gives 6.2-6.4 mm. Reference: Newmark-beta at
     # 2048 steps a period (3e-5 from 8192 steps); RK4 at 16 steps a mode period was measured
     # within 1.1e-4 of it: tolerance 1e-3.
-    from vffs_mj.model import highest_natural_frequency
-    from vffs_mj.mujoco_engine import MujocoSettings, Stepper
-    from vffs_mj.model import build
-    from vffs_mj.newmark import NewmarkSettings, newmark_steady
+    from vffs_mj.mj.model import highest_natural_frequency
+    from vffs_mj.mj.engine import MujocoSettings, Stepper
+    from vffs_mj.mj.model import build
+    from vffs_mj.marching.newmark import NewmarkSettings, newmark_steady
 
     params = paper.replace(**{"panels.k3": 1e9})
     assert highest_natural_frequency(params) == pytest.approx(2028.6, rel=1e-3)
@@ -146,7 +146,7 @@ def test_a_mujoco_blow_up_is_one_error_line_and_leaves_no_log_file(tmp_path, pap
     import mujoco
 
     from vffs_mj.errors import SimulationError
-    from vffs_mj.mujoco_engine import MujocoSettings, mujoco_sweep
+    from vffs_mj.mj.engine import MujocoSettings, mujoco_sweep
 
     before = mujoco.get_mju_user_warning()
     settings = MujocoSettings(steps_per_period=8, dt_max=1.0, steps_per_mode_period=1)  # far too coarse
@@ -200,7 +200,7 @@ def test_bom_toml_is_read(tmp_path):
 def test_simulate_branch_starts_on_the_chosen_branch(paper):
     # Fig. 9's strong case at 115 rad/s is multi-valued: the stepped point from rest lands on the
     # lower branch (B2 ~ 24 mm); --branch upper starts from the analytic upper branch (~38 mm).
-    from vffs_mj.mujoco_engine import simulate
+    from vffs_mj.mj.engine import simulate
 
     params = paper.replace(**{"panels.slack": 0.03, "panels.k3": 5e6})
     up = simulate(params, 115.0, 0.2, branch="upper")

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from vffs_mj.cli import main
-from vffs_mj.frequency_sweep import periodic_curves
-from vffs_mj.measure import G, estimate_speed, integrate_twice, read_accelerations
+from vffs_mj.sweeps import periodic_curves
+from vffs_mj.machine.measurement import G, estimate_speed, integrate_twice, read_accelerations
 from vffs_mj.params import Params
 from vffs_mj.results import CSV_COLUMNS
 

@@ -4,7 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from vffs_mj.model import MJCF_DIR, SCREEN_SCENE_XML as SCENE_XML, build, exciter_control, export_xml, panel_force
+from vffs_mj.mj.model import MJCF_DIR, SCREEN_SCENE_XML as SCENE_XML, build, exciter_control, export_xml, panel_force
 
 
 def eq10(x2, k3, e):

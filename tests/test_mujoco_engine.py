@@ -5,9 +5,9 @@ import pytest
 
 from vffs_mj.analytic import amplitude_curve, linear_response, solve_at_frequency
 from vffs_mj.errors import SimulationError
-from vffs_mj.model import build
-from vffs_mj.mujoco_engine import MujocoSettings, Stepper, mujoco_sweep
-from vffs_mj.reference import scipy_steady
+from vffs_mj.mj.model import build
+from vffs_mj.mj.engine import MujocoSettings, Stepper, mujoco_sweep
+from vffs_mj.marching.reference import scipy_steady
 
 from data.paper import FIG9_K3_STRONG, FIG9_SLACK_M
 

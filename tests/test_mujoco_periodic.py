@@ -9,18 +9,18 @@ import numpy as np
 import pytest
 
 from vffs_mj.analytic import linear_response
-from vffs_mj.continuation import continue_frequency
+from vffs_mj.exact.continuation import continue_frequency
 from vffs_mj.errors import ParamError
-from vffs_mj.frequency_sweep import METHODS, sweep
-from vffs_mj.model import build
-from vffs_mj.mujoco_engine import MujocoPeriodMap, MujocoSettings, Stepper, mujoco_sweep
+from vffs_mj.sweeps import METHODS, sweep
+from vffs_mj.mj.model import build
+from vffs_mj.mj.engine import MujocoPeriodMap, MujocoSettings, Stepper, mujoco_sweep
 from vffs_mj.params import PRESETS
-from vffs_mj.mujoco_periodic import mujoco_continuation
-from vffs_mj.periodic import newton, periodic_orbit
+from vffs_mj.mj.periodic import mujoco_continuation
+from vffs_mj.exact.periodic import newton, periodic_orbit
 
 from data.paper import FIG9_K3_STRONG, FIG9_SLACK_M
 
-# Folds of the exact periodic orbits of the strong case (vffs_mj.periodic, an independent closed form)
+# Folds of the exact periodic orbits of the strong case (vffs_mj.exact.periodic, an independent closed form)
 EXACT_FOLDS = (111.32, 121.25)
 
 

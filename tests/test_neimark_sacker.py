@@ -1,4 +1,4 @@
-"""Neimark-Sacker bifurcations of the exact periodic orbits (vffs_mj.continuation), checked
+"""Neimark-Sacker bifurcations of the exact periodic orbits (vffs_mj.exact.continuation), checked
 against an independent time integration.
 
 The case: the paper's screen (Table 2) with 0.3 x its damping, panels 100 x stiffer
@@ -29,7 +29,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from vffs_mj.continuation import (
+from vffs_mj.exact.continuation import (
     ContinuationSettings,
     _Point,
     _Tracer,
@@ -37,7 +37,7 @@ from vffs_mj.continuation import (
     continue_parameter,
 )
 from vffs_mj.params import PRESETS
-from vffs_mj.periodic import periodic_orbit
+from vffs_mj.exact.periodic import periodic_orbit
 
 PAPER = PRESETS["paper"]
 CASE = PAPER.replace(**{"screen.c1x": 2959.8, "screen.c2x": 781.5, "panels.k3": 5e7,

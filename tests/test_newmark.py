@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from vffs_mj.analytic import linear_response
-from vffs_mj.model import build
-from vffs_mj.mujoco_engine import MujocoSettings, Stepper
-from vffs_mj.newmark import branch_states, newmark_steady, newmark_sweep
-from vffs_mj.reference import scipy_steady
+from vffs_mj.mj.model import build
+from vffs_mj.mj.engine import MujocoSettings, Stepper
+from vffs_mj.marching.newmark import branch_states, newmark_steady, newmark_sweep
+from vffs_mj.marching.reference import scipy_steady
 
 from data.paper import FIG9_K3_STRONG, FIG9_SLACK_M
 

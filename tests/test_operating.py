@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from vffs_mj.operating import G, OPERATING_COLUMNS, operating_point
+from vffs_mj.exact.operating import G, OPERATING_COLUMNS, operating_point
 from vffs_mj.params import PRESETS
-from vffs_mj.periodic import periodic_orbit
-from vffs_mj.reference import eq9_rhs
+from vffs_mj.exact.periodic import periodic_orbit
+from vffs_mj.marching.reference import eq9_rhs
 
 PAPER = PRESETS["paper"]
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from vffs_mj.operating import peak
+from vffs_mj.exact.operating import peak
 from vffs_mj.peaks import refined_max
 
 

@@ -1,4 +1,4 @@
-"""Exact periodic orbits (vffs_mj.periodic) against eq. (13), a tight DOP853 integration and
+"""Exact periodic orbits (vffs_mj.exact.periodic) against eq. (13), a tight DOP853 integration and
 finite differences of the period map."""
 
 import math
@@ -10,7 +10,7 @@ from scipy.integrate import solve_ivp
 from vffs_mj.analytic import linear_response
 from vffs_mj.errors import SimulationError
 from vffs_mj.params import PRESETS
-from vffs_mj.periodic import (
+from vffs_mj.exact.periodic import (
     PeriodMap,
     ScreenSystem,
     newton,
@@ -18,7 +18,7 @@ from vffs_mj.periodic import (
     periodic_orbit,
 )
 
-from vffs_mj.reference import eq9_rhs
+from vffs_mj.marching.reference import eq9_rhs
 
 PAPER = PRESETS["paper"]
 STRONG = PAPER.replace(**{"panels.slack": 0.03, "panels.k3": 5e6})  # Fig. 9, strong case
@@ -30,7 +30,7 @@ _CACHE = {}
 
 def _orbit(params, omega, branch=-1):
     """The orbit on the continued curve at w (branch: index by increasing B2; -1 the largest)."""
-    from vffs_mj.continuation import solutions_at
+    from vffs_mj.exact.continuation import solutions_at
 
     key = (params, omega)
     if key not in _CACHE:

@@ -8,10 +8,10 @@ import sys
 import numpy as np
 import pytest
 
-from vffs_mj.continuation import continue_frequency
-from vffs_mj.frequency_sweep import sweep
-from vffs_mj.mujoco_engine import mujoco_sweep
-from vffs_mj.newmark import newmark_sweep
+from vffs_mj.exact.continuation import continue_frequency
+from vffs_mj.sweeps import sweep
+from vffs_mj.mj.engine import mujoco_sweep
+from vffs_mj.marching.newmark import newmark_sweep
 
 from data.paper import FIG9_K3_STRONG, FIG9_SLACK_M
 
@@ -114,11 +114,11 @@ def test_time_marching_never_reports_a_period_1_amplitude_where_the_orbit_is_uns
     # Near-rigid panels (k3 = 1e9 N/m): the exact symmetric period-1 orbit is unstable over
     # 79.4-98.9 rad/s (grazing, then symmetry breaking). Newmark-beta there must not converge to
     # a period-1 amplitude, and must say what it found instead.
-    from vffs_mj.newmark import newmark_steady
+    from vffs_mj.marching.newmark import newmark_steady
     from vffs_mj.params import PRESETS
-    from vffs_mj.periodic import periodic_orbit
+    from vffs_mj.exact.periodic import periodic_orbit
 
-    from vffs_mj.continuation import solutions_at
+    from vffs_mj.exact.continuation import solutions_at
 
     params = PRESETS["paper"].replace(**{"panels.k3": 1e9})
     inside, outside = [86.0, 96.0], [70.0, 105.0]

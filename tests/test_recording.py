@@ -4,9 +4,9 @@ import numpy as np
 import pyarrow as pa
 from rerun.chunk import RrdReader
 
-from vffs_mj.mujoco_engine import simulate
-from vffs_mj.recording import log_simulation, log_sweep
-from vffs_mj.frequency_sweep import sweep as run
+from vffs_mj.mj.engine import simulate
+from vffs_mj.output.rerun import log_simulation, log_sweep
+from vffs_mj.sweeps import sweep as run
 
 
 def _columns(path):

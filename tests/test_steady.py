@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from vffs_mj.steady import SteadyState, first_harmonic, half_peak_to_peak, is_converged, period_amplitudes
+from vffs_mj.marching.steady import SteadyState, first_harmonic, half_peak_to_peak, is_converged, period_amplitudes
 
 
 @pytest.mark.parametrize("n", [16, 64, 257])

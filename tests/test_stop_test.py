@@ -5,9 +5,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from vffs_mj.model import build
-from vffs_mj.mujoco_engine import MujocoSettings, Stepper
-from vffs_mj.steady import SteadyState, is_converged, remaining_change
+from vffs_mj.mj.model import build
+from vffs_mj.mj.engine import MujocoSettings, Stepper
+from vffs_mj.marching.steady import SteadyState, is_converged, remaining_change
 
 
 def test_slow_decay_is_not_converged_while_fast_decay_is():
@@ -52,7 +52,7 @@ def test_next_to_the_fold_the_stepped_points_are_within_tol_of_the_steady_state(
     # tol = 1e-12 as the reference. With the former test (three changes below 1e-4) stepped
     # points here were 1.2-1.9e-4 off; now the measured error is below 1.3e-5 (margin 7
     # against the promise tol = 1e-4).
-    from vffs_mj.newmark import branch_states
+    from vffs_mj.marching.newmark import branch_states
 
     params = paper.replace(**STRONG)
     settings = MujocoSettings()

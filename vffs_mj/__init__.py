@@ -5,46 +5,102 @@ The library in one screen::
     import vffs_mj as vf
 
     params = vf.Params.preset("paper")             # Table 2 of the paper, SI units
-    result = vf.sweep(params, method="analytic")    # or "mujoco", "newmark", "all"
+    result = vf.sweep(params, method="analytic")    # or "periodic", "mujoco", "newmark", "all"
     fig = result.plot()                             # a matplotlib Figure; nothing is written
     result.to_csv("sweep.csv")
+    curve = vf.periodic_curve(params, 1.0, 150.0)   # the exact orbits, stability, bifurcations
     series = vf.simulate(params, omega=100.0, duration=1.0)
     study = vf.run_study("slack", params)
     start = vf.run_up(params, to_omega=98.6)       # the screen driven by a rotor on a motor
 
-Subpackages: :mod:`vffs_mj.panel` (one screen panel, Section II) and :mod:`vffs_mj.cli` (the
-``vffs`` command, a thin layer on this API).
+Every capability is a name of this package (``vffs_mj.__all__``), loaded when first used (PEP 562),
+so that ``import vffs_mj`` stays light (mujoco, dask and matplotlib come in with the functions that
+need them). The code lives in subpackages by concept, the data flowing one way (each may import
+only those above it):
+
+=================  =============================================================================
+``vffs_mj``        errors, params, physics (eq. 9-10 once), peaks, files, plotting, progress,
+                   interrupts, results, analytic (the equivalent linearization), comparison,
+                   sweeps (every method over a frequency grid), studies
+``exact``          the exact periodic orbits, their operating quantities, the continuation
+``marching``       the steady-state contract, Newmark-beta, shooting, the scipy reference
+``mj``             the MuJoCo screen model, its stepped sweeps and its own periodic orbits
+``machine``        the rotor on its motor: run-up and run-down; accelerometers to curves
+``sizing``         design targets, maps, robustness, parameter curves (on dask)
+``calibration``    parameters fitted to measured curves
+``output``         rerun recordings
+``panel``          one screen panel (Section II)
+``cli``            the ``vffs`` command, a thin layer on all of the above
+=================  =============================================================================
+
+The modules' former flat paths (``vffs_mj.continuation``, ``vffs_mj.design``, ...) still import for
+this release, with a ``DeprecationWarning`` (:mod:`vffs_mj._compat`).
 """
+
+from importlib import import_module as _import_module
+
+from . import _compat
 
 __version__ = "0.2.0"
 
-from .analytic import AnalyticCurve, amplitude_curve, equivalent_stiffness, linear_response, solve_at_frequency
-from .comparison import Comparison, compare
-from .errors import ParamError, SimulationError, VffsError
-from .exciter import RunResult, run_down, run_up
-from .frequency_sweep import METHODS, analytic_curve, sweep
-from .model import ScreenModel, build, export_xml
-from .mujoco_engine import MujocoSettings, mujoco_sweep, simulate
-from .newmark import NewmarkSettings, newmark_sweep
-from .params import PRESETS, PanelParams, Params, ScreenParams, load, to_toml
-from .recording import log_simulation, log_sweep
-from .results import Curve, SweepResult, TimeSeries
-from .steady import SteadyState
-from .studies import STUDIES, StudyResult, run_study
+_NAMES = {
+    # parameters, errors, the equations
+    "params": ("Params", "ScreenParams", "PanelParams", "PRESETS", "load", "to_toml"),
+    "errors": ("ParamError", "SimulationError", "VffsError", "VffsWarning", "Interrupted"),
+    "physics": ("equations", "Equations", "panel_force", "natural_frequencies"),
+    # curves over frequency, every method
+    "sweeps": ("sweep", "METHODS", "analytic_curve"),
+    "results": ("Curve", "SweepResult", "TimeSeries"),
+    "analytic": ("AnalyticCurve", "amplitude_curve", "equivalent_stiffness", "linear_response",
+                 "solve_at_frequency"),
+    "comparison": ("Comparison", "compare"),
+    "studies": ("STUDIES", "StudyResult", "run_study"),
+    # the exact periodic orbits
+    "exact.periodic": ("PeriodicOrbit", "periodic_orbit"),
+    "exact.continuation": ("ContinuationResult", "SolutionsAt", "solutions_at", "continue_parameter",
+                           "continue_frequency"),
+    "exact.operating": ("OperatingPoint", "operating_point"),
+    # time marching and the MuJoCo model
+    "marching.steady": ("SteadyState",),
+    "marching.newmark": ("NewmarkSettings", "newmark_sweep"),
+    "mj.model": ("ScreenModel", "build", "export_xml"),
+    "mj.engine": ("MujocoSettings", "mujoco_sweep", "simulate"),
+    # the machine, design, calibration, output
+    "machine.exciter": ("RunResult", "run_up", "run_down"),
+    "machine.measurement": ("Measurement", "AccelerationRecord", "measure", "read_accelerations"),
+    "sizing.targets": ("DesignResult", "design"),
+    "sizing.maps": ("DesignMap", "design_map"),
+    "sizing.robustness": ("RobustResult", "robust"),
+    "sizing.parameter_curves": ("ParameterCurve", "parameter_curve"),
+    "calibration.fitting": ("FitResult", "MeasuredCurve", "fit", "read_measured"),
+    "output.rerun": ("log_sweep", "log_simulation"),
+}
+_WHERE = {name: module for module, names in _NAMES.items() for name in names}
+_RENAMED = {"periodic_curve": ("exact.continuation", "continue_frequency")}
+"""Top-level names that are a clearer name of a function kept under its own name."""
 
-from . import panel  # noqa: E402  (the subpackage of Section II: vf.panel)
+__all__ = ["__version__", "panel", *_WHERE, *_RENAMED]
 
-__all__ = [
-    "__version__",
-    "Params", "ScreenParams", "PanelParams", "PRESETS", "load", "to_toml",
-    "ParamError", "SimulationError", "VffsError",
-    "ScreenModel", "build", "export_xml",
-    "sweep", "METHODS", "analytic_curve", "SweepResult", "Curve",
-    "AnalyticCurve", "amplitude_curve", "equivalent_stiffness", "linear_response", "solve_at_frequency",
-    "simulate", "TimeSeries", "mujoco_sweep", "MujocoSettings", "newmark_sweep", "NewmarkSettings", "SteadyState",
-    "compare", "Comparison",
-    "run_study", "STUDIES", "StudyResult",
-    "log_sweep", "log_simulation",
-    "run_up", "run_down", "RunResult",
-    "panel",
-]
+
+def __getattr__(name: str):
+    """Load a public name on first use (PEP 562); the former flat module paths through the aliases."""
+    if name in _WHERE:
+        value = getattr(_import_module(f"{__name__}.{_WHERE[name]}"), name)
+    elif name in _RENAMED:
+        module, attr = _RENAMED[name]
+        value = getattr(_import_module(f"{__name__}.{module}"), attr)
+    elif name in ("panel", "cli", *_compat.SUBPACKAGES):
+        value = _import_module(f"{__name__}.{name}")
+    elif name in _compat.ALIASES:
+        return _compat.alias(name)  # not cached: each use of a former path warns
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
+
+
+_compat.install()

@@ -113,7 +113,7 @@ class PanelParams:
 class ExciterParams:
     """The exciter as a rotor driven by a motor of limited torque (``mjcf/exciter/``).
 
-    Only the rotor-driven runs (:mod:`vffs_mj.exciter`: ``vffs runup``, ``vffs rundown``) read
+    Only the rotor-driven runs (:mod:`vffs_mj.machine.exciter`: ``vffs runup``, ``vffs rundown``) read
     these; the paper's model (eq. 9) prescribes the exciter's speed and needs none of them. The
     defaults and their sources are in ``mjcf/exciter/README.md``.
 
@@ -365,7 +365,7 @@ def plausibility_warnings(params: Params) -> list[str]:
     """Values that are valid but almost surely a unit slip, each as one line with the likely intent.
 
     Masses below a kilogram (Table 2: 39-916 kg; a value typed in tonnes); the slack against the
-    amplitudes is checked with the grid (:func:`~vffs_mj.frequency_sweep.sweep`).
+    amplitudes is checked with the grid (:func:`~vffs_mj.sweeps.sweep`).
     """
     out = []
     for name in ("m1", "m2", "m3", "m0"):

@@ -21,7 +21,7 @@ Every solver takes the matrices and the panel law from here (the exact periodic 
 Newmark-beta, the natural frequencies that bound the time steps, the rotor model's checks; the
 standard gravity of every result in g). Two codes stay apart on purpose: the MJCF model keeps its
 own structure (bodies, joints, tendons) and is checked against these matrices
-(tests/test_model.py), and ``vffs_mj.reference``, the scipy integration that the tests hold the
+(tests/test_model.py), and ``vffs_mj.marching.reference``, the scipy integration that the tests hold the
 solvers to, is written from the paper directly so that it stays an independent check. The
 equivalent linearization (eq. 11-19) writes its closed-form coefficients from the same masses.
 """

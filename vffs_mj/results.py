@@ -15,11 +15,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .files import write_table
-from .operating import OPERATING_COLUMNS, OPERATING_UNITS
+from .exact.operating import OPERATING_COLUMNS, OPERATING_UNITS
 from .params import Params
 
 if TYPE_CHECKING:  # annotations only
-    from .model import ScreenModel
+    from .mj.model import ScreenModel
 
 __all__ = ["Trace", "Curve", "SweepResult", "TimeSeries", "CSV_COLUMNS", "BIFURCATION_COLUMNS", "TIME_SERIES_COLUMNS",
            "curve_rows", "bifurcation_row", "write_curves_csv", "to_pandas"]
@@ -52,7 +52,7 @@ false) and ``max_multiplier`` (the largest modulus of the Floquet multipliers) c
 periodic orbits (``stable`` also with the analytic curve's branches); ``response`` (time
 marching) is ``period-1`` where the point converged and otherwise what the response is
 (``period-2``, ... or ``not periodic``): its B1, B2 are then not period-1 amplitudes. The last columns are the
-operating quantities of :mod:`vffs_mj.operating` (``X3_mm``, ``a1_g``, ..., ``stretched_fraction``),
+operating quantities of :mod:`vffs_mj.exact.operating` (``X3_mm``, ``a1_g``, ..., ``stretched_fraction``),
 computed for the periodic orbits only and empty for the other methods."""
 
 BIFURCATION_COLUMNS = ("type", "omega_rad_s", "B1_mm", "B2_mm", "method", "stability_change", "detail")
@@ -160,7 +160,7 @@ class Curve:
         Time marching: ``period-1``, ``period-2``, ... or ``not periodic`` (see ``steady.response_kind``).
     operating : ndarray (n, 8) or None
         Periodic orbits: the operating quantities in SI units, one column per
-        :data:`~vffs_mj.operating.OPERATING_COLUMNS` entry (see :class:`~vffs_mj.operating.OperatingPoint`).
+        :data:`~vffs_mj.exact.operating.OPERATING_COLUMNS` entry (see :class:`~vffs_mj.exact.operating.OperatingPoint`).
     """
 
     method: str

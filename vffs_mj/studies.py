@@ -12,7 +12,7 @@ from .analytic import amplitude_curve, solve_at_frequency
 from .comparison import compare
 from .errors import ParamError
 from .files import format_value, write_plot, write_table
-from .frequency_sweep import sweep as run_sweep
+from .sweeps import sweep as run_sweep
 from .files import write_data_atomic
 from .params import Params, to_toml
 from .results import SweepResult, write_curves_csv

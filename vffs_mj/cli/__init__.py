@@ -13,7 +13,11 @@ import warnings
 
 from .. import __version__
 from ..errors import ParamError, SimulationError, VffsWarning
-from . import design, exciter, fit, panel, screen
+from . import design
+from . import exciter
+from . import fit
+from . import panel
+from . import screen
 from .options import Parser
 
 __all__ = ["main", "main_entry", "build_parser"]

@@ -9,7 +9,7 @@ __all__ = ["register"]
 
 
 def _cmd_design(args) -> int:
-    from ..design import design, parse_target
+    from ..sizing.targets import design, parse_target
 
     params = params_from(args)
     omega = parse_frequency(args.omega)
@@ -40,8 +40,8 @@ def _workers(text):
 def _cmd_map(args) -> int:
     import numpy as np
 
-    from ..design import parse_target
-    from ..design_map import connect, design_map
+    from ..sizing.targets import parse_target
+    from ..sizing.maps import connect, design_map
     from ..errors import ParamError
 
     params = params_from(args)
@@ -87,8 +87,8 @@ def _integer(text, name, lo, hi):
 
 
 def _cmd_robust(args) -> int:
-    from ..design_map import connect
-    from ..robust import parse_scatter, robust
+    from ..sizing.maps import connect
+    from ..sizing.robustness import parse_scatter, robust
 
     params = params_from(args)
     omega = parse_frequency(args.omega)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..errors import Interrupted, ParamError
-from ..exciter import MAX_OMEGA, MAX_RAMP_TIME
+from ..machine.exciter import MAX_OMEGA, MAX_RAMP_TIME
 from .options import add_params_options, keep_interrupted, params_from, positive, prepare_dir, prepare_file, save_png
 
 __all__ = ["register"]
@@ -29,7 +29,7 @@ def _ramp_time(text) -> float | None:
 
 
 def _run(args, kind: str) -> int:
-    from ..exciter import run_down, run_up
+    from ..machine.exciter import run_down, run_up
 
     params = params_from(args)
     omega = _omega(args.to if kind == "runup" else args.from_, "--to" if kind == "runup" else "--from")
@@ -47,7 +47,7 @@ def _run(args, kind: str) -> int:
                                 f"(converter {r.converter[-1]:.1f} rad/s{', no recording' if args.rrd else ''})")
     written = result.write(out)
     if args.rrd:
-        from ..recording import log_run
+        from ..output.rerun import log_run
 
         written.append(log_run(result, args.rrd))
     if not args.quiet:
@@ -67,7 +67,7 @@ def _cmd_rundown(args) -> int:
 
 
 def _cmd_measure(args) -> int:
-    from ..measure import measure, read_accelerations
+    from ..machine.measurement import measure, read_accelerations
 
     params = params_from(args)
     record = read_accelerations(args.file)

@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 from ..errors import Interrupted, ParamError
-from ..fit import FIT_KEYS, check_keys, fit, parse_bounds, read_measured
+from ..calibration.fitting import FIT_KEYS, check_keys, fit, parse_bounds, read_measured
 from .options import add_params_options, keep_interrupted, params_from, prepare_dir
 
 __all__ = ["register"]

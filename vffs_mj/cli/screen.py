@@ -10,7 +10,7 @@ from pathlib import Path
 
 
 from ..errors import Interrupted, ParamError, warn
-from ..frequency_sweep import check_time_marching_frequency, comparison_of, sweep
+from ..sweeps import check_time_marching_frequency, comparison_of, sweep
 from ..params import to_toml
 from .options import (add_params_options, params_from, parse_frequency, parse_omega, parse_vary, positive, prepare_dir,
                       prepare_file, save_png)
@@ -46,7 +46,7 @@ def write_sweep_outputs(result, out: Path, rrd=None, comparison=None, plot: bool
         for stale in (out / "compare.csv", out / "compare.png"):
             stale.unlink(missing_ok=True)
     if rrd is not None:
-        from ..recording import log_sweep
+        from ..output.rerun import log_sweep
 
         written.append(log_sweep(result, rrd))
     return written
@@ -107,7 +107,7 @@ def _cmd_config(args) -> int:
 
 
 def _cmd_export(args) -> int:
-    from ..model import export_xml
+    from ..mj.model import export_xml
 
     params = params_from(args)
     prepare_file(args.output, "-o")
@@ -134,7 +134,7 @@ def _cmd_study(args) -> int:
 
 
 def _cmd_simulate(args) -> int:
-    from ..mujoco_engine import simulate, steps_per_period
+    from ..mj.engine import simulate, steps_per_period
 
     params = params_from(args)
     omega = positive("--omega", "rad/s")(args.omega)
@@ -155,7 +155,7 @@ def _cmd_simulate(args) -> int:
     series = simulate(params, omega, duration, from_rest=args.from_rest, branch=args.branch)
     written = [series.to_csv(out / "simulation.csv"), save_png(series.plot(), out / "simulation.png", dpi=120)]
     if args.rrd:
-        from ..recording import log_simulation
+        from ..output.rerun import log_simulation
 
         written.append(log_simulation(series, args.rrd))
     if not args.quiet:
@@ -170,7 +170,7 @@ def _cmd_simulate(args) -> int:
 
 def _cmd_continue(args) -> int:
     from ..errors import SimulationError
-    from ..parameter_curve import parameter_curve
+    from ..sizing.parameter_curves import parameter_curve
 
     params = params_from(args)
     key, lo, hi, _ = parse_vary(args.vary, params)

@@ -10,8 +10,10 @@ import mujoco
 import numpy as np
 
 from ..files import write_table
-from ..model import MJCF_DIR
-from . import kinematics, material, spectral
+from ..mj.model import MJCF_DIR
+from . import kinematics
+from . import material
+from . import spectral
 
 __all__ = [
     "PANEL_XML",

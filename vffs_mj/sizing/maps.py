@@ -2,7 +2,7 @@
 
 Each row of the map (one value of the second parameter) is one task: the exact orbit at W is
 continued in the first parameter over its whole range from every orbit at its lower bound
-(:func:`vffs_mj.design._parameter_curves`), and each cell's orbits are the intersections of these
+(:func:`vffs_mj.sizing.targets._parameter_curves`), and each cell's orbits are the intersections of these
 curves with the cell's value (Newton shooting from the state interpolated along the curve). A
 cell reports how many orbits and how many stable orbits coexist there (two stable or more: a
 jump between them is possible), the quantities of the stable orbit with the largest B2 (the
@@ -25,13 +25,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .design import TARGET_COLUMNS, _parameter_curves
-from .errors import Interrupted, ParamError, SimulationError
-from .interrupts import children_ignore_sigint
-from .files import write_atomic, write_plot, write_table
-from .operating import OPERATING_COLUMNS, operating_from_state, pick_orbit
-from .params import Params
-from .periodic import PeriodMap, ScreenSystem, _orbit_and_segments, newton
+from .targets import TARGET_COLUMNS, _parameter_curves
+from ..errors import Interrupted, ParamError, SimulationError
+from ..interrupts import children_ignore_sigint
+from ..files import write_atomic, write_plot, write_table
+from ..exact.operating import OPERATING_COLUMNS, operating_from_state, pick_orbit
+from ..params import Params
+from ..exact.periodic import PeriodMap, ScreenSystem, _orbit_and_segments, newton
 
 __all__ = ["MAP_VARIABLES", "DesignMap", "design_map", "map_row", "connect"]
 
@@ -340,7 +340,7 @@ def design_map(params: Params, omega: float, key1: str, values1, key2: str, valu
     key2, values2 : str, array_like
         The second parameter (one task per value) and its grid [SI].
     target : (str, float), optional
-        A column of :data:`~vffs_mj.design.TARGET_COLUMNS` and its value, drawn as a contour.
+        A column of :data:`~vffs_mj.sizing.targets.TARGET_COLUMNS` and its value, drawn as a contour.
     scheduler : str, optional
         Address of a dask scheduler (``tcp://host:port``) to run the rows on.
     workers : int, optional
@@ -353,7 +353,7 @@ def design_map(params: Params, omega: float, key1: str, values1, key2: str, valu
     -------
     DesignMap
     """
-    from .progress import Progress
+    from ..progress import Progress
 
     if key1 == key2:
         raise ParamError(f"--vary: the two parameters must differ (both are '{key1}')")

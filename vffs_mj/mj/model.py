@@ -9,8 +9,8 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from .params import Params
-from .physics import exciter_force, highest_natural_frequency, panel_force  # eq. (9)-(10), written once
+from ..params import Params
+from ..physics import exciter_force, highest_natural_frequency, panel_force  # eq. (9)-(10), written once
 
 __all__ = [
     "MJCF_DIR",
@@ -218,7 +218,7 @@ def export_xml(params: Params, path: str | Path, scene: bool = True) -> Path:
     The default classes carry the applied values, and a comment at the top gives them and says
     how to drive the exciter (ctrl = w^2 sin(w t)), which the file alone cannot do.
     """
-    from .files import write_data_atomic
+    from ..files import write_data_atomic
 
     spec = build_spec(params, SCREEN_SCENE_XML if scene else SCREEN_XML)
     # The default classes carry the applied values too (not the paper's), so that the file reads

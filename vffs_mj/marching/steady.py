@@ -1,6 +1,6 @@
 """The steady state of time marching: the march-to-steady loop, convergence, amplitudes, curves.
 
-The MuJoCo (:mod:`vffs_mj.mujoco_engine`) and Newmark-beta (:mod:`vffs_mj.newmark`) sweeps share
+The MuJoCo (:mod:`vffs_mj.mj.engine`) and Newmark-beta (:mod:`vffs_mj.marching.newmark`) sweeps share
 this contract and this loop (:func:`march_to_steady`); each brings only its own stepping. A point
 is integrated in whole excitation periods of N samples each, and it has reached its steady state
 when the estimated distance of its amplitudes to their steady values is below ``tol`` (relative):
@@ -15,9 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import SimulationError
-from .peaks import refined_max
-from .results import Curve, Trace
+from ..errors import SimulationError
+from ..peaks import refined_max
+from ..results import Curve, Trace
 
 __all__ = [
     "SteadyState",

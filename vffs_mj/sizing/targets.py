@@ -1,7 +1,7 @@
 """Design at the operating point: every value of one parameter that meets a target, with its margins.
 
 At a fixed excitation frequency W the exact periodic orbit is continued in one parameter
-(:func:`vffs_mj.continuation.continue_parameter`, through its folds); every sign change of
+(:func:`vffs_mj.exact.continuation.continue_parameter`, through its folds); every sign change of
 quantity - target along the continued curve is refined by Brent's method on the segment between
 the two rows (Newton shooting at each trial value, started from the state interpolated between
 the rows). For each solution: its Floquet stability, the folds in w along its branch (a
@@ -19,12 +19,12 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq
 
-from .continuation import ContinuationResult, continue_frequency, continue_parameter
-from .errors import ParamError, SimulationError
-from .files import write_plot, write_table
-from .operating import OPERATING_COLUMNS, operating_from_state
-from .params import Params
-from .periodic import PeriodMap, ScreenSystem, newton, orbit_from_state
+from ..exact.continuation import ContinuationResult, continue_frequency, continue_parameter
+from ..errors import ParamError, SimulationError
+from ..files import write_plot, write_table
+from ..exact.operating import OPERATING_COLUMNS, operating_from_state
+from ..params import Params
+from ..exact.periodic import PeriodMap, ScreenSystem, newton, orbit_from_state
 
 __all__ = ["TARGET_COLUMNS", "Design", "DesignResult", "design", "quantities", "fold_margins",
            "parse_target"]
@@ -365,7 +365,7 @@ def _parameter_curves(params: Params, key: str, lo: float, hi: float, omega: flo
     (:func:`solutions_at`); a start that lies on a curve already traced (one that turned back
     through a fold and left the range at its start) is skipped.
     """
-    from .continuation import solutions_at
+    from ..exact.continuation import solutions_at
 
     try:
         starts = list(solutions_at(params.replace(**{key: lo}), [omega]).orbits[0])

@@ -7,11 +7,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .continuation import ContinuationResult, continue_parameter
-from .errors import SimulationError
-from .files import write_plot, write_table
-from .params import Params
-from .results import BIFURCATION_COLUMNS, CSV_COLUMNS, Curve, bifurcation_row, curve_rows
+from ..exact.continuation import ContinuationResult, continue_parameter
+from ..errors import SimulationError
+from ..files import write_plot, write_table
+from ..params import Params
+from ..results import BIFURCATION_COLUMNS, CSV_COLUMNS, Curve, bifurcation_row, curve_rows
 
 __all__ = ["ParameterCurve", "parameter_curve"]
 
@@ -76,7 +76,7 @@ class ParameterCurve:
 
     def plot(self, ax=None):
         """B1 and B2 against the parameter, unstable parts dashed, folds marked; returns the figure."""
-        from .plotting import plot_parameter_curve
+        from ..plotting import plot_parameter_curve
 
         return plot_parameter_curve(self, axes=ax)
 
@@ -91,7 +91,7 @@ def parameter_curve(params: Params, key: str, start: float, stop: float, omega: 
     """Continue the exact periodic orbit at ``omega`` [rad/s] in ``key`` from ``start`` to ``stop``.
 
     A continuation that cannot proceed does not raise: the result holds the curve traced so far
-    with ``complete=False`` and the reason in ``message`` (see :func:`vffs_mj.continuation.continue_parameter`).
+    with ``complete=False`` and the reason in ``message`` (see :func:`vffs_mj.exact.continuation.continue_parameter`).
     """
     try:
         curve = continue_parameter(params, key, float(start), float(stop), float(omega))

@@ -60,9 +60,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import ParamError, SimulationError
-from .params import Params
-from .physics import equations
+from ..errors import ParamError, SimulationError
+from ..params import Params
+from ..physics import equations
 
 __all__ = [
     "STABILITY_MARGIN",

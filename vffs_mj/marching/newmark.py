@@ -14,12 +14,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .analytic import first_pull_frequency, solve_at_frequency
-from .errors import ParamError, SimulationError
-from .physics import equations, highest_natural_frequency, panel_force
-from .params import Params
-from .progress import Progress
-from .results import Curve
+from ..analytic import first_pull_frequency, solve_at_frequency
+from ..errors import ParamError, SimulationError
+from ..physics import equations, highest_natural_frequency, panel_force
+from ..params import Params
+from ..progress import Progress
+from ..results import Curve
 from .shooting import REFRESH_POINTS, DifferenceMap, shoot_orbit
 from .steady import PointResult, SteadyState, march_to_steady, measure, points_to_curve
 
@@ -61,7 +61,7 @@ class NewmarkSettings:
 
     def steps_for(self, omega: float, omega_max: float = 0.0) -> int:
         """Steps per excitation period at ``omega`` [rad/s] (a power of two), for a model whose
-        fastest mode is ``omega_max`` [rad/s] (:func:`~vffs_mj.model.highest_natural_frequency`)."""
+        fastest mode is ``omega_max`` [rad/s] (:func:`~vffs_mj.mj.model.highest_natural_frequency`)."""
         dt = self.dt_max
         if omega_max > 0:
             dt = min(dt, 2 * math.pi / (self.steps_per_mode_period * omega_max))
@@ -226,7 +226,7 @@ def _sweep_rounds(params, grid, settings):
 
 class NewmarkPeriodMap(DifferenceMap):
     """The period map of the Newmark-beta integration at one frequency (the perturbed states are
-    lanes of one :func:`integrate` call); see :class:`vffs_mj.shooting.DifferenceMap`."""
+    lanes of one :func:`integrate` call); see :class:`vffs_mj.marching.shooting.DifferenceMap`."""
 
     def integrate(self, rows, nstep: int):
         if nstep % self.n:
@@ -238,8 +238,8 @@ class NewmarkPeriodMap(DifferenceMap):
 
 def _sweep_shooting(params, grid, settings):
     """A stepped sweep over ``grid`` (in order), each point shot from a secant predictor
-    (:func:`vffs_mj.shooting.shoot_orbit`), time-marched from the previous state where no
-    stable orbit is found; as :func:`vffs_mj.mujoco_engine.sweep_direction` with ``shooting``."""
+    (:func:`vffs_mj.marching.shooting.shoot_orbit`), time-marched from the previous state where no
+    stable orbit is found; as :func:`vffs_mj.mj.engine.sweep_direction` with ``shooting``."""
     state = np.zeros(4)
     out, history, Phi, age = [], [], None, 0
     fastest, pull_from = highest_natural_frequency(params), first_pull_frequency(params)

@@ -1,7 +1,7 @@
 """Operating-point quantities of an exact periodic orbit: amplitudes, accelerations and forces.
 
 The quantities a designer reads off a running screen, from one period of the exact orbit
-(:func:`vffs_mj.periodic.orbit_time_series`): x1 is the main frame, x2 the relative motion of
+(:func:`vffs_mj.exact.periodic.orbit_time_series`): x1 is the main frame, x2 the relative motion of
 the two frames (the shear springs' and the panels' elongation, the paper's B2) and x3 = x1 - x2
 the floating frame's own displacement.
 """
@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import Params
-from .peaks import refined_max
-from .physics import G
+from ..params import Params
+from ..peaks import refined_max
+from ..physics import G
 from .periodic import PeriodicOrbit, PeriodMap, ScreenSystem, orbit_time_series
 
 __all__ = ["G", "OPERATING_COLUMNS", "OPERATING_UNITS", "OperatingPoint", "operating_point", "pick_orbit",
@@ -126,7 +126,7 @@ def operating_from_state(params: Params, omega: float, state0, n: int = _SAMPLES
     """:func:`operating_point` of the periodic orbit through ``state0`` at phase 0 (no Newton).
 
     ``pmap`` and ``segments`` (the orbit's period map and the segments of its period, see
-    :func:`vffs_mj.periodic.orbit_time_series`) save computing them again when the caller has them.
+    :func:`vffs_mj.exact.periodic.orbit_time_series`) save computing them again when the caller has them.
     """
     orbit = _Bare(omega=float(omega), state0=np.asarray(state0, dtype=float), params=params)
     if pmap is None:

@@ -7,7 +7,7 @@ frequency w, or one design parameter at fixed w) are the zeros of the shooting f
 
     F(y0, lam) = P(y0; lam) - y0,            F : R^4 x R -> R^4,
 
-with P the period map of :mod:`vffs_mj.periodic` (closed form, exact monodromy Phi = dP/dy0).
+with P the period map of :mod:`vffs_mj.exact.periodic` (closed form, exact monodromy Phi = dP/dy0).
 The zeros form curves in R^5. In scaled unknowns z = (y0 / S, lam / L) (S: displacement and
 velocity scales, L: a scale of lam, both fixed for a run) the curve is followed by
 pseudo-arclength continuation: from a point z_k with unit tangent t_k (the null vector of
@@ -63,8 +63,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ParamError, SimulationError
-from .params import Params
+from ..errors import ParamError, SimulationError
+from ..params import Params
 from .periodic import (
     PeriodicOrbit,
     PeriodMap,
@@ -846,9 +846,9 @@ def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float 
         one leaves it (symmetry breaking, or grazing of a near-rigid panel), and each shot costs
         half a period. False shoots on the full period map (any orbit).
     period_map : callable, optional
-        w -> a period map with the interface of :class:`~vffs_mj.periodic.PeriodMap`
+        w -> a period map with the interface of :class:`~vffs_mj.exact.periodic.PeriodMap`
         (``shoot(y0, symmetric)``, ``guess()``, ``scale(y0)``, ``orbit(y0, ...)``), e.g. the
-        MuJoCo model's (:func:`vffs_mj.mujoco_periodic.mujoco_map_family`); default the exact
+        MuJoCo model's (:func:`vffs_mj.mj.periodic.mujoco_map_family`); default the exact
         map of ``params``. A map whose orbits carry no region record (``regions=()``) has no
         grazing events.
 

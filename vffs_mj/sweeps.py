@@ -18,7 +18,7 @@ METHODS = ("analytic", "periodic", "mujoco", "newmark")
 
 EXTRA_METHODS = ("mujoco-periodic",)
 """Methods of :func:`sweep` that ``all`` leaves out (the slowest): the MuJoCo model's periodic
-orbits continued through its folds (:func:`vffs_mj.mujoco_periodic.mujoco_continuation`)."""
+orbits continued through its folds (:func:`vffs_mj.mj.periodic.mujoco_continuation`)."""
 
 DEFAULT_OMEGA = (1.0, 150.0, 300)
 """The default grid: 300 frequencies from 1 to 150 rad/s inclusive (``--omega 1:150:300``)."""
@@ -53,7 +53,7 @@ _CURVE_FIELDS = ("omega", "B1", "B2", "beta1", "beta2", "B1_h1", "B2_h1", "stabl
 
 def _operating_table(params: Params, omega, states) -> np.ndarray:
     """Operating quantities (SI, columns of OPERATING_COLUMNS) of the orbits through ``states``."""
-    from .operating import OPERATING_UNITS, operating_from_state
+    from .exact.operating import OPERATING_UNITS, operating_from_state
 
     attrs = [a for a, _ in OPERATING_UNITS.values()]
     out = np.empty((len(omega), len(attrs)))
@@ -78,7 +78,7 @@ def _along_curve(c, grid: Curve) -> np.ndarray:
 
 def periodic_curves(params: Params, omega) -> tuple[Curve, Curve, tuple]:
     """The exact periodic orbits over the grid: the continued curve, every orbit at each grid
-    frequency, and the bifurcations (see :mod:`vffs_mj.continuation`).
+    frequency, and the bifurcations (see :mod:`vffs_mj.exact.continuation`).
 
     Returns
     -------
@@ -91,7 +91,7 @@ def periodic_curves(params: Params, omega) -> tuple[Curve, Curve, tuple]:
     bifurcations : tuple of (str, Bifurcation)
         ``("periodic", event)`` for every event inside the range.
     """
-    from .continuation import solutions_at
+    from .exact.continuation import solutions_at
 
     omega = np.sort(np.atleast_1d(np.asarray(omega, dtype=float)))
     lo, hi = float(omega.min()), float(omega.max())
@@ -146,7 +146,7 @@ def mujoco_periodic_curve(params: Params, omega) -> tuple[Curve, tuple]:
     bifurcations : tuple of (str, Bifurcation)
         ``("mujoco-periodic", event)`` inside the range.
     """
-    from .mujoco_periodic import mujoco_continuation
+    from .mj.periodic import mujoco_continuation
 
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
     lo, hi = float(omega.min()), float(omega.max())
@@ -181,7 +181,7 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
     steady : {"transient", "shooting"}
         How a stepped point of the MuJoCo and Newmark sweeps reaches its steady state: time
         marching, or shooting from the predicted orbit with time marching where that fails or
-        is unstable (:func:`vffs_mj.shooting.shoot_orbit`).
+        is unstable (:func:`vffs_mj.marching.shooting.shoot_orbit`).
 
     Returns
     -------
@@ -220,11 +220,11 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
                 curve, grid, bifurcations = periodic_curves(params, omega)
                 curves.extend((curve, grid))
             elif m == "mujoco":
-                from .mujoco_engine import mujoco_sweep
+                from .mj.engine import mujoco_sweep
 
                 curves.extend(mujoco_sweep(params, omega, directions, progress=progress, steady=steady))
             elif m == "newmark":
-                from .newmark import newmark_sweep
+                from .marching.newmark import newmark_sweep
 
                 curves.extend(newmark_sweep(params, omega, directions, progress=progress, steady=steady))
             elif m == "mujoco-periodic":

@@ -12,16 +12,16 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from .errors import Interrupted, ParamError, SimulationError, warn
-from .interrupts import sigint_sets
-from .analytic import first_pull_frequency
+from ..errors import Interrupted, ParamError, SimulationError, warn
+from ..interrupts import sigint_sets
+from ..analytic import first_pull_frequency
 from .model import ScreenModel, build, exciter_control, exciter_force, highest_natural_frequency
-from .params import Params
-from .progress import Progress
-from .results import Curve, TimeSeries
-from .periodic import STABILITY_MARGIN, PeriodicOrbit
-from .shooting import DEFAULT_EPS, REFRESH_POINTS, DifferenceMap, shoot_orbit
-from .steady import (PointResult, SteadyState, first_harmonic, half_peak_to_peak, march_to_steady, measure,
+from ..params import Params
+from ..progress import Progress
+from ..results import Curve, TimeSeries
+from ..exact.periodic import STABILITY_MARGIN, PeriodicOrbit
+from ..marching.shooting import DEFAULT_EPS, REFRESH_POINTS, DifferenceMap, shoot_orbit
+from ..marching.steady import (PointResult, SteadyState, first_harmonic, half_peak_to_peak, march_to_steady, measure,
                      points_to_curve)
 
 __all__ = [
@@ -62,7 +62,7 @@ class MujocoSettings:
         Largest time step [s]; at low frequencies N grows to keep dt <= dt_max.
     steps_per_mode_period : int
         Fewest steps per period of the screen's fastest mode
-        (:func:`~vffs_mj.model.highest_natural_frequency`, the panels stretched): the time step
+        (:func:`~vffs_mj.mj.model.highest_natural_frequency`, the panels stretched): the time step
         follows the model too, not only the excitation.
     steady : SteadyState
         Convergence test and measurement.
@@ -91,7 +91,7 @@ class MujocoSettings:
 
     def steps_for(self, omega: float, omega_max: float = 0.0) -> int:
         """Steps per excitation period at ``omega`` [rad/s] for a model whose fastest mode is
-        ``omega_max`` [rad/s] (:func:`~vffs_mj.model.highest_natural_frequency`)."""
+        ``omega_max`` [rad/s] (:func:`~vffs_mj.mj.model.highest_natural_frequency`)."""
         period = 2 * math.pi / omega
         dt = min(self.dt_max, 2 * math.pi / (self.steps_per_mode_period * omega_max)) if omega_max > 0 else self.dt_max
         return max(self.steps_per_period, math.ceil(period / dt - 1e-9))
@@ -153,7 +153,7 @@ def steps_per_period(params: Params, omega: float, settings: MujocoSettings | No
 class Stepper:
     """One MjModel/MjData pair that integrates whole periods with ``mujoco.rollout``.
 
-    The exciter's control is :func:`~vffs_mj.model.exciter_control`: held constant over each step
+    The exciter's control is :func:`~vffs_mj.mj.model.exciter_control`: held constant over each step
     at w^2 sin(w (k + 1/2) dt) / sinc(w dt/2), so that the held force has exactly the right first
     harmonic.
     """
@@ -269,7 +269,7 @@ class MujocoPeriodMap(DifferenceMap):
     omega : float
         Excitation frequency [rad/s].
     eps : float
-        Relative perturbation size of the Jacobian (see :mod:`vffs_mj.shooting`).
+        Relative perturbation size of the Jacobian (see :mod:`vffs_mj.marching.shooting`).
     central : bool
         Central differences (8 perturbed states) or forward (4).
     nthread : int
@@ -304,7 +304,7 @@ class MujocoPeriodMap(DifferenceMap):
 
     def orbit(self, y0, iterations: int = 0, converged: bool = True, residual: float = math.nan) -> PeriodicOrbit:
         """The orbit through y0: amplitudes sampled after each step as the stepped sweeps sample
-        them (:func:`vffs_mj.steady.half_peak_to_peak`, :func:`~vffs_mj.steady.first_harmonic`),
+        them (:func:`vffs_mj.marching.steady.half_peak_to_peak`, :func:`~vffs_mj.marching.steady.first_harmonic`),
         multipliers of the difference-quotient monodromy."""
         y0 = np.asarray(y0, dtype=float)
         rows, h = self.perturbed(y0)
@@ -351,7 +351,7 @@ def shooting_point(stepper: Stepper, state: np.ndarray, omega: float, predictor=
     predictor : array_like (4,), optional
         Predicted (x1, x2, v1, v2) of the orbit (default: that of ``state``).
     jacobian : ndarray (4, 4), optional
-        The previous point's monodromy (see :func:`vffs_mj.shooting.shoot_orbit`).
+        The previous point's monodromy (see :func:`vffs_mj.marching.shooting.shoot_orbit`).
     eps : float
         Perturbation of the forward-difference monodromy.
     fresh : bool
@@ -370,9 +370,9 @@ def shooting_point(stepper: Stepper, state: np.ndarray, omega: float, predictor=
 
     Notes
     -----
-    :func:`~vffs_mj.shooting.shoot_orbit` on the full period map (N steps, as the time marching).
+    :func:`~vffs_mj.marching.shooting.shoot_orbit` on the full period map (N steps, as the time marching).
     A stable orbit is the point, measured on one period from it sampled as
-    :func:`vffs_mj.steady.march_to_steady` samples (:func:`vffs_mj.steady.measure`).
+    :func:`vffs_mj.marching.steady.march_to_steady` samples (:func:`vffs_mj.marching.steady.measure`).
     Otherwise (no convergence, or an unstable orbit: the branch ended at a fold) the point is
     time-marched from ``state`` (:meth:`Stepper.steady_point`), so that the sweep jumps where a
     physical run-up does.
@@ -395,7 +395,7 @@ def shooting_point(stepper: Stepper, state: np.ndarray, omega: float, predictor=
 
 STEADY_MODES = ("transient", "shooting")
 """How a stepped point reaches its steady state: time marching, or Newton shooting with time
-marching as the fallback (:func:`vffs_mj.mujoco_periodic.shooting_point`)."""
+marching as the fallback (:func:`vffs_mj.mj.periodic.shooting_point`)."""
 
 
 def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | None = None,
@@ -526,7 +526,7 @@ def simulate(params: Params, omega: float, duration: float, from_rest: bool = Tr
     branch : {"upper", "lower"}, optional
         Where the response is multi-valued: start the stepped point from the harmonic state of
         the analytic branch with the largest (``upper``) or smallest (``lower``) B2
-        (:func:`~vffs_mj.newmark.branch_states`) instead of from rest, so that it settles on that
+        (:func:`~vffs_mj.marching.newmark.branch_states`) instead of from rest, so that it settles on that
         branch (implies ``from_rest=False``).
 
     Returns
@@ -542,7 +542,7 @@ def _simulate(params, omega, duration, from_rest, settings, branch) -> TimeSerie
     stepper = Stepper(screen, settings)
     state = stepper.rest_state()
     if branch is not None:
-        from .newmark import branch_states
+        from ..marching.newmark import branch_states
 
         if branch not in ("upper", "lower"):
             raise ParamError(f"branch '{branch}': allowed: upper, lower")

@@ -2,9 +2,9 @@
 
 A time integration with a whole number N of steps a period (MuJoCo's, Newmark-beta's) has a
 period map y(0) -> y(T) on the state y = (x1, x2, v1, v2) at exciter phase 0, like the exact
-piecewise-linear system (:class:`vffs_mj.periodic.PeriodMap`). :class:`DifferenceMap` gives it
+piecewise-linear system (:class:`vffs_mj.exact.periodic.PeriodMap`). :class:`DifferenceMap` gives it
 the same interface (``shoot``, ``guess``, ``scale``), so that Newton shooting
-(:func:`vffs_mj.periodic.newton`) and the continuation (:mod:`vffs_mj.continuation`) run on it;
+(:func:`vffs_mj.exact.periodic.newton`) and the continuation (:mod:`vffs_mj.exact.continuation`) run on it;
 a subclass brings only ``integrate``, which runs several initial states in one batched call.
 
 Jacobian. The monodromy is a difference quotient of the state: the nominal state and 4
@@ -29,9 +29,9 @@ import math
 
 import numpy as np
 
-from .errors import ParamError, SimulationError
-from .params import Params
-from .periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, newton
+from ..errors import ParamError, SimulationError
+from ..params import Params
+from ..exact.periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, newton
 
 __all__ = ["DEFAULT_EPS", "SECANT_TRUST", "REFRESH_POINTS", "DifferenceMap", "shoot_orbit"]
 

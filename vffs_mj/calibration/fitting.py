@@ -4,11 +4,11 @@ Mathematics
 -----------
 The data are amplitudes B1_i, B2_i [m] at frequencies w_i, each point from a stepped sweep in a
 direction d_i (``up`` or ``down``). The model value of a point is the amplitude of the T-periodic
-orbit of eq. (9)-(10) (:func:`vffs_mj.periodic.periodic_orbit`) on the branch that a stepped sweep
+orbit of eq. (9)-(10) (:func:`vffs_mj.exact.periodic.periodic_orbit`) on the branch that a stepped sweep
 in direction d_i reaches: the points of one direction are visited in sweep order and each Newton
 iteration starts from the previous point's orbit; where it fails, or converges to an unstable
 orbit, the sweep has jumped, and the point takes the stable orbit at w_i of
-:func:`vffs_mj.continuation.solutions_at` that is not the branch just left. The fitted
+:func:`vffs_mj.exact.continuation.solutions_at` that is not the branch just left. The fitted
 parameters p_k minimise
 
     S(p) = sum_i (B1_model(w_i; p) - B1_i)^2 + (B2_model(w_i; p) - B2_i)^2
@@ -41,11 +41,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import Interrupted, ParamError, SimulationError
-from .files import read_csv_rows, write_data_atomic, write_plot, write_table
-from .params import Params, to_toml
+from ..errors import Interrupted, ParamError, SimulationError
+from ..files import read_csv_rows, write_data_atomic, write_plot, write_table
+from ..params import Params, to_toml
 # _extremes and _fourier are the periodic module's one copy of the amplitude and harmonic integrals.
-from .periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, _extremes, _fourier, newton, periodic_orbit
+from ..exact.periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, _extremes, _fourier, newton, periodic_orbit
 
 __all__ = ["FIT_KEYS", "MEASURES", "CORRELATED", "POOR_FIT", "MeasuredCurve", "FitResult", "read_measured", "parse_bounds",
            "model_amplitudes", "fit", "check_keys", "FIT_COLUMNS", "FIT_PARAM_COLUMNS"]
@@ -271,7 +271,7 @@ def _amp(orbit, measure: str) -> tuple[float, float]:
 
 def _jump_target(params: Params, w: float, left_B2: float):
     """The stable orbit at w other than the branch the sweep just left (nearest B2 ``left_B2``)."""
-    from .continuation import solutions_at
+    from ..exact.continuation import solutions_at
 
     orbits = [o for o in solutions_at(params, [w]).orbits[0] if o.stable]
     if not orbits:
@@ -343,7 +343,7 @@ def model_amplitudes(params: Params, data: MeasuredCurve, measure: str = "pp", w
 def _symmetric_point(system, w: float, y0, measure: str):
     """(B1, B2, state0, B2 half peak-to-peak) of the stable symmetric orbit Newton finds from y0, or None.
 
-    The same orbit as :func:`vffs_mj.periodic.periodic_orbit` with ``symmetric=True``, at a third
+    The same orbit as :func:`vffs_mj.exact.periodic.periodic_orbit` with ``symmetric=True``, at a third
     of its cost: an orbit with y(t + T/2) = -y(t) has its extremes and its first harmonic on half
     a period (the odd harmonics' integrals over the two halves are equal), and its multipliers
     are the squares of the eigenvalues of the half-period monodromy (:func:`newton`).
@@ -501,7 +501,7 @@ class FitResult:
         -------
         matplotlib.figure.Figure
         """
-        from .plotting import new_axes
+        from ..plotting import new_axes
 
         fig, axes = new_axes(ax, 2, 2, figsize=(10, 6), sharex="col",
                              gridspec_kw={"height_ratios": [3, 1]}) if ax is None else new_axes(ax, 2, 2)

@@ -3,7 +3,7 @@
 Every sample is a screen whose parameters are drawn around the nominal ones (normal or uniform,
 relative or absolute spread, from one seeded generator in the calling process, so the samples do
 not depend on where they run); at the operating frequency W every periodic orbit on the
-frequency curve is found (:func:`vffs_mj.continuation.solutions_at`), the stable ones counted
+frequency curve is found (:func:`vffs_mj.exact.continuation.solutions_at`), the stable ones counted
 (two or more: the screen can jump between responses) and the quantities of the stable orbit of
 largest B2 kept (the worst case of the coexisting responses).
 """
@@ -16,11 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .continuation import solutions_at
-from .errors import Interrupted, ParamError, SimulationError, warn
-from .files import write_plot, write_table
-from .operating import OPERATING_COLUMNS, operating_from_state, pick_orbit
-from .params import Params
+from ..exact.continuation import solutions_at
+from ..errors import Interrupted, ParamError, SimulationError, warn
+from ..files import write_plot, write_table
+from ..exact.operating import OPERATING_COLUMNS, operating_from_state, pick_orbit
+from ..params import Params
 
 __all__ = ["Scatter", "parse_scatter", "RobustResult", "robust", "sample_batch", "ROBUST_COLUMNS"]
 
@@ -279,12 +279,12 @@ def robust(params: Params, omega: float, samples: int, scatters, seed: int = 0, 
     """Monte Carlo over ``scatters`` at ``omega`` [rad/s]: ``samples`` screens, seeded.
 
     The samples are drawn here (``numpy.random.default_rng(seed)``, one parameter after the
-    other) and run in batches of ``batch`` on dask (see :func:`vffs_mj.design_map.run_rows`:
+    other) and run in batches of ``batch`` on dask (see :func:`vffs_mj.sizing.maps.run_rows`:
     ``scheduler``, or a local cluster of ``workers`` processes, or this process with 0), so the
     result does not depend on where it runs.
     """
-    from .design_map import run_rows
-    from .progress import Progress
+    from .maps import run_rows
+    from ..progress import Progress
 
     if samples < 1:
         raise ParamError(f"--samples = {samples}: must be >= 1")

@@ -18,12 +18,12 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from .errors import Interrupted, ParamError, SimulationError
-from .files import write_plot, write_table
-from .model import MJCF_DIR, ScreenModel, build_spec as build_screen_spec
-from .params import Params
-from .physics import G, natural_frequencies
-from .progress import Progress
+from ..errors import Interrupted, ParamError, SimulationError
+from ..files import write_plot, write_table
+from ..mj.model import MJCF_DIR, ScreenModel, build_spec as build_screen_spec
+from ..params import Params
+from ..physics import G, natural_frequencies
+from ..progress import Progress
 
 __all__ = [
     "ROTOR_XML",
@@ -107,7 +107,7 @@ class RunSettings:
 
 
 def build_spec(params: Params, xml: str | Path | None = None) -> mujoco.MjSpec:
-    """The screen of :func:`vffs_mj.model.build_spec` with the rotor of ``rotor.xml`` attached.
+    """The screen of :func:`vffs_mj.mj.model.build_spec` with the rotor of ``rotor.xml`` attached.
 
     Parameters
     ----------
@@ -231,8 +231,8 @@ def export_xml(params: Params, path: str | Path, scene: bool = True) -> Path:
     ``python -m mujoco.viewer --mjcf FILE.xml`` opens it; the motor's control is the converter
     frequency [rad/s].
     """
-    from .files import write_data_atomic
-    from .model import SCREEN_SCENE_XML, SCREEN_XML
+    from ..files import write_data_atomic
+    from ..mj.model import SCREEN_SCENE_XML, SCREEN_XML
 
     spec = build_spec(params, SCREEN_SCENE_XML if scene else SCREEN_XML)
     spec.compile()
@@ -332,8 +332,8 @@ class RunResult:
 
     def steady_curve(self):
         """The steady state of the ideal-force model up to the top speed: the exact periodic curve
-        (:func:`vffs_mj.frequency_sweep.steady_curve`)."""
-        from .frequency_sweep import steady_curve
+        (:func:`vffs_mj.sweeps.steady_curve`)."""
+        from ..sweeps import steady_curve
 
         top = max(float(np.max(self.rotor_speed)), 1.0) * 1.05
         return steady_curve(self.params, 1.0, top)
@@ -480,7 +480,7 @@ class RunResult:
         -------
         matplotlib.figure.Figure
         """
-        from .plotting import new_axes, plot_branches
+        from ..plotting import new_axes, plot_branches
 
         fig, axes = new_axes(ax, 3, 1, figsize=(8, 9.5))
         a = axes[0]
