@@ -38,7 +38,8 @@ def test_every_script_is_smoke_tested():
 EXTRA_QUICK = {"sommerfeld.py": "sommerfeld.csv", "periodic_benchmark.py": "periodic_benchmark.md",
                "design_benchmark.py": "design_benchmark.csv", "fit_benchmark.py": "fit_benchmark.csv",
                "mujoco_periodic.py": "mujoco_periodic.md", "neimark_sacker.py": "neimark_sacker.md",
-               "ramp_rate.py": "ramp_rate.csv", "panel_chaos.py": "panel_sensitivity.csv"}
+               "ramp_rate.py": "ramp_rate.csv", "panel_chaos.py": "panel_sensitivity.csv",
+               "import_graph.py": "import_graph.png"}
 """Scripts smoke-tested by the generic quick run below: name -> the file or folder it writes."""
 
 

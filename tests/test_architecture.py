@@ -96,12 +96,67 @@ def test_no_undefined_names_or_unused_imports():
     assert r.returncode == 0, r.stdout + r.stderr
 
 
+CAPABILITIES = ("sweep", "compare", "simulate", "run_up", "run_down", "run_study", "periodic_curve", "solutions_at",
+                "continue_parameter", "operating_point", "design", "design_map", "robust", "fit", "measure",
+                "parameter_curve", "build", "load")
+RESULTS = ("ContinuationResult", "PeriodicOrbit", "DesignResult", "DesignMap", "RobustResult", "FitResult",
+           "RunResult", "Measurement", "StudyResult", "SweepResult", "Comparison", "TimeSeries")
+
+
+def test_every_capability_and_result_is_one_name_away():
+    import vffs_mj
+
+    for name in CAPABILITIES:
+        assert name in vffs_mj.__all__ and callable(getattr(vffs_mj, name)), name
+    for name in RESULTS:
+        assert name in vffs_mj.__all__ and isinstance(getattr(vffs_mj, name), type), name
+    for name in vffs_mj.__all__:
+        getattr(vffs_mj, name)  # every listed name resolves
+    assert vffs_mj.periodic_curve is vffs_mj.continue_frequency
+
+
 def test_no_module_shadows_a_public_function():
     import vffs_mj
 
-    for name in ("sweep", "compare", "simulate", "build", "load"):
-        assert callable(getattr(vffs_mj, name)), name
-        assert not (PACKAGE / f"{name}.py").exists(), name
+    for name in CAPABILITIES:
+        assert not (PACKAGE / f"{name}.py").exists() and not (PACKAGE / name).is_dir(), name
+    for sub in PACKAGE.iterdir():  # no subpackage shares a name with a top-level function
+        if (sub / "__init__.py").exists():
+            assert sub.name not in vffs_mj.__all__ or sub.name == "panel", sub.name
+
+
+def test_import_is_light_and_public_names_load_on_use():
+    # PEP 562: import vffs_mj (and a CLI argument error) must not pay for mujoco, dask or matplotlib
+    code = ("import sys, vffs_mj; heavy = [m for m in ('mujoco', 'dask', 'distributed', 'matplotlib', 'xarray', "
+            "'scipy') if m in sys.modules]; assert not heavy, heavy; vffs_mj.Params.preset('paper'); "
+            "assert 'mujoco' not in sys.modules; vffs_mj.simulate; assert 'mujoco' in sys.modules")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr
+
+
+def test_former_module_paths_warn_but_work_and_never_shadow_the_functions():
+    code = """
+import warnings, vffs_mj
+warnings.simplefilter("error", DeprecationWarning)
+import vffs_mj.design                       # an alias: found in sys.modules, no package attribute set
+assert callable(vffs_mj.design) and vffs_mj.design.__name__ == "design", vffs_mj.design
+try:
+    from vffs_mj.design import design
+except DeprecationWarning as w:
+    assert "vffs_mj.sizing.targets" in str(w), w
+else:
+    raise AssertionError("no DeprecationWarning")
+warnings.simplefilter("ignore", DeprecationWarning)
+from vffs_mj.design import design as old
+from vffs_mj.continuation import continue_frequency
+from vffs_mj.mujoco_engine import Stepper
+from vffs_mj.sizing.targets import design as new
+assert old is new is vffs_mj.design
+from vffs_mj import fit, measure, robust, design_map
+assert all(callable(f) and not isinstance(f, type(vffs_mj)) for f in (fit, measure, robust, design_map))
+"""
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr
 
 
 def test_no_private_argparse_attributes():

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from vffs_mj.cli import main
-from vffs_mj.sweeps import periodic_curves
+from vffs_mj.exact.curves import periodic_curves
 from vffs_mj.machine.measurement import G, estimate_speed, integrate_twice, read_accelerations
 from vffs_mj.params import Params
 from vffs_mj.results import CSV_COLUMNS

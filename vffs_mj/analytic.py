@@ -397,3 +397,14 @@ def first_pull_frequency(params: Params) -> float:
     scan = np.geomspace(1e-2, 1e5, 20001)
     above = scan[linear_response(scan, params).B2 > params.panels.slack]
     return float(above[0]) * (1 - 1e-3) if len(above) else math.inf
+
+
+def analytic_curve(params: Params, omega) -> Curve:
+    """The equivalent-linearization curve over [min(omega), max(omega)], every branch.
+
+    Every solution at each grid frequency is included, plus the points of the B2-prescribed
+    solve (eq. 19) that resolve the peak and the turning points; rows follow the curve.
+    """
+    omega = np.asarray(omega, dtype=float)
+    curve = amplitude_curve(params, extra_omega=omega)
+    return curve.in_range(float(omega.min()), float(omega.max())).as_curve()

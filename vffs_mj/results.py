@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .files import write_table
-from .exact.operating import OPERATING_COLUMNS, OPERATING_UNITS
+from .physics import G
 from .params import Params
 
 if TYPE_CHECKING:  # annotations only
@@ -23,6 +23,16 @@ if TYPE_CHECKING:  # annotations only
 
 __all__ = ["Trace", "Curve", "SweepResult", "TimeSeries", "CSV_COLUMNS", "BIFURCATION_COLUMNS", "TIME_SERIES_COLUMNS",
            "curve_rows", "bifurcation_row", "write_curves_csv", "to_pandas"]
+
+
+OPERATING_COLUMNS = ("X3_mm", "a1_g", "a3_g", "a2_g", "F_foundation_N", "F_shear_N", "F_panel_N",
+                     "stretched_fraction")
+"""CSV columns of the operating quantities, in this order (see :class:`~vffs_mj.exact.operating.OperatingPoint`)."""
+
+OPERATING_UNITS = {"X3_mm": ("X3", 1e3), "a1_g": ("a1", 1 / G), "a3_g": ("a3", 1 / G), "a2_g": ("a2", 1 / G),
+                   "F_foundation_N": ("F_foundation", 1.0), "F_shear_N": ("F_shear", 1.0),
+                   "F_panel_N": ("F_panel", 1.0), "stretched_fraction": ("stretched_fraction", 1.0)}
+"""Column -> (attribute of :class:`~vffs_mj.exact.operating.OperatingPoint` in SI, factor from SI to the column's unit)."""
 
 CSV_COLUMNS = (
     "method",

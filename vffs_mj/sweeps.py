@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .analytic import amplitude_curve
-from .errors import Interrupted, ParamError, SimulationError, warn
+from .analytic import analytic_curve
+from .errors import Interrupted, ParamError, warn
 from .params import Params
+from .exact.curves import CURVE_FIELDS, periodic_curves, steady_curve  # noqa: F401  (steady_curve: its former home)
 from .results import Curve, SweepResult
 
 __all__ = ["METHODS", "EXTRA_METHODS", "DEFAULT_OMEGA", "warn_unconverged", "MIN_TIME_MARCHING_OMEGA",
@@ -37,104 +38,6 @@ def check_time_marching_frequency(omega_min: float) -> None:
         )
 
 
-def analytic_curve(params: Params, omega) -> Curve:
-    """The equivalent-linearization curve over [min(omega), max(omega)], every branch.
-
-    Every solution at each grid frequency is included, plus the points of the B2-prescribed
-    solve (eq. 19) that resolve the peak and the turning points; rows follow the curve.
-    """
-    omega = np.asarray(omega, dtype=float)
-    curve = amplitude_curve(params, extra_omega=omega)
-    return curve.in_range(float(omega.min()), float(omega.max())).as_curve()
-
-
-_CURVE_FIELDS = ("omega", "B1", "B2", "beta1", "beta2", "B1_h1", "B2_h1", "stable", "max_multiplier", "operating")
-
-
-def _operating_table(params: Params, omega, states) -> np.ndarray:
-    """Operating quantities (SI, columns of OPERATING_COLUMNS) of the orbits through ``states``."""
-    from .exact.operating import OPERATING_UNITS, operating_from_state
-
-    attrs = [a for a, _ in OPERATING_UNITS.values()]
-    out = np.empty((len(omega), len(attrs)))
-    for i, (w, y) in enumerate(zip(omega, states)):
-        op = operating_from_state(params, float(w), y)
-        out[i] = [getattr(op, a) for a in attrs]
-    return out
-
-
-def _along_curve(c, grid: Curve) -> np.ndarray:
-    """Position of each grid orbit along the continued curve ``c``: k + fraction of segment k."""
-    pos = np.empty(len(grid.omega))
-    for i, (w, b2) in enumerate(zip(grid.omega, grid.B2)):
-        k = np.nonzero((c.omega[:-1] - w) * (c.omega[1:] - w) <= 0)[0]
-        dw = c.omega[k + 1] - c.omega[k]
-        frac = np.where(dw == 0, 0.5, (w - c.omega[k]) / np.where(dw == 0, 1.0, dw))
-        b_at = c.B2[k] + frac * (c.B2[k + 1] - c.B2[k])
-        j = int(np.argmin(np.abs(b_at - b2))) if len(k) else 0
-        pos[i] = k[j] + frac[j] if len(k) else np.searchsorted(c.omega, w)
-    return pos
-
-
-def periodic_curves(params: Params, omega) -> tuple[Curve, Curve, tuple]:
-    """The exact periodic orbits over the grid: the continued curve, every orbit at each grid
-    frequency, and the bifurcations (see :mod:`vffs_mj.exact.continuation`).
-
-    Returns
-    -------
-    curve : Curve
-        ``method="periodic"``, ``direction=""``: the continued curve, in arclength order,
-        clipped to [min(omega), max(omega)].
-    grid : Curve
-        ``direction="grid"``: every periodic orbit at each grid frequency (rows sorted by w,
-        then B2), so that its rows line up with the time-marching methods'.
-    bifurcations : tuple of (str, Bifurcation)
-        ``("periodic", event)`` for every event inside the range.
-    """
-    from .exact.continuation import solutions_at
-
-    omega = np.sort(np.atleast_1d(np.asarray(omega, dtype=float)))
-    lo, hi = float(omega.min()), float(omega.max())
-    sol = solutions_at(params, omega, omega_start=0.5 * lo, omega_stop=max(1.25 * hi, lo + 1.0))
-    c = sol.curve
-    have = np.isfinite(sol.B2)
-    rows, cols = np.nonzero(have)
-    W = np.broadcast_to(sol.omega[:, None], sol.B2.shape)
-    grid_states = [sol.orbits[i][j].state0 for i, j in zip(rows, cols)]
-    grid = Curve(method="periodic", direction="grid", omega=W[rows, cols], B1=sol.B1[rows, cols],
-                 B2=sol.B2[rows, cols], beta1=sol.beta1[rows, cols], beta2=sol.beta2[rows, cols],
-                 B1_h1=sol.B1_h1[rows, cols], B2_h1=sol.B2_h1[rows, cols], stable=sol.stable[rows, cols],
-                 max_multiplier=sol.max_multiplier[rows, cols],
-                 operating=_operating_table(params, W[rows, cols], grid_states))
-    c_operating = _operating_table(params, c.omega, c.state0)
-    # The continued points and the grid's orbits, merged in arclength order: the curve is drawn
-    # through every grid frequency, with the points where continuation took small steps.
-    position = np.concatenate([np.arange(len(c.omega), dtype=float), _along_curve(c, grid)])
-    order = np.argsort(position, kind="stable")
-    merged = {f: np.concatenate([c_operating if f == "operating" else getattr(c, f), getattr(grid, f)])[order]
-              for f in _CURVE_FIELDS}
-    inside = (merged["omega"] >= lo) & (merged["omega"] <= hi)
-    curve = Curve(method="periodic", direction="", **{f: v[inside] for f, v in merged.items()})
-    events = tuple(("periodic", b) for b in c.bifurcations if lo <= b.omega <= hi)
-    return curve, grid, events
-
-
-def steady_curve(params: Params, omega_min: float, omega_max: float, n: int = 160) -> Curve:
-    """The steady state to compare a transient run against: the exact periodic curve.
-
-    The continued curve of :func:`periodic_curves` on ``n`` frequencies from ``omega_min`` to
-    ``omega_max`` (unstable branches flagged ``stable=False``). Where the continuation cannot
-    trace the curve (it raises :class:`~vffs_mj.errors.SimulationError`), the equivalent
-    linearization (eq. 17-19) is returned instead, with a warning.
-    """
-    omega = np.linspace(omega_min, omega_max, n)
-    try:
-        return periodic_curves(params, omega)[0]
-    except SimulationError as exc:
-        warn(f"the exact periodic curve failed ({exc}); the steady curve is the equivalent linearization")
-        return analytic_curve(params, omega)
-
-
 def mujoco_periodic_curve(params: Params, omega) -> tuple[Curve, tuple]:
     """The MuJoCo model's continued curve over [min(omega), max(omega)] and its bifurcations.
 
@@ -154,7 +57,7 @@ def mujoco_periodic_curve(params: Params, omega) -> tuple[Curve, tuple]:
     inside = (c.omega >= lo) & (c.omega <= hi)
     # No operating quantities: the MuJoCo orbit keeps x1, x2 only (not the exact flow they need).
     curve = Curve(method="mujoco-periodic", direction="",
-                  **{f: getattr(c, f)[inside] for f in _CURVE_FIELDS if f != "operating"})
+                  **{f: getattr(c, f)[inside] for f in CURVE_FIELDS if f != "operating"})
     events = tuple(("mujoco-periodic", b) for b in c.bifurcations if lo <= b.omega <= hi)
     return curve, events
 

@@ -4,7 +4,7 @@
   The eccentric blocks are one rotor body on a hinge (joint "rotor", axis z): their mass m0 sits
   at the radius r from the shaft, so the centre of mass circles in the x-y plane with
     x = r sin(phi),   y = -r cos(phi),
-  where phi is the joint angle. vffs_mj/exciter.py attaches this body to the site "exciter" of
+  where phi is the joint angle. vffs_mj/machine/exciter.py attaches this body to the site "exciter" of
   the main frame of mjcf/screen/screen.xml (through mujoco.MjSpec), removes the screen's ideal
   force actuator and takes m0 off the main frame body, so that the moving mass stays m1 + m2 + m3.
   The frames slide along x only: the x component of the rotor's inertia force drives the main
@@ -13,13 +13,13 @@
   on it, as in eq. (9).
 
   On its own (scene.xml) the rotor turns on a fixed stand. Numbers: Table 2 of the paper (m0, r)
-  and the assumptions of README.md beside this file (inertia, motor); vffs_mj/exciter.py applies
+  and the assumptions of README.md beside this file (inertia, motor); vffs_mj/machine/exciter.py applies
   other parameters through mujoco.MjSpec.
 -->
 <mujoco model="vffs_exciter_rotor">
   <compiler angle="radian" autolimits="true"/>
 
-  <!-- as screen.xml; vffs_mj/exciter.py sets the step of a run (64 steps a revolution or more) -->
+  <!-- as screen.xml; vffs_mj/machine/exciter.py sets the step of a run (64 steps a revolution or more) -->
   <option timestep="0.0005" integrator="RK4">
     <flag contact="disable"/>
   </option>

@@ -10,13 +10,13 @@
     bend_0/N     the clamps: hinges at the two beams with the stiffness of a half element
     panel_tip    node N, welded to beam_moving (equality moving_clamp): the second clamp
     beam_moving  the moving beam on slide joint "drive": prescribed x2 = A2 sin(w t - alpha2)
-                 by vffs_mj/panel.py at every step (qpos, qvel and a feed-forward force)
+                 by vffs_mj/panel/model.py at every step (qpos, qvel and a feed-forward force)
     clamp_fixed  jointless body at the fixed beam; its site fixed_end carries the force sensor:
                  the force between the fixed beam and the panel
 
   Material: Shore A 89, E = 17.22 MPa (eq. 3), homogenised over the 3 x 20 mm slots with the
   ligament efficiency eta = 0.6842 and open area phi = 0.2885 (README.md, "Apertures").
-  Numbers below are those defaults at slack e = 0; vffs_mj/panel.py recomputes every one of
+  Numbers below are those defaults at slack e = 0; vffs_mj/panel/model.py recomputes every one of
   them from its parameters through mujoco.MjSpec.
 -->
 <mujoco model="vffs_panel">

@@ -9,7 +9,7 @@
                springlength[1], a linear spring of the panel stiffness beyond it (eq. 10)
     exciter    motor on the main joint: force = gear * ctrl = (m0 r) * (w^2 sin(w t))
 
-  Numbers are Table 2 of the paper (SI units); vffs_mj/model.py applies other parameters
+  Numbers are Table 2 of the paper (SI units); vffs_mj/mj/model.py applies other parameters
   through mujoco.MjSpec. See README.md beside this file.
 -->
 <mujoco model="vffs_screen">

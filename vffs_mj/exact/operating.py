@@ -16,21 +16,13 @@ import numpy as np
 from ..params import Params
 from ..peaks import refined_max
 from ..physics import G
+from ..results import OPERATING_COLUMNS, OPERATING_UNITS  # the table's columns: results owns them
 from .periodic import PeriodicOrbit, PeriodMap, ScreenSystem, orbit_time_series
 
 __all__ = ["G", "OPERATING_COLUMNS", "OPERATING_UNITS", "OperatingPoint", "operating_point", "pick_orbit",
            "operating_from_state", "peak"]
 
 """Standard gravity [m/s^2]: accelerations in g are divided by it."""
-
-OPERATING_COLUMNS = ("X3_mm", "a1_g", "a3_g", "a2_g", "F_foundation_N", "F_shear_N", "F_panel_N",
-                     "stretched_fraction")
-"""CSV columns of the operating quantities, in this order (see :class:`OperatingPoint`)."""
-
-OPERATING_UNITS = {"X3_mm": ("X3", 1e3), "a1_g": ("a1", 1 / G), "a3_g": ("a3", 1 / G), "a2_g": ("a2", 1 / G),
-                   "F_foundation_N": ("F_foundation", 1.0), "F_shear_N": ("F_shear", 1.0),
-                   "F_panel_N": ("F_panel", 1.0), "stretched_fraction": ("stretched_fraction", 1.0)}
-"""Column -> (attribute of :class:`OperatingPoint` in SI, factor from SI to the column's unit)."""
 
 _SAMPLES = 2048
 

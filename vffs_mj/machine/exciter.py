@@ -332,8 +332,8 @@ class RunResult:
 
     def steady_curve(self):
         """The steady state of the ideal-force model up to the top speed: the exact periodic curve
-        (:func:`vffs_mj.sweeps.steady_curve`)."""
-        from ..sweeps import steady_curve
+        (:func:`vffs_mj.exact.curves.steady_curve`)."""
+        from ..exact.curves import steady_curve
 
         top = max(float(np.max(self.rotor_speed)), 1.0) * 1.05
         return steady_curve(self.params, 1.0, top)

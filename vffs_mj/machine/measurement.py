@@ -221,7 +221,7 @@ class Measurement:
     sweep : SweepResult
         One curve, method ``measured``, direction ``up`` or ``down`` (how the speed went).
     reference : Curve
-        The exact periodic curve (:func:`vffs_mj.sweeps.steady_curve`) of
+        The exact periodic curve (:func:`vffs_mj.exact.curves.steady_curve`) of
         ``sweep.params`` over the same speeds, for the plot.
     speed_source : str
         ``column`` (``rotor_speed_rad_s``) or ``estimated`` (zero crossings).
@@ -355,7 +355,7 @@ def measure(record: AccelerationRecord, params: Params | None = None,
     nan = np.full(len(wb), np.nan)
     curve = Curve(method="measured", direction=direction, omega=wb[order], B1=b1[order], B2=b2[order],
                   beta1=nan, beta2=nan)
-    from ..sweeps import steady_curve
+    from ..exact.curves import steady_curve
 
     reference = steady_curve(params, max(wb.min(), 1.0), wb.max())
     return Measurement(sweep=SweepResult(params=params, curves=(curve,)), reference=reference, speed_source=source)
