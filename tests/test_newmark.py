@@ -79,3 +79,22 @@ def test_both_branches_of_the_strong_case(paper):
     np.testing.assert_allclose(nm[1].amplitude, ref_upper, rtol=2.5e-3)
     np.testing.assert_allclose(_engine_from(params, lower, w).amplitude, ref_lower, rtol=2.5e-3)
     np.testing.assert_allclose(_engine_from(params, upper, w).amplitude, ref_upper, rtol=2.5e-3)
+
+
+def test_shooting_sweep_shoots_and_agrees_with_the_transient_sweep(paper):
+    # Issue #19 item 6: a Newmark shooting sweep that never shot (time marching at every point)
+    # passed every test, since it then equals the transient sweep. Measured on the strong case
+    # over 105-128 rad/s (1 rad/s steps, both folds crossed): the same jumps, B2 within 4.3e-5
+    # of the transient sweep (the transient's own stop-test error; tolerance 5e-4), and 355-398
+    # periods against 960-963 (0.39-0.41 of them; required: below 0.6).
+    strong = paper.replace(**{"panels.slack": FIG9_SLACK_M, "panels.k3": FIG9_K3_STRONG})
+    grid = np.arange(105.0, 128.01, 1.0)
+    transient = newmark_sweep(strong, grid, steady="transient")
+    shooting = newmark_sweep(strong, grid, steady="shooting")
+    for a, b in zip(transient, shooting):
+        assert a.direction == b.direction
+        ja, jb = int(np.argmax(np.abs(np.diff(a.B2)))), int(np.argmax(np.abs(np.diff(b.B2))))
+        assert a.omega[ja] == b.omega[jb]
+        np.testing.assert_allclose(b.B2, a.B2, rtol=5e-4)
+        assert np.all(b.converged)
+        assert np.sum(b.periods) < 0.6 * np.sum(a.periods), (np.sum(b.periods), np.sum(a.periods))
