@@ -216,3 +216,35 @@ def test_a_local_minimum_is_detected_and_left(tmp_path):
     assert r.starts == 3 and r.minima >= 2 and not r.warnings
     # Measured 0.03 % off the truth (30 points); tolerance 1 %.
     assert r.value("screen.k2x") == pytest.approx(3.24e6, rel=0.01)
+
+
+def test_standard_errors_scale_with_the_noise_and_intervals_are_95_percent(tmp_path):
+    # Issue #19 item 6. The covariance s^2 (J^T J)^-1: twice the noise (the same seeded draw,
+    # doubled) doubles the residual s and, J being the same, every standard error. Measured: s x
+    # 2.001, standard errors x 1.90-2.01 (the slack's 1.90: the model is not linear in it over
+    # that range); tolerance 10 %. Without s^2 the ratio would be 1. The interval: value +-
+    # t_{0.975, 2m - n} standard errors, Student's quantile from scipy (a 90 % quantile, 1.67,
+    # would be 17 % narrower).
+    from scipy.stats import t as student_t
+
+    truth = PRESETS["paper"].replace(**TRUTH)
+    grid = np.linspace(60.0, 130.0, 30)
+    curve = mujoco_sweep(truth, grid, ("up",))[0]
+    rng = np.random.default_rng(0)
+    z1, z2 = rng.standard_normal(len(grid)), rng.standard_normal(len(grid))
+    fits = []
+    for noise in (0.1e-3, 0.2e-3):
+        path = tmp_path / f"m{noise}.csv"
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["omega_rad_s", "B1_mm", "B2_mm"])
+            for i in range(len(grid)):
+                w.writerow([f"{curve.omega[i]:.6f}", f"{(curve.B1[i] + noise * z1[i]) * 1e3:.6f}",
+                            f"{(curve.B2[i] + noise * z2[i]) * 1e3:.6f}"])
+        fits.append(fit(read_measured(path), PRESETS["paper"], list(TRUTH)))
+    one, two = fits
+    assert two.rms / one.rms == pytest.approx(2.0, rel=0.02)
+    np.testing.assert_allclose(two.stderr / one.stderr, 2.0, rtol=0.10)
+    q = student_t.ppf(0.975, 2 * len(grid) - len(TRUTH))
+    np.testing.assert_allclose((one.ci_high - one.values) / one.stderr, q, rtol=1e-9)
+    np.testing.assert_allclose((one.values - one.ci_low) / one.stderr, q, rtol=1e-9)
