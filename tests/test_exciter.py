@@ -279,3 +279,20 @@ def test_exported_screen_with_rotor_loads_and_steps_without_warnings(tmp_path, p
         mujoco.mj_step(m, d)
     assert np.all(d.warning.number == 0)
     assert 40.0 < d.qvel[m.jnt_dofadr[m.joint("exciter_rotor").id]] < 50.0
+
+
+def test_the_held_ramp_integrates_to_the_linear_ramp(paper):
+    # Issue #19 item 6: the converter frequency held over each step is the ramp's value at the
+    # step's middle, the exact mean of the linear ramp over the step, so the converter's angle
+    # (the sum of the held values times dt) is that of the linear ramp, W T / 2 at the ramp's end,
+    # to rounding. Taken at the step's start, it lags by W dt / 2 (0.03 rad here with dt = 1 ms, 2.5e-4 of
+    # the angle): the tolerance 1e-9 of the angle tells the two apart.
+    settings = exciter.RunSettings(max_hold=0.2)
+    W = 60.0
+    dt = settings.timestep(W)
+    n = 4000
+    run = exciter.run_up(paper, W, ramp_time=n * dt, settings=settings)
+    assert run.time[1] - run.time[0] == pytest.approx(dt, rel=1e-12)
+    angle = float(np.sum(run.step_ctrl[:n]) * dt)
+    assert angle == pytest.approx(W * n * dt / 2, rel=1e-9)
+    assert np.all(run.step_ctrl[n:] == W)  # then held at W
