@@ -7,7 +7,7 @@ import pytest
 
 from vffs_mj.cli import main
 from vffs_mj.errors import ParamError
-from vffs_mj.exact.continuation import solutions_at
+from vffs_mj.exact.continuation import continue_parameter, solutions_at
 from vffs_mj.sizing.targets import design
 from vffs_mj.exact.operating import operating_point
 from vffs_mj.params import PRESETS
@@ -259,3 +259,25 @@ def test_robust_plot_of_identical_samples_does_not_lose_the_samples(tmp_path):
     written = r.write(tmp_path)
     assert {p.name for p in written} == {"robust.csv", "robust.png"}
     assert len(list(csv.DictReader(open(tmp_path / "robust.csv")))) == 4
+
+
+def test_parameter_margin_is_the_distance_to_the_nearer_fold_along_the_curve():
+    # Issue #19 item 6. The strong case at 115 rad/s, continued in the slack over 20-40 mm, is an
+    # S: folds at e = 24.08 and 32.02 mm (continue_parameter, independently of design). B2 = 30 mm
+    # is met on the middle, unstable branch between them, 3.1 mm from the lower fold and 4.8 mm
+    # from the upper one: its margin is the nearer, 3.1 mm (the farther, 4.8 mm, was a mutation
+    # no test caught). The stable solution at 21.6 mm lies on the branch that runs up to the
+    # 32.02 mm fold: its margin is 10.4 mm, not the 2.5 mm to the other fold, which is not on
+    # its way along the curve.
+    c = continue_parameter(STRONG, "panels.slack", 0.02, 0.04, 115.0)
+    folds = sorted(b.value for b in c.bifurcations if b.type == "fold")
+    assert len(folds) == 2
+    r = design(STRONG, 115.0, "B2_mm", 30.0, "panels.slack", 0.02, 0.04)
+    middle = [d for d in r.designs if not d.stable and folds[0] < d.value < folds[1]]
+    assert len(middle) == 1
+    d = middle[0]
+    near, far = sorted(abs(f - d.value) for f in folds)
+    assert far > 1.3 * near
+    assert d.parameter_margin == pytest.approx(near, abs=1e-6)
+    (low,) = [d for d in r.designs if d.stable and d.value < folds[0]]
+    assert low.parameter_margin == pytest.approx(folds[1] - low.value, abs=1e-6)
