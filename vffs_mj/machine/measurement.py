@@ -165,8 +165,7 @@ def integrate_twice(a: np.ndarray, dt: float, highpass_hz: float, lowpass_hz: fl
     y = signal.sosfiltfilt(hp, y, padlen=pad, padtype="even")
     for _ in range(2):
         y = np.concatenate([[0.0], np.cumsum(0.5 * dt * (y[1:] + y[:-1]))])
-        y = signal.sosfiltfilt(hp, y - np.polyval(np.polyfit(np.arange(len(y)), y, 1), np.arange(len(y))),
-                               padlen=pad, padtype="even")
+        y = signal.sosfiltfilt(hp, y, padlen=pad, padtype="even")
     return y
 
 
