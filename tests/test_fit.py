@@ -248,3 +248,19 @@ def test_standard_errors_scale_with_the_noise_and_intervals_are_95_percent(tmp_p
     q = student_t.ppf(0.975, 2 * len(grid) - len(TRUTH))
     np.testing.assert_allclose((one.ci_high - one.values) / one.stderr, q, rtol=1e-9)
     np.testing.assert_allclose((one.values - one.ci_low) / one.stderr, q, rtol=1e-9)
+
+
+def test_library_bounds_are_values_and_their_errors_name_parameters():
+    # Issue #19 item 4: fit() formatted its bounds into KEY=MIN:MAX text and parsed it again, and
+    # its messages named --bounds, a flag a notebook user never typed.
+    from vffs_mj.calibration.fitting import complete_bounds
+
+    start = PRESETS["paper"]
+    b = complete_bounds({"screen.k2x": (1e6, 5e6)}, ["screen.k2x", "panels.k3"], start)
+    assert b == {"screen.k2x": (1e6, 5e6), "panels.k3": (start.panels.k3 / 10, start.panels.k3 * 10)}
+    for given, words in (({"screen.k2x": (5.0, 1.0)}, "bounds['screen.k2x'] = (5, 1): need finite min < max"),
+                         ({"panels.k3": (1.0, 5.0)}, "'panels.k3' is not fitted"),
+                         ({"screen.k2x": (1e7, 2e7)}, "outside its bounds")):
+        with pytest.raises(ParamError) as err:
+            complete_bounds(given, ["screen.k2x"], start)
+        assert words in str(err.value) and "--" not in str(err.value), err.value

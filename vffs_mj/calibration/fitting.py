@@ -47,7 +47,7 @@ from ..params import Params, to_toml
 # _extremes and _fourier are the periodic module's one copy of the amplitude and harmonic integrals.
 from ..exact.periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, _extremes, _fourier, newton, periodic_orbit
 
-__all__ = ["FIT_KEYS", "MEASURES", "CORRELATED", "POOR_FIT", "MeasuredCurve", "FitResult", "read_measured", "parse_bounds",
+__all__ = ["FIT_KEYS", "MEASURES", "CORRELATED", "POOR_FIT", "MeasuredCurve", "FitResult", "read_measured", "parse_bounds", "complete_bounds",
            "model_amplitudes", "fit", "check_keys", "FIT_COLUMNS", "FIT_PARAM_COLUMNS"]
 
 FIT_KEYS = {
@@ -195,13 +195,12 @@ def read_measured(path: str | Path, method: str | None = None) -> MeasuredCurve:
 
 
 def parse_bounds(items, keys, start: Params) -> dict[str, tuple[float, float]]:
-    """Bounds of the fitted ``keys``: ``KEY=MIN:MAX`` items [SI], the rest a factor of 10 around the start.
+    """The command line's ``KEY=MIN:MAX`` items [SI], read into :func:`complete_bounds`.
 
     Raises
     ------
     ParamError
-        For a malformed item, a key that is not fitted, MIN >= MAX, a value the key does not allow,
-        a start outside its bounds, or a start of 0 without bounds.
+        For a malformed item, and as :func:`complete_bounds`.
     """
     given: dict[str, tuple[float, float]] = {}
     for text in items:
@@ -210,19 +209,39 @@ def parse_bounds(items, keys, start: Params) -> dict[str, tuple[float, float]]:
         parts = rng.split(":")
         if not sep or len(parts) != 2:
             raise ParamError(f"--bounds '{text}': expected KEY=MIN:MAX, e.g. panels.slack=0:0.02 (SI units)")
-        if key not in keys:
-            raise ParamError(f"--bounds '{text}': '{key}' is not fitted; fitted: {', '.join(keys)}")
         try:
-            lo, hi = float(parts[0]), float(parts[1])
+            given[key] = (float(parts[0]), float(parts[1]))
         except ValueError:
             raise ParamError(f"--bounds '{text}': MIN and MAX must be numbers (SI units)") from None
+    return complete_bounds(given, keys, start)
+
+
+def complete_bounds(given: dict | None, keys, start: Params) -> dict[str, tuple[float, float]]:
+    """Bounds of every fitted key: those ``given`` ({key: (min, max)} [SI]), the rest a factor of
+    10 around the start.
+
+    Raises
+    ------
+    ParamError
+        For a key that is not fitted, min >= max, a value the key does not allow, a start outside
+        its bounds, or a start of 0 without bounds. The messages name the parameter
+        (``bounds['panels.slack']``), not a command-line option.
+    """
+    given = dict(given or {})
+    for key, pair in given.items():
+        if key not in keys:
+            raise ParamError(f"bounds['{key}']: '{key}' is not fitted; fitted: {', '.join(keys)}")
+        try:
+            lo, hi = (float(v) for v in pair)
+        except (TypeError, ValueError):
+            raise ParamError(f"bounds['{key}'] = {pair!r}: expected (min, max), numbers in SI units") from None
         if not (math.isfinite(lo) and math.isfinite(hi)) or lo >= hi:
-            raise ParamError(f"--bounds '{text}': need finite MIN < MAX")
+            raise ParamError(f"bounds['{key}'] = ({lo:g}, {hi:g}): need finite min < max")
         for v in (lo, hi):
             try:
                 start.replace(**{key: v})
             except ParamError as exc:
-                raise ParamError(f"--bounds '{text}': {exc}") from None
+                raise ParamError(f"bounds['{key}']: {exc}") from None
         given[key] = (lo, hi)
     bounds = {}
     for key in keys:
@@ -230,12 +249,12 @@ def parse_bounds(items, keys, start: Params) -> dict[str, tuple[float, float]]:
         if key in given:
             lo, hi = given[key]
             if not lo <= p0 <= hi:
-                raise ParamError(f"{key} = {p0:g}: the start lies outside --bounds {lo:g}:{hi:g}; "
-                                 "set it with --set or widen the bounds")
+                raise ParamError(f"{key} = {p0:g}: the start lies outside its bounds {lo:g}:{hi:g}; "
+                                 "start it inside or widen the bounds")
         elif p0 > 0:
             lo, hi = p0 / 10.0, p0 * 10.0
         else:
-            raise ParamError(f"{key} = {p0:g}: a start of 0 needs --bounds {key}=MIN:MAX")
+            raise ParamError(f"{key} = {p0:g}: a start of 0 needs bounds for {key} (min, max)")
         bounds[key] = (lo, hi)
     return bounds
 
@@ -670,7 +689,7 @@ def fit(data: MeasuredCurve, start: Params, keys, bounds: dict | None = None, me
     keys : sequence of str
         Parameters to fit, from :data:`FIT_KEYS`.
     bounds : dict, optional
-        ``{key: (min, max)}`` [SI]; default a factor of 10 around the start (:func:`parse_bounds`).
+        ``{key: (min, max)}`` [SI]; default a factor of 10 around the start (:func:`complete_bounds`).
     measure : {"pp", "h1"}
         Amplitude measure of the data: half peak-to-peak or first harmonic.
     starts : int, optional
@@ -714,9 +733,7 @@ def fit(data: MeasuredCurve, start: Params, keys, bounds: dict | None = None, me
                          f"{len(keys)} parameter(s) (need more amplitudes than parameters)")
     if any(k.startswith("panels.") for k in keys) and start.panels.count == 0:
         raise ParamError("panels.count = 0: a screen without panels has no panel parameter to fit")
-    if bounds is None or set(bounds) != set(keys):
-        full = parse_bounds([f"{k}={lo!r}:{hi!r}" for k, (lo, hi) in (bounds or {}).items()], keys, start)
-        bounds = full
+    bounds = complete_bounds(bounds, keys, start)
     prob = _Problem(start, data, keys, bounds, measure, step)
     p0 = np.array([_get(start, k) for k in keys])
     ulo, uhi = prob.to_u(prob.lo), prob.to_u(prob.hi)

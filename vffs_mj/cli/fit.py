@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import sys
 from pathlib import Path
 
@@ -12,10 +13,24 @@ from .options import add_params_options, keep_interrupted, params_from, prepare_
 __all__ = ["register"]
 
 
+def _bounds(items, keys, params):
+    """The library's bounds, its messages in the command line's words (``--bounds 'KEY=MIN:MAX'``)."""
+    try:
+        return parse_bounds(items, keys, params)
+    except ParamError as exc:
+        msg = str(exc)
+        for text in items:
+            key = str(text).partition("=")[0].strip()
+            msg = re.sub(r"bounds\['" + re.escape(key) + r"'\]( = \([^)]*\))?", f"--bounds '{text}'", msg)
+        msg = (msg.replace("outside its bounds", "outside --bounds").replace("start it inside", "set it with --set")
+               .replace("needs bounds for", "needs --bounds for"))
+        raise ParamError(msg) from None
+
+
 def _cmd_fit(args) -> int:
     params = params_from(args)
     keys = check_keys(args.fit.split(","))
-    bounds = parse_bounds(args.bounds, keys, params)
+    bounds = _bounds(args.bounds, keys, params)
     if args.starts is not None and not 0 <= args.starts <= 100:
         raise ParamError(f"--starts = {args.starts}: must lie in [0, 100]")
     data = read_measured(args.measured, method=args.method)
