@@ -1,6 +1,5 @@
 """The package's shape: no import cycle, the command line on top, the models inside the wheel."""
 
-import ast
 import os
 import shutil
 import subprocess
@@ -14,50 +13,24 @@ ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "vffs_mj"
 
 
-def _module(path: Path) -> str:
-    parts = list(path.relative_to(ROOT).with_suffix("").parts)
-    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+def _load_import_graph():
+    """analysis/import_graph.py's reader: the one copy of the package's import graph."""
+    import importlib.util
 
-
-def _is_type_checking(node) -> bool:
-    return isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test)
+    spec = importlib.util.spec_from_file_location("import_graph", ROOT / "analysis" / "import_graph.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def import_graph() -> dict[str, set[str]]:
-    """module -> package modules it imports anywhere (functions included, TYPE_CHECKING blocks not)."""
-    files = {_module(p): p for p in PACKAGE.rglob("*.py")}
-    graph = {}
-    for name, path in files.items():
-        package = name if path.name == "__init__.py" else name.rpartition(".")[0]
-        deps = set()
-        todo = [ast.parse(path.read_text())]
-        while todo:
-            node = todo.pop()
-            for child in ast.iter_child_nodes(node):
-                if not _is_type_checking(child):
-                    todo.append(child)
-            targets = []
-            if isinstance(node, ast.Import):
-                targets = [a.name for a in node.names]
-            elif isinstance(node, ast.ImportFrom):
-                base = node.module or ""
-                if node.level:
-                    up = package.split(".")[: len(package.split(".")) - node.level + 1]
-                    base = ".".join(up + ([base] if base else []))
-                targets = [base] + [f"{base}.{a.name}" for a in node.names]
-            for t in targets:
-                while t and t not in files:
-                    t = t.rpartition(".")[0]
-                if t and t != name:
-                    deps.add(t)
-        graph[name] = deps
-    return graph
+    """module -> package modules it imports anywhere (functions included, TYPE_CHECKING blocks not;
+    a package's __init__ importing its own modules left out: it is their face)."""
+    return _load_import_graph().import_graph()
 
 
 def test_no_import_cycle():
-    graph = import_graph()
-    # A package's __init__ importing its own modules is its public face, not a dependency of them.
-    edges = {m: {d for d in ds if not (files_init(m) and d.startswith(m + "."))} for m, ds in graph.items()}
+    edges = import_graph()
     state: dict[str, int] = {}
     stack: list[str] = []
 
@@ -75,10 +48,6 @@ def test_no_import_cycle():
     for m in edges:
         if m not in state:
             visit(m)
-
-
-def files_init(name: str) -> bool:
-    return (ROOT / Path(*name.split(".")) / "__init__.py").exists()
 
 
 def test_the_library_never_imports_the_command_line():

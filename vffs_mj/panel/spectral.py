@@ -53,6 +53,13 @@ class Spectrum:
         return float(self.freq_hz[1] - self.freq_hz[0])
 
 
+def _samples(x) -> np.ndarray:
+    x = np.asarray(x, dtype=float)
+    if x.size < NPERSEG:
+        raise ValueError(f"{x.size} samples are fewer than one Welch window of {NPERSEG}")
+    return x
+
+
 def welch_psd(x, fs_hz: float = FS_HZ) -> Spectrum:
     """Welch PSD with the paper's settings (Section II).
 
@@ -74,9 +81,7 @@ def welch_psd(x, fs_hz: float = FS_HZ) -> Spectrum:
     ValueError
         If there are fewer than :data:`NPERSEG` samples.
     """
-    x = np.asarray(x, dtype=float)
-    if x.size < NPERSEG:
-        raise ValueError(f"{x.size} samples are fewer than one Welch window of {NPERSEG}")
+    x = _samples(x)
     f, p = sps.welch(
         x, fs=fs_hz, window="hamming", nperseg=NPERSEG, noverlap=NOVERLAP, nfft=NFFT,
         scaling="density", return_onesided=True,
@@ -162,9 +167,7 @@ def segment_psds(x, fs_hz: float = FS_HZ) -> Spectrum:
         ``psd`` of shape (segments, bins) [N^2/Hz]; its mean over the segments is
         :func:`welch_psd`. The segments start every ``NPERSEG - NOVERLAP`` samples.
     """
-    x = np.asarray(x, dtype=float)
-    if x.size < NPERSEG:
-        raise ValueError(f"{x.size} samples are fewer than one Welch window of {NPERSEG}")
+    x = _samples(x)
     f, _, z = sps.spectrogram(
         x, fs=fs_hz, window="hamming", nperseg=NPERSEG, noverlap=NOVERLAP, nfft=NFFT,
         scaling="density", mode="psd", return_onesided=True, detrend="constant",
