@@ -255,7 +255,10 @@ def test_robust_plot_of_identical_samples_does_not_lose_the_samples(tmp_path):
     # linear screen) ended in "ValueError: Too many bins" from the histogram, and robust.csv was lost.
     from vffs_mj.sizing.robustness import parse_scatter, robust
 
-    r = robust(PAPER, 100.0, 4, [parse_scatter("panels.slack=1", PAPER)], seed=0, workers=0)
+    from vffs_mj.errors import VffsWarning
+
+    with pytest.warns(VffsWarning, match="truncated"):  # a 1 m normal spread around 6 mm: half below 0
+        r = robust(PAPER, 100.0, 4, [parse_scatter("panels.slack=1", PAPER)], seed=0, workers=0)
     written = r.write(tmp_path)
     assert {p.name for p in written} == {"robust.csv", "robust.png"}
     assert len(list(csv.DictReader(open(tmp_path / "robust.csv")))) == 4
