@@ -168,3 +168,18 @@ def test_installed_wheel_runs_the_mujoco_method_from_another_folder(wheel, tmp_p
                           text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert (work / "results" / "sweep.csv").read_text().count("mujoco") == 4
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["sweep", "--omega", "-1:150:10"], ["runup", "--to", "-5"],
+                                  ["map", "--omega", "100", "--vary", "x"], ["panel", "spectrum", "--slack-mm", "1,x"],
+                                  ["fit", "missing.csv", "--fit", "screen.k2x"]])
+def test_help_and_argument_errors_load_no_heavy_module(argv):
+    # Issue #20 item 13: every argument error cost 2.4-3.6 s of imports. The command line checks
+    # its arguments first: mujoco, dask, matplotlib, xarray and scipy.signal come with the work.
+    code = ("import sys, vffs_mj.cli\n"
+            "try:\n    rc = vffs_mj.cli.main(sys.argv[1:])\nexcept SystemExit as e:\n    rc = e.code\n"
+            "heavy = [m for m in ('mujoco', 'dask', 'distributed', 'matplotlib', 'xarray', 'scipy.signal') "
+            "if m in sys.modules]\nassert not heavy, heavy\nsys.exit(rc)")
+    proc = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True, cwd=ROOT)
+    assert proc.returncode in (0, 2), proc.stderr
+    assert "AssertionError" not in proc.stderr, proc.stderr

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from ..errors import Interrupted, ParamError
-from ..machine.exciter import MAX_OMEGA, MAX_RAMP_TIME
 from .options import add_params_options, keep_interrupted, params_from, positive, prepare_dir, prepare_file, save_png
 
 __all__ = ["register"]
@@ -13,6 +12,8 @@ DEFAULT_RAMP_HELP = ("converter ramp time [s] (default: exciter.ramp_time, 30 s,
 
 
 def _omega(text: str, option: str) -> float:
+    from ..machine import MAX_OMEGA
+
     value = positive(option, "rad/s")(text)
     if value > MAX_OMEGA:
         raise ParamError(f"{option} = {text}: must be <= {MAX_OMEGA:g} [rad/s]")
@@ -20,6 +21,8 @@ def _omega(text: str, option: str) -> float:
 
 
 def _ramp_time(text) -> float | None:
+    from ..machine import MAX_RAMP_TIME
+
     if text is None:
         return None
     value = positive("--ramp-time", "s")(text)
@@ -29,14 +32,13 @@ def _ramp_time(text) -> float | None:
 
 
 def _run(args, kind: str) -> int:
-    from ..machine.exciter import run_down, run_up
-
     params = params_from(args)
     omega = _omega(args.to if kind == "runup" else args.from_, "--to" if kind == "runup" else "--from")
     ramp_time = _ramp_time(args.ramp_time)
     if args.rrd:
         prepare_file(args.rrd, "--rrd")
     out = prepare_dir(args.out)
+    from ..machine.exciter import run_down, run_up  # mujoco, once the arguments are checked
     try:
         if kind == "runup":
             result = run_up(params, omega, ramp_time=ramp_time, progress=not args.quiet)

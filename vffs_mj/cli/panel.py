@@ -6,7 +6,6 @@ import math
 
 from ..panel import material
 from ..panel.spectral import FS_HZ, NPERSEG
-from ..panel.studies import peak_table, spectrum_study, stiffness_study
 from ..errors import ParamError
 from .options import one_number, parse_list, prepare_dir
 
@@ -35,6 +34,7 @@ def _cmd_spectrum(args) -> int:
     amps = parse_list(args.amplitude_mm, "--amplitude-mm", 0.0, 50.0, open_lo=True)
     omega, dur, tr = _common_sim_args(args)
     out = prepare_dir(args.out)
+    from ..panel.studies import peak_table, spectrum_study  # mujoco, once the arguments are checked
     study = spectrum_study([e * 1e-3 for e in slacks], [a * 1e-3 for a in amps], omega, dur, tr,
                            progress=not args.quiet)
     study.write(out)
@@ -47,6 +47,7 @@ def _cmd_spectrum(args) -> int:
 def _cmd_stiffness(args) -> int:
     omega, dur, tr = _common_sim_args(args)
     out = prepare_dir(args.out)
+    from ..panel.studies import stiffness_study  # mujoco, once the arguments are checked
     study = stiffness_study(omega, dur, tr)
     study.write(out)
     print(f"stiffness: {study.stiffness:.0f} N/m")

@@ -22,7 +22,6 @@ from .periodic import PeriodicOrbit, PeriodMap, ScreenSystem, orbit_time_series
 __all__ = ["G", "OPERATING_COLUMNS", "OPERATING_UNITS", "OperatingPoint", "operating_point", "pick_orbit",
            "operating_from_state", "peak"]
 
-"""Standard gravity [m/s^2]: accelerations in g are divided by it."""
 
 _SAMPLES = 2048
 

@@ -19,6 +19,7 @@ import numpy as np
 from mujoco import rollout
 
 from ..errors import Interrupted, ParamError, SimulationError
+from . import MAX_OMEGA, MAX_RAMP_TIME  # the limits of a run, in the light subpackage face
 from ..files import write_plot, write_table
 from ..mj.model import MJCF_DIR, ScreenModel, build_spec as build_screen_spec
 from ..params import Params
@@ -52,7 +53,6 @@ ROTOR_SCENE_XML = MJCF_DIR / "exciter" / "scene.xml"
 PREFIX = "exciter_"
 """Prefix of the rotor's names once attached to the screen (``exciter_rotor``, ``exciter_motor``)."""
 
-"""Standard gravity [m/s^2]: the accelerations are written in g (``a1_g``, ``a3_g``)."""
 
 RUN_COLUMNS = ("time_s", "rotor_speed_rad_s", "motor_torque_Nm", "x1_mm", "x2_mm", "a1_g", "a3_g",
                "converter_rad_s", "rotor_angle_rad", "v1_mm_s", "v2_mm_s")
@@ -60,10 +60,6 @@ RUN_COLUMNS = ("time_s", "rotor_speed_rad_s", "motor_torque_Nm", "x1_mm", "x2_mm
 the main frame's acceleration and a3 the floating frame's (x3 = x1 - x2), both at the frames'
 centroids (the frames only translate, so every point of a frame has the same acceleration)."""
 
-MAX_OMEGA = 1000.0
-"""Largest converter frequency a run accepts [rad/s] (the paper's screen runs at 98.6 rad/s)."""
-MAX_RAMP_TIME = 3600.0
-"""Longest converter ramp [s]."""
 
 
 @dataclass(frozen=True)

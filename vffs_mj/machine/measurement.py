@@ -25,7 +25,6 @@ from ..results import Curve, SweepResult
 __all__ = ["G", "MIN_ROWS", "AccelerationRecord", "MeasureSettings", "Measurement", "read_accelerations",
            "integrate_twice", "estimate_speed", "measure"]
 
-"""Standard gravity [m/s^2], the unit of the ``_g`` columns."""
 MIN_ROWS = 200
 """Fewest samples a record must have."""
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal as sps
 
 __all__ = [
     "FS_HZ",
@@ -81,6 +80,8 @@ def welch_psd(x, fs_hz: float = FS_HZ) -> Spectrum:
     ValueError
         If there are fewer than :data:`NPERSEG` samples.
     """
+    from scipy import signal as sps  # imported on use: the command line starts without scipy
+
     x = _samples(x)
     f, p = sps.welch(
         x, fs=fs_hz, window="hamming", nperseg=NPERSEG, noverlap=NOVERLAP, nfft=NFFT,
@@ -94,6 +95,8 @@ def enbw_hz(fs_hz: float = FS_HZ, nperseg: int = NPERSEG) -> float:
 
     About 1.363 fs / N = 0.666 Hz for the paper's settings.
     """
+    from scipy import signal as sps  # imported on use: the command line starts without scipy
+
     w = sps.get_window("hamming", nperseg)
     return float(fs_hz * np.sum(w**2) / np.sum(w) ** 2)
 
@@ -167,6 +170,8 @@ def segment_psds(x, fs_hz: float = FS_HZ) -> Spectrum:
         ``psd`` of shape (segments, bins) [N^2/Hz]; its mean over the segments is
         :func:`welch_psd`. The segments start every ``NPERSEG - NOVERLAP`` samples.
     """
+    from scipy import signal as sps  # imported on use: the command line starts without scipy
+
     x = _samples(x)
     f, _, z = sps.spectrogram(
         x, fs=fs_hz, window="hamming", nperseg=NPERSEG, noverlap=NOVERLAP, nfft=NFFT,
