@@ -264,3 +264,22 @@ def test_library_bounds_are_values_and_their_errors_name_parameters():
         with pytest.raises(ParamError) as err:
             complete_bounds(given, ["screen.k2x"], start)
         assert words in str(err.value) and "--" not in str(err.value), err.value
+
+
+def test_fit_reads_a_periodic_sweep_as_a_steady_measurement(tmp_path):
+    # Issue #20 item 4: vffs fit refused the sweep.csv of --method periodic ("direction 'grid':
+    # allowed: up, down"). Its grid rows are taken as a steady measurement (stable orbits; where
+    # two are stable the frequency is left out, with a warning). The data are the exact model's
+    # own orbits at k3 = 5e6 N/m, so the fit from 4e6 returns 5e6 to its tolerance (measured
+    # 5.00003e6, 6e-6 relative; tolerance 1e-4).
+    truth = tmp_path / "truth"
+    r = run_cli("sweep", "--method", "periodic", "--set", "panels.slack=0.03", "--set", "panels.k3=5e6",
+                "--omega", "100:130:16", "--out", str(truth), "--quiet")
+    assert r.returncode == 0, r.stderr
+    out = tmp_path / "fit"
+    r = run_cli("fit", str(truth / "sweep.csv"), "--fit", "panels.k3", "--set", "panels.slack=0.03",
+                "--set", "panels.k3=4e6", "--out", str(out), "--quiet")
+    assert r.returncode == 0, r.stderr
+    assert "have two stable orbits" in r.stderr and "left out" in r.stderr
+    (row,) = list(csv.DictReader(open(out / "fit_params.csv")))
+    assert float(row["value"]) == pytest.approx(5e6, rel=1e-4)

@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import Interrupted, ParamError, SimulationError
+from ..errors import Interrupted, ParamError, SimulationError, warn
 from ..files import read_csv_rows, write_data_atomic, write_plot, write_table
 from ..params import Params, to_toml
 # _extremes and _fourier are the periodic module's one copy of the amplitude and harmonic integrals.
@@ -174,6 +174,7 @@ def read_measured(path: str | Path, method: str | None = None) -> MeasuredCurve:
         raise ParamError(f"{path}: no rows of method '{method}'; the file has: {', '.join(m or '(none)' for m in methods)}")
     if "method" in columns:
         rows = [r for r in rows if (r.get("method") or "").strip() == method]
+    rows = _steady_rows(rows, path)
 
     def number(r, i, col):
         text = (r.get(col) or "").strip()
@@ -192,6 +193,27 @@ def read_measured(path: str | Path, method: str | None = None) -> MeasuredCurve:
     omega, B1, B2 = values["omega_rad_s"], values["B1_mm"] * 1e-3, values["B2_mm"] * 1e-3
     direction = np.array([(r.get("direction") or "").strip() or "up" for r in rows], dtype=object)
     return MeasuredCurve(omega=omega, direction=direction, B1=B1, B2=B2, method=method, source=str(path))
+
+
+def _steady_rows(rows, path):
+    """The exact periodic method's rows as a steady measurement: its ``direction=grid`` rows (every
+    orbit at each grid frequency; the continued curve's rows, direction empty, left out), the
+    stable ones, at the frequencies where one orbit is stable. Where two are, a steady measurement
+    cannot say which was measured: those frequencies are left out, with a warning. Other files
+    pass unchanged."""
+    if not any((r.get("direction") or "").strip() == "grid" for r in rows):
+        return rows
+    grid = [r for r in rows if (r.get("direction") or "").strip() == "grid"
+            and (r.get("stable") or "true").strip().lower() == "true"]
+    by_omega: dict[str, list] = {}
+    for r in grid:
+        by_omega.setdefault((r.get("omega_rad_s") or "").strip(), []).append(r)
+    single = [dict(group[0], direction="up") for group in by_omega.values() if len(group) == 1]
+    dropped = sum(1 for group in by_omega.values() if len(group) > 1)
+    if dropped:
+        warn(f"{path}: {dropped} frequency(ies) of the periodic rows have two stable orbits; a steady "
+             "measurement cannot say which was measured, so they are left out")
+    return single
 
 
 def parse_bounds(items, keys, start: Params) -> dict[str, tuple[float, float]]:
