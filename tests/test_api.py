@@ -104,3 +104,13 @@ def test_every_exported_table_has_numeric_columns():
                                                                         if c.method == "periodic") * 1e3, rel=1e-5)
     assert df.stable.dtype == bool
     assert tables["sweep newmark"].periods.dtype.kind == "i"  # whole periods, an integer column
+
+
+def test_reprs_are_one_line_summaries():
+    # Issue #20 item 14: the repr of a Curve dumped 8 KB of arrays.
+    p = vf.Params.preset("paper")
+    r = vf.sweep(p, np.linspace(60, 120, 5))
+    for obj in (r, r.curves[0], vf.simulate(p, omega=100.0, duration=0.1)):
+        text = repr(obj)
+        assert "\n" not in text and len(text) < 200, text
+    assert repr(r.curves[0]).startswith("<Curve analytic: ") and "rad/s" in repr(r.curves[0])

@@ -156,3 +156,18 @@ def test_overrides_do_not_depend_on_order():
     for order in (["panels.k3=484000", "panels.count=0"], ["panels.count=0", "panels.k3=484000"]):
         with pytest.raises(ParamError, match="panels.k3"):
             load(overrides=order)
+
+
+def test_help_texts_have_no_doubled_percent_and_config_names_its_source(capsys):
+    # Issue #20 item 14: a literal "95 %%" and "KEY=10%%" in --help; vffs config called any screen
+    # "Table 2 of the paper".
+    from vffs_mj.cli import build_parser, main as cli_main
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction")
+    for name, p in sub.choices.items():
+        assert "%%" not in p.format_help(), name
+    assert cli_main(["config", "--set", "panels.slack=0.01"]) == 0
+    assert "Table 2" not in capsys.readouterr().out.splitlines()[0]
+    assert cli_main(["config"]) == 0
+    assert "Table 2 of the paper" in capsys.readouterr().out.splitlines()[0]

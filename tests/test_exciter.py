@@ -181,6 +181,8 @@ def test_cli_rundown_prints_its_lines(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "first resonance" in text and "rundown.csv" in text
     assert (out / "rundown.csv").exists() and (out / "rundown.png").exists()
+    # issue #20 item 14: "within 1 % of 60 rad/s of its final -0.00 rad/s" said nothing clearly
+    assert "-0.00" not in text and "within 0.6 rad/s (1 % of 60) of its final speed, 0.00 rad/s" in text
 
 
 @pytest.mark.parametrize("argv, message", [

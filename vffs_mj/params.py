@@ -414,7 +414,8 @@ def to_toml(params: Params) -> str:
             return f'"{value}"'
         return str(value) if isinstance(value, int) else repr(float(value))
 
-    lines = ["[screen]  # SI units (Table 2 of the paper)"]
+    paper = params == PRESETS["paper"]
+    lines = ["[screen]  # SI units" + (" (Table 2 of the paper)" if paper else "")]
     for f in fields(ScreenParams):
         lines.append(f"{f.name} = {fmt(getattr(params.screen, f.name))}")
     lines.append("")

@@ -195,6 +195,14 @@ class Curve:
         """``method`` or ``method direction``, as in legends and tables."""
         return self.method if not self.direction else f"{self.method} {self.direction}"
 
+    def __repr__(self) -> str:
+        """One line: what the curve holds (not its arrays)."""
+        label = self.method + (f" {self.direction}" if self.direction else "")
+        if not len(self.omega):
+            return f"<Curve {label}: no points>"
+        return (f"<Curve {label}: {len(self.omega)} points, {float(np.min(self.omega)):.4g}-"
+                f"{float(np.max(self.omega)):.4g} rad/s, largest B2 {float(np.nanmax(self.B2)) * 1e3:.4g} mm>")
+
     def peaks(self) -> dict[str, float]:
         """Largest B1 and B2 and their frequencies [m, rad/s]."""
         i, j = int(np.nanargmax(self.B1)), int(np.nanargmax(self.B2))
@@ -307,6 +315,11 @@ class SweepResult:
         """Write ``bifurcations.csv`` (:data:`BIFURCATION_COLUMNS`)."""
         return write_table(path, BIFURCATION_COLUMNS, self.bifurcation_rows())
 
+    def __repr__(self) -> str:
+        """One line: the curves it holds."""
+        parts = ", ".join(f"{c.method}{' ' + c.direction if c.direction else ''} ({len(c.omega)})" for c in self.curves)
+        return f"<SweepResult: {len(self.curves)} curve(s): {parts}>"
+
     def curve(self, method: str, direction: str = "") -> Curve | None:
         """The curve of ``method`` (and ``direction`` for time marching), or None."""
         for c in self.curves:
@@ -416,6 +429,11 @@ class TimeSeries:
         """The columns of ``simulation.csv`` as one array (rows: samples), in its units."""
         return np.column_stack([self.time, self.x1 * 1e3, self.x2 * 1e3, self.total_panel_force,
                                 self.exciter_force, self.v1 * 1e3, self.v2 * 1e3, self.panel_forces])
+
+    def __repr__(self) -> str:
+        """One line: the run it holds."""
+        return (f"<TimeSeries: {len(self.time)} samples over {float(self.time[-1] - self.time[0]):.4g} s at "
+                f"w = {self.omega:g} rad/s>") if len(self.time) else "<TimeSeries: empty>"
 
     def rows(self):
         for row in self.table():

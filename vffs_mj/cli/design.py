@@ -158,7 +158,7 @@ def register(sub) -> None:
         "robust",
         help="Monte Carlo over the scatter of parameters at the operating point: DIR/robust.csv, DIR/robust.png",
         description="Draw --samples screens with the parameters of --scatter spread around their values "
-        "(KEY=10%%: normal, relative standard deviation; KEY=0.001: absolute, SI; uniform:SPREAD for a "
+        "(KEY=10%: normal, relative standard deviation; KEY=0.001: absolute, SI; uniform:SPREAD for a "
         "uniform distribution of that half-width), seeded; at --omega find every periodic orbit of each, "
         "and report the distributions of the quantities and the probability of two or more stable "
         "responses (jump-prone). Batches run on --scheduler, else a local cluster (--workers N; 0: none).",

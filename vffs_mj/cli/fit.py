@@ -62,7 +62,7 @@ def register(sub) -> None:
         "direction and method optional, as vffs measure and vffs sweep write them) by nonlinear least "
         "squares on the exact periodic model. Each point is fitted to the branch a stepped sweep in its "
         "direction reaches. Writes DIR/fit.toml (reads back with --config), DIR/fit_params.csv (values, "
-        "standard errors, 95 %% intervals, correlations), DIR/fit.csv (measured, fitted, residuals) and "
+        "standard errors, 95 % intervals, correlations), DIR/fit.csv (measured, fitted, residuals) and "
         "DIR/fit.png.",
     )
     p.add_argument("measured", metavar="MEASURED.csv", help="measured points (a sweep.csv of vffs measure or vffs sweep)")

@@ -275,7 +275,7 @@ def register(sub) -> None:
         "study",
         help="one of the paper's studies: DIR/NAME.csv, DIR/NAME_table.csv, DIR/NAME.png",
         description="Reproduce one of the paper's studies: nonlinearity (Fig. 9: e = 30 mm, k3 = 5e5 and "
-        "5e6 N/m), classical (Fig. 11-12: without panels), stiffness (Fig. 13: k3 = 0-200 %% of k2x), slack "
+        "5e6 N/m), classical (Fig. 11-12: without panels), stiffness (Fig. 13: k3 = 0-200 % of k2x), slack "
         "(Fig. 14: e = 6-24 mm). A study varies only its own parameter; every other value comes from the "
         "preset, --config and --set, so the paper's e = 6 mm (stiffness) and k3 = 484,000 N/m (slack) "
         "apply unless you give another. Only on the paper's screen are the paper's numbers compared and "

@@ -433,8 +433,10 @@ class RunResult:
                          f"after {t:.2f} s (ramp {self.ramp_time:g} s)")
         else:
             how = "coasting" if self.coast else f"converter ramp {self.ramp_time:g} s"
-            lines.append(f"run-down from {self.omega:g} rad/s ({how}): the rotor within 1 % of {self.omega:g} rad/s "
-                         f"of its final {final:.2f} rad/s after {t:.2f} s; run ends at {self.time[-1]:.2f} s")
+            band = 0.01 * self.omega
+            lines.append(f"run-down from {self.omega:g} rad/s ({how}): the rotor within {band:.3g} rad/s (1 % of "
+                         f"{self.omega:g}) of its final speed, {abs(final) if abs(final) < 5e-3 else final:.2f} rad/s, "
+                         f"after {t:.2f} s; run ends at {self.time[-1]:.2f} s")
         steady = self.envelope()
         if len(steady.B1):
             lines.append(f"end of run: B1 {steady.B1[-1] * 1e3:.3f} mm, B2 {steady.B2[-1] * 1e3:.3f} mm")
