@@ -89,11 +89,10 @@ def test_every_exported_table_has_numeric_columns():
     sweep = vf.sweep(p, np.linspace(40, 130, 31), method="periodic")
     both = vf.sweep(p, np.linspace(90, 110, 5), method="newmark")
     tables = {"sweep periodic": sweep.to_pandas(), "sweep newmark": both.to_pandas(),
-              "comparison": vf.compare(both).to_pandas() if hasattr(vf, "compare") else None,
+              "comparison": vf.compare(both).to_pandas(),
               "simulation": vf.simulate(p, omega=100.0, duration=0.2).to_pandas()}
     for name, df in tables.items():
-        if df is None:
-            continue
+        assert len(df) > 0, name  # an empty table would pass the dtype check for nothing
         for col in df.columns:
             if col in LABELS:
                 continue
