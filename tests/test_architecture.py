@@ -183,3 +183,33 @@ def test_help_and_argument_errors_load_no_heavy_module(argv):
     proc = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode in (0, 2), proc.stderr
     assert "AssertionError" not in proc.stderr, proc.stderr
+
+
+def _message_literals(call):
+    """The text of the string literals (f-string parts included) among a call's arguments."""
+    import ast
+
+    for node in ast.walk(call):
+        if isinstance(node, ast.Constant) and isinstance(node.value, str):
+            yield node.value
+
+
+def test_library_messages_name_parameters_not_flags():
+    # Issue #19 item 4: 26 library messages named command-line flags (--omega, --set, --scatter)
+    # that a notebook user never typed. The library names its arguments; cli.options.cli_message
+    # puts the flag in.
+    import ast
+    import re
+
+    flag = re.compile(r"(^|[\s(])--[a-z]")
+    found = []
+    for path in PACKAGE.rglob("*.py"):
+        if "cli" in path.relative_to(PACKAGE).parts:
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Call):
+                name = getattr(node.func, "id", getattr(node.func, "attr", ""))
+                if name in ("ParamError", "SimulationError", "warn", "append") and any(
+                        flag.search(text) for text in _message_literals(node)):
+                    found.append(f"{path.relative_to(ROOT)}:{node.lineno}")
+    assert not found, found

@@ -157,7 +157,7 @@ def test_missing_file_and_bad_options_give_one_line(tmp_path, capsys):
     cases = [
         (("fit", str(tmp_path / "none.csv"), "--fit", "screen.k2x"), "does not exist"),
         (("fit", str(ok), "--fit", "screen.k2"), "'screen.k2' cannot be fitted (did you mean 'screen.k2x'?)"),
-        (("fit", str(ok), "--fit", "screen.m1"), "--fit key 'screen.m1' cannot be fitted"),
+        (("fit", str(ok), "--fit", "screen.m1"), "--fit: 'screen.m1' cannot be fitted"),
         (("fit", str(ok), "--fit", "screen.k2x", "--bounds", "screen.k2x=5:1"), "--bounds 'screen.k2x=5:1'"),
         (("fit", str(ok), "--fit", "screen.k2x", "--bounds", "panels.k3=1:5"), "'panels.k3' is not fitted"),
         (("fit", str(ok), "--fit", "screen.k2x", "--bounds", "screen.k2x=1e7:2e7"), "outside --bounds"),
@@ -181,7 +181,7 @@ def test_library_errors():
     with pytest.raises(ParamError, match="too few for 6"):
         fit(data, PRESETS["paper"], ["screen.k1x", "screen.c1x", "screen.k2x", "screen.c2x", "panels.k3",
                                      "panels.slack"])
-    with pytest.raises(ParamError, match="--measure 'rms'"):
+    with pytest.raises(ParamError, match="^measure 'rms'"):
         fit(data, PRESETS["paper"], ["screen.k2x"], measure="rms")
 
 

@@ -36,7 +36,8 @@ def test_stiffness_study_shifts_the_resonance_right(paper):
 def test_study_smoke(tmp_path, paper, name):
     study = run_study(name, paper, quick=True)
     files = study.write(tmp_path)
-    assert [f.name for f in files] == [f"{name}.csv", f"{name}_table.csv", f"{name}.png", f"{name}_params.toml"]
+    assert sorted(f.name for f in files) == sorted([f"{name}.csv", f"{name}_table.csv", f"{name}.png",
+                                                    f"{name}_params.toml"])
     header = next(csv.reader(open(tmp_path / f"{name}.csv")))
     assert set(CSV_COLUMNS) <= set(header) and len(header) > len(CSV_COLUMNS)
     table = list(csv.DictReader(open(tmp_path / f"{name}_table.csv")))

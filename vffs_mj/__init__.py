@@ -48,6 +48,7 @@ _NAMES = {
     "params": ("Params", "ScreenParams", "PanelParams", "PRESETS", "load", "to_toml"),
     "errors": ("ParamError", "SimulationError", "VffsError", "VffsWarning", "Interrupted"),
     "physics": ("equations", "Equations", "panel_force", "natural_frequencies"),
+    "protocol": ("Result", "ResultProtocol", "RESULT_CLASSES"),
     # curves over frequency, every method
     "sweeps": ("sweep", "METHODS", "analytic_curve"),
     "results": ("Curve", "SweepResult", "TimeSeries"),

@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from .analytic import solve_at_frequency
-from .files import write_table
-from .results import Curve, SweepResult, to_pandas
+from .protocol import Result
+from .results import Curve, SweepResult
 
 __all__ = ["Comparison", "compare", "COMPARE_COLUMNS"]
 
@@ -44,19 +43,33 @@ solution at each grid frequency) carry only the periodic columns."""
 
 
 @dataclass(frozen=True)
-class Comparison:
-    """Per point of every method: the nearest stable analytic and periodic solutions, differences."""
+class Comparison(Result):
+    """Per point of every method: the nearest stable analytic and periodic solutions, differences.
+
+    A result of the protocol of :mod:`vffs_mj.protocol`: ``write(out)`` makes ``compare.csv``
+    (:data:`COMPARE_COLUMNS`) and ``compare.png``.
+    """
 
     result: SweepResult
     rows: tuple[dict, ...]
 
-    def to_csv(self, path: str | Path) -> Path:
-        """Write ``compare.csv`` (:data:`COMPARE_COLUMNS`)."""
-        return write_table(path, COMPARE_COLUMNS, self.rows)
+    CSV_NAME = "compare.csv"
+    PNG_NAME = "compare.png"
 
-    def to_pandas(self):
-        """The rows of ``compare.csv`` as a pandas DataFrame (needs pandas)."""
-        return to_pandas(COMPARE_COLUMNS, self.rows)
+    def table_columns(self) -> tuple[str, ...]:
+        return COMPARE_COLUMNS
+
+    def table_rows(self) -> list[dict]:
+        return list(self.rows)
+
+    def __repr__(self) -> str:
+        """One line: the rows and the methods compared."""
+        methods = sorted({r["method"] for r in self.rows})
+        return f"<Comparison: {len(self.rows)} rows of {', '.join(methods) or 'no method'}>"
+
+    def summary(self) -> str:
+        """The largest differences of each method (:meth:`summary_lines`)."""
+        return "".join(line + "\n" for line in self.summary_lines())
 
     def largest(self, method: str | None = None, multivalued: bool | None = False, key: str = "B2_diff_pct"):
         """The row with the largest |difference| among single- (or multi-) valued points."""

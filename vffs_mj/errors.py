@@ -16,7 +16,16 @@ class ParamError(VffsError, ValueError):
 
     The message is one line that names the offending key, value or file and says what is allowed.
     The command line prints it as ``vffs: error: <message>`` and exits with status 2.
+
+    A message about one argument of a library function starts with that argument's name, e.g.
+    ``samples = 0: must be >= 1``. The name is also in ``parameter``. The library never names a
+    command-line flag; the command line puts its flag (``--samples``) in place of the name
+    (:func:`vffs_mj.cli.options.cli_message`).
     """
+
+    def __init__(self, message: str = "", parameter: str | None = None):
+        super().__init__(message)
+        self.parameter = parameter
 
 
 class SimulationError(VffsError, RuntimeError):

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_branches", "plot_bifurcations", "plot_curves", "plot_sweep", "plot_comparison", "plot_time_series", "plot_study", "new_axes"]
+__all__ = ["plot_branches", "plot_bifurcations", "plot_curves", "plot_sweep", "plot_comparison", "plot_time_series", "plot_study", "plot_continuation",
+           "plot_parameter_curve", "plot_orbit", "new_axes"]
 
 OMEGA_LABEL = "excitation frequency $\\omega$ [rad/s]"
 _SWEEP_STYLES = {
@@ -288,12 +289,13 @@ def plot_study(study, axes=None):
     return _STUDY_PLOTS[study.name](study, axes)
 
 
-def plot_parameter_curve(pc, axes=None):
-    """B1 and B2 of a parameter continuation against the parameter; unstable dashed, events marked."""
+def plot_continuation(curve, axes=None):
+    """B1 and B2 of a continued curve (:class:`~vffs_mj.exact.continuation.ContinuationResult`)
+    against the continued value; unstable parts dashed, events marked."""
     from types import SimpleNamespace
 
     fig, axes = new_axes(axes, 2, 1, figsize=(7.5, 6.5), sharex=True)
-    c = pc.curve
+    c = curve
     shown = SimpleNamespace(omega=c.value, B1=c.B1, B2=c.B2, stable=c.stable)
     for ax, key, name in ((axes[0], "B1", "$B_1$"), (axes[1], "B2", "$B_2$")):
         plot_branches(ax, shown, key, color="tab:cyan", lw=2.0, label="exact periodic orbits")
@@ -304,7 +306,43 @@ def plot_parameter_curve(pc, axes=None):
         ax.set_ylabel(f"{name} [mm]")
         ax.grid(True, alpha=0.3)
         _legend(ax)
-    axes[1].set_xlabel(f"{pc.key} [SI units]")
-    axes[0].set_title(f"continuation in {pc.key} at $\\omega$ = {pc.omega:g} rad/s\n{_params_line(pc.params)}",
-                      fontsize=10)
+    params = "" if c.params is None else "\n" + _params_line(c.params)
+    if c.parameter == "omega":
+        axes[1].set_xlabel(OMEGA_LABEL)
+        axes[0].set_title(f"exact periodic orbits continued in $\\omega${params}", fontsize=10)
+    else:
+        axes[1].set_xlabel(f"{c.parameter} [SI units]")
+        at = f" at $\\omega$ = {c.omega[0]:g} rad/s" if len(c.omega) else ""
+        axes[0].set_title(f"continuation in {c.parameter}{at}{params}", fontsize=10)
+    return fig
+
+
+def plot_parameter_curve(pc, axes=None):
+    """B1 and B2 of a parameter continuation (a :class:`~vffs_mj.sizing.parameter_curves.ParameterCurve`)."""
+    return plot_continuation(pc.curve, axes=axes)
+
+
+def plot_orbit(orbit, ts, axes=None):
+    """One period of a periodic orbit (:class:`~vffs_mj.exact.periodic.PeriodicOrbit`) sampled in
+    ``ts`` (its :class:`~vffs_mj.exact.periodic.OrbitTimeSeries`): x1 and x2 with the slack +-e,
+    and the panels' force Fk(x2) of eq. (10), against the exciter phase."""
+    fig, axes = new_axes(axes, 2, 1, figsize=(7.5, 6), sharex=True)
+    phase = orbit.omega * ts.t
+    axes[0].plot(phase, ts.x1 * 1e3, label="$x_1$ (main frame)")
+    axes[0].plot(phase, ts.x2 * 1e3, label="$x_2$ (relative)")
+    e = orbit.params.panels.slack
+    if orbit.params.panels.count:
+        for sign in (1, -1):
+            axes[0].axhline(sign * e * 1e3, color="tab:purple", ls=":", lw=1,
+                            label=f"$\\pm e$ = $\\pm${e * 1e3:g} mm" if sign > 0 else None)
+    axes[0].set_ylabel("displacement [mm]")
+    _legend(axes[0])
+    axes[1].plot(phase, ts.panel_force, color="tab:red")
+    axes[1].set_ylabel("panel force $F_k(x_2)$ [N]")
+    axes[1].set_xlabel("exciter phase $\\omega t$ [rad]")
+    kind = "stable" if orbit.stable else "unstable"
+    axes[0].set_title(f"periodic orbit at $\\omega$ = {orbit.omega:g} rad/s ({kind}, largest |$\\mu$| = "
+                      f"{orbit.max_multiplier:.3g})\n{_params_line(orbit.params)}", fontsize=10)
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
     return fig

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .files import write_table
+from .protocol import Result, array_to_pandas, to_pandas
 from .physics import G
 from .params import Params
 
@@ -22,7 +23,7 @@ if TYPE_CHECKING:  # annotations only
     from .mj.model import ScreenModel
 
 __all__ = ["Trace", "Curve", "SweepResult", "TimeSeries", "CSV_COLUMNS", "BIFURCATION_COLUMNS", "TIME_SERIES_COLUMNS",
-           "curve_rows", "bifurcation_row", "write_curves_csv", "to_pandas"]
+           "curve_rows", "bifurcation_row", "curves_table", "write_curves_csv", "to_pandas"]
 
 
 OPERATING_COLUMNS = ("X3_mm", "a1_g", "a3_g", "a2_g", "F_foundation_N", "F_shear_N", "F_panel_N",
@@ -73,49 +74,6 @@ on the two sides; ``detail`` for a grazing point what the multipliers did across
 TIME_SERIES_COLUMNS = ("time_s", "x1_mm", "x2_mm", "panel_force_N", "exciter_force_N", "v1_mm_s", "v2_mm_s")
 """First columns of ``simulation.csv``; one ``panelN_N`` column per panel follows.
 ``panel_force_N`` is the sum of the panels' tensions (never negative: a panel only pulls)."""
-
-
-def _typed_column(values):
-    """One column of table cells (strings as written to CSV, or Python values) in its own dtype:
-    booleans (``true``/``false``), integers, floats (NaN for an empty cell), else text."""
-    import numpy as np
-
-    def empty(v):
-        return v is None or v == "" or (isinstance(v, float) and v != v)
-
-    full = [v for v in values if not empty(v)]
-    if not full:
-        return np.full(len(values), np.nan)
-    if all(isinstance(v, (bool, np.bool_)) or v in ("true", "false") for v in full):
-        if len(full) == len(values):
-            return np.array([v is True or v == "true" or (isinstance(v, np.bool_) and bool(v)) for v in values])
-        return np.array([np.nan if empty(v) else float(v is True or v == "true") for v in values])
-    try:
-        nums = [np.nan if empty(v) else float(v) for v in values]
-    except (TypeError, ValueError):
-        return np.array(["" if empty(v) else str(v) for v in values], dtype=object)
-    if len(full) == len(values) and all(isinstance(v, (int, np.integer)) or (isinstance(v, str) and v.lstrip("-").isdigit())
-                                        for v in full):
-        return np.array([int(v) for v in values], dtype=np.int64)
-    return np.array(nums, dtype=float)
-
-
-def to_pandas(columns, rows):
-    """A pandas DataFrame of ``rows`` (mappings) with ``columns``, each column in its own dtype:
-    floats (NaN where a cell is empty), integers, booleans, or text for the labels (method,
-    direction, ...); pandas is optional.
-
-    Raises
-    ------
-    ImportError
-        With a one-line hint when pandas is not installed.
-    """
-    try:
-        import pandas as pd
-    except ImportError:
-        raise ImportError("to_pandas() needs pandas, which vffs-mj does not install: pip install pandas") from None
-    rows = list(rows)
-    return pd.DataFrame({c: _typed_column([r.get(c) for r in rows]) for c in columns}, columns=list(columns))
 
 
 @dataclass(frozen=True)
@@ -280,20 +238,27 @@ def bifurcation_row(method: str, b) -> dict:
             "stability_change": str(bool(b.stability_change)).lower(), "detail": b.detail}
 
 
-def write_curves_csv(path: str | Path, parts) -> Path:
-    """Write several results into one CSV: ``parts`` is a list of (extra columns, SweepResult).
-
-    Every part must have the same extra column names (e.g. the varied parameter of a study).
-    """
+def curves_table(parts) -> tuple[tuple[str, ...], list[dict]]:
+    """The columns and rows of several results in one table: ``parts`` is a list of
+    (extra columns, SweepResult), every part with the same extra column names (e.g. the varied
+    parameter of a study)."""
     parts = list(parts)
-    extra_names = list(parts[0][0]) if parts else []
-    rows = ({**row, **extra} for extra, result in parts for c in result.curves for row in c.rows())
-    return write_table(path, list(CSV_COLUMNS) + extra_names, rows)
+    extra_names = tuple(parts[0][0]) if parts else ()
+    rows = [{**row, **extra} for extra, result in parts for c in result.curves for row in c.rows()]
+    return (*CSV_COLUMNS, *extra_names), rows
+
+
+def write_curves_csv(path: str | Path, parts) -> Path:
+    """Write several results into one CSV (see :func:`curves_table`)."""
+    return write_table(path, *curves_table(parts))
 
 
 @dataclass(frozen=True)
-class SweepResult:
+class SweepResult(Result):
     """The amplitude-frequency curves of one screen, from one or several methods.
+
+    A result of the protocol of :mod:`vffs_mj.protocol`: ``write(out)`` makes ``sweep.csv``,
+    ``sweep.png`` and, with exact periodic orbits, ``bifurcations.csv``.
 
     Attributes
     ----------
@@ -306,6 +271,23 @@ class SweepResult:
     params: Params
     curves: tuple[Curve, ...] = field(default_factory=tuple)
     bifurcations: tuple = ()
+
+    CSV_NAME = "sweep.csv"
+    PNG_NAME = "sweep.png"
+
+    def table_columns(self) -> tuple[str, ...]:
+        return CSV_COLUMNS
+
+    def other_files(self, out: Path) -> list[Path]:
+        """``bifurcations.csv`` where the sweep has exact periodic orbits (a stale one is removed)."""
+        if self.curve("periodic") is not None or self.curve("mujoco-periodic") is not None:
+            return [self.bifurcations_to_csv(out / "bifurcations.csv")]
+        (out / "bifurcations.csv").unlink(missing_ok=True)
+        return []
+
+    def summary(self) -> str:
+        """The peak table (:meth:`peak_table`)."""
+        return self.peak_table()
 
     def bifurcation_rows(self) -> list[dict]:
         """Rows of ``bifurcations.csv`` (:data:`BIFURCATION_COLUMNS`): ``(method, Bifurcation)`` pairs."""
@@ -334,10 +316,6 @@ class SweepResult:
     def to_csv(self, path: str | Path, extra: dict[str, str] | None = None) -> Path:
         """Write every curve's rows to ``path`` (columns :data:`CSV_COLUMNS` plus ``extra``)."""
         return write_curves_csv(path, [(dict(extra or {}), self)])
-
-    def to_pandas(self):
-        """The rows of ``sweep.csv`` as a pandas DataFrame (needs pandas)."""
-        return to_pandas(CSV_COLUMNS, self.rows())
 
     def peak_table(self) -> str:
         """A short text table of the peaks of B1 and B2 of every curve (where the curve turns;
@@ -376,8 +354,11 @@ class SweepResult:
 
 
 @dataclass(frozen=True)
-class TimeSeries:
+class TimeSeries(Result):
     """One run of the screen at a fixed frequency, sampled after every step.
+
+    A result of the protocol of :mod:`vffs_mj.protocol`: ``write(out)`` makes ``simulation.csv``
+    and ``simulation.png``.
 
     Attributes
     ----------
@@ -404,6 +385,10 @@ class TimeSeries:
     exciter_force: np.ndarray
     omega: float
     screen: "ScreenModel" = field(repr=False)
+
+    CSV_NAME = "simulation.csv"
+    PNG_NAME = "simulation.png"
+    PNG_DPI = 120
 
     @property
     def params(self) -> Params:
@@ -445,7 +430,16 @@ class TimeSeries:
 
     def to_pandas(self):
         """The columns of ``simulation.csv`` as a pandas DataFrame (needs pandas)."""
-        return to_pandas(self.columns, [dict(zip(self.columns, r)) for r in self.table()])
+        return array_to_pandas(self.columns, self.table())
+
+    def summary(self) -> str:
+        """The ranges of x1 and x2 over the second half of the run (the steady part of a long one)."""
+        if not len(self.time):
+            return "empty run\n"
+        n = len(self.time) // 2
+        return (f"w = {self.omega:g} rad/s: over the second half, x1 in [{self.x1[n:].min() * 1e3:.3f}, "
+                f"{self.x1[n:].max() * 1e3:.3f}] mm, x2 in [{self.x2[n:].min() * 1e3:.3f}, "
+                f"{self.x2[n:].max() * 1e3:.3f}] mm\n")
 
     def plot(self, ax=None):
         """Displacements, the panels' total force and the exciter force against time.

@@ -11,11 +11,11 @@ import numpy as np
 from .analytic import amplitude_curve, solve_at_frequency
 from .comparison import compare
 from .errors import ParamError
-from .files import format_value, write_plot, write_table
-from .sweeps import sweep as run_sweep
-from .files import write_data_atomic
+from .files import format_value, write_data_atomic, write_table
 from .params import Params, to_toml
-from .results import SweepResult, write_curves_csv
+from .protocol import Result
+from .results import SweepResult, curves_table
+from .sweeps import sweep as run_sweep
 
 __all__ = ["STUDIES", "StudyResult", "check_study", "run_study", "nonlinearity", "classical", "stiffness", "slack",
            "jump_frequency", "PAPER_SLACK_PEAKS"]
@@ -34,8 +34,12 @@ PAPER_SLACK_PEAKS = {
 
 
 @dataclass(frozen=True)
-class StudyResult:
+class StudyResult(Result):
     """Curves, table and figure of one study.
+
+    A result of the protocol of :mod:`vffs_mj.protocol`: ``write(out)`` makes ``NAME.csv`` (the
+    curves), ``NAME_table.csv``, ``NAME_params.toml`` and ``NAME.png``; ``to_pandas()`` is the
+    curves' table.
 
     Attributes
     ----------
@@ -103,9 +107,20 @@ class StudyResult:
 
         return plot_study(self, axes=ax)
 
-    def to_csv(self, path: str | Path) -> Path:
-        """The curves of every case (the columns of ``sweep.csv`` plus the varied parameter)."""
-        return write_curves_csv(path, self.parts)
+    @property
+    def CSV_NAME(self) -> str:  # noqa: N802  (the protocol's file names, per study)
+        return f"{self.name}.csv"
+
+    @property
+    def PNG_NAME(self) -> str:  # noqa: N802
+        return f"{self.name}.png"
+
+    def table_columns(self) -> tuple[str, ...]:
+        """The curves' table: the columns of ``sweep.csv`` plus the varied parameter."""
+        return curves_table(self.parts)[0]
+
+    def table_rows(self) -> list[dict]:
+        return curves_table(self.parts)[1]
 
     def params_toml(self) -> str:
         """What the study varies and, as TOML that ``--config`` reads, every value it keeps."""
@@ -114,13 +129,18 @@ class StudyResult:
                 f"# compared with the paper's numbers: {'yes' if self.compares_with_paper else 'no (not the paper screen)'}"]
         return "\n".join(head) + "\n" + (to_toml(self.params) if self.params is not None else "")
 
-    def write(self, out: str | Path) -> list[Path]:
-        """``NAME.csv`` (curves), ``NAME_table.csv``, ``NAME.png`` and ``NAME_params.toml`` in ``out``."""
-        out = Path(out)
-        png = write_plot(self, out / f"{self.name}.png")
-        return [self.to_csv(out / f"{self.name}.csv"),
-                write_table(out / f"{self.name}_table.csv", self.columns, self.table), png,
+    def other_files(self, out: Path) -> list[Path]:
+        """``NAME_table.csv`` and ``NAME_params.toml``."""
+        return [write_table(out / f"{self.name}_table.csv", self.columns, self.table),
                 write_data_atomic(out / f"{self.name}_params.toml", self.params_toml())]
+
+    def summary(self) -> str:
+        """The study's table with its notes (:meth:`table_text`)."""
+        return self.table_text()
+
+    def __repr__(self) -> str:
+        """One line: the study and its cases."""
+        return f"<StudyResult {self.name}: {len(self.parts)} case(s), {len(self.table)} table row(s)>"
 
 
 def _differs_from_paper(base: Params, ignore: tuple[str, ...]) -> list[str]:
@@ -151,7 +171,7 @@ def _paper_note(differs: list[str]) -> tuple[str, ...]:
 
 def _kept_note(base: Params, varied: str, name: str, shown: str = "") -> str:
     shown = f"{shown}, " if shown else ""
-    return (f"Varied: {varied}. Kept from the preset, --config and --set: every other value "
+    return (f"Varied: {varied}. Kept from the parameters given (preset, file, overrides): every other value "
             f"({shown}m1 = {base.screen.m1:g} kg, ...; all in {name}_params.toml).")
 
 

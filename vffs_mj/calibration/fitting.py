@@ -42,7 +42,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import Interrupted, ParamError, SimulationError, warn
-from ..files import read_csv_rows, write_data_atomic, write_plot, write_table
+from ..files import read_csv_rows, write_data_atomic, write_table
+from ..protocol import Result
 from ..params import Params, to_toml
 # _extremes and _fourier are the periodic module's one copy of the amplitude and harmonic integrals.
 from ..exact.periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, _extremes, _fourier, newton, periodic_orbit
@@ -230,11 +231,11 @@ def parse_bounds(items, keys, start: Params) -> dict[str, tuple[float, float]]:
         key = key.strip()
         parts = rng.split(":")
         if not sep or len(parts) != 2:
-            raise ParamError(f"--bounds '{text}': expected KEY=MIN:MAX, e.g. panels.slack=0:0.02 (SI units)")
+            raise ParamError(f"bounds '{text}': expected KEY=MIN:MAX, e.g. panels.slack=0:0.02 (SI units)", "bounds")
         try:
             given[key] = (float(parts[0]), float(parts[1]))
         except ValueError:
-            raise ParamError(f"--bounds '{text}': MIN and MAX must be numbers (SI units)") from None
+            raise ParamError(f"bounds '{text}': MIN and MAX must be numbers (SI units)", "bounds") from None
     return complete_bounds(given, keys, start)
 
 
@@ -291,18 +292,18 @@ def _get(params: Params, key: str) -> float:
 def check_keys(keys) -> list[str]:
     keys = [k.strip() for k in keys]
     if not keys or any(not k for k in keys):
-        raise ParamError(f"--fit '{','.join(keys)}': name at least one parameter; allowed: {', '.join(FIT_KEYS)}")
+        raise ParamError(f"keys '{','.join(keys)}': name at least one parameter; allowed: {', '.join(FIT_KEYS)}", "keys")
     for k in keys:
         if k not in FIT_KEYS:
             import difflib
 
             close = difflib.get_close_matches(k, list(FIT_KEYS), n=1)
             hint = f" (did you mean '{close[0]}'?)" if close else ""
-            raise ParamError(f"--fit key '{k}' cannot be fitted{hint}; allowed: {', '.join(FIT_KEYS)}")
+            raise ParamError(f"keys: '{k}' cannot be fitted{hint}; allowed: {', '.join(FIT_KEYS)}", "keys")
     if len(set(keys)) != len(keys):
-        raise ParamError(f"--fit '{','.join(keys)}': a key is named twice")
+        raise ParamError(f"keys '{','.join(keys)}': a key is named twice", "keys")
     if "panels.k3" in keys and "panels.stiffness" in keys:
-        raise ParamError("--fit: panels.k3 and panels.stiffness are the same parameter; fit one of them")
+        raise ParamError("keys: panels.k3 and panels.stiffness are the same parameter; fit one of them", "keys")
     return keys
 
 
@@ -405,8 +406,12 @@ def _symmetric_point(system, w: float, y0, measure: str):
 
 
 @dataclass(frozen=True)
-class FitResult:
+class FitResult(Result):
     """Parameters fitted to a measured curve, with their uncertainty and the fitted curve.
+
+    A result of the protocol of :mod:`vffs_mj.protocol`: its table is the measured and fitted
+    curves (:data:`FIT_COLUMNS`); ``write(out)`` makes ``fit.csv``, ``fit.toml`` (the fitted
+    parameters, for ``--config``), ``fit_params.csv`` and ``fit.png``.
 
     Attributes
     ----------
@@ -470,6 +475,9 @@ class FitResult:
     warnings: tuple = field(default_factory=tuple)
     converged: bool = True
 
+    CSV_NAME = "fit.csv"
+    PNG_NAME = "fit.png"
+
     def value(self, key: str) -> float:
         """The fitted value of ``key``."""
         return float(self.values[self.keys.index(key)])
@@ -484,9 +492,8 @@ class FitResult:
                  "B2_residual_mm": (self.B2_fit[i] - d.B2[i]) * 1e3, "branch_jump": bool(self.jump[i])}
                 for i in range(len(d))]
 
-    def to_csv(self, path: str | Path) -> Path:
-        """Write ``fit.csv``: measured and fitted curves and the residuals (:data:`FIT_COLUMNS`)."""
-        return write_table(path, FIT_COLUMNS, self.rows())
+    def table_columns(self) -> tuple[str, ...]:
+        return FIT_COLUMNS
 
     def param_rows(self) -> list[dict]:
         """Rows of ``fit_params.csv`` (:data:`FIT_PARAM_COLUMNS` and the correlations)."""
@@ -509,6 +516,16 @@ class FitResult:
         """The fitted parameters as TOML that ``--config`` reads back."""
         head = "" if self.converged else "# interrupted: the best parameters so far, the fit had not converged\n"
         return head + to_toml(self.params)
+
+    def summary(self) -> str:
+        """The fitted values, standard errors, intervals and correlations (:meth:`table`)."""
+        return self.table()
+
+    def __repr__(self) -> str:
+        """One line: what was fitted, on how many points, how well."""
+        fitted = ", ".join(f"{k} = {v:.4g}" for k, v in zip(self.keys, self.values))
+        return (f"<FitResult on {len(self.data)} points: {fitted}; s = {self.rms * 1e3:.3g} mm"
+                + ("" if self.converged else ", not converged") + ">")
 
     def table(self) -> str:
         """The fitted values, standard errors, intervals and correlations as a text table."""
@@ -572,14 +589,8 @@ class FitResult:
         fig.suptitle(f"fit on {len(d)} points: {fitted_text}", fontsize=9)
         return fig
 
-    def write(self, out: str | Path, plot: bool = True) -> list[Path]:
-        """Write ``fit.toml``, ``fit_params.csv``, ``fit.csv`` and (``plot``) ``fit.png`` into ``out``."""
-        out = Path(out)
-        written = [write_data_atomic(out / "fit.toml", self.to_toml()), self.params_to_csv(out / "fit_params.csv"),
-                   self.to_csv(out / "fit.csv")]
-        if plot:
-            written.append(write_plot(self, out / "fit.png"))
-        return written
+    def other_files(self, out: Path) -> list[Path]:
+        return [write_data_atomic(out / "fit.toml", self.to_toml()), self.params_to_csv(out / "fit_params.csv")]
 
 
 def _noise(data: MeasuredCurve) -> float:
@@ -747,7 +758,7 @@ def fit(data: MeasuredCurve, start: Params, keys, bounds: dict | None = None, me
     t0 = time.perf_counter()
     keys = check_keys(keys)
     if measure not in MEASURES:
-        raise ParamError(f"--measure '{measure}': allowed: {', '.join(MEASURES)}")
+        raise ParamError(f"measure '{measure}': allowed: {', '.join(MEASURES)}", "measure")
     if starts is not None and starts < 0:
         raise ParamError(f"starts = {starts}: must be >= 0")
     if 2 * len(data) <= len(keys):
@@ -808,7 +819,7 @@ def fit(data: MeasuredCurve, start: Params, keys, bounds: dict | None = None, me
         for j in range(i + 1, n):
             if abs(corr[i, j]) > CORRELATED:
                 warnings.append(f"{keys[i]} and {keys[j]} are correlated {corr[i, j]:+.3f}: the data cannot "
-                                "separate them (fix one with --set)")
+                                "separate them (fix one of them: leave it out of the fitted keys)")
     if any(k in keys for k in ("panels.slack", "panels.k3", "panels.stiffness")):
         params = prob.params(u)
         B2max = float(np.max(data.B2))
@@ -819,7 +830,7 @@ def fit(data: MeasuredCurve, start: Params, keys, bounds: dict | None = None, me
     for k in range(n):
         if np.isclose(u[k], ulo[k], rtol=0, atol=1e-6) or np.isclose(u[k], uhi[k], rtol=0, atol=1e-6):
             warnings.append(f"{keys[k]} = {values[k]:.4g} ended at its bound "
-                            f"[{prob.lo[k]:g}, {prob.hi[k]:g}]: widen --bounds")
+                            f"[{prob.lo[k]:g}, {prob.hi[k]:g}]: widen its bounds")
     # Distinct minima: parameters more than 3 standard errors apart (in u).
     minima = []
     for res in sorted(results, key=lambda r: r.cost):

@@ -18,7 +18,7 @@ from . import exciter
 from . import fit
 from . import panel
 from . import screen
-from .options import Parser
+from .options import Parser, cli_message
 
 __all__ = ["main", "main_entry", "build_parser"]
 
@@ -56,7 +56,7 @@ def main(argv=None) -> int:
             warnings.showwarning = _show_warning
             return int(args.func(args) or 0)
     except ParamError as exc:
-        print(f"vffs: error: {exc}", file=sys.stderr)
+        print(f"vffs: error: {cli_message(exc)}", file=sys.stderr)
         return 2
     except SimulationError as exc:
         print(f"vffs: simulation failed: {exc}", file=sys.stderr)

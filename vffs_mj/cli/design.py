@@ -19,7 +19,7 @@ def _cmd_design(args) -> int:
     result = design(params, omega, target, value, key, lo, hi)
     written = result.write(out)
     if not args.quiet:
-        print(result.summary_text(), end="")
+        print(result.summary(), end="")
         for path in written:
             print(f"wrote {path}")
     return 0
@@ -68,7 +68,7 @@ def _cmd_map(args) -> int:
                                 "(map.nc says partial = 1)")
     written = result.write(out)
     if not args.quiet:
-        print(result.summary_text(), end="")
+        print(result.summary(), end="")
         for path in written:
             print(f"wrote {path}")
     return 0
@@ -106,7 +106,7 @@ def _cmd_robust(args) -> int:
         return keep_interrupted(exc.partial, out, lambda r: f"{len(r.rows)} of {r.requested} samples")
     written = result.write(out)
     if not args.quiet:
-        print(result.summary_text(), end="")
+        print(result.summary(), end="")
         for path in written:
             print(f"wrote {path}")
     return 0

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..errors import Interrupted, ParamError
-from .options import add_params_options, keep_interrupted, params_from, positive, prepare_dir, prepare_file, save_png
+from .options import add_params_options, keep_interrupted, params_from, positive, prepare_dir, prepare_file
 
 __all__ = ["register"]
 
@@ -53,8 +53,7 @@ def _run(args, kind: str) -> int:
 
         written.append(log_run(result, args.rrd))
     if not args.quiet:
-        for line in result.summary_lines():
-            print(line)
+        print(result.summary(), end="")
         for path in written:
             print(f"wrote {path}")
     return 0
@@ -75,10 +74,9 @@ def _cmd_measure(args) -> int:
     record = read_accelerations(args.file)
     out = prepare_dir(args.out)
     result = measure(record, params=params)
-    written = [result.to_csv(out / "sweep.csv"), save_png(result.plot(), out / "sweep.png", dpi=120)]
+    written = result.write(out)
     if not args.quiet:
-        for line in result.summary_lines():
-            print(line)
+        print(result.summary(), end="")
         for path in written:
             print(f"wrote {path}")
     return 0

@@ -47,7 +47,7 @@ def _cmd_fit(args) -> int:
     for line in result.warnings:
         print(f"vffs: warning: {line}", file=sys.stderr)
     if not args.quiet:
-        print(result.table(), end="")
+        print(result.summary(), end="")
         for path in written:
             print(f"wrote {path}")
     return 0

@@ -17,7 +17,7 @@ from ..files import save_figure
 from ..params import Params, load
 
 __all__ = ["Parser", "NEGATIVE_VALUE_OPTIONS", "add_params_options", "params_from", "positive", "parse_omega", "parse_list", "one_number",
-           "prepare_dir", "prepare_file", "save_png", "parse_frequency", "parse_vary", "join_negative_values", "OMEGA_LIMITS", "MAX_GRID",
+           "prepare_dir", "prepare_file", "save_png", "cli_message", "CLI_FLAGS", "parse_frequency", "parse_vary", "join_negative_values", "OMEGA_LIMITS", "MAX_GRID",
            "keep_interrupted"]
 
 OMEGA_LIMITS = (1e-3, 1e5)
@@ -250,6 +250,22 @@ def prepare_file(path: str | Path, option: str) -> Path:
         raise ParamError(f"{option} '{path}': is a folder, not a file")
     prepare_dir(path.parent, option=f"{option} folder")
     return path
+
+
+CLI_FLAGS = {"target": "--target", "scatter": "--scatter", "scatters": "--scatter", "samples": "--samples",
+             "scheduler": "--scheduler", "keys": "--fit", "bounds": "--bounds", "measure": "--measure",
+             "key1, key2": "--vary", "branch": "--branch"}
+"""The library's argument names (``ParamError.parameter``) and the flags that give them."""
+
+
+def cli_message(exc: Exception) -> str:
+    """The message of ``exc`` in the command line's words: a leading argument name becomes its flag."""
+    text = str(exc)
+    name = getattr(exc, "parameter", None)
+    flag = CLI_FLAGS.get(name)
+    if flag and text.startswith(name):
+        return flag + text[len(name):]
+    return text
 
 
 def save_png(fig, path: str | Path, dpi: int = 130) -> Path:

@@ -34,11 +34,11 @@ def _cmd_spectrum(args) -> int:
     amps = parse_list(args.amplitude_mm, "--amplitude-mm", 0.0, 50.0, open_lo=True)
     omega, dur, tr = _common_sim_args(args)
     out = prepare_dir(args.out)
-    from ..panel.studies import peak_table, spectrum_study  # mujoco, once the arguments are checked
+    from ..panel.studies import spectrum_study  # mujoco, once the arguments are checked
     study = spectrum_study([e * 1e-3 for e in slacks], [a * 1e-3 for a in amps], omega, dur, tr,
                            progress=not args.quiet)
     study.write(out)
-    print(peak_table(study.rows))
+    print(study.summary(), end="")
     if not args.quiet:
         print(f"wrote {out / 'panel_peaks.csv'} and panel_spectrum.png")
     return 0
@@ -50,7 +50,7 @@ def _cmd_stiffness(args) -> int:
     from ..panel.studies import stiffness_study  # mujoco, once the arguments are checked
     study = stiffness_study(omega, dur, tr)
     study.write(out)
-    print(f"stiffness: {study.stiffness:.0f} N/m")
+    print(study.summary(), end="")
     return 0
 
 

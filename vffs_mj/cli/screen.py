@@ -13,7 +13,7 @@ from ..errors import Interrupted, ParamError, warn
 from ..sweeps import check_time_marching_frequency, comparison_of, sweep
 from ..params import to_toml
 from .options import (add_params_options, params_from, parse_frequency, parse_omega, parse_vary, positive, prepare_dir,
-                      prepare_file, save_png)
+                      prepare_file)
 
 __all__ = ["register", "write_sweep_outputs", "summary_lines", "MAX_SIMULATE_STEPS"]
 
@@ -22,25 +22,13 @@ MAX_SIMULATE_STEPS = 5_000_000
 
 
 def write_sweep_outputs(result, out: Path, rrd=None, comparison=None, plot: bool = True) -> list[Path]:
-    """``sweep.csv``, ``sweep.png`` (and ``compare.*`` with engine and analytic curves, the recording).
+    """The sweep's files (:meth:`SweepResult.write`), the comparison's, and the recording.
 
     Without ``plot`` no figure is drawn and any left from an earlier run is removed (it would not
     match the files written now)."""
-    written = [result.to_csv(out / "sweep.csv")]
-    if plot:
-        written.append(save_png(result.plot(), out / "sweep.png"))
-    else:
-        (out / "sweep.png").unlink(missing_ok=True)
-    if result.curve("periodic") is not None or result.curve("mujoco-periodic") is not None:
-        written.append(result.bifurcations_to_csv(out / "bifurcations.csv"))
-    else:
-        (out / "bifurcations.csv").unlink(missing_ok=True)
+    written = result.write(out, plot=plot)
     if comparison is not None:
-        written.append(comparison.to_csv(out / "compare.csv"))
-        if plot:
-            written.append(save_png(comparison.plot(), out / "compare.png"))
-        else:
-            (out / "compare.png").unlink(missing_ok=True)
+        written += comparison.write(out, plot=plot)
     else:
         # A comparison left from an earlier run would no longer match sweep.csv.
         for stale in (out / "compare.csv", out / "compare.png"):
@@ -79,7 +67,7 @@ def _cmd_sweep(args) -> int:
     comparison = comparison_of(result)
     written = write_sweep_outputs(result, out, rrd=args.rrd, comparison=comparison)
     if not args.quiet:
-        print(result.peak_table(), end="")
+        print(result.summary(), end="")
         for extra in summary_lines(result, comparison):
             print(extra)
         for path in written:
@@ -127,7 +115,7 @@ def _cmd_study(args) -> int:
     written = study.write(args.out)
     if not args.quiet:
         print(f"{study.name}: {study.title}")
-        print(study.table_text(), end="")
+        print(study.summary(), end="")
         for path in written:
             print(f"wrote {path}")
     return 0
@@ -153,16 +141,13 @@ def _cmd_simulate(args) -> int:
     if args.branch and args.from_rest:
         raise ParamError("--branch and --from-rest: give one of them (--branch starts on an analytic branch)")
     series = simulate(params, omega, duration, from_rest=args.from_rest, branch=args.branch)
-    written = [series.to_csv(out / "simulation.csv"), save_png(series.plot(), out / "simulation.png", dpi=120)]
+    written = series.write(out)
     if args.rrd:
         from ..output.rerun import log_simulation
 
         written.append(log_simulation(series, args.rrd))
     if not args.quiet:
-        n = len(series.time) // 2
-        print(f"w = {omega:g} rad/s: over the second half, x1 in [{series.x1[n:].min() * 1e3:.3f}, "
-              f"{series.x1[n:].max() * 1e3:.3f}] mm, x2 in [{series.x2[n:].min() * 1e3:.3f}, "
-              f"{series.x2[n:].max() * 1e3:.3f}] mm")
+        print(series.summary(), end="")
         for p in written:
             print(f"wrote {p}")
     return 0
@@ -179,7 +164,7 @@ def _cmd_continue(args) -> int:
     pc = parameter_curve(params, key, lo, hi, omega)
     written = pc.write(out)
     if not args.quiet:
-        print(pc.summary_text(), end="")
+        print(pc.summary(), end="")
         for path in written:
             print(f"wrote {path}")
     if not pc.complete:

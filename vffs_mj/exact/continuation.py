@@ -65,6 +65,9 @@ import numpy as np
 
 from ..errors import ParamError, SimulationError
 from ..params import Params
+from ..files import write_table
+from ..protocol import Result
+from ..results import BIFURCATION_COLUMNS, CSV_COLUMNS, Curve, bifurcation_row, curve_rows
 from .periodic import (
     PeriodicOrbit,
     PeriodMap,
@@ -179,8 +182,12 @@ class Bifurcation:
 
 
 @dataclass(frozen=True, eq=False)
-class ContinuationResult:
+class ContinuationResult(Result):
     """A continued curve of periodic orbits, ordered along the arclength.
+
+    A result of the protocol of :mod:`vffs_mj.protocol`: its table is the columns of
+    ``sweep.csv`` (method ``periodic``), after a column of the continued parameter when that is
+    not w; ``write(out)`` makes ``continuation.csv``, ``bifurcations.csv`` and ``continuation.png``.
 
     Attributes
     ----------
@@ -210,6 +217,8 @@ class ContinuationResult:
         The curve reached the end of the range.
     message : str
         Why the continuation stopped early ("" when complete).
+    params : Params or None
+        The parameters at the curve's first point (the continued one takes its own values along it).
     """
 
     parameter: str
@@ -231,10 +240,74 @@ class ContinuationResult:
     bifurcations: tuple
     complete: bool
     message: str = ""
+    params: Params | None = None
+
+    CSV_NAME = "continuation.csv"
+    PNG_NAME = "continuation.png"
 
     def events(self, type: str) -> tuple:
         """The bifurcations of one type."""
         return tuple(b for b in self.bifurcations if b.type == type)
+
+    def as_curve(self):
+        """The curve as a :class:`~vffs_mj.results.Curve` of method ``periodic`` (in curve order)."""
+        return Curve(method="periodic", direction="", omega=self.omega, B1=self.B1, B2=self.B2, beta1=self.beta1,
+                     beta2=self.beta2, B1_h1=self.B1_h1, B2_h1=self.B2_h1, stable=self.stable,
+                     max_multiplier=self.max_multiplier)
+
+    def _key_column(self) -> tuple[str, ...]:
+        return () if self.parameter == "omega" else (self.parameter,)
+
+    def table_columns(self) -> tuple[str, ...]:
+        return (*self._key_column(), *CSV_COLUMNS)
+
+    def table_rows(self) -> list[dict]:
+        rows = curve_rows(self.as_curve())
+        if self.parameter == "omega":
+            return list(rows)
+        return [{self.parameter: f"{v:.9g}", **row} for v, row in zip(self.value, rows)]
+
+    def bifurcation_columns(self) -> tuple[str, ...]:
+        return (*BIFURCATION_COLUMNS, *self._key_column())
+
+    def bifurcation_rows(self) -> list[dict]:
+        """Rows of ``bifurcations.csv``; the continued parameter's value in the last column."""
+        key = self._key_column()
+        return [{**bifurcation_row("periodic", b), **({key[0]: f"{b.value:.9g}"} if key else {})}
+                for b in self.bifurcations]
+
+    def other_files(self, out) -> list:
+        return [write_table(out / "bifurcations.csv", self.bifurcation_columns(), self.bifurcation_rows())]
+
+    def plot(self, ax=None):
+        """B1 and B2 along the curve against the continued value, unstable parts dashed, events
+        marked; returns the figure (``ax``: two Axes, optional)."""
+        from ..plotting import plot_continuation
+
+        return plot_continuation(self, axes=ax)
+
+    def summary(self) -> str:
+        """The range, the number of (stable) orbits, each event, and why it stopped if it did."""
+        unit = " rad/s" if self.parameter == "omega" else ""
+        if not len(self.value):
+            return f"{self.parameter}: no orbit\n"
+        lines = [f"{self.parameter} from {self.value[0]:.6g} to {self.value[-1]:.6g}{unit}"
+                 + ("" if self.parameter == "omega" else f" at w = {self.omega[0]:g} rad/s")
+                 + f": {len(self.value)} orbits, {int(np.sum(self.stable))} stable"]
+        for b in self.bifurcations:
+            lines.append(f"  {b.type:<18} {self.parameter} = {b.value:.6g}  B2 = {b.B2 * 1e3:.4g} mm"
+                         + ("  (stability changes)" if b.stability_change else ""))
+        if not self.complete:
+            lines.append(f"  incomplete: {self.message}")
+        return "\n".join(lines) + "\n"
+
+    def __repr__(self) -> str:
+        """One line: what was continued, over what, how many orbits and events."""
+        if not len(self.value):
+            return f"<ContinuationResult in {self.parameter}: no orbit>"
+        return (f"<ContinuationResult in {self.parameter}: {len(self.value)} orbits, {self.value.min():.4g}-"
+                f"{self.value.max():.4g}, {len(self.bifurcations)} event(s)"
+                + ("" if self.complete else ", incomplete") + ">")
 
 
 # ----------------------------------------------------------------------------------------------
@@ -801,6 +874,7 @@ def _result(tracer: _Tracer, name: str, complete: bool, message: str) -> Continu
         bifurcations=tuple(events),
         complete=complete,
         message=message,
+        params=orbits[0].params if orbits else None,
     )
 
 

@@ -62,9 +62,11 @@ import numpy as np
 
 from ..errors import ParamError, SimulationError
 from ..params import Params
-from ..physics import equations
+from ..physics import G, equations
+from ..protocol import Result
 
 __all__ = [
+    "ORBIT_COLUMNS",
     "STABILITY_MARGIN",
     "ScreenSystem",
     "PeriodMap",
@@ -472,9 +474,18 @@ def _refine(fun, a, b, fa, fb, tol_rel=4e-16):
     return x
 
 
+ORBIT_COLUMNS = ("phase_rad", "time_s", "x1_mm", "x2_mm", "v1_mm_s", "v2_mm_s", "a1_g", "a2_g", "panel_force_N",
+                 "region")
+"""Columns of ``orbit.csv``: one period of an orbit, sampled at the exciter phase ``w t``;
+``panel_force_N`` is Fk(x2) of eq. (10), ``region`` -1, 0 or +1 (x2 < -e, slack, x2 > e)."""
+
+
 @dataclass(frozen=True, eq=False)
-class PeriodicOrbit:
+class PeriodicOrbit(Result):
     """One T-periodic response of eq. (9)-(10), T = 2 pi / w.
+
+    A result of the protocol of :mod:`vffs_mj.protocol`: its table is one period sampled 256
+    times (:data:`ORBIT_COLUMNS`); ``write(out)`` makes ``orbit.csv`` and ``orbit.png``.
 
     Attributes
     ----------
@@ -540,10 +551,45 @@ class PeriodicOrbit:
     residual: float
     params: Params = field(repr=False)
 
+    CSV_NAME = "orbit.csv"
+    PNG_NAME = "orbit.png"
+    SAMPLES = 256
+    """Samples of the period in the table and the figure."""
+
     @property
     def period(self) -> float:
         """T = 2 pi / w [s]."""
         return 2 * math.pi / self.omega
+
+    def table_columns(self) -> tuple[str, ...]:
+        return ORBIT_COLUMNS
+
+    def table_rows(self) -> list[dict]:
+        """One period at :attr:`SAMPLES` instants, from the closed form (:func:`orbit_time_series`)."""
+        ts = orbit_time_series(self, n=self.SAMPLES)
+        cols = (self.omega * ts.t, ts.t, ts.x1 * 1e3, ts.x2 * 1e3, ts.v1 * 1e3, ts.v2 * 1e3, ts.a1 / G, ts.a2 / G,
+                ts.panel_force)
+        return [{**dict(zip(ORBIT_COLUMNS, (f"{v:.9g}" for v in row))), "region": int(r)}
+                for *row, r in zip(*cols, ts.region)]
+
+    def plot(self, ax=None):
+        """x1, x2 and the panels' force over one period; returns the figure (``ax``: two Axes)."""
+        from ..plotting import plot_orbit
+
+        return plot_orbit(self, orbit_time_series(self, n=self.SAMPLES), axes=ax)
+
+    def summary(self) -> str:
+        """Amplitudes, stability, switches per period and, if so, that Newton did not converge."""
+        kind = "stable" if self.stable else "unstable"
+        note = "" if self.converged else f"; NOT converged (residual {self.residual:.2g})"
+        return (f"w = {self.omega:g} rad/s: B1 = {self.B1 * 1e3:.4g} mm, B2 = {self.B2 * 1e3:.4g} mm, {kind} "
+                f"(largest |mu| {self.max_multiplier:.4g}), {len(self.switch_times)} switches per period{note}\n")
+
+    def __repr__(self) -> str:
+        """One line: frequency, amplitudes, stability."""
+        return (f"<PeriodicOrbit at w = {self.omega:g} rad/s: B1 {self.B1 * 1e3:.4g} mm, B2 {self.B2 * 1e3:.4g} mm, "
+                f"{'stable' if self.stable else 'unstable'}, |mu|max {self.max_multiplier:.3g}"
+                + ("" if self.converged else ", not converged") + ">")
 
     @property
     def B1_h2(self) -> float:

@@ -20,7 +20,7 @@ from mujoco import rollout
 
 from ..errors import Interrupted, ParamError, SimulationError
 from . import MAX_OMEGA, MAX_RAMP_TIME  # the limits of a run, in the light subpackage face
-from ..files import write_plot, write_table
+from ..protocol import Result, array_to_pandas
 from ..mj.model import MJCF_DIR, ScreenModel, build_spec as build_screen_spec
 from ..params import Params
 from ..physics import G, natural_frequencies
@@ -256,8 +256,12 @@ class Envelope:
 
 
 @dataclass(frozen=True)
-class RunResult:
+class RunResult(Result):
     """One run-up or run-down of the rotor-driven screen, sampled after every step.
+
+    A result of the protocol of :mod:`vffs_mj.protocol`: its table is :data:`RUN_COLUMNS`, one
+    row per step; ``write(out)`` makes ``KIND.csv`` and ``KIND.png`` (KIND: ``runup``,
+    ``rundown`` or ``hold``).
 
     Attributes
     ----------
@@ -454,18 +458,29 @@ class RunResult:
                                 self.a1 / G, self.a3 / G, self.converter, self.rotor_angle,
                                 self.v1 * 1e3, self.v2 * 1e3])
 
-    def to_csv(self, path: str | Path) -> Path:
-        """Write ``time_s,rotor_speed_rad_s,motor_torque_Nm,x1_mm,x2_mm,a1_g,a3_g,...`` atomically."""
-        cols = self.columns
-        return write_table(path, cols, (dict(zip(cols, (f"{v:.9g}" for v in row))) for row in self.table()))
+    CSV_NAME = property(lambda self: f"{self.kind}.csv")
+    PNG_NAME = property(lambda self: f"{self.kind}.png")
+    PNG_DPI = 120
 
-    def write(self, out: str | Path, plot: bool = True) -> list[Path]:
-        """``KIND.csv`` and (``plot``) ``KIND.png`` in ``out`` (KIND: runup, rundown or hold)."""
-        out = Path(out)
-        written = [self.to_csv(out / f"{self.kind}.csv")]
-        if plot:
-            written.append(write_plot(self, out / f"{self.kind}.png", dpi=120))
-        return written
+    def table_rows(self):
+        """``time_s,rotor_speed_rad_s,motor_torque_Nm,x1_mm,x2_mm,a1_g,a3_g,...``, to 9 digits."""
+        cols = self.columns
+        return (dict(zip(cols, (f"{v:.9g}" for v in row))) for row in self.table())
+
+    def to_pandas(self):
+        """The columns of ``KIND.csv`` as a pandas DataFrame (needs pandas)."""
+        return array_to_pandas(self.columns, self.table())
+
+    def summary(self) -> str:
+        """The lines ``vffs runup`` / ``vffs rundown`` print (:meth:`summary_lines`)."""
+        return "".join(line + "\n" for line in self.summary_lines())
+
+    def __repr__(self) -> str:
+        """One line: the kind of run, its length, the converter's frequency."""
+        cut = ", interrupted" if self.interrupted else ""
+        span = float(self.time[-1] - self.time[0]) if len(self.time) else 0.0
+        return (f"<RunResult {self.kind}: {len(self.time)} samples over {span:.4g} s, converter "
+                f"{self.omega:g} rad/s{cut}>")
 
     def plot(self, ax=None):
         """Speeds and torque, displacements against time, and the envelope over the steady curve.

@@ -20,7 +20,8 @@ from ..errors import ParamError
 from ..files import read_csv_rows
 from ..params import Params
 from ..physics import G
-from ..results import Curve, SweepResult
+from ..protocol import Result
+from ..results import CSV_COLUMNS, Curve, SweepResult
 
 __all__ = ["G", "MIN_ROWS", "AccelerationRecord", "MeasureSettings", "Measurement", "read_accelerations",
            "integrate_twice", "estimate_speed", "measure"]
@@ -211,8 +212,12 @@ def estimate_speed(t: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray
 
 
 @dataclass(frozen=True)
-class Measurement:
+class Measurement(Result):
     """The curves recovered from a record, with the exact steady curve of its parameters beside them.
+
+    A result of the protocol of :mod:`vffs_mj.protocol`: its table is the measured rows of
+    ``sweep.csv`` (the columns of :data:`vffs_mj.results.CSV_COLUMNS`); ``write(out)`` makes
+    ``sweep.csv`` and ``sweep.png``.
 
     Attributes
     ----------
@@ -233,9 +238,28 @@ class Measurement:
     def curve(self) -> Curve:
         return self.sweep.curves[0]
 
-    def to_csv(self, path: str | Path) -> Path:
-        """``sweep.csv`` (the columns of :data:`vffs_mj.results.CSV_COLUMNS`), measured rows only."""
-        return self.sweep.to_csv(path)
+    CSV_NAME = "sweep.csv"
+    PNG_NAME = "sweep.png"
+    PNG_DPI = 120
+
+    def table_columns(self) -> tuple[str, ...]:
+        return CSV_COLUMNS
+
+    def table_rows(self) -> list[dict]:
+        """The measured rows of ``sweep.csv``."""
+        return self.sweep.rows()
+
+    def summary(self) -> str:
+        """The measured range and the peaks of B1 and B2 (:meth:`summary_lines`)."""
+        return "".join(line + "\n" for line in self.summary_lines())
+
+    def __repr__(self) -> str:
+        """One line: the points, their range, how the speed was found."""
+        c = self.curve
+        if not len(c.omega):
+            return "<Measurement: no points>"
+        return (f"<Measurement: {len(c.omega)} points {c.direction}, {c.omega.min():.4g}-{c.omega.max():.4g} rad/s, "
+                f"speed {self.speed_source}>")
 
     def plot(self, ax=None):
         """The measured points over the exact steady curve, Fig. 11 style; returns the figure."""

@@ -193,7 +193,7 @@ class Stepper:
         if not np.all(np.isfinite(out[0, -1])) or not np.all(np.isfinite(out[0, :, self.iq])):
             raise SimulationError(
                 f"MuJoCo diverged at w = {omega:.3f} rad/s (time step {self.model.opt.timestep:.3g} s): "
-                "--method newmark (unconditionally stable) may get through; or reduce MujocoSettings.dt_max, "
+                "method newmark (unconditionally stable) may get through; or reduce MujocoSettings.dt_max, "
                 "raise steps_per_period, or check the parameters"
             )
         if np.any(self.data.warning.number):
@@ -201,7 +201,7 @@ class Stepper:
             text = f" ({_WARNINGS[-1]})" if _WARNINGS else ""
             raise SimulationError(
                 f"MuJoCo warned {', '.join(which)} at w = {omega:.3f} rad/s{text}, time step "
-                f"{self.model.opt.timestep:.3g} s; --method newmark (unconditionally stable) may get through, "
+                f"{self.model.opt.timestep:.3g} s; method newmark (unconditionally stable) may get through, "
                 "or check the parameters")
         return out[0]
 
@@ -545,10 +545,10 @@ def _simulate(params, omega, duration, from_rest, settings, branch) -> TimeSerie
         from ..marching.newmark import branch_states
 
         if branch not in ("upper", "lower"):
-            raise ParamError(f"branch '{branch}': allowed: upper, lower")
+            raise ParamError(f"branch '{branch}': allowed: upper, lower", "branch")
         states = branch_states(params, omega)
         if len(states) < 2:
-            warn(f"--branch {branch}: the analytic response at {omega:g} rad/s is single-valued; "
+            warn(f"branch '{branch}': the analytic response at {omega:g} rad/s is single-valued; "
                  "the run starts from its one branch")
         if len(states):
             pick = states[-1] if branch == "upper" else states[0]

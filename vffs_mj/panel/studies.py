@@ -7,7 +7,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import SimulationError
-from ..files import write_plot, write_table
+from ..files import write_table
+from ..protocol import Result
 from ..progress import Progress
 from .model import Drive, Panel, PanelRun, fit_stiffness, simulate_panel
 from .spectral import HarmonicStats
@@ -87,15 +88,33 @@ def _checked(run: PanelRun) -> PanelRun:
 
 
 @dataclass(frozen=True)
-class SpectrumStudy:
-    """Fig. 4/5: the panel force and its Welch PSD for every (slack, amplitude) pair."""
+class SpectrumStudy(Result):
+    """Fig. 4/5: the panel force and its Welch PSD for every (slack, amplitude) pair.
+
+    A result of the protocol of :mod:`vffs_mj.protocol`: its table is ``panel_peaks.csv``, one row
+    per case (:data:`PEAK_COLUMNS`); ``write(out)`` adds each case's ``force_TAG.csv`` and
+    ``psd_TAG.csv`` and the figure ``panel_spectrum.png``.
+    """
 
     rows: tuple[PeakRow, ...]
     runs: tuple[PanelRun, ...]
 
-    def to_csv(self, path: str | Path) -> Path:
-        """``panel_peaks.csv``: one row per case (:data:`PEAK_COLUMNS`)."""
-        return write_table(path, PEAK_COLUMNS, (r.row() for r in self.rows))
+    CSV_NAME = "panel_peaks.csv"
+    PNG_NAME = "panel_spectrum.png"
+    PNG_DPI = 120
+
+    def table_columns(self) -> tuple[str, ...]:
+        return PEAK_COLUMNS
+
+    def table_rows(self) -> list[dict]:
+        return [r.row() for r in self.rows]
+
+    def summary(self) -> str:
+        """The harmonics' peaks of every case (:func:`peak_table`)."""
+        return peak_table(self.rows) + "\n"
+
+    def __repr__(self) -> str:
+        return f"<SpectrumStudy: {len(self.rows)} case(s) (slack x amplitude)>"
 
     def plot(self, ax=None):
         """(a) the force over four periods, (b) its PSD (log scale); returns the figure."""
@@ -103,9 +122,8 @@ class SpectrumStudy:
 
         return plot_spectra(self.runs, axes=ax)
 
-    def write(self, out: str | Path) -> list[Path]:
-        """``force_TAG.csv``, ``psd_TAG.csv`` per case, ``panel_peaks.csv``, ``panel_spectrum.png``."""
-        out = Path(out)
+    def other_files(self, out: Path) -> list[Path]:
+        """``force_TAG.csv`` and ``psd_TAG.csv`` of each case."""
         written = []
         for run in self.runs:
             tag = _tag(run)
@@ -114,8 +132,6 @@ class SpectrumStudy:
             written.append(write_table(out / f"psd_{tag}.csv", ("freq_hz", "psd_N2_per_hz"),
                                        ({"freq_hz": f"{f:.6f}", "psd_N2_per_hz": f"{p:.6g}"}
                                         for f, p in zip(sp.freq_hz, sp.psd))))
-        written.append(self.to_csv(out / "panel_peaks.csv"))
-        written.append(write_plot(self, out / "panel_spectrum.png", dpi=120))
         return written
 
 
@@ -152,29 +168,37 @@ def spectrum_study(slacks, amplitudes, omega: float = PAPER_OMEGA, duration: flo
 
 
 @dataclass(frozen=True)
-class StiffnessStudy:
-    """Fig. 6: the always-stretched panel; its stiffness is the least-squares slope of force on displacement."""
+class StiffnessStudy(Result):
+    """Fig. 6: the always-stretched panel; its stiffness is the least-squares slope of force on displacement.
+
+    A result of the protocol of :mod:`vffs_mj.protocol`: its table is ``panel_stiffness.csv``
+    (``displacement_mm,force_N``); ``write(out)`` adds ``panel_stiffness.png``.
+    """
 
     stiffness: float
     run: PanelRun
 
-    def to_csv(self, path: str | Path) -> Path:
-        """``panel_stiffness.csv``: ``displacement_mm,force_N``."""
-        return write_table(path, ("displacement_mm", "force_N"),
-                           ({"displacement_mm": f"{x * 1e3:.6f}", "force_N": f"{f:.6f}"}
-                            for x, f in zip(self.run.x2, self.run.force)))
+    CSV_NAME = "panel_stiffness.csv"
+    PNG_NAME = "panel_stiffness.png"
+    PNG_DPI = 120
+
+    def table_columns(self) -> tuple[str, ...]:
+        return ("displacement_mm", "force_N")
+
+    def table_rows(self) -> list[dict]:
+        return [{"displacement_mm": f"{x * 1e3:.6f}", "force_N": f"{f:.6f}"} for x, f in zip(self.run.x2, self.run.force)]
+
+    def summary(self) -> str:
+        return f"stiffness: {self.stiffness:.0f} N/m\n"
+
+    def __repr__(self) -> str:
+        return f"<StiffnessStudy: {self.stiffness:.0f} N/m from {len(self.run.x2)} samples>"
 
     def plot(self, ax=None):
         """Force against displacement with the fitted line; returns the figure."""
         from .plotting import plot_stiffness
 
         return plot_stiffness(self.run, self.stiffness, ax=ax)
-
-    def write(self, out: str | Path) -> list[Path]:
-        """``panel_stiffness.csv`` and ``panel_stiffness.png``."""
-        out = Path(out)
-        png = write_plot(self, out / "panel_stiffness.png", dpi=120)
-        return [self.to_csv(out / "panel_stiffness.csv"), png]
 
 
 def stiffness_study(omega: float = PAPER_OMEGA, duration: float = 10.24, transient: float = 2.0,

@@ -28,7 +28,8 @@ import numpy as np
 from .targets import TARGET_COLUMNS, _parameter_curves
 from ..errors import Interrupted, ParamError, SimulationError
 from ..interrupts import children_ignore_sigint
-from ..files import write_atomic, write_plot, write_table
+from ..files import write_atomic
+from ..protocol import Result
 from ..exact.operating import OPERATING_COLUMNS, operating_from_state, pick_orbit
 from ..params import Params
 from ..exact.periodic import PeriodMap, ScreenSystem, _orbit_and_segments, newton
@@ -97,8 +98,11 @@ def map_row(params: Params, key1: str, values1, key2: str, value2: float, omega:
 
 
 @dataclass(frozen=True)
-class DesignMap:
+class DesignMap(Result):
     """The map over (``key2``, ``key1``): arrays of shape (len(values2), len(values1)).
+
+    A result of the protocol of :mod:`vffs_mj.protocol`: its table is one row per cell;
+    ``write(out)`` makes ``map.csv``, ``map.nc`` (:meth:`to_xarray` as NetCDF) and ``map.png``.
 
     Attributes
     ----------
@@ -123,6 +127,9 @@ class DesignMap:
     data: dict
     target: tuple | None = None
     finished: np.ndarray | None = None
+
+    CSV_NAME = "map.csv"
+    PNG_NAME = "map.png"
 
     @property
     def partial(self) -> bool:
@@ -158,7 +165,11 @@ class DesignMap:
         ds = self.to_xarray()
         return write_atomic(path, lambda tmp: ds.to_netcdf(tmp, engine="scipy"))
 
+    def table_columns(self) -> tuple[str, ...]:
+        return (self.key2, self.key1, *MAP_VARIABLES)
+
     def rows(self) -> list[dict]:
+        """``map.csv``: one row per cell (of the finished rows only, in an interrupted map)."""
         rows = []
         for j, v2 in enumerate(self.values2):
             if not self.rows_finished[j]:
@@ -175,10 +186,6 @@ class DesignMap:
                         row[v] = float(x)
                 rows.append(row)
         return rows
-
-    def to_csv(self, path: str | Path) -> Path:
-        """``map.csv``: one row per cell (of the finished rows only, in an interrupted map)."""
-        return write_table(path, (self.key2, self.key1, *MAP_VARIABLES), self.rows())
 
     def plot(self, ax=None):
         """Heatmaps of the target quantity (B2_mm without a target), the number of stable orbits
@@ -224,13 +231,18 @@ class DesignMap:
             lines.append(f"{col}: {np.nanmin(z):.6g} to {np.nanmax(z):.6g} over the map (target {val:g})")
         return "\n".join(lines) + "\n"
 
-    def write(self, out: str | Path, plot: bool = True) -> list[Path]:
-        """``map.nc``, ``map.csv`` and (``plot``) ``map.png`` in ``out``."""
-        out = Path(out)
-        written = [self.to_netcdf(out / "map.nc"), self.to_csv(out / "map.csv")]
-        if plot:
-            written.append(write_plot(self, out / "map.png"))
-        return written
+    def other_files(self, out: Path) -> list[Path]:
+        return [self.to_netcdf(out / "map.nc")]
+
+    def summary(self) -> str:
+        """Cells, how many are multi-valued or have no stable response, the target's range."""
+        return self.summary_text()
+
+    def __repr__(self) -> str:
+        """One line: the two parameters, the cells, the frequency."""
+        partial = ", partial" if self.partial else ""
+        return (f"<DesignMap {self.key1} x {self.key2}: {len(self.values1)} x {len(self.values2)} cells at "
+                f"w = {self.omega:g} rad/s{partial}>")
 
 
 def connect(address: str, timeout: float = 3.0):
@@ -240,10 +252,10 @@ def connect(address: str, timeout: float = 3.0):
     try:
         return Client(address, timeout=f"{timeout}s")
     except (OSError, TimeoutError) as exc:
-        raise ParamError(f"--scheduler '{address}': cannot connect within {timeout:g} s "
-                         f"({type(exc).__name__})") from None
+        raise ParamError(f"scheduler '{address}': cannot connect within {timeout:g} s "
+                         f"({type(exc).__name__})", "scheduler") from None
     except ValueError as exc:
-        raise ParamError(f"--scheduler '{address}': not a scheduler address ({exc})") from None
+        raise ParamError(f"scheduler '{address}': not a scheduler address ({exc})", "scheduler") from None
 
 
 def run_rows(func, args_list, scheduler: str | None = None, workers: int | None = None, progress=None):
@@ -356,7 +368,7 @@ def design_map(params: Params, omega: float, key1: str, values1, key2: str, valu
     from ..progress import Progress
 
     if key1 == key2:
-        raise ParamError(f"--vary: the two parameters must differ (both are '{key1}')")
+        raise ParamError(f"key1, key2: the two parameters must differ (both are '{key1}')", "key1, key2")
     if target is not None and target[0] not in TARGET_COLUMNS:
         raise ParamError(f"target '{target[0]}': allowed: {', '.join(TARGET_COLUMNS)}")
     values1 = np.asarray(values1, dtype=float)

@@ -5,20 +5,23 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from ..exact.continuation import ContinuationResult, continue_parameter
 from ..errors import SimulationError
-from ..files import write_plot, write_table
+from ..files import write_table
 from ..params import Params
-from ..results import BIFURCATION_COLUMNS, CSV_COLUMNS, Curve, bifurcation_row, curve_rows
+from ..protocol import Result
+from ..results import Curve
 
 __all__ = ["ParameterCurve", "parameter_curve"]
 
 
 @dataclass(frozen=True)
-class ParameterCurve:
+class ParameterCurve(Result):
     """The exact periodic orbit at a fixed frequency continued in one parameter.
+
+    A result of the protocol of :mod:`vffs_mj.protocol`, whose table, files and figure are its
+    curve's (:class:`~vffs_mj.exact.continuation.ContinuationResult`): ``write(out)`` makes
+    ``continuation.csv``, ``bifurcations.csv`` and ``continuation.png``.
 
     Attributes
     ----------
@@ -37,6 +40,9 @@ class ParameterCurve:
     omega: float
     curve: ContinuationResult
 
+    CSV_NAME = ContinuationResult.CSV_NAME
+    PNG_NAME = ContinuationResult.PNG_NAME
+
     @property
     def complete(self) -> bool:
         return self.curve.complete
@@ -46,45 +52,40 @@ class ParameterCurve:
         return self.curve.message
 
     def as_curve(self) -> Curve:
-        c = self.curve
-        return Curve(method="periodic", direction="", omega=c.omega, B1=c.B1, B2=c.B2, beta1=c.beta1, beta2=c.beta2,
-                     B1_h1=c.B1_h1, B2_h1=c.B2_h1, stable=c.stable, max_multiplier=c.max_multiplier)
+        return self.curve.as_curve()
+
+    def table_columns(self) -> tuple[str, ...]:
+        return self.curve.table_columns()
+
+    def table_rows(self) -> list[dict]:
+        """Rows of ``continuation.csv``: the key's column (SI), then the columns of ``sweep.csv``."""
+        return self.curve.table_rows()
 
     def rows(self) -> list[dict]:
-        """Rows of ``continuation.csv``: the key's column (SI), then the columns of ``sweep.csv``."""
-        return [{self.key: f"{v:.9g}", **row} for v, row in zip(self.curve.value, curve_rows(self.as_curve()))]
-
-    def to_csv(self, path: str | Path) -> Path:
-        return write_table(path, (self.key, *CSV_COLUMNS), self.rows())
+        return self.table_rows()
 
     def bifurcation_rows(self) -> list[dict]:
-        return [{**bifurcation_row("periodic", b), self.key: f"{b.value:.9g}"} for b in self.curve.bifurcations]
+        return self.curve.bifurcation_rows()
 
     def bifurcations_to_csv(self, path: str | Path) -> Path:
-        return write_table(path, (*BIFURCATION_COLUMNS, self.key), self.bifurcation_rows())
+        return write_table(path, self.curve.bifurcation_columns(), self.bifurcation_rows())
+
+    def other_files(self, out: Path) -> list[Path]:
+        return self.curve.other_files(out)
+
+    def summary(self) -> str:
+        return self.curve.summary()
 
     def summary_text(self) -> str:
-        c = self.curve
-        lines = [f"{self.key} from {c.value[0]:.6g} to {c.value[-1]:.6g} at w = {self.omega:g} rad/s: "
-                 f"{len(c.value)} orbits, {int(np.sum(c.stable))} stable"]
-        for b in c.bifurcations:
-            lines.append(f"  {b.type:<18} {self.key} = {b.value:.6g}  B2 = {b.B2 * 1e3:.4g} mm"
-                         + ("  (stability changes)" if b.stability_change else ""))
-        if not c.complete:
-            lines.append(f"  incomplete: {c.message}")
-        return "\n".join(lines) + "\n"
+        """The same as :meth:`summary` (its former name)."""
+        return self.summary()
 
     def plot(self, ax=None):
         """B1 and B2 against the parameter, unstable parts dashed, folds marked; returns the figure."""
-        from ..plotting import plot_parameter_curve
+        return self.curve.plot(ax=ax)
 
-        return plot_parameter_curve(self, axes=ax)
-
-    def write(self, out: str | Path) -> list[Path]:
-        """``continuation.csv``, ``bifurcations.csv`` and ``continuation.png`` in ``out``."""
-        out = Path(out)
-        png = write_plot(self, out / "continuation.png")
-        return [self.to_csv(out / "continuation.csv"), self.bifurcations_to_csv(out / "bifurcations.csv"), png]
+    def __repr__(self) -> str:
+        return f"<ParameterCurve in {self.key} at w = {self.omega:g} rad/s: {len(self.curve.value)} orbits>"
 
 
 def parameter_curve(params: Params, key: str, start: float, stop: float, omega: float) -> ParameterCurve:

@@ -12,13 +12,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from ..exact.continuation import solutions_at
 from ..errors import Interrupted, ParamError, SimulationError, warn
-from ..files import write_plot, write_table
+from ..protocol import Result
 from ..exact.operating import OPERATING_COLUMNS, operating_from_state, pick_orbit
 from ..params import Params
 
@@ -60,7 +59,7 @@ def parse_scatter(text: str, params: Params) -> Scatter:
     key, sep, val = str(text).partition("=")
     key, val = key.strip(), val.strip()
     if not sep or not key or not val:
-        raise ParamError(f"--scatter '{text}': expected KEY=SPREAD, e.g. screen.k2x=10% or panels.slack=0.001")
+        raise ParamError(f"scatter '{text}': expected KEY=SPREAD, e.g. screen.k2x=10% or panels.slack=0.001", "scatter")
     uniform = val.startswith("uniform:")
     if uniform:
         val = val[len("uniform:"):]
@@ -68,14 +67,14 @@ def parse_scatter(text: str, params: Params) -> Scatter:
     try:
         spread = float(val[:-1] if relative else val)
     except ValueError:
-        raise ParamError(f"--scatter '{text}': SPREAD must be a number, a percentage or uniform:SPREAD") from None
+        raise ParamError(f"scatter '{text}': SPREAD must be a number, a percentage or uniform:SPREAD", "scatter") from None
     if not math.isfinite(spread) or spread < 0:
-        raise ParamError(f"--scatter '{text}': SPREAD must be finite and >= 0")
+        raise ParamError(f"scatter '{text}': SPREAD must be finite and >= 0", "scatter")
     try:
         nominal = _nominal(params, key)
         params.replace(**{key: nominal})
     except ParamError as exc:
-        raise ParamError(f"--scatter '{text}': {exc}") from None
+        raise ParamError(f"scatter '{text}': {exc}", "scatter") from None
     return Scatter(key=key, spread=spread / 100 if relative else spread, relative=relative, uniform=uniform)
 
 
@@ -115,8 +114,12 @@ def sample_batch(params: Params, keys, values, omega: float) -> list[dict]:
 
 
 @dataclass(frozen=True)
-class RobustResult:
+class RobustResult(Result):
     """The Monte Carlo samples at the operating point.
+
+    A result of the protocol of :mod:`vffs_mj.protocol`: its table is one row per sample (the
+    drawn parameters, then :data:`ROBUST_COLUMNS`); ``write(out)`` makes ``robust.csv`` and
+    ``robust.png``.
 
     Attributes
     ----------
@@ -139,6 +142,9 @@ class RobustResult:
     index: np.ndarray | None = None
     requested: int | None = None
 
+    CSV_NAME = "robust.csv"
+    PNG_NAME = "robust.png"
+
     @property
     def samples(self) -> np.ndarray:
         """The number of each sample in the seeded draw (all of them unless interrupted)."""
@@ -157,7 +163,11 @@ class RobustResult:
         """Fraction of the samples with two or more stable responses (jump-prone)."""
         return float(np.mean(self.column("n_stable") >= 2))
 
-    def to_csv(self, path: str | Path) -> Path:
+    def table_columns(self) -> tuple[str, ...]:
+        return ("sample", *(s.key for s in self.scatters), *ROBUST_COLUMNS)
+
+    def table_rows(self) -> list[dict]:
+        """One row per sample: its number in the seeded draw, its parameters [SI], its quantities."""
         keys = [s.key for s in self.scatters]
         rows = []
         for i, vals, r in zip(self.samples, self.values, self.rows):
@@ -165,7 +175,18 @@ class RobustResult:
             row["n_orbits"], row["n_stable"] = str(int(r["n_orbits"])), str(int(r["n_stable"]))
             row["stable"] = "" if not np.isfinite(r["stable"]) else str(bool(r["stable"])).lower()
             rows.append(row)
-        return write_table(path, ("sample", *keys, *ROBUST_COLUMNS), rows)
+        return rows
+
+    def summary(self) -> str:
+        """P(jump-prone) and the mean, spread and 5-95 % range of each quantity."""
+        return self.summary_text()
+
+    def __repr__(self) -> str:
+        """One line: samples, frequency, P(jump-prone)."""
+        partial = f" of {self.requested} (partial)" if self.partial else ""
+        p = f"{self.p_multi_valued:.3f}" if len(self.rows) else "-"
+        return (f"<RobustResult: {len(self.rows)} samples{partial} at w = {self.omega:g} rad/s, "
+                f"seed {self.seed}, P(jump-prone) {p}>")
 
     def summary_text(self) -> str:
         n = len(self.rows)
@@ -207,14 +228,6 @@ class RobustResult:
         fig.suptitle(f"{partial}{len(self.rows)} samples at w = {self.omega:g} rad/s; "
                      f"P(jump-prone) = {self.p_multi_valued:.3f}")
         return fig
-
-    def write(self, out: str | Path, plot: bool = True) -> list[Path]:
-        """``robust.csv`` and (``plot``) ``robust.png`` in ``out``."""
-        out = Path(out)
-        written = [self.to_csv(out / "robust.csv")]
-        if plot:
-            written.append(write_plot(self, out / "robust.png"))
-        return written
 
 
 def _bins(x: np.ndarray, n: int = 20) -> np.ndarray:
@@ -287,13 +300,13 @@ def robust(params: Params, omega: float, samples: int, scatters, seed: int = 0, 
     from ..progress import Progress
 
     if samples < 1:
-        raise ParamError(f"--samples = {samples}: must be >= 1")
+        raise ParamError(f"samples = {samples}: must be >= 1", "samples")
     scatters = tuple(scatters)
     if not scatters:
-        raise ParamError("--scatter: give at least one, e.g. screen.k2x=10%")
+        raise ParamError("scatters: give at least one, e.g. screen.k2x=10%", "scatters")
     keys = [s.key for s in scatters]
     if len(set(keys)) != len(keys):
-        raise ParamError(f"--scatter: a parameter is given twice ({', '.join(keys)})")
+        raise ParamError(f"scatters: a parameter is given twice ({', '.join(keys)})", "scatters")
     values, refused = draw_samples(params, scatters, samples, seed)
     if refused:
         warn(f"{refused} draw(s) fell outside the parameters' allowed values and were drawn again: the "

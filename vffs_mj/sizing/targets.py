@@ -21,7 +21,8 @@ from scipy.optimize import brentq
 
 from ..exact.continuation import ContinuationResult, continue_frequency, continue_parameter
 from ..errors import ParamError, SimulationError
-from ..files import write_plot, write_table
+from ..files import write_table
+from ..protocol import Result
 from ..exact.operating import OPERATING_COLUMNS, operating_from_state
 from ..params import Params
 from ..exact.periodic import PeriodMap, ScreenSystem, newton, orbit_from_state
@@ -47,15 +48,15 @@ def parse_target(text: str) -> tuple[str, float]:
     col, sep, val = str(text).partition("=")
     col = col.strip()
     if not sep or not col:
-        raise ParamError(f"--target '{text}': expected COLUMN=VALUE, e.g. B2_mm=15")
+        raise ParamError(f"target '{text}': expected COLUMN=VALUE, e.g. B2_mm=15", "target")
     if col not in TARGET_COLUMNS:
-        raise ParamError(f"--target '{text}': unknown column '{col}'; allowed: {', '.join(TARGET_COLUMNS)}")
+        raise ParamError(f"target '{text}': unknown column '{col}'; allowed: {', '.join(TARGET_COLUMNS)}", "target")
     try:
         value = float(val)
     except ValueError:
-        raise ParamError(f"--target '{text}': VALUE must be a number (in the unit of {col})") from None
+        raise ParamError(f"target '{text}': VALUE must be a number (in the unit of {col})", "target") from None
     if not math.isfinite(value):
-        raise ParamError(f"--target '{text}': VALUE must be finite")
+        raise ParamError(f"target '{text}': VALUE must be finite", "target")
     return col, value
 
 
@@ -154,8 +155,11 @@ class Design:
 
 
 @dataclass(frozen=True)
-class DesignResult:
+class DesignResult(Result):
     """Every solution of a target at the operating point, and the continued parameter curve.
+
+    A result of the protocol of :mod:`vffs_mj.protocol`: its table is one row per solution;
+    ``write(out)`` makes ``design.csv``, ``design_curve.csv`` and ``design.png``.
 
     Attributes
     ----------
@@ -189,6 +193,9 @@ class DesignResult:
     curves: tuple
     curve_rows: tuple
 
+    CSV_NAME = "design.csv"
+    PNG_NAME = "design.png"
+
     @property
     def curve(self) -> ContinuationResult:
         """The first parameter curve."""
@@ -200,12 +207,12 @@ class DesignResult:
         v = [r[self.target] for rows in self.curve_rows for r in rows]
         return float(np.nanmin(v)), float(np.nanmax(v))
 
-    def rows(self) -> list[dict]:
-        return [d.row(self.key) for d in self.designs]
+    def table_columns(self) -> tuple[str, ...]:
+        return (self.key, *DESIGN_COLUMNS)
 
-    def to_csv(self, path: str | Path) -> Path:
+    def rows(self) -> list[dict]:
         """``design.csv``: one row per solution."""
-        return write_table(path, (self.key, *DESIGN_COLUMNS), self.rows())
+        return [d.row(self.key) for d in self.designs]
 
     def curve_to_csv(self, path: str | Path) -> Path:
         """``design_curve.csv``: every row of the continued curve with its quantities."""
@@ -214,6 +221,19 @@ class DesignResult:
                 for n, (c, qs) in enumerate(zip(self.curves, self.curve_rows))
                 for v, w, st, mm, q in zip(c.value, c.omega, c.stable, c.max_multiplier, qs)]
         return write_table(path, (self.key, *CURVE_COLUMNS, "curve"), rows)
+
+    def other_files(self, out: Path) -> list[Path]:
+        return [self.curve_to_csv(out / "design_curve.csv")]
+
+    def summary(self) -> str:
+        """The solutions with their folds, margins and quantities, or the range the target spans."""
+        return self.summary_text()
+
+    def __repr__(self) -> str:
+        """One line: the target, the parameter, the number of solutions."""
+        stable = sum(bool(d.stable) for d in self.designs)
+        return (f"<DesignResult {self.target} = {self.target_value:g} at w = {self.omega:g} rad/s by {self.key}: "
+                f"{len(self.designs)} solution(s), {stable} stable>")
 
     def summary_text(self) -> str:
         lo, hi = self.bounds
@@ -273,12 +293,6 @@ class DesignResult:
         ax.legend(loc="best", fontsize=8)
         ax.grid(alpha=0.3)
         return fig
-
-    def write(self, out: str | Path) -> list[Path]:
-        """``design.csv``, ``design_curve.csv`` and ``design.png`` in ``out``."""
-        out = Path(out)
-        png = write_plot(self, out / "design.png")
-        return [self.to_csv(out / "design.csv"), self.curve_to_csv(out / "design_curve.csv"), png]
 
 
 def _solve_at(params: Params, key: str, value: float, omega: float, guess):
