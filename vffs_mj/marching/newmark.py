@@ -20,8 +20,8 @@ from ..physics import equations, highest_natural_frequency, panel_force
 from ..params import Params
 from ..progress import Progress
 from ..results import Curve
-from .shooting import REFRESH_POINTS, DifferenceMap, shoot_orbit
-from .steady import PointResult, SteadyState, march_to_steady, measure, points_to_curve
+from .shooting import DifferenceMap, shoot_or_march, stepped_sweep
+from .steady import PointResult, SteadyState, march_to_steady, points_to_curve
 
 __all__ = ["NewmarkSettings", "NewmarkPeriodMap", "newmark_steady", "newmark_sweep", "harmonic_state",
            "branch_states", "integrate"]
@@ -237,38 +237,24 @@ class NewmarkPeriodMap(DifferenceMap):
 
 
 def _sweep_shooting(params, grid, settings):
-    """A stepped sweep over ``grid`` (in order), each point shot from a secant predictor
-    (:func:`vffs_mj.marching.shooting.shoot_orbit`), time-marched from the previous state where no
-    stable orbit is found; as :func:`vffs_mj.mj.engine.sweep_direction` with ``shooting``."""
-    state = np.zeros(4)
-    out, history, Phi, age = [], [], None, 0
+    """A stepped sweep over ``grid`` (in order), each point shot from a secant predictor and
+    time-marched from the previous state where no stable orbit is found
+    (:func:`vffs_mj.marching.shooting.stepped_sweep`, as the MuJoCo sweeps' with ``shooting``)."""
     fastest, pull_from = highest_natural_frequency(params), first_pull_frequency(params)
-    for w in grid:
-        w = float(w)
-        # the same step as the transient points (the fastest mode where the panels can pull)
-        n = settings.steps_for(w, fastest if w >= pull_from else 0.0)
-        found, spent = None, 0
-        if history:
-            pmap = NewmarkPeriodMap(params, w, n)
-            predictor = state
-            if len(history) >= 2:
-                (w0, y0), (w1, y1) = history[-2], history[-1]
-                predictor = y1 + (y1 - y0) * (w - w1) / (w1 - w0)
-            found = shoot_orbit(pmap, predictor, Phi, fresh=age >= REFRESH_POINTS)
-            spent = int(math.ceil(pmap.periods_run - 1e-9))
-        if found is not None:
-            x, state, Phi, fresh = found
-            age = 0 if fresh else age + 1
-            r = measure(x, n, w, spent, True, settings.steady)
-        else:
-            (r,), final = newmark_steady(params, [w], state[None], settings)
-            state, Phi = final[0], None
-            if spent:
-                r = PointResult(omega=r.omega, amplitude=r.amplitude, h1=r.h1, lag=r.lag, converged=r.converged,
-                                periods=r.periods + spent, steps=(r.periods + spent) * n, trace=r.trace, dt=r.dt)
-        history.append((w, state.copy()))
-        out.append(r)
-    return out
+
+    def steps(w):  # the same step as the transient points (the fastest mode where the panels can pull)
+        return settings.steps_for(w, fastest if w >= pull_from else 0.0)
+
+    def march(w, state):
+        (r,), final = newmark_steady(params, [w], state[None], settings)
+        return r, final[0]
+
+    def shoot(w, state, predictor, jacobian, fresh):
+        pmap = NewmarkPeriodMap(params, w, steps(w))
+        return shoot_or_march(pmap, state if predictor is None else predictor, jacobian, fresh, settings.steady,
+                              lambda: march(w, state))
+
+    return stepped_sweep(grid, np.zeros(4), march, shoot)
 
 
 def newmark_sweep(params: Params, omega, directions=("up", "down"), settings: NewmarkSettings | None = None,

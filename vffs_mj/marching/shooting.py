@@ -25,6 +25,7 @@ continuation's corrector needs (at 1e-6 the strong case's curve stopped at a cor
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -32,8 +33,10 @@ import numpy as np
 from ..errors import ParamError, SimulationError
 from ..params import Params
 from ..exact.periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, newton
+from .steady import measure
 
-__all__ = ["DEFAULT_EPS", "SECANT_TRUST", "REFRESH_POINTS", "DifferenceMap", "shoot_orbit"]
+__all__ = ["DEFAULT_EPS", "SECANT_TRUST", "REFRESH_POINTS", "DifferenceMap", "shoot_orbit", "shoot_or_march",
+           "stepped_sweep"]
 
 DEFAULT_EPS = 1e-4
 """Relative perturbation of the difference-quotient monodromy (see the module docstring)."""
@@ -206,3 +209,86 @@ def shoot_orbit(pmap: DifferenceMap, y0, jacobian=None, tol: float = 1e-8, max_i
     if float(np.abs(np.linalg.eigvals(Phi)).max()) >= 1.0 - STABILITY_MARGIN:
         return None
     return x[0], ends[0], Phi, fresh
+
+
+def shoot_or_march(pmap: DifferenceMap, y0, jacobian, fresh: bool, steady, march, to_state=None):
+    """One stepped point by shooting on ``pmap`` from ``y0``; time marching where it cannot stand in.
+
+    Parameters
+    ----------
+    pmap : DifferenceMap
+        The engine's period map at the point's frequency.
+    y0, jacobian, fresh
+        As :func:`shoot_orbit`.
+    steady : SteadyState
+        How the orbit's period is measured (:func:`vffs_mj.marching.steady.measure`).
+    march : callable
+        ``march() -> (PointResult, state)``: the point time-marched from the previous state.
+    to_state : callable, optional
+        The engine's state from an orbit's (x1, x2, v1, v2) (default: that vector itself).
+
+    Returns
+    -------
+    (PointResult, state, monodromy or None, fresh)
+        A stable orbit is the point, measured on one period from it. Otherwise (no convergence,
+        or an unstable orbit: the branch ended at a fold) the point is time-marched, so that the
+        sweep jumps where a physical run-up does; its ``periods`` count the shooting's too.
+    """
+    found = shoot_orbit(pmap, y0, jacobian, fresh=fresh)
+    spent = int(math.ceil(pmap.periods_run - 1e-9))
+    if found is not None:
+        x, y_end, Phi, fresh = found
+        r = measure(x, pmap.n, pmap.omega, spent, True, steady)
+        return r, (y_end if to_state is None else to_state(y_end)), Phi, fresh
+    r, state = march()
+    total = r.periods + spent
+    return dataclasses.replace(r, periods=total, steps=total * pmap.n), state, None, False
+
+
+def stepped_sweep(grid, state, march, shoot=None, project=None, stop=None, progress=None, out=None) -> list:
+    """The stepped-sine sweep of every time-marching engine: each point from the previous one.
+
+    Parameters
+    ----------
+    grid : sequence of float
+        Frequencies [rad/s] in sweep order.
+    state : ndarray
+        The engine's state at the start (at rest).
+    march : callable
+        ``march(w, state) -> (PointResult or None, state)``: the point by time marching.
+    shoot : callable, optional
+        ``shoot(w, state, predictor, jacobian, fresh) -> (PointResult, state, jacobian, fresh)``
+        (see :func:`shoot_or_march`). Every point after the first is shot from a secant predictor
+        through the two previous points' orbits (the previous orbit at the second point:
+        ``predictor`` None). The jacobian is carried from point to point and recomputed as a
+        difference quotient at least every :data:`REFRESH_POINTS` points.
+    project : callable, optional
+        The (x1, x2, v1, v2) of an engine state, for the predictor (default: the state itself).
+    stop : threading.Event, optional
+        Ends the sweep before the next point.
+    progress : Progress, optional
+    out : list, optional
+        The points are appended here as they finish (so that they survive an error).
+    """
+    out = [] if out is None else out
+    history: list[tuple[float, np.ndarray]] = []
+    jacobian, age = None, 0
+    for w in grid:
+        if stop is not None and stop.is_set():
+            break
+        w = float(w)
+        if shoot is not None and history:
+            predictor = None
+            if len(history) >= 2:
+                (w0, y0), (w1, y1) = history[-2], history[-1]
+                predictor = y1 + (y1 - y0) * (w - w1) / (w1 - w0)
+            result, state, jacobian, fresh = shoot(w, state, predictor, jacobian, age >= REFRESH_POINTS)
+            age = 0 if fresh else age + 1
+        else:
+            result, state = march(w, state)
+        history.append((w, np.array(state if project is None else project(state), dtype=float)))
+        if result is not None:
+            out.append(result)
+        if progress is not None:
+            progress.advance()
+    return out

@@ -20,9 +20,8 @@ from ..params import Params
 from ..progress import Progress
 from ..results import Curve, TimeSeries
 from ..exact.periodic import STABILITY_MARGIN, PeriodicOrbit
-from ..marching.shooting import DEFAULT_EPS, REFRESH_POINTS, DifferenceMap, shoot_orbit
-from ..marching.steady import (PointResult, SteadyState, first_harmonic, half_peak_to_peak, march_to_steady, measure,
-                     points_to_curve)
+from ..marching.shooting import DEFAULT_EPS, DifferenceMap, shoot_or_march, stepped_sweep
+from ..marching.steady import (PointResult, SteadyState, first_harmonic, half_peak_to_peak, march_to_steady, points_to_curve)
 
 __all__ = [
     "MujocoSettings",
@@ -381,16 +380,8 @@ def shooting_point(stepper: Stepper, state: np.ndarray, omega: float, predictor=
     pmap = MujocoPeriodMap(stepper, omega, eps=eps, central=False, n=n)
     sel = np.concatenate([stepper.iq, stepper.iv])
     y0 = state[sel] if predictor is None else predictor
-    found = shoot_orbit(pmap, y0, jacobian, fresh=fresh)
-    spent = int(math.ceil(pmap.periods_run - 1e-9))
-    if found is not None:
-        x, y_end, Phi, fresh = found
-        r = measure(x, n, omega, spent, True, stepper.settings.steady)
-        return r, stepper.state_of(y_end)[0], Phi, fresh
-    r, final = stepper.steady_point(state, omega)
-    r = PointResult(omega=r.omega, amplitude=r.amplitude, h1=r.h1, lag=r.lag, converged=r.converged,
-                    periods=r.periods + spent, steps=(r.periods + spent) * n, trace=r.trace, dt=r.dt)
-    return r, final, None, False
+    return shoot_or_march(pmap, y0, jacobian, fresh, stepper.settings.steady,
+                          lambda: stepper.steady_point(state, omega), to_state=lambda y: stepper.state_of(y)[0])
 
 
 STEADY_MODES = ("transient", "shooting")
@@ -410,31 +401,16 @@ def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | No
     """
     if steady not in STEADY_MODES:
         raise ParamError(f"steady '{steady}': allowed: {', '.join(STEADY_MODES)}")
-    state = stepper.rest_state()
-    out = [] if out is None else out
     sel = np.concatenate([stepper.iq, stepper.iv])
-    history: list[tuple[float, np.ndarray]] = []
-    Phi, age = None, 0
-    for w in omega:
-        if stop is not None and stop.is_set():
-            break
-        w = float(w)
-        if steady == "shooting" and history:
-            predictor = None
-            if len(history) >= 2:
-                (w0, y0), (w1, y1) = history[-2], history[-1]
-                predictor = y1 + (y1 - y0) * (w - w1) / (w1 - w0)
-            result, state, Phi, fresh = shooting_point(stepper, state, w, predictor, Phi,
-                                                       fresh=age >= REFRESH_POINTS)
-            age = 0 if fresh else age + 1
-        else:
-            result, state = stepper.steady_point(state, w, stop=stop)
-        history.append((w, state[sel].copy()))
-        if result is not None:
-            out.append(result)
-        if progress is not None:
-            progress.advance()
-    return out
+
+    def march(w, state):
+        return stepper.steady_point(state, w, stop=stop)
+
+    def shoot(w, state, predictor, jacobian, fresh):
+        return shooting_point(stepper, state, w, predictor, jacobian, fresh=fresh)
+
+    return stepped_sweep(omega, stepper.rest_state(), march, shoot if steady == "shooting" else None,
+                         project=lambda state: state[sel], stop=stop, progress=progress, out=out)
 
 
 def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: MujocoSettings | None = None,
