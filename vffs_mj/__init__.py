@@ -73,7 +73,9 @@ _NAMES = {
     "sizing.maps": ("DesignMap", "design_map"),
     "sizing.robustness": ("RobustResult", "robust"),
     "sizing.parameter_curves": ("ParameterCurve", "parameter_curve"),
-    "calibration.fitting": ("FitResult", "MeasuredCurve", "fit", "read_measured"),
+    "calibration.result": ("FitResult",),
+    "calibration.measured": ("MeasuredCurve", "read_measured"),
+    "calibration.fitting": ("fit",),
     "output.rerun": ("log_sweep", "log_simulation"),
 }
 _WHERE = {name: module for module, names in _NAMES.items() for name in names}

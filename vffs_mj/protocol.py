@@ -51,7 +51,7 @@ RESULT_CLASSES = (
     "vffs_mj.sizing.maps.DesignMap",
     "vffs_mj.sizing.robustness.RobustResult",
     "vffs_mj.sizing.parameter_curves.ParameterCurve",
-    "vffs_mj.calibration.fitting.FitResult",
+    "vffs_mj.calibration.result.FitResult",
     "vffs_mj.machine.exciter.RunResult",
     "vffs_mj.machine.measurement.Measurement",
     "vffs_mj.panel.studies.SpectrumStudy",

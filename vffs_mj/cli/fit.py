@@ -7,7 +7,9 @@ import sys
 from pathlib import Path
 
 from ..errors import Interrupted, ParamError
-from ..calibration.fitting import FIT_KEYS, check_keys, fit, parse_bounds, read_measured
+from ..calibration.fitting import fit, parse_bounds
+from ..calibration.measured import read_measured
+from ..calibration.model import FIT_KEYS, check_keys
 from .options import add_params_options, keep_interrupted, params_from, prepare_dir
 
 __all__ = ["register"]
