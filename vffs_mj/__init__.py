@@ -67,7 +67,8 @@ _NAMES = {
     "mj.model": ("ScreenModel", "build", "export_xml"),
     "mj.engine": ("MujocoSettings", "mujoco_sweep", "simulate"),
     # the machine, design, calibration, output
-    "machine.exciter": ("RunResult", "run_up", "run_down"),
+    "machine.run": ("RunResult",),
+    "machine.exciter": ("run_up", "run_down"),
     "machine.measurement": ("Measurement", "AccelerationRecord", "measure", "read_accelerations"),
     "sizing.targets": ("DesignResult", "design"),
     "sizing.maps": ("DesignMap", "design_map"),

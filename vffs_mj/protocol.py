@@ -52,7 +52,7 @@ RESULT_CLASSES = (
     "vffs_mj.sizing.robustness.RobustResult",
     "vffs_mj.sizing.parameter_curves.ParameterCurve",
     "vffs_mj.calibration.result.FitResult",
-    "vffs_mj.machine.exciter.RunResult",
+    "vffs_mj.machine.run.RunResult",
     "vffs_mj.machine.measurement.Measurement",
     "vffs_mj.panel.studies.SpectrumStudy",
     "vffs_mj.panel.studies.StiffnessStudy",

@@ -1,5 +1,11 @@
-"""The screen driven by its machine: the rotor on a motor in MJCF, run-up and run-down (exciter), and
-accelerometer records turned into amplitude-frequency curves (measurement).
+"""The screen driven by its machine.
+
+=================  ==============================================================================
+``rotor``          the exciter as a rotor on a motor in MJCF, attached to the screen's model
+``exciter``        the integration: run-up, run-down, a run at a held speed
+``run``            :class:`RunResult`: a run's samples and what they show, its files and figure
+``measurement``    accelerometer records turned into amplitude-frequency curves
+=================  ==============================================================================
 
 May import the foundation, exact, marching, mj and sweeps (the steady curve a run is held to).
 """

@@ -292,7 +292,7 @@ def log_simulation(series, path: str | Path) -> Path:
 
 
 def log_run(result, path: str | Path, max_samples: int = 20000) -> Path:
-    """Write a recording of a run-up or run-down (a :class:`~vffs_mj.machine.exciter.RunResult`).
+    """Write a recording of a run-up or run-down (a :class:`~vffs_mj.machine.run.RunResult`).
 
     Besides the screen of :func:`log_simulation`, ``screen/main_frame/rotor`` is the rotor: its
     eccentric block (static, in the rotor's frame) turned by the logged rotation about the shaft;
