@@ -31,8 +31,8 @@ from scipy.integrate import solve_ivp
 
 from vffs_mj.exact.continuation import (
     ContinuationSettings,
-    _Point,
-    _Tracer,
+    CurvePoint,
+    EventTracer,
     continue_frequency,
     continue_parameter,
 )
@@ -356,11 +356,11 @@ def _stub_point(mu):
     """A point of a curve with given multipliers, w increasing along it and no other sign change."""
     mu = np.asarray(mu, dtype=complex)
     orbit = SimpleNamespace(multipliers=mu, stable=bool(np.abs(mu).max() < 1 - 1e-9))
-    return _Point(z=np.zeros(5), tangent=np.array([0.0, 0.0, 0.0, 0.0, 1.0]), orbit=orbit,
+    return CurvePoint(z=np.zeros(5), tangent=np.array([0.0, 0.0, 0.0, 0.0, 1.0]), orbit=orbit,
                   signature=(), det_minus=1.0, det_plus=1.0, det_sb=1.0)
 
 
-class _StubTracer(_Tracer):
+class _StubTracer(EventTracer):
     """A tracer whose trial point at arclength s has the multipliers multipliers(s)."""
 
     def __init__(self, multipliers):
