@@ -276,3 +276,24 @@ def test_downward_run_finds_the_same_folds(strong):
     down_folds = sorted(b.omega for b in down.events("fold"))
     # each run locates a fold to 1e-7 of its step (<= 2.5e-8 rad/s); measured 4.3e-14 rad/s
     np.testing.assert_allclose(down_folds, up_folds, rtol=0, atol=1e-6)
+
+
+def test_the_drift_guard_keeps_the_corrector_on_its_branch(strong):
+    # Issue #19 item 6: removing the corrector's drift guard survived the suite, because with the
+    # default settings the limit on the tangent's turn rejects the same steps. With that limit
+    # off (max_angle = pi) and long steps (ds_max = 1), the guard alone must keep the curve on
+    # its branch. Measured without it: the corrector jumps from the upper branch to the lower one
+    # across the S, one fold is lost and the first grazing moves from 102.09 to 97.89 rad/s.
+    import math
+
+    settings = ContinuationSettings(ds_max=1.0, max_angle=math.pi)
+    r = continue_frequency(STRONG, 1.0, 150.0, settings=settings)
+    assert r.complete
+    folds = sorted(r.events("fold"), key=lambda b: -b.omega)
+    assert len(folds) == 2
+    # the jumps of the stepped time-marching sweeps (see test_strong_case_s_curve_in_one_run)
+    assert 120.0 < folds[0].omega < 123.0 and 110.0 < folds[1].omega < 113.0
+    # the grazing points are those of the default run, to its location tolerance
+    graze = sorted(b.omega for b in r.events("grazing"))
+    default = sorted(b.omega for b in strong.events("grazing"))
+    assert np.allclose(graze, default, atol=1e-3), (graze, default)

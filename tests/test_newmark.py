@@ -98,3 +98,36 @@ def test_shooting_sweep_shoots_and_agrees_with_the_transient_sweep(paper):
         np.testing.assert_allclose(b.B2, a.B2, rtol=5e-4)
         assert np.all(b.converged)
         assert np.sum(b.periods) < 0.6 * np.sum(a.periods), (np.sum(b.periods), np.sum(a.periods))
+
+
+def test_shooting_never_calls_an_unstable_orbit_stable_on_a_carried_monodromy(paper):
+    # Issue #19 item 6: trusting the secant monodromy up to |mu| = 1.5 (SECANT_TRUST) survived
+    # the suite. A point flagged stable must be stable. Here the secant carried from the last
+    # point says "stable" (every multiplier scaled into |mu| = 0.97) at an orbit of the middle,
+    # unstable branch of the strong case's S-curve. shoot_orbit must then compute the
+    # difference-quotient monodromy and refuse the orbit. With SECANT_TRUST = 1.5 it accepted it
+    # with |mu| = 0.97 (measured; the orbit's own multiplier is 1.061).
+    from vffs_mj.exact.continuation import continue_frequency
+    from vffs_mj.exact.periodic import newton
+    from vffs_mj.marching.newmark import NewmarkPeriodMap
+    from vffs_mj.marching.shooting import shoot_orbit
+
+    strong = paper.replace(**{"panels.slack": FIG9_SLACK_M, "panels.k3": FIG9_K3_STRONG})
+    curve = continue_frequency(strong, 100.0, 130.0)
+    upper = max(curve.events("fold"), key=lambda b: b.omega)
+    # the first orbit past the upper fold whose exact multiplier (closed-form monodromy) is
+    # clearly outside the unit circle
+    i = next(k for k in range(upper.index + 1, len(curve.omega)) if curve.max_multiplier[k] > 1.02)
+    pmap = NewmarkPeriodMap(strong, float(curve.omega[i]), 256)
+    y, *_ = newton(pmap, curve.state0[i], tol=1e-10, max_iter=10)
+    _, J = pmap.shoot(y)
+    mu = float(np.abs(np.linalg.eigvals(J)).max())
+    assert mu > 1.02  # the Newmark orbit is as unstable as the exact one
+    assert shoot_orbit(pmap, y, J * (0.97 / mu), fresh=False) is None
+    # ... while a stable orbit before the fold is found from its own carried monodromy
+    j = upper.index - 3
+    assert curve.stable[j]
+    stable_map = NewmarkPeriodMap(strong, float(curve.omega[j]), 256)
+    y, *_ = newton(stable_map, curve.state0[j], tol=1e-10, max_iter=10)
+    _, J = stable_map.shoot(y)
+    assert shoot_orbit(stable_map, y, J, fresh=False) is not None
