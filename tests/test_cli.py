@@ -171,3 +171,29 @@ def test_help_texts_have_no_doubled_percent_and_config_names_its_source(capsys):
     assert "Table 2" not in capsys.readouterr().out.splitlines()[0]
     assert cli_main(["config"]) == 0
     assert "Table 2 of the paper" in capsys.readouterr().out.splitlines()[0]
+
+
+def _sub_parsers(parser, prefix=()):
+    import argparse
+
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                yield prefix + (name,), sub
+                yield from _sub_parsers(sub, prefix + (name,))
+
+
+def test_every_command_writes_into_its_own_default_folder():
+    # Issue #20 item 8: vffs measure wrote results/sweep.csv over the sweep's, vffs fit used out/.
+    from vffs_mj.cli import build_parser
+
+    defaults = {}
+    for names, sub in _sub_parsers(build_parser()):
+        for action in sub._actions:
+            if "--out" in action.option_strings:
+                defaults[" ".join(names)] = str(action.default)
+    assert defaults["sweep"] == "results"
+    assert defaults["measure"] == "results/measure" and defaults["fit"] == "results/fit"
+    assert len(set(defaults.values())) == len(defaults), defaults  # no two commands share a folder
+    assert set(defaults) >= {"sweep", "study", "simulate", "continue", "design", "map", "robust", "runup",
+                             "rundown", "measure", "fit", "panel spectrum", "panel stiffness"}, defaults

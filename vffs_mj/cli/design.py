@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from ..errors import Interrupted
-from .options import add_params_options, keep_interrupted, params_from, parse_frequency, parse_vary, prepare_dir
+from .options import (add_out_option, add_params_options, keep_interrupted, params_from, parse_frequency, parse_vary,
+                      prepare_dir)
 
 __all__ = ["register"]
 
@@ -130,7 +131,7 @@ def register(sub) -> None:
                         "F_shear_N, F_panel_N, stretched_fraction)")
     p.add_argument("--vary", required=True, metavar="KEY=MIN:MAX",
                    help="the parameter and its bounds, e.g. panels.slack=0:0.03 (SI units)")
-    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    add_out_option(p, "design")
     p.add_argument("--quiet", action="store_true", help="no table")
     p.set_defaults(func=_cmd_design)
 
@@ -150,7 +151,7 @@ def register(sub) -> None:
     p.add_argument("--target", metavar="COLUMN=VALUE", help="draw this contour, e.g. B2_mm=15")
     p.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler, e.g. tcp://127.0.0.1:8786")
     p.add_argument("--workers", metavar="N", help="processes of the local cluster (default: one per core; 0: none)")
-    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    add_out_option(p, "map")
     p.add_argument("--quiet", action="store_true", help="no table, no progress bar")
     p.set_defaults(func=_cmd_map)
 
@@ -171,6 +172,6 @@ def register(sub) -> None:
     p.add_argument("--seed", default="0", metavar="S", help="seed of the generator (default: 0)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler, e.g. tcp://127.0.0.1:8786")
     p.add_argument("--workers", metavar="N", help="processes of the local cluster (default: one per core; 0: none)")
-    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    add_out_option(p, "robust")
     p.add_argument("--quiet", action="store_true", help="no table, no progress bar")
     p.set_defaults(func=_cmd_robust)

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from ..errors import Interrupted, ParamError
-from .options import add_params_options, keep_interrupted, params_from, positive, prepare_dir, prepare_file
+from .options import (add_out_option, add_params_options, keep_interrupted, params_from, positive, prepare_dir,
+                      prepare_file)
 
 __all__ = ["register"]
 
@@ -82,11 +83,11 @@ def _cmd_measure(args) -> int:
     return 0
 
 
-def _common(p, with_ramp: bool = True) -> None:
+def _common(p, command: str, with_ramp: bool = True) -> None:
     add_params_options(p)
     if with_ramp:
         p.add_argument("--ramp-time", metavar="SECONDS", help=DEFAULT_RAMP_HELP)
-    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    add_out_option(p, command)
     p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording of the run")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors, no progress bar")
 
@@ -107,7 +108,7 @@ def register(sub) -> None:
     p.add_argument("--to", required=True, metavar="W",
                    help="the converter's final frequency: the motor's synchronous speed [rad/s] (the paper's "
                    "screen: 98.6)")
-    _common(p)
+    _common(p, "runup")
     p.set_defaults(func=_cmd_runup)
 
     p = sub.add_parser(
@@ -121,7 +122,7 @@ def register(sub) -> None:
     p.add_argument("--from", required=True, metavar="W", dest="from_",
                    help="the converter's frequency before the stop [rad/s]")
     p.add_argument("--coast", action="store_true", help="switch the motor off instead of ramping down")
-    _common(p)
+    _common(p, "rundown")
     p.set_defaults(func=_cmd_rundown)
 
     p = sub.add_parser(
@@ -136,6 +137,6 @@ def register(sub) -> None:
     )
     p.add_argument("file", metavar="FILE.csv", help="CSV with time_s and the frame accelerations")
     add_params_options(p)
-    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    add_out_option(p, "measure")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
     p.set_defaults(func=_cmd_measure)

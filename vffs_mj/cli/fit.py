@@ -10,7 +10,7 @@ from ..errors import Interrupted, ParamError
 from ..calibration.fitting import fit, parse_bounds
 from ..calibration.measured import read_measured
 from ..calibration.model import FIT_KEYS, check_keys
-from .options import add_params_options, keep_interrupted, params_from, prepare_dir
+from .options import add_out_option, add_params_options, keep_interrupted, params_from, prepare_dir
 
 __all__ = ["register"]
 
@@ -81,6 +81,6 @@ def register(sub) -> None:
                    help="further starts spread in the bounds (default: 4 only if the first fit's residual is "
                    "well above the noise of the data)")
     add_params_options(p)
-    p.add_argument("--out", default="out", metavar="DIR", type=Path, help="output folder (default: out)")
+    add_out_option(p, "fit", type=Path)
     p.add_argument("--quiet", action="store_true", help="print nothing but errors and warnings")
     p.set_defaults(func=_cmd_fit)

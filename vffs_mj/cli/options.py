@@ -17,7 +17,7 @@ from ..files import save_figure
 from ..params import Params, load
 
 __all__ = ["Parser", "NEGATIVE_VALUE_OPTIONS", "add_params_options", "params_from", "positive", "parse_omega", "parse_list", "one_number",
-           "prepare_dir", "prepare_file", "save_png", "cli_message", "CLI_FLAGS", "parse_frequency", "parse_vary", "join_negative_values", "OMEGA_LIMITS", "MAX_GRID",
+           "prepare_dir", "prepare_file", "default_out", "add_out_option", "save_png", "cli_message", "CLI_FLAGS", "parse_frequency", "parse_vary", "join_negative_values", "OMEGA_LIMITS", "MAX_GRID",
            "keep_interrupted"]
 
 OMEGA_LIMITS = (1e-3, 1e5)
@@ -217,6 +217,20 @@ def _write_probe(folder: Path, option: str) -> None:
         probe.unlink()
     except OSError as exc:
         raise ParamError(f"{option} '{folder}': the folder is not writable ({exc.strerror or exc})") from None
+
+
+def default_out(command: str) -> str:
+    """The default output folder of a command: ``results`` for ``vffs sweep``, ``results/COMMAND``
+    for every other, so that no command overwrites another's files (``vffs measure`` writes a
+    ``sweep.csv`` too)."""
+    return "results" if command == "sweep" else f"results/{command}"
+
+
+def add_out_option(p, command: str, **kw) -> None:
+    """``--out DIR`` with the command's own default folder (:func:`default_out`)."""
+    default = default_out(command)
+    p.add_argument("--out", default=default, metavar="DIR",
+                   help=f"output folder, created if missing (default: {default})", **kw)
 
 
 def prepare_dir(path: str | Path, option: str = "--out") -> Path:

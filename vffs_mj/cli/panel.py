@@ -7,7 +7,7 @@ import math
 from ..panel import material
 from ..panel.spectral import FS_HZ, NPERSEG
 from ..errors import ParamError
-from .options import one_number, parse_list, prepare_dir
+from .options import add_out_option, one_number, parse_list, prepare_dir
 
 __all__ = ["register", "MIN_DURATION_S"]
 
@@ -59,14 +59,14 @@ def _cmd_panel_alone(args) -> int:
                      "'vffs panel stiffness' (the panel's stiffness, Fig. 6); see 'vffs panel --help'")
 
 
-def _add_sim_options(p) -> None:
+def _add_sim_options(p, command: str) -> None:
     p.add_argument("--freq-hz", default="12", help="excitation frequency [Hz] (default 12)")
     p.add_argument("--duration-s", default="10.24",
                    help="steady-state record kept [s], at least 2.048 (one 4096-sample Welch "
                         "window at 2000 Hz); default 10.24 (9 windows)")
     p.add_argument("--transient-s", default="2.0",
                    help="simulated time discarded first [s], at least 0.5 (the amplitude ramp)")
-    p.add_argument("--out", default="results", metavar="DIR", help="output folder, created if missing (default: results)")
+    add_out_option(p, command)
 
 
 def register(sub) -> None:
@@ -93,7 +93,7 @@ def register(sub) -> None:
     s.add_argument("--slack-mm", default="-6,-3,0,3,6",
                    help="slack lengths e [mm], comma list (negative: pre-stretched)")
     s.add_argument("--amplitude-mm", default="6", help="relative amplitudes A2 [mm], comma list")
-    _add_sim_options(s)
+    _add_sim_options(s, "panel-spectrum")
     s.add_argument("--quiet", action="store_true", help="print only the table (no progress bar); warnings still go to stderr")
     s.set_defaults(func=_cmd_spectrum)
     s = panel_sub.add_parser(
@@ -101,6 +101,6 @@ def register(sub) -> None:
         description="Identify the panel's tensile stiffness as the least-squares slope of the "
                     "fixed-end force against the moving end's displacement; prints "
                     "'stiffness: <value> N/m' (usable as --set panels.stiffness=<value>).")
-    _add_sim_options(s)
+    _add_sim_options(s, "panel-stiffness")
     s.add_argument("--quiet", action="store_true", help="print only the stiffness line")
     s.set_defaults(func=_cmd_stiffness)

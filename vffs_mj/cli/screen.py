@@ -13,7 +13,7 @@ from ..errors import Interrupted, ParamError, warn
 from ..sweeps import check_time_marching_frequency, comparison_of, sweep
 from ..params import to_toml
 from .options import (add_params_options, params_from, parse_frequency, parse_omega, parse_vary, positive, prepare_dir,
-                      prepare_file)
+                      prepare_file, add_out_option)
 
 __all__ = ["register", "write_sweep_outputs", "summary_lines", "MAX_SIMULATE_STEPS"]
 
@@ -237,7 +237,7 @@ def register(sub) -> None:
                         "and periodic methods have none)")
     p.add_argument("--omega", default="1:150:300", metavar="MIN:MAX:N",
                    help="N frequencies from MIN to MAX inclusive, or one frequency W [rad/s] (default: 1:150:300)")
-    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    add_out_option(p, "sweep")
     p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording of the sweep")
     p.add_argument("--quiet", action="store_true", help="no table, no progress bar (warnings still go to stderr)")
     p.set_defaults(func=_cmd_sweep)
@@ -269,7 +269,7 @@ def register(sub) -> None:
     )
     p.add_argument("name", metavar="NAME", help=f"one of: {', '.join(STUDIES)}")
     add_params_options(p)
-    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    add_out_option(p, "study")
     p.add_argument("--quick", action="store_true", help="a coarser frequency grid (for smoke tests)")
     p.add_argument("--quiet", action="store_true", help="no table, no progress bar (warnings still go to stderr)")
     p.set_defaults(func=_cmd_study)
@@ -289,7 +289,7 @@ def register(sub) -> None:
     p.add_argument("--branch", choices=["upper", "lower"],
                    help="where the response is multi-valued: start on the analytic branch with the largest "
                         "(upper) or smallest (lower) B2 and settle there (default: the branch reached from rest)")
-    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    add_out_option(p, "simulate")
     p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors and warnings")
     p.set_defaults(func=_cmd_simulate)
@@ -306,7 +306,7 @@ def register(sub) -> None:
     p.add_argument("--vary", required=True, metavar="KEY=MIN:MAX",
                    help="the parameter and its range, e.g. panels.slack=0:0.03 (SI units)")
     p.add_argument("--omega", required=True, metavar="W", help="excitation frequency [rad/s]")
-    p.add_argument("--out", default="results", metavar="DIR", help="output folder (default: results)")
+    add_out_option(p, "continue")
     p.add_argument("--quiet", action="store_true", help="no table")
     p.set_defaults(func=_cmd_continue)
 
