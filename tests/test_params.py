@@ -1,6 +1,8 @@
 """Parameters: TOML layout, overrides, validation (property-based)."""
 
 import math
+import subprocess
+import sys
 
 import pytest
 from hypothesis import given, settings, strategies as st
@@ -159,3 +161,31 @@ def test_an_undamped_screen_is_rejected_in_one_line(override, capsys):
     assert err.count("\n") == 1 and "screen.c1x = 0 and screen.c2x = 0" in err, err
     # One damper alone is allowed.
     assert from_mapping({"screen": {"c1x": 0.0}}).screen.c1x == 0.0
+
+
+@pytest.mark.parametrize("override, key, hint", [
+    ("panels.slack=10", "panels.slack = 10 m", "did you mean 0.01"),
+    ("panels.stiffness=90", "panels.stiffness = 90 N/m", "did you mean 90000"),
+    ("screen.k2x=2700", None, None),  # 2.7 kN/m: soft, but not a slip of a factor 1000
+])
+def test_every_command_questions_a_likely_unit_slip(override, key, hint, tmp_path):
+    # Issue #20 item 9: vffs design and vffs map with slack = 10 (metres) or a panel stiffness of
+    # 90 (N/mm typed as N/m) ran without a word; only the sweep checked the slack, on its grid.
+    import warnings
+
+    from vffs_mj.cli import main
+    from vffs_mj.errors import VffsWarning
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        load(None, [override])
+    lines = [str(w.message) for w in caught if issubclass(w.category, VffsWarning)]
+    if key is None:
+        assert lines == []
+        return
+    assert len(lines) == 1 and lines[0].startswith(key) and hint in lines[0], lines
+    # the command line says it too, for a command that never sweeps (config stands for all: every
+    # command reads its parameters through load)
+    proc = subprocess.run([sys.executable, "-m", "vffs_mj.cli", "config", "--set", override],
+                          capture_output=True, text=True, cwd=tmp_path)
+    assert proc.returncode == 0 and f"vffs: warning: {key}" in proc.stderr, proc.stderr

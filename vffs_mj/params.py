@@ -364,8 +364,12 @@ def load(path: str | Path | None = None, overrides=(), preset: str = "paper") ->
 def plausibility_warnings(params: Params) -> list[str]:
     """Values that are valid but almost surely a unit slip, each as one line with the likely intent.
 
-    Masses below a kilogram (Table 2: 39-916 kg; a value typed in tonnes); the slack against the
-    amplitudes is checked with the grid (:func:`~vffs_mj.sweeps.sweep`).
+    :func:`load` runs it, so every command checks. It flags masses below a kilogram (Table 2:
+    39-916 kg; a value typed in tonnes) and a slack of :data:`SLACK_SLIP` or more (the paper's
+    6 mm; a value typed in millimetres as metres). It also flags spring and panel stiffnesses
+    below :data:`STIFFNESS_SLIP` (Table 2 and Section II.C.3: 0.12-2.7 MN/m; a value in N/mm
+    typed as N/m). The slack against the amplitudes is checked with the grid
+    (:func:`~vffs_mj.sweeps.sweep`).
     """
     out = []
     for name in ("m1", "m2", "m3", "m0"):
@@ -373,7 +377,27 @@ def plausibility_warnings(params: Params) -> list[str]:
         if 0 < value < 1.0:
             out.append(f"screen.{name} = {value:g} kg is below a kilogram (the paper's screen: 39-916 kg); "
                        f"did you mean {value * 1000:g} (the value in kg, not tonnes)?")
+    e = params.panels.slack
+    if params.panels.count and e >= SLACK_SLIP:
+        out.append(f"panels.slack = {e:g} m is {e * 1e3:g} mm (the paper's: 6 mm); did you mean {e / 1000:g} "
+                   f"(the value in metres, not millimetres)?")
+    springs = [(f"screen.{name}", getattr(params.screen, name)) for name in ("k1x", "k2x")]
+    if params.panels.count:
+        springs.append(("panels.stiffness", params.panels.stiffness))
+    for key, value in springs:
+        if 0 < value < STIFFNESS_SLIP:
+            out.append(f"{key} = {value:g} N/m is below {STIFFNESS_SLIP:g} N/m (the paper's springs and "
+                       f"panels: 0.12-2.7 MN/m); did you mean {value * 1000:g} (the value in N/m, not N/mm)?")
     return out
+
+
+SLACK_SLIP = 0.2
+"""A slack of this many metres or more is flagged as a likely slip: the paper's panels have 6 mm,
+its studies 0-30 mm."""
+
+STIFFNESS_SLIP = 1000.0
+"""A spring or panel stiffness below this [N/m] is flagged: Table 2's springs have 0.63-2.7 MN/m,
+the paper's panel 121,000 N/m (Section II.C.3)."""
 
 
 def parse_override(text: str) -> tuple[str, Any]:
