@@ -189,3 +189,17 @@ def test_every_command_questions_a_likely_unit_slip(override, key, hint, tmp_pat
     proc = subprocess.run([sys.executable, "-m", "vffs_mj.cli", "config", "--set", override],
                           capture_output=True, text=True, cwd=tmp_path)
     assert proc.returncode == 0 and f"vffs: warning: {key}" in proc.stderr, proc.stderr
+
+
+def test_set_takes_a_bare_word_as_a_string():
+    # Issue #20 item 14: --set exciter.motor=dcmotor needed TOML quotes ('"dcmotor"').
+    from vffs_mj.params import parse_override
+
+    assert parse_override("exciter.motor=dcmotor") == ("exciter.motor", "dcmotor")
+    assert parse_override('exciter.motor="dcmotor"') == ("exciter.motor", "dcmotor")
+    assert load(None, ["exciter.motor=dcmotor"]).exciter.motor == "dcmotor"
+    assert parse_override("panels.slack=inf")[1] == math.inf  # TOML words stay TOML
+    with pytest.raises(ParamError, match="is not a TOML value"):
+        parse_override("panels.slack=1 2")
+    with pytest.raises(ParamError, match="must be a number"):
+        load(None, ["panels.slack=abc"])

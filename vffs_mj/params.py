@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import re
 import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -406,11 +407,18 @@ def parse_override(text: str) -> tuple[str, Any]:
     key = key.strip()
     if not sep or not key or not raw.strip():
         raise ParamError(f"override '{text}': expected KEY=VALUE, e.g. panels.slack=0.012")
+    raw = raw.strip()
     try:
-        value = tomllib.loads(f"value = {raw.strip()}")["value"]
+        value = tomllib.loads(f"value = {raw}")["value"]
     except tomllib.TOMLDecodeError:
-        raise ParamError(f"override '{text}': '{raw.strip()}' is not a TOML value (a number, for instance)") from None
+        if not _BARE_WORD.fullmatch(raw):
+            raise ParamError(f"override '{text}': '{raw}' is not a TOML value (a number, for instance)") from None
+        value = raw  # a bare word is a string: exciter.motor=dcmotor needs no TOML quotes
     return key, value
+
+
+_BARE_WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*")
+"""A value that is a word (``dcmotor``) rather than TOML is taken as a string."""
 
 
 def apply_overrides(params: Params, overrides) -> Params:

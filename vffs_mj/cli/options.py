@@ -74,7 +74,7 @@ def add_params_options(p: argparse.ArgumentParser) -> None:
         action="append",
         default=[],
         dest="overrides",
-        help="override one parameter, e.g. --set panels.slack=0.012 (repeatable; TOML value; SI units)",
+        help="override one parameter, e.g. --set panels.slack=0.012 (repeatable; a TOML value or a bare word such as dcmotor; SI units)",
     )
 
 
