@@ -2,6 +2,8 @@
 
 import csv
 import math
+import subprocess
+import sys
 
 import pytest
 
@@ -284,3 +286,31 @@ def test_parameter_margin_is_the_distance_to_the_nearer_fold_along_the_curve():
     assert d.parameter_margin == pytest.approx(near, abs=1e-6)
     (low,) = [d for d in r.designs if d.stable and d.value < folds[0]]
     assert low.parameter_margin == pytest.approx(folds[1] - low.value, abs=1e-6)
+
+
+def test_maps_and_monte_carlo_run_in_process_by_default_in_the_library(tmp_path):
+    # Issue #20 item 3: design_map and robust started a local cluster by default, so a 10-cell map in
+    # a notebook took 14.7 s (about 1 s in this process), and a script without a __main__ guard ran
+    # again in every worker ("Nanny failed to start"). This script has no guard on purpose.
+    script = tmp_path / "notebook_like.py"
+    script.write_text(
+        "import sys\nimport vffs_mj as vf\nfrom vffs_mj.sizing.robustness import parse_scatter\n"
+        "p = vf.Params.preset('paper')\n"
+        "m = vf.design_map(p, 100.0, 'panels.slack', [0.005, 0.007], 'panels.k3', [4e5, 5e5])\n"
+        "r = vf.robust(p, 100.0, 2, [parse_scatter('panels.slack=0.001', p)], seed=0)\n"
+        "print(len(m.rows()), len(r.rows), 'distributed' in sys.modules)\n")
+    proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.split() == ["4", "2", "False"], proc.stdout  # no dask loaded at all
+
+
+def test_the_command_line_starts_a_cluster_only_for_a_large_job():
+    from types import SimpleNamespace
+
+    from vffs_mj.cli.design import MAP_CLUSTER_MIN_CELLS, _workers_for
+
+    auto = SimpleNamespace(workers=None)
+    assert _workers_for(auto, MAP_CLUSTER_MIN_CELLS - 1, MAP_CLUSTER_MIN_CELLS) == 0
+    assert _workers_for(auto, MAP_CLUSTER_MIN_CELLS, MAP_CLUSTER_MIN_CELLS) == -1  # one per core
+    assert _workers_for(SimpleNamespace(workers="2"), 4, MAP_CLUSTER_MIN_CELLS) == 2
+    assert _workers_for(SimpleNamespace(workers="0"), 10**6, MAP_CLUSTER_MIN_CELLS) == 0

@@ -26,6 +26,25 @@ def _cmd_design(args) -> int:
     return 0
 
 
+MAP_CLUSTER_MIN_CELLS = 200
+"""``vffs map`` starts a local cluster (one process per core) by default from this many cells;
+smaller maps run in this process. Measured with ``analysis/dask_break_even.py`` on 2 cores (the
+paper's screen at 98.6 rad/s, rows of 25 cells): 100 cells took 1.48 s in this process and 1.76 s
+on a fresh cluster of 2, 200 cells 3.27 s and 2.62 s (see the README's design benchmark)."""
+
+ROBUST_CLUSTER_MIN_SAMPLES = 16
+"""``vffs robust`` starts a local cluster by default from this many samples. Measured as above:
+8 samples took 1.66 s in this process and 2.93 s on the cluster, 16 samples 3.06 s and 2.65 s."""
+
+
+def _workers_for(args, size: int, smallest: int) -> int:
+    """``--workers`` if given; else a cluster of one process per core (-1) for a job of at least
+    ``smallest`` (cells or samples), this process (0) for a smaller one."""
+    if args.workers is not None:
+        return _workers(args.workers)
+    return -1 if size >= smallest else 0
+
+
 def _workers(text):
     from ..errors import ParamError
 
@@ -56,7 +75,7 @@ def _cmd_map(args) -> int:
             raise ParamError(f"--vary '{text}': a map needs N, e.g. {key}={lo:g}:{hi:g}:20")
         grids.append((key, np.linspace(lo, hi, n)))
     target = parse_target(args.target) if args.target else None
-    workers = _workers(args.workers) if args.workers is not None else None
+    workers = _workers_for(args, len(grids[0][1]) * len(grids[1][1]), MAP_CLUSTER_MIN_CELLS)
     out = prepare_dir(args.out)
     if args.scheduler:
         connect(args.scheduler).close()  # fail at once, before any work, if it cannot be reached
@@ -96,7 +115,7 @@ def _cmd_robust(args) -> int:
     samples = _integer(args.samples, "--samples", 1, 1_000_000)
     seed = _integer(args.seed, "--seed", 0, 2**63 - 1)
     scatters = [parse_scatter(t, params) for t in args.scatter]
-    workers = _workers(args.workers) if args.workers is not None else None
+    workers = _workers_for(args, samples, ROBUST_CLUSTER_MIN_SAMPLES)
     out = prepare_dir(args.out)
     if args.scheduler:
         connect(args.scheduler).close()
@@ -142,7 +161,8 @@ def register(sub) -> None:
         "the orbit is continued in the first along each row (one dask task a row), each cell gets the "
         "number of coexisting (stable) orbits, the quantities of the stable one of largest B2 and the "
         "distance to the nearest fold in the first parameter. Rows run on --scheduler, else on a local "
-        "cluster of one process per core (--workers N; 0: in this process).",
+        "cluster (--workers N) or in this process (--workers 0; the default below "
+        f"{MAP_CLUSTER_MIN_CELLS} cells, where a cluster's start costs more than it gains).",
     )
     add_params_options(p)
     p.add_argument("--omega", required=True, metavar="W", help="operating frequency [rad/s]")
@@ -150,7 +170,8 @@ def register(sub) -> None:
                    help="give twice: the first is the map's x axis (continued), the second its rows (SI units)")
     p.add_argument("--target", metavar="COLUMN=VALUE", help="draw this contour, e.g. B2_mm=15")
     p.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler, e.g. tcp://127.0.0.1:8786")
-    p.add_argument("--workers", metavar="N", help="processes of the local cluster (default: one per core; 0: none)")
+    p.add_argument("--workers", metavar="N", help=f"processes of the local cluster; 0: in this process (default: one "
+                   f"per core from {MAP_CLUSTER_MIN_CELLS} cells, where a cluster starts to pay, else 0)")
     add_out_option(p, "map")
     p.add_argument("--quiet", action="store_true", help="no table, no progress bar")
     p.set_defaults(func=_cmd_map)
@@ -162,7 +183,8 @@ def register(sub) -> None:
         "(KEY=10%: normal, relative standard deviation; KEY=0.001: absolute, SI; uniform:SPREAD for a "
         "uniform distribution of that half-width), seeded; at --omega find every periodic orbit of each, "
         "and report the distributions of the quantities and the probability of two or more stable "
-        "responses (jump-prone). Batches run on --scheduler, else a local cluster (--workers N; 0: none).",
+        "responses (jump-prone). Batches run on --scheduler, else a local cluster (--workers N) or in this "
+        f"process (--workers 0; the default below {ROBUST_CLUSTER_MIN_SAMPLES} samples).",
     )
     add_params_options(p)
     p.add_argument("--omega", required=True, metavar="W", help="operating frequency [rad/s]")
@@ -171,7 +193,8 @@ def register(sub) -> None:
                    help="e.g. screen.k2x=10%% or panels.slack=0.001 or panels.slack=uniform:0.002 (repeatable)")
     p.add_argument("--seed", default="0", metavar="S", help="seed of the generator (default: 0)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler, e.g. tcp://127.0.0.1:8786")
-    p.add_argument("--workers", metavar="N", help="processes of the local cluster (default: one per core; 0: none)")
+    p.add_argument("--workers", metavar="N", help=f"processes of the local cluster; 0: in this process (default: one "
+                   f"per core from {ROBUST_CLUSTER_MIN_SAMPLES} samples, where a cluster starts to pay, else 0)")
     add_out_option(p, "robust")
     p.add_argument("--quiet", action="store_true", help="no table, no progress bar")
     p.set_defaults(func=_cmd_robust)

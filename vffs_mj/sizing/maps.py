@@ -9,8 +9,10 @@ jump between them is possible), the quantities of the stable orbit with the larg
 worst case of the coexisting responses; of the least unstable orbit where none is stable), and
 the distance in the first parameter to the nearest fold of the row's curve.
 
-Rows run on a dask cluster: a given scheduler, a local cluster of one process per core, or in
-this process (``workers=0``); each row is computed by the same deterministic function, so the
+Rows run in this process by default. With ``workers=N`` they run on a local dask cluster of N
+processes, and with ``scheduler=`` on a running scheduler. A cluster pays from a few seconds of
+work on (``analysis/dask_break_even.py``): its start-up and the workers' first imports cost
+about as much as a small map. Each row is computed by the same deterministic function, so the
 results are the same value for value whichever runs them.
 """
 
@@ -262,7 +264,7 @@ def run_rows(func, args_list, scheduler: str | None = None, workers: int | None 
     """Run ``func(*args)`` for each entry of ``args_list`` on dask; results in the input order.
 
     ``scheduler``: the address of a running scheduler; otherwise ``workers`` processes of a local
-    cluster (default one per core), or this process alone with ``workers=0``.
+    cluster (``workers=-1``: one per core), or this process alone with ``workers`` None or 0.
 
     Raises
     ------
@@ -271,7 +273,7 @@ def run_rows(func, args_list, scheduler: str | None = None, workers: int | None 
         ``partial`` is the list of results with None where a task had not finished.
     """
     results = [None] * len(args_list)
-    if scheduler is None and workers == 0:
+    if scheduler is None and not workers:
         try:
             for i, args in enumerate(args_list):
                 results[i] = func(*args)
@@ -288,7 +290,7 @@ def run_rows(func, args_list, scheduler: str | None = None, workers: int | None 
     else:
         from distributed import Client
 
-        n = workers or os.cpu_count() or 1
+        n = workers if workers > 0 else (os.cpu_count() or 1)
         # The worker processes ignore Ctrl-C (a terminal sends it to the whole process group):
         # this process cancels and closes them, and they print nothing.
         # On 127.0.0.1 only; the scheduler's HTTP server on a free port (with the dashboard off it
@@ -356,8 +358,9 @@ def design_map(params: Params, omega: float, key1: str, values1, key2: str, valu
     scheduler : str, optional
         Address of a dask scheduler (``tcp://host:port``) to run the rows on.
     workers : int, optional
-        Without a scheduler: processes of the local cluster (default: one per core); 0 runs the
-        rows in this process.
+        Without a scheduler: processes of a local dask cluster (-1: one per core). By default
+        (None or 0) the rows run in this process: a notebook needs no cluster and no
+        ``if __name__ == "__main__":`` guard.
     progress : bool
         A progress bar on stderr (one step a row).
 

@@ -293,7 +293,7 @@ def robust(params: Params, omega: float, samples: int, scatters, seed: int = 0, 
 
     The samples are drawn here (``numpy.random.default_rng(seed)``, one parameter after the
     other) and run in batches of ``batch`` on dask (see :func:`vffs_mj.sizing.maps.run_rows`:
-    ``scheduler``, or a local cluster of ``workers`` processes, or this process with 0), so the
+    ``scheduler``, or a local cluster of ``workers`` processes, or this process by default), so the
     result does not depend on where it runs.
     """
     from .maps import run_rows
