@@ -5,6 +5,7 @@ import math
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from vffs_mj.cli import main
@@ -314,3 +315,31 @@ def test_the_command_line_starts_a_cluster_only_for_a_large_job():
     assert _workers_for(auto, MAP_CLUSTER_MIN_CELLS, MAP_CLUSTER_MIN_CELLS) == -1  # one per core
     assert _workers_for(SimpleNamespace(workers="2"), 4, MAP_CLUSTER_MIN_CELLS) == 2
     assert _workers_for(SimpleNamespace(workers="0"), 10**6, MAP_CLUSTER_MIN_CELLS) == 0
+
+
+def test_an_unstable_solution_is_not_called_a_design():
+    # Issue #20 item 7: the README's strong-case example printed "1 solution(s)", and that one was
+    # unstable. At 115 rad/s, a3 = 30 g lies only on the middle (unstable) branch of the slack
+    # curve over 20-40 mm: the upper stable branch stays above 36.3 g and the lower one near 20 g.
+    import warnings
+
+    from vffs_mj.errors import VffsWarning
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        r = design(STRONG, 115.0, "a3_g", 30.0, "panels.slack", 0.02, 0.04)
+    assert len(r.designs) == 1 and not r.designs[0].stable and r.stable_designs == ()
+    lines = [str(w.message) for w in caught if issubclass(w.category, VffsWarning)]
+    assert any(line.startswith("no stable design meets a3_g = 30") for line in lines), lines
+    assert "0 stable" in r.summary() and "no stable design meets" in r.summary()
+    # the nearest stable orbit, checked on its own: a Newton orbit from the continuation's state
+    # at that slack, stable by its own multipliers, with a3 from operating_point (6 digits)
+    value, a3 = r.nearest_stable()
+    curve = r.curves[0]
+    k = int(np.argmin(np.abs(curve.value - value)))
+    orbit = periodic_orbit(STRONG.replace(**{"panels.slack": value}), 115.0, state0=curve.state0[k])
+    assert orbit.stable
+    from vffs_mj.physics import G
+
+    assert operating_point(orbit).a3 / G == pytest.approx(a3, rel=1e-5)
+    assert abs(a3 - 30.0) < 10.0  # nearer than the lower branch (about 20 g)

@@ -20,7 +20,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..exact.continuation import ContinuationResult, continue_frequency, continue_parameter
-from ..errors import ParamError, SimulationError
+from ..errors import ParamError, SimulationError, warn
 from ..files import write_table
 from ..protocol import Result
 from ..exact.operating import OPERATING_COLUMNS, operating_from_state
@@ -235,6 +235,31 @@ class DesignResult(Result):
         return (f"<DesignResult {self.target} = {self.target_value:g} at w = {self.omega:g} rad/s by {self.key}: "
                 f"{len(self.designs)} solution(s), {stable} stable>")
 
+    @property
+    def stable_designs(self) -> tuple:
+        """The solutions whose orbit is stable: the designs the screen can run at."""
+        return tuple(d for d in self.designs if d.stable)
+
+    def nearest_stable(self) -> tuple[float, float] | None:
+        """(value of the key [SI], target quantity) of the stable orbit on the parameter curves whose
+        target quantity is nearest the target, or None when no orbit of the curves is stable."""
+        best = None
+        for c, rows in zip(self.curves, self.curve_rows):
+            for v, st, r in zip(c.value, c.stable, rows):
+                q = r[self.target]
+                if st and math.isfinite(q) and (best is None or abs(q - self.target_value) < abs(best[1] - self.target_value)):
+                    best = (float(v), float(q))
+        return best
+
+    def no_stable_line(self) -> str:
+        """One line: no stable design meets the target, and where the nearest stable orbit is."""
+        near = self.nearest_stable()
+        where = ("no orbit on the parameter curves is stable" if near is None else
+                 f"the nearest stable orbit: {self.key} = {near[0]:.6g}, {self.target} = {near[1]:.6g}")
+        return (f"no stable design meets {self.target} = {self.target_value:g} at w = {self.omega:g} rad/s: "
+                f"the {len(self.designs)} solution(s) are unstable orbits, the screen would not stay on them; "
+                f"{where}")
+
     def summary_text(self) -> str:
         lo, hi = self.bounds
         head = (f"{self.target} = {self.target_value:g} at w = {self.omega:g} rad/s, "
@@ -243,7 +268,9 @@ class DesignResult(Result):
             a, b = self.target_range
             text = (f"{head}: not reached; {self.target} spans {a:.6g} to {b:.6g} there\n")
         else:
-            lines = [f"{head}: {len(self.designs)} solution(s)",
+            n_stable = len(self.stable_designs)
+            lines = [f"{head}: {len(self.designs)} solution(s), {n_stable} stable"
+                     + ("" if n_stable else f"\n{self.no_stable_line()}"),
                      f"{self.key:>16} {'stable':>6} {'fold below':>10} {'fold above':>10} "
                      f"{'param margin':>12} {'sensitivity':>12} {'B1_mm':>8} {'B2_mm':>8} {'a3_g':>7} "
                      f"{'F_panel_N':>9}"]
@@ -367,9 +394,12 @@ def design(params: Params, omega: float, target: str, value: float, key: str, lo
         curves.append(curve)
         all_rows.append(tuple(rows))
     designs.sort(key=lambda d: d.value)
-    return DesignResult(params=params, key=key, bounds=(float(lo), float(hi)), omega=omega, target=target,
-                        target_value=float(value), designs=tuple(designs), curves=tuple(curves),
-                        curve_rows=tuple(all_rows))
+    result = DesignResult(params=params, key=key, bounds=(float(lo), float(hi)), omega=omega, target=target,
+                          target_value=float(value), designs=tuple(designs), curves=tuple(curves),
+                          curve_rows=tuple(all_rows))
+    if designs and not result.stable_designs:
+        warn(result.no_stable_line())
+    return result
 
 
 def _parameter_curves(params: Params, key: str, lo: float, hi: float, omega: float) -> list:
