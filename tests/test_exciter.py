@@ -298,3 +298,36 @@ def test_the_held_ramp_integrates_to_the_linear_ramp(paper):
     angle = float(np.sum(run.step_ctrl[:n]) * dt)
     assert angle == pytest.approx(W * n * dt / 2, rel=1e-9)
     assert np.all(run.step_ctrl[n:] == W)  # then held at W
+
+
+@pytest.mark.parametrize("limit, start", [(5.0, "captured at "), (20.0, "did not reach 98.6 rad/s: torque-limited")])
+def test_a_run_up_that_falls_short_says_so(paper, limit, start):
+    # Issue #20 item 6: with exciter.torque_limit = 5 the run-up reported "operating speed 19.86 rad/s
+    # (converter 98.6 rad/s) within 1 %" and nothing else: the rotor was captured below the first
+    # resonance (the Sommerfeld effect). With 20 N m it stops short at 94.5 rad/s, torque-limited
+    # above it (the default run at 96.1 rad/s needs 23.9 N m).
+    import warnings
+
+    from vffs_mj.errors import VffsWarning
+    from vffs_mj.physics import natural_frequencies
+
+    p = paper.replace(**{"exciter.torque_limit": limit})
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        run = exciter.run_up(p, 98.6, ramp_time=10.0, settings=exciter.RunSettings(max_hold=4.0))
+    text = run.speed_warning()
+    assert text.startswith(start), text
+    assert [str(w.message) for w in caught if issubclass(w.category, VffsWarning)] == [text]
+    assert text in run.summary()
+    # what the line says, checked on the samples themselves: the torque at its limit at the end,
+    # the speed short of the converter's (and below the first resonance when captured)
+    last = run.time >= run.time[-1] - 1.0
+    assert np.all(np.abs(run.motor_torque[last]) > 0.999 * limit)
+    w1, w2 = natural_frequencies(p)
+    assert (run.final_speed() < math.sqrt(w1 * w2)) == (start == "captured at ")
+
+
+def test_a_run_up_that_reaches_speed_warns_nothing(default_runup):
+    assert default_runup.speed_warning() == ""
+    last = default_runup.time >= default_runup.time[-1] - 1.0
+    assert np.max(np.abs(default_runup.motor_torque[last])) < default_runup.params.exciter.torque_limit

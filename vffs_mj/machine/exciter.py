@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from ..errors import Interrupted, ParamError, SimulationError
+from ..errors import Interrupted, ParamError, SimulationError, warn
 from . import MAX_OMEGA, MAX_RAMP_TIME  # the limits of a run, in the light subpackage face
 from ..params import Params
 from ..physics import G, natural_frequencies
@@ -295,7 +295,10 @@ def run_up(params: Params, to_omega: float, ramp_time: float | None = None,
         raise _interrupted("runup", to_omega, ramp_time, False, rotor, it, start, pieces, ctrls) from None
     bar.advance(max(0, bar.total - bar.done))  # a hold that ended early leaves the bar short
     bar.close()
-    return _assemble("runup", to_omega, ramp_time, False, rotor, it, start, pieces, ctrls)
+    result = _assemble("runup", to_omega, ramp_time, False, rotor, it, start, pieces, ctrls)
+    if result.speed_warning():
+        warn(result.speed_warning())
+    return result
 
 
 def run_down(params: Params, from_omega: float, ramp_time: float | None = None, coast: bool = False,

@@ -15,7 +15,11 @@ from ..params import Params
 from ..physics import G, natural_frequencies
 
 
-__all__ = ["RUN_COLUMNS", "Envelope", "RunResult"]
+__all__ = ["RUN_COLUMNS", "TORQUE_LIMITED", "Envelope", "RunResult"]
+
+TORQUE_LIMITED = 0.9
+"""A run-up is torque-limited when the motor's torque is at its limit over this fraction of the
+run's last second."""
 
 RUN_COLUMNS = ("time_s", "rotor_speed_rad_s", "motor_torque_Nm", "x1_mm", "x2_mm", "a1_g", "a3_g",
                "converter_rad_s", "rotor_angle_rad", "v1_mm_s", "v2_mm_s")
@@ -167,6 +171,32 @@ class RunResult(Result):
         last = self.time >= self.time[-1] - 1.0
         return float(np.mean(self.rotor_speed[last]))
 
+    def speed_warning(self) -> str:
+        """Why a run-up did not reach the converter's speed, in one line ("" when it did).
+
+        The motor is torque-limited when its torque sits at ``exciter.torque_limit`` over most of
+        the run's last second (:data:`TORQUE_LIMITED`). Then the rotor is *captured* if its final
+        speed lies below the first resonance, i.e. below the geometric mean of the two natural
+        frequencies: the Sommerfeld effect, the motor's torque spent on the screen's resonance.
+        Otherwise the rotor stops short above the first resonance.
+        """
+        if self.kind != "runup" or self.interrupted or not len(self.time):
+            return ""
+        limit = self.params.exciter.torque_limit
+        last = self.time >= self.time[-1] - 1.0
+        at_limit = float(np.mean(np.abs(self.motor_torque[last]) >= (1.0 - 1e-6) * limit))
+        if at_limit < TORQUE_LIMITED:
+            return ""
+        final = self.final_speed()
+        w1, w2 = natural_frequencies(self.params)
+        split = math.sqrt(w1 * w2)
+        if final < split:
+            return (f"captured at {final:.2f} rad/s below the first resonance (natural frequency {w1:.1f} rad/s): "
+                    f"the motor's torque sits at its limit, {limit:g} N m, and does not drive the screen "
+                    f"through it to {self.omega:g} rad/s (Sommerfeld effect); raise exciter.torque_limit")
+        return (f"did not reach {self.omega:g} rad/s: torque-limited at {final:.2f} rad/s (the motor's torque "
+                f"sits at its limit, {limit:g} N m)")
+
     def time_to_speed(self, band: float = 0.01) -> float:
         """Time after which the rotor speed stays within ``band`` of its final value [s].
 
@@ -224,6 +254,8 @@ class RunResult(Result):
         if self.kind == "runup":
             lines.append(f"operating speed {final:.2f} rad/s (converter {self.omega:g} rad/s) within 1 % "
                          f"after {t:.2f} s (ramp {self.ramp_time:g} s)")
+            if self.speed_warning():
+                lines.append(self.speed_warning())
         else:
             how = "coasting" if self.coast else f"converter ramp {self.ramp_time:g} s"
             band = 0.01 * self.omega
