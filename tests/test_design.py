@@ -343,3 +343,46 @@ def test_an_unstable_solution_is_not_called_a_design():
 
     assert operating_point(orbit).a3 / G == pytest.approx(a3, rel=1e-5)
     assert abs(a3 - 30.0) < 10.0  # nearer than the lower branch (about 20 g)
+
+
+def test_the_python_api_takes_the_command_lines_forms():
+    # Issue #20 item 2: design, design_map and robust each took a target, a range and a scatter
+    # differently, and a wrong type ended in "AttributeError: 'str' object has no attribute 'key'".
+    import vffs_mj as vf
+
+    forms = [vf.design(PAPER, 100.0, target="B2_mm=15", vary="panels.slack=0:0.03"),
+             vf.design(PAPER, 100.0, target=("B2_mm", 15), vary=("panels.slack", 0, 0.03)),
+             vf.design(PAPER, 100.0, "B2_mm", 15, "panels.slack", 0, 0.03)]
+    values = [[d.value for d in r.designs] for r in forms]
+    assert values[0] == values[1] == values[2] and len(values[0]) == 1
+    df = forms[0].to_pandas()  # the table of solutions, the rows of design.csv
+    assert list(df.columns[:2]) == ["panels.slack", "omega_rad_s"]
+    assert df["panels.slack"].iloc[0] == pytest.approx(values[0][0], rel=1e-8)  # 9 digits in design.csv
+
+    by_text = vf.design_map(PAPER, 100.0, vary=["panels.slack=0.004:0.008:3", "panels.k3=4e5:5e5:2"],
+                            target="B2_mm=15")
+    by_grid = vf.design_map(PAPER, 100.0, "panels.slack", np.linspace(0.004, 0.008, 3), "panels.k3", [4e5, 5e5],
+                            target=("B2_mm", 15))
+    np.testing.assert_array_equal(by_text.data["B2_mm"], by_grid.data["B2_mm"])
+
+    a = vf.robust(PAPER, 100.0, 3, scatter={"screen.k2x": "10%", "panels.slack": 0.001}, seed=2)
+    b = vf.robust(PAPER, 100.0, 3, ["screen.k2x=10%", "panels.slack=0.001"], seed=2)
+    np.testing.assert_array_equal(a.values, b.values)
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda vf: vf.design(PAPER, 100.0, target=15, vary="panels.slack=0:0.03"), "target"),
+    (lambda vf: vf.design(PAPER, 100.0, target="B2_mm=15"), "vary"),
+    (lambda vf: vf.design(PAPER, 100.0, target="B2_mm=15", vary=("panels.slak", 0, 0.03)), "vary"),
+    (lambda vf: vf.design_map(PAPER, 100.0, vary=["panels.slack=0:0.01", "panels.k3=1e5:2e5"]), "vary"),
+    (lambda vf: vf.robust(PAPER, 100.0, 3, scatter=[1, 2]), "scatter"),
+    (lambda vf: vf.robust(PAPER, 100.0, 3, scatter="screen.k2x"), "scatter"),
+    (lambda vf: vf.fit(42, PAPER, ["screen.k2x"]), "data"),
+])
+def test_a_wrong_form_is_one_line_naming_the_argument(call, name):
+    import vffs_mj as vf
+
+    with pytest.raises(ParamError) as info:
+        call(vf)
+    assert "\n" not in str(info.value) and str(info.value).startswith(name), str(info.value)
+    assert info.value.parameter == name

@@ -283,3 +283,17 @@ def test_fit_reads_a_periodic_sweep_as_a_steady_measurement(tmp_path):
     assert "have two stable orbits" in r.stderr and "left out" in r.stderr
     (row,) = list(csv.DictReader(open(out / "fit_params.csv")))
     assert float(row["value"]) == pytest.approx(5e6, rel=1e-4)
+
+
+def test_fit_takes_a_path_a_sweep_result_or_a_measured_curve(tmp_path):
+    # Issue #20 item 2: fit() took only a MeasuredCurve.
+    import vffs_mj as vf
+
+    truth = PRESETS["paper"].replace(**{"screen.k2x": 3.0e6})
+    sweep = vf.sweep(truth, np.linspace(70.0, 125.0, 12), method="periodic")
+    path = sweep.to_csv(tmp_path / "sweep.csv")
+    fits = [fit(x, PRESETS["paper"], ["screen.k2x"], starts=0) for x in (sweep, path, str(path), read_measured(path))]
+    assert len({len(f.data) for f in fits}) == 1 and len(fits[0].data) == 12
+    for f in fits[1:]:
+        np.testing.assert_allclose(f.values, fits[0].values, rtol=1e-6)  # the CSV rounds to 6 digits
+    assert fits[0].value("screen.k2x") == pytest.approx(3.0e6, rel=1e-4)  # noise-free exact orbits

@@ -41,7 +41,7 @@ import numpy as np
 
 from ..errors import Interrupted, ParamError, SimulationError
 from ..params import Params
-from .measured import MeasuredCurve, read_measured, _steady_rows  # noqa: F401  (this module's former contents)
+from .measured import MeasuredCurve, as_measured, read_measured, _steady_rows  # noqa: F401  (this module's former contents)
 from .model import FIT_KEYS, MEASURES, _get, check_keys, model_amplitudes  # noqa: F401
 from .result import FIT_COLUMNS, FIT_PARAM_COLUMNS, FitResult  # noqa: F401
 
@@ -237,14 +237,15 @@ def _interrupted_fit(prob: _Problem, data: MeasuredCurve, keys, p0, measure: str
                      converged=False)
 
 
-def fit(data: MeasuredCurve, start: Params, keys, bounds: dict | None = None, measure: str = "pp",
+def fit(data, start: Params, keys, bounds: dict | None = None, measure: str = "pp",
         starts: int | None = None, seed: int = 0, step: float = 1e-6, tol: float = 1e-8) -> FitResult:
     """Fit the parameters ``keys`` of ``start`` to the measured curve ``data`` by nonlinear least squares.
 
     Parameters
     ----------
-    data : MeasuredCurve
-        Measured points (see :func:`read_measured`).
+    data : MeasuredCurve, str, Path or SweepResult
+        Measured points: a :class:`MeasuredCurve`, the path of a CSV (:func:`read_measured`), or
+        the :class:`~vffs_mj.results.SweepResult` of a sweep (its rows as ``sweep.csv`` reads).
     start : Params
         Known parameters, and the start of the fitted ones.
     keys : sequence of str
@@ -284,6 +285,7 @@ def fit(data: MeasuredCurve, start: Params, keys, bounds: dict | None = None, me
     from scipy.stats import qmc, t as student_t
 
     t0 = time.perf_counter()
+    data = as_measured(data)
     keys = check_keys(keys)
     if measure not in MEASURES:
         raise ParamError(f"measure '{measure}': allowed: {', '.join(MEASURES)}", "measure")

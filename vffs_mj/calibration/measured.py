@@ -13,7 +13,7 @@ import numpy as np
 from ..errors import ParamError, warn
 from ..files import read_csv_rows
 
-__all__ = ["MeasuredCurve", "read_measured"]
+__all__ = ["MeasuredCurve", "read_measured", "as_measured", "measured_from_rows"]
 
 _REQUIRED = ("omega_rad_s", "B1_mm", "B2_mm")
 
@@ -89,6 +89,26 @@ def read_measured(path: str | Path, method: str | None = None) -> MeasuredCurve:
     # As csv.DictReader reads: blank lines skipped, missing fields None.
     header = table[0] if table else []
     rows = [{h: (r[i] if i < len(r) else None) for i, h in enumerate(header)} for r in table[1:] if r]
+    return measured_from_rows(rows, method, path)
+
+
+def as_measured(data, method: str | None = None) -> MeasuredCurve:
+    """The measured points of ``data``: a :class:`MeasuredCurve`, the path of a CSV
+    (:func:`read_measured`), or a :class:`~vffs_mj.results.SweepResult` (its rows, as its
+    ``sweep.csv`` would be read)."""
+    if isinstance(data, MeasuredCurve):
+        return data
+    if isinstance(data, (str, Path)):
+        return read_measured(data, method)
+    if hasattr(data, "curves") and hasattr(data, "rows"):
+        return measured_from_rows([{k: v if isinstance(v, str) else str(v) for k, v in r.items()} for r in data.rows()],
+                                  method, "the sweep")
+    raise ParamError(f"data = {type(data).__name__}: expected a MeasuredCurve, a CSV path or a SweepResult", "data")
+
+
+def measured_from_rows(rows: list[dict], method: str | None, path) -> MeasuredCurve:
+    """The measured points of table rows (text cells, the columns of ``sweep.csv``); ``path``
+    names where they come from in messages (see :func:`read_measured`)."""
     columns = set(rows[0]) if rows else set()
     missing = [c for c in _REQUIRED if c not in columns]
     if missing:

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..errors import ParamError
 from ..files import save_figure
+from ..sizing.forms import parse_vary as _parse_vary
 from ..params import Params, load
 
 __all__ = ["Parser", "NEGATIVE_VALUE_OPTIONS", "add_params_options", "params_from", "positive", "parse_omega", "parse_list", "one_number",
@@ -144,36 +145,12 @@ def parse_frequency(text: str, name: str = "--omega") -> float:
 
 
 def parse_vary(text: str, params: Params, name: str = "--vary") -> tuple[str, float, float, int | None]:
-    """``KEY=MIN:MAX`` or ``KEY=MIN:MAX:N`` -> (key, min, max, n or None), values in SI units.
-
-    The key must be one that ``--set`` accepts and both ends values it allows (checked by
-    applying them to ``params``).
-    """
-    key, sep, rng = text.partition("=")
-    key = key.strip()
-    parts = rng.split(":")
-    if not sep or not key or len(parts) not in (2, 3):
-        raise ParamError(f"{name} '{text}': expected KEY=MIN:MAX (or KEY=MIN:MAX:N), e.g. panels.slack=0:0.03")
+    """``KEY=MIN:MAX`` or ``KEY=MIN:MAX:N`` -> (key, min, max, n or None), SI units; the library's
+    :func:`vffs_mj.sizing.forms.parse_vary` with the flag ``name`` in its messages."""
     try:
-        lo, hi = float(parts[0]), float(parts[1])
-    except ValueError:
-        raise ParamError(f"{name} '{text}': MIN and MAX must be numbers (SI units)") from None
-    n = None
-    if len(parts) == 3:
-        try:
-            n = int(parts[2])
-        except ValueError:
-            raise ParamError(f"{name} '{text}': N must be an integer >= 2") from None
-        if not 2 <= n <= 10000:
-            raise ParamError(f"{name} '{text}': N = {n} must lie in [2, 10000]")
-    if not (math.isfinite(lo) and math.isfinite(hi)) or lo == hi:
-        raise ParamError(f"{name} '{text}': need two different finite values MIN and MAX")
-    for value in (lo, hi):
-        try:
-            params.replace(**{key: value})
-        except ParamError as exc:
-            raise ParamError(f"{name} '{text}': {exc}") from None
-    return key, lo, hi, n
+        return _parse_vary(text, params)
+    except ParamError as exc:
+        raise ParamError(name + str(exc)[len("vary"):]) from None
 
 
 def parse_list(text: str, name: str, lo: float = -math.inf, hi: float = math.inf,
@@ -268,7 +245,7 @@ def prepare_file(path: str | Path, option: str) -> Path:
 
 CLI_FLAGS = {"target": "--target", "scatter": "--scatter", "scatters": "--scatter", "samples": "--samples",
              "scheduler": "--scheduler", "keys": "--fit", "bounds": "--bounds", "measure": "--measure",
-             "key1, key2": "--vary", "branch": "--branch"}
+             "key1, key2": "--vary", "vary": "--vary", "branch": "--branch"}
 """The library's argument names (``ParamError.parameter``) and the flags that give them."""
 
 

@@ -27,11 +27,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .targets import TARGET_COLUMNS, _parameter_curves
+from .targets import _parameter_curves
 from ..errors import Interrupted, ParamError, SimulationError
 from ..interrupts import children_ignore_sigint
 from ..files import write_atomic
 from ..protocol import Result
+from .forms import as_target, as_vary
 from ..exact.operating import OPERATING_COLUMNS, operating_from_state, pick_orbit
 from ..params import Params
 from ..exact.periodic import PeriodMap, ScreenSystem, _orbit_and_segments, newton
@@ -339,10 +340,13 @@ def _quiet_dask() -> None:
         logging.getLogger(name).setLevel(logging.CRITICAL + 1)
 
 
-def design_map(params: Params, omega: float, key1: str, values1, key2: str, values2,
-               target: tuple | None = None, scheduler: str | None = None, workers: int | None = None,
-               progress: bool = False) -> DesignMap:
+def design_map(params: Params, omega: float, key1: str | None = None, values1=None, key2: str | None = None,
+               values2=None, target=None, scheduler: str | None = None, workers: int | None = None,
+               progress: bool = False, *, vary=None) -> DesignMap:
     """The map of the operating quantities over ``values2`` x ``values1`` at ``omega``.
+
+    ``vf.design_map(params, 115.0, vary=["panels.slack=0.02:0.04:10", "panels.k3=3e6:6e6:4"],
+    target="B2_mm=30")``, or positionally with the keys and their grids.
 
     Parameters
     ----------
@@ -353,8 +357,12 @@ def design_map(params: Params, omega: float, key1: str, values1, key2: str, valu
         The first parameter (continued along each row; the map's x axis) and its grid [SI].
     key2, values2 : str, array_like
         The second parameter (one task per value) and its grid [SI].
-    target : (str, float), optional
-        A column of :data:`~vffs_mj.sizing.targets.TARGET_COLUMNS` and its value, drawn as a contour.
+    vary : two of str or (str, float, float, int), keyword only
+        Instead of the keys and grids: ``"KEY=MIN:MAX:N"`` or ``(KEY, MIN, MAX, N)`` each, the
+        first the continued one.
+    target : str or (str, float), optional
+        ``"COLUMN=VALUE"`` or ``(COLUMN, VALUE)``: a column of
+        :data:`~vffs_mj.sizing.targets.TARGET_COLUMNS` and its value, drawn as a contour.
     scheduler : str, optional
         Address of a dask scheduler (``tcp://host:port``) to run the rows on.
     workers : int, optional
@@ -370,10 +378,24 @@ def design_map(params: Params, omega: float, key1: str, values1, key2: str, valu
     """
     from ..progress import Progress
 
+    if vary is not None:
+        if any(v is not None for v in (key1, values1, key2, values2)):
+            raise ParamError("vary and key1, values1, key2, values2: give the two parameters once", "vary")
+        if isinstance(vary, str) or len(vary) != 2:
+            raise ParamError(f"vary = {vary!r}: give two, e.g. ['panels.slack=0.02:0.04:10', "
+                             "'panels.k3=3e6:6e6:4']", "vary")
+        grids = []
+        for v in vary:
+            key, lo, hi, n = as_vary(v, params, need_n=True)
+            grids.append((key, np.linspace(lo, hi, n)))
+        (key1, values1), (key2, values2) = grids
+    elif any(v is None for v in (key1, values1, key2, values2)):
+        raise ParamError("vary: give the two parameters, e.g. vary=['panels.slack=0.02:0.04:10', "
+                         "'panels.k3=3e6:6e6:4'], or key1, values1, key2, values2", "vary")
     if key1 == key2:
         raise ParamError(f"key1, key2: the two parameters must differ (both are '{key1}')", "key1, key2")
-    if target is not None and target[0] not in TARGET_COLUMNS:
-        raise ParamError(f"target '{target[0]}': allowed: {', '.join(TARGET_COLUMNS)}")
+    if target is not None:
+        target = as_target(target)
     values1 = np.asarray(values1, dtype=float)
     values2 = np.asarray(values2, dtype=float)
     for key, vals in ((key1, values1), (key2, values2)):

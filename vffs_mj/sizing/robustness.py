@@ -20,74 +20,12 @@ from ..errors import Interrupted, ParamError, SimulationError, warn
 from ..protocol import Result
 from ..exact.operating import OPERATING_COLUMNS, operating_from_state, pick_orbit
 from ..params import Params
+from .forms import Scatter, as_scatters, nominal_value, parse_scatter  # noqa: F401  (parse_scatter, Scatter: their former home)
 
 __all__ = ["Scatter", "parse_scatter", "RobustResult", "robust", "sample_batch", "ROBUST_COLUMNS"]
 
 ROBUST_COLUMNS = ("n_orbits", "n_stable", "stable", "B1_mm", "B2_mm", *OPERATING_COLUMNS)
 """Columns of ``robust.csv`` after ``sample`` and the scattered parameters (SI)."""
-
-
-@dataclass(frozen=True)
-class Scatter:
-    """The spread of one parameter.
-
-    Attributes
-    ----------
-    key : str
-    spread : float
-        Standard deviation (normal) or half-width (uniform): a fraction of the nominal value
-        when ``relative``, else in the key's SI unit.
-    relative : bool
-    uniform : bool
-    """
-
-    key: str
-    spread: float
-    relative: bool
-    uniform: bool
-
-    def draw(self, nominal: float, rng: np.random.Generator, n: int) -> np.ndarray:
-        width = self.spread * abs(nominal) if self.relative else self.spread
-        if self.uniform:
-            return nominal + rng.uniform(-width, width, n)
-        return nominal + width * rng.standard_normal(n)
-
-
-def parse_scatter(text: str, params: Params) -> Scatter:
-    """``KEY=SPREAD``: ``screen.k2x=10%`` (relative), ``panels.slack=0.001`` (absolute, SI),
-    ``uniform:`` before the spread for a uniform distribution of that half-width."""
-    key, sep, val = str(text).partition("=")
-    key, val = key.strip(), val.strip()
-    if not sep or not key or not val:
-        raise ParamError(f"scatter '{text}': expected KEY=SPREAD, e.g. screen.k2x=10% or panels.slack=0.001", "scatter")
-    uniform = val.startswith("uniform:")
-    if uniform:
-        val = val[len("uniform:"):]
-    relative = val.endswith("%")
-    try:
-        spread = float(val[:-1] if relative else val)
-    except ValueError:
-        raise ParamError(f"scatter '{text}': SPREAD must be a number, a percentage or uniform:SPREAD", "scatter") from None
-    if not math.isfinite(spread) or spread < 0:
-        raise ParamError(f"scatter '{text}': SPREAD must be finite and >= 0", "scatter")
-    try:
-        nominal = _nominal(params, key)
-        params.replace(**{key: nominal})
-    except ParamError as exc:
-        raise ParamError(f"scatter '{text}': {exc}", "scatter") from None
-    return Scatter(key=key, spread=spread / 100 if relative else spread, relative=relative, uniform=uniform)
-
-
-def _nominal(params: Params, key: str) -> float:
-    section, _, name = key.partition(".")
-    try:
-        value = getattr(getattr(params, section), name)
-    except AttributeError:
-        params.replace(**{key: 1.0})  # raises the library's own message (did you mean ...)
-        raise ParamError(f"unknown key '{key}'") from None
-    if not isinstance(value, (int, float)) or isinstance(value, bool):
-        raise ParamError(f"{key}: not a number that can scatter")
-    return float(value)
 
 
 def sample_batch(params: Params, keys, values, omega: float) -> list[dict]:
@@ -259,7 +197,7 @@ def draw_samples(params: Params, scatters, samples: int, seed: int) -> tuple[np.
         values, and the Monte Carlo would describe a different distribution than the one asked for.
     """
     rng = np.random.default_rng(seed)
-    nominal = [_nominal(params, s.key) for s in scatters]
+    nominal = [nominal_value(params, s.key) for s in scatters]
     keys = [s.key for s in scatters]
 
     def draw(n):
@@ -287,9 +225,14 @@ def draw_samples(params: Params, scatters, samples: int, seed: int) -> tuple[np.
     return values, refused
 
 
-def robust(params: Params, omega: float, samples: int, scatters, seed: int = 0, scheduler: str | None = None,
-           workers: int | None = None, batch: int = 8, progress: bool = False) -> RobustResult:
-    """Monte Carlo over ``scatters`` at ``omega`` [rad/s]: ``samples`` screens, seeded.
+def robust(params: Params, omega: float, samples: int, scatters=None, seed: int = 0, scheduler: str | None = None,
+           workers: int | None = None, batch: int = 8, progress: bool = False, *, scatter=None) -> RobustResult:
+    """Monte Carlo over the parameters' scatter at ``omega`` [rad/s]: ``samples`` screens, seeded.
+
+    ``vf.robust(params, 100.0, 200, scatter={"screen.k2x": "10%", "panels.slack": 0.001})``: each
+    spread as ``--scatter`` takes it (a percentage of the nominal value, an absolute value in SI
+    units, ``uniform:`` before it for a uniform distribution). ``scatters`` (positional) takes the
+    same forms, or :class:`Scatter` objects.
 
     The samples are drawn here (``numpy.random.default_rng(seed)``, one parameter after the
     other) and run in batches of ``batch`` on dask (see :func:`vffs_mj.sizing.maps.run_rows`:
@@ -301,7 +244,10 @@ def robust(params: Params, omega: float, samples: int, scatters, seed: int = 0, 
 
     if samples < 1:
         raise ParamError(f"samples = {samples}: must be >= 1", "samples")
-    scatters = tuple(scatters)
+    if scatter is not None and scatters is not None:
+        raise ParamError("scatter and scatters: give the scatter once", "scatter")
+    given = scatter if scatter is not None else scatters
+    scatters = tuple(as_scatters(given, params)) if given is not None else ()
     if not scatters:
         raise ParamError("scatters: give at least one, e.g. screen.k2x=10%", "scatters")
     keys = [s.key for s in scatters]

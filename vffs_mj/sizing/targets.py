@@ -25,13 +25,11 @@ from ..files import write_table
 from ..protocol import Result
 from ..exact.operating import OPERATING_COLUMNS, operating_from_state
 from ..params import Params
+from .forms import TARGET_COLUMNS, as_target, as_vary, parse_target  # noqa: F401  (their former home)
 from ..exact.periodic import PeriodMap, ScreenSystem, newton, orbit_from_state
 
 __all__ = ["TARGET_COLUMNS", "Design", "DesignResult", "design", "quantities", "fold_margins",
            "parse_target"]
-
-TARGET_COLUMNS = ("B1_mm", "B2_mm", *OPERATING_COLUMNS)
-"""Quantities a target may be set on (CSV column names, with their units)."""
 
 DESIGN_COLUMNS = ("omega_rad_s", "stable", "max_multiplier", "fold_below_rad_s", "fold_above_rad_s",
                   "margin_below_rad_s", "margin_above_rad_s", "parameter_margin", "sensitivity",
@@ -41,23 +39,6 @@ DESIGN_COLUMNS = ("omega_rad_s", "stable", "max_multiplier", "fold_below_rad_s",
 CURVE_COLUMNS = ("omega_rad_s", "stable", "max_multiplier", "B1_mm", "B2_mm", *OPERATING_COLUMNS)
 """Columns of ``design_curve.csv`` after the parameter's column (a last column ``curve`` numbers
 the parameter curves, one per branch at the lower bound)."""
-
-
-def parse_target(text: str) -> tuple[str, float]:
-    """``COLUMN=VALUE`` -> (column, value in the column's unit); ParamError naming what is wrong."""
-    col, sep, val = str(text).partition("=")
-    col = col.strip()
-    if not sep or not col:
-        raise ParamError(f"target '{text}': expected COLUMN=VALUE, e.g. B2_mm=15", "target")
-    if col not in TARGET_COLUMNS:
-        raise ParamError(f"target '{text}': unknown column '{col}'; allowed: {', '.join(TARGET_COLUMNS)}", "target")
-    try:
-        value = float(val)
-    except ValueError:
-        raise ParamError(f"target '{text}': VALUE must be a number (in the unit of {col})", "target") from None
-    if not math.isfinite(value):
-        raise ParamError(f"target '{text}': VALUE must be finite", "target")
-    return col, value
 
 
 def quantities(params: Params, omega: float, state0) -> dict:
@@ -355,21 +336,29 @@ def _refine(params, key, omega, target, value, curve, k, f_a, f_b):
     return va + f * (vb - va), p, y
 
 
-def design(params: Params, omega: float, target: str, value: float, key: str, lo: float, hi: float,
-           frequency_range: tuple[float, float] = (0.5, 1.5)) -> DesignResult:
-    """Every value of ``key`` in [lo, hi] at which ``target`` equals ``value`` at ``omega``.
+def design(params: Params, omega: float, target, value: float | None = None, key: str | None = None,
+           lo: float | None = None, hi: float | None = None, frequency_range: tuple[float, float] = (0.5, 1.5),
+           *, vary=None) -> DesignResult:
+    """Every value of a parameter in its range at which ``target`` is met at ``omega``.
+
+    ``vf.design(params, 100.0, target="B2_mm=15", vary="panels.slack=0:0.03")``, or the same as
+    ``target=("B2_mm", 15), vary=("panels.slack", 0, 0.03)``, or positionally
+    ``vf.design(params, 100.0, "B2_mm", 15, "panels.slack", 0, 0.03)``.
 
     Parameters
     ----------
     params : Params
     omega : float
         Operating frequency W [rad/s].
-    target : str
-        One of :data:`TARGET_COLUMNS` (e.g. ``"B2_mm"``, ``"a3_g"``).
-    value : float
-        The target, in the column's unit.
-    key : str
-        The varied parameter (a ``--set`` key), its bounds ``lo``, ``hi`` in SI units.
+    target : str or (str, float)
+        ``"COLUMN=VALUE"``, ``(COLUMN, VALUE)``, or a column with ``value``: one of
+        :data:`TARGET_COLUMNS` (e.g. ``"B2_mm"``, ``"a3_g"``) in its unit.
+    value : float, optional
+        The target's value when ``target`` is only the column.
+    key, lo, hi : optional
+        The varied parameter (a ``--set`` key) and its bounds in SI units, when ``vary`` is not given.
+    vary : str or (str, float, float), keyword only
+        ``"KEY=MIN:MAX"`` or ``(KEY, MIN, MAX)`` [SI].
     frequency_range : (float, float)
         The continuation in w from each design runs over [a W, b W].
 
@@ -381,10 +370,17 @@ def design(params: Params, omega: float, target: str, value: float, key: str, lo
     Raises
     ------
     ParamError
-        For an unknown target or key, or bounds the key does not accept.
+        One line naming ``target`` or ``vary`` for a form, column, key or bounds it cannot accept.
     """
-    if target not in TARGET_COLUMNS:
-        raise ParamError(f"target '{target}': allowed: {', '.join(TARGET_COLUMNS)}")
+    target, value = as_target(target, value)
+    if vary is not None:
+        if key is not None or lo is not None or hi is not None:
+            raise ParamError("vary and key, lo, hi: give the varied parameter once", "vary")
+        key, lo, hi, _ = as_vary(vary, params)
+    elif key is None or lo is None or hi is None:
+        raise ParamError("vary: give the varied parameter, e.g. vary='panels.slack=0:0.03' (SI units)", "vary")
+    else:
+        key, lo, hi, _ = as_vary((key, lo, hi), params)
     omega = float(omega)
     curves, all_rows, designs = [], [], []
     for curve in _parameter_curves(params, key, float(lo), float(hi), omega):

@@ -1,0 +1,188 @@
+"""The forms in which a target, a varied parameter and a scatter are given, shared by the Python
+API and the command line.
+
+``target``: ``"B2_mm=15"`` or ``("B2_mm", 15)``, a column of :data:`TARGET_COLUMNS` in its unit.
+``vary``: ``"panels.slack=0:0.03"`` (``:N`` for a grid) or ``("panels.slack", 0, 0.03)``
+(``, N``), SI units. ``scatter``: ``{"screen.k2x": "10%", "panels.slack": 0.001}``, the strings
+``"screen.k2x=10%"``, or :class:`Scatter` objects. Anything else is a :class:`ParamError` that
+names the argument (the command line puts its flag in place of the name).
+
+This module imports errors, params and results only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParamError
+from ..params import Params
+from ..results import OPERATING_COLUMNS
+
+__all__ = ["TARGET_COLUMNS", "Scatter", "parse_target", "parse_vary", "parse_scatter", "as_target", "as_vary",
+           "as_scatters"]
+
+TARGET_COLUMNS = ("B1_mm", "B2_mm", *OPERATING_COLUMNS)
+"""Quantities a target may be set on (CSV column names, with their units)."""
+
+def parse_target(text: str) -> tuple[str, float]:
+    """``COLUMN=VALUE`` -> (column, value in the column's unit); ParamError naming what is wrong."""
+    col, sep, val = str(text).partition("=")
+    col = col.strip()
+    if not sep or not col:
+        raise ParamError(f"target '{text}': expected COLUMN=VALUE, e.g. B2_mm=15", "target")
+    if col not in TARGET_COLUMNS:
+        raise ParamError(f"target '{text}': unknown column '{col}'; allowed: {', '.join(TARGET_COLUMNS)}", "target")
+    try:
+        value = float(val)
+    except ValueError:
+        raise ParamError(f"target '{text}': VALUE must be a number (in the unit of {col})", "target") from None
+    if not math.isfinite(value):
+        raise ParamError(f"target '{text}': VALUE must be finite", "target")
+    return col, value
+
+
+def parse_vary(text: str, params: Params, name: str = "vary") -> tuple[str, float, float, int | None]:
+    """``KEY=MIN:MAX`` or ``KEY=MIN:MAX:N`` -> (key, min, max, n or None), values in SI units.
+
+    The key must be one that ``--set`` accepts and both ends values it allows (checked by
+    applying them to ``params``).
+    """
+    key, sep, rng = text.partition("=")
+    key = key.strip()
+    parts = rng.split(":")
+    if not sep or not key or len(parts) not in (2, 3):
+        raise ParamError(f"{name} '{text}': expected KEY=MIN:MAX (or KEY=MIN:MAX:N), e.g. panels.slack=0:0.03", name)
+    try:
+        lo, hi = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise ParamError(f"{name} '{text}': MIN and MAX must be numbers (SI units)", name) from None
+    n = None
+    if len(parts) == 3:
+        try:
+            n = int(parts[2])
+        except ValueError:
+            raise ParamError(f"{name} '{text}': N must be an integer >= 2", name) from None
+        if not 2 <= n <= 10000:
+            raise ParamError(f"{name} '{text}': N = {n} must lie in [2, 10000]", name)
+    if not (math.isfinite(lo) and math.isfinite(hi)) or lo == hi:
+        raise ParamError(f"{name} '{text}': need two different finite values MIN and MAX", name)
+    for value in (lo, hi):
+        try:
+            params.replace(**{key: value})
+        except ParamError as exc:
+            raise ParamError(f"{name} '{text}': {exc}", name) from None
+    return key, lo, hi, n
+
+
+@dataclass(frozen=True)
+class Scatter:
+    """The spread of one parameter.
+
+    Attributes
+    ----------
+    key : str
+    spread : float
+        Standard deviation (normal) or half-width (uniform): a fraction of the nominal value
+        when ``relative``, else in the key's SI unit.
+    relative : bool
+    uniform : bool
+    """
+
+    key: str
+    spread: float
+    relative: bool
+    uniform: bool
+
+    def draw(self, nominal: float, rng: np.random.Generator, n: int) -> np.ndarray:
+        width = self.spread * abs(nominal) if self.relative else self.spread
+        if self.uniform:
+            return nominal + rng.uniform(-width, width, n)
+        return nominal + width * rng.standard_normal(n)
+
+
+def parse_scatter(text: str, params: Params) -> Scatter:
+    """``KEY=SPREAD``: ``screen.k2x=10%`` (relative), ``panels.slack=0.001`` (absolute, SI),
+    ``uniform:`` before the spread for a uniform distribution of that half-width."""
+    key, sep, val = str(text).partition("=")
+    key, val = key.strip(), val.strip()
+    if not sep or not key or not val:
+        raise ParamError(f"scatter '{text}': expected KEY=SPREAD, e.g. screen.k2x=10% or panels.slack=0.001", "scatter")
+    uniform = val.startswith("uniform:")
+    if uniform:
+        val = val[len("uniform:"):]
+    relative = val.endswith("%")
+    try:
+        spread = float(val[:-1] if relative else val)
+    except ValueError:
+        raise ParamError(f"scatter '{text}': SPREAD must be a number, a percentage or uniform:SPREAD", "scatter") from None
+    if not math.isfinite(spread) or spread < 0:
+        raise ParamError(f"scatter '{text}': SPREAD must be finite and >= 0", "scatter")
+    try:
+        nominal = nominal_value(params, key)
+        params.replace(**{key: nominal})
+    except ParamError as exc:
+        raise ParamError(f"scatter '{text}': {exc}", "scatter") from None
+    return Scatter(key=key, spread=spread / 100 if relative else spread, relative=relative, uniform=uniform)
+
+
+def nominal_value(params: Params, key: str) -> float:
+    section, _, name = key.partition(".")
+    try:
+        value = getattr(getattr(params, section), name)
+    except AttributeError:
+        params.replace(**{key: 1.0})  # raises the library's own message (did you mean ...)
+        raise ParamError(f"unknown key '{key}'") from None
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        raise ParamError(f"{key}: not a number that can scatter")
+    return float(value)
+
+
+
+def as_target(target, value=None) -> tuple[str, float]:
+    """(column, value) of a target given as ``"B2_mm=15"``, ``("B2_mm", 15)`` or ``"B2_mm"`` with
+    ``value``."""
+    if isinstance(target, str) and "=" in target:
+        if value is not None:
+            raise ParamError(f"target '{target}' and value = {value!r}: give the value once", "target")
+        return parse_target(target)
+    if isinstance(target, str) and value is not None:
+        return parse_target(f"{target}={value}")
+    if isinstance(target, (tuple, list)) and len(target) == 2 and isinstance(target[0], str) and value is None:
+        return parse_target(f"{target[0]}={target[1]}")
+    raise ParamError(f"target = {target!r}: expected 'COLUMN=VALUE' or (COLUMN, VALUE), e.g. 'B2_mm=15'; "
+                     f"columns: {', '.join(TARGET_COLUMNS)}", "target")
+
+
+def as_vary(vary, params: Params, need_n: bool = False) -> tuple[str, float, float, int | None]:
+    """(key, min, max, n or None) of a varied parameter given as ``"KEY=MIN:MAX[:N]"`` or
+    ``(KEY, MIN, MAX[, N])``, SI units; with ``need_n`` a missing N is an error."""
+    if isinstance(vary, str):
+        key, lo, hi, n = parse_vary(vary, params)
+    elif isinstance(vary, (tuple, list)) and len(vary) in (3, 4) and isinstance(vary[0], str):
+        text = f"{vary[0]}=" + ":".join(str(v) for v in vary[1:])
+        key, lo, hi, n = parse_vary(text, params)
+    else:
+        raise ParamError(f"vary = {vary!r}: expected 'KEY=MIN:MAX' or (KEY, MIN, MAX), e.g. "
+                         "'panels.slack=0:0.03' (SI units)", "vary")
+    if need_n and n is None:
+        raise ParamError(f"vary = {vary!r}: a map needs the number of values N, e.g. {key}={lo:g}:{hi:g}:20", "vary")
+    return key, lo, hi, n
+
+
+def as_scatters(scatter, params: Params) -> list[Scatter]:
+    """The :class:`Scatter` list of ``{KEY: SPREAD}``, ``["KEY=SPREAD", ...]`` or Scatter objects."""
+    if isinstance(scatter, (Scatter, str)):
+        scatter = [scatter]
+    if isinstance(scatter, dict):
+        return [parse_scatter(f"{k}={v}", params) for k, v in scatter.items()]
+    try:
+        items = list(scatter)
+    except TypeError:
+        items = None
+    if items is None or not all(isinstance(s, (Scatter, str)) for s in items):
+        raise ParamError(f"scatter = {scatter!r}: expected {{KEY: SPREAD}}, e.g. {{'screen.k2x': '10%'}}, "
+                         "or a list of 'KEY=SPREAD'", "scatter")
+    return [s if isinstance(s, Scatter) else parse_scatter(s, params) for s in items]
