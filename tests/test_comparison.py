@@ -22,3 +22,27 @@ def test_the_unstable_middle_branch_is_never_the_reference(paper):
     nearest_stable = low if abs(mid - low) < abs(high - mid) else high
     assert row["B2_analytic_mm"] == pytest.approx(nearest_stable * 1e3, rel=1e-12)
     assert row["analytic_solutions"] == 3 and row["multivalued"]
+
+
+def test_the_peak_table_lists_both_resonances():
+    # Issue #20 item 12: the peak table listed only the largest peak of each curve, so the first
+    # resonance was missing. The paper's screen (Table 2) has two modes: B1 peaks near the first
+    # natural frequency (frames in phase) and again near the second; the relative motion B2 only
+    # near the second. Expected frequencies: the undamped natural frequencies of eq. (9), the
+    # peaks of a damped system lying within a few per cent of them.
+    import vffs_mj as vf
+    from vffs_mj.physics import natural_frequencies
+
+    p = vf.Params.preset("paper")
+    w1, w2 = natural_frequencies(p.replace(**{"panels.count": 0}))
+    r = vf.sweep(p, np.linspace(10.0, 150.0, 141), method="periodic")
+    c = r.curve("periodic")
+    b1 = c.resonance_peaks("B1")
+    assert len(b1) == 2 and abs(b1[0][1] / w1 - 1) < 0.05, (b1, w1)
+    assert b1[1][1] > b1[0][1] and c.resonance_peaks("B2")[0][1] > 100.0
+    lines = r.peak_table().splitlines()
+    assert len(lines) == 3 and f"{b1[0][0] * 1e3:.3f}" in lines[1] and f"{b1[1][0] * 1e3:.3f}" in lines[2]
+    # a rising end of the range is not a peak, and is marked
+    short = vf.sweep(p, np.linspace(60.0, 100.0, 9))
+    assert short.curve("analytic").resonance_peaks("B2") == []
+    assert "*" in short.peak_table() and "not a peak" in short.peak_table()

@@ -184,7 +184,7 @@ def test_single_frequency_and_peaks_only_where_the_curve_turns(tmp_path, capsys)
     capsys.readouterr()
     assert main(["sweep", "--omega", "99:101:3", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "101.00*" in out and "no peak in the range" in out
+    assert "101.00*" in out and "not a peak: the largest value, at the end of the grid" in out
     assert main(["sweep", "--omega", "60:130:40", "--out", str(tmp_path)]) == 0
     assert "*" not in capsys.readouterr().out.split("wrote")[0]
 

@@ -26,6 +26,11 @@ __all__ = ["Trace", "Curve", "SweepResult", "TimeSeries", "CSV_COLUMNS", "BIFURC
            "curve_rows", "bifurcation_row", "curves_table", "write_curves_csv", "to_pandas"]
 
 
+PEAK_PROMINENCE = 0.02
+"""A resonance peak stands out by at least this fraction of its height (see
+:meth:`Curve.resonance_peaks`): the two resonances of a screen do, a time-marching curve's
+round-off and stop-test ripples (1e-4 relative) do not."""
+
 OPERATING_COLUMNS = ("X3_mm", "a1_g", "a3_g", "a2_g", "F_foundation_N", "F_shear_N", "F_panel_N",
                      "stretched_fraction")
 """CSV columns of the operating quantities, in this order (see :class:`~vffs_mj.exact.operating.OperatingPoint`)."""
@@ -190,6 +195,48 @@ class Curve:
         k = int(np.nanargmax(b))
         return float(b[k]), float(w[k]), False
 
+    def resonance_peaks(self, name: str, prominence: float = PEAK_PROMINENCE) -> list[tuple[float, float]]:
+        """Every resonance peak of ``B1`` or ``B2``: (value, omega) of each interior maximum that
+        stands out by at least ``prominence`` of its height above the lowest point between it and
+        a higher one (or the end of the range) on either side, in order of frequency [m, rad/s].
+
+        A screen has two resonances. Both are listed, where :meth:`resonance_peak` gives only the
+        largest. Time-marching curves are taken in order of frequency, the analytic one along the
+        curve.
+        """
+        b = np.asarray(getattr(self, name), dtype=float)
+        w = np.asarray(self.omega, dtype=float)
+        if self.direction:
+            order = np.argsort(w, kind="stable")
+            b, w = b[order], w[order]
+        out = []
+        for k in range(1, len(b) - 1):
+            if not (np.isfinite(b[k]) and b[k] >= b[k - 1] and b[k] > b[k + 1]):
+                continue
+            left = b[:k][::-1]
+            higher = np.nonzero(left > b[k])[0]
+            low_left = np.nanmin(left[: higher[0]] if len(higher) else left)
+            right = b[k + 1:]
+            higher = np.nonzero(right > b[k])[0]
+            low_right = np.nanmin(right[: higher[0]] if len(higher) else right)
+            if b[k] - max(low_left, low_right) >= prominence * b[k]:
+                out.append((float(b[k]), float(w[k])))
+        return sorted(out, key=lambda vw: vw[1])
+
+    def listed_peaks(self, name: str) -> list[tuple[float, float, bool]]:
+        """(value, omega, is_peak) of every resonance peak (:meth:`resonance_peaks`) and, where the
+        largest value lies at an end of the range above every peak, that value too, with
+        ``is_peak`` False; in order of frequency [m, rad/s]."""
+        out = [(v, w, True) for v, w in self.resonance_peaks(name)]
+        b = np.asarray(getattr(self, name), dtype=float)
+        if len(b) and np.any(np.isfinite(b)):
+            k = int(np.nanargmax(b))
+            w = float(self.omega[k])
+            ends = (float(np.min(self.omega)), float(np.max(self.omega)))
+            if w in ends and all(b[k] > v for v, _, _ in out):
+                out.append((float(b[k]), w, False))
+        return sorted(out, key=lambda x: x[1])
+
     def rows(self):
         """The curve's rows of ``sweep.csv`` (:data:`CSV_COLUMNS`), as formatted strings."""
         return curve_rows(self)
@@ -318,21 +365,24 @@ class SweepResult(Result):
         return write_curves_csv(path, [(dict(extra or {}), self)])
 
     def peak_table(self) -> str:
-        """A short text table of the peaks of B1 and B2 of every curve (where the curve turns;
-        a value at the end of the grid is marked ``*``, see :meth:`Curve.resonance_peak`)."""
+        """A text table of every resonance peak of B1 and B2 of every curve, one row per peak in
+        order of frequency (:meth:`Curve.listed_peaks`); a largest value at the end of the grid,
+        above every peak, is listed too and marked ``*``."""
         lines = [f"{'curve':<16} {'B1 peak [mm]':>12} {'at [rad/s]':>10} {'B2 peak [mm]':>12} {'at [rad/s]':>10}"]
         at_end = False
         for c in self.curves:
             if c.direction == "grid":  # the same orbits as the continued curve
                 continue
-            cells = []
+            columns = []
             for name in ("B1", "B2"):
-                value, w, peak = c.resonance_peak(name)
-                at_end |= not peak
-                cells.append(f"{value * 1e3:12.3f} {w:9.2f}{' ' if peak else '*'}")
-            lines.append(f"{c.label:<16} {cells[0]} {cells[1]}")
+                listed = c.listed_peaks(name)
+                at_end |= not all(peak for _, _, peak in listed)
+                columns.append([f"{v * 1e3:12.3f} {w:9.2f}{' ' if peak else '*'}" for v, w, peak in listed])
+            for k in range(max(len(col) for col in columns)):
+                cells = [col[k] if k < len(col) else " " * 23 for col in columns]
+                lines.append(f"{c.label if k == 0 else '':<16} {cells[0]} {cells[1]}".rstrip())
         if at_end:
-            lines.append("* no peak in the range: the largest value, at the end of the grid")
+            lines.append("* not a peak: the largest value, at the end of the grid")
         return "\n".join(lines) + "\n"
 
     def plot(self, ax=None, title: str | None = None):

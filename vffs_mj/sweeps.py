@@ -157,7 +157,8 @@ def _warn_slack(params: Params, omega, analytic: Curve | None) -> None:
         return
     top = float(np.nanmax(analytic.B2))
     if p.slack > top:
-        hint = f"; did you mean {p.slack / 1000:g} ({p.slack:g} mm)?" if p.slack / 1000 < top else ""
+        # a slip of millimetres typed as metres only where the slack is beyond any panel's (5 cm)
+        hint = f"; did you mean {p.slack / 1000:g} ({p.slack:g} mm)?" if p.slack >= 0.05 and p.slack / 1000 < top else ""
         warn(f"panels.slack = {p.slack:g} m is larger than any relative amplitude on the grid (largest B2 = "
              f"{top * 1e3:.3g} mm): the panels never pull{hint}")
 

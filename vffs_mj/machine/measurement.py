@@ -267,11 +267,18 @@ class Measurement(Result):
         return both.plot(ax=ax, title=f"measured from accelerations (speed: {self.speed_source})")
 
     def summary_lines(self) -> list[str]:
+        """The measured range and every resonance peak of B1 and B2 (a largest value at the end of
+        the range, which is not a peak, marked ``*``)."""
         c = self.curve
-        p = c.peaks()
-        return [f"measured {len(c.omega)} points from {c.omega.min():.1f} to {c.omega.max():.1f} rad/s "
-                f"({c.direction}, speed {self.speed_source}); B1 peak {p['B1_peak'] * 1e3:.3f} mm at "
-                f"{p['B1_peak_omega']:.1f} rad/s, B2 peak {p['B2_peak'] * 1e3:.3f} mm at {p['B2_peak_omega']:.1f} rad/s"]
+        parts = []
+        for name in ("B1", "B2"):
+            peaks = [f"{v * 1e3:.3f} mm at {w:.1f} rad/s{'' if peak else '*'}" for v, w, peak in c.listed_peaks(name)]
+            parts.append(f"{name} peak{'s' if len(peaks) > 1 else ''} " + ", ".join(peaks))
+        lines = [f"measured {len(c.omega)} points from {c.omega.min():.1f} to {c.omega.max():.1f} rad/s "
+                 f"({c.direction}, speed {self.speed_source}); " + "; ".join(parts)]
+        if any("*" in p for p in parts):
+            lines.append("* not a peak: the largest value, at the end of the measured range")
+        return lines
 
 
 def _window_fit(t, phase, x, harmonics):
