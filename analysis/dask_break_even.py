@@ -58,18 +58,18 @@ def main(argv=None) -> int:
     for rows in rows_grid:
         k2x = np.linspace(2.0e6, 3.4e6, rows)
 
-        def job(workers, k2x=k2x):
+        def map_job(workers, k2x=k2x):
             return design_map(p, OMEGA, "panels.slack", slack, "screen.k2x", k2x, workers=workers)
 
-        serial, cluster = _timed(lambda: job(0)), _timed(lambda: job(2))
+        serial, cluster = _timed(lambda: map_job(0)), _timed(lambda: map_job(2))
         table.append({"job": "map", "size": rows * CELLS_PER_ROW, "unit": "cells", "serial_s": serial,
                       "cluster_s": cluster, "speedup": serial / cluster})
         print(f"map {rows * CELLS_PER_ROW:5d} cells: serial {serial:6.2f} s, cluster {cluster:6.2f} s", flush=True)
     for n in samples_grid:
-        def job(workers, n=n):
+        def robust_job(workers, n=n):
             return robust(p, OMEGA, n, scatters, seed=0, workers=workers)
 
-        serial, cluster = _timed(lambda: job(0)), _timed(lambda: job(2))
+        serial, cluster = _timed(lambda: robust_job(0)), _timed(lambda: robust_job(2))
         table.append({"job": "robust", "size": n, "unit": "samples", "serial_s": serial, "cluster_s": cluster,
                       "speedup": serial / cluster})
         print(f"robust {n:4d} samples: serial {serial:6.2f} s, cluster {cluster:6.2f} s", flush=True)

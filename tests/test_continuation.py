@@ -297,3 +297,38 @@ def test_the_drift_guard_keeps_the_corrector_on_its_branch(strong):
     graze = sorted(b.omega for b in r.events("grazing"))
     default = sorted(b.omega for b in strong.events("grazing"))
     assert np.allclose(graze, default, atol=1e-3), (graze, default)
+
+
+def test_vffs_continue_fills_the_operating_columns_and_names_its_parameter(tmp_path):
+    # Issue #20 item 10: continuation.csv had empty operating columns although its rows are exact
+    # orbits; a grazing was reported at panels.slack = 0; the plot said "e = 6 mm" while e was
+    # the varied parameter, on an axis "[SI units]"; --vary KEY=MIN:MAX:N accepted N and ignored it.
+    import csv
+
+    import matplotlib.pyplot as plt
+
+    from vffs_mj.cli import main
+    from vffs_mj.exact.operating import operating_point
+    from vffs_mj.physics import G
+
+    out = tmp_path / "c"
+    assert main(["continue", "--omega", "100", "--vary", "panels.slack=0:0.04", "--out", str(out), "--quiet"]) == 0
+    rows = list(csv.DictReader(open(out / "continuation.csv")))
+    k = len(rows) // 2
+    e = float(rows[k]["panels.slack"])
+    orbit = periodic_orbit(PAPER.replace(**{"panels.slack": e}), 100.0)  # its own Newton orbit
+    op = operating_point(orbit)
+    assert float(rows[k]["a3_g"]) == pytest.approx(op.a3 / G, rel=1e-5)
+    assert float(rows[k]["F_panel_N"]) == pytest.approx(op.F_panel, rel=1e-5)
+    assert all(r["X3_mm"] for r in rows)
+    # the grazing is where B2 = e (the extreme of x2 touches the slack), none at e = 0
+    events = list(csv.DictReader(open(out / "bifurcations.csv")))
+    assert [ev["type"] for ev in events] == ["grazing"]
+    assert float(events[0]["panels.slack"]) == pytest.approx(float(events[0]["B2_mm"]) * 1e-3, rel=1e-5)  # 6 digits
+    # the figure: the slack in mm on its axis, and "e varied" in the title
+    r = continue_parameter(PAPER, "panels.slack", 0.0, 0.04, 100.0)
+    fig = r.plot()
+    assert fig.axes[1].get_xlabel() == "slack e [mm]" and "e varied" in fig.axes[0].get_title()
+    assert max(line.get_xdata().max() for line in fig.axes[1].get_lines()) == pytest.approx(40.0)
+    plt.close(fig)
+    assert main(["continue", "--omega", "100", "--vary", "panels.slack=0:0.04:5", "--out", str(out)]) == 2

@@ -173,7 +173,6 @@ def test_every_command_questions_a_likely_unit_slip(override, key, hint, tmp_pat
     # 90 (N/mm typed as N/m) ran without a word; only the sweep checked the slack, on its grid.
     import warnings
 
-    from vffs_mj.cli import main
     from vffs_mj.errors import VffsWarning
 
     with warnings.catch_warnings(record=True) as caught:

@@ -229,6 +229,13 @@ _EXCITER_RULES = {
 _TABLES = {"screen": _SCREEN_RULES, "panels": _PANEL_RULES, "exciter": _EXCITER_RULES}
 
 
+def unit_of(key: str) -> str:
+    """The SI unit of a dotted parameter key (``panels.slack`` -> ``m``); "" for an unknown key."""
+    table, _, name = key.partition(".")
+    rule = _TABLES.get(table, {}).get(name)
+    return rule[3] if rule else ""
+
+
 def _suggest(name: str, options) -> str:
     close = difflib.get_close_matches(name, list(options), n=1)
     return f" (did you mean '{close[0]}'?)" if close else ""

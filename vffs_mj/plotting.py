@@ -10,7 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["plot_branches", "plot_bifurcations", "plot_curves", "plot_sweep", "plot_comparison", "plot_time_series", "plot_study", "plot_continuation",
-           "plot_parameter_curve", "plot_orbit", "new_axes"]
+           "plot_parameter_curve", "plot_orbit", "new_axes",
+           "parameter_axis", "quantity_label"]
 
 OMEGA_LABEL = "excitation frequency $\\omega$ [rad/s]"
 _SWEEP_STYLES = {
@@ -63,12 +64,52 @@ def _legend(ax, **kw) -> None:
         ax.legend(uniq.values(), uniq.keys(), fontsize=8, loc=kw.pop("loc", "best"), **kw)
 
 
-def _params_line(params) -> str:
+def _params_line(params, varied: tuple[str, ...] = ()) -> str:
+    """The screen in one line; a parameter in ``varied`` is named as varied, not given a value."""
     s, p = params.screen, params.panels
+
+    def item(key, text):
+        return f"{key.split('.')[1]} varied" if key in varied else text
+
+    k = f"{item('screen.k1x', f'k1x = {s.k1x:.3g} N/m')}, {item('screen.k2x', f'k2x = {s.k2x:.3g} N/m')}"
     if not p.count:
-        return f"no panels; k1x = {s.k1x:.3g} N/m, k2x = {s.k2x:.3g} N/m"
-    return (f"{p.count} panels, k3 = {p.k3:,.0f} N/m, e = {p.slack * 1e3:g} mm; "
-            f"k1x = {s.k1x:.3g} N/m, k2x = {s.k2x:.3g} N/m")
+        return f"no panels; {k}"
+    k3 = "k3 varied" if {"panels.k3", "panels.stiffness"} & set(varied) else f"k3 = {p.k3:,.0f} N/m"
+    e = "e varied" if "panels.slack" in varied else f"e = {p.slack * 1e3:g} mm"
+    return f"{p.count} panels, {k3}, {e}; {k}"
+
+
+_DISPLAY_UNITS = {"m": ("mm", 1e3), "N/m": ("MN/m", 1e-6), "N s/m": ("kN s/m", 1e-3)}
+"""SI unit -> (unit on an axis, factor): slacks in mm, stiffnesses in MN/m, dampings in kN s/m."""
+
+_PARAMETER_NAMES = {"panels.slack": "slack e", "panels.k3": "panel stiffness k3", "panels.stiffness":
+                    "stiffness of one panel", "panels.count": "panels", "screen.k1x": "isolation springs k1x",
+                    "screen.k2x": "shear springs k2x", "screen.c1x": "isolation damping c1x",
+                    "screen.c2x": "shear damping c2x", "screen.m1": "main frame m1", "screen.m2": "floating frame m2",
+                    "screen.m3": "panels' mass m3", "screen.m0": "eccentric mass m0", "screen.r": "eccentric radius r"}
+
+_QUANTITY_LABELS = {"B1_mm": "main-frame amplitude B1 [mm]", "B2_mm": "relative amplitude B2 [mm]",
+                    "X3_mm": "floating-frame amplitude X3 [mm]", "a1_g": "main-frame acceleration a1 [g]",
+                    "a3_g": "floating-frame acceleration a3 [g]", "a2_g": "relative acceleration a2 [g]",
+                    "F_foundation_N": "force on the foundation [N]", "F_shear_N": "shear springs' force [N]",
+                    "F_panel_N": "force of one panel [N]", "stretched_fraction": "fraction of the period stretched",
+                    "n_stable": "stable responses", "n_orbits": "periodic orbits"}
+
+
+def parameter_axis(key: str) -> tuple[str, float]:
+    """(axis label with its unit, factor from SI) of a dotted parameter key, e.g.
+    ``panels.slack`` -> ("slack e [mm]", 1000)."""
+    from .params import unit_of
+
+    unit = unit_of(key)
+    shown, factor = _DISPLAY_UNITS.get(unit, (unit, 1.0))
+    name = _PARAMETER_NAMES.get(key, key)
+    return (f"{name} [{shown}]" if shown else name), factor
+
+
+def quantity_label(column: str) -> str:
+    """The axis label of a table column, e.g. ``a3_g`` -> "floating-frame acceleration a3 [g]"."""
+    return _QUANTITY_LABELS.get(column, column)
 
 
 _EVENT_MARKERS = {"fold": ("D", "tab:red"), "period_doubling": ("s", "tab:purple"),
@@ -291,29 +332,33 @@ def plot_study(study, axes=None):
 
 def plot_continuation(curve, axes=None):
     """B1 and B2 of a continued curve (:class:`~vffs_mj.exact.continuation.ContinuationResult`)
-    against the continued value; unstable parts dashed, events marked."""
+    against the continued value (a parameter in its unit of :func:`parameter_axis`); unstable
+    parts dashed, events marked."""
     from types import SimpleNamespace
 
     fig, axes = new_axes(axes, 2, 1, figsize=(7.5, 6.5), sharex=True)
     c = curve
-    shown = SimpleNamespace(omega=c.value, B1=c.B1, B2=c.B2, stable=c.stable)
+    if c.parameter == "omega":
+        label, factor, varied = OMEGA_LABEL, 1.0, ()
+    else:
+        (label, factor), varied = parameter_axis(c.parameter), (c.parameter,)
+    shown = SimpleNamespace(omega=np.asarray(c.value) * factor, B1=c.B1, B2=c.B2, stable=c.stable)
     for ax, key, name in ((axes[0], "B1", "$B_1$"), (axes[1], "B2", "$B_2$")):
         plot_branches(ax, shown, key, color="tab:cyan", lw=2.0, label="exact periodic orbits")
         for b in c.bifurcations:
             marker, color = _EVENT_MARKERS.get(b.type, ("o", "k"))
-            ax.plot([b.value], [getattr(b, key) * 1e3], marker, ms=7, color=color, mfc="none", mew=1.5,
+            ax.plot([b.value * factor], [getattr(b, key) * 1e3], marker, ms=7, color=color, mfc="none", mew=1.5,
                     label=b.type.replace("_", " "))
         ax.set_ylabel(f"{name} [mm]")
         ax.grid(True, alpha=0.3)
         _legend(ax)
-    params = "" if c.params is None else "\n" + _params_line(c.params)
+    axes[1].set_xlabel(label)
+    params = "" if c.params is None else "\n" + _params_line(c.params, varied)
     if c.parameter == "omega":
-        axes[1].set_xlabel(OMEGA_LABEL)
         axes[0].set_title(f"exact periodic orbits continued in $\\omega${params}", fontsize=10)
     else:
-        axes[1].set_xlabel(f"{c.parameter} [SI units]")
         at = f" at $\\omega$ = {c.omega[0]:g} rad/s" if len(c.omega) else ""
-        axes[0].set_title(f"continuation in {c.parameter}{at}{params}", fontsize=10)
+        axes[0].set_title(f"continuation in {label.split(' [')[0]}{at}{params}", fontsize=10)
     return fig
 
 

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from ..errors import Interrupted
-from .options import (add_out_option, add_params_options, keep_interrupted, params_from, parse_frequency, parse_vary,
-                      prepare_dir)
+from .options import (add_out_option, add_params_options, keep_interrupted, params_from, parse_frequency, parse_range,
+                      parse_vary, prepare_dir)
 
 __all__ = ["register"]
 
@@ -15,7 +15,7 @@ def _cmd_design(args) -> int:
     params = params_from(args)
     omega = parse_frequency(args.omega)
     target, value = parse_target(args.target)
-    key, lo, hi, _ = parse_vary(args.vary, params)
+    key, lo, hi = parse_range(args.vary, params, "design")
     out = prepare_dir(args.out)
     result = design(params, omega, target, value, key, lo, hi)
     written = result.write(out)

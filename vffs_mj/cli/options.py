@@ -18,7 +18,7 @@ from ..sizing.forms import parse_vary as _parse_vary
 from ..params import Params, load
 
 __all__ = ["Parser", "NEGATIVE_VALUE_OPTIONS", "add_params_options", "params_from", "positive", "parse_omega", "parse_list", "one_number",
-           "prepare_dir", "prepare_file", "default_out", "add_out_option", "save_png", "cli_message", "CLI_FLAGS", "parse_frequency", "parse_vary", "join_negative_values", "OMEGA_LIMITS", "MAX_GRID",
+           "prepare_dir", "prepare_file", "parse_range", "default_out", "add_out_option", "save_png", "cli_message", "CLI_FLAGS", "parse_frequency", "parse_vary", "join_negative_values", "OMEGA_LIMITS", "MAX_GRID",
            "keep_interrupted"]
 
 OMEGA_LIMITS = (1e-3, 1e5)
@@ -151,6 +151,16 @@ def parse_vary(text: str, params: Params, name: str = "--vary") -> tuple[str, fl
         return _parse_vary(text, params)
     except ParamError as exc:
         raise ParamError(name + str(exc)[len("vary"):]) from None
+
+
+def parse_range(text: str, params: Params, command: str, name: str = "--vary") -> tuple[str, float, float]:
+    """``KEY=MIN:MAX`` -> (key, min, max) for a command that traces a curve with its own steps
+    (``vffs design``, ``vffs continue``): an ``:N`` is refused, not ignored."""
+    key, lo, hi, n = parse_vary(text, params, name)
+    if n is not None:
+        raise ParamError(f"{name} '{text}': vffs {command} takes no N (the continuation chooses its own steps); "
+                         f"give {key}={lo:g}:{hi:g}")
+    return key, lo, hi
 
 
 def parse_list(text: str, name: str, lo: float = -math.inf, hi: float = math.inf,

@@ -12,7 +12,7 @@ from pathlib import Path
 from ..errors import Interrupted, ParamError, warn
 from ..sweeps import check_time_marching_frequency, comparison_of, sweep
 from ..params import to_toml
-from .options import (add_params_options, params_from, parse_frequency, parse_omega, parse_vary, positive, prepare_dir,
+from .options import (add_params_options, params_from, parse_frequency, parse_omega, parse_range, positive, prepare_dir,
                       prepare_file, add_out_option)
 
 __all__ = ["register", "write_sweep_outputs", "summary_lines", "MAX_SIMULATE_STEPS"]
@@ -158,7 +158,7 @@ def _cmd_continue(args) -> int:
     from ..sizing.parameter_curves import parameter_curve
 
     params = params_from(args)
-    key, lo, hi, _ = parse_vary(args.vary, params)
+    key, lo, hi = parse_range(args.vary, params, "continue")
     omega = parse_frequency(args.omega)
     out = prepare_dir(args.out)
     pc = parameter_curve(params, key, lo, hi, omega)

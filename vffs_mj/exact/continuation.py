@@ -44,6 +44,8 @@ arclength (with corrected trial points) brings the start close enough first.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 
@@ -53,7 +55,9 @@ from ..errors import ParamError, SimulationError
 from ..params import Params
 from ..files import write_table
 from ..protocol import Result
-from ..results import BIFURCATION_COLUMNS, CSV_COLUMNS, Curve, bifurcation_row, curve_rows
+from ..results import (BIFURCATION_COLUMNS, CSV_COLUMNS, OPERATING_COLUMNS, OPERATING_UNITS, Curve, bifurcation_row,
+                       curve_rows)
+from .operating import operating_from_state
 from .corrector import ArclengthCurve, ContinuationSettings, CurvePoint
 from .events import BIFURCATION_TYPES, Bifurcation, EventTracer, point_stable
 from .periodic import (
@@ -111,6 +115,10 @@ class ContinuationResult(Result):
         Why the continuation stopped early ("" when complete).
     params : Params or None
         The parameters at the curve's first point (the continued one takes its own values along it).
+    exact : bool
+        The orbits are the exact map's (False for another period map, e.g. the MuJoCo model's,
+        whose orbits carry no region record): only then are the operating quantities computed
+        from them.
     """
 
     parameter: str
@@ -133,6 +141,7 @@ class ContinuationResult(Result):
     complete: bool
     message: str = ""
     params: Params | None = None
+    exact: bool = True
 
     CSV_NAME = "continuation.csv"
     PNG_NAME = "continuation.png"
@@ -141,11 +150,26 @@ class ContinuationResult(Result):
         """The bifurcations of one type."""
         return tuple(b for b in self.bifurcations if b.type == type)
 
+    @functools.cached_property
+    def operating(self) -> np.ndarray | None:
+        """The operating quantities of every orbit, (n, 8) in SI units, one column per
+        :data:`~vffs_mj.results.OPERATING_COLUMNS` entry (computed on first use; None without
+        ``params`` or for another map's orbits, see ``exact``)."""
+        if self.params is None or not self.exact:
+            return None
+        rows = []
+        for v, w, y in zip(self.value, self.omega, self.state0):
+            p = self.params if self.parameter == "omega" else self.params.replace(**{self.parameter: float(v)})
+            op = operating_from_state(p, float(w), y)
+            rows.append([getattr(op, OPERATING_UNITS[c][0]) for c in OPERATING_COLUMNS])
+        return np.array(rows, dtype=float).reshape(len(self.value), len(OPERATING_COLUMNS))
+
     def as_curve(self):
-        """The curve as a :class:`~vffs_mj.results.Curve` of method ``periodic`` (in curve order)."""
+        """The curve as a :class:`~vffs_mj.results.Curve` of method ``periodic`` (in curve order),
+        with the operating quantities of its orbits."""
         return Curve(method="periodic", direction="", omega=self.omega, B1=self.B1, B2=self.B2, beta1=self.beta1,
                      beta2=self.beta2, B1_h1=self.B1_h1, B2_h1=self.B2_h1, stable=self.stable,
-                     max_multiplier=self.max_multiplier)
+                     max_multiplier=self.max_multiplier, operating=self.operating)
 
     def _key_column(self) -> tuple[str, ...]:
         return () if self.parameter == "omega" else (self.parameter,)
@@ -370,6 +394,7 @@ def _result(tracer: EventTracer, name: str, complete: bool, message: str) -> Con
         complete=complete,
         message=message,
         params=orbits[0].params if orbits else None,
+        exact=bool(orbits and orbits[0].regions),
     )
 
 
@@ -506,7 +531,23 @@ def continue_parameter(params: Params, key: str, start: float, stop: float, omeg
     S = np.array([a, a, a * omega, a * omega])
     L = abs(stop - start) / 15.0
     curve = ArclengthCurve(make, S, L, settings, symmetric)
-    return _run(curve, float(start), float(stop), state0, key, settings)
+    try:
+        result = _run(curve, float(start), float(stop), state0, key, settings)
+    except SimulationError as exc:
+        if getattr(exc, "partial", None) is not None:
+            exc.partial = _without_degenerate_grazing(exc.partial)
+        raise
+    return _without_degenerate_grazing(result)
+
+
+def _without_degenerate_grazing(result: ContinuationResult) -> ContinuationResult:
+    """The result without a "grazing" at panels.slack = 0. At e = 0 the slack region is empty, so
+    the orbit's sequence of regions loses its slack segments there without any extreme of x2
+    touching +-e: not a grazing of the orbit."""
+    if result.parameter != "panels.slack":
+        return result
+    kept = tuple(b for b in result.bifurcations if not (b.type == "grazing" and abs(b.value) <= 1e-12))
+    return result if len(kept) == len(result.bifurcations) else dataclasses.replace(result, bifurcations=kept)
 
 
 @dataclass(frozen=True, eq=False)
