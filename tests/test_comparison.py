@@ -46,3 +46,20 @@ def test_the_peak_table_lists_both_resonances():
     short = vf.sweep(p, np.linspace(60.0, 100.0, 9))
     assert short.curve("analytic").resonance_peaks("B2") == []
     assert "*" in short.peak_table() and "not a peak" in short.peak_table()
+
+
+def test_the_differences_panel_shows_small_errors_beside_large_ones():
+    # Issue #20 item 11: in compare.png the engines' errors near zero could not be seen beside the
+    # analytic curve's 1 %: the differences are on a symmetric log scale.
+    import matplotlib.pyplot as plt
+
+    import vffs_mj as vf
+    from vffs_mj.plotting import SYMLOG_PCT
+    from vffs_mj.results import SweepResult
+
+    p = vf.Params.preset("paper")
+    grid = np.linspace(95.0, 105.0, 3)
+    r = SweepResult(params=p, curves=vf.sweep(p, grid).curves + vf.sweep(p, grid, method="newmark").curves)
+    fig = vf.compare(r).plot()
+    assert fig.axes[2].get_yscale() == "symlog" and SYMLOG_PCT <= 1e-2
+    plt.close(fig)

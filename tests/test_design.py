@@ -386,3 +386,41 @@ def test_a_wrong_form_is_one_line_naming_the_argument(call, name):
         call(vf)
     assert "\n" not in str(info.value) and str(info.value).startswith(name), str(info.value)
     assert info.value.parameter == name
+
+
+def test_plots_label_quantities_with_their_units():
+    # Issue #20 item 11: axes read "a3_g", "panels.slack [SI]", a 1e6 offset on k3, fold_margin
+    # without a unit; n_stable had a continuous colour bar; the hatching stopped at the cell
+    # centres; the robust histograms could show fractional counts.
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import BoundaryNorm
+    from matplotlib.ticker import MaxNLocator
+
+    import vffs_mj as vf
+    from vffs_mj.plotting import cell_edges
+
+    m = vf.design_map(STRONG, 115.0, vary=["panels.slack=0.02:0.04:5", "panels.k3=3e6:6e6:3"], target="B2_mm=30")
+    fig = m.plot()
+    heat = fig.axes[:3]
+    assert [a.get_xlabel() for a in heat] == ["slack e [mm]"] * 3
+    assert [a.get_ylabel() for a in heat] == ["panel stiffness k3 [MN/m]"] * 3
+    assert heat[1].collections[0].norm.__class__ is BoundaryNorm  # whole numbers of responses
+    bars = [a.get_ylabel() for a in fig.axes[3:]]
+    assert "relative amplitude B2 [mm]" in bars and "distance to the nearest fold in slack e [mm]" in bars
+    assert np.any(m.multi_valued)
+    hatched = [c for c in heat[0].collections if c.get_hatch() == "//"][0]
+    xe, ye = cell_edges(m.values1 * 1e3), cell_edges(m.values2 * 1e-6)
+    corners = np.vstack([p.vertices for p in hatched.get_paths()])
+    assert set(np.round(corners[:, 0], 9)) <= set(np.round(xe, 9))  # the hatch runs from edge to edge
+    assert set(np.round(corners[:, 1], 9)) <= set(np.round(ye, 9))
+    plt.close(fig)
+
+    fig = design(STRONG, 115.0, "a3_g", 30.0, "panels.slack", 0.02, 0.04).plot()
+    assert fig.axes[0].get_xlabel() == "slack e [mm]"
+    assert fig.axes[0].get_ylabel() == "floating-frame acceleration a3 [g]"
+    plt.close(fig)
+
+    fig = vf.robust(PAPER, 100.0, 5, scatter={"panels.slack": 0.002}).plot()
+    assert all(isinstance(a.yaxis.get_major_locator(), MaxNLocator) for a in fig.axes)
+    assert fig.axes[0].get_xlabel() == "relative amplitude B2 [mm]"
+    plt.close(fig)

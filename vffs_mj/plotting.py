@@ -11,9 +11,11 @@ import numpy as np
 
 __all__ = ["plot_branches", "plot_bifurcations", "plot_curves", "plot_sweep", "plot_comparison", "plot_time_series", "plot_study", "plot_continuation",
            "plot_parameter_curve", "plot_orbit", "new_axes",
-           "parameter_axis", "quantity_label"]
+           "parameter_axis", "quantity_label", "plot_design_map", "cell_edges"]
 
 OMEGA_LABEL = "excitation frequency $\\omega$ [rad/s]"
+SYMLOG_PCT = 1e-3
+"""The differences panel of the comparison is linear within +-SYMLOG_PCT % and logarithmic beyond."""
 _SWEEP_STYLES = {
     ("mujoco", "up"): dict(marker="^", color="tab:blue"),
     ("mujoco", "down"): dict(marker="v", color="tab:orange"),
@@ -214,7 +216,10 @@ def plot_comparison(comparison, axes=None):
         for a in axes:
             a.axvspan(multi.min(), multi.max(), color="tab:red", alpha=0.08, lw=0)
     ax.axhline(0, color="k", lw=0.6)
-    ax.set_ylabel(f"difference from {'exact orbits' if ref == 'periodic' else 'analytic'} [%]")
+    # symmetric log: the engines' differences (1e-3 %) stay visible beside the analytic's (1 %)
+    ax.set_yscale("symlog", linthresh=SYMLOG_PCT)
+    ax.set_ylabel(f"difference from {'exact orbits' if ref == 'periodic' else 'analytic'} [%]\n"
+                  f"(linear within +-{SYMLOG_PCT:g} %, log beyond)")
     ax.set_xlabel(OMEGA_LABEL)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, ncol=2, loc="upper left")
@@ -390,4 +395,57 @@ def plot_orbit(orbit, ts, axes=None):
                       f"{orbit.max_multiplier:.3g})\n{_params_line(orbit.params)}", fontsize=10)
     for ax in axes:
         ax.grid(True, alpha=0.3)
+    return fig
+
+
+def cell_edges(centres) -> np.ndarray:
+    """Edges of the cells around a grid of centres (midpoints, the ends half a spacing out)."""
+    c = np.asarray(centres, dtype=float)
+    if len(c) == 1:
+        return np.array([c[0] - 0.5, c[0] + 0.5]) if c[0] == 0 else c[0] * np.array([0.5, 1.5])
+    mid = 0.5 * (c[1:] + c[:-1])
+    return np.concatenate([[c[0] - (mid[0] - c[0])], mid, [c[-1] + (c[-1] - mid[-1])]])
+
+
+def plot_design_map(m, axes=None):
+    """Heatmaps of a :class:`~vffs_mj.sizing.maps.DesignMap`: the target quantity (B2 without a
+    target), the number of stable responses (discrete colours) and the fold margin; the cells
+    with two or more stable responses hatched whole, the target's contour in red."""
+    from matplotlib.colors import BoundaryNorm
+    import matplotlib.pyplot as plt
+
+    fig, axes = new_axes(axes, 1, 3, figsize=(15, 4.6))
+    (xlabel, fx), (ylabel, fy) = parameter_axis(m.key1), parameter_axis(m.key2)
+    x, y = np.asarray(m.values1) * fx, np.asarray(m.values2) * fy
+    xe, ye = cell_edges(x), cell_edges(y)
+    col = m.target[0] if m.target else "B2_mm"
+    multi = m.multi_valued
+    top = int(max(2, np.nanmax(m.data["n_stable"]) if np.any(np.isfinite(m.data["n_stable"])) else 2))
+    margin_unit = xlabel[xlabel.rfind("[") + 1:-1] if "[" in xlabel else ""
+    panels = ((col, quantity_label(col), {}, 1.0),
+              ("n_stable", "stable responses", dict(cmap=plt.get_cmap("viridis", top + 1),
+                                                    norm=BoundaryNorm(np.arange(-0.5, top + 1.5), top + 1)), 1.0),
+              ("fold_margin", f"distance to the nearest fold in {xlabel.split(' [')[0]} [{margin_unit}]", {}, fx))
+    for a, (var, label, style, scale) in zip(axes, panels):
+        mesh = a.pcolormesh(xe, ye, m.data[var] * scale, shading="flat", **({"cmap": "viridis"} | style))
+        bar = fig.colorbar(mesh, ax=a, label=label)
+        if var == "n_stable":
+            bar.set_ticks(range(top + 1))
+        if np.any(multi):
+            hatched = a.pcolor(xe, ye, np.ma.masked_where(~multi, np.ones(multi.shape)), shading="flat")
+            hatched.set_facecolor("none")
+            hatched.set_hatch("//")
+            hatched.set_edgecolor("white")
+            hatched.set_linewidth(0.0)
+        if m.target is not None:
+            z = m.data[col]
+            if len(x) > 1 and len(y) > 1 and np.nanmin(z) < m.target[1] < np.nanmax(z):
+                a.contour(x, y, z, levels=[m.target[1]], colors="r", linewidths=1.5)
+        a.set_xlabel(xlabel)
+        a.set_ylabel(ylabel)
+        a.set_title(label.split(" [")[0], fontsize=10)
+    partial = f"partial ({int(np.sum(m.rows_finished))} of {len(m.values2)} rows); " if m.partial else ""
+    fig.suptitle(f"{partial}w = {m.omega:g} rad/s; hatched: two or more stable responses (a jump is possible)"
+                 + (f"; red: {col} = {m.target[1]:g}" if m.target else "")
+                 + "\n" + _params_line(m.params, (m.key1, m.key2)), fontsize=10)
     return fig

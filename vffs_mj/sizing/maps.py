@@ -192,37 +192,11 @@ class DesignMap(Result):
 
     def plot(self, ax=None):
         """Heatmaps of the target quantity (B2_mm without a target), the number of stable orbits
-        and the fold margin; the target's contour and the multi-valued region (hatched).
+        and the fold margin; the target's contour and the multi-valued cells (hatched).
         Returns the matplotlib Figure (``ax``: three Axes, optional)."""
-        import matplotlib.pyplot as plt
+        from ..plotting import plot_design_map
 
-        if ax is None:
-            fig, axes = plt.subplots(1, 3, figsize=(15, 4.5), layout="constrained")
-        else:
-            axes = list(ax)
-            fig = axes[0].figure
-        col = self.target[0] if self.target else "B2_mm"
-        X, Y = np.meshgrid(self.values1, self.values2)
-        multi = self.multi_valued.astype(float)
-        for a, var in zip(axes, (col, "n_stable", "fold_margin")):
-            m = a.pcolormesh(X, Y, self.data[var], shading="auto", cmap="viridis")
-            fig.colorbar(m, ax=a, label=var)
-            if np.any(multi > 0) and np.any(multi == 0):
-                a.contourf(X, Y, multi, levels=[0.5, 1.5], colors="none", hatches=["//"])
-                a.contour(X, Y, multi, levels=[0.5], colors="w", linewidths=0.8)
-            elif np.all(multi > 0):
-                a.contourf(X, Y, multi, levels=[0.5, 1.5], colors="none", hatches=["//"])
-            if self.target is not None:
-                z = self.data[col]
-                if np.nanmin(z) < self.target[1] < np.nanmax(z):
-                    a.contour(X, Y, z, levels=[self.target[1]], colors="r", linewidths=1.5)
-            a.set_xlabel(self.key1)
-            a.set_ylabel(self.key2)
-            a.set_title(var)
-        partial = f"partial ({int(np.sum(self.rows_finished))} of {len(self.values2)} rows); " if self.partial else ""
-        fig.suptitle(f"{partial}w = {self.omega:g} rad/s; hatched: two or more stable responses"
-                     + (f"; red: {col} = {self.target[1]:g}" if self.target else ""))
-        return fig
+        return plot_design_map(self, axes=ax)
 
     def summary_text(self) -> str:
         n = self.data["n_stable"]

@@ -143,6 +143,9 @@ class RobustResult(Result):
     def plot(self, ax=None):
         """Histograms of B2_mm, a3_g, F_panel_N and F_foundation_N; returns the Figure."""
         import matplotlib.pyplot as plt
+        from matplotlib.ticker import MaxNLocator
+
+        from ..plotting import quantity_label
 
         names = ("B2_mm", "a3_g", "F_panel_N", "F_foundation_N")
         if ax is None:
@@ -156,11 +159,12 @@ class RobustResult(Result):
             x = self.column(c)
             ok = np.isfinite(x)
             if np.any(ok):
-                bins = _bins(x[ok])
+                bins = _bins(x[ok], n=min(20, max(5, int(2 * math.sqrt(int(np.sum(ok)))))))  # ~2 sqrt(n) bins
                 a.hist([x[ok & ~multi], x[ok & multi]], bins=bins, stacked=True, color=["C0", "C3"],
                        label=["single stable response", "two or more (jump-prone)"])
-            a.set_xlabel(c)
+            a.set_xlabel(quantity_label(c))
             a.set_ylabel("samples")
+            a.yaxis.set_major_locator(MaxNLocator(integer=True))  # counts are whole samples
         axes[0].legend(fontsize=8)
         partial = f"partial ({len(self.rows)} of {self.requested} samples); " if self.partial else ""
         fig.suptitle(f"{partial}{len(self.rows)} samples at w = {self.omega:g} rad/s; "

@@ -272,32 +272,37 @@ class DesignResult(Result):
         return text
 
     def plot(self, ax=None):
-        """The target quantity against the parameter: unstable parts dashed, the target line, the
-        solutions marked (filled: stable). Returns the matplotlib Figure."""
+        """The target quantity against the parameter (in its unit, :func:`~vffs_mj.plotting.parameter_axis`):
+        unstable parts dashed, folds dotted, the target line, the solutions marked (filled:
+        stable). Returns the matplotlib Figure."""
         import matplotlib.pyplot as plt
+
+        from ..plotting import _params_line, parameter_axis, quantity_label
 
         if ax is None:
             fig, ax = plt.subplots(figsize=(7, 4.5), layout="constrained")
         else:
             fig = ax.figure
+        xlabel, fx = parameter_axis(self.key)
         for c, rows in zip(self.curves, self.curve_rows):
-            x = np.asarray(c.value)
+            x = np.asarray(c.value) * fx
             y = np.array([r[self.target] for r in rows])
             st = np.asarray(c.stable)
             for k in range(len(x) - 1):
                 stable = st[k] and st[k + 1]
                 ax.plot(x[k:k + 2], y[k:k + 2], color="C0", ls="-" if stable else "--", lw=1.6)
             for b in c.events("fold"):
-                ax.axvline(b.value, color="0.6", lw=0.8, ls=":")
+                ax.axvline(b.value * fx, color="0.6", lw=0.8, ls=":")
         ax.plot([], [], color="C0", ls="-", label="stable")
         ax.plot([], [], color="C0", ls="--", label="unstable")
         ax.axhline(self.target_value, color="C3", lw=1, label=f"target {self.target} = {self.target_value:g}")
         for d in self.designs:
-            ax.plot(d.value, d.quantities[self.target], "o", color="C3",
+            ax.plot(d.value * fx, d.quantities[self.target], "o", color="C3",
                     mfc="C3" if d.stable else "white", ms=7)
-        ax.set_xlabel(f"{self.key} [SI]")
-        ax.set_ylabel(self.target)
-        ax.set_title(f"w = {self.omega:g} rad/s")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(quantity_label(self.target))
+        verdict = "" if not self.designs or self.stable_designs else "; no stable design meets the target"
+        ax.set_title(f"w = {self.omega:g} rad/s{verdict}\n{_params_line(self.params, (self.key,))}", fontsize=10)
         ax.legend(loc="best", fontsize=8)
         ax.grid(alpha=0.3)
         return fig
