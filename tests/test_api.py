@@ -113,3 +113,21 @@ def test_reprs_are_one_line_summaries():
         text = repr(obj)
         assert "\n" not in text and len(text) < 200, text
     assert repr(r.curves[0]).startswith("<Curve analytic: ") and "rad/s" in repr(r.curves[0])
+
+
+def test_a_designers_day_runs_from_the_top_level_names_alone(tmp_path):
+    # Issue #20, done when: the notebook workflow (sweep, the exact curve with folds, a design, a
+    # small map, a Monte Carlo, a run-up, a calibration on its own data, pandas and xarray) runs
+    # end to end from `import vffs_mj as vf`, with no deep imports.
+    script = ROOT / "examples" / "designers_day.py"
+    imports = [line.strip() for line in script.read_text().splitlines() if "import" in line and "vffs_mj" in line]
+    assert imports == ["import vffs_mj as vf"], imports
+    env = dict(os.environ, MPLBACKEND="Agg")
+    proc = subprocess.run([sys.executable, str(script), str(tmp_path / "day")], capture_output=True, text=True,
+                          env=env, timeout=600, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "folds at [121.25, 111.32] rad/s" in proc.stdout  # the strong case's S (docs/periodic.md)
+    assert "fit: k2x = 3e+06 N/m" in proc.stdout
+    for name in ("SweepResult/sweep.csv", "ContinuationResult/continuation.csv", "DesignResult/design.csv",
+                 "DesignMap/map.nc", "RobustResult/robust.csv", "RunResult/runup.csv", "FitResult/fit.toml"):
+        assert (tmp_path / "day" / name).stat().st_size > 0, name
