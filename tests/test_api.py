@@ -120,7 +120,10 @@ def test_a_designers_day_runs_from_the_top_level_names_alone(tmp_path):
     # small map, a Monte Carlo, a run-up, a calibration on its own data, pandas and xarray) runs
     # end to end from `import vffs_mj as vf`, with no deep imports.
     script = ROOT / "examples" / "designers_day.py"
-    imports = [line.strip() for line in script.read_text().splitlines() if "import" in line and "vffs_mj" in line]
+    import ast
+
+    imports = [ast.unparse(node) for node in ast.walk(ast.parse(script.read_text()))
+               if isinstance(node, (ast.Import, ast.ImportFrom)) and "vffs_mj" in ast.unparse(node)]
     assert imports == ["import vffs_mj as vf"], imports
     env = dict(os.environ, MPLBACKEND="Agg")
     proc = subprocess.run([sys.executable, str(script), str(tmp_path / "day")], capture_output=True, text=True,
