@@ -136,14 +136,29 @@ def _start_cluster(tmp_path):
 
     address = json.loads(sched_file.read_text())["address"]
     for _ in range(2):
+        # each worker (a nanny and its worker process) in its own session, so that a test can
+        # kill one whole, as a machine that drops out
         procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
-                                       "--no-dashboard", "--nworkers", "1"],
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+                                       "--no-dashboard", "--nworkers", "1", "--host", "127.0.0.1"],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True))
     from distributed import Client
 
     with Client(address, timeout="20s") as c:
         c.wait_for_workers(2, timeout=30)
     return address, procs
+
+
+def _stop(procs):
+    import os
+    import signal
+
+    for p in procs:
+        try:
+            os.killpg(p.pid, signal.SIGKILL) if p is not procs[0] else p.kill()
+        except (ProcessLookupError, PermissionError):
+            pass
+    for p in procs:
+        p.wait(timeout=10)
 
 
 def test_map_on_a_remote_cluster_matches_the_local_run(tmp_path):
@@ -155,10 +170,7 @@ def test_map_on_a_remote_cluster_matches_the_local_run(tmp_path):
         assert main([*MAP_ARGS, "--scheduler", address, "--quiet", "--out", str(remote)]) == 0
         assert main([*ROBUST_ARGS, "--scheduler", address, "--quiet", "--out", str(remote)]) == 0
     finally:
-        for p in procs:
-            p.kill()
-        for p in procs:
-            p.wait(timeout=10)
+        _stop(procs)
     assert (local / "map.csv").read_text() == (remote / "map.csv").read_text()
     assert main([*ROBUST_ARGS, "--workers", "0", "--quiet", "--out", str(local)]) == 0
     assert (local / "robust.csv").read_text() == (remote / "robust.csv").read_text()
@@ -424,3 +436,40 @@ def test_plots_label_quantities_with_their_units():
     assert all(isinstance(a.yaxis.get_major_locator(), MaxNLocator) for a in fig.axes)
     assert fig.axes[0].get_xlabel() == "relative amplitude B2 [mm]"
     plt.close(fig)
+
+
+LONG_MAP_ARGS = ["map", "--omega", "100", "--vary", "panels.slack=0.004:0.012:25",
+                 "--vary", "screen.k2x=2.4e6:3.0e6:12", "--target", "B2_mm=16"]
+
+
+def test_a_map_survives_a_lost_worker(tmp_path):
+    # Issue #22 item 5: one of two workers is killed (nanny and worker process, as a machine that
+    # drops out) while the map's rows are running; the scheduler gives its rows to the other and the
+    # map completes, value for value the in-process map.
+    import os
+    import signal
+    import time
+
+    from distributed import Client
+
+    local, remote = tmp_path / "local", tmp_path / "remote"
+    assert main([*LONG_MAP_ARGS, "--workers", "0", "--quiet", "--out", str(local)]) == 0
+    procs = []
+    try:
+        address, procs = _start_cluster(tmp_path)
+        run = subprocess.Popen([sys.executable, "-m", "vffs_mj.cli", *LONG_MAP_ARGS, "--scheduler", address, "--quiet",
+                                "--out", str(remote)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        with Client(address, timeout="20s") as c:
+            deadline = time.time() + 60
+            while time.time() < deadline and not any(c.processing().values()):
+                time.sleep(0.05)
+            busy = [w for w, tasks in c.processing().items() if tasks]
+            assert busy, "no row ever ran"
+            os.killpg(procs[1].pid, signal.SIGKILL)  # a worker lost in the middle of the map
+            out, err = run.communicate(timeout=300)
+            workers_left = len(c.scheduler_info()["workers"])
+        assert run.returncode == 0, err[-2000:]
+        assert workers_left == 1  # the lost worker was really gone while the map completed
+    finally:
+        _stop(procs)
+    assert (local / "map.csv").read_text() == (remote / "map.csv").read_text()
