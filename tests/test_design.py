@@ -169,11 +169,16 @@ def test_map_on_a_remote_cluster_matches_the_local_run(tmp_path):
         address, procs = _start_cluster(tmp_path)
         assert main([*MAP_ARGS, "--scheduler", address, "--quiet", "--out", str(remote)]) == 0
         assert main([*ROBUST_ARGS, "--scheduler", address, "--quiet", "--out", str(remote)]) == 0
+        # issue #22 item 4: a study's sweeps on the scheduler too
+        assert main(["study", "classical", "--quick", "--scheduler", address, "--quiet", "--out", str(remote)]) == 0
     finally:
         _stop(procs)
     assert (local / "map.csv").read_text() == (remote / "map.csv").read_text()
     assert main([*ROBUST_ARGS, "--workers", "0", "--quiet", "--out", str(local)]) == 0
     assert (local / "robust.csv").read_text() == (remote / "robust.csv").read_text()
+    assert main(["study", "classical", "--quick", "--workers", "0", "--quiet", "--out", str(local)]) == 0
+    for name in ("classical.csv", "classical_table.csv"):
+        assert (local / name).read_text() == (remote / name).read_text(), name
 
 
 def test_map_unreachable_scheduler(tmp_path, capsys):

@@ -10,12 +10,12 @@ import numpy as np
 
 from .analytic import amplitude_curve, solve_at_frequency
 from .comparison import compare
-from .errors import ParamError
+from .errors import ParamError, VffsWarning, warn
 from .files import format_value, write_data_atomic, write_table
 from .params import Params, to_toml
 from .protocol import Result
 from .results import SweepResult, curves_table
-from .sweeps import sweep as run_sweep
+from .sweeps import METHODS, sweep as run_sweep
 
 __all__ = ["STUDIES", "StudyResult", "check_study", "run_study", "nonlinearity", "classical", "stiffness", "slack",
            "jump_frequency", "PAPER_SLACK_PEAKS"]
@@ -180,6 +180,49 @@ def _grid(lo: float, hi: float, step: float, quick: bool) -> np.ndarray:
     return np.linspace(lo, hi, int(round((hi - lo) / step)) + 1)
 
 
+def _sweep_task(params: Params, grid, method: str, direction: str):
+    """One method's sweep of a study, as an independent task: (SweepResult, its warnings' text).
+
+    The warnings are returned rather than issued, so that a study says them once in the calling
+    process, wherever the task ran (a dask worker's warnings would be lost)."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = run_sweep(params, grid, method=method, direction=direction)
+    return result, [str(w.message) for w in caught if issubclass(w.category, VffsWarning)]
+
+
+def _sweeps(jobs, scheduler=None, workers=None, progress: bool = False) -> list[SweepResult]:
+    """The sweeps ``jobs`` = [(params, grid, methods, direction)], each method of each job one task
+    (:func:`vffs_mj.sizing.maps.run_rows`: in this process by default, on a local cluster of
+    ``workers`` processes or on ``scheduler``); one SweepResult per job, its curves in the order of
+    ``sweep(method="all")``. The results are the same value for value wherever the tasks run."""
+    from .progress import Progress
+    from .sizing.maps import run_rows
+
+    tasks = [(params, np.asarray(grid, dtype=float), m, direction) for params, grid, methods, direction in jobs
+             for m in methods]
+    bar = Progress(len(tasks), "study sweeps", enabled=progress)
+    try:
+        outs = run_rows(_sweep_task, tasks, scheduler=scheduler, workers=workers, progress=bar)
+    finally:
+        bar.close()
+    said = []
+    for _, messages in outs:
+        said.extend(m for m in messages if m not in said)
+    for message in said:
+        warn(message)
+    results, k = [], 0
+    for params, _, methods, _ in jobs:
+        part = [outs[k + i][0] for i in range(len(methods))]
+        k += len(methods)
+        curves = tuple(c for r in part for c in r.curves)
+        bifurcations = tuple(b for r in part for b in r.bifurcations)
+        results.append(SweepResult(params=params, curves=curves, bifurcations=bifurcations))
+    return results
+
+
 def jump_frequency(curve) -> float:
     """Where a sweep jumps: midpoint of the consecutive pair with the largest relative B2 change
     above 15 % (NaN if there is none) [rad/s]."""
@@ -194,7 +237,8 @@ def jump_frequency(curve) -> float:
 # ---------------------------------------------------------------------------------------------
 
 
-def nonlinearity(base: Params, quick: bool = False, progress: bool = False) -> StudyResult:
+def nonlinearity(base: Params, quick: bool = False, progress: bool = False, scheduler: str | None = None,
+                 workers: int | None = None) -> StudyResult:
     """Fig. 9: weak (e = 30 mm, k3 = 5e5 N/m) and strong (k3 = 5e6 N/m) nonlinearity.
 
     Varies the panels (e and k3, the paper's two cases); every other value comes from ``base``
@@ -207,10 +251,12 @@ def nonlinearity(base: Params, quick: bool = False, progress: bool = False) -> S
     """
     cases = {"weak": 5e5, "strong": 5e6}
     grid = _grid(80.0, 140.0, 0.5, quick)
+    case_params = {case: base.replace(**{"panels.slack": 0.03, "panels.k3": k3}) for case, k3 in cases.items()}
+    results = _sweeps([(params, grid, METHODS, "both") for params in case_params.values()], scheduler, workers,
+                      progress)
     parts, rows = [], []
-    for case, k3 in cases.items():
-        params = base.replace(**{"panels.slack": 0.03, "panels.k3": k3})
-        result = run_sweep(params, grid, method="all", direction="both", progress=progress)
+    for (case, k3), result in zip(cases.items(), results):
+        params = case_params[case]
         parts.append(({"case": case, "slack_m": 0.03, "k3_N_per_m": k3}, result))
         analytic = amplitude_curve(params)
         multi = analytic.multivalued_range
@@ -304,7 +350,8 @@ def _both_band(up, down) -> tuple[float, float]:
     return float(w[differ].min()), float(w[differ].max())
 
 
-def classical(base: Params, quick: bool = False, progress: bool = False) -> StudyResult:
+def classical(base: Params, quick: bool = False, progress: bool = False, scheduler: str | None = None,
+              workers: int | None = None) -> StudyResult:
     """Fig. 11-12: the classical model (no panels, eq. 20) against the proposed one, 0-98.6 rad/s.
 
     Varies only the panel count (``base`` against ``panels.count = 0``); the paper's 6.44 mm at
@@ -312,8 +359,8 @@ def classical(base: Params, quick: bool = False, progress: bool = False) -> Stud
     grid = _grid(1.0, 98.6, 0.4, quick)
     proposed = base
     classic = base.replace(**{"panels.count": 0})
-    res_prop = run_sweep(proposed, grid, method="all", direction="up", progress=progress)
-    res_class = run_sweep(classic, grid, method="analytic")
+    res_prop, res_class = _sweeps([(proposed, grid, METHODS, "up"), (classic, grid, ("analytic",), "up")],
+                                  scheduler, workers, progress)
     parts = (({"model": "proposed", "k3_N_per_m": proposed.panels.k3}, res_prop),
              ({"model": "classical", "k3_N_per_m": 0.0}, res_class))
     table_w = np.unique(np.concatenate([np.arange(10.0, 96.0, 5.0), [80.8, 98.6]]))
@@ -437,7 +484,19 @@ def check_study(name: str, base: Params) -> None:
                          "the classical model without panels is part of the studies already")
 
 
-def run_study(name: str, base: Params, quick: bool = False, progress: bool = False) -> StudyResult:
-    """Run the study ``name`` (one of :data:`STUDIES`) on top of the parameters ``base``."""
+PARALLEL_STUDIES = ("nonlinearity", "classical")
+"""The studies whose sweeps run as independent tasks (time marching: tens of seconds each), so
+that ``scheduler`` or ``workers`` spread them; the others are analytic curves, over in a moment."""
+
+
+def run_study(name: str, base: Params, quick: bool = False, progress: bool = False, scheduler: str | None = None,
+              workers: int | None = None) -> StudyResult:
+    """Run the study ``name`` (one of :data:`STUDIES`) on top of the parameters ``base``.
+
+    The sweeps of :data:`PARALLEL_STUDIES` run in this process by default, on a local dask cluster
+    of ``workers`` processes, or on the scheduler at ``scheduler``; the result is the same value for
+    value wherever they run."""
     check_study(name, base)
+    if name in PARALLEL_STUDIES:
+        return _FUNCS[name](base, quick=quick, progress=progress, scheduler=scheduler, workers=workers)
     return _FUNCS[name](base, quick=quick, progress=progress)

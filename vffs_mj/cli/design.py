@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..errors import Interrupted
-from .options import (add_out_option, add_params_options, keep_interrupted, params_from, parse_frequency, parse_range,
+from .options import (add_out_option, add_params_options, parse_workers, keep_interrupted, params_from, parse_frequency, parse_range,
                       parse_vary, prepare_dir)
 
 __all__ = ["register"]
@@ -46,15 +46,7 @@ def _workers_for(args, size: int, smallest: int) -> int:
 
 
 def _workers(text):
-    from ..errors import ParamError
-
-    try:
-        n = int(text)
-    except ValueError:
-        raise ParamError(f"--workers '{text}': must be an integer >= 0") from None
-    if not 0 <= n <= 256:
-        raise ParamError(f"--workers = {n}: must lie in [0, 256] (0: in this process)")
-    return n
+    return parse_workers(text)
 
 
 def _cmd_map(args) -> int:

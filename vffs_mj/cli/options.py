@@ -18,7 +18,7 @@ from ..sizing.forms import parse_vary as _parse_vary
 from ..params import Params, load
 
 __all__ = ["Parser", "NEGATIVE_VALUE_OPTIONS", "add_params_options", "params_from", "positive", "parse_omega", "parse_list", "one_number",
-           "prepare_dir", "prepare_file", "parse_range", "default_out", "add_out_option", "save_png", "cli_message", "CLI_FLAGS", "parse_frequency", "parse_vary", "join_negative_values", "OMEGA_LIMITS", "MAX_GRID",
+           "prepare_dir", "prepare_file", "parse_range", "parse_workers", "default_out", "add_out_option", "save_png", "cli_message", "CLI_FLAGS", "parse_frequency", "parse_vary", "join_negative_values", "OMEGA_LIMITS", "MAX_GRID",
            "keep_interrupted"]
 
 OMEGA_LIMITS = (1e-3, 1e5)
@@ -161,6 +161,17 @@ def parse_range(text: str, params: Params, command: str, name: str = "--vary") -
         raise ParamError(f"{name} '{text}': vffs {command} takes no N (the continuation chooses its own steps); "
                          f"give {key}={lo:g}:{hi:g}")
     return key, lo, hi
+
+
+def parse_workers(text: str) -> int:
+    """``--workers N``: processes of a local dask cluster, 0 for this process."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise ParamError(f"--workers '{text}': must be an integer >= 0") from None
+    if not 0 <= n <= 256:
+        raise ParamError(f"--workers = {n}: must lie in [0, 256] (0: in this process)")
+    return n
 
 
 def parse_list(text: str, name: str, lo: float = -math.inf, hi: float = math.inf,

@@ -12,7 +12,7 @@ from pathlib import Path
 from ..errors import Interrupted, ParamError, warn
 from ..sweeps import check_time_marching_frequency, comparison_of, sweep
 from ..params import to_toml
-from .options import (add_params_options, params_from, parse_frequency, parse_omega, parse_range, positive, prepare_dir,
+from .options import (add_params_options, params_from, parse_frequency, parse_omega, parse_range, parse_workers, positive, prepare_dir,
                       prepare_file, add_out_option)
 
 __all__ = ["register", "write_sweep_outputs", "summary_lines", "MAX_SIMULATE_STEPS"]
@@ -106,12 +106,21 @@ def _cmd_export(args) -> int:
 
 
 def _cmd_study(args) -> int:
-    from ..studies import check_study, run_study
+    from ..studies import PARALLEL_STUDIES, check_study, run_study
 
     params = params_from(args)
     check_study(args.name, params)
+    if args.workers is not None:
+        workers = parse_workers(args.workers)
+    else:  # a full time-marching study gains from a cluster; a quick one or an analytic one does not
+        workers = -1 if args.name in PARALLEL_STUDIES and not args.quick else 0
     prepare_dir(args.out)
-    study = run_study(args.name, params, quick=args.quick, progress=not args.quiet)
+    if args.scheduler:
+        from ..sizing.maps import connect
+
+        connect(args.scheduler).close()  # fail at once, before any work, if it cannot be reached
+    study = run_study(args.name, params, quick=args.quick, progress=not args.quiet, scheduler=args.scheduler,
+                      workers=workers)
     written = study.write(args.out)
     if not args.quiet:
         print(f"{study.name}: {study.title}")
@@ -271,6 +280,11 @@ def register(sub) -> None:
     add_params_options(p)
     add_out_option(p, "study")
     p.add_argument("--quick", action="store_true", help="a coarser frequency grid (for smoke tests)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run the sweeps of nonlinearity and classical on this dask scheduler, e.g. tcp://127.0.0.1:8786")
+    p.add_argument("--workers", metavar="N",
+                   help="processes of the local cluster for nonlinearity and classical; 0: in this process (default: "
+                        "one per core, except with --quick; the other studies always run in this process)")
     p.add_argument("--quiet", action="store_true", help="no table, no progress bar (warnings still go to stderr)")
     p.set_defaults(func=_cmd_study)
 
