@@ -45,12 +45,12 @@ def _timed(run) -> float:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="the two smallest sizes of each job (smoke test)")
+    ap.add_argument("--quick", action="store_true", help="the smallest size of each job (smoke test)")
     ap.add_argument("--out", default="results/dask_break_even", help="output folder")
     args = ap.parse_args(argv)
     out = Path(args.out)
     p = Params.preset("paper")
-    rows_grid = ROWS[:2] if args.quick else ROWS
+    rows_grid = ROWS[:1] if args.quick else ROWS
     samples_grid = SAMPLES[:1] if args.quick else SAMPLES
     slack = np.linspace(0.0, 0.03, CELLS_PER_ROW)
     scatters = [parse_scatter("screen.k2x=10%", p), parse_scatter("panels.slack=0.001", p)]
