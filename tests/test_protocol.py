@@ -21,7 +21,7 @@ pd = pytest.importorskip("pandas")
 
 PAPER = vf.Params.preset("paper")
 
-LABELS = {"method", "direction", "branch", "response", "regime", "unit", "key"}
+LABELS = {"method", "direction", "branch", "response", "regime", "unit", "key", "curve"}
 """Text columns: labels, not quantities."""
 
 
@@ -96,6 +96,8 @@ BUILDERS = {
     "StudyResult": lambda f: _study(),
     "PeriodicOrbit": lambda f: vf.periodic_orbit(PAPER, 100.0),
     "ContinuationResult": lambda f: vf.periodic_curve(PAPER, 60.0, 130.0),
+    "OperatingChart": lambda f: vf.operating_chart(PAPER.replace(**{"panels.k3": 5e6}), "panels.slack", 0.025, 0.035,
+                                                   (100.0, 130.0)),
     "DesignResult": lambda f: _design(),
     "DesignMap": lambda f: _map(),
     "RobustResult": lambda f: _robust(),

@@ -61,6 +61,7 @@ _NAMES = {
     "exact.continuation": ("ContinuationResult", "SolutionsAt", "solutions_at", "continue_parameter",
                            "continue_frequency"),
     "exact.operating": ("OperatingPoint", "operating_point"),
+    "exact.chart": ("OperatingChart", "operating_chart"),
     # time marching and the MuJoCo model
     "marching.steady": ("SteadyState",),
     "marching.newmark": ("NewmarkSettings", "newmark_sweep"),

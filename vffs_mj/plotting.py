@@ -11,7 +11,8 @@ import numpy as np
 
 __all__ = ["plot_branches", "plot_bifurcations", "plot_curves", "plot_sweep", "plot_comparison", "plot_time_series", "plot_study", "plot_continuation",
            "plot_parameter_curve", "plot_orbit", "new_axes",
-           "parameter_axis", "quantity_label", "plot_design_map", "cell_edges"]
+           "parameter_axis", "quantity_label", "plot_design_map", "cell_edges",
+           "plot_operating_chart"]
 
 OMEGA_LABEL = "excitation frequency $\\omega$ [rad/s]"
 SYMLOG_PCT = 1e-3
@@ -448,4 +449,49 @@ def plot_design_map(m, axes=None):
     fig.suptitle(f"{partial}w = {m.omega:g} rad/s; hatched: two or more stable responses (a jump is possible)"
                  + (f"; red: {col} = {m.target[1]:g}" if m.target else "")
                  + "\n" + _params_line(m.params, (m.key1, m.key2)), fontsize=10)
+    return fig
+
+
+_CHART_STYLES = {"fold_lower": dict(color="tab:blue", lw=1.8, label="fold (lower)"),
+                 "fold_upper": dict(color="tab:red", lw=1.8, label="fold (upper)"),
+                 "grazing": dict(color="tab:gray", lw=1.2, ls="--", label="grazing: the panels start to pull")}
+
+
+def plot_operating_chart(chart, ax=None):
+    """An :class:`~vffs_mj.exact.chart.OperatingChart`: the (w, parameter) plane with the fold
+    curves, the bistable band between them shaded, the grazing curve, the cusps and an
+    operating frequency."""
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(7.5, 5.5), layout="constrained")
+    else:
+        fig = ax.figure
+    label, factor = parameter_axis(chart.key)
+    for name, pts in chart.curves:
+        w = [p.omega for p in pts]
+        v = [p.value * factor for p in pts]
+        ax.plot(w, v, **_CHART_STYLES.get(name, {}))
+    # the bistable band: between the two fold curves at each parameter value
+    vl, wl = chart.curve("fold_lower")
+    vu, wu = chart.curve("fold_upper")
+    if len(vl) > 1 and len(vu) > 1:
+        grid = np.linspace(max(vl.min(), vu.min()), min(vl.max(), vu.max()), 200)
+        if len(grid) and grid[-1] > grid[0]:
+            ol, ou = np.argsort(vl), np.argsort(vu)
+            lo_w = np.interp(grid, vl[ol], wl[ol])
+            hi_w = np.interp(grid, vu[ou], wu[ou])
+            ax.fill_betweenx(grid * factor, lo_w, hi_w, color="tab:orange", alpha=0.25, lw=0,
+                             label="bistable: two stable responses, a jump is possible")
+    for c in chart.cusps:
+        ax.plot([c.omega], [c.value * factor], "k*", ms=10, label="cusp")
+    if chart.operating is not None:
+        ax.axvline(chart.operating, color="k", lw=1, ls=":", label=f"operating w = {chart.operating:g} rad/s")
+    ax.set_xlim(*chart.omega_range)
+    ax.set_ylim(chart.bounds[0] * factor, chart.bounds[1] * factor)
+    ax.set_xlabel(OMEGA_LABEL)
+    ax.set_ylabel(label)
+    ax.set_title(f"operating chart\n{_params_line(chart.params, (chart.key,))}", fontsize=10)
+    ax.grid(True, alpha=0.3)
+    _legend(ax, loc="best")
     return fig

@@ -86,6 +86,31 @@ def _cmd_map(args) -> int:
     return 0
 
 
+def _cmd_chart(args) -> int:
+    from ..errors import ParamError
+    from ..exact.chart import operating_chart
+
+    params = params_from(args)
+    key, lo, hi = parse_range(args.vary, params, "chart")
+    if lo > hi:
+        lo, hi = hi, lo
+    parts = args.omega.split(":")
+    if len(parts) != 2:
+        raise ParamError(f"--omega '{args.omega}': expected MIN:MAX, e.g. 60:150 [rad/s]")
+    w_lo, w_hi = (parse_frequency(x) for x in parts)
+    if not w_lo < w_hi:
+        raise ParamError(f"--omega '{args.omega}': MIN must be below MAX")
+    operating = parse_frequency(args.operating, "--operating") if args.operating else None
+    out = prepare_dir(args.out)
+    chart = operating_chart(params, key, lo, hi, (w_lo, w_hi), operating=operating)
+    written = chart.write(out)
+    if not args.quiet:
+        print(chart.summary(), end="")
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
 def _integer(text, name, lo, hi):
     from ..errors import ParamError
 
@@ -167,6 +192,24 @@ def register(sub) -> None:
     add_out_option(p, "map")
     p.add_argument("--quiet", action="store_true", help="no table, no progress bar")
     p.set_defaults(func=_cmd_map)
+
+    p = sub.add_parser(
+        "chart",
+        help="the operating chart: fold and grazing curves in (w, a parameter): DIR/chart.csv, cusps.csv, chart.png",
+        description="The curves in the plane of the excitation frequency w and one parameter (--vary, any --set "
+        "key, SI units) where the exact periodic response folds (between the two fold curves it has two stable "
+        "branches and can jump) and where its relative motion grazes the slack (the panels start to pull). The "
+        "fold curves are continued from the folds of frequency curves at the range's start, middle and end, "
+        "through the cusp where they meet and the bistable band closes. Writes DIR/chart.csv (curve, the key, "
+        "omega_rad_s, B1_mm, B2_mm; curve is fold_lower, fold_upper or grazing), DIR/cusps.csv and DIR/chart.png.",
+    )
+    add_params_options(p)
+    p.add_argument("--vary", required=True, metavar="KEY=MIN:MAX", help="the parameter and its range (SI units)")
+    p.add_argument("--omega", default="1:150", metavar="MIN:MAX", help="the frequencies [rad/s] (default: 1:150)")
+    p.add_argument("--operating", metavar="W", help="an operating frequency to mark [rad/s]")
+    add_out_option(p, "chart")
+    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.set_defaults(func=_cmd_chart)
 
     p = sub.add_parser(
         "robust",

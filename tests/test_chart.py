@@ -1,0 +1,98 @@
+"""The operating chart (issue #22 item 1): fold and grazing curves in (w, a parameter), checked
+against independent frequency continuations at fixed parameter values."""
+
+import csv
+
+import numpy as np
+import pytest
+
+from vffs_mj.cli import main
+from vffs_mj.exact.chart import INTERPOLATION_TOL, _CurveSystem, operating_chart, slack_amplitude
+from vffs_mj.exact.continuation import continue_frequency
+from vffs_mj.params import PRESETS
+
+PAPER = PRESETS["paper"]
+STRONG = PAPER.replace(**{"panels.slack": 0.03, "panels.k3": 5e6})  # Fig. 9's strong case
+RANGE = (60.0, 150.0)
+
+
+@pytest.fixture(scope="module")
+def chart():
+    return operating_chart(STRONG, "panels.slack", 0.005, 0.04, RANGE, operating=115.0)
+
+
+def _folds_at(e):
+    # over a wider range than the chart's: a fold inside the chart can lie beyond the other fold,
+    # which a curve over the chart's range alone never reaches
+    curve = continue_frequency(STRONG.replace(**{"panels.slack": float(e)}), 60.0, 300.0)
+    return sorted(b.omega for b in curve.events("fold"))
+
+
+def test_every_fold_point_is_a_fold_of_the_frequency_curve_there(chart):
+    # The frequency continuation at the point's slack, an independent method (its folds located on
+    # the arclength by regula falsi), lands on the fold curve. Measured: within 2e-12 rad/s.
+    for label in ("fold_lower", "fold_upper"):
+        e, w = chart.curve(label)
+        for k in np.linspace(0, len(e) - 1, 4).astype(int)[1:-1]:
+            folds = _folds_at(e[k])
+            assert folds, (label, e[k])
+            assert min(abs(f - w[k]) for f in folds) < 1e-6, (label, e[k], w[k], folds)
+    # at 25 mm the lower fold lies below the upper one in frequency
+    lower = [w for v, w in zip(*chart.curve("fold_lower")) if abs(v - 0.025) < 5e-4]
+    upper = [w for v, w in zip(*chart.curve("fold_upper")) if abs(v - 0.025) < 5e-4]
+    assert lower and upper and max(lower) < min(upper)
+
+
+def test_the_cusp_is_where_the_family_of_frequency_curves_stops_folding(chart):
+    assert len(chart.cusps) == 1
+    cusp = chart.cusps[0]
+    assert 0.03 < cusp.value < 0.04
+    assert len(_folds_at(cusp.value - 1e-4)) == 2  # 0.1 mm below: still an S
+    assert _folds_at(cusp.value + 1e-4) == []  # 0.1 mm above: single-valued
+
+
+def test_neighbouring_points_are_close_enough_to_interpolate(chart):
+    # The fold at the midpoint's slack, by Newton from the linear interpolation, against the
+    # interpolated frequency: within INTERPOLATION_TOL (measured over all 175 pairs of the strong
+    # case: at most 0.0095 rad/s, median 0.001; this samples a few of them).
+    system = _CurveSystem(STRONG, "panels.slack", np.array([1e-2, 1e-2, 1.0, 1.0, 6.0, 2.3e-3]))
+    worst = 0.0
+    for label, pts in chart.curves:
+        if not label.startswith("fold") or len(pts) < 6:
+            continue
+        for k in range(1, len(pts) - 2, max(1, len(pts) // 6)):
+            a, b = pts[k], pts[k + 1]
+            if abs(b.value - a.value) < 1e-7:
+                continue  # at the cusp the curve runs along w
+            z = np.concatenate([0.5 * (a.state0 + b.state0), [0.5 * (a.omega + b.omega), 0.5 * (a.value + b.value)]])
+            system.b = system.c = None
+            system.border(z)
+            z = system.locate(z)
+            worst = max(worst, abs(z[4] - 0.5 * (a.omega + b.omega)))
+    assert 0 < worst <= INTERPOLATION_TOL, worst
+
+
+def test_the_grazing_curve_is_where_the_frequency_curves_graze(chart):
+    # The continuation's grazing events at e = 20 mm (an orbit's extreme of x2 reaching e, located
+    # on the arclength) against the chart's closed form: the slack system's |X2(w)| = e there.
+    curve = continue_frequency(STRONG.replace(**{"panels.slack": 0.02}), *RANGE)
+    events = [b.omega for b in curve.events("grazing")]
+    assert len(events) == 2
+    for w in events:
+        assert slack_amplitude(STRONG, w)[0] == pytest.approx(0.02, rel=1e-6)
+    e, w = chart.curve("grazing")
+    for event in events:
+        near = np.argmin(np.abs(w - event))
+        assert abs(e[near] - 0.02) < 1e-4  # the chart's curve passes there
+
+
+def test_vffs_chart_writes_its_files(tmp_path):
+    out = tmp_path / "chart"
+    assert main(["chart", "--set", "panels.k3=5e6", "--vary", "panels.slack=0.025:0.035", "--omega", "100:130",
+                 "--out", str(out), "--quiet"]) == 0
+    rows = list(csv.DictReader(open(out / "chart.csv")))
+    assert list(rows[0]) == ["curve", "panels.slack", "omega_rad_s", "B1_mm", "B2_mm"]
+    assert {r["curve"] for r in rows} == {"fold_lower", "fold_upper", "grazing"}
+    assert list(csv.DictReader(open(out / "cusps.csv")))[0].keys() == {"panels.slack", "omega_rad_s", "B2_mm"}
+    assert (out / "chart.png").stat().st_size > 0
+    assert main(["chart", "--vary", "panels.slack=0.025:0.035:5", "--out", str(out)]) == 2

@@ -1,0 +1,437 @@
+"""The operating chart: curves of folds and of grazing in (w, a design parameter).
+
+Mathematics
+-----------
+A fold of the frequency curve is an orbit where w turns back. With the half-period map H of
+:mod:`vffs_mj.exact.periodic` (the orbits with the odd symmetry), F(y0; w, lam) = H(y0) - y0 = 0
+and J = dF/dy0 = -Phi_half - I is singular there. The bordered system
+
+    [ J    b ] [v]   [0]
+    [ c^T  0 ] [g] = [1]
+
+with fixed border vectors b and c has a solution g(y0; w, lam) that is smooth and vanishes
+exactly where J is singular. b and c are the left and right singular vectors of J at the fold
+the trace starts from. The folds form the curve G(z) = (F, g) = 0 in z = (y0, w, lam): five
+equations in six unknowns. The curve is followed by pseudo-arclength continuation in scaled
+unknowns, as the orbits themselves are in :mod:`vffs_mj.exact.continuation`. dF/dy0 = J is
+exact, and the other columns of the Jacobian are forward differences.
+
+Grazing. An orbit that touches the slack +-e from inside spends its whole period in the slack
+region, where eq. (9)-(10) is linear (Fk = 0). It is therefore the harmonic response of the slack
+system, q = Re(Z^-1 [m0 r w^2, 0] e^(i w t)) with Z = K - w^2 M + i w C (eq. 13 without panels),
+and it touches exactly where that response's amplitude |X2(w; lam)| equals e. The grazing curve
+is this level set, found in closed form, not by continuation: the period map is only C^1 at
+grazing, and a corrector's Jacobian straddles the kink there. For ``panels.slack`` it is
+e = |X2(w)|; for another key the roots in w of |X2(w; lam)| - e(lam), by Brent's method on a fine
+grid.
+
+Step control. A step is taken when the corrector converges near its predictor (within half the
+step: further off it has jumped to another branch), the tangent turns by less than 0.2, and the
+chord's midpoint lies within :data:`INTERPOLATION_TOL` of the curve in w, estimated as
+ds |t_new - t| / 8 in scaled units. A straight line between neighbours is then that close to the
+curve (checked by the tests at the midpoints).
+
+A cusp is where a fold curve turns back in lam. The two folds of the S-shaped frequency curve
+meet there, and the bistable band between them closes. The trace goes on through the cusp. Its
+points beyond are labelled as the other fold: each point is ``fold_lower`` or ``fold_upper`` by
+the side of the cusp it lies on. Traces start from the folds of frequency curves at the range's
+start, middle and end. A seed that lies on a curve already traced is skipped, and a trace stops
+where it leaves the ranges or reaches another trace.
+
+This module imports errors, files, params, physics, protocol and the exact periodic orbits.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ParamError, SimulationError
+from ..files import write_table
+from ..params import Params
+from ..protocol import Result
+from ..physics import equations
+from .periodic import PeriodMap, ScreenSystem
+
+__all__ = ["CHART_COLUMNS", "INTERPOLATION_TOL", "ChartPoint", "OperatingChart", "operating_chart", "grazing_curve",
+           "slack_amplitude"]
+
+INTERPOLATION_TOL = 0.01
+"""Largest distance in w [rad/s] between a chart curve and the straight line between its neighbouring points."""
+
+CHART_COLUMNS = ("curve", "omega_rad_s", "B1_mm", "B2_mm")
+"""Columns of ``chart.csv`` after ``curve`` come the parameter's column (its key, SI) and these."""
+
+
+@dataclass(frozen=True)
+class ChartPoint:
+    """A point of a chart curve: the orbit's state at phase 0, w [rad/s], the parameter [SI],
+    the orbit's amplitudes [m]."""
+
+    state0: np.ndarray = field(repr=False)
+    omega: float
+    value: float
+    B1: float
+    B2: float
+
+
+class _CurveSystem:
+    """G(z) = (H(y0) - y0, g) and its Jacobian for z = (y0, w, lam), g the bordered fold test."""
+
+    kind = "fold"
+
+    def __init__(self, params: Params, key: str, scale: np.ndarray):
+        self.params, self.key, self.scale = params, key, scale
+        self.b = self.c = None
+
+    def _map(self, omega: float, lam: float) -> PeriodMap:
+        return PeriodMap(ScreenSystem(self.params.replace(**{self.key: float(lam)})), float(omega))
+
+    def _parts(self, z):
+        y = np.asarray(z[:4], dtype=float)
+        pm = self._map(z[4], z[5])
+        H, JH = pm.shoot(y, symmetric=True)
+        return pm, y, H - y, JH - np.eye(4)
+
+    def border(self, z) -> None:
+        _, _, _, J = self._parts(z)
+        U, _, Vt = np.linalg.svd(J)
+        self.b, self.c = U[:, -1].copy(), Vt[-1].copy()
+
+    def _g(self, pm, y, J, lam) -> float:
+        M = np.zeros((5, 5))
+        M[:4, :4], M[:4, 4], M[4, :4] = J, self.b, self.c
+        return float(np.linalg.solve(M, np.array([0.0, 0.0, 0.0, 0.0, 1.0]))[4])
+
+    def G(self, z) -> np.ndarray:
+        pm, y, F, J = self._parts(z)
+        return np.concatenate([F, [self._g(pm, y, J, z[5])]])
+
+    def jacobian(self, z):
+        """(G(z), dG/dz, 5 x 6)."""
+        z = np.asarray(z, dtype=float)
+        pm, y, F, J = self._parts(z)
+        G0 = np.concatenate([F, [self._g(pm, y, J, z[5])]])
+        D = np.zeros((5, 6))
+        D[:4, :4] = J
+        for j in range(6):
+            h = 1e-7 * max(abs(z[j]), self.scale[j])
+            zp = z.copy()
+            zp[j] += h
+            if j < 4:  # dF/dy0 is J already: only g's column
+                pmp, yp, _, Jp = self._parts(zp)
+                D[4, j] = (self._g(pmp, yp, Jp, zp[5]) - G0[4]) / h
+            else:
+                D[:, j] = (self.G(zp) - G0) / h
+        return G0, D
+
+    def point(self, z) -> ChartPoint:
+        try:
+            orbit = self._map(z[4], z[5]).orbit(np.asarray(z[:4], dtype=float))
+            b1, b2 = float(orbit.B1), float(orbit.B2)
+        except (SimulationError, ParamError):
+            b1 = b2 = math.nan
+        return ChartPoint(state0=np.array(z[:4], dtype=float), omega=float(z[4]), value=float(z[5]), B1=b1, B2=b2)
+
+    def locate(self, z, fixed: int = 5, tol: float = 1e-11, max_iter: int = 20) -> np.ndarray:
+        """Newton on G = 0 with component ``fixed`` of z held (5: the parameter, 4: w)."""
+        z = np.array(z, dtype=float)
+        free = [j for j in range(6) if j != fixed]
+        for _ in range(max_iter):
+            G0, D = self.jacobian(z)
+            dz = np.linalg.solve(D[:, free], -G0)
+            z[free] += dz
+            if np.linalg.norm(dz / self.scale[free]) <= tol:
+                return z
+        raise SimulationError(f"no {self.kind} point found near w = {z[4]:.6g} rad/s, {self.key} = {z[5]:.6g}")
+
+    def correct(self, a, t, ds, D_a=None):
+        """The point on the curve at pseudo-arclength ``ds`` from a along t, with its Jacobian
+        (z, D) or None. Chord Newton: the Jacobian of the predictor, refreshed once if that does
+        not converge; a point further than half the step from the predictor has jumped to another
+        branch and is refused."""
+        S = self.scale
+        u_pred = a / S + ds * t
+        z = u_pred * S
+        try:
+            for refresh in range(2):
+                _, D = self.jacobian(z) if (D_a is None or refresh) else (None, D_a)
+                A = np.vstack([D * S, t])
+                for _ in range(10):
+                    G0 = self.G(z)
+                    du = np.linalg.solve(A, -np.concatenate([G0, [t @ (z / S - u_pred)]]))
+                    z = z + du * S
+                    if np.linalg.norm(du) <= 1e-10:
+                        if np.linalg.norm(z / S - u_pred) > 0.5 * ds:
+                            return None
+                        _, D = self.jacobian(z)
+                        return z, D
+        except (ParamError, SimulationError, np.linalg.LinAlgError):
+            pass  # a wild step (a negative frequency or slack): a shorter one
+        return None
+
+
+def _null(D) -> np.ndarray:
+    return np.linalg.svd(D)[2][-1]
+
+
+def _trace(system: _CurveSystem, z0, direction: float, box, others, max_points: int,
+           ds0: float = 0.02, ds_min: float = 1e-6, ds_max: float = 0.2):
+    """Pseudo-arclength from z0 towards ``direction`` in lam: (points z, index of a cusp or None,
+    complete, message). ``box`` = (lo, hi, w_lo, w_hi); ``others``: scaled points already traced."""
+    S = system.scale
+    lo, hi, w_lo, w_hi = box
+    zs = [np.array(z0, dtype=float)]
+    _, D = system.jacobian(zs[0])
+    t = _null(D * S)
+    if t[5] * direction < 0:
+        t = -t
+    ds, cusp, message, complete = ds0, None, f"stopped after {max_points} points", False
+    while len(zs) < max_points:
+        a = zs[-1]
+        got = system.correct(a, t, ds, D)
+        ok = got is not None
+        if ok:
+            z, D_new = got
+            t_new = _null(D_new * S)
+            if t_new @ t < 0:
+                t_new = -t_new
+            turn = float(np.linalg.norm(t_new - t))
+            # the chord's midpoint departs from the curve by about ds |dt| / 8 (scaled units)
+            ok = turn <= 0.2 and S[4] * ds * turn / 8 <= INTERPOLATION_TOL
+        if not ok:
+            if ds <= ds_min:
+                message = f"the corrector fails at {system.key} = {a[5]:.6g}, w = {a[4]:.6g} rad/s"
+                break
+            ds = max(0.5 * ds, ds_min)
+            continue
+        if not (lo <= z[5] <= hi and w_lo <= z[4] <= w_hi):
+            zs.append(z)  # the first point outside: the curve leaves the chart between it and the last
+            message, complete = "left the chart's ranges", True
+            break
+        if system.kind == "fold" and t_new[5] * t[5] < 0 and cusp is None:
+            cusp = len(zs) if abs(z[5] - zs[0][5]) > abs(a[5] - zs[0][5]) else len(zs) - 1
+        zs.append(z)
+        t, D = t_new, D_new
+        if others is not None and len(others) and len(zs) > 3:
+            if np.min(np.linalg.norm(others - z / S, axis=1)) < 0.5 * ds:
+                message, complete = "reached a curve already traced", True
+                break
+        ds = min(ds * 1.5, ds_max)
+    return zs, cusp, complete, message
+
+
+@dataclass(frozen=True, eq=False)
+class OperatingChart(Result):
+    """Fold and grazing curves in (w, ``key``): where the response is single-valued, where it can
+    jump (between the fold curves), where the panels pull (beyond the grazing curve).
+
+    A result of the protocol of :mod:`vffs_mj.protocol`: its table is ``chart.csv`` (``curve``, the
+    key's column [SI], :data:`CHART_COLUMNS`); ``write(out)`` adds ``cusps.csv`` and the figure
+    ``chart.png``.
+
+    Attributes
+    ----------
+    params : Params
+    key : str
+        The parameter (SI values).
+    bounds, omega_range : (float, float)
+        The chart's ranges of the parameter and of w [rad/s].
+    curves : tuple of (str, tuple of ChartPoint)
+        Labelled stretches: ``fold_lower`` (at each value the fold at the lower frequency),
+        ``fold_upper``, ``grazing``; in the order traced.
+    cusps : tuple of ChartPoint
+    messages : tuple of str
+        How each trace ended.
+    operating : float or None
+        An operating frequency to mark, with its margins to the fold curves.
+    """
+
+    params: Params
+    key: str
+    bounds: tuple
+    omega_range: tuple
+    curves: tuple
+    cusps: tuple
+    messages: tuple = ()
+    operating: float | None = None
+
+    CSV_NAME = "chart.csv"
+    PNG_NAME = "chart.png"
+
+    def table_columns(self) -> tuple[str, ...]:
+        return ("curve", self.key, *CHART_COLUMNS[1:])
+
+    def table_rows(self) -> list[dict]:
+        return [{"curve": label, self.key: f"{p.value:.9g}", "omega_rad_s": f"{p.omega:.9g}",
+                 "B1_mm": f"{p.B1 * 1e3:.6g}", "B2_mm": f"{p.B2 * 1e3:.6g}"}
+                for label, pts in self.curves for p in pts]
+
+    def cusp_rows(self) -> list[dict]:
+        return [{self.key: f"{c.value:.9g}", "omega_rad_s": f"{c.omega:.9g}", "B2_mm": f"{c.B2 * 1e3:.6g}"}
+                for c in self.cusps]
+
+    def other_files(self, out: Path) -> list[Path]:
+        return [write_table(out / "cusps.csv", (self.key, "omega_rad_s", "B2_mm"), self.cusp_rows())]
+
+    def curve(self, label: str) -> tuple[np.ndarray, np.ndarray]:
+        """(parameter values, w) of every point labelled ``label``, in the order traced."""
+        pts = [p for lab, ps in self.curves if lab == label for p in ps]
+        return np.array([p.value for p in pts]), np.array([p.omega for p in pts])
+
+    def fold_margins(self, omega: float) -> list[tuple[float, float]]:
+        """(parameter value, distance in w to the nearest fold point [rad/s]) along ``omega``:
+        for each fold curve point, how far the operating frequency is from it."""
+        out = []
+        for label in ("fold_lower", "fold_upper"):
+            v, w = self.curve(label)
+            out += [(float(a), float(abs(b - omega))) for a, b in zip(v, w)]
+        return out
+
+    def plot(self, ax=None):
+        """The (w, parameter) plane: fold curves, the bistable band between them shaded, the
+        grazing curve, cusps, and the operating frequency if given. Returns the figure."""
+        from ..plotting import plot_operating_chart
+
+        return plot_operating_chart(self, ax=ax)
+
+    def summary(self) -> str:
+        lo, hi = self.bounds
+        lines = [f"operating chart in {self.key} over [{lo:g}, {hi:g}] and w over "
+                 f"[{self.omega_range[0]:g}, {self.omega_range[1]:g}] rad/s: "
+                 + ", ".join(f"{label} {len(pts)} points" for label, pts in self.curves)]
+        for c in self.cusps:
+            lines.append(f"  cusp at {self.key} = {c.value:.6g}, w = {c.omega:.6g} rad/s, B2 = {c.B2 * 1e3:.4g} mm: "
+                         "the bistable band closes there")
+        for m in self.messages:
+            lines.append(f"  trace: {m}")
+        return "\n".join(lines) + "\n"
+
+    def __repr__(self) -> str:
+        return (f"<OperatingChart in {self.key}: {sum(len(p) for _, p in self.curves)} points on "
+                f"{len(self.curves)} curve(s), {len(self.cusps)} cusp(s)>")
+
+
+def slack_amplitude(params: Params, omega) -> np.ndarray:
+    """|X2(w)| of the slack system's harmonic response (eq. 13 without panels) [m]."""
+    eq = equations(params)
+    w = np.atleast_1d(np.asarray(omega, dtype=float))
+    Z = eq.K[None] - (w * w)[:, None, None] * eq.M[None] + 1j * w[:, None, None] * eq.C[None]
+    F = np.zeros((len(w), 2), dtype=complex)
+    F[:, 0] = eq.unbalance * w * w
+    return np.abs(np.linalg.solve(Z, F[..., None])[:, 1, 0])
+
+
+def grazing_curve(params: Params, key: str, lo: float, hi: float, w_lo: float, w_hi: float,
+                  n: int = 400) -> list[ChartPoint]:
+    """The points of (w, ``key``) where the orbit touches the slack: |X2(w; key)| = e(key)."""
+    from scipy.optimize import brentq
+
+    out = []
+    if key == "panels.slack":
+        w = np.linspace(w_lo, w_hi, 20 * n + 1)
+        e = slack_amplitude(params, w)
+        keep = (e >= lo) & (e <= hi)
+        values = [(float(a), float(b)) for a, b in zip(w[keep], e[keep])]
+    else:
+        values = []
+        w = np.linspace(w_lo, w_hi, 4 * n + 1)
+        for lam in np.linspace(lo, hi, n):
+            p = params.replace(**{key: float(lam)})
+            f = slack_amplitude(p, w) - p.panels.slack
+            for k in np.nonzero(np.signbit(f[:-1]) != np.signbit(f[1:]))[0]:
+                root = brentq(lambda x: float(slack_amplitude(p, x)[0]) - p.panels.slack, w[k], w[k + 1], xtol=1e-12)
+                values.append((root, float(lam)))
+    for w_, v in values:
+        pm = PeriodMap(ScreenSystem(params.replace(**{key: v})), w_)
+        y0 = pm.particular(0, 0.0)
+        b1 = float(abs(pm.Y[0][0]))
+        out.append(ChartPoint(state0=y0, omega=float(w_), value=float(v), B1=b1, B2=float(abs(pm.Y[0][1]))))
+    return out
+
+
+def _seeds(params: Params, key: str, value: float, omega_range):
+    """States of the folds of the frequency curve at ``key = value``."""
+    from .continuation import continue_frequency
+
+    try:
+        curve = continue_frequency(params.replace(**{key: float(value)}), *omega_range)
+    except SimulationError as exc:
+        curve = getattr(exc, "partial", None)
+        if curve is None:
+            return []
+    out = []
+    for b in curve.bifurcations:
+        if b.type == "fold":
+            i = b.index
+            out.append((b.type, b.omega, np.concatenate([curve.state0[i], [curve.omega[i], value]])))
+    return out
+
+
+def operating_chart(params: Params, key: str, lo: float, hi: float, omega_range=(1.0, 150.0),
+                    operating: float | None = None, max_points: int = 600) -> OperatingChart:
+    """The fold and grazing curves of the exact periodic orbits in (w, ``key``).
+
+    Parameters
+    ----------
+    params : Params
+    key : str
+        A dotted parameter key (``panels.slack``, ``panels.k3``, ...); ``lo``, ``hi`` its range [SI].
+    omega_range : (float, float)
+        The chart's frequencies [rad/s].
+    operating : float, optional
+        An operating frequency to mark on the figure.
+    """
+    from .continuation import _amplitude_scale
+
+    lo, hi = float(lo), float(hi)
+    w_lo, w_hi = float(omega_range[0]), float(omega_range[1])
+    for v in (lo, hi):
+        params.replace(**{key: v})  # validates the key and the range
+    if not lo < hi:
+        raise ParamError(f"vary '{key}={lo:g}:{hi:g}': MIN must be below MAX", "vary")
+    if not 0 < w_lo < w_hi:
+        raise ParamError(f"omega range {w_lo:g}:{w_hi:g}: need 0 < MIN < MAX [rad/s]", "omega")
+    a = max(_amplitude_scale(ScreenSystem(params.replace(**{key: v})), [w_lo, w_hi]) for v in (lo, hi))
+    w_mid = 0.5 * (w_lo + w_hi)
+    scale = np.array([a, a, a * w_mid, a * w_mid, (w_hi - w_lo) / 15.0, (hi - lo) / 15.0])
+    box = (lo, hi, w_lo, w_hi)
+    traced: list[np.ndarray] = []
+    curves, cusps, messages = [], [], []
+    for value in (lo, 0.5 * (lo + hi), hi):
+        seeds = sorted(_seeds(params, key, value, (w_lo, w_hi)), key=lambda s: s[1])
+        for rank, (kind, w, z) in enumerate(seeds):
+            system = _CurveSystem(params, key, scale)
+            try:
+                system.border(z)
+                z0 = system.locate(z)
+            except (SimulationError, ParamError, np.linalg.LinAlgError):
+                messages.append(f"fold near w = {w:.5g} rad/s at {key} = {value:g}: not located")
+                continue
+            others = np.array(traced) if traced else None
+            if others is not None and np.min(np.linalg.norm(others - z0 / scale, axis=1)) < 0.1:
+                continue  # on a curve already traced
+            label = "fold_lower" if rank == 0 else "fold_upper"
+            other = "fold_upper" if label == "fold_lower" else "fold_lower"
+            for direction in (-1.0, 1.0):
+                zs, cusp, complete, message = _trace(system, z0, direction, box, others, max_points)
+                pts = [system.point(zz) for zz in zs]  # in the order traced, from z0 outwards
+                if cusp is not None:
+                    cusps.append(pts[cusp])
+                    pieces = [(label, pts[:cusp + 1]), (other, pts[cusp:])]
+                else:
+                    pieces = [(label, pts)]
+                if direction > 0:  # z0 is the first point of the other direction's trace already
+                    pieces[0] = (pieces[0][0], pieces[0][1][1:])
+                curves += [(lab, tuple(ps)) for lab, ps in pieces if ps]
+                messages.append(f"{label} from w = {z0[4]:.5g} rad/s at {key} = {value:g}, "
+                                f"{'down' if direction < 0 else 'up'} in {key}: {message}")
+                traced.extend(zz / scale for zz in zs)
+    graze = grazing_curve(params, key, lo, hi, w_lo, w_hi)
+    if graze:
+        curves.append(("grazing", tuple(graze)))
+    return OperatingChart(params=params, key=key, bounds=(lo, hi), omega_range=(w_lo, w_hi), curves=tuple(curves),
+                          cusps=tuple(cusps), messages=tuple(messages), operating=operating)
