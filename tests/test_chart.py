@@ -53,14 +53,14 @@ def test_the_cusp_is_where_the_family_of_frequency_curves_stops_folding(chart):
 
 def test_neighbouring_points_are_close_enough_to_interpolate(chart):
     # The fold at the midpoint's slack, by Newton from the linear interpolation, against the
-    # interpolated frequency: within INTERPOLATION_TOL (measured over all 175 pairs of the strong
-    # case: at most 0.0095 rad/s, median 0.001; this samples a few of them).
+    # interpolated frequency, for every pair of neighbours: within INTERPOLATION_TOL (measured over
+    # the 175 pairs of the strong case: at most 0.0095 rad/s, median 0.001).
     system = _CurveSystem(STRONG, "panels.slack", np.array([1e-2, 1e-2, 1.0, 1.0, 6.0, 2.3e-3]))
     worst = 0.0
     for label, pts in chart.curves:
         if not label.startswith("fold") or len(pts) < 6:
             continue
-        for k in range(1, len(pts) - 2, max(1, len(pts) // 6)):
+        for k in range(len(pts) - 1):
             a, b = pts[k], pts[k + 1]
             if abs(b.value - a.value) < 1e-7:
                 continue  # at the cusp the curve runs along w
