@@ -22,7 +22,7 @@ only those above it):
 ``vffs_mj``        errors, params, physics (eq. 9-10 once), peaks, files, plotting, progress,
                    interrupts, results, analytic (the equivalent linearization), comparison,
                    sweeps (every method over a frequency grid), studies
-``exact``          the exact periodic orbits, their operating quantities, the continuation
+``exact``          the exact periodic orbits, their operating quantities, the continuation, the chart
 ``marching``       the steady-state contract, Newmark-beta, shooting, the scipy reference
 ``mj``             the MuJoCo screen model, its stepped sweeps and its own periodic orbits
 ``machine``        the rotor on its motor: run-up and run-down; accelerometers to curves
