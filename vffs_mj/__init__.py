@@ -19,7 +19,8 @@ need them). The code lives in subpackages by concept, the data flowing one way (
 only those above it):
 
 =================  =============================================================================
-``vffs_mj``        errors, params, physics (eq. 9-10 once), peaks, files, plotting, progress,
+``vffs_mj``        errors, params, physics (eq. 9-10 once), peaks, files, protocol (the result
+                   protocol), plotting, progress,
                    interrupts, results, analytic (the equivalent linearization), comparison,
                    sweeps (every method over a frequency grid), studies
 ``exact``          the exact periodic orbits, their operating quantities, the continuation, the chart
