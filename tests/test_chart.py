@@ -96,3 +96,25 @@ def test_vffs_chart_writes_its_files(tmp_path):
     assert list(csv.DictReader(open(out / "cusps.csv")))[0].keys() == {"panels.slack", "omega_rad_s", "B2_mm"}
     assert (out / "chart.png").stat().st_size > 0
     assert main(["chart", "--vary", "panels.slack=0.025:0.035:5", "--out", str(out)]) == 2
+
+
+def test_a_chart_in_the_panel_stiffness():
+    # Another key: k3 at e = 30 mm. The slack system has no panels, so the grazing curves are the
+    # two frequencies where |X2(w)| = 30 mm, whatever k3 (the strong case's grazing points at
+    # 102.09 and 111.36 rad/s); the bistable band closes at a cusp in k3.
+    params = PAPER.replace(**{"panels.slack": 0.03})
+    chart = operating_chart(params, "panels.k3", 1e6, 8e6, RANGE)
+    grazing = [np.array([p.omega for p in pts]) for label, pts in chart.curves if label == "grazing"]
+    assert len(grazing) == 2 and all(np.ptp(w) < 1e-9 for w in grazing)
+    assert sorted(round(float(w[0]), 2) for w in grazing) == [102.09, 111.36]
+    assert len(chart.cusps) == 1
+    k3 = chart.cusps[0].value
+
+    def folds(value):
+        curve = continue_frequency(params.replace(**{"panels.k3": float(value)}), 60.0, 300.0)
+        return sorted(b.omega for b in curve.events("fold"))
+
+    assert len(folds(k3 * 1.01)) == 2 and folds(k3 * 0.99) == []
+    e, w = chart.curve("fold_upper")
+    k = len(e) // 2
+    assert min(abs(f - w[k]) for f in folds(e[k])) < 1e-6

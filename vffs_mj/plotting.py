@@ -471,7 +471,7 @@ def plot_operating_chart(chart, ax=None):
     for name, pts in chart.curves:
         w = [p.omega for p in pts]
         v = [p.value * factor for p in pts]
-        ax.plot(w, v, **_CHART_STYLES.get(name, {}))
+        ax.plot(w, v, **_CHART_STYLES.get(name, {}))  # a label given twice is shown once (_legend)
     # the bistable band: between the two fold curves at each parameter value
     vl, wl = chart.curve("fold_lower")
     vu, wu = chart.curve("fold_upper")

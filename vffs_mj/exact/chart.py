@@ -326,30 +326,44 @@ def slack_amplitude(params: Params, omega) -> np.ndarray:
 
 
 def grazing_curve(params: Params, key: str, lo: float, hi: float, w_lo: float, w_hi: float,
-                  n: int = 400) -> list[ChartPoint]:
-    """The points of (w, ``key``) where the orbit touches the slack: |X2(w; key)| = e(key)."""
+                  n: int = 400) -> list[list[ChartPoint]]:
+    """The points of (w, ``key``) where the orbit touches the slack, |X2(w; key)| = e(key), as
+    connected pieces (a piece per stretch inside the range, or per root in w)."""
     from scipy.optimize import brentq
 
-    out = []
+    pieces: list[list[tuple[float, float]]] = []
     if key == "panels.slack":
         w = np.linspace(w_lo, w_hi, 20 * n + 1)
         e = slack_amplitude(params, w)
         keep = (e >= lo) & (e <= hi)
-        values = [(float(a), float(b)) for a, b in zip(w[keep], e[keep])]
+        run: list[tuple[float, float]] = []
+        for inside, a, b in zip(keep, w, e):
+            if inside:
+                run.append((float(a), float(b)))
+            elif run:
+                pieces.append(run)
+                run = []
+        if run:
+            pieces.append(run)
     else:
-        values = []
+        branches: dict[int, list[tuple[float, float]]] = {}
         w = np.linspace(w_lo, w_hi, 4 * n + 1)
         for lam in np.linspace(lo, hi, n):
             p = params.replace(**{key: float(lam)})
             f = slack_amplitude(p, w) - p.panels.slack
-            for k in np.nonzero(np.signbit(f[:-1]) != np.signbit(f[1:]))[0]:
+            crossings = np.nonzero(np.signbit(f[:-1]) != np.signbit(f[1:]))[0]
+            for rank, k in enumerate(crossings):
                 root = brentq(lambda x: float(slack_amplitude(p, x)[0]) - p.panels.slack, w[k], w[k + 1], xtol=1e-12)
-                values.append((root, float(lam)))
-    for w_, v in values:
-        pm = PeriodMap(ScreenSystem(params.replace(**{key: v})), w_)
-        y0 = pm.particular(0, 0.0)
-        b1 = float(abs(pm.Y[0][0]))
-        out.append(ChartPoint(state0=y0, omega=float(w_), value=float(v), B1=b1, B2=float(abs(pm.Y[0][1]))))
+                branches.setdefault(rank, []).append((root, float(lam)))
+        pieces = [branches[r] for r in sorted(branches)]
+    out = []
+    for piece in pieces:
+        pts = []
+        for w_, v in piece:
+            pm = PeriodMap(ScreenSystem(params.replace(**{key: v})), w_)
+            pts.append(ChartPoint(state0=pm.particular(0, 0.0), omega=float(w_), value=float(v),
+                                  B1=float(abs(pm.Y[0][0])), B2=float(abs(pm.Y[0][1]))))
+        out.append(pts)
     return out
 
 
@@ -430,8 +444,7 @@ def operating_chart(params: Params, key: str, lo: float, hi: float, omega_range=
                 messages.append(f"{label} from w = {z0[4]:.5g} rad/s at {key} = {value:g}, "
                                 f"{'down' if direction < 0 else 'up'} in {key}: {message}")
                 traced.extend(zz / scale for zz in zs)
-    graze = grazing_curve(params, key, lo, hi, w_lo, w_hi)
-    if graze:
-        curves.append(("grazing", tuple(graze)))
+    for piece in grazing_curve(params, key, lo, hi, w_lo, w_hi):
+        curves.append(("grazing", tuple(piece)))
     return OperatingChart(params=params, key=key, bounds=(lo, hi), omega_range=(w_lo, w_hi), curves=tuple(curves),
                           cusps=tuple(cusps), messages=tuple(messages), operating=operating)
