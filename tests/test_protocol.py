@@ -107,6 +107,7 @@ BUILDERS = {
     "Measurement": _measurement,
     "SpectrumStudy": lambda f: _spectrum(),
     "StiffnessStudy": lambda f: _stiffness(),
+    "PanelOperating": lambda f: vf.panel.operating(PAPER, 98.6, duration=2.048, transient=0.5),
 }
 
 

@@ -57,6 +57,7 @@ RESULT_CLASSES = (
     "vffs_mj.machine.measurement.Measurement",
     "vffs_mj.panel.studies.SpectrumStudy",
     "vffs_mj.panel.studies.StiffnessStudy",
+    "vffs_mj.panel.studies.PanelOperating",
 )
 """Every result class, as ``module.Class``. The protocol test walks this list and checks that it
 names every class the package exports whose name ends in ``Result``."""

@@ -54,6 +54,27 @@ def _cmd_stiffness(args) -> int:
     return 0
 
 
+def _cmd_operating(args) -> int:
+    from .options import params_from, parse_frequency
+
+    params = params_from(args)
+    omega = parse_frequency(args.omega)
+    dur = one_number(args.duration_s, "--duration-s", MIN_DURATION_S, 3600.0)
+    tr = one_number(args.transient_s, "--transient-s", 0.5, 600.0)
+    if params.panels.count == 0:
+        raise ParamError("panels.count = 0: a screen without panels has no panel to drive")
+    out = prepare_dir(args.out)
+    from ..panel.studies import operating  # mujoco, once the arguments are checked
+
+    result = operating(params, omega, duration=dur, transient=tr)
+    written = result.write(out)
+    print(result.summary(), end="")
+    if not args.quiet:
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
 def _cmd_panel_alone(args) -> int:
     raise ParamError("vffs panel needs a study: 'vffs panel spectrum' (force spectra, Fig. 4-5) or "
                      "'vffs panel stiffness' (the panel's stiffness, Fig. 6); see 'vffs panel --help'")
@@ -82,7 +103,7 @@ def register(sub) -> None:
         "panel", help="MuJoCo model of one screen panel: force spectra and stiffness (Fig. 4-6)",
         description="Simulate one polyurethane screen panel (mjcf/panel) between a fixed and a "
                     "moving beam and analyse the force at the fixed end.")
-    panel_sub = p.add_subparsers(dest="panel_command", metavar="spectrum|stiffness")
+    panel_sub = p.add_subparsers(dest="panel_command", metavar="spectrum|stiffness|operating")
     p.set_defaults(func=_cmd_panel_alone)
     s = panel_sub.add_parser(
         "spectrum", help="force time series and Welch PSD for slack/amplitude cases (Fig. 4, 5)",
@@ -104,3 +125,19 @@ def register(sub) -> None:
     _add_sim_options(s, "panel-stiffness")
     s.add_argument("--quiet", action="store_true", help="print only the stiffness line")
     s.set_defaults(func=_cmd_stiffness)
+    s = panel_sub.add_parser(
+        "operating", help="the panel driven by the screen's relative motion at an operating point",
+        description="Drive the panel of Section II (mjcf/panel) with the relative motion x2(t) of the screen's "
+                    "exact periodic orbit at --omega (its first 15 harmonics; the stable orbit of largest B2), "
+                    "with the screen's slack panels.slack. Prints the peak and rms acceleration of the panel's "
+                    "mid-span node in g and the largest force at the clamp; writes panel_operating.csv "
+                    "(time_s,x2_mm,force_N,mid_acc_g), panel_operating_psd.csv and panel_operating.png.")
+    s.add_argument("--omega", required=True, metavar="W", help="the screen's operating frequency [rad/s]")
+    from .options import add_params_options
+
+    add_params_options(s)
+    s.add_argument("--duration-s", default="10.24", help="record kept [s], at least 2.048 (default 10.24)")
+    s.add_argument("--transient-s", default="2.0", help="simulated time discarded first [s], at least 0.5")
+    add_out_option(s, "panel-operating")
+    s.add_argument("--quiet", action="store_true", help="print only the result line")
+    s.set_defaults(func=_cmd_operating)

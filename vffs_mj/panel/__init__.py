@@ -12,7 +12,8 @@ _NAMES = {
     "model": ("PANEL_SCENE_XML", "PANEL_XML", "Drive", "Panel", "PanelRun", "build_panel_model", "build_panel_spec",
               "fit_stiffness", "initial_qpos", "simulate_panel"),
     "spectral": ("Spectrum", "harmonic_psd", "sinusoid_peak_psd", "welch_psd"),
-    "studies": ("PAPER_OMEGA", "PeakRow", "SpectrumStudy", "StiffnessStudy", "spectrum_study", "stiffness_study"),
+    "studies": ("PAPER_OMEGA", "PeakRow", "SpectrumStudy", "StiffnessStudy", "spectrum_study", "stiffness_study",
+                "PanelOperating", "operating", "operating_drive"),
 }
 _WHERE = {name: module for module, names in _NAMES.items() for name in names}
 

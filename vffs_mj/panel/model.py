@@ -158,12 +158,18 @@ class Drive:
         Angular frequency w [rad/s].
     phase : float
         Phase alpha2 [rad].
+    harmonics : tuple of (k, a_k, b_k), optional
+        A periodic motion instead of the sine: x2 = sum of a_k cos(k th) + b_k sin(k th),
+        th = w t - alpha2 [m] (e.g. the relative motion of an exact periodic orbit of the screen,
+        :func:`vffs_mj.panel.studies.operating_drive`). ``amplitude`` is then its half
+        peak-to-peak, for the regime.
     """
 
     slack: float
     amplitude: float
     omega: float
     phase: float = 0.0
+    harmonics: tuple = ()
 
     @property
     def freq_hz(self) -> float:
@@ -202,6 +208,9 @@ class PanelRun:
         Sampling frequency [Hz].
     warnings : tuple of str
         MuJoCo warnings raised during the run (empty when clean).
+    mid_acc : ndarray (n, 3) or None
+        With ``mid_span=True``: the acceleration of the panel's mid-span node in world axes at
+        each sample [m/s^2], the second difference of its position over the simulation's steps.
     """
 
     panel: Panel
@@ -211,6 +220,7 @@ class PanelRun:
     force: np.ndarray
     fs_hz: float = spectral.FS_HZ
     warnings: tuple = field(default=())
+    mid_acc: np.ndarray | None = field(default=None, repr=False)
 
     def spectrum(self) -> spectral.Spectrum:
         """Welch PSD of the force with the paper's settings (Section II)."""
@@ -362,6 +372,13 @@ def _prescribed(t, drive: Drive, ramp: float):
     """x2, its velocity and acceleration with a half-cosine amplitude ramp over ``ramp`` [s]."""
     w, a = drive.omega, drive.amplitude
     th = w * t - drive.phase
+    if drive.harmonics:
+        f, f1, f2 = np.zeros_like(t), np.zeros_like(t), np.zeros_like(t)
+        for k, ak, bk in drive.harmonics:
+            ck, sk = np.cos(k * th), np.sin(k * th)
+            f += ak * ck + bk * sk
+            f1 += k * w * (bk * ck - ak * sk)
+            f2 -= (k * w) ** 2 * (ak * ck + bk * sk)
     s, c = np.sin(th), np.cos(th)
     if ramp > 0:
         u = np.clip(t / ramp, 0.0, 1.0)
@@ -371,6 +388,8 @@ def _prescribed(t, drive: Drive, ramp: float):
         r2 = np.where(inside, 0.5 * (np.pi / ramp) ** 2 * np.cos(np.pi * u), 0.0)
     else:
         r, r1, r2 = np.ones_like(t), np.zeros_like(t), np.zeros_like(t)
+    if drive.harmonics:
+        return r * f, r1 * f + r * f1, r2 * f + 2 * r1 * f1 + r * f2
     x = a * r * s
     v = a * (r1 * s + r * w * c)
     acc = a * (r2 * s + 2 * r1 * w * c - r * w * w * s)
@@ -378,7 +397,8 @@ def _prescribed(t, drive: Drive, ramp: float):
 
 
 def simulate_panel(panel: Panel, drive: Drive, duration: float = 10.24, transient: float = 2.0,
-                   ramp: float = 0.5, fs_hz: float = spectral.FS_HZ, perturbation: float = 0.0) -> PanelRun:
+                   ramp: float = 0.5, fs_hz: float = spectral.FS_HZ, perturbation: float = 0.0,
+                   mid_span: bool = False) -> PanelRun:
     """Simulate the panel under the prescribed motion and sample the fixed-end force.
 
     Parameters
@@ -398,6 +418,8 @@ def simulate_panel(panel: Panel, drive: Drive, duration: float = 10.24, transien
     perturbation : float
         Added to the first inner hinge's angle ``bend_1`` at the start [rad]: the runs of an
         ensemble, or the sensitivity of the chaotic regimes (``analysis/panel_chaos.py``).
+    mid_span : bool
+        Also record the mid-span node's acceleration (``PanelRun.mid_acc``).
 
     Returns
     -------
@@ -437,11 +459,20 @@ def simulate_panel(panel: Panel, drive: Drive, duration: float = 10.24, transien
     first = n_skip * every
     qpos, qvel, qfrc, sens = data.qpos, data.qvel, data.qfrc_applied, data.sensordata
     step = mujoco.mj_step
+    mid = None
+    if mid_span:
+        # the node at mid-span: the origin of the link after the middle hinge
+        mid_body = model.body(f"link_{panel.n_links // 2 + 1}").id
+        mid = np.empty((n_steps + 1, 3))
+        mujoco.mj_kinematics(model, data)
+        mid[0] = data.xpos[mid_body]
     for k in range(n_steps):
         qpos[qa] = x[k]
         qvel[da] = v[k]
         qfrc[da] = feed[k]
         step(model, data)
+        if mid is not None:
+            mid[k + 1] = data.xpos[mid_body]
         if k >= first and (k - first) % every == 0:
             if rot is None:
                 rot = data.site("fixed_end").xmat.reshape(3, 3).copy()
@@ -452,8 +483,15 @@ def simulate_panel(panel: Panel, drive: Drive, duration: float = 10.24, transien
         f"{mujoco.mjtWarning(i).name}: {w.number}" for i, w in enumerate(data.warning) if w.number
     )
     idx = np.arange(n_skip, n_skip + n_keep) * every
+    mid_acc = None
+    if mid is not None:
+        # mj_step computes the kinematics of the state it starts from, so mid[k + 1] is the node
+        # at state k, the state whose force sample step k reads: central second differences there
+        dt = model.opt.timestep
+        j = np.minimum(idx, n_steps - 2)
+        mid_acc = (mid[j + 2] - 2 * mid[j + 1] + mid[j]) / (dt * dt)
     return PanelRun(panel=panel, drive=drive, time=t[idx], x2=x[idx], force=out, fs_hz=fs_hz,
-                    warnings=warnings)
+                    warnings=warnings, mid_acc=mid_acc)
 
 
 def fit_stiffness(run: PanelRun) -> float:

@@ -51,3 +51,32 @@ def plot_stiffness(run, k: float, ax=None):
     ax.grid(alpha=0.3)
     ax.legend()
     return fig
+
+
+def plot_operating(result, axes=None):
+    """The panel at an operating point: (a) the prescribed x2 and the clamp force over four periods,
+    (b) the mid-span acceleration in g, (c) the force's Welch PSD."""
+    fig, (ax1, ax2, ax3) = new_axes(axes, 1, 3, figsize=(15, 4.2))
+    run = result.run
+    n = int(round(4 / run.drive.freq_hz * run.fs_hz))
+    t = run.time[-n:] - run.time[-n]
+    ax1.plot(t, run.x2[-n:] * 1e3, color="tab:gray", lw=1.0, label="$x_2$ of the screen's orbit [mm]")
+    ax1.axhline(run.drive.slack * 1e3, color="tab:purple", ls=":", lw=1, label=f"slack e = {run.drive.slack * 1e3:g} mm")
+    ax1b = ax1.twinx()
+    ax1b.plot(t, run.force[-n:], color="tab:red", lw=1.0)
+    ax1b.set_ylabel("force at the fixed clamp [N]", color="tab:red")
+    ax1.set(xlabel="time [s]", ylabel="prescribed $x_2$ [mm]", title="(a) motion and clamp force, four periods")
+    ax1.legend(fontsize=8, loc="upper left")
+    ax2.plot(t, result.mid_acc_g[-n:], color="tab:blue", lw=0.8)
+    ax2.axhline(result.peak_mid_acc_g, color="tab:blue", ls=":", lw=1,
+                label=f"peak over the record {result.peak_mid_acc_g:.1f} g")
+    ax2.set(xlabel="time [s]", ylabel="mid-span acceleration [g]", title="(b) the panel's mid-span node")
+    ax2.legend(fontsize=8)
+    seg = segment_psds(run.force, run.fs_hz)
+    m = (seg.freq_hz <= 100.0) & (seg.freq_hz > 0)
+    ax3.semilogy(seg.freq_hz[m], np.maximum(seg.psd.mean(axis=0)[m], 1e-6), color="tab:red", lw=1.0)
+    ax3.set(xlabel="frequency [Hz]", ylabel="PSD [N$^2$/Hz]", title="(c) clamp force, Welch PSD")
+    for ax in (ax1, ax2, ax3):
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"the panel at the screen's operating point w = {result.omega:g} rad/s", fontsize=10)
+    return fig

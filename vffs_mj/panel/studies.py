@@ -6,7 +6,10 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import SimulationError
+import numpy as np
+
+from ..errors import ParamError, SimulationError
+from ..physics import G
 from ..files import write_table
 from ..protocol import Result
 from ..progress import Progress
@@ -14,7 +17,8 @@ from .model import Drive, Panel, PanelRun, fit_stiffness, simulate_panel
 from .spectral import HarmonicStats
 
 __all__ = ["PEAK_COLUMNS", "PeakRow", "SpectrumStudy", "StiffnessStudy", "spectrum_study", "stiffness_study",
-           "peak_table", "PAPER_OMEGA"]
+           "peak_table", "PAPER_OMEGA", "OPERATING_COLUMNS", "OPERATING_HARMONICS", "PanelOperating", "operating_drive",
+           "operating"]
 
 PAPER_OMEGA = 2 * math.pi * 12.0
 """The paper's excitation of the panel, 12 Hz [rad/s] (Section II.C)."""
@@ -222,3 +226,119 @@ def peak_table(rows) -> str:
         lines.append(f"{r.slack_mm:>9g} {r.amplitude_mm:>12g} {r.tension_mm:>10g} {r.regime:<20}{cells}{spread}")
     return "\n".join(lines)
 
+
+
+OPERATING_HARMONICS = 15
+"""Harmonics of the screen's relative motion x2(t) that drive the panel at an operating point
+(odd ones carry it: the orbit has the odd symmetry; their amplitudes fall below 1e-3 of the
+first well before the 15th)."""
+
+OPERATING_COLUMNS = ("time_s", "x2_mm", "force_N", "mid_acc_g")
+"""Columns of ``panel_operating.csv``: the prescribed x2 of the moving end, the force at the fixed
+clamp, and the magnitude of the mid-span node's acceleration in g."""
+
+
+def operating_drive(params, omega: float, harmonics: int = OPERATING_HARMONICS) -> Drive:
+    """The panel's drive at the operating point: the relative motion x2(t) of the screen's exact
+    periodic orbit at ``omega`` (the stable orbit of largest B2, as ``vffs design`` picks it), as
+    its first ``harmonics`` harmonics, with the screen's slack ``panels.slack``."""
+    from ..exact.continuation import solutions_at
+    from ..exact.operating import pick_orbit
+    from ..exact.periodic import orbit_time_series
+
+    sol = solutions_at(params, [float(omega)])
+    if not sol.orbits[0]:
+        raise SimulationError(f"no periodic orbit of the screen found at w = {omega:g} rad/s")
+    orbit = pick_orbit(sol.orbits[0])
+    n = 2048
+    ts = orbit_time_series(orbit, n=n)
+    c = np.fft.rfft(ts.x2) * 2.0 / n
+    terms = tuple((k, float(c[k].real), float(-c[k].imag)) for k in range(1, harmonics + 1))
+    return Drive(slack=float(params.panels.slack), amplitude=float(orbit.B2), omega=float(omega), harmonics=terms)
+
+
+@dataclass(frozen=True)
+class PanelOperating(Result):
+    """The panel of Section II driven at a screen's operating point.
+
+    A result of the protocol of :mod:`vffs_mj.protocol`: its table is ``panel_operating.csv``
+    (:data:`OPERATING_COLUMNS`); ``write(out)`` adds the force's PSD (``panel_operating_psd.csv``)
+    and the figure ``panel_operating.png``.
+
+    Attributes
+    ----------
+    omega : float
+        The screen's operating frequency [rad/s].
+    run : PanelRun
+        The simulation, with the mid-span acceleration.
+    screen_B2 : float
+        The screen's relative amplitude there [m].
+    """
+
+    omega: float
+    run: PanelRun
+    screen_B2: float
+
+    CSV_NAME = "panel_operating.csv"
+    PNG_NAME = "panel_operating.png"
+    PNG_DPI = 120
+
+    @property
+    def mid_acc_g(self) -> np.ndarray:
+        """|acceleration| of the mid-span node at each sample [g]."""
+        return np.linalg.norm(self.run.mid_acc, axis=1) / G
+
+    @property
+    def peak_mid_acc_g(self) -> float:
+        """Largest mid-span acceleration over the record [g]."""
+        return float(self.mid_acc_g.max())
+
+    @property
+    def rms_mid_acc_g(self) -> float:
+        return float(np.sqrt(np.mean(self.mid_acc_g ** 2)))
+
+    @property
+    def peak_force(self) -> float:
+        """Largest pull of the panel on the fixed clamp [N]."""
+        return float(self.run.force.max())
+
+    def table_columns(self) -> tuple[str, ...]:
+        return OPERATING_COLUMNS
+
+    def table_rows(self) -> list[dict]:
+        r = self.run
+        return [{"time_s": f"{t:.6f}", "x2_mm": f"{x * 1e3:.6f}", "force_N": f"{f:.6f}", "mid_acc_g": f"{a:.6g}"}
+                for t, x, f, a in zip(r.time, r.x2, r.force, self.mid_acc_g)]
+
+    def other_files(self, out: Path) -> list[Path]:
+        sp = self.run.spectrum()
+        return [write_table(out / "panel_operating_psd.csv", ("freq_hz", "psd_N2_per_hz"),
+                            ({"freq_hz": f"{f:.6f}", "psd_N2_per_hz": f"{p:.6g}"} for f, p in zip(sp.freq_hz, sp.psd)))]
+
+    def plot(self, ax=None):
+        """x2 and the clamp force over four periods, the mid-span acceleration, the force's PSD."""
+        from .plotting import plot_operating
+
+        return plot_operating(self, axes=ax)
+
+    def summary(self) -> str:
+        d = self.run.drive
+        return (f"panel mid-span: {self.peak_mid_acc_g:.1f} g peak, {self.rms_mid_acc_g:.1f} g rms, at the screen's "
+                f"operating point w = {self.omega:g} rad/s ({d.freq_hz:.2f} Hz; relative motion B2 = "
+                f"{self.screen_B2 * 1e3:.2f} mm, {len(d.harmonics)} harmonics; slack {d.slack * 1e3:g} mm, "
+                f"regime {d.regime}); largest force at the clamp {self.peak_force:.0f} N\n")
+
+    def __repr__(self) -> str:
+        return (f"<PanelOperating at w = {self.omega:g} rad/s: mid-span {self.peak_mid_acc_g:.1f} g peak, "
+                f"{len(self.run.time)} samples>")
+
+
+def operating(params, omega: float, duration: float = 10.24, transient: float = 2.0,
+              panel: Panel | None = None) -> PanelOperating:
+    """Drive the panel (Table 1 by default) with the relative motion of the screen's exact periodic
+    orbit at ``omega`` [rad/s] and record the clamp force and the mid-span acceleration."""
+    if not (math.isfinite(omega) and omega > 0):
+        raise ParamError(f"omega = {omega!r}: must be a finite number > 0 [rad/s]", "omega")
+    drive = operating_drive(params, omega)
+    run = _checked(simulate_panel(panel or Panel(), drive, duration=duration, transient=transient, mid_span=True))
+    return PanelOperating(omega=float(omega), run=run, screen_B2=float(drive.amplitude))
