@@ -118,3 +118,22 @@ def test_a_chart_in_the_panel_stiffness():
     e, w = chart.curve("fold_upper")
     k = len(e) // 2
     assert min(abs(f - w[k]) for f in folds(e[k])) < 1e-6
+
+
+def test_a_maps_margin_in_w_is_read_off_the_rows_fold_curves():
+    # Issue #22 item 1: vffs map's fold_margin_omega_rad_s from the fold curves of each row, against
+    # a frequency continuation at every cell (over the same 0.5-1.5 W window). Measured: within
+    # 0.0018 rad/s (the fold curves' interpolation; INTERPOLATION_TOL = 0.01).
+    import vffs_mj as vf
+
+    params = PAPER.replace(**{"panels.k3": 5e6})
+    slack = np.linspace(0.02, 0.034, 4)
+    m = vf.design_map(params, 115.0, "panels.slack", slack, "screen.k2x", [2.7e6], omega_margins=True)
+    for i, e in enumerate(slack):
+        curve = continue_frequency(params.replace(**{"panels.slack": float(e)}), 57.5, 172.5)
+        folds = [b.omega for b in curve.events("fold")]
+        assert folds
+        assert m.data["fold_margin_omega_rad_s"][0, i] == pytest.approx(min(abs(f - 115.0) for f in folds),
+                                                                       abs=INTERPOLATION_TOL)
+    plain = vf.design_map(params, 115.0, "panels.slack", slack, "screen.k2x", [2.7e6])
+    assert np.all(np.isnan(plain.data["fold_margin_omega_rad_s"]))  # only when asked

@@ -74,7 +74,7 @@ def _cmd_map(args) -> int:
     (k1, v1), (k2, v2) = grids
     try:
         result = design_map(params, omega, k1, v1, k2, v2, target=target, scheduler=args.scheduler,
-                            workers=workers, progress=not args.quiet)
+                            workers=workers, progress=not args.quiet, omega_margins=args.omega_margins)
     except Interrupted as exc:
         return keep_interrupted(exc.partial, out, lambda m: f"{int(m.rows_finished.sum())} of {len(m.values2)} rows "
                                 "(map.nc says partial = 1)")
@@ -186,6 +186,9 @@ def register(sub) -> None:
     p.add_argument("--vary", required=True, action="append", default=[], metavar="KEY=MIN:MAX:N",
                    help="give twice: the first is the map's x axis (continued), the second its rows (SI units)")
     p.add_argument("--target", metavar="COLUMN=VALUE", help="draw this contour, e.g. B2_mm=15")
+    p.add_argument("--omega-margins", action="store_true",
+                   help="also fold_margin_omega_rad_s: the distance in w to the nearest fold, read off each row's "
+                        "fold curves (vffs chart over 0.5-1.5 W; a few seconds a row)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler, e.g. tcp://127.0.0.1:8786")
     p.add_argument("--workers", metavar="N", help=f"processes of the local cluster; 0: in this process (default: one "
                    f"per core from {MAP_CLUSTER_MIN_CELLS} cells, where a cluster starts to pay, else 0)")

@@ -39,14 +39,42 @@ from ..exact.periodic import PeriodMap, ScreenSystem, _orbit_and_segments, newto
 
 __all__ = ["MAP_VARIABLES", "DesignMap", "design_map", "map_row", "connect"]
 
-MAP_VARIABLES = ("n_orbits", "n_stable", "stable", "B1_mm", "B2_mm", *OPERATING_COLUMNS, "fold_margin")
+MAP_VARIABLES = ("n_orbits", "n_stable", "stable", "B1_mm", "B2_mm", *OPERATING_COLUMNS, "fold_margin",
+                 "fold_margin_omega_rad_s")
 """Variables of the map (columns of ``map.csv`` after the two parameters). ``fold_margin`` is in
-the SI unit of the first parameter."""
+the SI unit of the first parameter; ``fold_margin_omega_rad_s`` the distance in w from the
+operating frequency to the nearest fold of the frequency curve of the cell's screen, read off the
+row's fold curves (:func:`vffs_mj.exact.chart.operating_chart` over 0.5 W to 1.5 W): computed with
+``omega_margins`` only (empty otherwise, and where no fold lies in that window)."""
+
+
+def _omega_margins(p_row: Params, key1: str, values1: np.ndarray, omega: float) -> np.ndarray:
+    """For each value of ``key1``: the distance from ``omega`` to the nearest fold in w [rad/s],
+    interpolated on the fold curves of the row (NaN where none lies within 0.5-1.5 omega)."""
+    from ..exact.chart import operating_chart
+
+    out = np.full(len(values1), np.nan)
+    lo, hi = float(np.min(values1)), float(np.max(values1))
+    if lo == hi:
+        return out
+    chart = operating_chart(p_row, key1, lo, hi, (0.5 * omega, 1.5 * omega))
+    for label, pts in chart.curves:
+        if not label.startswith("fold"):
+            continue
+        x = np.array([q.value for q in pts])
+        w = np.array([q.omega for q in pts])
+        for i, v in enumerate(values1):
+            for k in np.nonzero((x[:-1] - v) * (x[1:] - v) <= 0)[0]:
+                d = x[k + 1] - x[k]
+                wf = w[k] if d == 0 else w[k] + (v - x[k]) / d * (w[k + 1] - w[k])
+                out[i] = np.nanmin([out[i], abs(wf - omega)])
+    return out
 
 _SAMPLES = 512  # samples of a period for the operating quantities (peaks refined: ~1e-5 relative)
 
 
-def map_row(params: Params, key1: str, values1, key2: str, value2: float, omega: float) -> dict:
+def map_row(params: Params, key1: str, values1, key2: str, value2: float, omega: float,
+            omega_margins: bool = False) -> dict:
     """One row of the map: every variable of :data:`MAP_VARIABLES` at each value of ``key1``.
 
     Returns a dict of 1-D float arrays (``stable`` as 0/1, NaN where no orbit was found).
@@ -58,6 +86,8 @@ def map_row(params: Params, key1: str, values1, key2: str, value2: float, omega:
     out["n_orbits"][:] = 0
     out["n_stable"][:] = 0
     lo, hi = float(values1[0]), float(values1[-1])
+    if omega_margins:
+        out["fold_margin_omega_rad_s"] = _omega_margins(p_row, key1, values1, float(omega))
     try:
         curves = _parameter_curves(p_row, key1, lo, hi, float(omega))
     except SimulationError:
@@ -316,7 +346,7 @@ def _quiet_dask() -> None:
 
 def design_map(params: Params, omega: float, key1: str | None = None, values1=None, key2: str | None = None,
                values2=None, target=None, scheduler: str | None = None, workers: int | None = None,
-               progress: bool = False, *, vary=None) -> DesignMap:
+               progress: bool = False, *, vary=None, omega_margins: bool = False) -> DesignMap:
     """The map of the operating quantities over ``values2`` x ``values1`` at ``omega``.
 
     ``vf.design_map(params, 115.0, vary=["panels.slack=0.02:0.04:10", "panels.k3=3e6:6e6:4"],
@@ -345,6 +375,8 @@ def design_map(params: Params, omega: float, key1: str | None = None, values1=No
         ``if __name__ == "__main__":`` guard.
     progress : bool
         A progress bar on stderr (one step a row).
+    omega_margins : bool, keyword only
+        Also ``fold_margin_omega_rad_s``: the fold curves of each row in (w, key1), a few seconds a row.
 
     Returns
     -------
@@ -378,7 +410,8 @@ def design_map(params: Params, omega: float, key1: str | None = None, values1=No
     bar = Progress(len(values2), "map", enabled=progress)
     interrupted = False
     try:
-        rows = run_rows(map_row, [(params, key1, values1, key2, float(v2), float(omega)) for v2 in values2],
+        rows = run_rows(map_row, [(params, key1, values1, key2, float(v2), float(omega), omega_margins)
+                                  for v2 in values2],
                         scheduler=scheduler, workers=workers, progress=bar)
     except Interrupted as exc:
         rows, interrupted = exc.partial, True
