@@ -486,7 +486,22 @@ def plot_operating_chart(chart, ax=None):
     for c in chart.cusps:
         ax.plot([c.omega], [c.value * factor], "k*", ms=10, label="cusp")
     if chart.operating is not None:
-        ax.axvline(chart.operating, color="k", lw=1, ls=":", label=f"operating w = {chart.operating:g} rad/s")
+        W = chart.operating
+        ax.axvline(W, color="k", lw=1, ls=":", label=f"operating w = {W:g} rad/s")
+        # the margins: where the operating frequency crosses a fold or the grazing curve
+        short = label.split(" [")[0].split()[-1]
+        unit = label[label.rfind("[") + 1:-1] if "[" in label else ""
+        shown = set()
+        for name, pts in chart.curves:
+            w = np.array([p.omega for p in pts])
+            v = np.array([p.value for p in pts]) * factor
+            for k in np.nonzero((w[:-1] - W) * (w[1:] - W) < 0)[0]:
+                vc = v[k] + (W - w[k]) / (w[k + 1] - w[k]) * (v[k + 1] - v[k])
+                text = f"{short} = {vc:.3g} {unit}"
+                ax.plot([W], [vc], "kx", ms=7)
+                if text not in shown:  # a fold and the grazing curve can cross W at one value
+                    shown.add(text)
+                    ax.annotate(text, (W, vc), textcoords="offset points", xytext=(5, 4), fontsize=7)
     ax.set_xlim(*chart.omega_range)
     ax.set_ylim(chart.bounds[0] * factor, chart.bounds[1] * factor)
     ax.set_xlabel(OMEGA_LABEL)
