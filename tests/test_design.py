@@ -139,7 +139,8 @@ def _start_cluster(tmp_path):
         # each worker (a nanny and its worker process) in its own session, so that a test can
         # kill one whole, as a machine that drops out
         procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
-                                       "--no-dashboard", "--nworkers", "1", "--host", "127.0.0.1"],
+                                       "--no-dashboard", "--nworkers", "1", "--host", "127.0.0.1",
+                                       "--local-directory", str(tmp_path / f"dask-worker-{len(procs)}")],
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True))
     from distributed import Client
 
@@ -161,6 +162,7 @@ def _stop(procs):
         p.wait(timeout=10)
 
 
+@pytest.mark.xdist_group("dask")  # one cluster at a time: side by side they compete for 2 cores
 def test_map_on_a_remote_cluster_matches_the_local_run(tmp_path):
     local, remote = tmp_path / "local", tmp_path / "remote"
     assert main([*MAP_ARGS, "--workers", "0", "--quiet", "--out", str(local)]) == 0
@@ -447,6 +449,7 @@ LONG_MAP_ARGS = ["map", "--omega", "100", "--vary", "panels.slack=0.004:0.012:25
                  "--vary", "screen.k2x=2.4e6:3.0e6:12", "--target", "B2_mm=16"]
 
 
+@pytest.mark.xdist_group("dask")
 def test_a_map_survives_a_lost_worker(tmp_path):
     # Issue #22 item 5: one of two workers is killed (nanny and worker process, as a machine that
     # drops out) while the map's rows are running; the scheduler gives its rows to the other and the

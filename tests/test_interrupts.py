@@ -110,6 +110,7 @@ MAP = ["--omega", "115", "--set", "panels.slack=0.03", "--set", "panels.k3=5e6",
        "--vary", "panels.slack=0.02:0.04:12", "--vary", "panels.k3=3e6:6e6:40", "--workers", "2"]
 
 
+@pytest.mark.xdist_group("dask")
 def test_ctrl_c_during_a_map_keeps_the_finished_rows_and_closes_the_cluster_quietly(tmp_path):
     import xarray as xr
 
@@ -143,6 +144,7 @@ def port_8787_taken():
     s.close()
 
 
+@pytest.mark.xdist_group("dask")
 def test_ctrl_c_during_a_monte_carlo_keeps_the_finished_samples(tmp_path, port_8787_taken):
     out = tmp_path / "robust"
     rc, _, text = interrupt_when(["robust", "--omega", "115", "--set", "panels.slack=0.03", "--set", "panels.k3=5e6",

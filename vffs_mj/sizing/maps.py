@@ -21,6 +21,8 @@ from __future__ import annotations
 import logging
 import math
 import os
+import shutil
+import tempfile
 import signal
 from dataclasses import dataclass
 from pathlib import Path
@@ -300,9 +302,13 @@ def run_rows(func, args_list, scheduler: str | None = None, workers: int | None 
         # this process cancels and closes them, and they print nothing.
         # On 127.0.0.1 only; the scheduler's HTTP server on a free port (with the dashboard off it
         # still binds 8787 and warns when another cluster holds it).
+        # Its own scratch folder: clusters side by side (or a worker killed with its folder left
+        # behind) then never purge each other's (dask's default is one shared /tmp folder).
+        scratch = tempfile.mkdtemp(prefix="vffs-dask-")
         with children_ignore_sigint():
             cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                   dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
+                                   dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
+                                   local_directory=scratch)
         client = Client(cluster)
     futures = []
     interrupted = False
@@ -325,6 +331,7 @@ def run_rows(func, args_list, scheduler: str | None = None, workers: int | None 
         client.close()
         if cluster is not None:
             cluster.close()
+            shutil.rmtree(scratch, ignore_errors=True)
     if interrupted:
         raise Interrupted(results)
     return results
