@@ -47,8 +47,12 @@ def test_the_cusp_is_where_the_family_of_frequency_curves_stops_folding(chart):
     assert len(chart.cusps) == 1
     cusp = chart.cusps[0]
     assert 0.03 < cusp.value < 0.04
-    assert len(_folds_at(cusp.value - 1e-4)) == 2  # 0.1 mm below: still an S
-    assert _folds_at(cusp.value + 1e-4) == []  # 0.1 mm above: single-valued
+    # The cusp is the traced point where the parameter turns back; near it the steps are short
+    # (measured: 2.7e-8 m from the extreme located by bisection on the arclength). 0.01 mm below it
+    # the family of frequency curves is still an S, 0.01 mm above it is single-valued. 1 um below,
+    # the continuation in w no longer resolves the two folds, which lie closer than its steps.
+    assert len(_folds_at(cusp.value - 1e-5)) == 2
+    assert _folds_at(cusp.value + 1e-5) == []
 
 
 def test_neighbouring_points_are_close_enough_to_interpolate(chart):

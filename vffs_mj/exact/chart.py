@@ -32,7 +32,9 @@ ds |t_new - t| / 8 in scaled units. A straight line between neighbours is then t
 curve (checked by the tests at the midpoints).
 
 A cusp is where a fold curve turns back in lam. The two folds of the S-shaped frequency curve
-meet there, and the bistable band between them closes. The trace goes on through the cusp. Its
+meet there, and the bistable band between them closes. The cusp reported is the traced point
+where lam turns back; the steps are short there (on the strong case 2.7e-8 m of slack from the
+extreme that a bisection on the arclength finds). The trace goes on through the cusp. Its
 points beyond are labelled as the other fold: each point is ``fold_lower`` or ``fold_upper`` by
 the side of the cusp it lies on. Traces start from the folds of frequency curves at the range's
 start, middle and end. A seed that lies on a curve already traced is skipped, and a trace stops
