@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from ..errors import Interrupted
-from .options import (add_out_option, add_params_options, parse_workers, keep_interrupted, params_from, parse_frequency, parse_range,
-                      parse_vary, prepare_dir)
+from .options import (add_out_option, add_params_options, keep_interrupted, params_from, parse_frequency, parse_range,
+                      parse_vary, parse_workers, prepare_dir, report)
 
 __all__ = ["register"]
 
@@ -19,10 +19,7 @@ def _cmd_design(args) -> int:
     out = prepare_dir(args.out)
     result = design(params, omega, target, value, key, lo, hi)
     written = result.write(out)
-    if not args.quiet:
-        print(result.summary(), end="")
-        for path in written:
-            print(f"wrote {path}")
+    report(result, written, args.quiet)
     return 0
 
 
@@ -41,12 +38,8 @@ def _workers_for(args, size: int, smallest: int) -> int:
     """``--workers`` if given; else a cluster of one process per core (-1) for a job of at least
     ``smallest`` (cells or samples), this process (0) for a smaller one."""
     if args.workers is not None:
-        return _workers(args.workers)
+        return parse_workers(args.workers)
     return -1 if size >= smallest else 0
-
-
-def _workers(text):
-    return parse_workers(text)
 
 
 def _cmd_map(args) -> int:
@@ -79,10 +72,7 @@ def _cmd_map(args) -> int:
         return keep_interrupted(exc.partial, out, lambda m: f"{int(m.rows_finished.sum())} of {len(m.values2)} rows "
                                 "(map.nc says partial = 1)")
     written = result.write(out)
-    if not args.quiet:
-        print(result.summary(), end="")
-        for path in written:
-            print(f"wrote {path}")
+    report(result, written, args.quiet)
     return 0
 
 
@@ -104,10 +94,7 @@ def _cmd_chart(args) -> int:
     out = prepare_dir(args.out)
     chart = operating_chart(params, key, lo, hi, (w_lo, w_hi), operating=operating)
     written = chart.write(out)
-    if not args.quiet:
-        print(chart.summary(), end="")
-        for path in written:
-            print(f"wrote {path}")
+    report(chart, written, args.quiet)
     return 0
 
 
@@ -142,10 +129,7 @@ def _cmd_robust(args) -> int:
     except Interrupted as exc:
         return keep_interrupted(exc.partial, out, lambda r: f"{len(r.rows)} of {r.requested} samples")
     written = result.write(out)
-    if not args.quiet:
-        print(result.summary(), end="")
-        for path in written:
-            print(f"wrote {path}")
+    report(result, written, args.quiet)
     return 0
 
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..errors import Interrupted, ParamError
-from .options import (add_out_option, add_params_options, keep_interrupted, params_from, positive, prepare_dir,
+from .options import (add_out_option, add_params_options, keep_interrupted, report, params_from, positive, prepare_dir,
                       prepare_file)
 
 __all__ = ["register"]
@@ -53,10 +53,7 @@ def _run(args, kind: str) -> int:
         from ..output.rerun import log_run
 
         written.append(log_run(result, args.rrd))
-    if not args.quiet:
-        print(result.summary(), end="")
-        for path in written:
-            print(f"wrote {path}")
+    report(result, written, args.quiet)
     return 0
 
 
@@ -76,10 +73,7 @@ def _cmd_measure(args) -> int:
     out = prepare_dir(args.out)
     result = measure(record, params=params)
     written = result.write(out)
-    if not args.quiet:
-        print(result.summary(), end="")
-        for path in written:
-            print(f"wrote {path}")
+    report(result, written, args.quiet)
     return 0
 
 

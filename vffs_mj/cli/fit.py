@@ -10,7 +10,7 @@ from ..errors import Interrupted, ParamError
 from ..calibration.fitting import fit, parse_bounds
 from ..calibration.measured import read_measured
 from ..calibration.model import FIT_KEYS, check_keys
-from .options import add_out_option, add_params_options, keep_interrupted, params_from, prepare_dir
+from .options import add_out_option, add_params_options, keep_interrupted, params_from, prepare_dir, report
 
 __all__ = ["register"]
 
@@ -48,10 +48,7 @@ def _cmd_fit(args) -> int:
     written = result.write(out)
     for line in result.warnings:
         print(f"vffs: warning: {line}", file=sys.stderr)
-    if not args.quiet:
-        print(result.summary(), end="")
-        for path in written:
-            print(f"wrote {path}")
+    report(result, written, args.quiet)
     return 0
 
 

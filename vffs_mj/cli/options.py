@@ -18,7 +18,7 @@ from ..sizing.forms import parse_vary as _parse_vary
 from ..params import Params, load
 
 __all__ = ["Parser", "NEGATIVE_VALUE_OPTIONS", "add_params_options", "params_from", "positive", "parse_omega", "parse_list", "one_number",
-           "prepare_dir", "prepare_file", "parse_range", "parse_workers", "default_out", "add_out_option", "save_png", "cli_message", "CLI_FLAGS", "parse_frequency", "parse_vary", "join_negative_values", "OMEGA_LIMITS", "MAX_GRID",
+           "prepare_dir", "prepare_file", "parse_range", "parse_workers", "report", "default_out", "add_out_option", "save_png", "cli_message", "CLI_FLAGS", "parse_frequency", "parse_vary", "join_negative_values", "OMEGA_LIMITS", "MAX_GRID",
            "keep_interrupted"]
 
 OMEGA_LIMITS = (1e-3, 1e5)
@@ -288,6 +288,14 @@ def save_png(fig, path: str | Path, dpi: int = 130) -> Path:
         return save_figure(fig, path, dpi=dpi)
     finally:
         plt.close(fig)
+
+
+def report(result, written, quiet: bool) -> None:
+    """Print ``result.summary()`` and a ``wrote PATH`` line per file (nothing with ``--quiet``)."""
+    if not quiet:
+        print(result.summary(), end="")
+        for path in written:
+            print(f"wrote {path}")
 
 
 def keep_interrupted(partial, out: Path, kept) -> int:

@@ -7,7 +7,8 @@ import math
 from ..panel import material
 from ..panel.spectral import FS_HZ, NPERSEG
 from ..errors import ParamError
-from .options import add_out_option, one_number, parse_list, prepare_dir
+from .options import (add_out_option, add_params_options, one_number, params_from, parse_frequency, parse_list,
+                      prepare_dir)
 
 __all__ = ["register", "MIN_DURATION_S"]
 
@@ -55,8 +56,6 @@ def _cmd_stiffness(args) -> int:
 
 
 def _cmd_operating(args) -> int:
-    from .options import params_from, parse_frequency
-
     params = params_from(args)
     omega = parse_frequency(args.omega)
     dur = one_number(args.duration_s, "--duration-s", MIN_DURATION_S, 3600.0)
@@ -133,8 +132,6 @@ def register(sub) -> None:
                     "mid-span node in g and the largest force at the clamp; writes panel_operating.csv "
                     "(time_s,x2_mm,force_N,mid_acc_g), panel_operating_psd.csv and panel_operating.png.")
     s.add_argument("--omega", required=True, metavar="W", help="the screen's operating frequency [rad/s]")
-    from .options import add_params_options
-
     add_params_options(s)
     s.add_argument("--duration-s", default="10.24", help="record kept [s], at least 2.048 (default 10.24)")
     s.add_argument("--transient-s", default="2.0", help="simulated time discarded first [s], at least 0.5")

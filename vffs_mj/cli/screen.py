@@ -13,7 +13,7 @@ from ..errors import Interrupted, ParamError, warn
 from ..sweeps import check_time_marching_frequency, comparison_of, sweep
 from ..params import to_toml
 from .options import (add_params_options, params_from, parse_frequency, parse_omega, parse_range, parse_workers, positive, prepare_dir,
-                      prepare_file, add_out_option)
+                      prepare_file, add_out_option, report)
 
 __all__ = ["register", "write_sweep_outputs", "summary_lines", "MAX_SIMULATE_STEPS"]
 
@@ -155,10 +155,7 @@ def _cmd_simulate(args) -> int:
         from ..output.rerun import log_simulation
 
         written.append(log_simulation(series, args.rrd))
-    if not args.quiet:
-        print(series.summary(), end="")
-        for p in written:
-            print(f"wrote {p}")
+    report(series, written, args.quiet)
     return 0
 
 
@@ -172,10 +169,7 @@ def _cmd_continue(args) -> int:
     out = prepare_dir(args.out)
     pc = parameter_curve(params, key, lo, hi, omega)
     written = pc.write(out)
-    if not args.quiet:
-        print(pc.summary(), end="")
-        for path in written:
-            print(f"wrote {path}")
+    report(pc, written, args.quiet)
     if not pc.complete:
         raise SimulationError(f"{pc.message} (the curve traced so far is in {out / 'continuation.csv'})")
     return 0

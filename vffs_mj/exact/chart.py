@@ -83,8 +83,6 @@ class ChartPoint:
 class _CurveSystem:
     """G(z) = (H(y0) - y0, g) and its Jacobian for z = (y0, w, lam), g the bordered fold test."""
 
-    kind = "fold"
-
     def __init__(self, params: Params, key: str, scale: np.ndarray):
         self.params, self.key, self.scale = params, key, scale
         self.b = self.c = None
@@ -148,7 +146,7 @@ class _CurveSystem:
             z[free] += dz
             if np.linalg.norm(dz / self.scale[free]) <= tol:
                 return z
-        raise SimulationError(f"no {self.kind} point found near w = {z[4]:.6g} rad/s, {self.key} = {z[5]:.6g}")
+        raise SimulationError(f"no fold found near w = {z[4]:.6g} rad/s, {self.key} = {z[5]:.6g}")
 
     def correct(self, a, t, ds, D_a=None):
         """The point on the curve at pseudo-arclength ``ds`` from a along t, with its Jacobian
@@ -214,7 +212,7 @@ def _trace(system: _CurveSystem, z0, direction: float, box, others, max_points: 
             zs.append(z)  # the first point outside: the curve leaves the chart between it and the last
             message, complete = "left the chart's ranges", True
             break
-        if system.kind == "fold" and t_new[5] * t[5] < 0 and cusp is None:
+        if t_new[5] * t[5] < 0 and cusp is None:
             cusp = len(zs) if abs(z[5] - zs[0][5]) > abs(a[5] - zs[0][5]) else len(zs) - 1
         zs.append(z)
         t, D = t_new, D_new
@@ -283,15 +281,6 @@ class OperatingChart(Result):
         """(parameter values, w) of every point labelled ``label``, in the order traced."""
         pts = [p for lab, ps in self.curves if lab == label for p in ps]
         return np.array([p.value for p in pts]), np.array([p.omega for p in pts])
-
-    def fold_margins(self, omega: float) -> list[tuple[float, float]]:
-        """(parameter value, distance in w to the nearest fold point [rad/s]) along ``omega``:
-        for each fold curve point, how far the operating frequency is from it."""
-        out = []
-        for label in ("fold_lower", "fold_upper"):
-            v, w = self.curve(label)
-            out += [(float(a), float(abs(b - omega))) for a, b in zip(v, w)]
-        return out
 
     def plot(self, ax=None):
         """The (w, parameter) plane: fold curves, the bistable band between them shaded, the
@@ -379,12 +368,8 @@ def _seeds(params: Params, key: str, value: float, omega_range):
         curve = getattr(exc, "partial", None)
         if curve is None:
             return []
-    out = []
-    for b in curve.bifurcations:
-        if b.type == "fold":
-            i = b.index
-            out.append((b.type, b.omega, np.concatenate([curve.state0[i], [curve.omega[i], value]])))
-    return out
+    return [(b.omega, np.concatenate([curve.state0[b.index], [curve.omega[b.index], value]]))
+            for b in curve.events("fold")]
 
 
 def operating_chart(params: Params, key: str, lo: float, hi: float, omega_range=(1.0, 150.0),
@@ -418,8 +403,8 @@ def operating_chart(params: Params, key: str, lo: float, hi: float, omega_range=
     traced: list[np.ndarray] = []
     curves, cusps, messages = [], [], []
     for value in (lo, 0.5 * (lo + hi), hi):
-        seeds = sorted(_seeds(params, key, value, (w_lo, w_hi)), key=lambda s: s[1])
-        for rank, (kind, w, z) in enumerate(seeds):
+        seeds = sorted(_seeds(params, key, value, (w_lo, w_hi)), key=lambda s: s[0])
+        for rank, (w, z) in enumerate(seeds):
             system = _CurveSystem(params, key, scale)
             try:
                 system.border(z)
