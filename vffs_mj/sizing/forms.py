@@ -21,26 +21,31 @@ from ..errors import ParamError
 from ..params import Params
 from ..results import OPERATING_COLUMNS
 
-__all__ = ["TARGET_COLUMNS", "Scatter", "parse_target", "parse_vary", "parse_scatter", "as_target", "as_vary",
-           "as_scatters"]
+__all__ = ["TARGET_COLUMNS", "Scatter", "parse_target", "parse_vary", "parse_scatter", "check_target", "check_vary",
+           "check_scatter", "as_target", "as_vary", "as_scatters"]
 
 TARGET_COLUMNS = ("B1_mm", "B2_mm", *OPERATING_COLUMNS)
 """Quantities a target may be set on (CSV column names, with their units)."""
 
+
 def parse_target(text: str) -> tuple[str, float]:
     """``COLUMN=VALUE`` -> (column, value in the column's unit); ParamError naming what is wrong."""
     col, sep, val = str(text).partition("=")
-    col = col.strip()
-    if not sep or not col:
+    if not sep or not col.strip():
         raise ParamError(f"target '{text}': expected COLUMN=VALUE, e.g. B2_mm=15", "target")
+    return check_target(col.strip(), val, text)
+
+
+def check_target(col: str, value, shown) -> tuple[str, float]:
+    """(column, float value) after checking both; ``shown`` is the target as the caller gave it."""
     if col not in TARGET_COLUMNS:
-        raise ParamError(f"target '{text}': unknown column '{col}'; allowed: {', '.join(TARGET_COLUMNS)}", "target")
+        raise ParamError(f"target '{shown}': unknown column '{col}'; allowed: {', '.join(TARGET_COLUMNS)}", "target")
     try:
-        value = float(val)
-    except ValueError:
-        raise ParamError(f"target '{text}': VALUE must be a number (in the unit of {col})", "target") from None
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ParamError(f"target '{shown}': VALUE must be a number (in the unit of {col})", "target") from None
     if not math.isfinite(value):
-        raise ParamError(f"target '{text}': VALUE must be finite", "target")
+        raise ParamError(f"target '{shown}': VALUE must be finite", "target")
     return col, value
 
 
@@ -55,25 +60,32 @@ def parse_vary(text: str, params: Params, name: str = "vary") -> tuple[str, floa
     parts = rng.split(":")
     if not sep or not key or len(parts) not in (2, 3):
         raise ParamError(f"{name} '{text}': expected KEY=MIN:MAX (or KEY=MIN:MAX:N), e.g. panels.slack=0:0.03", name)
+    return check_vary(key, parts[0], parts[1], parts[2] if len(parts) == 3 else None, params, text, name)
+
+
+def check_vary(key: str, lo, hi, n, params: Params, shown, name: str = "vary") -> tuple[str, float, float, int | None]:
+    """(key, min, max, n or None) after checking them; ``shown`` is the range as the caller gave it."""
     try:
-        lo, hi = float(parts[0]), float(parts[1])
-    except ValueError:
-        raise ParamError(f"{name} '{text}': MIN and MAX must be numbers (SI units)", name) from None
-    n = None
-    if len(parts) == 3:
+        lo, hi = float(lo), float(hi)
+    except (TypeError, ValueError):
+        raise ParamError(f"{name} '{shown}': MIN and MAX must be numbers (SI units)", name) from None
+    if n is not None:
         try:
-            n = int(parts[2])
-        except ValueError:
-            raise ParamError(f"{name} '{text}': N must be an integer >= 2", name) from None
+            n_int = int(n)
+        except (TypeError, ValueError):
+            n_int = None
+        if n_int is None or n_int != float(n):
+            raise ParamError(f"{name} '{shown}': N must be an integer >= 2", name) from None
+        n = n_int
         if not 2 <= n <= 10000:
-            raise ParamError(f"{name} '{text}': N = {n} must lie in [2, 10000]", name)
+            raise ParamError(f"{name} '{shown}': N = {n} must lie in [2, 10000]", name)
     if not (math.isfinite(lo) and math.isfinite(hi)) or lo == hi:
-        raise ParamError(f"{name} '{text}': need two different finite values MIN and MAX", name)
+        raise ParamError(f"{name} '{shown}': need two different finite values MIN and MAX", name)
     for value in (lo, hi):
         try:
             params.replace(**{key: value})
         except ParamError as exc:
-            raise ParamError(f"{name} '{text}': {exc}", name) from None
+            raise ParamError(f"{name} '{shown}': {exc}", name) from None
     return key, lo, hi, n
 
 
@@ -107,25 +119,34 @@ def parse_scatter(text: str, params: Params) -> Scatter:
     """``KEY=SPREAD``: ``screen.k2x=10%`` (relative), ``panels.slack=0.001`` (absolute, SI),
     ``uniform:`` before the spread for a uniform distribution of that half-width."""
     key, sep, val = str(text).partition("=")
-    key, val = key.strip(), val.strip()
-    if not sep or not key or not val:
+    if not sep or not key.strip() or not val.strip():
         raise ParamError(f"scatter '{text}': expected KEY=SPREAD, e.g. screen.k2x=10% or panels.slack=0.001", "scatter")
-    uniform = val.startswith("uniform:")
-    if uniform:
-        val = val[len("uniform:"):]
-    relative = val.endswith("%")
+    return check_scatter(key.strip(), val.strip(), params, text)
+
+
+def check_scatter(key: str, spread, params: Params, shown) -> Scatter:
+    """The :class:`Scatter` of ``key``: ``spread`` a number (absolute, SI) or the text forms of
+    :func:`parse_scatter` (``10%``, ``uniform:0.002``); ``shown`` is the scatter as given."""
+    uniform = relative = False
+    if isinstance(spread, str):
+        uniform = spread.startswith("uniform:")
+        if uniform:
+            spread = spread[len("uniform:"):]
+        relative = spread.endswith("%")
+        if relative:
+            spread = spread[:-1]
     try:
-        spread = float(val[:-1] if relative else val)
-    except ValueError:
-        raise ParamError(f"scatter '{text}': SPREAD must be a number, a percentage or uniform:SPREAD", "scatter") from None
-    if not math.isfinite(spread) or spread < 0:
-        raise ParamError(f"scatter '{text}': SPREAD must be finite and >= 0", "scatter")
+        value = float(spread)
+    except (TypeError, ValueError):
+        raise ParamError(f"scatter '{shown}': SPREAD must be a number, a percentage or uniform:SPREAD", "scatter") from None
+    if not math.isfinite(value) or value < 0:
+        raise ParamError(f"scatter '{shown}': SPREAD must be finite and >= 0", "scatter")
     try:
         nominal = nominal_value(params, key)
         params.replace(**{key: nominal})
     except ParamError as exc:
-        raise ParamError(f"scatter '{text}': {exc}", "scatter") from None
-    return Scatter(key=key, spread=spread / 100 if relative else spread, relative=relative, uniform=uniform)
+        raise ParamError(f"scatter '{shown}': {exc}", "scatter") from None
+    return Scatter(key=key, spread=value / 100 if relative else value, relative=relative, uniform=uniform)
 
 
 def nominal_value(params: Params, key: str) -> float:
@@ -149,9 +170,9 @@ def as_target(target, value=None) -> tuple[str, float]:
             raise ParamError(f"target '{target}' and value = {value!r}: give the value once", "target")
         return parse_target(target)
     if isinstance(target, str) and value is not None:
-        return parse_target(f"{target}={value}")
+        return check_target(target, value, f"{target}={value}")  # shown in messages, never parsed
     if isinstance(target, (tuple, list)) and len(target) == 2 and isinstance(target[0], str) and value is None:
-        return parse_target(f"{target[0]}={target[1]}")
+        return check_target(target[0], target[1], f"{target[0]}={target[1]}")
     raise ParamError(f"target = {target!r}: expected 'COLUMN=VALUE' or (COLUMN, VALUE), e.g. 'B2_mm=15'; "
                      f"columns: {', '.join(TARGET_COLUMNS)}", "target")
 
@@ -162,8 +183,8 @@ def as_vary(vary, params: Params, need_n: bool = False) -> tuple[str, float, flo
     if isinstance(vary, str):
         key, lo, hi, n = parse_vary(vary, params)
     elif isinstance(vary, (tuple, list)) and len(vary) in (3, 4) and isinstance(vary[0], str):
-        text = f"{vary[0]}=" + ":".join(str(v) for v in vary[1:])
-        key, lo, hi, n = parse_vary(text, params)
+        shown = f"{vary[0]}=" + ":".join(str(v) for v in vary[1:])  # in messages only: the values stay numbers
+        key, lo, hi, n = check_vary(vary[0], vary[1], vary[2], vary[3] if len(vary) == 4 else None, params, shown)
     else:
         raise ParamError(f"vary = {vary!r}: expected 'KEY=MIN:MAX' or (KEY, MIN, MAX), e.g. "
                          "'panels.slack=0:0.03' (SI units)", "vary")
@@ -177,7 +198,7 @@ def as_scatters(scatter, params: Params) -> list[Scatter]:
     if isinstance(scatter, (Scatter, str)):
         scatter = [scatter]
     if isinstance(scatter, dict):
-        return [parse_scatter(f"{k}={v}", params) for k, v in scatter.items()]
+        return [check_scatter(k, v, params, f"{k}={v}") for k, v in scatter.items()]
     try:
         items = list(scatter)
     except TypeError:
