@@ -104,13 +104,14 @@ def test_vffs_chart_writes_its_files(tmp_path):
 
 def test_a_chart_in_the_panel_stiffness():
     # Another key: k3 at e = 30 mm. The slack system has no panels, so the grazing curves are the
-    # two frequencies where |X2(w)| = 30 mm, whatever k3 (the strong case's grazing points at
-    # 102.09 and 111.36 rad/s); the bistable band closes at a cusp in k3.
+    # two frequencies where |X2(w)| = 30 mm, whatever k3: the grazing events of the strong case's
+    # frequency continuation, located on its arclength, an independent method.
     params = PAPER.replace(**{"panels.slack": 0.03})
     chart = operating_chart(params, "panels.k3", 1e6, 8e6, RANGE)
     grazing = [np.array([p.omega for p in pts]) for label, pts in chart.curves if label == "grazing"]
     assert len(grazing) == 2 and all(np.ptp(w) < 1e-9 for w in grazing)
-    assert sorted(round(float(w[0]), 2) for w in grazing) == [102.09, 111.36]
+    events = sorted(b.omega for b in continue_frequency(STRONG, *RANGE).events("grazing"))
+    np.testing.assert_allclose(sorted(float(w[0]) for w in grazing), events, atol=1e-6)
     assert len(chart.cusps) == 1
     k3 = chart.cusps[0].value
 

@@ -60,7 +60,6 @@ def _fit():
     truth = PAPER.replace(**{"screen.k2x": 3.0e6})
     grid = np.linspace(70.0, 125.0, 12)
     c = vf.sweep(truth, grid, method="periodic").curve("periodic", "grid")
-    c = c if c is not None else vf.sweep(truth, grid, method="periodic").curves[-1]
     data = vf.MeasuredCurve(omega=c.omega, direction=np.array(["up"] * len(c.omega)), B1=c.B1, B2=c.B2)
     return vf.fit(data, PAPER, ["screen.k2x"], starts=0)
 
