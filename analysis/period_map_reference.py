@@ -1,6 +1,6 @@
 """Record the exact period map, its monodromy and the continued curves, for a regression test.
 
-    python analysis/period_map_reference.py [--out tests/data/period_map_reference.npz]
+    python analysis/period_map_reference.py [--quick] [--out DIR]   (default DIR: tests/data)
 
 Issue #21 replaced the exact period map's Python-level segment loop (``vffs_mj.exact.periodic`` at
 commit 2cb70b9) by a compiled kernel (``vffs_mj.exact.kernel``) and asked for the same map to 1e-12
@@ -18,7 +18,9 @@ linear screen with e = 0):
 - ``{case}_curve`` (m, 5): the continued curve 1-150 rad/s (w, B1, B2, max |mu|, stable) and
   ``{case}_events`` (k,): its bifurcation frequencies, ``{case}_event_types`` their types;
 - ``{case}_grid`` (j, 3): every orbit on 150 frequencies from 1 to 150 rad/s (w, B1, B2), as the
-  ``periodic`` method of the sweeps gives them.
+  ``periodic`` method of the sweeps gives them;
+- ``map_{variable}`` (3, 12): a small design map of the paper's screen at 98.6 rad/s, e = 0-30 mm
+  x k2x = 2.0-3.4 MN/m (the benchmark's map on a coarse grid), every variable of ``MAP_VARIABLES``.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from vffs_mj.exact.continuation import continue_frequency
 from vffs_mj.exact.curves import periodic_curves
 from vffs_mj.exact.periodic import PeriodMap, ScreenSystem, periodic_orbit
 from vffs_mj.params import PRESETS
+from vffs_mj.sizing.maps import design_map
 
 GRID = np.linspace(1.0, 150.0, 150)
 OMEGAS = (20.0, 60.0, 95.0, 100.0, 105.0, 110.0, 120.0, 150.0)
@@ -49,14 +52,19 @@ def cases():
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=Path, default=Path("tests/data/period_map_reference.npz"))
+    ap.add_argument("--out", type=Path, default=Path("tests/data"),
+                    help="folder of period_map_reference.npz (default tests/data: the test's file)")
+    ap.add_argument("--quick", action="store_true", help="the paper's screen at two frequencies (smoke test)")
     args = ap.parse_args(argv)
+    out = args.out / "period_map_reference.npz"
     rng = np.random.default_rng(21)
     data = {}
-    for name, params in cases().items():
+    chosen = {"paper": cases()["paper"]} if args.quick else cases()
+    omegas = OMEGAS[2:4] if args.quick else OMEGAS
+    for name, params in chosen.items():
         system = ScreenSystem(params)
         omegas, states, yTs, Phis, hyT, hPhi = [], [], [], [], [], []
-        for w in OMEGAS:
+        for w in omegas:
             orbit = periodic_orbit(params, w)
             pmap = PeriodMap(system, w)
             scale = np.abs(orbit.state0) + 1e-4 * np.array([1, 1, w, w])
@@ -83,11 +91,18 @@ def main(argv=None) -> int:
             data[f"{name}_event_types"] = np.array([b.type for b in r.bifurcations])
             _, grid, _ = periodic_curves(params, GRID)
             data[f"{name}_grid"] = np.column_stack([grid.omega, grid.B1, grid.B2])
+    if not args.quick:
+        dm = design_map(PRESETS["paper"], 98.6, "panels.slack", np.linspace(0.0, 0.03, 12), "screen.k2x",
+                        np.linspace(2.0e6, 3.4e6, 3), workers=0)
+        for k, v in dm.data.items():
+            data[f"map_{k}"] = np.asarray(v, dtype=float)
     commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True).stdout.strip()
     data["commit"] = np.array(commit)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    np.savez_compressed(args.out, **data)
-    print(f"wrote {args.out} (commit {commit[:7]})")
+    args.out.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".part.npz")
+    np.savez_compressed(tmp, **data)
+    tmp.replace(out)
+    print(f"wrote {out} (commit {commit[:7]})")
     return 0
 
 

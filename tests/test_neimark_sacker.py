@@ -8,7 +8,7 @@ time through a complex pair of Floquet multipliers crossing the unit circle. The
 not use the package's solvers integrate eq. (9)-(10) with scipy's DOP853 and a right-hand side
 written here from docs/equations.md:
 
-* the monodromy by central differences of one-period integrations: at the located points the
+* the monodromy by the variational equation integrated along one period: at the located points the
   critical pair has modulus 1, and a little either side it lies on either side of 1;
 * on the stable side a perturbed orbit decays back onto it, at the rate and with the rotation of
   the critical pair;
@@ -84,25 +84,52 @@ def _strobe(w, y0, periods, per_period=1, rtol=1e-9):
     return sol.y.T
 
 
-def _fd_monodromy(w, y0, rel=1e-5):
-    """d y(T) / d y(0) by central differences of one-period DOP853 integrations; the residual
-    |y(T) - y0| (weights 1, 1, 1/w, 1/w, relative)."""
-    T = 2 * math.pi / w
+def _fd_monodromy(w, y0):
+    """d y(T) / d y(0) by DOP853 on eq. (9)-(10) together with its variational equation
+    Phi' = Df(y) Phi, restarted at every crossing of x2 = +-e (solve_ivp's events): Df is
+    constant on each side and the panel force is continuous, so Phi passes a crossing unchanged.
+    Returns the monodromy and the residual |y(T) - y0| (weights 1, 1, 1/w, 1/w, relative).
+
+    (Central differences of one-period runs are no reference here: the step-size control across
+    the kinks makes y(T) jitter at 1e-12 between initial states 1e-15 apart, which the
+    differences turn into errors up to 1e-5 in the multipliers.)"""
+    s, p = CASE.screen, CASE.panels
     f = _rhs(CASE, w)
+    e, k3 = p.slack, 0.5 * p.count * p.stiffness
+    M, m = s.m1 + s.m2 + s.m3, s.m2 + 0.5 * s.m3
+    det = m * (M - m)
+    Minv = np.array([[m, m], [m, M]]) / det
+
+    def jac(x2):
+        K = np.diag([s.k1x, s.k2x + (k3 if abs(x2) > e else 0.0)])
+        A = np.zeros((4, 4))
+        A[:2, 2:] = np.eye(2)
+        A[2:, :2] = -Minv @ K
+        A[2:, 2:] = -Minv @ np.diag([s.c1x, s.c2x])
+        return A
+
+    def rhs(t, z):
+        y, P = z[:4], z[4:].reshape(4, 4)
+        return np.concatenate([f(t, y), (jac(y[1]) @ P).ravel()])
+
+    events = [lambda t, z: z[1] - e, lambda t, z: z[1] + e]
+    for ev in events:
+        ev.terminal = True
+    T = 2 * math.pi / w
+    t, z = 0.0, np.concatenate([y0, np.eye(4).ravel()])
+    while True:
+        sol = solve_ivp(rhs, (t, T), z, method="DOP853", rtol=1e-12, atol=1e-15, events=events)
+        assert sol.success, sol.message
+        z = sol.y[:, -1]
+        if sol.status != 1:
+            break
+        # just past the crossing (on the other side's field), then on
+        t_next = min(sol.t[-1] + 1e-12 * T, T)
+        z = z + (t_next - sol.t[-1]) * rhs(sol.t[-1], z + 1e-12 * T * rhs(sol.t[-1], z))
+        t = t_next
     D = np.array([1.0, 1.0, 1.0 / w, 1.0 / w])
-
-    def flow(y):
-        return solve_ivp(f, (0.0, T), y, method="DOP853", rtol=1e-12, atol=1e-15).y[:, -1]
-
-    size = np.linalg.norm(D * y0)
-    J = np.empty((4, 4))
-    for j in range(4):
-        h = rel * size / D[j]
-        dy = np.zeros(4)
-        dy[j] = h
-        J[:, j] = (flow(y0 + dy) - flow(y0 - dy)) / (2 * h)
-    residual = np.linalg.norm(D * (flow(y0) - y0)) / size
-    return J, residual
+    residual = np.linalg.norm(D * (z[:4] - y0)) / np.linalg.norm(D * y0)
+    return z[4:].reshape(4, 4), residual
 
 
 def _critical(mu):
@@ -192,7 +219,7 @@ def test_location_agrees_with_a_bisection_at_fixed_frequency(curve, points):
 
 
 def test_dop853_multipliers_cross_the_unit_circle_at_the_located_points(curve, points):
-    """The monodromy by central differences of DOP853 one-period integrations: at the located
+    """The monodromy by DOP853 on the variational equation along one period: at the located
     point the critical pair has modulus 1 and the argument the continuation reports; 0.1 rad/s
     either side the moduli lie on either side of 1."""
     for b, orbit in points:
@@ -201,9 +228,8 @@ def test_dop853_multipliers_cross_the_unit_circle_at_the_located_points(curve, p
         assert residual < 1e-9
         crit = _critical(np.linalg.eigvals(J))
         ref = _critical(b.multipliers)
-        # difference error of the moduli (h = 1e-5, rtol 1e-12): measured |mu| - 1 = -2.8e-8
-        # and -1.4e-8, within 3e-8 of the exact monodromy's; bound 1e-6, i.e. the NS point to
-        # ~1.5e-5 rad/s (d|mu|/dw = 0.075 s)
+        # measured |mu| - 1 = -5.45e-9 and +5.22e-9, the exact monodromy's to 1e-12 (rtol 1e-12);
+        # bound 1e-6, i.e. the NS point to ~1.5e-5 rad/s (d|mu|/dw = 0.075 s)
         print(f"\nw = {b.omega:.6f}: DOP853 |mu| - 1 = {abs(crit) - 1:.2e}, arg {np.angle(crit):.7f}"
               f" (continuation {np.angle(ref):.7f})")
         assert abs(abs(crit) - 1.0) < 1e-6

@@ -10,8 +10,8 @@ import numpy as np
 
 from ..errors import ParamError, SimulationError
 from ..params import Params
-# _extremes and _fourier are the periodic module's one copy of the amplitude and harmonic integrals.
-from ..exact.periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, _extremes, _fourier, newton, periodic_orbit
+# the period map's measures (extremes, harmonics) are the compiled kernel's one copy of those integrals
+from ..exact.periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, newton, periodic_orbit
 from .measured import MeasuredCurve
 
 __all__ = ["FIT_KEYS", "MEASURES", "check_keys", "model_amplitudes"]
@@ -131,6 +131,9 @@ def model_amplitudes(params: Params, data: MeasuredCurve, measure: str = "pp", w
     return B1, B2, states, jump
 
 
+_FIRST = np.array([1.0])
+
+
 def _symmetric_point(system, w: float, y0, measure: str):
     """(B1, B2, state0, B2 half peak-to-peak) of the stable symmetric orbit Newton finds from y0, or None.
 
@@ -145,10 +148,10 @@ def _symmetric_point(system, w: float, y0, measure: str):
         return None
     if np.max(np.abs(np.linalg.eigvals(-G)) ** 2) >= 1.0 - STABILITY_MARGIN:
         return None
-    _, _, segments = pmap.flow(y, record=True, t_end=0.5 * pmap.T)
-    (h1, l1), (h2, l2) = _extremes(pmap, segments, 0), _extremes(pmap, segments, 1)
+    _, _, segments = pmap.core.run(y, 0.0, 0.5 * pmap.T, True)
+    (h1, h2), (l1, l2), coef = pmap.core.measures(segments, ks=_FIRST)
     pp = (max(h1, -l1), max(h2, -l2))
     if measure == "pp":
         return pp[0], pp[1], y, pp[1]
-    coef = 2.0 * sum(_fourier(pmap, seg, (1,)) for seg in segments)
+    coef = 2.0 * coef
     return 2.0 * abs(coef[0, 0]), 2.0 * abs(coef[1, 0]), y, pp[1]

@@ -60,6 +60,7 @@ from ..results import (BIFURCATION_COLUMNS, CSV_COLUMNS, OPERATING_COLUMNS, OPER
 from .operating import operating_from_state
 from .corrector import ArclengthCurve, ContinuationSettings, CurvePoint
 from .events import BIFURCATION_TYPES, Bifurcation, EventTracer, point_stable
+from .kernel import map_data
 from .periodic import (
     PeriodMap,
     ScreenSystem,
@@ -402,17 +403,19 @@ def _amplitude_scale(system: ScreenSystem, omegas) -> float:
     """Largest linear amplitude of x1, x2 of the slack and the taut screen over ``omegas`` [m],
     and at least the slack e: the scale of the displacements in the arclength."""
     top = system.e
-    for w in np.atleast_1d(omegas):
-        pm = PeriodMap(system, float(w))
-        for Y in pm.Y.values():
-            top = max(top, float(np.abs(Y[:2]).max()))
+    omegas = np.atleast_1d(np.asarray(omegas, dtype=float))
+    core = system.core
+    for w in omegas:
+        Y, _ = map_data(core.Kr, core.M, core.C, core.forcing, float(w), core.shortest)
+        top = max(top, float(np.abs(Y[:, :2]).max()))
     if system.k3 > 0 and not system.linear:
         K = system.K.copy()
         K[1, 1] += system.k3
-        for w in np.atleast_1d(omegas):
-            Z = K - w * w * system.M + 1j * w * system.C
-            X = np.linalg.solve(Z, np.array([system.unbalance * w * w, 0.0]))
-            top = max(top, float(np.abs(X).max()))
+        w = omegas[:, None, None]
+        Z = K - w * w * system.M + 1j * w * system.C
+        F = np.zeros((len(omegas), 2, 1))
+        F[:, 0, 0] = system.unbalance * omegas * omegas
+        top = max(top, float(np.abs(np.linalg.solve(Z, F)).max()))
     return top
 
 
@@ -478,7 +481,7 @@ def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float 
     S = np.array([a, a, a * w_ref, a * w_ref])
     L = (omega_max - omega_min) / 15.0
     make = period_map or (lambda w: PeriodMap(system, w))
-    curve = ArclengthCurve(make, S, L, settings, symmetric)
+    curve = ArclengthCurve(make, S, L, settings, symmetric, exact=system.core if period_map is None else None)
     lam0, lam1 = (omega_max, omega_min) if reverse else (omega_min, omega_max)
     return _run(curve, lam0, lam1, state0, "omega", settings, _targets)
 

@@ -4,12 +4,15 @@ Newton's method on the arclength hyperplane, the tangent (see :mod:`vffs_mj.exac
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import ParamError, SimulationError
+from .kernel import OK, arclength_residual, bordered, corrector_step, det, jacobian, solve
 from .periodic import PeriodicOrbit, PeriodMap
+from .piecewise import DeadZoneSystem
 
 __all__ = ["ContinuationSettings", "CurvePoint", "ArclengthCurve", "region_signature"]
 
@@ -66,6 +69,15 @@ class ContinuationSettings:
 
 
 
+_I4 = np.eye(4)
+_E5 = np.array([0.0, 0.0, 0.0, 0.0, 1.0])
+
+
+def _norm(v) -> float:
+    """The 2-norm of a small vector (np.linalg.norm without its overhead)."""
+    return math.sqrt(float(v @ v))
+
+
 def region_signature(regions) -> tuple:
     """Cyclic sequence of regions of an orbit, independent of where the period starts."""
     seq = [r for k, r in enumerate(regions) if k == 0 or r != regions[k - 1]]
@@ -91,13 +103,27 @@ class CurvePoint:
 class ArclengthCurve:
     """The shooting function in scaled unknowns for a family lam -> PeriodMap."""
 
-    def __init__(self, make_map, S, L, settings: ContinuationSettings, symmetric: bool):
+    def __init__(self, make_map, S, L, settings: ContinuationSettings, symmetric: bool,
+                 exact: DeadZoneSystem | None = None):
         self.symmetric = symmetric
         self.make_map = make_map
         self.S = np.asarray(S, dtype=float)
         self.L = float(L)
         self.settings = settings
+        # ``exact``: lam is the frequency of this system's exact period map; the map at lam + h then
+        # comes from the same compiled call, and so does the whole residual once every region is known
+        self.frequency = exact is not None
+        self._exact = exact
         self._cache = (None, None)
+
+    def _fused(self):
+        """The system arguments of the compiled residual (:func:`~vffs_mj.exact.kernel.arclength_residual`),
+        or None when it does not apply."""
+        c = self._exact
+        if c is None or not c.complete:
+            return None
+        return (self.symmetric, c.lam, c.V, c.Vinv, c.static, c.ready, c.Hx, c.Hv, c.e, c.axis, c.Kr, c.M, c.C,
+                c.forcing, c.shortest)
 
     def pmap(self, lam: float) -> PeriodMap:
         if self._cache[0] != lam:
@@ -109,13 +135,14 @@ class ArclengthCurve:
         S, L = self.S, self.L
         y, lam = z[:4] * S, z[4] * L
         pm = self.pmap(lam)
-        yT, Phi = pm.shoot(y, self.symmetric)
         h = 1e-7 * max(abs(lam), L)
-        yT2, _ = self.make_map(lam + h).shoot(y, self.symmetric)
-        J = np.empty((4, 5))
-        J[:, :4] = (Phi - np.eye(4)) * S[None, :] / S[:, None]
-        J[:, 4] = (yT2 - yT) / h * L / S
-        return (yT - y) / S, J, Phi, pm
+        if self.frequency:
+            yT, Phi, yT2 = pm.shoot_pair(y, h, self.symmetric)
+        else:
+            yT, Phi = pm.shoot(y, self.symmetric)
+            yT2, _ = self.make_map(lam + h).shoot(y, self.symmetric)
+        F, J = jacobian(yT, Phi, yT2, y, S, h, L)
+        return F, J, Phi, pm
 
     def correct(self, z_pred, t, ds=None):
         """Newton on F = 0, t . (z - z_pred) = 0. Returns (z, J, iterations) or None.
@@ -127,11 +154,18 @@ class ArclengthCurve:
         """
         st = self.settings
         reach = 0.1 if ds is None else max(4 * ds, 0.1)
-
-        def residual(z):
-            F, J, _, _ = self.evaluate(z)
-            G = np.concatenate([F, [t @ (z - z_pred)]])
-            return G, J
+        fused = self._fused()
+        if fused is not None:
+            def residual(z):
+                status, G, J = arclength_residual(z, t, z_pred, self.S, self.L, *fused)
+                if status != OK:
+                    raise SimulationError(f"the period map failed (status {status})")
+                return G, J
+        else:
+            def residual(z):
+                F, J, _, _ = self.evaluate(z)
+                G = np.concatenate([F, [t @ (z - z_pred)]])
+                return G, J
 
         z = z_pred.copy()
         try:
@@ -139,24 +173,21 @@ class ArclengthCurve:
         except (SimulationError, ParamError):
             return None
         for it in range(1, st.max_iter + 1):
-            try:
-                dz = np.linalg.solve(np.vstack([J, t]), -G)
-            except np.linalg.LinAlgError:
+            dz, ok = corrector_step(J, t, G)
+            if not ok:
                 return None
-            if not np.all(np.isfinite(dz)):
-                return None
-            if np.linalg.norm(dz) <= st.tol:
+            if _norm(dz) <= st.tol:
                 return z + dz, J, it
-            size = np.linalg.norm(G)
+            size = _norm(G)
             step = 1.0
             for _ in range(7):
                 z_try = z + step * dz
-                if np.linalg.norm(z_try - z_pred) <= reach:
+                if _norm(z_try - z_pred) <= reach:
                     try:
                         G_try, J_try = residual(z_try)
                     except (SimulationError, ParamError):
                         G_try = None
-                    if G_try is not None and np.linalg.norm(G_try) < size:
+                    if G_try is not None and _norm(G_try) < size:
                         break
                 step *= 0.5
             else:
@@ -165,9 +196,8 @@ class ArclengthCurve:
         return None
 
     def tangent(self, J, previous):
-        A = np.vstack([J, previous])
-        t = np.linalg.solve(A, np.concatenate([np.zeros(4), [1.0]]))
-        t /= np.linalg.norm(t)
+        t = solve(bordered(J, previous), _E5)
+        t /= _norm(t)
         return t if t @ previous >= 0 else -t
 
     def point(self, z, J, previous_t) -> CurvePoint:
@@ -178,14 +208,14 @@ class ArclengthCurve:
         if orbit.residual > self.settings.rel_residual:
             # one more Newton step at fixed lam, so that the row is a fixed point to rounding
             G, DG = pm.shoot(y0, self.symmetric)
-            y0 = y0 - np.linalg.solve(DG - np.eye(4), G - y0)
+            y0 = y0 - solve(DG - _I4, G - y0)
             orbit = pm.orbit(y0, converged=True)
             z = np.concatenate([y0 / self.S, [z[4]]])
-        Phi, I = orbit.monodromy, np.eye(4)
+        Phi = orbit.monodromy
         t = self.tangent(J, previous_t)
-        det_minus = float(np.linalg.det(Phi - I))
-        det_sb = float(np.linalg.det(orbit.half_monodromy - I)) if self.symmetric else det_minus
+        det_minus = det(Phi - _I4)
+        det_sb = det(orbit.half_monodromy - _I4) if self.symmetric else det_minus
         return CurvePoint(z=z, tangent=t, orbit=orbit, signature=region_signature(orbit.regions),
-                      det_minus=det_minus, det_plus=float(np.linalg.det(Phi + I)), det_sb=det_sb)
+                          det_minus=det_minus, det_plus=det(Phi + _I4), det_sb=det_sb)
 
 

@@ -55,15 +55,18 @@ y(T/2) = -y(0). ``PeriodicOrbit.asymmetry`` measures how far an orbit is from it
 from __future__ import annotations
 
 import cmath
+import functools
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ParamError, SimulationError
+from ..errors import ParamError
 from ..params import Params
 from ..physics import G, equations
 from ..protocol import Result
+from . import kernel
+from .piecewise import DeadZoneSystem, PeriodMapCore
 
 __all__ = [
     "ORBIT_COLUMNS",
@@ -82,10 +85,8 @@ STABILITY_MARGIN = 1e-9
 """An orbit is flagged stable only when every multiplier has modulus below 1 - STABILITY_MARGIN:
 the multipliers carry a rounding error of about 1e-12, so a point flagged stable is stable."""
 
-_SAMPLES_PER_PERIOD = 12
-_CHUNK = 48
-_MAX_SEGMENTS = 10000
-_EIG_CACHE: dict = {}  # state matrix bytes -> (eigenvalues, eigenvectors, inverse); a few entries
+_SAMPLES_PER_PERIOD = kernel.SAMPLES_PER_PERIOD
+_MAX_SEGMENTS = kernel.MAX_SEGMENTS
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,7 +100,6 @@ class _Region:
     Vinv: np.ndarray
     static: np.ndarray  # (4,) constant part of the particular solution (q_s, 0) [m]
     shortest_period: float  # 2 pi / max |lambda| [s]
-    lam_list: tuple  # eigenvalues as Python complex numbers (scalar evaluations)
 
 
 class ScreenSystem:
@@ -121,6 +121,9 @@ class ScreenSystem:
         m0 r [kg m]; the exciter force is unbalance w^2 sin(w t) [N].
     trace_A : float
         trace(A_s) = -trace(M^-1 C) [1/s], the same in every region.
+    core : DeadZoneSystem
+        The same system in the general form of :mod:`vffs_mj.exact.piecewise` (one panel group whose
+        stretch is x2), which the compiled period map works on.
     """
 
     def __init__(self, params: Params):
@@ -129,46 +132,22 @@ class ScreenSystem:
         self.equations = eq
         self.M, self.C, self.K = eq.M, eq.C, eq.K
         self.k3, self.e, self.unbalance = eq.k3, eq.e, eq.unbalance
-        self.Minv = np.linalg.inv(self.M)
-        self.trace_A = float(-np.trace(self.Minv @ self.C))
         self.linear = eq.linear
-        # e = 0: Fk = k3 x2 everywhere, one region whose stiffness includes k3
-        self.regions = {r: self._region(r, eq.stiffness(r), eq.region_force(r))
-                        for r in ((0,) if self.linear else (-1, 0, 1))}
-
-    def _region(self, s: int, K: np.ndarray, force: np.ndarray) -> _Region:
-        A = self.state_matrix(K)
-        key = A.tobytes()
-        if key in _EIG_CACHE:
-            lam, V, Vinv = _EIG_CACHE[key]
-        else:
-            lam, V = np.linalg.eig(A)
-            cond = np.linalg.cond(V)
-            if not np.isfinite(cond) or cond > 1e10:
-                raise ParamError(
-                    f"region {s:+d} of eq. (9) is (nearly) defective (eigenvector condition "
-                    f"{cond:.1e}): critically damped modes are not supported"
-                )
-            Vinv = np.linalg.inv(V)
-            if len(_EIG_CACHE) >= 64:
-                _EIG_CACHE.pop(next(iter(_EIG_CACHE)))
-            _EIG_CACHE[key] = (lam, V, Vinv)
-        try:
-            qs = np.linalg.solve(K, force)
-        except np.linalg.LinAlgError:
-            raise ParamError("screen.k1x = 0: the static offset of the panel force is undefined") from None
-        static = np.concatenate([qs, np.zeros(2)])
-        shortest = 2 * np.pi / float(np.max(np.abs(lam)))
-        return _Region(s=s, K=K, lam=lam, V=V, Vinv=Vinv, static=static,
-                       shortest_period=shortest, lam_list=tuple(complex(v) for v in lam))
+        # e = 0 (Fk = k3 x2) is a linear spring that the core puts into its K
+        self.core = DeadZoneSystem(self.M, self.C, self.K, [eq.unbalance, 0.0], rows=[[0.0, 1.0]],
+                                   stiffness=[eq.k3], slack=[eq.e], names=_region_name, eager=True)
+        self.Minv = self.core.Minv
+        self.trace_A = self.core.trace_A
+        # the kernel numbers the regions 0, 1, 2 for s = -1, 0, +1 (one region when linear)
+        self.codes = {0: 0} if self.linear else {-1: 0, 0: 1, 1: 2}
+        self.signs = {k: s for s, k in self.codes.items()}
+        c = self.core
+        self.regions = {s: _Region(s=s, K=c.Kr[k], lam=c.lam[k], V=c.V[k], Vinv=c.Vinv[k], static=c.static[k],
+                                   shortest_period=float(c.shortest[k])) for s, k in self.codes.items()}
 
     def state_matrix(self, K: np.ndarray) -> np.ndarray:
         """A = [[0, I], [-M^-1 K, -M^-1 C]] for the stiffness K [1/s, 1/s^2]."""
-        A = np.zeros((4, 4))
-        A[0:2, 2:4] = np.eye(2)
-        A[2:4, 0:2] = -self.Minv @ K
-        A[2:4, 2:4] = -self.Minv @ self.C
-        return A
+        return self.core.state_matrix(K)
 
     def region_of(self, x2: float, v2: float = 0.0) -> int:
         """Region of the relative displacement x2 [m] (on a boundary: the one v2 moves into)."""
@@ -186,6 +165,10 @@ class ScreenSystem:
         return self.equations.panel_force(x2)
 
 
+def _region_name(code: int) -> str:
+    return f"region {code - 1:+d} of eq. (9)"
+
+
 @dataclass(frozen=True, eq=False)
 class _Segment:
     """A piece of trajectory in one region: y(t) from (P1) for t0 <= t <= t1."""
@@ -198,6 +181,9 @@ class _Segment:
 
 class PeriodMap:
     """The period map y(0) -> y(T) of eq. (9)-(10) at one frequency, in closed form.
+
+    The work is done by the compiled kernel (:mod:`vffs_mj.exact.kernel`) on the system's general
+    form (:class:`~vffs_mj.exact.piecewise.PeriodMapCore`); this class keeps the screen's names.
 
     Parameters
     ----------
@@ -213,151 +199,39 @@ class PeriodMap:
         self.system = system
         self.omega = omega
         self.T = 2 * math.pi / omega
-        F0 = system.unbalance * omega * omega
-        self.Y = {}
-        self.step = {}
-        for s, reg in system.regions.items():
-            Z = reg.K - omega * omega * system.M + 1j * omega * system.C
-            # Z^-1 [F0, 0] by Cramer's rule (2 x 2)
-            det = Z[0, 0] * Z[1, 1] - Z[0, 1] * Z[1, 0]
-            X1, X2 = F0 * Z[1, 1] / det, -F0 * Z[1, 0] / det
-            self.Y[s] = np.array([X1, X2, 1j * omega * X1, 1j * omega * X2])
-            self.step[s] = min(self.T, reg.shortest_period) / _SAMPLES_PER_PERIOD
+        self.core = PeriodMapCore(system.core, omega)
+        self._sign = system.signs
+
+    @functools.cached_property
+    def weights(self) -> np.ndarray:
+        """(1, 1, 1/w, 1/w), see :meth:`scale`."""
+        return np.array([1.0, 1.0, 1.0 / self.omega, 1.0 / self.omega])
+
+    @functools.cached_property
+    def guess_size(self) -> float:
+        """The weighted norm of :meth:`guess`, the scale of the relative residuals [m]."""
+        return math.hypot(*(self.weights * self.guess()).tolist())
+
+    @property
+    def Y(self) -> dict:
+        """Complex amplitudes (X, i w X) of the particular solution of each region s [m, m/s]."""
+        return {s: self.core.Y[k] for s, k in self.system.codes.items()}
+
+    @property
+    def step(self) -> dict:
+        """Sampling step of each region s [s]: 1/12 of the shortest of its modes' and the excitation's periods."""
+        return {s: float(self.core.step[k]) for s, k in self.system.codes.items()}
 
     # --- closed form (P1) ------------------------------------------------------------------
     def particular(self, s: int, t: float) -> np.ndarray:
         """y_p(t) of region s [m, m/s]."""
-        return (self.Y[s] * cmath.exp(1j * self.omega * t)).imag + self.system.regions[s].static
-
-    def _start(self, s: int, t0: float, y0: np.ndarray) -> np.ndarray:
-        reg = self.system.regions[s]
-        return reg.Vinv @ (y0 - self.particular(s, t0))
+        k = self.system.codes[s]
+        return (self.core.Y[k] * cmath.exp(1j * self.omega * t)).imag + self.system.regions[s].static
 
     def _state(self, seg: _Segment, t: float) -> np.ndarray:
         reg = self.system.regions[seg.s]
         E = np.exp(reg.lam * (t - seg.t0))
         return self.particular(seg.s, t) + (reg.V @ (E * seg.c)).real
-
-    def _scalar(self, s: int, t0: float, c: np.ndarray, row: int):
-        """Closed-form evaluator of (x, v, a) of DOF ``row`` (0: x1, 1: x2) at t0 + tau."""
-        reg = self.system.regions[s]
-        w = self.omega
-        ph = cmath.exp(1j * w * t0)
-        Yx, Yv = complex(self.Y[s][row]) * ph, complex(self.Y[s][row + 2]) * ph
-        offset = float(reg.static[row])
-        d = [complex(z) for z in reg.V[row] * c]
-        f = [complex(z) for z in reg.V[row + 2] * c]
-        lam = reg.lam_list
-        iw = 1j * w
-
-        def fun(tau: float):
-            eh = cmath.exp(iw * tau)
-            x = (Yx * eh).imag + offset
-            v = (Yv * eh).imag
-            a = (iw * Yv * eh).imag
-            for lj, dj, fj in zip(lam, d, f):
-                el = cmath.exp(lj * tau)
-                x += (dj * el).real
-                fe = fj * el
-                v += fe.real
-                a += (lj * fe).real
-            return x, v, a
-
-        return fun
-
-    def _samples(self, s: int, t0: float, c: np.ndarray, tau: np.ndarray, row: int):
-        """x and v of DOF ``row`` at t0 + tau (vectorised closed form)."""
-        reg = self.system.regions[s]
-        w = self.omega
-        eh = np.exp(1j * w * (t0 + tau))
-        E = np.exp(np.outer(tau, reg.lam))
-        x = (self.Y[s][row] * eh).imag + reg.static[row] + (E @ (reg.V[row] * c)).real
-        v = (self.Y[s][row + 2] * eh).imag + (E @ (reg.V[row + 2] * c)).real
-        return x, v
-
-    # --- switching ---------------------------------------------------------------------------
-    def _exit(self, s: int, t0: float, c: np.ndarray, fresh: bool, t_end: float):
-        """First time in (t0, t_end) at which the trajectory leaves region s, and the next region.
-
-        Returns (t_exit, s_next), or (t_end, None) when it stays in s until t_end.
-        Each exit function g (g > 0 outside the region) is sampled; an interval is a candidate
-        when g changes sign over it or when g has a local maximum inside it (g' from + to -)
-        that could reach zero. ``fresh``: t0 is a switching instant, where g(t0) = 0 and g < 0
-        just after, so a first interval with g > 0 at its end holds a minimum first.
-        """
-        system = self.system
-        if system.linear:
-            return t_end, None
-        e = system.e
-        if s == 0:
-            exits = ((1.0, -e, 1), (-1.0, -e, -1))  # g = sign * x2 + const, next region
-        elif s == 1:
-            exits = ((-1.0, e, 0),)
-        else:
-            exits = ((1.0, e, 0),)
-        remaining = t_end - t0
-        n_total = max(1, math.ceil(remaining / self.step[s]))
-        h = remaining / n_total
-        start = 0
-        while start < n_total:
-            stop = min(n_total, start + _CHUNK)
-            k = np.arange(start, stop + 1, dtype=float)
-            tau = k * h
-            if stop == n_total:
-                tau[-1] = remaining
-            x2, v2 = self._samples(s, t0, c, tau, 1)
-            # Quick rejection: no sample is within 2 h |v2| of a threshold, so no exit function
-            # can reach zero in this chunk (the same bound as the candidate test below).
-            margin = 2.0 * h * float(np.abs(v2).max())
-            top, bottom = float(x2.max()) + margin, float(x2.min()) - margin
-            if (s == 0 and -e < bottom and top < e) or (s == 1 and bottom > e) or (s == -1 and top < -e):
-                start = stop
-                continue
-            best = None
-            for sign, const, nxt in exits:
-                g = sign * x2 + const
-                gd = sign * v2
-                if start == 0 and fresh:
-                    g[0] = min(g[0], 0.0)
-                found = self._first_event(s, t0, c, tau, g, gd, sign, const, h, fresh and start == 0)
-                if found is not None and (best is None or found < best[0]):
-                    best = (found, nxt)
-            if best is not None:
-                return t0 + best[0], best[1]
-            start = stop
-        return t_end, None
-
-    def _first_event(self, s, t0, c, tau, g, gd, sign, const, h, fresh):
-        pos = g[1:] > 0.0
-        down = (gd[:-1] > 0.0) & (gd[1:] <= 0.0) & ~pos & (g[:-1] <= 0.0)
-        # A local maximum inside the interval can rise above the end values by at most about
-        # h |g'| at the ends; only those that could reach zero are refined.
-        reach = np.maximum(g[:-1], g[1:]) + h * (np.abs(gd[:-1]) + np.abs(gd[1:])) > 0.0
-        cand = np.nonzero(pos | (down & reach))[0]
-        if len(cand) == 0:
-            return None
-        raw = self._scalar(s, t0, c, 1)
-
-        def G(t):
-            x, v, a = raw(t)
-            return sign * x + const, sign * v, sign * a
-
-        for j in cand:
-            a_, b_ = float(tau[j]), float(tau[j + 1])
-            if pos[j]:
-                lo = a_
-                if j == 0 and fresh and gd[0] <= 0.0:
-                    # leaving the switching surface inwards: skip the minimum first
-                    lo = _refine(lambda t: G(t)[1:], a_, b_, gd[0], gd[1]) if gd[1] > 0 else a_
-                    if G(lo)[0] > 0.0:
-                        lo = a_
-                return _refine(lambda t: G(t)[:2], lo, b_, min(G(lo)[0], 0.0), g[j + 1])
-            # hump: locate the maximum of g, then the first crossing before it
-            tm = _refine(lambda t: (-G(t)[1], -G(t)[2]), a_, b_, -gd[j], -gd[j + 1])
-            gm = G(tm)[0]
-            if gm > 0.0:
-                return _refine(lambda t: G(t)[:2], a_, tm, min(g[j], 0.0), gm)
-        return None
 
     # --- the period map ----------------------------------------------------------------------
     def flow(self, y0, record: bool = False, t_start: float = 0.0, t_end: float | None = None):
@@ -379,38 +253,22 @@ class PeriodMap:
         Phi : ndarray (4, 4)
             d y(t_end) / d y0 (product of transition matrices): the monodromy for a period.
         segments : list of _Segment, only with ``record``.
+
+        Raises
+        ------
+        SimulationError
+            For a state that is not finite, or more than 10,000 switches.
         """
-        system = self.system
         t_end = self.T if t_end is None else float(t_end)
-        y = np.array(y0, dtype=float)
-        if not np.all(np.isfinite(y)):
-            raise SimulationError(f"non-finite state {y} at w = {self.omega:.6g} rad/s")
-        t = float(t_start)
-        s = system.region_of(y[1], y[3])
-        Phi = np.eye(4)
-        segments = []
-        fresh = False
-        for _ in range(_MAX_SEGMENTS):
-            reg = system.regions[s]
-            c = self._start(s, t, y)
-            t1, nxt = self._exit(s, t, c, fresh, t_end)
-            tau = t1 - t
-            E = np.exp(reg.lam * tau)
-            y = self.particular(s, t1) + (reg.V @ (E * c)).real
-            Phi = ((reg.V * E) @ reg.Vinv).real @ Phi
-            if record:
-                segments.append(_Segment(s=s, t0=t, t1=t1, c=c))
-            if nxt is None:
-                break
-            y[1] = system.e if (s == 1 or nxt == 1) else -system.e  # on the switching surface
-            s, t, fresh = nxt, t1, True
-        else:
-            raise SimulationError(
-                f"more than {_MAX_SEGMENTS} switches in one period at w = {self.omega:.6g} rad/s"
-            )
+        y, Phi, segs = self.core.run(y0, float(t_start), t_end, record)
         if record:
-            return y, Phi, segments
+            return y, Phi, self._segments(segs)
         return y, Phi
+
+    def _segments(self, segs) -> list:
+        r, t0, t1, c = segs
+        sign = self._sign
+        return [_Segment(s=sign[int(k)], t0=float(a), t1=float(b), c=cc) for k, a, b, cc in zip(r, t0, t1, c)]
 
     def shoot(self, y0, symmetric: bool = False):
         """The map whose fixed points are the periodic orbits, and its Jacobian.
@@ -424,9 +282,18 @@ class PeriodMap:
             odd symmetry y(t + T/2) = -y(t) of eq. (9)-(10).
         """
         if symmetric:
-            yh, Ph = self.flow(y0, t_end=0.5 * self.T)
+            yh, Ph, _ = self.core.run(y0, 0.0, 0.5 * self.T, False)
             return -yh, -Ph
-        return self.flow(y0)
+        y, Phi, _ = self.core.run(y0, 0.0, self.T, False)
+        return y, Phi
+
+    def shoot_pair(self, y0, h: float, symmetric: bool = False):
+        """:meth:`shoot` at w, and the map's value at w + h [rad/s] from the same state (one compiled call):
+        (G, DG, G_h), for the frequency derivative of the continuation."""
+        y, Phi, y2 = self.core.shoot_pair(y0, h, symmetric)
+        if symmetric:
+            return -y, -Phi, -y2
+        return y, Phi, y2
 
     def orbit(self, y0, iterations: int = 0, converged: bool = True, residual: float = math.nan):
         """The :class:`PeriodicOrbit` through the fixed point y0 (:func:`orbit_from_state`)."""
@@ -439,39 +306,6 @@ class PeriodMap:
     def scale(self, y0) -> np.ndarray:
         """Weights (1, 1, 1/w, 1/w) that make velocities comparable with displacements."""
         return np.array([1.0, 1.0, 1.0 / self.omega, 1.0 / self.omega])
-
-
-def _refine(fun, a, b, fa, fb, tol_rel=4e-16):
-    """Root of a function on [a, b] with f(a) <= 0 < f(b) or the reverse: safeguarded Newton.
-
-    ``fun(t)`` returns (f, f'). A Newton step that leaves the bracket, or that is not at most half
-    the step before it, is replaced by bisection (as in Numerical Recipes' ``rtsafe``); the
-    bracket is kept up to date, so the root is never lost.
-    """
-    if fa == 0.0:
-        return a
-    if fb == 0.0:
-        return b
-    up = fa < 0.0  # f increases through the root
-    tol = tol_rel * max(abs(a), abs(b)) + 1e-300
-    x = a - fa * (b - a) / (fb - fa)
-    last = b - a
-    for _ in range(200):
-        f, df = fun(x)
-        if f == 0.0:
-            return x
-        if (f < 0.0) == up:
-            a = x
-        else:
-            b = x
-        xn = x - f / df if df != 0.0 else math.nan
-        if not (a <= xn <= b) or abs(xn - x) > 0.5 * last:
-            xn = 0.5 * (a + b)
-        last = abs(xn - x)
-        if last <= tol or b - a <= tol:
-            return xn
-        x = xn
-    return x
 
 
 ORBIT_COLUMNS = ("phase_rad", "time_s", "x1_mm", "x2_mm", "v1_mm_s", "v2_mm_s", "a1_g", "a2_g", "panel_force_N",
@@ -709,52 +543,6 @@ def periodic_orbit(params: Params, omega: float, state0=None, tol: float = 1e-12
     return orbit_from_state(pmap, y, iterations=it, converged=ok)
 
 
-def _fourier(pmap: PeriodMap, seg: _Segment, ks) -> np.ndarray:
-    """(1/T) int_{t0}^{t1} (x1, x2)(t) exp(-i k w t) dt on one segment, in closed form.
-
-    Returns an array (2, len(ks)) complex. With x(t) = Im(Y e^{iwt}) + q + sum_j d_j e^{l_j (t-t0)},
-    every term is an exponential, int_{t0}^{t1} e^{mu (t - t0)} dt = (e^{mu tau} - 1) / mu.
-    """
-    reg = pmap.system.regions[seg.s]
-    w, T = pmap.omega, pmap.T
-    t0, tau = seg.t0, seg.t1 - seg.t0
-    nu = -1j * w * np.asarray(ks, dtype=float)  # (k,)
-
-    def integral(mu):
-        mu = np.asarray(mu, dtype=complex)
-        z = mu * tau
-        small = np.abs(z) < 1e-6
-        safe = np.where(small, 1.0, mu)
-        return np.where(small, tau * (1 + z / 2 + z * z / 6), np.expm1(z) / safe)
-
-    base = np.exp(nu * t0)  # (k,)
-    Y = pmap.Y[seg.s][:2]  # (2,)
-    out = reg.static[:2, None] * (base * integral(nu))[None, :]
-    up = integral(1j * w + nu) * base * np.exp(1j * w * t0)
-    down = integral(-1j * w + nu) * base * np.exp(-1j * w * t0)
-    out = out + (Y[:, None] * up[None, :] - np.conj(Y)[:, None] * down[None, :]) / 2j
-    d = reg.V[:2] * seg.c[None, :]  # (2, 4)
-    modes = integral(reg.lam[:, None] + nu[None, :]) * base[None, :]  # (4, k)
-    return (out + d @ modes) / T
-
-
-def _extremes(pmap: PeriodMap, segments, row: int):
-    """Largest and smallest x_row over the period: zeros of v_row on (P1), and segment ends."""
-    hi, lo = -math.inf, math.inf
-    for seg in segments:
-        dur = seg.t1 - seg.t0
-        n = max(2, math.ceil(dur / pmap.step[seg.s]) + 1)
-        tau = np.linspace(0.0, dur, n)
-        x, v = pmap._samples(seg.s, seg.t0, seg.c, tau, row)
-        hi, lo = max(hi, x.max()), min(lo, x.min())
-        fun = pmap._scalar(seg.s, seg.t0, seg.c, row)
-        for j in np.nonzero(np.signbit(v[:-1]) != np.signbit(v[1:]))[0]:
-            tm = _refine(lambda t: fun(t)[1:], float(tau[j]), float(tau[j + 1]), v[j], v[j + 1])
-            xm = fun(tm)[0]
-            hi, lo = max(hi, xm), min(lo, xm)
-    return hi, lo
-
-
 def orbit_from_state(pmap: PeriodMap, y0, iterations: int = 0, converged: bool = True,
                      residual: float = math.nan) -> PeriodicOrbit:
     """Build the :class:`PeriodicOrbit` through y0 (amplitudes, harmonics, multipliers).
@@ -767,31 +555,41 @@ def orbit_from_state(pmap: PeriodMap, y0, iterations: int = 0, converged: bool =
     iterations, converged, residual
         Newton's record, copied into the result.
     """
-    return _orbit_and_segments(pmap, y0, iterations, converged, residual)[0]
+    y0 = np.asarray(y0, dtype=float)
+    return _orbit(pmap, y0, pmap.core.orbit(y0), iterations, converged, residual)
 
 
 def _orbit_and_segments(pmap: PeriodMap, y0, iterations: int = 0, converged: bool = True,
                         residual: float = math.nan):
     """:func:`orbit_from_state` and the segments of its period (for :func:`orbit_time_series`)."""
     y0 = np.asarray(y0, dtype=float)
-    half_T = 0.5 * pmap.T
-    y_half, Phi_half, first = pmap.flow(y0, record=True, t_end=half_T)
-    yT, Phi_second, second = pmap.flow(y_half, record=True, t_start=half_T)
+    data = pmap.core.orbit(y0)
+    return _orbit(pmap, y0, data, iterations, converged, residual), pmap._segments(data[4])
+
+
+def _orbit(pmap: PeriodMap, y0: np.ndarray, data, iterations, converged, residual) -> PeriodicOrbit:
+    """The :class:`PeriodicOrbit` from the compiled kernel's record of its period (``core.orbit``)."""
+    y_half, Phi_half, yT, Phi_second, (codes, starts, _, _), (h1, h2), (l1, l2), coef = data
     Phi = Phi_second @ Phi_half
-    segments = first + second
-    D = pmap.scale(None)
-    size = max(np.linalg.norm(D * y0), np.linalg.norm(D * pmap.guess()), 1e-300)
+    signs = pmap.system.signs
+    regions, switches, last = [], [], None
+    for code, t0 in zip(codes.tolist(), starts.tolist()):
+        if code != last:
+            if last is not None:
+                switches.append(t0)
+            regions.append(signs[code])
+            last = code
+    D = pmap.weights
+    size = max(math.hypot(*(D * y0).tolist()), pmap.guess_size, 1e-300)
     if math.isnan(residual):
-        residual = float(np.linalg.norm(D * (yT - y0)) / size)
+        residual = math.hypot(*(D * (yT - y0)).tolist()) / size
     mu = np.linalg.eigvals(Phi)
     mu = mu[np.argsort(-np.abs(mu), kind="stable")]
     mmax = float(np.abs(mu).max())
-    coef = sum(_fourier(pmap, seg, (1, 2, 3)) for seg in segments)
     harm = 2 * np.abs(coef)
     beta = [float(-cmath.phase(1j * coef[row, 0])) for row in (0, 1)]
     beta = [b + 2 * math.pi if b <= -math.pi else b for b in beta]
-    (h1, l1), (h2, l2) = _extremes(pmap, segments, 0), _extremes(pmap, segments, 1)
-    asym = float(np.linalg.norm(D * (y_half + y0)) / size)
+    asym = math.hypot(*(D * (y_half + y0)).tolist()) / size
     return PeriodicOrbit(
         omega=pmap.omega,
         state0=y0.copy(),
@@ -807,15 +605,15 @@ def _orbit_and_segments(pmap: PeriodMap, y0, iterations: int = 0, converged: boo
         # An orbit Newton did not converge to is no orbit: it is never flagged stable.
         stable=bool(converged and mmax < 1.0 - STABILITY_MARGIN),
         max_multiplier=mmax,
-        switch_times=tuple(seg.t0 for prev, seg in zip(segments, segments[1:]) if seg.s != prev.s),
-        regions=tuple(seg.s for k, seg in enumerate(segments) if k == 0 or seg.s != segments[k - 1].s),
+        switch_times=tuple(switches),
+        regions=tuple(regions),
         half_monodromy=Phi_half,
         asymmetry=asym,
         iterations=int(iterations),
         converged=bool(converged),
         residual=float(residual),
         params=pmap.system.params,
-    ), segments
+    )
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,0 +1,270 @@
+"""A linear mechanical system with dead-zone springs, its regions and its period map.
+
+    M q'' + C q' + K q + sum_p h_p Fk_p(h_p . q) = f w^2 sin(w t),
+
+q the m coordinates, h_p (m,) the row that gives panel p's stretch h_p . q, and Fk_p the dead-zone
+force of eq. (10) with the panel's own stiffness k_p and slack e_p. The paper's screen is m = 2,
+one panel group, h = (0, 1) (:class:`vffs_mj.exact.periodic.ScreenSystem`); a model with several
+panels along a deck is the same with more coordinates and one row per panel.
+
+On a region, the set of the panels' states s_p in {-1, 0, +1}, the system is linear:
+
+    M q'' + C q' + K_r q = f w^2 sin(w t) + sum_p s_p k_p e_p h_p,   K_r = K + sum_{s_p != 0} k_p h_p h_p^T,
+
+with the state matrix A_r = [[0, I], [-M^-1 K_r, -M^-1 C]], diagonalised once when the region is
+first met (its modes do not depend on w). :class:`PeriodMapCore` adds, at one frequency, the
+particular solution of each region and calls the compiled flow of :mod:`vffs_mj.exact.kernel`.
+A panel with zero slack is a linear spring and goes into K; one with zero stiffness is left out.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import ParamError, SimulationError
+from . import kernel
+
+__all__ = ["DeadZoneSystem", "PeriodMapCore", "MAX_PANELS"]
+
+_HARMONICS = np.array([1.0, 2.0, 3.0])
+
+MAX_PANELS = 8
+"""The regions are kept in arrays of 3^P entries; beyond eight panels that is too much memory."""
+
+_EIG_CACHE: dict = {}  # state matrix bytes -> (eigenvalues, eigenvectors, inverse); a few entries
+
+
+def _eig(A: np.ndarray, name: str):
+    key = A.tobytes()
+    if key in _EIG_CACHE:
+        return _EIG_CACHE[key]
+    lam, V = np.linalg.eig(A)
+    cond = np.linalg.cond(V)
+    if not np.isfinite(cond) or cond > 1e10:
+        raise ParamError(
+            f"{name} is (nearly) defective (eigenvector condition {cond:.1e}): critically damped "
+            "modes are not supported"
+        )
+    Vinv = np.linalg.inv(V)
+    if len(_EIG_CACHE) >= 64:
+        _EIG_CACHE.pop(next(iter(_EIG_CACHE)))
+    _EIG_CACHE[key] = (lam, V, Vinv)
+    return lam, V, Vinv
+
+
+class DeadZoneSystem:
+    """Matrices and regions of a linear system with dead-zone springs, independent of w.
+
+    Parameters
+    ----------
+    M, C, K : array_like (m, m)
+        Mass [kg], damping [N s/m] and stiffness without the panels [N/m].
+    forcing : array_like (m,)
+        f: the excitation is f w^2 sin(w t) [kg m, so that f w^2 is in N].
+    rows : array_like (P, m)
+        Each panel's stretch h_p . q [m per unit of q].
+    stiffness, slack : array_like (P,)
+        k_p [N/m] and e_p [m] of each panel.
+    names : callable, optional
+        ``names(code)`` gives a region's name for an error message.
+    eager : bool
+        Compute every region now (and so raise for a defective one now); otherwise each region is
+        computed when an orbit first enters it.
+    """
+
+    def __init__(self, M, C, K, forcing, rows=(), stiffness=(), slack=(), names=None, eager=False):
+        self.M = np.array(M, dtype=float)
+        self.C = np.array(C, dtype=float)
+        K = np.array(K, dtype=float)
+        m = self.M.shape[0]
+        self.forcing = np.array(forcing, dtype=float)
+        rows = np.array(rows, dtype=float).reshape(-1, m)
+        stiffness = np.broadcast_to(np.asarray(stiffness, dtype=float), (len(rows),))
+        slack = np.broadcast_to(np.asarray(slack, dtype=float), (len(rows),))
+        keep = []
+        for h, k, e in zip(rows, stiffness, slack):
+            if k == 0.0:
+                continue
+            if e == 0.0:  # no dead zone: a linear spring
+                K = K + k * np.outer(h, h)
+            else:
+                keep.append((h, k, e))
+        if len(keep) > MAX_PANELS:
+            raise ParamError(f"{len(keep)} panels with a dead zone: at most {MAX_PANELS} are supported")
+        self.K = K
+        self.m = m
+        self.n = 2 * m
+        self.P = len(keep)
+        self.rows = np.array([h for h, _, _ in keep]).reshape(self.P, m)
+        self.k = np.array([k for _, k, _ in keep])
+        self.e = np.array([e for _, _, e in keep])
+        self.Minv = np.linalg.inv(self.M)
+        self.trace_A = float(-np.trace(self.Minv @ self.C))
+        self._names = names or (lambda code: f"region {code}")
+        n, R = self.n, 3 ** self.P
+        # the kernel's view: the stretch and its rate as rows on the state y = (q, q')
+        self.Hx = np.zeros((self.P, n))
+        self.Hv = np.zeros((self.P, n))
+        self.Hx[:, :m] = self.rows
+        self.Hv[:, m:] = self.rows
+        unit = (np.count_nonzero(self.rows, axis=1) == 1) & np.any(self.rows == 1.0, axis=1)
+        self.axis = np.where(unit, np.argmax(self.rows == 1.0, axis=1), -1).astype(np.int64)
+        self.lam = np.zeros((R, n), dtype=complex)
+        self.V = np.zeros((R, n, n), dtype=complex)
+        self.Vinv = np.zeros((R, n, n), dtype=complex)
+        self.static = np.zeros((R, n))
+        self.shortest = np.ones(R)
+        self.Kr = np.zeros((R, m, m))
+        self.ready = np.zeros(R, dtype=np.bool_)
+        self.complete = False  # every region filled in
+        if eager:
+            for code in range(R):
+                self.fill(code)
+
+    def states(self, code: int) -> tuple[int, ...]:
+        """The panels' states s_p in {-1, 0, +1} of region ``code``."""
+        return tuple((code // 3**p) % 3 - 1 for p in range(self.P))
+
+    def stiffness_of(self, code: int) -> np.ndarray:
+        """K_r [N/m]."""
+        K = self.K.copy()
+        for h, k, s in zip(self.rows, self.k, self.states(code)):
+            if s != 0:
+                K = K + k * np.outer(h, h)
+        return K
+
+    def force_of(self, code: int) -> np.ndarray:
+        """The constant force of region ``code``, sum_p s_p k_p e_p h_p [N]."""
+        f = np.zeros(self.m)
+        for h, k, e, s in zip(self.rows, self.k, self.e, self.states(code)):
+            f = f + s * k * e * h
+        return f
+
+    def state_matrix(self, K: np.ndarray) -> np.ndarray:
+        """A = [[0, I], [-M^-1 K, -M^-1 C]] for the stiffness K [1/s, 1/s^2]."""
+        m = self.m
+        A = np.zeros((self.n, self.n))
+        A[:m, m:] = np.eye(m)
+        A[m:, :m] = -self.Minv @ K
+        A[m:, m:] = -self.Minv @ self.C
+        return A
+
+    def fill(self, code: int) -> None:
+        """Compute region ``code``'s modes and constant offset (once)."""
+        if self.ready[code]:
+            return
+        K = self.stiffness_of(code)
+        lam, V, Vinv = _eig(self.state_matrix(K), self._names(code))
+        try:
+            qs = np.linalg.solve(K, self.force_of(code))
+        except np.linalg.LinAlgError:
+            raise ParamError(f"{self._names(code)} has a singular stiffness: its static offset is undefined") from None
+        self.lam[code], self.V[code], self.Vinv[code] = lam, V, Vinv
+        self.static[code, : self.m] = qs
+        self.shortest[code] = 2 * np.pi / float(np.max(np.abs(lam)))
+        self.Kr[code] = K
+        self.ready[code] = True
+        self.complete = bool(self.ready.all())
+
+    def region_of(self, y) -> int:
+        """Region code of the state y (on a boundary: the one the rate moves into)."""
+        return int(kernel._region_of(np.asarray(y, dtype=float), self.Hx, self.Hv, self.e))
+
+
+class PeriodMapCore:
+    """The period map of a :class:`DeadZoneSystem` at one frequency (the compiled flow).
+
+    Parameters
+    ----------
+    system : DeadZoneSystem
+    omega : float
+        Excitation frequency w [rad/s], finite and > 0 (checked by the caller).
+    """
+
+    def __init__(self, system: DeadZoneSystem, omega: float):
+        self.system = system
+        self.omega = omega
+        self.T = 2 * math.pi / omega
+        self.Y, self.step = kernel.map_data(system.Kr, system.M, system.C, system.forcing, omega, system.shortest)
+        # the regions whose particular solution this map holds (all of them: the system's own flags,
+        # which then never change)
+        self.ready = system.ready if system.complete else system.ready.copy()
+
+    def _add(self, code: int) -> None:
+        sys_ = self.system
+        sys_.fill(code)
+        Y, step = kernel.map_data(sys_.Kr[code:code + 1], sys_.M, sys_.C, sys_.forcing, self.omega,
+                                  sys_.shortest[code:code + 1])
+        self.Y[code], self.step[code] = Y[0], step[0]
+        self.ready[code] = True
+        if self.ready is not sys_.ready and self.ready.all():
+            sys_.complete = bool(sys_.ready.all())
+
+    def _check(self, status: int, y0) -> None:
+        if status == kernel.NOT_FINITE:
+            raise SimulationError(f"non-finite state {y0} at w = {self.omega:.6g} rad/s")
+        if status == kernel.TOO_MANY_SWITCHES:
+            raise SimulationError(f"more than {kernel.MAX_SEGMENTS} switches in one period at w = "
+                                  f"{self.omega:.6g} rad/s")
+
+    def run(self, y0, t_start: float, t_end: float, record: bool):
+        """The compiled flow from y(t_start) = y0 to t_end: (y, Phi, segments or None).
+
+        ``segments`` is (regions, t0, t1, c) arrays, one entry per segment.
+        """
+        s = self.system
+        y0 = np.asarray(y0, dtype=float)
+        while True:
+            if record:
+                status, code, y, Phi, r, t0, t1, c, count = kernel.flow(
+                    y0, t_start, t_end, self.omega, s.lam, s.V, s.Vinv, s.static, self.Y, self.step, self.ready,
+                    s.Hx, s.Hv, s.e, s.axis, True)
+            else:
+                status, code, y, Phi = kernel.shoot(
+                    y0, t_start, t_end, self.omega, s.lam, s.V, s.Vinv, s.static, self.Y, self.step, self.ready,
+                    s.Hx, s.Hv, s.e, s.axis)
+            if status != kernel.NEEDS_REGION:
+                break
+            self._add(code)
+        self._check(status, y0)
+        if status != kernel.OK:
+            raise SimulationError(f"the period map failed at w = {self.omega:.6g} rad/s (status {status})")
+        return y, Phi, ((r[:count], t0[:count], t1[:count], c[:count]) if record else None)
+
+    def shoot_pair(self, y0, h: float, half: bool):
+        """The (half-)period map and its Jacobian at w, and the map at w + h, from y0: (y, Phi, y_h)."""
+        s = self.system
+        y0 = np.asarray(y0, dtype=float)
+        if not self.ready.all():  # a region not met yet: the two maps one at a time
+            y, Phi, _ = self.run(y0, 0.0, 0.5 * self.T if half else self.T, False)
+            other = PeriodMapCore(s, self.omega + h)
+            return y, Phi, other.run(y0, 0.0, 0.5 * other.T if half else other.T, False)[0]
+        status, code, y, Phi, y2 = kernel.shoot_pair(y0, half, self.omega, h, s.lam, s.V, s.Vinv, s.static, self.Y,
+                                                     self.step, self.ready, s.Hx, s.Hv, s.e, s.axis, s.Kr, s.M, s.C,
+                                                     s.forcing, s.shortest)
+        self._check(status, y0)
+        return y, Phi, y2
+
+    def orbit(self, y0, ks=_HARMONICS):
+        """One period from y0 in two halves: (y_half, Phi_half, yT, Phi_second, segments, hi, lo, coef),
+        ``hi``/``lo`` the extremes of every coordinate and ``coef`` the Fourier coefficients at ``ks``."""
+        s = self.system
+        y0 = np.asarray(y0, dtype=float)
+        while True:
+            (status, code, yh, Ph, yT, P2, r, t0, t1, c, count, hi, lo, coef) = kernel.orbit_data(
+                y0, 0.5 * self.T, self.T, self.omega, s.lam, s.V, s.Vinv, s.static, self.Y, self.step,
+                self.ready, s.Hx, s.Hv, s.e, s.axis, ks)
+            if status != kernel.NEEDS_REGION:
+                break
+            self._add(code)
+        self._check(status, y0)
+        return yh, Ph, yT, P2, (r, t0, t1, c), hi, lo, coef
+
+    def measures(self, segments, ks=_HARMONICS):
+        """Extremes (hi, lo) of every coordinate and their Fourier coefficients at ``ks``."""
+        r, t0, t1, c = segments
+        s = self.system
+        return kernel.orbit_measures(r, t0, t1, c, len(r), self.omega, self.T, s.lam, s.V, s.static, self.Y,
+                                     self.step, np.asarray(ks, dtype=float))
