@@ -4,7 +4,10 @@
 
 Issue #21 replaced the exact period map's Python-level segment loop (``vffs_mj.exact.periodic`` at
 commit 2cb70b9) by a compiled kernel (``vffs_mj.exact.kernel``) and asked for the same map to 1e-12
-and the same curves to 1e-9. This script was run once at 2cb70b9, before the change, and its file
+and the same curves to 1e-9. This script was run once on a checkout of 2cb70b9, before the change
+(``git worktree add /tmp/old 2cb70b9``, this script copied in, then ``PYTHONPATH=/tmp/old python
+/tmp/old/analysis/period_map_reference.py --out tests/data``: without PYTHONPATH an editable
+install of the package elsewhere is what gets imported), and its file
 ``tests/data/period_map_reference.npz`` is what ``tests/test_kernel.py`` holds the compiled map to.
 The values in it are not a claim of accuracy: that the map is the exact solution of eq. (9)-(10)
 is checked against scipy's integration (``tests/test_periodic.py``). They record what the code
@@ -60,11 +63,11 @@ def main(argv=None) -> int:
     rng = np.random.default_rng(21)
     data = {}
     chosen = {"paper": cases()["paper"]} if args.quick else cases()
-    omegas = OMEGAS[2:4] if args.quick else OMEGAS
+    frequencies = OMEGAS[2:4] if args.quick else OMEGAS
     for name, params in chosen.items():
         system = ScreenSystem(params)
         omegas, states, yTs, Phis, hyT, hPhi = [], [], [], [], [], []
-        for w in omegas:
+        for w in frequencies:
             orbit = periodic_orbit(params, w)
             pmap = PeriodMap(system, w)
             scale = np.abs(orbit.state0) + 1e-4 * np.array([1, 1, w, w])

@@ -36,6 +36,7 @@ def test_the_reference_file_is_the_one_recorded_before_the_kernel():
 @pytest.mark.parametrize("name", list(CASES))
 def test_period_map_and_monodromy_as_before_to_1e12(name):
     system = ScreenSystem(CASES[name])
+    assert REF[f"{name}_state"].shape == (32, 4)  # 8 frequencies, 4 states each
     worst_y = worst_phi = 0.0
     for w, y0, yT, Phi, hy, hPhi in zip(*(REF[f"{name}_{k}"] for k in
                                           ("omega", "state", "yT", "Phi", "half_yT", "half_Phi"))):

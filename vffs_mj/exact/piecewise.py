@@ -34,6 +34,7 @@ MAX_PANELS = 8
 """The regions are kept in arrays of 3^P entries; beyond eight panels that is too much memory."""
 
 _EIG_CACHE: dict = {}  # state matrix bytes -> (eigenvalues, eigenvectors, inverse); a few entries
+_MODAL: dict = {}  # everything of a system but its slacks (see DeadZoneSystem), for eager systems
 
 
 def _eig(A: np.ndarray, name: str):
@@ -83,45 +84,61 @@ class DeadZoneSystem:
         rows = np.array(rows, dtype=float).reshape(-1, m)
         stiffness = np.broadcast_to(np.asarray(stiffness, dtype=float), (len(rows),))
         slack = np.broadcast_to(np.asarray(slack, dtype=float), (len(rows),))
-        keep = []
-        for h, k, e in zip(rows, stiffness, slack):
-            if k == 0.0:
-                continue
-            if e == 0.0:  # no dead zone: a linear spring
-                K = K + k * np.outer(h, h)
-            else:
-                keep.append((h, k, e))
-        if len(keep) > MAX_PANELS:
-            raise ParamError(f"{len(keep)} panels with a dead zone: at most {MAX_PANELS} are supported")
-        self.K = K
-        self.m = m
-        self.n = 2 * m
-        self.P = len(keep)
-        self.rows = np.array([h for h, _, _ in keep]).reshape(self.P, m)
-        self.k = np.array([k for _, k, _ in keep])
-        self.e = np.array([e for _, _, e in keep])
-        self.Minv = np.linalg.inv(self.M)
-        self.trace_A = float(-np.trace(self.Minv @ self.C))
         self._names = names or (lambda code: f"region {code}")
-        n, R = self.n, 3 ** self.P
+        keep = (stiffness != 0.0) & (slack != 0.0)
+        self.e = np.array(slack[keep])
+        # everything but the slacks: the same for every slack (a design map's row shares it)
+        key = (self.M.tobytes(), self.C.tobytes(), K.tobytes(), rows.tobytes(), stiffness.tobytes(), keep.tobytes())
+        modal = _MODAL.get(key) if eager else None
+        if modal is None:
+            modal = self._modal(K, rows, stiffness, slack, keep, eager)
+            if eager:
+                if len(_MODAL) >= 256:
+                    _MODAL.pop(next(iter(_MODAL)))
+                _MODAL[key] = modal
+        self.__dict__.update(modal)
+        self.static = np.zeros((3 ** self.P, self.n))
+        if eager:
+            # the static offsets of every region at once (they scale with the slacks)
+            F = np.array([self.force_of(code) for code in range(3 ** self.P)])
+            try:
+                self.static[:, :m] = np.linalg.solve(self.Kr, F[:, :, None])[:, :, 0]
+            except np.linalg.LinAlgError:
+                raise ParamError(f"{self._names(0)} has a singular stiffness: its static offset is "
+                                 "undefined") from None
+        else:
+            self.ready = np.zeros(3 ** self.P, dtype=np.bool_)
+            self.complete = False
+
+    def _modal(self, K, rows, stiffness, slack, keep, eager) -> dict:
+        """The slack-independent data: panel rows, the kernel's rows and every region's modes (eager)."""
+        m = self.M.shape[0]
+        for h, k, e in zip(rows, stiffness, slack):
+            if k != 0.0 and e == 0.0:  # no dead zone: a linear spring
+                K = K + k * np.outer(h, h)
+        P = int(np.count_nonzero(keep))
+        if P > MAX_PANELS:
+            raise ParamError(f"{P} panels with a dead zone: at most {MAX_PANELS} are supported")
+        n, R = 2 * m, 3 ** P
+        d = dict(K=K, m=m, n=n, P=P, rows=np.array(rows[keep]).reshape(P, m), k=np.array(stiffness[keep]))
+        d["Minv"] = Minv = np.linalg.inv(self.M)
+        d["trace_A"] = float(-np.trace(Minv @ self.C))
         # the kernel's view: the stretch and its rate as rows on the state y = (q, q')
-        self.Hx = np.zeros((self.P, n))
-        self.Hv = np.zeros((self.P, n))
-        self.Hx[:, :m] = self.rows
-        self.Hv[:, m:] = self.rows
-        unit = (np.count_nonzero(self.rows, axis=1) == 1) & np.any(self.rows == 1.0, axis=1)
-        self.axis = np.where(unit, np.argmax(self.rows == 1.0, axis=1), -1).astype(np.int64)
-        self.lam = np.zeros((R, n), dtype=complex)
-        self.V = np.zeros((R, n, n), dtype=complex)
-        self.Vinv = np.zeros((R, n, n), dtype=complex)
-        self.static = np.zeros((R, n))
-        self.shortest = np.ones(R)
-        self.Kr = np.zeros((R, m, m))
-        self.ready = np.zeros(R, dtype=np.bool_)
-        self.complete = False  # every region filled in
+        Hx, Hv = np.zeros((P, n)), np.zeros((P, n))
+        Hx[:, :m] = d["rows"]
+        Hv[:, m:] = d["rows"]
+        unit = (np.count_nonzero(d["rows"], axis=1) == 1) & np.any(d["rows"] == 1.0, axis=1)
+        d.update(Hx=Hx, Hv=Hv, axis=np.where(unit, np.argmax(d["rows"] == 1.0, axis=1), -1).astype(np.int64))
+        d.update(lam=np.zeros((R, n), dtype=complex), V=np.zeros((R, n, n), dtype=complex),
+                 Vinv=np.zeros((R, n, n), dtype=complex), shortest=np.ones(R), Kr=np.zeros((R, m, m)),
+                 ready=np.zeros(R, dtype=np.bool_), complete=False)
+        self.__dict__.update(d)
         if eager:
             for code in range(R):
-                self.fill(code)
+                self._modes(code)
+            d["ready"][:] = True
+            d["complete"] = True
+        return d
 
     def states(self, code: int) -> tuple[int, ...]:
         """The panels' states s_p in {-1, 0, +1} of region ``code``."""
@@ -151,20 +168,22 @@ class DeadZoneSystem:
         A[m:, m:] = -self.Minv @ self.C
         return A
 
+    def _modes(self, code: int) -> None:
+        K = self.stiffness_of(code)
+        lam, V, Vinv = _eig(self.state_matrix(K), self._names(code))
+        self.lam[code], self.V[code], self.Vinv[code] = lam, V, Vinv
+        self.shortest[code] = 2 * np.pi / float(np.max(np.abs(lam)))
+        self.Kr[code] = K
+
     def fill(self, code: int) -> None:
         """Compute region ``code``'s modes and constant offset (once)."""
         if self.ready[code]:
             return
-        K = self.stiffness_of(code)
-        lam, V, Vinv = _eig(self.state_matrix(K), self._names(code))
+        self._modes(code)
         try:
-            qs = np.linalg.solve(K, self.force_of(code))
+            self.static[code, : self.m] = np.linalg.solve(self.Kr[code], self.force_of(code))
         except np.linalg.LinAlgError:
             raise ParamError(f"{self._names(code)} has a singular stiffness: its static offset is undefined") from None
-        self.lam[code], self.V[code], self.Vinv[code] = lam, V, Vinv
-        self.static[code, : self.m] = qs
-        self.shortest[code] = 2 * np.pi / float(np.max(np.abs(lam)))
-        self.Kr[code] = K
         self.ready[code] = True
         self.complete = bool(self.ready.all())
 
