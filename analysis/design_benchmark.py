@@ -3,12 +3,11 @@
 Usage: python analysis/design_benchmark.py [--quick] [--out DIR]
 
 The map is the paper's screen at its operating speed 98.6 rad/s over e = 0-30 mm (panels.slack,
-continued along each row) and k2x = 2.0-3.4 MN/m (screen.k2x, one task a row). A 200 x 200 map
-(40,000 cells) takes too long to run here in full, so ``ROWS`` rows of 200 cells are timed in this
-process and on a LocalCluster(n_workers=2, threads_per_worker=1, processes=True) and the whole map
-is extrapolated from the cells per second. The cluster's start-up is timed apart. Memory per
-worker is the resident set size of each worker process after the run. Writes DIR/design_benchmark.csv
-and DIR/design_benchmark.md and prints the table.
+continued along each row) and k2x = 2.0-3.4 MN/m (screen.k2x, one task a row): the whole 200 x 200
+map (40,000 cells), once in this process and once on a LocalCluster(n_workers=2,
+threads_per_worker=1, processes=True), whose start-up is timed apart. The two maps must be
+identical value for value. Memory per worker is the resident set size of each worker process
+after the run. Writes DIR/design_benchmark.csv and DIR/design_benchmark.md and prints the table.
 """
 
 from __future__ import annotations
@@ -43,7 +42,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    rows, cols = (2, 10) if args.quick else (8, 200)
+    rows, cols = (2, 10) if args.quick else (200, 200)
     params = Params.preset("paper")
     v1 = np.linspace(0.0, 0.03, cols)
     v2 = np.linspace(2.0e6, 3.4e6, rows)
@@ -73,25 +72,24 @@ def main(argv=None) -> int:
     mem_mb = max(mem.values()) / 2**20
     results.append(("local cluster, 2 workers", wall_par, rows * cols, startup, f"{mem_mb:.0f}"))
 
-    table = ["| run | wall [s] | cells | cells/s | 200 x 200 map, extrapolated [s] | parallel efficiency | "
-             "cluster start [s] | memory per worker [MB] |", "|---|---:|---:|---:|---:|---:|---:|---:|"]
+    table = ["| run | wall [s] | cells | cells/s | parallel efficiency | cluster start [s] | memory per worker [MB] |",
+             "|---|---:|---:|---:|---:|---:|---:|"]
     csv_rows = []
     rate_serial = rows * cols / wall_serial
     for name, wall, cells, start, memory in results:
         rate = cells / wall
         eff = rate / (2 * rate_serial) if "2 workers" in name else 1.0
-        table.append(f"| {name} | {wall:.2f} | {cells} | {rate:.1f} | {40000 / rate:.0f} | {eff:.2f} | "
+        table.append(f"| {name} | {wall:.2f} | {cells} | {rate:.1f} | {eff:.2f} | "
                      f"{'' if start != start else f'{start:.2f}'} | {memory} |")
         csv_rows.append({"run": name, "wall_s": wall, "cells": cells, "cells_per_s": rate,
-                         "map_40000_s": 40000 / rate, "parallel_efficiency": eff, "cluster_start_s": start,
-                         "memory_per_worker_MB": memory})
+                         "parallel_efficiency": eff, "cluster_start_s": start, "memory_per_worker_MB": memory})
     table.append("")
     table.append(f"serial and cluster maps identical value for value: {str(same).lower()}; "
                  f"load average during the run: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     text = "\n".join(table) + "\n"
     print(text, end="")
-    write_table(out / "design_benchmark.csv", ("run", "wall_s", "cells", "cells_per_s", "map_40000_s",
-                                                "parallel_efficiency", "cluster_start_s", "memory_per_worker_MB"),
+    write_table(out / "design_benchmark.csv", ("run", "wall_s", "cells", "cells_per_s", "parallel_efficiency",
+                                                "cluster_start_s", "memory_per_worker_MB"),
                 csv_rows)
     write_data_atomic(out / "design_benchmark.md", text)
     return 0 if same else 1

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["refined_max"]
+__all__ = ["refined_max", "refined_maxima"]
 
 
 def refined_max(y, periodic: bool = False) -> float:
@@ -32,17 +32,20 @@ def refined_max(y, periodic: bool = False) -> float:
     jump between them as the samples shift by round-off (6e-4 of B1 on the upper branch of
     Fig. 9's strong case).
     """
-    z = np.asarray(y, dtype=float)
-    best = float(np.max(z))
-    if len(z) < 3:
+    return float(refined_maxima(np.asarray(y, dtype=float)[None, :], periodic)[0])
+
+
+def refined_maxima(rows, periodic: bool = False) -> np.ndarray:
+    """:func:`refined_max` of every row of a 2-D array at once: the largest refined value of each."""
+    Z = np.asarray(rows, dtype=float)
+    best = Z.max(axis=1)
+    if Z.shape[1] < 3:
         return best
-    if periodic:
-        a, b, c = np.roll(z, 1), z, np.roll(z, -1)
+    if periodic:  # the neighbours before and after, wrapping round
+        a, b, c = np.concatenate((Z[:, -1:], Z[:, :-1]), axis=1), Z, np.concatenate((Z[:, 1:], Z[:, :1]), axis=1)
     else:
-        a, b, c = z[:-2], z[1:-1], z[2:]
+        a, b, c = Z[:, :-2], Z[:, 1:-1], Z[:, 2:]
     curv = a - 2 * b + c
     top = (b >= a) & (b >= c) & (curv < 0)
-    if np.any(top):
-        a, b, c, curv = a[top], b[top], c[top], curv[top]
-        best = max(best, float(np.max(b - (c - a) ** 2 / (8 * curv))))
-    return best
+    refined = np.where(top, b - (c - a) ** 2 / (8 * np.where(top, curv, -1.0)), -np.inf)
+    return np.maximum(best, refined.max(axis=1))

@@ -45,7 +45,7 @@ except ImportError:  # pragma: no cover
     COMPILED = False
 
 __all__ = ["COMPILED", "OK", "TOO_MANY_SWITCHES", "NEEDS_REGION", "NOT_FINITE", "MAX_SEGMENTS",
-           "SAMPLES_PER_PERIOD", "flow", "shoot", "shoot_pair", "orbit_data", "orbit_measures", "map_data", "particular_amplitudes", "solve", "det", "jacobian",
+           "SAMPLES_PER_PERIOD", "flow", "shoot", "shoot_pair", "orbit_data", "sample_states", "orbit_measures", "map_data", "particular_amplitudes", "solve", "det", "jacobian",
            "lu_solve", "bordered", "corrector_step",
            "arclength_residual", "BAD_OMEGA"]
 
@@ -502,6 +502,34 @@ def orbit_data(y0, half, T, w, lam, V, Vinv, static, Y, step, ready, Hx, Hv, sla
         return st, code, yh, Ph, yT, P2, seg_r, seg_t0, seg_t1, seg_c, count, hi, lo, coef
     hi, lo, coef = orbit_measures(seg_r, seg_t0, seg_t1, seg_c, count, w, T, lam, V, static, Y, step, ks)
     return st, code, yh, Ph, yT, P2, seg_r, seg_t0, seg_t1, seg_c, count, hi, lo, coef
+
+
+@jit
+def sample_states(seg_r, seg_t0, seg_t1, seg_c, w, lam, V, static, Y, t):
+    """The states at the instants ``t`` (sorted, within the segments) from the closed form (P1) of
+    the segment holding each (the first whose end lies beyond it; the last one at the end), and
+    the region code there."""
+    n = lam.shape[1]
+    out = np.empty((t.shape[0], n))
+    codes = np.empty(t.shape[0], dtype=np.int64)
+    ec = np.empty(n, dtype=np.complex128)
+    q = 0
+    last = seg_r.shape[0] - 1
+    for i in range(t.shape[0]):
+        while q < last and seg_t1[q] <= t[i]:
+            q += 1
+        r = seg_r[q]
+        tau = t[i] - seg_t0[q]
+        eh = cmath.exp(1j * w * t[i])
+        for j in range(n):
+            ec[j] = cmath.exp(tau * lam[r, j]) * seg_c[q, j]
+        for a in range(n):
+            acc = 0j
+            for j in range(n):
+                acc += ec[j] * V[r, a, j]
+            out[i, a] = acc.real + ((eh * Y[r, a]).imag + static[r, a])
+        codes[i] = r
+    return out, codes
 
 
 @jit

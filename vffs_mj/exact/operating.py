@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..params import Params
-from ..peaks import refined_max
+from ..peaks import refined_max, refined_maxima
 from ..physics import G
 from ..results import OPERATING_COLUMNS, OPERATING_UNITS  # the table's columns: results owns them
 from .periodic import PeriodicOrbit, PeriodMap, ScreenSystem, orbit_time_series
@@ -143,7 +143,11 @@ def _from_series(params: Params, omega: float, ts, state0, pmap: PeriodMap | Non
     x3 = ts.x1 - ts.x2
     a3 = ts.a1 - ts.a2
     mid = 0.5 * (x3.max() + x3.min())
-    X3 = peak(x3 - mid)  # x3 of a symmetric orbit has no mean; the centring keeps others exact
+    # x3 of a symmetric orbit has no mean; the centring keeps others exact. Every peak of a periodic
+    # sampled signal refined by parabolas at once (vffs_mj.peaks.refined_maxima, as peak()).
+    X3, a1, a3_, a2, F_foundation, F_shear, F_k = refined_maxima(np.abs(np.array([
+        x3 - mid, ts.a1, a3, ts.a2, s.k1x * ts.x1 + s.c1x * ts.v1, s.k2x * ts.x2 + s.c2x * ts.v2,
+        ts.panel_force])), periodic=True).tolist()
     system = pmap.system if pmap is not None else ScreenSystem(params)
     if system.linear:
         stretched = float(np.mean(np.abs(ts.x2) > p.slack)) if p.count else 0.0
@@ -155,15 +159,15 @@ def _from_series(params: Params, omega: float, ts, state0, pmap: PeriodMap | Non
         if segments is None:
             _, _, segments = pmap.flow(np.asarray(state0, dtype=float), record=True)
         stretched = sum(seg.t1 - seg.t0 for seg in segments if seg.s != 0) / pmap.T
-    F_panel = peak(ts.panel_force) / (p.count / 2) if p.count else math.nan
+    F_panel = F_k / (p.count / 2) if p.count else math.nan
     return OperatingPoint(
         omega=float(omega),
         X3=X3,
-        a1=peak(ts.a1),
-        a3=peak(a3),
-        a2=peak(ts.a2),
-        F_foundation=peak(s.k1x * ts.x1 + s.c1x * ts.v1),
-        F_shear=peak(s.k2x * ts.x2 + s.c2x * ts.v2),
+        a1=a1,
+        a3=a3_,
+        a2=a2,
+        F_foundation=F_foundation,
+        F_shear=F_shear,
         F_panel=F_panel,
         stretched_fraction=float(stretched),
     )

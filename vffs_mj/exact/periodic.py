@@ -670,21 +670,15 @@ def orbit_time_series(orbit: PeriodicOrbit, n: int = 256, pmap: PeriodMap | None
     if segments is None:
         _, _, segments = pmap.flow(orbit.state0, record=True)
     t = np.arange(n) * (pmap.T / n)
-    Y = np.empty((n, 4))
-    region = np.empty(n, dtype=int)
-    idx = np.searchsorted([seg.t1 for seg in segments], t, side="right")
-    idx = np.minimum(idx, len(segments) - 1)
-    for i, seg in enumerate(segments):
-        sel = idx == i
-        if not np.any(sel):
-            continue
-        reg = system.regions[seg.s]
-        tau = t[sel] - seg.t0
-        E = np.exp(np.outer(tau, reg.lam))
-        hom = ((E * seg.c) @ reg.V.T).real
-        part = (np.outer(np.exp(1j * pmap.omega * t[sel]), pmap.Y[seg.s])).imag + reg.static
-        Y[sel] = part + hom
-        region[sel] = seg.s
+    codes = system.codes
+    seg_r = np.array([codes[seg.s] for seg in segments], dtype=np.int64)
+    seg_t0 = np.array([seg.t0 for seg in segments])
+    seg_t1 = np.array([seg.t1 for seg in segments])
+    seg_c = np.array([seg.c for seg in segments], dtype=complex)
+    core = system.core
+    Y, at = kernel.sample_states(seg_r, seg_t0, seg_t1, seg_c, pmap.omega, core.lam, core.V, core.static,
+                                 pmap.core.Y, t)
+    region = np.array([system.signs[k] for k in range(len(system.signs))])[at]
     F0 = system.unbalance * orbit.omega**2
     fk = system.panel_force(Y[:, 1])
     rhs = -(Y[:, 2:] @ system.C.T) - (Y[:, :2] @ system.K.T)

@@ -100,7 +100,7 @@ class DeadZoneSystem:
         self.static = np.zeros((3 ** self.P, self.n))
         if eager:
             # the static offsets of every region at once (they scale with the slacks)
-            F = np.array([self.force_of(code) for code in range(3 ** self.P)])
+            F = (self.signs * (self.k * self.e)) @ self.rows  # sum_p s_p k_p e_p h_p, every region
             try:
                 self.static[:, :m] = np.linalg.solve(self.Kr, F[:, :, None])[:, :, 0]
             except np.linalg.LinAlgError:
@@ -129,6 +129,8 @@ class DeadZoneSystem:
         Hv[:, m:] = d["rows"]
         unit = (np.count_nonzero(d["rows"], axis=1) == 1) & np.any(d["rows"] == 1.0, axis=1)
         d.update(Hx=Hx, Hv=Hv, axis=np.where(unit, np.argmax(d["rows"] == 1.0, axis=1), -1).astype(np.int64))
+        codes = np.arange(R)[:, None] // 3 ** np.arange(P)[None, :]
+        d["signs"] = (codes % 3 - 1).astype(float)  # (R, P): the panels' states s_p of every region
         d.update(lam=np.zeros((R, n), dtype=complex), V=np.zeros((R, n, n), dtype=complex),
                  Vinv=np.zeros((R, n, n), dtype=complex), shortest=np.ones(R), Kr=np.zeros((R, m, m)),
                  ready=np.zeros(R, dtype=np.bool_), complete=False)
