@@ -8,7 +8,9 @@
     Fig. 9 (e = 30 mm, k3 = 5e6 N/m) and the near-rigid panels (k3 = 1e9 N/m).
 (b) In the same run, the MuJoCo stepped sweep up and down over ``np.linspace(1, 150, 301)``
     (two threads) and the ratio of the two wall times.
-(c) The command line as a user runs it: ``vffs sweep --method periodic`` against
+(c) One period map with its monodromy (``PeriodMap.shoot``) at the paper's operating speed
+    98.6 rad/s on the paper's orbit, and one half-period map: the mean over 20,000 calls, in us.
+(d) The command line as a user runs it: ``vffs sweep --method periodic`` against
     ``vffs sweep --method analytic`` on the default grid (300 points), imports and plots
     included, best of ``--repeat`` runs each, and their ratio (the goal: at most 2).
 """
@@ -26,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from vffs_mj.exact.continuation import continue_frequency
+from vffs_mj.exact.periodic import PeriodMap, ScreenSystem, periodic_orbit
 from vffs_mj.files import write_data_atomic
 from vffs_mj.mj.engine import mujoco_sweep
 from vffs_mj.params import PRESETS
@@ -51,7 +54,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="one repetition, a 61-point engine grid (smoke test)")
     ap.add_argument("--out", type=Path, default=None, help="also write OUT/periodic_benchmark.md")
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=10)
     args = ap.parse_args(argv)
     repeat = 1 if args.quick else args.repeat
     paper = PRESETS["paper"]
@@ -65,6 +68,16 @@ def main(argv=None) -> int:
         continued[name] = t
         events = ", ".join(f"{b.type} {b.omega:.2f}" for b in r.bifurcations)
         lines.append(f"| continued curve 1-150 rad/s, {name} | {t:.3f} | {len(r.omega)} | {events} |")
+    pm = PeriodMap(ScreenSystem(paper), 98.6)
+    y0 = periodic_orbit(paper, 98.6).state0
+    calls = 2000 if args.quick else 20000
+    for name, half in (("period map and monodromy", False), ("half-period map and its Jacobian", True)):
+        pm.shoot(y0, half)
+        t0 = time.perf_counter()
+        for _ in range(calls):
+            pm.shoot(y0, half)
+        per = (time.perf_counter() - t0) / calls
+        lines.append(f"| {name} at 98.6 rad/s, paper's screen [us a call] | {per * 1e6:.1f} | {calls} calls | |")
     grid = np.linspace(1.0, 150.0, 61 if args.quick else 301)
     t_eng, _ = best(lambda: mujoco_sweep(paper, grid, ("up", "down")), repeat)
     lines.append(f"| MuJoCo stepped sweep up and down, {len(grid)} points, paper's screen | {t_eng:.3f} | "
