@@ -373,8 +373,9 @@ def main(argv=None) -> int:
           f"max_periods={st.max_periods}, measure_periods={st.measure_periods}")
     print(flush=True)
 
-    # Warm-up (imports, first model compile) outside the timings.
+    # Warm-up (imports, first model compile, the exact kernel's first calls) outside the timings.
     engine_sweep(params, grid[:3], settings=settings)
+    engine_sweep(params, grid[:3], settings=settings, steady="newton")
 
     # (a) engine sweep, both directions concurrently, and the up direction alone.
     t_eng, t_eng_all, curves = best_of(lambda: engine_sweep(params, grid, settings=settings), repeat)
@@ -384,6 +385,29 @@ def main(argv=None) -> int:
         lambda: engine_sweep(params, grid, directions=("up",), settings=settings), repeat)
     up_steps = curve_steps(up_curves[0], settings)
     all_conv = all(bool(np.all(c.converged)) for c in curves)
+    # (a') the same sweep with steady="newton" (started from the exact orbits, vffs_mj.marching.warm),
+    # held to the transient sweep's converged points and its jumps
+    t_nw, t_nw_all, nw_curves = best_of(lambda: engine_sweep(params, grid, settings=settings, steady="newton"),
+                                        repeat)
+    nw_steps = sum(curve_steps(c, settings) for c in nw_curves)
+    nw_rel, nw_jumps = [], []
+    for a, b in zip(nw_curves, curves):
+        ok = a.converged & b.converged
+        nw_rel.append(float(np.max(np.maximum(np.abs(a.B1 - b.B1) / b.B1, np.abs(a.B2 - b.B2) / b.B2)[ok])))
+        ja, jb = int(np.argmax(np.abs(np.diff(a.B2)))), int(np.argmax(np.abs(np.diff(b.B2))))
+        nw_jumps.append((a.direction, float(a.omega[ja]), float(a.omega[ja + 1]), ja == jb))
+    nw_kinds = {k: sum(int(np.sum(c.steady == k)) for c in nw_curves) for k in ("newton", "shooting", "transient")}
+    # the same for the strong case of Fig. 9 (e = 30 mm, k3 = 5e6 N/m: two folds, a jump each way)
+    strong = params.replace(**{"panels.slack": 0.03, "panels.k3": 5e6})
+    t_st, _, st_curves = best_of(lambda: engine_sweep(strong, grid, settings=settings), repeat)
+    t_stn, _, stn_curves = best_of(lambda: engine_sweep(strong, grid, settings=settings, steady="newton"), repeat)
+    st_rel, st_jumps = [], []
+    for a, b in zip(stn_curves, st_curves):
+        ok = a.converged & b.converged
+        st_rel.append(float(np.max(np.maximum(np.abs(a.B1 - b.B1) / b.B1, np.abs(a.B2 - b.B2) / b.B2)[ok])))
+        ja, jb = int(np.argmax(np.abs(np.diff(a.B2)))), int(np.argmax(np.abs(np.diff(b.B2))))
+        st_jumps.append((a.direction, float(a.omega[ja]), float(a.omega[ja + 1]), ja == jb))
+    nw_acc = {k: sum(int(np.sum(c.accuracy == k)) for c in nw_curves) for k in ("fine", "refined", "coarse")}
     periods_dir = {c.direction: int(np.sum(c.periods)) for c in curves}
 
     # (e) Newmark sweep.
@@ -436,6 +460,8 @@ def main(argv=None) -> int:
         ("engine sweep, MuJoCo rk4 (up || down, 2 threads)", t_eng, 2 * n_grid, eng_steps, eng_steps / t_eng,
          t_base / t_eng),
         ("engine sweep, up only (1 thread)", t_up, n_grid, up_steps, up_steps / t_up, 0.5 * t_base / t_up),
+        ("engine sweep, --steady newton (from the exact orbits, up and down)", t_nw, 2 * n_grid, nw_steps,
+         nw_steps / t_nw, t_base / t_nw),
         ("Newmark-beta sweep, numpy (up, down)", t_nm, 2 * n_grid, nm_exec_steps, nm_exec_steps / t_nm,
          t_base / t_nm),
         ("baseline scipy solve_ivp RK45, sequential (extrapolated)", t_base, 2 * n_grid, None, None, 1.0),
@@ -476,6 +502,16 @@ def main(argv=None) -> int:
         f"{worst['B1']:.2e}, B2 {worst['B2']:.2e} (worst B2 at {worst_b2_omega:.2f} "
         f"rad/s); periods to converge engine/baseline, mean: "
         f"{np.mean([a for a, _ in period_pairs]):.1f}/{np.mean([b for _, b in period_pairs]):.1f}",
+        f"- (a') --steady newton [s]: {times(t_nw_all)} (best {t_nw:.3f}); points by how they were reached: "
+        f"{nw_kinds}; accuracy checks {nw_acc}; largest relative difference of B1, B2 from the transient sweep's "
+        f"converged points: up {nw_rel[0]:.2e}, down {nw_rel[-1]:.2e}; largest jump "
+        + "; ".join(f"{d} {w0:.2f} -> {w1:.2f} rad/s ({'the same' if same else 'NOT the same'} as the transient sweep's)"
+                    for d, w0, w1, same in nw_jumps),
+        f"- (a') strong case (e = 30 mm, k3 = 5e6 N/m), the same grid: transient {t_st:.3f} s, --steady newton "
+        f"{t_stn:.3f} s ({t_st / t_stn:.1f}x; against the paper's screen's baseline {t_base / t_stn:.1f}x); largest "
+        f"relative difference from the transient sweep's converged points: up {st_rel[0]:.2e}, down {st_rel[-1]:.2e}; "
+        "jumps " + "; ".join(f"{d} {w0:.2f} -> {w1:.2f} rad/s ({'the same' if same else 'NOT the same'})"
+                              for d, w0, w1, same in st_jumps),
         f"- (c) speed-up of the engine sweep over the baseline: {t_base / t_eng:.1f}x "
         f"(Newmark-beta: {t_base / t_nm:.1f}x)",
         f"- (d) raw rollout [s]: 1 thread {times(t_raw1_all)}, 2 threads {times(t_raw2_all)}; "

@@ -78,7 +78,7 @@ def test_example_script_runs(tmp_path):
     assert "multi-valued between" in proc.stdout
 
 
-LABELS = {"method", "direction", "branch", "response"}
+LABELS = {"method", "direction", "branch", "response", "steady", "accuracy"}
 """Text columns of the exported tables: labels, not quantities."""
 
 

@@ -21,7 +21,7 @@ pd = pytest.importorskip("pandas")
 
 PAPER = vf.Params.preset("paper")
 
-LABELS = {"method", "direction", "branch", "response", "regime", "unit", "key", "curve"}
+LABELS = {"method", "direction", "branch", "response", "steady", "accuracy", "regime", "unit", "key", "curve"}
 """Text columns: labels, not quantities."""
 
 

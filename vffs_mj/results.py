@@ -57,6 +57,9 @@ CSV_COLUMNS = (
     "stable",
     "max_multiplier",
     "response",
+    "steady",
+    "accuracy",
+    "accuracy_error_pct",
     *OPERATING_COLUMNS,
 )
 """Columns of ``sweep.csv``. ``B1_mm``/``B2_mm`` are amplitudes: for time marching and the exact
@@ -67,7 +70,13 @@ whether the steady-state test passed and after how many excitation periods; ``st
 false) and ``max_multiplier`` (the largest modulus of the Floquet multipliers) come with the
 periodic orbits (``stable`` also with the analytic curve's branches); ``response`` (time
 marching) is ``period-1`` where the point converged and otherwise what the response is
-(``period-2``, ... or ``not periodic``): its B1, B2 are then not period-1 amplitudes. The last columns are the
+(``period-2``, ... or ``not periodic``): its B1, B2 are then not period-1 amplitudes. ``steady`` (time
+marching) says how the point reached its steady state: ``transient`` (marched from the previous
+point), ``shooting`` (Newton from the previous points) or ``newton`` (Newton on the engine's own
+period map, started from the exact orbit of the branch the sweep follows: still the engine's
+response). ``accuracy`` (time marching, where checked: next to a fold or grazing) is ``fine``,
+``refined`` or ``coarse`` and ``accuracy_error_pct`` the estimated error of B1, B2 (see
+:func:`vffs_mj.marching.warm.check_accuracy`). The last columns are the
 operating quantities of :mod:`vffs_mj.exact.operating` (``X3_mm``, ``a1_g``, ..., ``stretched_fraction``),
 computed for the periodic orbits only and empty for the other methods."""
 
@@ -131,6 +140,11 @@ class Curve:
         Periodic orbits: the largest modulus of the Floquet multipliers.
     response : ndarray of str or None
         Time marching: ``period-1``, ``period-2``, ... or ``not periodic`` (see ``steady.response_kind``).
+    steady, accuracy : ndarray of str or None
+        Time marching: how each point reached its steady state, and its accuracy check (see
+        :class:`~vffs_mj.marching.steady.PointResult`).
+    accuracy_error : ndarray or None
+        Time marching: the estimated relative error where the accuracy was checked (NaN elsewhere).
     operating : ndarray (n, 8) or None
         Periodic orbits: the operating quantities in SI units, one column per
         :data:`~vffs_mj.exact.operating.OPERATING_COLUMNS` entry (see :class:`~vffs_mj.exact.operating.OperatingPoint`).
@@ -152,6 +166,9 @@ class Curve:
     max_multiplier: np.ndarray | None = None
     response: np.ndarray | None = None
     operating: np.ndarray | None = None
+    steady: np.ndarray | None = None
+    accuracy: np.ndarray | None = None
+    accuracy_error: np.ndarray | None = None
 
     @property
     def label(self) -> str:
@@ -266,6 +283,9 @@ def curve_rows(c: Curve):
             "stable": "" if c.stable is None else str(bool(c.stable[i])).lower(),
             "max_multiplier": opt(c.max_multiplier, i, lambda v: f"{v:.6g}"),
             "response": "" if c.response is None else str(c.response[i]),
+            "steady": "" if c.steady is None else str(c.steady[i]),
+            "accuracy": "" if c.accuracy is None else str(c.accuracy[i]),
+            "accuracy_error_pct": opt(c.accuracy_error, i, lambda v: f"{v * 100:.3g}"),
             **_operating_cells(c, i),
         }
 

@@ -81,10 +81,13 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
         Sweep directions of the time-marching methods.
     progress : bool
         Show a progress bar on stderr (only when stderr is a terminal).
-    steady : {"transient", "shooting"}
+    steady : {"transient", "shooting", "newton"}
         How a stepped point of the MuJoCo and Newmark sweeps reaches its steady state: time
         marching, or shooting from the predicted orbit with time marching where that fails or
-        is unstable (:func:`vffs_mj.marching.shooting.shoot_orbit`).
+        is unstable (:func:`vffs_mj.marching.shooting.shoot_orbit`), or ``newton``: Newton on the
+        engine's own period map started from the exact orbit of the branch the sweep follows, all
+        points at once, each point's accuracy against the exact orbit checked
+        (:mod:`vffs_mj.marching.warm`; still the engine's response, the exact orbit is the first guess).
 
     Returns
     -------
@@ -106,8 +109,8 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
     for m in methods:
         if m not in METHODS + EXTRA_METHODS:
             raise ParamError(f"method '{m}': allowed: {', '.join(METHODS + EXTRA_METHODS)}, all")
-    if steady not in ("transient", "shooting"):
-        raise ParamError(f"steady '{steady}': allowed: transient, shooting")
+    if steady not in ("transient", "shooting", "newton"):
+        raise ParamError(f"steady '{steady}': allowed: transient, shooting, newton")
     if direction not in ("up", "down", "both"):
         raise ParamError(f"direction '{direction}': allowed: up, down, both")
     directions = ("up", "down") if direction == "both" else (direction,)

@@ -231,10 +231,13 @@ def register(sub) -> None:
                         "bifurcations (also DIR/bifurcations.csv), time marching with MuJoCo or Newmark-beta, "
                         "or all (default: analytic); mujoco-periodic (not in all, the slowest): the MuJoCo "
                         "model's periodic orbits continued through its folds, with stability and bifurcations")
-    p.add_argument("--steady", default="transient", choices=["transient", "shooting"],
-                   help="how a stepped MuJoCo point reaches its steady state: time marching, or Newton "
-                        "shooting with time marching where it fails or the orbit is unstable "
-                        "(default: transient)")
+    p.add_argument("--steady", default="transient", choices=["transient", "shooting", "newton"],
+                   help="how a stepped MuJoCo or Newmark point reaches its steady state: time marching, "
+                        "Newton shooting with time marching where it fails or the orbit is unstable, or "
+                        "newton: Newton on the engine's own period map started from the exact orbit of the "
+                        "branch the sweep follows, every point at once, the points next to an exact fold "
+                        "stepped in order, and each point's accuracy against the exact orbit checked "
+                        "(sweep.csv columns steady, accuracy, accuracy_error_pct) (default: transient)")
     p.add_argument("--direction", default=None, choices=["up", "down", "both"],
                    help="sweep direction of the time-marching methods (default: both; the analytic "
                         "and periodic methods have none)")

@@ -60,7 +60,7 @@ from ..results import (BIFURCATION_COLUMNS, CSV_COLUMNS, OPERATING_COLUMNS, OPER
 from .operating import operating_from_state
 from .corrector import ArclengthCurve, ContinuationSettings, CurvePoint
 from .events import BIFURCATION_TYPES, Bifurcation, EventTracer, point_stable
-from .kernel import map_data
+from . import kernel
 from .periodic import (
     PeriodMap,
     ScreenSystem,
@@ -406,7 +406,7 @@ def _amplitude_scale(system: ScreenSystem, omegas) -> float:
     omegas = np.atleast_1d(np.asarray(omegas, dtype=float))
     core = system.core
     for w in omegas:
-        Y, _ = map_data(core.Kr, core.M, core.C, core.forcing, float(w), core.shortest)
+        Y, _ = kernel.api.map_data(core.Kr, core.M, core.C, core.forcing, float(w), core.shortest)
         top = max(top, float(np.abs(Y[:, :2]).max()))
     if system.k3 > 0 and not system.linear:
         K = system.K.copy()

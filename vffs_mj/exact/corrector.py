@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParamError, SimulationError
-from .kernel import OK, arclength_residual, bordered, corrector_step, det, jacobian, solve
+from .kernel import OK, api, det, solve
 from .periodic import PeriodicOrbit, PeriodMap
 from .piecewise import DeadZoneSystem
 
@@ -141,7 +141,7 @@ class ArclengthCurve:
         else:
             yT, Phi = pm.shoot(y, self.symmetric)
             yT2, _ = self.make_map(lam + h).shoot(y, self.symmetric)
-        F, J = jacobian(yT, Phi, yT2, y, S, h, L)
+        F, J = api.jacobian(yT, Phi, yT2, y, S, h, L)
         return F, J, Phi, pm
 
     def correct(self, z_pred, t, ds=None):
@@ -157,7 +157,7 @@ class ArclengthCurve:
         fused = self._fused()
         if fused is not None:
             def residual(z):
-                status, G, J = arclength_residual(z, t, z_pred, self.S, self.L, *fused)
+                status, G, J = api.arclength_residual(z, t, z_pred, self.S, self.L, *fused)
                 if status != OK:
                     raise SimulationError(f"the period map failed (status {status})")
                 return G, J
@@ -173,7 +173,7 @@ class ArclengthCurve:
         except (SimulationError, ParamError):
             return None
         for it in range(1, st.max_iter + 1):
-            dz, ok = corrector_step(J, t, G)
+            dz, ok = api.corrector_step(J, t, G)
             if not ok:
                 return None
             if _norm(dz) <= st.tol:
@@ -196,7 +196,7 @@ class ArclengthCurve:
         return None
 
     def tangent(self, J, previous):
-        t = solve(bordered(J, previous), _E5)
+        t = solve(api.bordered(J, previous), _E5)
         t /= _norm(t)
         return t if t @ previous >= 0 else -t
 

@@ -47,7 +47,7 @@ except ImportError:  # pragma: no cover
 __all__ = ["COMPILED", "OK", "TOO_MANY_SWITCHES", "NEEDS_REGION", "NOT_FINITE", "MAX_SEGMENTS",
            "SAMPLES_PER_PERIOD", "flow", "shoot", "shoot_pair", "orbit_data", "sample_states", "orbit_measures", "map_data", "particular_amplitudes", "solve", "det", "jacobian",
            "lu_solve", "bordered", "corrector_step",
-           "arclength_residual", "BAD_OMEGA"]
+           "arclength_residual", "BAD_OMEGA", "api"]
 
 SAMPLES_PER_PERIOD = 12
 MAX_SEGMENTS = 10000
@@ -728,7 +728,7 @@ def arclength_residual(z, t, z_pred, S, L, half, lam, V, Vinv, static, ready, Hx
 
 def solve(A, b) -> np.ndarray:
     """np.linalg.solve for a small square system, compiled; raises LinAlgError when A is singular."""
-    x, ok, _ = lu_solve(np.ascontiguousarray(A, dtype=float), np.ascontiguousarray(b, dtype=float))
+    x, ok, _ = api.lu_solve(np.ascontiguousarray(A, dtype=float), np.ascontiguousarray(b, dtype=float))
     if not ok:
         raise np.linalg.LinAlgError("singular matrix")
     return x
@@ -737,4 +737,44 @@ def solve(A, b) -> np.ndarray:
 def det(A) -> float:
     """det(A) of a small square matrix by LU with partial pivoting, compiled."""
     A = np.ascontiguousarray(A, dtype=float)
-    return float(lu_solve(A, np.zeros(A.shape[0]))[2])
+    return float(api.lu_solve(A, np.zeros(A.shape[0]))[2])
+
+
+# --- the entry points for calls from Python -----------------------------------------------------
+def _guarded(dispatcher):
+    """``dispatcher`` for a call from Python, with Ctrl-C kept a KeyboardInterrupt.
+
+    A compiled function that returns arrays calls back into Python to box them (numba unpickles
+    their type); a SIGINT arriving just then surfaces as ``SystemError: ... returned a result
+    with an exception set`` chained to the KeyboardInterrupt. The interrupt is raised again as
+    itself, so that an interrupted run keeps what finished (vffs_mj.interrupts).
+    """
+
+    def call(*args):
+        try:
+            return dispatcher(*args)
+        except SystemError as exc:
+            cause = exc.__cause__ or exc.__context__
+            while cause is not None and not isinstance(cause, KeyboardInterrupt):
+                cause = cause.__cause__ or cause.__context__
+            if cause is not None:
+                raise KeyboardInterrupt from None
+            raise
+
+    call.__name__ = call.__qualname__ = getattr(dispatcher, "__name__", "call")
+    call.__doc__ = dispatcher.__doc__
+    return call
+
+
+class _Api:
+    """The compiled functions as called from Python (:func:`_guarded`): ``kernel.api.flow(...)``."""
+
+    def __init__(self, names):
+        for name in names:
+            setattr(self, name, _guarded(globals()[name]))
+
+
+api = _Api(("flow", "shoot", "shoot_pair", "orbit_data", "orbit_measures", "sample_states", "map_data",
+            "particular_amplitudes", "lu_solve", "corrector_step", "jacobian", "bordered", "arclength_residual",
+            "_region_of"))
+"""Every compiled entry point that Python code calls, guarded (see :func:`_guarded`)."""

@@ -676,7 +676,7 @@ def orbit_time_series(orbit: PeriodicOrbit, n: int = 256, pmap: PeriodMap | None
     seg_t1 = np.array([seg.t1 for seg in segments])
     seg_c = np.array([seg.c for seg in segments], dtype=complex)
     core = system.core
-    Y, at = kernel.sample_states(seg_r, seg_t0, seg_t1, seg_c, pmap.omega, core.lam, core.V, core.static,
+    Y, at = kernel.api.sample_states(seg_r, seg_t0, seg_t1, seg_c, pmap.omega, core.lam, core.V, core.static,
                                  pmap.core.Y, t)
     region = np.array([system.signs[k] for k in range(len(system.signs))])[at]
     F0 = system.unbalance * orbit.omega**2

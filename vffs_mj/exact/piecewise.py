@@ -191,7 +191,7 @@ class DeadZoneSystem:
 
     def region_of(self, y) -> int:
         """Region code of the state y (on a boundary: the one the rate moves into)."""
-        return int(kernel._region_of(np.asarray(y, dtype=float), self.Hx, self.Hv, self.e))
+        return int(kernel.api._region_of(np.asarray(y, dtype=float), self.Hx, self.Hv, self.e))
 
 
 class PeriodMapCore:
@@ -208,7 +208,7 @@ class PeriodMapCore:
         self.system = system
         self.omega = omega
         self.T = 2 * math.pi / omega
-        self.Y, self.step = kernel.map_data(system.Kr, system.M, system.C, system.forcing, omega, system.shortest)
+        self.Y, self.step = kernel.api.map_data(system.Kr, system.M, system.C, system.forcing, omega, system.shortest)
         # the regions whose particular solution this map holds (all of them: the system's own flags,
         # which then never change)
         self.ready = system.ready if system.complete else system.ready.copy()
@@ -216,7 +216,7 @@ class PeriodMapCore:
     def _add(self, code: int) -> None:
         sys_ = self.system
         sys_.fill(code)
-        Y, step = kernel.map_data(sys_.Kr[code:code + 1], sys_.M, sys_.C, sys_.forcing, self.omega,
+        Y, step = kernel.api.map_data(sys_.Kr[code:code + 1], sys_.M, sys_.C, sys_.forcing, self.omega,
                                   sys_.shortest[code:code + 1])
         self.Y[code], self.step[code] = Y[0], step[0]
         self.ready[code] = True
@@ -239,11 +239,11 @@ class PeriodMapCore:
         y0 = np.asarray(y0, dtype=float)
         while True:
             if record:
-                status, code, y, Phi, r, t0, t1, c, count = kernel.flow(
+                status, code, y, Phi, r, t0, t1, c, count = kernel.api.flow(
                     y0, t_start, t_end, self.omega, s.lam, s.V, s.Vinv, s.static, self.Y, self.step, self.ready,
                     s.Hx, s.Hv, s.e, s.axis, True)
             else:
-                status, code, y, Phi = kernel.shoot(
+                status, code, y, Phi = kernel.api.shoot(
                     y0, t_start, t_end, self.omega, s.lam, s.V, s.Vinv, s.static, self.Y, self.step, self.ready,
                     s.Hx, s.Hv, s.e, s.axis)
             if status != kernel.NEEDS_REGION:
@@ -262,7 +262,7 @@ class PeriodMapCore:
             y, Phi, _ = self.run(y0, 0.0, 0.5 * self.T if half else self.T, False)
             other = PeriodMapCore(s, self.omega + h)
             return y, Phi, other.run(y0, 0.0, 0.5 * other.T if half else other.T, False)[0]
-        status, code, y, Phi, y2 = kernel.shoot_pair(y0, half, self.omega, h, s.lam, s.V, s.Vinv, s.static, self.Y,
+        status, code, y, Phi, y2 = kernel.api.shoot_pair(y0, half, self.omega, h, s.lam, s.V, s.Vinv, s.static, self.Y,
                                                      self.step, self.ready, s.Hx, s.Hv, s.e, s.axis, s.Kr, s.M, s.C,
                                                      s.forcing, s.shortest)
         self._check(status, y0)
@@ -274,7 +274,7 @@ class PeriodMapCore:
         s = self.system
         y0 = np.asarray(y0, dtype=float)
         while True:
-            (status, code, yh, Ph, yT, P2, r, t0, t1, c, count, hi, lo, coef) = kernel.orbit_data(
+            (status, code, yh, Ph, yT, P2, r, t0, t1, c, count, hi, lo, coef) = kernel.api.orbit_data(
                 y0, 0.5 * self.T, self.T, self.omega, s.lam, s.V, s.Vinv, s.static, self.Y, self.step,
                 self.ready, s.Hx, s.Hv, s.e, s.axis, ks)
             if status != kernel.NEEDS_REGION:
@@ -287,5 +287,5 @@ class PeriodMapCore:
         """Extremes (hi, lo) of every coordinate and their Fourier coefficients at ``ks``."""
         r, t0, t1, c = segments
         s = self.system
-        return kernel.orbit_measures(r, t0, t1, c, len(r), self.omega, self.T, s.lam, s.V, s.static, self.Y,
+        return kernel.api.orbit_measures(r, t0, t1, c, len(r), self.omega, self.T, s.lam, s.V, s.static, self.Y,
                                      self.step, np.asarray(ks, dtype=float))

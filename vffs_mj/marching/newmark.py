@@ -20,8 +20,9 @@ from ..physics import equations, highest_natural_frequency, panel_force
 from ..params import Params
 from ..progress import Progress
 from ..results import Curve
+from ..exact.periodic import newton
 from .shooting import DifferenceMap, shoot_or_march, stepped_sweep
-from .steady import PointResult, SteadyState, march_to_steady, points_to_curve
+from .steady import PointResult, SteadyState, half_peak_to_peak, march_to_steady, points_to_curve
 
 __all__ = ["NewmarkSettings", "NewmarkPeriodMap", "newmark_steady", "newmark_sweep", "harmonic_state",
            "branch_states", "integrate"]
@@ -257,21 +258,84 @@ def _sweep_shooting(params, grid, settings):
     return stepped_sweep(grid, np.zeros(4), march, shoot)
 
 
+def _sweeps_newton(params, orders, settings):
+    """Stepped sweeps over each of ``orders`` started from the exact orbits (:mod:`vffs_mj.marching.warm`):
+    every direction's points on the followed exact branches solved at once, lanes of one
+    :func:`integrate` call for each count of steps a period; the rest shot or marched in order."""
+    from .warm import exact_amplitudes, followed_orbits, solve_directions, warm_sweep
+
+    fastest, pull_from = highest_natural_frequency(params), first_pull_frequency(params)
+
+    def steps(w):
+        return settings.steps_for(w, fastest if w >= pull_from else 0.0)
+
+    def evaluate(indices, states):
+        grid = evaluate.omegas
+        indices = np.asarray(list(indices), dtype=int)
+        ns = np.array([steps(float(grid[i])) for i in indices])
+        x, ends = [None] * len(indices), np.empty((len(indices), 4))
+        for n in np.unique(ns):
+            rows = np.nonzero(ns == n)[0]
+            xs, fin = integrate(params, grid[indices[rows]], states[rows], int(n), 1)
+            for r, xr, fr in zip(rows, xs, fin):
+                x[r], ends[r] = xr, fr
+        return x, ends
+
+    def refine(w, n, y0):
+        pmap = NewmarkPeriodMap(params, w, n)
+        try:
+            y, _, _, ok, _ = newton(pmap, y0, tol=1e-9, max_iter=8)
+            if not ok:
+                return None
+            x, _ = pmap.integrate(y[None], n)
+        except (SimulationError, np.linalg.LinAlgError):
+            return None
+        amp = half_peak_to_peak(np.tile(x[0], 2))  # the seam refined, as in measure(orbit=True)
+        return float(amp[0]), float(amp[1]), x[0], int(math.ceil(pmap.periods_run))
+
+    def sequential(w, state):
+        pmap = NewmarkPeriodMap(params, w, steps(w))
+
+        def march():
+            (r,), final = newmark_steady(params, [w], state[None], settings)
+            return r, final[0]
+
+        r, state, _, _ = shoot_or_march(pmap, state, None, True, settings.steady, march)
+        return r, state
+
+    starts = [followed_orbits(params, order) for order in orders]
+    solved = solve_directions(orders, starts, evaluate)
+    slack = params.panels.slack if params.panels.count else 0.0
+    def same(y):
+        return np.asarray(y, dtype=float)
+
+    return [warm_sweep(order, st, sv, steps, settings.steady, sequential, same, same, np.zeros(4), refine=refine,
+                       slack=slack, exact=exact_amplitudes(params))
+            for order, st, sv in zip(orders, starts, solved)]
+
+
 def newmark_sweep(params: Params, omega, directions=("up", "down"), settings: NewmarkSettings | None = None,
                   progress: bool = False, steady: str = "transient") -> list[Curve]:
     """Up and down stepped-sine sweeps with Newmark-beta (same contract as the MuJoCo sweeps).
 
-    ``steady="shooting"``: each point by shooting, as the MuJoCo sweeps' (``sweep_direction``).
+    ``steady="shooting"``: each point by shooting, as the MuJoCo sweeps' (``sweep_direction``);
+    ``steady="newton"``: the points on the exact branch each direction follows by Newton from the
+    exact orbits, every direction at once (:mod:`vffs_mj.marching.warm`), the rest by shooting.
     """
-    if steady not in ("transient", "shooting"):
-        raise ParamError(f"steady '{steady}': allowed: transient, shooting")
+    if steady not in ("transient", "shooting", "newton"):
+        raise ParamError(f"steady '{steady}': allowed: transient, shooting, newton")
     settings = settings or NewmarkSettings()
     grid = np.sort(np.asarray(omega, dtype=float))
     bar = Progress(total=len(grid) * len(directions), label="newmark sweep", enabled=progress)
     curves = []
+    warm = dict(zip(directions, _sweeps_newton(params, [grid if d == "up" else grid[::-1] for d in directions],
+                                               settings))) if steady == "newton" else {}
     for d in directions:
         order = grid if d == "up" else grid[::-1]
-        pts = (_sweep_shooting if steady == "shooting" else _sweep_rounds)(params, order, settings)
+        if steady == "newton":
+            pts = warm[d]
+        else:
+            pts = (_sweep_shooting if steady == "shooting" else _sweep_rounds)(params, order, settings)
         curves.append(points_to_curve(pts, d, method="newmark"))
         bar.advance(len(grid))
     bar.close()

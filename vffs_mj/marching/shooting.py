@@ -241,7 +241,7 @@ def shoot_or_march(pmap: DifferenceMap, y0, jacobian, fresh: bool, steady, march
     spent = int(math.ceil(pmap.periods_run - 1e-9))
     if found is not None:
         x, y_end, Phi, fresh = found
-        r = measure(x, pmap.n, pmap.omega, spent, True, steady)
+        r = dataclasses.replace(measure(x, pmap.n, pmap.omega, spent, True, steady, orbit=True), steady="shooting")
         return r, (y_end if to_state is None else to_state(y_end)), Phi, fresh
     r, state = march()
     total = r.periods + spent

@@ -10,6 +10,8 @@ the last changes times q / (1 - q), with q the decay ratio of the changes per pe
 
 from __future__ import annotations
 
+import math
+
 import dataclasses
 from dataclasses import dataclass
 
@@ -201,6 +203,19 @@ class PointResult:
         ``period-1`` for a converged point; for one at the cap what it is instead
         (:func:`response_kind`: ``period-2`` ... or ``not periodic``), so that no period-1
         amplitude is reported where the response is not period-1.
+    steady : str
+        How the point reached its steady state: ``transient`` (time marching from the previous
+        point), ``shooting`` (Newton on the engine's period map from the previous points) or
+        ``newton`` (Newton on the engine's period map from the exact orbit of the branch the
+        sweep follows, see :mod:`vffs_mj.marching.warm`).
+    accuracy : str
+        ``""`` where not checked; ``fine`` where the point's orbit at 2N steps a period agrees
+        with it to the tolerance; ``refined`` where the point is the orbit at 2N or 4N steps
+        (N did not agree, two refinements did); ``coarse`` where the refinements do not agree
+        (see :func:`vffs_mj.marching.warm.check_accuracy`).
+    accuracy_error : float
+        The estimated relative error of B1, B2 where the accuracy was checked (the largest
+        difference from the finest refinement), else NaN.
     """
 
     omega: float
@@ -213,6 +228,9 @@ class PointResult:
     trace: np.ndarray
     dt: float
     response: str = "period-1"
+    steady: str = "transient"
+    accuracy: str = ""
+    accuracy_error: float = math.nan
 
 
 def response_kind(extremes: np.ndarray, tol: float = 1e-3, max_period: int = 4, repeats: int = 3) -> str:
@@ -246,8 +264,16 @@ def half_peak_to_peak(x: np.ndarray) -> np.ndarray:
 
 
 def measure(x: np.ndarray, n: int, omega: float, periods: int, converged: bool, settings: SteadyState,
-            offset: float = 1.0) -> PointResult:
-    """Amplitudes and first harmonics of the last ``measure_periods`` of ``x`` (rows: x1, x2)."""
+            offset: float = 1.0, orbit: bool = False) -> PointResult:
+    """Amplitudes and first harmonics of the last ``measure_periods`` of ``x`` (rows: x1, x2).
+
+    ``orbit``: ``x`` is one period of a periodic orbit (shooting): it is repeated to
+    ``measure_periods`` periods, as the orbit repeats, so that an extreme at the seam of the period
+    is refined as it is inside a time-marched record (one period alone leaves the extreme at its
+    ends unrefined, up to 1 - cos(pi/N) short: 2e-3 at 48 steps a period).
+    """
+    if orbit:
+        x = np.tile(x[..., -n:], settings.measure_periods)
     tail = x[..., -settings.measure_periods * n:]
     amp = half_peak_to_peak(tail)
     h1, lag = first_harmonic(tail, n, offset=offset)
@@ -350,5 +376,8 @@ def points_to_curve(points: list[PointResult], direction: str, method: str) -> C
         converged=col(lambda p: p.converged),
         periods=col(lambda p: p.periods),
         response=col(lambda p: p.response),
+        steady=col(lambda p: p.steady),
+        accuracy=col(lambda p: p.accuracy),
+        accuracy_error=col(lambda p: p.accuracy_error),
         trace=sweep_trace(points),
     )

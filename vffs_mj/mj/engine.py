@@ -19,8 +19,9 @@ from .model import ScreenModel, build, exciter_control, exciter_force, highest_n
 from ..params import Params
 from ..progress import Progress
 from ..results import Curve, TimeSeries
-from ..exact.periodic import STABILITY_MARGIN, PeriodicOrbit
+from ..exact.periodic import STABILITY_MARGIN, PeriodicOrbit, newton
 from ..marching.shooting import DEFAULT_EPS, DifferenceMap, shoot_or_march, stepped_sweep
+from ..marching.warm import exact_amplitudes, followed_orbits, solve_directions, warm_sweep
 from ..marching.steady import (PointResult, SteadyState, first_harmonic, half_peak_to_peak, march_to_steady, points_to_curve)
 
 __all__ = [
@@ -241,6 +242,39 @@ class Stepper:
             raise SimulationError(f"MuJoCo warned at w = {omega:.3f} rad/s")
         return traj
 
+    def run_points(self, y, omegas, n: int, nstep: int, nthread: int = 2) -> np.ndarray:
+        """Like :meth:`run_batch`, but every row at its own frequency (the same ``n`` steps a period):
+        one model copy per frequency (its time step T/n), all rows in one ``mujoco.rollout`` call.
+        Returns (k, nstep, 4)."""
+        init = self.state_of(y)
+        k = len(init)
+        omegas = np.asarray(omegas, dtype=float)
+        cache = self.__dict__.setdefault("_models", {})
+        models = []
+        for w in omegas:
+            key = (float(w), int(n))
+            if key not in cache:
+                m = copy.copy(self.model)
+                m.opt.timestep = 2 * math.pi / float(w) / n
+                cache[key] = m
+            models.append(cache[key])
+        periods = math.ceil(nstep / n)
+        control = np.stack([np.tile(exciter_control(float(w), n), periods)[:nstep] for w in omegas])[:, :, None]
+        nthread = max(1, min(nthread, k))
+        pool = getattr(self, "_pool", None)
+        if pool is None or len(pool) < nthread:
+            pool = self._pool = [mujoco.MjData(self.model) for _ in range(nthread)]
+        for d in pool:
+            d.warning.number[:] = 0
+        out = np.empty((k, nstep, self.nstate))
+        rollout.rollout(models, pool[:nthread], init, control, state=out, nstep=nstep, skip_checks=True)
+        traj = out[:, :, np.concatenate([self.iq, self.iv])]
+        if not np.all(np.isfinite(traj)):
+            raise SimulationError(f"MuJoCo diverged at one of w = {omegas.min():.3f}-{omegas.max():.3f} rad/s")
+        if any(np.any(d.warning.number) for d in pool[:nthread]):
+            raise SimulationError(f"MuJoCo warned at one of w = {omegas.min():.3f}-{omegas.max():.3f} rad/s")
+        return traj
+
     def steady_point(self, state: np.ndarray, omega: float, stop=None) -> tuple[PointResult | None, np.ndarray]:
         """Run one frequency until steady (or the cap); returns the result and the final state.
 
@@ -316,7 +350,7 @@ class MujocoPeriodMap(DifferenceMap):
         size = max(np.linalg.norm(D * y0), np.linalg.norm(D * self.guess()), 1e-300)
         if math.isnan(residual):
             residual = float(np.linalg.norm(D * (traj[0, -1] - y0)) / size)
-        amp = half_peak_to_peak(x)
+        amp = half_peak_to_peak(np.tile(x, 2))  # one period repeated: the extreme at its seam refined
         harm = np.empty((2, 3))
         for k in (1, 2, 3):
             harm[:, k - 1] = first_harmonic(x, self.n / k)[0]
@@ -384,20 +418,80 @@ def shooting_point(stepper: Stepper, state: np.ndarray, omega: float, predictor=
                           lambda: stepper.steady_point(state, omega), to_state=lambda y: stepper.state_of(y)[0])
 
 
-STEADY_MODES = ("transient", "shooting")
-"""How a stepped point reaches its steady state: time marching, or Newton shooting with time
-marching as the fallback (:func:`vffs_mj.mj.periodic.shooting_point`)."""
+STEADY_MODES = ("transient", "shooting", "newton")
+"""How a stepped point reaches its steady state: time marching, Newton shooting with time
+marching as the fallback (:func:`vffs_mj.mj.periodic.shooting_point`), or Newton on the engine's
+map from the exact orbit of the followed branch, every point at once (:mod:`vffs_mj.marching.warm`)."""
+
+
+def newton_starts(stepper: Stepper, grids) -> list:
+    """The exact orbits the sweeps over ``grids`` (each in sweep order) follow, and the MuJoCo orbits
+    Newton finds from them, every sweep's points in one batch (:func:`vffs_mj.marching.warm.solve_directions`).
+
+    Returns one (starts, solved) pair per grid, for :func:`sweep_direction`'s ``warm``.
+    """
+    params = stepper.screen.params
+    starts = [followed_orbits(params, g) for g in grids]
+    solved = solve_directions(grids, starts, _batched_periods(stepper))
+    return list(zip(starts, solved))
+
+
+def _batched_periods(stepper: Stepper):
+    """``evaluate(indices, states)`` of :func:`vffs_mj.marching.warm.newton_points` for MuJoCo: one
+    period of every row at its point's frequency (``evaluate.omegas[index]``), the rows of equal
+    steps a period in one rollout."""
+
+    def evaluate(indices, states):
+        grid = evaluate.omegas
+        indices = list(indices)
+        x = [None] * len(indices)
+        ends = np.empty((len(indices), 4))
+        ns = np.array([stepper.steps_for(float(grid[i])) for i in indices])
+        for n in np.unique(ns):
+            rows = np.nonzero(ns == n)[0]
+            traj = stepper.run_points(states[rows], grid[np.asarray(indices)[rows]], int(n), int(n))
+            for r, t in zip(rows, traj):
+                x[r] = t[:, :2].T
+                ends[r] = t[-1]
+        return x, ends
+
+    return evaluate
+
+
+def _refined_orbit(stepper: Stepper):
+    """``refine(w, n, y0)`` of :func:`vffs_mj.marching.warm.check_accuracy`: the MuJoCo orbit at n steps
+    a period by Newton from y0 (difference-quotient Jacobian), its amplitudes and one period."""
+
+    def refine(w, n, y0):
+        pmap = MujocoPeriodMap(stepper, w, central=False, n=n)
+        try:
+            y, _, _, ok, _ = newton(pmap, y0, tol=1e-9, max_iter=8)
+            if not ok:
+                return None
+            x, ends = pmap.integrate(y[None], n)
+        except (SimulationError, np.linalg.LinAlgError):
+            return None
+        amp = half_peak_to_peak(np.tile(x[0], 2))  # the seam refined, as in measure(orbit=True)
+        return float(amp[0]), float(amp[1]), x[0], int(math.ceil(pmap.periods_run))
+
+    return refine
 
 
 def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | None = None,
-                    stop=None, out: list | None = None, steady: str = "transient") -> list[PointResult]:
+                    stop=None, out: list | None = None, steady: str = "transient", warm=None) -> list[PointResult]:
     """Stepped-sine sweep over ``omega`` in the given order, each point from the previous state.
 
     ``stop`` (a ``threading.Event``) ends the sweep after the chunk being run; the points are
     appended to ``out`` (a new list by default) as they finish, so that they survive an error.
     With ``steady="shooting"`` each point is Newton shooting from a secant predictor through
     the two previous points' orbits (the previous orbit at the second point), falling back to
-    time marching from the previous state where the orbit is not found or is unstable.
+    time marching from the previous state where the orbit is not found or is unstable. With
+    ``steady="newton"`` the points on the exact branch the sweep follows are solved at once by
+    Newton on the engine's map from the exact orbits (:mod:`vffs_mj.marching.warm`; those next to
+    an exact fold, and those it does not converge, are shot or marched in order as with
+    ``shooting``), and points next to a fold or grazing have their accuracy checked
+    (``accuracy`` of the points); ``warm`` is this sweep's entry of :func:`newton_starts` when
+    the caller has it.
     """
     if steady not in STEADY_MODES:
         raise ParamError(f"steady '{steady}': allowed: {', '.join(STEADY_MODES)}")
@@ -408,6 +502,22 @@ def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | No
 
     def shoot(w, state, predictor, jacobian, fresh):
         return shooting_point(stepper, state, w, predictor, jacobian, fresh=fresh)
+
+    if steady == "newton":
+        params = stepper.screen.params
+        if warm is None:
+            warm = newton_starts(stepper, [omega])[0]
+        starts, solved = warm
+
+        def sequential(w, state):
+            result, state, _, _ = shoot(w, state, None, None, True)
+            return result, state
+
+        return warm_sweep(omega, starts, solved, stepper.steps_for, stepper.settings.steady, sequential,
+                          lambda y: stepper.state_of(y)[0], lambda state: state[sel], stepper.rest_state(),
+                          stop=stop, progress=progress,
+                          out=out, refine=_refined_orbit(stepper), exact=exact_amplitudes(params),
+                          slack=params.panels.slack if params.panels.count else 0.0)
 
     return stepped_sweep(omega, stepper.rest_state(), march, shoot if steady == "shooting" else None,
                          project=lambda state: state[sel], stop=stop, progress=progress, out=out)
@@ -426,7 +536,7 @@ def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: Muj
     settings : EngineSettings, optional
     progress : bool
         Progress bar on stderr (shown only when stderr is a terminal).
-    steady : {"transient", "shooting"}
+    steady : {"transient", "shooting", "newton"}
         How each point reaches its steady state (see :func:`sweep_direction`).
 
     Returns
@@ -449,18 +559,38 @@ def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: Muj
     stop, interrupt = threading.Event(), threading.Event()
     done = {d: threading.Event() for d in directions}
 
+    orders = {d: grid if d == "up" else grid[::-1] for d in directions}
+    warm: dict = {}
+    ready = threading.Event()
+
+    def prepare():
+        # steady="newton": every direction's points on the followed exact branches solved at once
+        try:
+            if steady == "newton":
+                warm.update(zip(directions, newton_starts(Stepper(screen, settings), [orders[d] for d in directions])))
+        except BaseException as exc:  # re-raised in the calling thread
+            errors.append(exc)
+            stop.set()
+        finally:
+            ready.set()
+
     def work(direction):
         try:
-            order = grid if direction == "up" else grid[::-1]
-            sweep_direction(Stepper(screen, settings), order, bar, stop=stop, out=results[direction],
-                            steady=steady)
+            while not ready.wait(0.05):
+                if stop.is_set():
+                    return
+            if stop.is_set():
+                return
+            sweep_direction(Stepper(screen, settings), orders[direction], bar, stop=stop, out=results[direction],
+                            steady=steady, warm=warm.get(direction))
         except BaseException as exc:  # re-raised in the calling thread
             errors.append(exc)
             stop.set()  # the other direction stops too
         finally:
             done[direction].set()
 
-    threads = [threading.Thread(target=work, args=(d,), daemon=True) for d in directions]
+    threads = [threading.Thread(target=prepare, daemon=True)]
+    threads += [threading.Thread(target=work, args=(d,), daemon=True) for d in directions]
     # The workers must end before this thread does: Python exiting while a thread is inside
     # mujoco.rollout crashes the process. So Ctrl-C only sets ``stop`` (vffs_mj.interrupts), the
     # workers check it after every chunk of a few periods (milliseconds) and set their own "done"
@@ -468,6 +598,8 @@ def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: Muj
     with mujoco_warnings_captured(), sigint_sets(stop, interrupt):
         for t in threads:
             t.start()
+        while not ready.wait(0.05):
+            pass
         for d in directions:
             while not done[d].wait(0.05):
                 pass
