@@ -392,7 +392,7 @@ def main(argv=None) -> int:
     nw_steps = sum(curve_steps(c, settings) for c in nw_curves)
     nw_rel, nw_jumps = [], []
     for a, b in zip(nw_curves, curves):
-        ok = a.converged & b.converged
+        ok = a.converged & b.converged & (a.accuracy != "refined")  # refined points: at 2N or 4N steps
         nw_rel.append(float(np.max(np.maximum(np.abs(a.B1 - b.B1) / b.B1, np.abs(a.B2 - b.B2) / b.B2)[ok])))
         ja, jb = int(np.argmax(np.abs(np.diff(a.B2)))), int(np.argmax(np.abs(np.diff(b.B2))))
         nw_jumps.append((a.direction, float(a.omega[ja]), float(a.omega[ja + 1]), ja == jb))
@@ -402,8 +402,9 @@ def main(argv=None) -> int:
     t_st, _, st_curves = best_of(lambda: engine_sweep(strong, grid, settings=settings), repeat)
     t_stn, _, stn_curves = best_of(lambda: engine_sweep(strong, grid, settings=settings, steady="newton"), repeat)
     st_rel, st_jumps = [], []
+    st_acc = {k: sum(int(np.sum(c.accuracy == k)) for c in stn_curves) for k in ("fine", "refined", "coarse")}
     for a, b in zip(stn_curves, st_curves):
-        ok = a.converged & b.converged
+        ok = a.converged & b.converged & (a.accuracy != "refined")
         st_rel.append(float(np.max(np.maximum(np.abs(a.B1 - b.B1) / b.B1, np.abs(a.B2 - b.B2) / b.B2)[ok])))
         ja, jb = int(np.argmax(np.abs(np.diff(a.B2)))), int(np.argmax(np.abs(np.diff(b.B2))))
         st_jumps.append((a.direction, float(a.omega[ja]), float(a.omega[ja + 1]), ja == jb))
@@ -504,12 +505,13 @@ def main(argv=None) -> int:
         f"{np.mean([a for a, _ in period_pairs]):.1f}/{np.mean([b for _, b in period_pairs]):.1f}",
         f"- (a') --steady newton [s]: {times(t_nw_all)} (best {t_nw:.3f}); points by how they were reached: "
         f"{nw_kinds}; accuracy checks {nw_acc}; largest relative difference of B1, B2 from the transient sweep's "
-        f"converged points: up {nw_rel[0]:.2e}, down {nw_rel[-1]:.2e}; largest jump "
+        f"converged points (refined ones left out): up {nw_rel[0]:.2e}, down {nw_rel[-1]:.2e}; largest jump "
         + "; ".join(f"{d} {w0:.2f} -> {w1:.2f} rad/s ({'the same' if same else 'NOT the same'} as the transient sweep's)"
                     for d, w0, w1, same in nw_jumps),
         f"- (a') strong case (e = 30 mm, k3 = 5e6 N/m), the same grid: transient {t_st:.3f} s, --steady newton "
-        f"{t_stn:.3f} s ({t_st / t_stn:.1f}x; against the paper's screen's baseline {t_base / t_stn:.1f}x); largest "
-        f"relative difference from the transient sweep's converged points: up {st_rel[0]:.2e}, down {st_rel[-1]:.2e}; "
+        f"{t_stn:.3f} s ({t_st / t_stn:.1f}x; against the paper's screen's baseline {t_base / t_stn:.1f}x); accuracy "
+        f"checks {st_acc}; largest relative difference from the transient sweep's converged points (the refined ones "
+        f"left out): up {st_rel[0]:.2e}, down {st_rel[-1]:.2e}; "
         "jumps " + "; ".join(f"{d} {w0:.2f} -> {w1:.2f} rad/s ({'the same' if same else 'NOT the same'})"
                               for d, w0, w1, same in st_jumps),
         f"- (c) speed-up of the engine sweep over the baseline: {t_base / t_eng:.1f}x "
