@@ -23,15 +23,17 @@ def _cmd_design(args) -> int:
     return 0
 
 
-MAP_CLUSTER_MIN_CELLS = 200
+MAP_CLUSTER_MIN_CELLS = 1600
 """``vffs map`` starts a local cluster (one process per core) by default from this many cells;
 smaller maps run in this process. Measured with ``analysis/dask_break_even.py`` on 2 cores (the
-paper's screen at 98.6 rad/s, rows of 25 cells): 100 cells took 1.48 s in this process and 1.76 s
-on a fresh cluster of 2, 200 cells 3.27 s and 2.62 s (see the README's design benchmark)."""
+paper's screen at 98.6 rad/s, rows of 25 cells), with the compiled period map: 800 cells took
+2.72 s in this process and 3.46 s on a fresh cluster of 2, 1600 cells 5.61 s and 5.45 s (see the
+README's design benchmark; before the period map was compiled the break-even was 200 cells)."""
 
-ROBUST_CLUSTER_MIN_SAMPLES = 16
+ROBUST_CLUSTER_MIN_SAMPLES = 256
 """``vffs robust`` starts a local cluster by default from this many samples. Measured as above:
-8 samples took 1.66 s in this process and 2.93 s on the cluster, 16 samples 3.06 s and 2.65 s."""
+128 samples took 2.72 s in this process and 3.12 s on the cluster, 256 samples 5.02 s and 4.71 s
+(16 samples before the period map was compiled)."""
 
 
 def _workers_for(args, size: int, smallest: int) -> int:
