@@ -272,7 +272,7 @@ def _sweeps_newton(params, orders, settings):
     def evaluate(indices, states):
         grid = evaluate.omegas
         indices = np.asarray(list(indices), dtype=int)
-        ns = np.array([steps(float(grid[i])) for i in indices])
+        ns = np.array([evaluate.factor * steps(float(grid[i])) for i in indices])
         x, ends = [None] * len(indices), np.empty((len(indices), 4))
         for n in np.unique(ns):
             rows = np.nonzero(ns == n)[0]
@@ -280,6 +280,8 @@ def _sweeps_newton(params, orders, settings):
             for r, xr, fr in zip(rows, xs, fin):
                 x[r], ends[r] = xr, fr
         return x, ends
+
+    evaluate.factor = 1
 
     def refine(w, n, y0):
         pmap = NewmarkPeriodMap(params, w, n)
@@ -310,7 +312,7 @@ def _sweeps_newton(params, orders, settings):
         return np.asarray(y, dtype=float)
 
     return [warm_sweep(order, st, sv, steps, settings.steady, sequential, same, same, np.zeros(4), refine=refine,
-                       slack=slack, exact=exact_amplitudes(params))
+                       slack=slack, exact=exact_amplitudes(params), evaluate=evaluate)
             for order, st, sv in zip(orders, starts, solved)]
 
 

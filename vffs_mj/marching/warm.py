@@ -48,7 +48,7 @@ from ..errors import SimulationError
 from ..exact.periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, newton
 from ..params import Params
 from .shooting import SECANT_TRUST
-from .steady import PointResult, SteadyState, measure
+from .steady import PointResult, SteadyState, half_peak_to_peak, measure
 
 __all__ = ["WINDOW", "NEAR_ONE", "GRAZING_BAND", "ACCURACY_TOL", "EXACT_TOL", "Start", "exact_amplitudes", "followed_orbits", "newton_points",
            "solve_directions", "warm_sweep", "check_accuracy", "needs_check"]
@@ -296,7 +296,8 @@ def solve_directions(grids, starts, evaluate) -> list:
 
 
 def warm_sweep(grid, starts, solved, steps_for, settings: SteadyState, sequential, to_state, project,
-               state0, stop=None, progress=None, out=None, refine=None, slack: float = 0.0, exact=None) -> list:
+               state0, stop=None, progress=None, out=None, refine=None, slack: float = 0.0, exact=None,
+               evaluate=None) -> list:
     """A stepped sweep over ``grid`` whose points on the followed exact branch are solved at once.
 
     Parameters
@@ -329,6 +330,10 @@ def warm_sweep(grid, starts, solved, steps_for, settings: SteadyState, sequentia
         The panels' slack e [m], for the grazing test of :func:`check_accuracy`.
     exact : callable, optional
         ``exact(w, y0)`` of :func:`check_accuracy` (:func:`exact_amplitudes`).
+    evaluate : callable, optional
+        The batched period of :func:`newton_points` (with an attribute ``factor``, the multiple of
+        the steps a period it runs at): the accuracy refinements of all points in a few batches
+        instead of ``refine`` one point at a time. The checks run once every point is in ``out``.
 
     Returns
     -------
@@ -336,6 +341,7 @@ def warm_sweep(grid, starts, solved, steps_for, settings: SteadyState, sequentia
     """
     out = [] if out is None else out
     state = state0
+    states = []  # (index in out, grid index, the point's orbit state)
     for i, w in enumerate(grid):
         if stop is not None and stop.is_set():
             break
@@ -349,13 +355,70 @@ def warm_sweep(grid, starts, solved, steps_for, settings: SteadyState, sequentia
         else:
             result, state = sequential(w, state)
             y_point = project(state)
-        if result is not None and refine is not None and result.converged and starts[i] is not None:
-            result = check_accuracy(result, starts[i], y_point, refine, settings, exact=exact, slack=slack)
         if result is not None:
             out.append(result)
+            states.append((len(out) - 1, i, y_point))
         if progress is not None:
             progress.advance()
+    if refine is not None and not (stop is not None and stop.is_set()):
+        _check_all(out, states, starts, refine, settings, exact, slack, evaluate, steps_for)
     return out
+
+
+def _check_all(out, states, starts, refine, settings, exact, slack, evaluate, steps_for) -> None:
+    """:func:`check_accuracy` of every converged point, in place; with ``evaluate`` the refinements of
+    all the points that need one are batched (2N steps a period for all, then 4N for those 2N did
+    not settle), as :func:`newton_points` batches the points."""
+    todo = []
+    for k, i, y in states:
+        point, start = out[k], starts[i]
+        if not point.converged or start is None:
+            continue
+        y = np.asarray(start.state if y is None else y, dtype=float)
+        todo.append((k, start, y, _reference(point, start, y, exact)))
+    lookup = refine
+    if evaluate is not None:
+        need = [(k, start, y) for k, start, y, ref in todo
+                if _needs_refinement(out[k], start, ref, slack)]
+        memo = {}
+        for factor in (2, 4):
+            batch = [(k, start, y) for k, start, y in need
+                     if factor == 2 or _unsettled(out[k], memo.get((k, 2)))]
+            if not batch:
+                break
+            evaluate.factor = factor
+            evaluate.omegas = np.array([out[k].omega for k, _, _ in batch])
+            got = newton_points(evaluate, evaluate.omegas, [dataclasses.replace(st, state=y) for _, st, y in batch],
+                                tol=1e-9)
+            evaluate.factor = 1
+            for (k, _, _), g in zip(batch, got):
+                memo[(k, factor)] = None if g is None else _amplitudes(g)
+        index = {round(out[k].omega, 12): k for k, _, _ in need}
+
+        def lookup(w, n, y0):
+            k = index.get(round(w, 12))
+            got = memo.get((k, n // steps_for(w))) if k is not None else None
+            # a point the batch did not settle (Broyden from the exact monodromy next to a fold):
+            # the point's own Newton with difference-quotient Jacobians
+            return got if got is not None or refine is None else refine(w, n, y0)
+    for k, start, y, ref in todo:
+        out[k] = check_accuracy(out[k], start, y, lookup, settings, exact=None, slack=slack, reference=ref)
+
+
+def _amplitudes(solved):
+    """(B1, B2, x, periods) of a refined orbit from :func:`newton_points`, the seam refined."""
+    x, _, _, periods = solved
+    amp = half_peak_to_peak(np.tile(np.asarray(x), 2))
+    return float(amp[0]), float(amp[1]), np.asarray(x), periods
+
+
+def _unsettled(point: PointResult, got, tol: float = None) -> bool:
+    """Whether the 2N orbit ``got`` differs from the point by more than the tolerance (4N then needed)."""
+    tol = ACCURACY_TOL if tol is None else tol
+    if got is None:
+        return False
+    amp = np.array(got[:2])
+    return not np.all(np.abs(amp - np.asarray(point.amplitude)) <= tol * np.abs(amp))
 
 
 def exact_amplitudes(params: Params):
@@ -381,8 +444,25 @@ def needs_check(start: Start, slack: float) -> bool:
     return start.max_multiplier > NEAR_ONE or grazing
 
 
+def _reference(point: PointResult, start: Start, y, exact):
+    """(B1, B2) of the exact orbit a point is held to, or None."""
+    if point.steady == "newton" and math.isfinite(start.B1):
+        return np.array([start.B1, start.B2])  # Newton started from it: the exact orbit of the point's branch
+    return exact(point.omega, y) if exact is not None else None
+
+
+def _needs_refinement(point: PointResult, start: Start, ref, slack, exact_tol: float = EXACT_TOL) -> bool:
+    """Next to a fold or grazing, or further than ``exact_tol`` from the exact orbit."""
+    if needs_check(start, slack if slack is not None else 0.0):
+        return True
+    if ref is None:
+        return False
+    return float(np.max(np.abs(np.asarray(point.amplitude) - ref) / np.abs(ref))) > exact_tol
+
+
 def check_accuracy(point: PointResult, start: Start, y0, refine, settings: SteadyState, exact=None,
-                   tol: float = ACCURACY_TOL, exact_tol: float = EXACT_TOL, slack: float | None = None) -> PointResult:
+                   tol: float = ACCURACY_TOL, exact_tol: float = EXACT_TOL, slack: float | None = None,
+                   reference=None) -> PointResult:
     """The point's accuracy: its distance from the exact orbit, refining the engine's step (N -> 2N -> 4N)
     next to a fold or grazing, or where that distance is above ``exact_tol``.
 
@@ -407,6 +487,8 @@ def check_accuracy(point: PointResult, start: Start, y0, refine, settings: Stead
         Relative distance of B1, B2 from the exact orbit below which a point is accurate.
     slack : float, optional
         The panels' slack e [m] for the grazing test (None: the multipliers only).
+    reference : ndarray (2,), optional
+        The exact orbit's (B1, B2) when the caller has it (then ``exact`` is not called).
 
     Returns
     -------
@@ -418,10 +500,7 @@ def check_accuracy(point: PointResult, start: Start, y0, refine, settings: Stead
         finest refinement.
     """
     y = np.asarray(start.state if y0 is None else y0, dtype=float)
-    if point.steady == "newton" and math.isfinite(start.B1):
-        ref = np.array([start.B1, start.B2])  # Newton started from it: the exact orbit of the point's branch
-    else:
-        ref = exact(point.omega, y) if exact is not None else None
+    ref = _reference(point, start, y, exact) if reference is None else reference
 
     def distance(amp):
         if ref is None:
@@ -430,8 +509,7 @@ def check_accuracy(point: PointResult, start: Start, y0, refine, settings: Stead
 
     base = np.asarray(point.amplitude, dtype=float)
     err = distance(base)
-    sensitive = needs_check(start, slack if slack is not None else 0.0)
-    if not sensitive and not (err > exact_tol):
+    if not _needs_refinement(point, start, ref, slack, exact_tol):
         return point if ref is None else dataclasses.replace(point, accuracy="fine", accuracy_error=err)
     n = int(round(2 * math.pi / point.omega / point.dt))
     finer = []
@@ -444,8 +522,9 @@ def check_accuracy(point: PointResult, start: Start, y0, refine, settings: Stead
         before = finer[-2][0] if len(finer) == 2 else base
         if np.all(np.abs(finer[-1][0] - before) <= tol * np.abs(finer[-1][0])):
             break
-    if not finer:
-        return dataclasses.replace(point, accuracy="coarse", accuracy_error=err)
+    if not finer:  # no refinement to be had: the distance from the exact orbit decides, where known
+        label = "fine" if ref is not None and not (err > exact_tol) else "coarse"
+        return dataclasses.replace(point, accuracy=label, accuracy_error=err)
     best_amp, best_x, best_n = finer[-1]
     step_diff = float(np.max(np.abs(base - best_amp) / np.abs(best_amp)))
     if len(finer) == 1 and step_diff <= tol and not (err > exact_tol):

@@ -438,15 +438,15 @@ def newton_starts(stepper: Stepper, grids) -> list:
 
 def _batched_periods(stepper: Stepper):
     """``evaluate(indices, states)`` of :func:`vffs_mj.marching.warm.newton_points` for MuJoCo: one
-    period of every row at its point's frequency (``evaluate.omegas[index]``), the rows of equal
-    steps a period in one rollout."""
+    period of every row at its point's frequency (``evaluate.omegas[index]``) and ``evaluate.factor``
+    times its steps a period, the rows of equal steps a period in one rollout."""
 
     def evaluate(indices, states):
         grid = evaluate.omegas
         indices = list(indices)
         x = [None] * len(indices)
         ends = np.empty((len(indices), 4))
-        ns = np.array([stepper.steps_for(float(grid[i])) for i in indices])
+        ns = np.array([evaluate.factor * stepper.steps_for(float(grid[i])) for i in indices])
         for n in np.unique(ns):
             rows = np.nonzero(ns == n)[0]
             traj = stepper.run_points(states[rows], grid[np.asarray(indices)[rows]], int(n), int(n))
@@ -455,6 +455,7 @@ def _batched_periods(stepper: Stepper):
                 ends[r] = t[-1]
         return x, ends
 
+    evaluate.factor = 1  # the multiple of the steps a period (the accuracy refinements run at 2 and 4)
     return evaluate
 
 
@@ -517,6 +518,7 @@ def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | No
                           lambda y: stepper.state_of(y)[0], lambda state: state[sel], stepper.rest_state(),
                           stop=stop, progress=progress,
                           out=out, refine=_refined_orbit(stepper), exact=exact_amplitudes(params),
+                          evaluate=_batched_periods(stepper),
                           slack=params.panels.slack if params.panels.count else 0.0)
 
     return stepped_sweep(omega, stepper.rest_state(), march, shoot if steady == "shooting" else None,
