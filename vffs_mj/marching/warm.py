@@ -50,7 +50,8 @@ from ..params import Params
 from .shooting import SECANT_TRUST
 from .steady import PointResult, SteadyState, half_peak_to_peak, measure
 
-__all__ = ["WINDOW", "NEAR_ONE", "GRAZING_BAND", "ACCURACY_TOL", "EXACT_TOL", "Start", "exact_amplitudes", "followed_orbits", "newton_points",
+__all__ = ["WINDOW", "NEAR_ONE", "GRAZING_BAND", "ACCURACY_TOL", "EXACT_TOL", "Start", "exact_amplitudes",
+           "followed_orbits", "newton_points",
            "solve_directions", "warm_sweep", "check_accuracy", "needs_check"]
 
 WINDOW = 0.3
@@ -236,7 +237,8 @@ def newton_points(evaluate, omegas, starts, tol: float = 1e-8, max_iter: int = 8
     if not done:
         return out
     # stability: the secant monodromy where it is clearly inside, the difference quotient elsewhere
-    check = [(i, xi, yi) for i, xi, yi in done if np.abs(np.linalg.eigvals(A[i] + np.eye(4))).max() > SECANT_TRUST]
+    check = [(i, xi, yi) for i, xi, yi in done
+             if np.abs(np.linalg.eigvals(A[i] + np.eye(4))).max() > SECANT_TRUST]
     Phi = {i: A[i] + np.eye(4) for i, _, _ in done}
     if check:
         rows, owners, hs = [], [], {}
@@ -349,7 +351,8 @@ def warm_sweep(grid, starts, solved, steps_for, settings: SteadyState, sequentia
         if solved[i] is not None:
             x, y_end, _, periods = solved[i]
             n = steps_for(w)
-            result = dataclasses.replace(measure(x, n, w, periods, True, settings, orbit=True), steady="newton")
+            result = dataclasses.replace(measure(x, n, w, periods, True, settings, orbit=True),
+                                         steady="newton")
             y_point = y_end
             state = to_state(y_end)
         else:
@@ -388,8 +391,8 @@ def _check_all(out, states, starts, refine, settings, exact, slack, evaluate, st
                 break
             evaluate.factor = factor
             evaluate.omegas = np.array([out[k].omega for k, _, _ in batch])
-            got = newton_points(evaluate, evaluate.omegas, [dataclasses.replace(st, state=y) for _, st, y in batch],
-                                tol=1e-9)
+            from_points = [dataclasses.replace(st, state=y, solve=True) for _, st, y in batch]
+            got = newton_points(evaluate, evaluate.omegas, from_points, tol=1e-9)
             evaluate.factor = 1
             for (k, _, _), g in zip(batch, got):
                 memo[(k, factor)] = None if g is None else _amplitudes(g)
@@ -528,7 +531,8 @@ def check_accuracy(point: PointResult, start: Start, y0, refine, settings: Stead
     best_amp, best_x, best_n = finer[-1]
     step_diff = float(np.max(np.abs(base - best_amp) / np.abs(best_amp)))
     if len(finer) == 1 and step_diff <= tol and not (err > exact_tol):
-        return dataclasses.replace(point, accuracy="fine", accuracy_error=err if ref is not None else step_diff)
+        return dataclasses.replace(point, accuracy="fine",
+                                   accuracy_error=err if ref is not None else step_diff)
     agreed = len(finer) == 2 and np.all(np.abs(finer[1][0] - finer[0][0]) <= tol * np.abs(finer[1][0]))
     if agreed or (len(finer) == 1 and step_diff <= tol):
         r = measure(best_x, best_n, point.omega, point.periods, True, settings, orbit=True)
