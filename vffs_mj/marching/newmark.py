@@ -20,9 +20,8 @@ from ..physics import equations, highest_natural_frequency, panel_force
 from ..params import Params
 from ..progress import Progress
 from ..results import Curve
-from ..exact.periodic import newton
 from .shooting import DifferenceMap, shoot_or_march, stepped_sweep
-from .steady import PointResult, SteadyState, half_peak_to_peak, march_to_steady, points_to_curve
+from .steady import PointResult, SteadyState, march_to_steady, points_to_curve
 
 __all__ = ["NewmarkSettings", "NewmarkPeriodMap", "newmark_steady", "newmark_sweep", "harmonic_state",
            "branch_states", "integrate"]
@@ -262,7 +261,7 @@ def _sweeps_newton(params, orders, settings):
     """Stepped sweeps over each of ``orders`` started from the exact orbits (:mod:`vffs_mj.marching.warm`):
     every direction's points on the followed exact branches solved at once, lanes of one
     :func:`integrate` call for each count of steps a period; the rest shot or marched in order."""
-    from .warm import exact_amplitudes, followed_orbits, solve_directions, warm_sweep
+    from .warm import exact_amplitudes, followed_orbits, refiner, solve_directions, warm_sweep
 
     fastest, pull_from = highest_natural_frequency(params), first_pull_frequency(params)
 
@@ -283,17 +282,7 @@ def _sweeps_newton(params, orders, settings):
 
     evaluate.factor = 1
 
-    def refine(w, n, y0):
-        pmap = NewmarkPeriodMap(params, w, n)
-        try:
-            y, _, _, ok, _ = newton(pmap, y0, tol=1e-9, max_iter=8)
-            if not ok:
-                return None
-            x, _ = pmap.integrate(y[None], n)
-        except (SimulationError, np.linalg.LinAlgError):
-            return None
-        amp = half_peak_to_peak(np.tile(x[0], 2))  # the seam refined, as in measure(orbit=True)
-        return float(amp[0]), float(amp[1]), x[0], int(math.ceil(pmap.periods_run))
+    refine = refiner(lambda w, n: NewmarkPeriodMap(params, w, n))
 
     def sequential(w, state):
         pmap = NewmarkPeriodMap(params, w, steps(w))

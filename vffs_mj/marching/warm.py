@@ -52,7 +52,7 @@ from .steady import PointResult, SteadyState, half_peak_to_peak, measure
 
 __all__ = ["WINDOW", "NEAR_ONE", "GRAZING_BAND", "ACCURACY_TOL", "EXACT_TOL", "Start", "exact_amplitudes",
            "followed_orbits", "newton_points",
-           "solve_directions", "warm_sweep", "check_accuracy", "needs_check"]
+           "solve_directions", "warm_sweep", "check_accuracy", "needs_check", "refiner"]
 
 WINDOW = 0.3
 """[rad/s] Points this close to an exact fold or stability change are stepped sequentially."""
@@ -422,6 +422,27 @@ def _unsettled(point: PointResult, got, tol: float = None) -> bool:
         return False
     amp = np.array(got[:2])
     return not np.all(np.abs(amp - np.asarray(point.amplitude)) <= tol * np.abs(amp))
+
+
+def refiner(make_map):
+    """``refine(w, n, y0)`` of :func:`check_accuracy` for an engine: Newton from y0 on its period map at
+    n steps a period (``make_map(w, n)``, a :class:`~vffs_mj.marching.shooting.DifferenceMap`), then
+    (B1, B2) of one period (measured repeated, the seam refined, as ``measure(orbit=True)``), the
+    period's samples and the periods it cost; None where Newton does not converge."""
+
+    def refine(w, n, y0):
+        pmap = make_map(w, n)
+        try:
+            y, _, _, ok, _ = newton(pmap, y0, tol=1e-9, max_iter=8)
+            if not ok:
+                return None
+            x, _ = pmap.integrate(y[None], n)
+        except (SimulationError, np.linalg.LinAlgError):
+            return None
+        amp = half_peak_to_peak(np.tile(x[0], 2))
+        return float(amp[0]), float(amp[1]), x[0], int(math.ceil(pmap.periods_run))
+
+    return refine
 
 
 def exact_amplitudes(params: Params):

@@ -19,9 +19,9 @@ from .model import ScreenModel, build, exciter_control, exciter_force, highest_n
 from ..params import Params
 from ..progress import Progress
 from ..results import Curve, TimeSeries
-from ..exact.periodic import STABILITY_MARGIN, PeriodicOrbit, newton
+from ..exact.periodic import STABILITY_MARGIN, PeriodicOrbit
 from ..marching.shooting import DEFAULT_EPS, DifferenceMap, shoot_or_march, stepped_sweep
-from ..marching.warm import exact_amplitudes, followed_orbits, solve_directions, warm_sweep
+from ..marching.warm import exact_amplitudes, followed_orbits, refiner, solve_directions, warm_sweep
 from ..marching.steady import (PointResult, SteadyState, first_harmonic, half_peak_to_peak, march_to_steady, points_to_curve)
 
 __all__ = [
@@ -219,28 +219,7 @@ class Stepper:
         The rows (x1, x2, v1, v2) at exciter phase 0 run in one ``mujoco.rollout`` call across
         ``nthread`` threads (one MjData each). Returns (k, nstep, 4): x1, x2, v1, v2 after each step.
         """
-        init = self.state_of(y)
-        k = len(init)
-        self.model.opt.timestep = 2 * math.pi / omega / n
-        periods = math.ceil(nstep / n)
-        control = np.tile(exciter_control(omega, n), periods)[:nstep].reshape(1, nstep, 1)
-        nthread = max(1, min(nthread, k))
-        pool = getattr(self, "_pool", None)
-        if pool is None or len(pool) < nthread:
-            pool = self._pool = [mujoco.MjData(self.model) for _ in range(nthread)]
-        for d in pool:
-            d.warning.number[:] = 0
-        out = np.empty((k, nstep, self.nstate))
-        rollout.rollout([self.model] * k, pool[:nthread], init, np.broadcast_to(control, (k, nstep, 1)).copy(),
-                        state=out, nstep=nstep, skip_checks=True)
-        sel = np.concatenate([self.iq, self.iv])
-        traj = out[:, :, sel]
-        if not np.all(np.isfinite(traj)):
-            raise SimulationError(f"MuJoCo diverged at w = {omega:.3f} rad/s (time step "
-                                  f"{self.model.opt.timestep:.3g} s)")
-        if any(np.any(d.warning.number) for d in pool[:nthread]):
-            raise SimulationError(f"MuJoCo warned at w = {omega:.3f} rad/s")
-        return traj
+        return self.run_points(y, np.full(len(np.atleast_2d(y)), float(omega)), n, nstep, nthread)
 
     def run_points(self, y, omegas, n: int, nstep: int, nthread: int = 2) -> np.ndarray:
         """Like :meth:`run_batch`, but every row at its own frequency (the same ``n`` steps a period):
@@ -254,6 +233,8 @@ class Stepper:
         for w in omegas:
             key = (float(w), int(n))
             if key not in cache:
+                if len(cache) >= 2048:  # a continuation meets a new frequency at every step
+                    cache.clear()
                 m = copy.copy(self.model)
                 m.opt.timestep = 2 * math.pi / float(w) / n
                 cache[key] = m
@@ -269,10 +250,12 @@ class Stepper:
         out = np.empty((k, nstep, self.nstate))
         rollout.rollout(models, pool[:nthread], init, control, state=out, nstep=nstep, skip_checks=True)
         traj = out[:, :, np.concatenate([self.iq, self.iv])]
+        where = (f"w = {omegas.min():.3f} rad/s" if omegas.min() == omegas.max() else
+                 f"one of w = {omegas.min():.3f}-{omegas.max():.3f} rad/s")
         if not np.all(np.isfinite(traj)):
-            raise SimulationError(f"MuJoCo diverged at one of w = {omegas.min():.3f}-{omegas.max():.3f} rad/s")
+            raise SimulationError(f"MuJoCo diverged at {where} (time step {models[0].opt.timestep:.3g} s)")
         if any(np.any(d.warning.number) for d in pool[:nthread]):
-            raise SimulationError(f"MuJoCo warned at one of w = {omegas.min():.3f}-{omegas.max():.3f} rad/s")
+            raise SimulationError(f"MuJoCo warned at {where}")
         return traj
 
     def steady_point(self, state: np.ndarray, omega: float, stop=None) -> tuple[PointResult | None, np.ndarray]:
@@ -460,22 +443,8 @@ def _batched_periods(stepper: Stepper):
 
 
 def _refined_orbit(stepper: Stepper):
-    """``refine(w, n, y0)`` of :func:`vffs_mj.marching.warm.check_accuracy`: the MuJoCo orbit at n steps
-    a period by Newton from y0 (difference-quotient Jacobian), its amplitudes and one period."""
-
-    def refine(w, n, y0):
-        pmap = MujocoPeriodMap(stepper, w, central=False, n=n)
-        try:
-            y, _, _, ok, _ = newton(pmap, y0, tol=1e-9, max_iter=8)
-            if not ok:
-                return None
-            x, ends = pmap.integrate(y[None], n)
-        except (SimulationError, np.linalg.LinAlgError):
-            return None
-        amp = half_peak_to_peak(np.tile(x[0], 2))  # the seam refined, as in measure(orbit=True)
-        return float(amp[0]), float(amp[1]), x[0], int(math.ceil(pmap.periods_run))
-
-    return refine
+    """``refine(w, n, y0)`` of :func:`vffs_mj.marching.warm.check_accuracy` for MuJoCo."""
+    return refiner(lambda w, n: MujocoPeriodMap(stepper, w, central=False, n=n))
 
 
 def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | None = None,
