@@ -30,7 +30,7 @@ from vffs_mj.params import PRESETS
 from vffs_mj.exact.continuation import solutions_at
 from vffs_mj.exact.periodic import newton, periodic_orbit
 
-BASELINE_S = 27.6
+BASELINE_S = 39.2  # analysis/benchmark.py, 2026-12-16 (the baseline row of the README benchmark table)
 """The scipy baseline of the 301-point up+down sweep [s], quoted from the README's benchmark table
 (`analysis/benchmark.py` is edited elsewhere; it is not imported)."""
 
