@@ -130,3 +130,15 @@ def test_newmark_newton_sweep_agrees_with_its_transient_sweep():
         for i in np.nonzero(ok & (a.accuracy == "refined"))[0]:
             assert _closer_to_exact(sol, a.omega[i], (a.B1[i], a.B2[i]), (b.B1[i], b.B2[i]))
         assert "newton" in set(a.steady)
+
+
+def test_transient_points_are_labelled_by_their_distance_from_the_exact_orbits(strong_sweeps):
+    """The transient sweep's labels (distance from the nearest stable exact orbit at each frequency)
+    against the newton sweep's (distance from the exact orbit Newton started from): two routes to the
+    same orbits, so the distances differ by no more than the two sweeps' amplitudes (1e-4, above)."""
+    for old, new in zip(strong_sweeps["transient"], strong_sweeps["newton"]):
+        assert set(old.accuracy[old.converged]) <= {"fine", "coarse"}  # no refinement: the values stay
+        both = old.converged & new.converged & (new.accuracy != "refined") & (new.accuracy != "")
+        # measured 1.9e-5 at most
+        assert np.nanmax(np.abs(old.accuracy_error[both] - new.accuracy_error[both])) < 1e-4
+        assert np.array_equal(old.accuracy[both] == "fine", old.accuracy_error[both] <= EXACT_TOL)

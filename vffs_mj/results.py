@@ -74,9 +74,10 @@ marching) is ``period-1`` where the point converged and otherwise what the respo
 marching) says how the point reached its steady state: ``transient`` (marched from the previous
 point), ``shooting`` (Newton from the previous points) or ``newton`` (Newton on the engine's own
 period map, started from the exact orbit of the branch the sweep follows: still the engine's
-response). ``accuracy`` (time marching, where checked: next to a fold or grazing) is ``fine``,
-``refined`` or ``coarse`` and ``accuracy_error_pct`` the estimated error of B1, B2 (see
-:func:`vffs_mj.marching.warm.check_accuracy`). The last columns are the
+response). ``accuracy`` (time marching) is ``fine`` (within 0.05 % of the exact orbit),
+``refined`` (``newton`` points recomputed at 2N or 4N steps a period) or ``coarse``, and
+``accuracy_error_pct`` the point's relative distance from the exact orbit (see
+:func:`vffs_mj.marching.warm.check_accuracy` and :func:`~vffs_mj.marching.warm.label_by_exact`). The last columns are the
 operating quantities of :mod:`vffs_mj.exact.operating` (``X3_mm``, ``a1_g``, ..., ``stretched_fraction``),
 computed for the periodic orbits only and empty for the other methods."""
 

@@ -21,6 +21,7 @@ from ..params import Params
 from ..progress import Progress
 from ..results import Curve
 from .shooting import DifferenceMap, shoot_or_march, stepped_sweep
+from .warm import exact_amplitudes, followed_orbits, label_by_exact, refiner, solve_directions, warm_sweep
 from .steady import PointResult, SteadyState, march_to_steady, points_to_curve
 
 __all__ = ["NewmarkSettings", "NewmarkPeriodMap", "newmark_steady", "newmark_sweep", "harmonic_state",
@@ -261,8 +262,6 @@ def _sweeps_newton(params, orders, settings):
     """Stepped sweeps over each of ``orders`` started from the exact orbits (:mod:`vffs_mj.marching.warm`):
     every direction's points on the followed exact branches solved at once, lanes of one
     :func:`integrate` call for each count of steps a period; the rest shot or marched in order."""
-    from .warm import exact_amplitudes, followed_orbits, refiner, solve_directions, warm_sweep
-
     fastest, pull_from = highest_natural_frequency(params), first_pull_frequency(params)
 
     def steps(w):
@@ -327,6 +326,7 @@ def newmark_sweep(params: Params, omega, directions=("up", "down"), settings: Ne
             pts = warm[d]
         else:
             pts = (_sweep_shooting if steady == "shooting" else _sweep_rounds)(params, order, settings)
+            pts = label_by_exact(pts, params)  # their accuracy against the exact orbits
         curves.append(points_to_curve(pts, d, method="newmark"))
         bar.advance(len(grid))
     bar.close()

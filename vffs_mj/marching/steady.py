@@ -209,13 +209,13 @@ class PointResult:
         ``newton`` (Newton on the engine's period map from the exact orbit of the branch the
         sweep follows, see :mod:`vffs_mj.marching.warm`).
     accuracy : str
-        ``""`` where not checked; ``fine`` where the point's orbit at 2N steps a period agrees
-        with it to the tolerance; ``refined`` where the point is the orbit at 2N or 4N steps
-        (N did not agree, two refinements did); ``coarse`` where the refinements do not agree
-        (see :func:`vffs_mj.marching.warm.check_accuracy`).
+        ``""`` where not checked; ``fine`` within 0.05 % of the exact orbit; ``refined``
+        (``newton`` points) where the point is now the orbit at 2N or 4N steps a period, two
+        refinements agreeing; ``coarse`` otherwise (see :func:`vffs_mj.marching.warm.check_accuracy`
+        and, for transient and shooting points, :func:`vffs_mj.marching.warm.label_by_exact`).
     accuracy_error : float
-        The estimated relative error of B1, B2 where the accuracy was checked (the largest
-        difference from the finest refinement), else NaN.
+        The relative distance of B1, B2 from the exact orbit where checked (else the difference
+        from the finest refinement, or NaN).
     """
 
     omega: float

@@ -44,7 +44,7 @@ import math
 
 import numpy as np
 
-from ..errors import SimulationError
+from ..errors import ParamError, SimulationError
 from ..exact.periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, newton
 from ..params import Params
 from .shooting import SECANT_TRUST
@@ -52,7 +52,7 @@ from .steady import PointResult, SteadyState, half_peak_to_peak, measure
 
 __all__ = ["WINDOW", "NEAR_ONE", "GRAZING_BAND", "ACCURACY_TOL", "EXACT_TOL", "Start", "exact_amplitudes",
            "followed_orbits", "newton_points",
-           "solve_directions", "warm_sweep", "check_accuracy", "needs_check", "refiner"]
+           "solve_directions", "warm_sweep", "check_accuracy", "needs_check", "refiner", "label_by_exact"]
 
 WINDOW = 0.3
 """[rad/s] Points this close to an exact fold or stability change are stepped sequentially."""
@@ -422,6 +422,37 @@ def _unsettled(point: PointResult, got, tol: float = None) -> bool:
         return False
     amp = np.array(got[:2])
     return not np.all(np.abs(amp - np.asarray(point.amplitude)) <= tol * np.abs(amp))
+
+
+def label_by_exact(points: list, params: Params, exact_tol: float = EXACT_TOL) -> list:
+    """The accuracy of stepped points that have none (``--steady transient`` or ``shooting``): each
+    converged point's distance from the stable exact orbit nearest to it in B2 at its frequency
+    (every orbit :func:`~vffs_mj.exact.continuation.solutions_at` finds there), ``fine`` within
+    ``exact_tol``, else ``coarse``. No refinement: these points keep their values.
+
+    Returns the list of points, labelled (the others as they were).
+    """
+    from ..exact.continuation import solutions_at
+
+    todo = [p for p in points if p.converged and p.accuracy == ""]
+    if not todo:
+        return list(points)
+    omegas = np.unique([p.omega for p in todo])
+    try:
+        sol = solutions_at(params, omegas)
+    except (SimulationError, ParamError):
+        return list(points)
+    where = {float(w): j for j, w in enumerate(sol.omega)}
+    out = []
+    for p in points:
+        j = where.get(float(p.omega)) if (p.converged and p.accuracy == "") else None
+        stable = [o for o in sol.orbits[j] if o.stable] if j is not None else []
+        if stable:
+            o = min(stable, key=lambda o: abs(o.B2 - p.amplitude[1]))
+            d = max(abs(p.amplitude[0] - o.B1) / o.B1, abs(p.amplitude[1] - o.B2) / o.B2)
+            p = dataclasses.replace(p, accuracy="fine" if d <= exact_tol else "coarse", accuracy_error=float(d))
+        out.append(p)
+    return out
 
 
 def refiner(make_map):

@@ -21,7 +21,8 @@ from ..progress import Progress
 from ..results import Curve, TimeSeries
 from ..exact.periodic import STABILITY_MARGIN, PeriodicOrbit
 from ..marching.shooting import DEFAULT_EPS, DifferenceMap, shoot_or_march, stepped_sweep
-from ..marching.warm import exact_amplitudes, followed_orbits, refiner, solve_directions, warm_sweep
+from ..marching.warm import (exact_amplitudes, followed_orbits, label_by_exact, refiner, solve_directions,
+                             warm_sweep)
 from ..marching.steady import (PointResult, SteadyState, first_harmonic, half_peak_to_peak, march_to_steady, points_to_curve)
 
 __all__ = [
@@ -577,6 +578,8 @@ def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: Muj
     bar.close()
     if errors:
         raise errors[0]
+    if steady != "newton" and not interrupt.is_set():
+        results = {d: label_by_exact(results[d], params) for d in directions}  # accuracy against the exact
     curves = [points_to_curve(results[d], d, method="mujoco") for d in directions if results[d]]
     if interrupt.is_set():
         raise Interrupted(curves)
