@@ -74,6 +74,19 @@ TABLE_HEADER = "| method | wall time [s] | points | steps | steps/s | speed-up v
 # Timing helpers
 # --------------------------------------------------------------------------------------------
 
+def against_transient(new_curves, old_curves):
+    """Each direction's largest relative B1/B2 difference of the newton sweep from the transient one
+    (both converged; refined points, at 2N or 4N steps, left out) and its largest jump
+    (direction, w before, w after, whether the transient sweep's is at the same place)."""
+    rel, jumps = [], []
+    for a, b in zip(new_curves, old_curves):
+        ok = a.converged & b.converged & (a.accuracy != "refined")
+        rel.append(float(np.max(np.maximum(np.abs(a.B1 - b.B1) / b.B1, np.abs(a.B2 - b.B2) / b.B2)[ok])))
+        ja, jb = int(np.argmax(np.abs(np.diff(a.B2)))), int(np.argmax(np.abs(np.diff(b.B2))))
+        jumps.append((a.direction, float(a.omega[ja]), float(a.omega[ja + 1]), ja == jb))
+    return rel, jumps
+
+
 def best_of(fn, repeat: int):
     """Call ``fn()`` ``repeat`` times; return (smallest wall time [s], all times, last result)."""
     times, result = [], None
@@ -390,24 +403,14 @@ def main(argv=None) -> int:
     t_nw, t_nw_all, nw_curves = best_of(lambda: engine_sweep(params, grid, settings=settings, steady="newton"),
                                         repeat)
     nw_steps = sum(curve_steps(c, settings) for c in nw_curves)
-    nw_rel, nw_jumps = [], []
-    for a, b in zip(nw_curves, curves):
-        ok = a.converged & b.converged & (a.accuracy != "refined")  # refined points: at 2N or 4N steps
-        nw_rel.append(float(np.max(np.maximum(np.abs(a.B1 - b.B1) / b.B1, np.abs(a.B2 - b.B2) / b.B2)[ok])))
-        ja, jb = int(np.argmax(np.abs(np.diff(a.B2)))), int(np.argmax(np.abs(np.diff(b.B2))))
-        nw_jumps.append((a.direction, float(a.omega[ja]), float(a.omega[ja + 1]), ja == jb))
+    nw_rel, nw_jumps = against_transient(nw_curves, curves)
     nw_kinds = {k: sum(int(np.sum(c.steady == k)) for c in nw_curves) for k in ("newton", "shooting", "transient")}
     # the same for the strong case of Fig. 9 (e = 30 mm, k3 = 5e6 N/m: two folds, a jump each way)
     strong = params.replace(**{"panels.slack": 0.03, "panels.k3": 5e6})
     t_st, _, st_curves = best_of(lambda: engine_sweep(strong, grid, settings=settings), repeat)
     t_stn, _, stn_curves = best_of(lambda: engine_sweep(strong, grid, settings=settings, steady="newton"), repeat)
-    st_rel, st_jumps = [], []
     st_acc = {k: sum(int(np.sum(c.accuracy == k)) for c in stn_curves) for k in ("fine", "refined", "coarse")}
-    for a, b in zip(stn_curves, st_curves):
-        ok = a.converged & b.converged & (a.accuracy != "refined")
-        st_rel.append(float(np.max(np.maximum(np.abs(a.B1 - b.B1) / b.B1, np.abs(a.B2 - b.B2) / b.B2)[ok])))
-        ja, jb = int(np.argmax(np.abs(np.diff(a.B2)))), int(np.argmax(np.abs(np.diff(b.B2))))
-        st_jumps.append((a.direction, float(a.omega[ja]), float(a.omega[ja + 1]), ja == jb))
+    st_rel, st_jumps = against_transient(stn_curves, st_curves)
     nw_acc = {k: sum(int(np.sum(c.accuracy == k)) for c in nw_curves) for k in ("fine", "refined", "coarse")}
     periods_dir = {c.direction: int(np.sum(c.periods)) for c in curves}
 

@@ -775,6 +775,5 @@ class _Api:
 
 
 api = _Api(("flow", "shoot", "shoot_pair", "orbit_data", "orbit_measures", "sample_states", "map_data",
-            "particular_amplitudes", "lu_solve", "corrector_step", "jacobian", "bordered", "arclength_residual",
-            "_region_of"))
+            "particular_amplitudes", "lu_solve", "corrector_step", "jacobian", "bordered", "arclength_residual"))
 """Every compiled entry point that Python code calls, guarded (see :func:`_guarded`)."""

@@ -100,7 +100,7 @@ class DeadZoneSystem:
         self.static = np.zeros((3 ** self.P, self.n))
         if eager:
             # the static offsets of every region at once (they scale with the slacks)
-            F = (self.signs * (self.k * self.e)) @ self.rows  # sum_p s_p k_p e_p h_p, every region
+            F = self.force_of(slice(None))  # every region
             try:
                 self.static[:, :m] = np.linalg.solve(self.Kr, F[:, :, None])[:, :, 0]
             except np.linalg.LinAlgError:
@@ -144,7 +144,7 @@ class DeadZoneSystem:
 
     def states(self, code: int) -> tuple[int, ...]:
         """The panels' states s_p in {-1, 0, +1} of region ``code``."""
-        return tuple((code // 3**p) % 3 - 1 for p in range(self.P))
+        return tuple(int(v) for v in self.signs[code])
 
     def stiffness_of(self, code: int) -> np.ndarray:
         """K_r [N/m]."""
@@ -154,12 +154,9 @@ class DeadZoneSystem:
                 K = K + k * np.outer(h, h)
         return K
 
-    def force_of(self, code: int) -> np.ndarray:
-        """The constant force of region ``code``, sum_p s_p k_p e_p h_p [N]."""
-        f = np.zeros(self.m)
-        for h, k, e, s in zip(self.rows, self.k, self.e, self.states(code)):
-            f = f + s * k * e * h
-        return f
+    def force_of(self, code) -> np.ndarray:
+        """The constant force of region ``code`` (or of several: a slice), sum_p s_p k_p e_p h_p [N]."""
+        return (self.signs[code] * (self.k * self.e)) @ self.rows
 
     def state_matrix(self, K: np.ndarray) -> np.ndarray:
         """A = [[0, I], [-M^-1 K, -M^-1 C]] for the stiffness K [1/s, 1/s^2]."""
@@ -188,10 +185,6 @@ class DeadZoneSystem:
             raise ParamError(f"{self._names(code)} has a singular stiffness: its static offset is undefined") from None
         self.ready[code] = True
         self.complete = bool(self.ready.all())
-
-    def region_of(self, y) -> int:
-        """Region code of the state y (on a boundary: the one the rate moves into)."""
-        return int(kernel.api._region_of(np.asarray(y, dtype=float), self.Hx, self.Hv, self.e))
 
 
 class PeriodMapCore:

@@ -277,19 +277,20 @@ def solve_directions(grids, starts, evaluate) -> list:
     Returns the solved points of each sweep (lists aligned with ``grids``).
     """
     omegas, uniq, where = [], [], []
+    at: dict = {}  # w -> indices of the unique points there
     for grid, st in zip(grids, starts):
         pos = []
         for w, s in zip(grid, st):
             k = None
             if s is not None and s.solve:
-                for j, (wu, su) in enumerate(zip(omegas, uniq)):
-                    if wu == w and np.allclose(su.state, s.state, rtol=1e-9, atol=0):
-                        k = j
-                        break
+                w = float(w)
+                k = next((j for j in at.get(w, ()) if np.allclose(uniq[j].state, s.state, rtol=1e-9, atol=0)),
+                         None)
                 if k is None:
-                    omegas.append(float(w))
+                    omegas.append(w)
                     uniq.append(s)
                     k = len(uniq) - 1
+                    at.setdefault(w, []).append(k)
             pos.append(k)
         where.append(pos)
     evaluate.omegas = np.array(omegas)
