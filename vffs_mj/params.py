@@ -18,6 +18,7 @@ __all__ = [
     "ScreenParams",
     "PanelParams",
     "ExciterParams",
+    "PlanarParams",
     "Params",
     "PRESETS",
     "load",
@@ -153,12 +154,97 @@ MOTORS = ("induction", "dcmotor")
 
 
 @dataclass(frozen=True)
+class PlanarParams:
+    """The screen in its vertical plane: geometry and the stiffnesses normal to the deck (``[planar]``).
+
+    A config with a ``[planar]`` table is a planar screen (:mod:`vffs_mj.planar`): both frames
+    translate along and normal to the deck and pitch about the cross axis. The masses, the
+    along-deck stiffnesses and dampings, the exciter's m0 r and the panels come from ``[screen]``
+    and ``[panels]`` as for the paper's model. Positions are in the deck's axes, metres from the
+    main frame's centre of mass: ``along`` towards the discharge end, ``normal`` away from the deck.
+    Angles are in radians. The values of the ``paper-planar`` preset and their sources are in
+    ``mjcf/planar/README.md``.
+
+    Parameters
+    ----------
+    deck_length : float
+        Length of the deck [m]; the feed end is at along = -deck_length/2, the discharge end at +.
+    deck_angle : float
+        Inclination of the deck to the horizontal [rad] (the paper's screen: 15 deg = 0.2618 rad).
+    gravity : bool
+        Gravity on (its components along and normal to the inclined deck act on both frames) or off.
+    exciter_angle : float
+        Angle of the exciter's line of force to the deck, towards the normal [rad].
+    exciter_along, exciter_normal : float
+        Point of application of the exciter's force on the main frame [m].
+    main_inertia, floating_inertia : float
+        Moments of inertia of the main frame (with m3/2) and of the floating frame (with m3/2)
+        about the cross axis through their centres of mass [kg m^2].
+    floating_along, floating_normal : float
+        Centre of mass of the floating frame [m].
+    isolation_along : tuple of float
+        Along-deck positions of the isolation springs (one spring group each; k1x, c1x, k1n and
+        c1n are shared equally) [m].
+    isolation_normal : float
+        Normal position of the isolation springs' upper ends [m].
+    k1n, c1n : float
+        Stiffness [N/m] and damping [N s/m] of all the isolation springs together, normal to the deck.
+    shear_along : tuple of float
+        Along-deck positions of the shear springs between the frames (k2x, c2x, k2n, c2n shared) [m].
+    shear_normal : float
+        Normal position of the shear springs [m].
+    k2n, c2n : float
+        Stiffness [N/m] and damping [N s/m] of all the shear springs together, normal to the deck.
+    beams : tuple of float
+        Along-deck positions of the count + 1 cross beams, increasing; even ones on the main
+        frame, odd ones on the floating frame, panel i spanning beams i-1 and i. Empty: evenly
+        over the deck.
+    beam_normal_main, beam_normal_floating : float
+        Normal position of the panels' anchors on the main and on the floating frame's beams [m].
+    panel_slack, panel_stiffness : tuple of float
+        Each panel's own slack e [m] and stiffness [N/m] (eq. 10 per panel); empty: every panel
+        has ``panels.slack`` and ``panels.stiffness``.
+    """
+
+    deck_length: float = 2.7
+    deck_angle: float = 0.2617993877991494
+    gravity: bool = False
+    exciter_angle: float = 0.7853981633974483
+    exciter_along: float = 0.0
+    exciter_normal: float = 0.45
+    main_inertia: float = 666.0
+    floating_inertia: float = 200.0
+    floating_along: float = 0.0
+    floating_normal: float = 0.0
+    isolation_along: tuple = (-1.2, 1.2)
+    isolation_normal: float = -0.33
+    k1n: float = 630000.0
+    c1n: float = 9866.0
+    shear_along: tuple = (-1.0, 1.0)
+    shear_normal: float = 0.1
+    k2n: float = 1.08e7
+    c2n: float = 10420.0
+    beams: tuple = ()
+    beam_normal_main: float = 0.03
+    beam_normal_floating: float = 0.03
+    panel_slack: tuple = ()
+    panel_stiffness: tuple = ()
+
+
+@dataclass(frozen=True)
 class Params:
     """All parameters of one screen: the screen body, its panels and its exciter's motor."""
 
     screen: ScreenParams = ScreenParams()
     panels: PanelParams = PanelParams()
     exciter: ExciterParams = ExciterParams()
+    planar: PlanarParams | None = None
+    """None: the paper's model along one line (eq. 9); a :class:`PlanarParams`: the planar screen."""
+
+    @property
+    def is_planar(self) -> bool:
+        """Whether this is a planar screen (a ``[planar]`` table, :mod:`vffs_mj.planar`)."""
+        return self.planar is not None
 
     @classmethod
     def preset(cls, name: str = "paper") -> "Params":
@@ -186,12 +272,18 @@ class Params:
 
 PRESETS: Mapping[str, Params] = {
     "paper": Params(),
+    "paper-planar": Params(planar=PlanarParams()),
 }
 """Named parameter sets.
 
 ``paper``
     Table 2 of the paper with 8 panels of 121,000 N/m each and slack e = 6 mm (Section IV.A.3),
     so k3 = 4 x 121,000 = 484,000 N/m.
+``paper-planar``
+    The same screen in its vertical plane (:class:`PlanarParams`): Table 2 on the paper's
+    geometry (2700 mm deck inclined at 15 deg, the beams, springs and exciter where
+    ``mjcf/screen/`` has them), the exciter at 45 deg to the deck 0.45 m above the main frame's
+    centre of mass. Every assumed value and its source: ``mjcf/planar/README.md``.
 """
 
 MAX_VALUE = 1e12
@@ -226,7 +318,34 @@ _EXCITER_RULES = {
     "bearing_damping": ("float", 0.0, False, "N m s/rad"),
     "ramp_time": ("float", 0.0, True, "s"),
 }
-_TABLES = {"screen": _SCREEN_RULES, "panels": _PANEL_RULES, "exciter": _EXCITER_RULES}
+_ANGLE = math.pi / 2
+"""Largest magnitude of a planar angle [rad]: beyond it the value is almost surely in degrees."""
+_PLANAR_RULES = {
+    "deck_length": ("float", 0.0, True, "m"),
+    "deck_angle": ("angle", 0.0, False, "rad"),
+    "gravity": ("bool", None, False, ""),
+    "exciter_angle": ("angle", -_ANGLE, False, "rad"),
+    "exciter_along": ("position", None, False, "m"),
+    "exciter_normal": ("position", None, False, "m"),
+    "main_inertia": ("float", 0.0, True, "kg m^2"),
+    "floating_inertia": ("float", 0.0, True, "kg m^2"),
+    "floating_along": ("position", None, False, "m"),
+    "floating_normal": ("position", None, False, "m"),
+    "isolation_along": ("positions", None, False, "m"),
+    "isolation_normal": ("position", None, False, "m"),
+    "k1n": ("float", 0.0, False, "N/m"),
+    "c1n": ("float", 0.0, False, "N s/m"),
+    "shear_along": ("positions", None, False, "m"),
+    "shear_normal": ("position", None, False, "m"),
+    "k2n": ("float", 0.0, False, "N/m"),
+    "c2n": ("float", 0.0, False, "N s/m"),
+    "beams": ("positions", None, False, "m"),
+    "beam_normal_main": ("position", None, False, "m"),
+    "beam_normal_floating": ("position", None, False, "m"),
+    "panel_slack": ("list", 0.0, False, "m"),
+    "panel_stiffness": ("list", 0.0, False, "N/m"),
+}
+_TABLES = {"screen": _SCREEN_RULES, "panels": _PANEL_RULES, "exciter": _EXCITER_RULES, "planar": _PLANAR_RULES}
 
 
 def unit_of(key: str) -> str:
@@ -246,6 +365,28 @@ def _check_value(key: str, value: Any, rule) -> float | int | str:
     if kind == "choice":
         if value not in lower:
             raise ParamError(f"{key} = {value!r}: allowed: {', '.join(lower)}")
+        return value
+    if kind == "bool":
+        if not isinstance(value, bool):
+            raise ParamError(f"{key} = {value!r}: must be true or false")
+        return value
+    if kind in ("positions", "list"):
+        if not isinstance(value, (list, tuple)):
+            raise ParamError(f"{key} = {value!r}: must be a list of numbers [{unit}], e.g. [-1.2, 1.2]")
+        inner = ("float", lower, False, unit) if kind == "list" else ("position", None, False, unit)
+        return tuple(_check_value(f"{key}[{i}]", v, inner) for i, v in enumerate(value))
+    if kind in ("angle", "position"):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise ParamError(f"{key} = {value!r}: must be a finite number [{unit}]")
+        value = float(value)
+        if kind == "angle":
+            low = -_ANGLE if lower is None else lower
+            if not (low <= value <= _ANGLE):
+                hint = (f"; {value:g} looks like degrees: {math.radians(value):.6g} rad"
+                        if abs(value) > _ANGLE and abs(math.radians(value)) <= _ANGLE else "")
+                raise ParamError(f"{key} = {value!r}: must be in [{low:.6g}, {_ANGLE:.6g}] rad{hint}")
+        elif abs(value) > 100.0:
+            raise ParamError(f"{key} = {value!r}: must be within 100 m of the main frame's centre of mass [m]")
         return value
     if kind == "int":
         if isinstance(value, bool) or not isinstance(value, int):
@@ -326,7 +467,51 @@ def from_mapping(data: Mapping[str, Any], base: Params | None = None) -> Params:
         name: _check_value(f"exciter.{name}", value, _EXCITER_RULES[name])
         for name, value in dict(data.get("exciter", {})).items()
     })
-    return Params(screen=screen, panels=panels, exciter=exciter)
+    planar = base.planar
+    if "planar" in data:
+        planar = dataclasses.replace(planar or PlanarParams(), **{
+            name: _check_value(f"planar.{name}", value, _PLANAR_RULES[name])
+            for name, value in dict(data["planar"]).items()
+        })
+    if planar is not None:
+        check_planar(planar, panels)
+    return Params(screen=screen, panels=panels, exciter=exciter, planar=planar)
+
+
+def check_planar(planar: PlanarParams, panels: PanelParams) -> None:
+    """Raise :class:`ParamError` for a planar geometry that does not fit its screen (one line each)."""
+    half = planar.deck_length / 2
+    for key in ("exciter_along", "floating_along"):
+        value = getattr(planar, key)
+        if abs(value) > half:
+            raise ParamError(f"planar.{key} = {value!r}: outside the frame; must be within +-deck_length/2 = "
+                             f"+-{half:g} m")
+    for key in ("exciter_normal", "floating_normal", "isolation_normal", "shear_normal", "beam_normal_main",
+                "beam_normal_floating"):
+        value = getattr(planar, key)
+        if abs(value) > half:
+            raise ParamError(f"planar.{key} = {value!r}: outside the frame; must be within +-deck_length/2 = "
+                             f"+-{half:g} m of the main frame's centre of mass")
+    for key in ("isolation_along", "shear_along"):
+        values = getattr(planar, key)
+        if not values:
+            raise ParamError(f"planar.{key} = []: give at least one position [m]")
+        for i, v in enumerate(values):
+            if abs(v) > half:
+                raise ParamError(f"planar.{key}[{i}] = {v!r}: outside the deck; must be within +-{half:g} m")
+    n = panels.count
+    if planar.beams:
+        if len(planar.beams) != n + 1:
+            raise ParamError(f"planar.beams has {len(planar.beams)} positions: must have panels.count + 1 = {n + 1}")
+        for i, v in enumerate(planar.beams):
+            if abs(v) > half:
+                raise ParamError(f"planar.beams[{i}] = {v!r}: outside the deck; must be within +-{half:g} m")
+        if any(b <= a for a, b in zip(planar.beams, planar.beams[1:])):
+            raise ParamError(f"planar.beams = {list(planar.beams)}: must increase along the deck")
+    for key in ("panel_slack", "panel_stiffness"):
+        values = getattr(planar, key)
+        if values and len(values) != n:
+            raise ParamError(f"planar.{key} has {len(values)} values: must be empty or have panels.count = {n}")
 
 
 def load(path: str | Path | None = None, overrides=(), preset: str = "paper") -> Params:
@@ -465,4 +650,16 @@ def to_toml(params: Params) -> str:
     lines.append("[exciter]  # the motor of the rotor-driven runs (vffs runup, vffs rundown)")
     for f in fields(ExciterParams):
         lines.append(f"{f.name} = {fmt(getattr(params.exciter, f.name))}")
+    if params.planar is not None:
+        lines.append("")
+        lines.append("[planar]  # the screen in its plane: positions [m] from the main frame's centre of mass, angles [rad]")
+        for f in fields(PlanarParams):
+            value = getattr(params.planar, f.name)
+            if isinstance(value, bool):
+                text = "true" if value else "false"
+            elif isinstance(value, tuple):
+                text = "[" + ", ".join(repr(float(v)) for v in value) + "]"
+            else:
+                text = fmt(value)
+            lines.append(f"{f.name} = {text}")
     return "\n".join(lines) + "\n"

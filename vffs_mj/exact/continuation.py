@@ -242,7 +242,7 @@ def _corner(curve: ArclengthCurve, tracer: EventTracer, a: CurvePoint, settings:
     Returns the step to go on with, or None.
     """
     back = a.tangent.copy()
-    back[4] = -back[4]  # the curve turning back in lam: the tangent reflected in lam
+    back[-1] = -back[-1]  # the curve turning back in lam: the tangent reflected in lam
     tries = [(k * settings.ds_min, t) for t in (a.tangent, back) for k in (10.0, 100.0, 1000.0, 10000.0)]
     for ds, t in tries:
         res = curve.correct(a.z + ds * t, t, ds)
@@ -266,7 +266,7 @@ def _corner(curve: ArclengthCurve, tracer: EventTracer, a: CurvePoint, settings:
         index = len(tracer.points) - 1
         before = len(tracer.events)
         tracer.detect(a, p, ds, index)
-        turned = np.signbit(a.tangent[4]) != np.signbit(p.tangent[4])
+        turned = np.signbit(a.tangent[-1]) != np.signbit(p.tangent[-1])
         if turned and not any(e.type == "fold" for e in tracer.events[before:]):
             tracer._event("fold", a, index, point_stable(a) != point_stable(p), "corner of the curve")
         tracer.points.append(p)
@@ -291,8 +291,8 @@ def _run(curve: ArclengthCurve, lam0: float, lam_end: float, y_guess, name: str,
             tracer.hits.append((k, pm.orbit(y0)))
     z = np.concatenate([y0 / curve.S, [lam0 / L]])
     _, J, _, _ = curve.evaluate(z)
-    e5 = np.zeros(5)
-    e5[4] = direction
+    e5 = np.zeros(len(z))
+    e5[-1] = direction
     first = curve.point(z, J, e5)
     tracer.points.append(first)
     ds = settings.ds0
@@ -320,19 +320,19 @@ def _run(curve: ArclengthCurve, lam0: float, lam_end: float, y_guess, name: str,
                     continue
             if ds <= settings.ds_min:
                 o = a.orbit
-                message = (f"continuation stopped at {name} = {a.z[4] * L:.6g}, w = {o.omega:.6g} rad/s, "
+                message = (f"continuation stopped at {name} = {a.z[-1] * L:.6g}, w = {o.omega:.6g} rad/s, "
                            f"B2 = {o.B2 * 1e3:.4g} mm: the corrector fails at the step floor "
                            f"{settings.ds_min:g}")
                 break
             ds = max(ds * 0.5, settings.ds_min)
             continue
-        lam_new = z[4]
+        lam_new = z[-1]
         beyond = (lam_new - lam_stop) * direction > 0
         before = (lam_new - lam_start) * direction < 0
         if beyond or before:
             # land exactly on the end of the range: intersect the step with lam = end
             target = lam_stop if beyond else lam_start
-            for k in tracer.targets_between(a.z[4], target):
+            for k in tracer.targets_between(a.z[-1], target):
                 tracer.hit(a, z, ds, k)
             y_e = tracer.intersect(a, z, ds, target)
             if y_e is not None:
@@ -348,7 +348,7 @@ def _run(curve: ArclengthCurve, lam0: float, lam_end: float, y_guess, name: str,
             break
         p = curve.point(z, J, a.tangent)
         tracer.detect(a, p, ds, len(tracer.points) - 1)
-        for k in tracer.targets_between(a.z[4], z[4]):
+        for k in tracer.targets_between(a.z[-1], z[-1]):
             tracer.hit(a, z, ds, k)
         tracer.points.append(p)
         if it <= 3:
@@ -358,7 +358,7 @@ def _run(curve: ArclengthCurve, lam0: float, lam_end: float, y_guess, name: str,
     else:
         o = tracer.points[-1].orbit
         message = (f"continuation stopped after {settings.max_points} points at {name} = "
-                   f"{tracer.points[-1].z[4] * L:.6g}, w = {o.omega:.6g} rad/s, B2 = {o.B2 * 1e3:.4g} mm")
+                   f"{tracer.points[-1].z[-1] * L:.6g}, w = {o.omega:.6g} rad/s, B2 = {o.B2 * 1e3:.4g} mm")
     result = _result(tracer, name, complete, message)
     if not complete:
         err = SimulationError(message)
@@ -373,10 +373,10 @@ def _result(tracer: EventTracer, name: str, complete: bool, message: str) -> Con
     pts = tracer.points
     orbits = [p.orbit for p in pts]
     L = tracer.curve.L
-    events = sorted(tracer.events, key=lambda b: (b.index, abs(b.value - pts[b.index].z[4] * L)))
+    events = sorted(tracer.events, key=lambda b: (b.index, abs(b.value - pts[b.index].z[-1] * L)))
     return ContinuationResult(
         parameter=name,
-        value=np.array([p.z[4] * L for p in pts]),
+        value=np.array([p.z[-1] * L for p in pts]),
         omega=np.array([o.omega for o in orbits]),
         B1=np.array([o.B1 for o in orbits]),
         B2=np.array([o.B2 for o in orbits]),

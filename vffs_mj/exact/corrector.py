@@ -69,8 +69,6 @@ class ContinuationSettings:
 
 
 
-_I4 = np.eye(4)
-_E5 = np.array([0.0, 0.0, 0.0, 0.0, 1.0])
 
 
 def _norm(v) -> float:
@@ -108,6 +106,10 @@ class ArclengthCurve:
         self.symmetric = symmetric
         self.make_map = make_map
         self.S = np.asarray(S, dtype=float)
+        n = len(self.S)  # the states: 4 for the paper's screen, 12 for the planar one
+        self._I = np.eye(n)
+        self._E = np.zeros(n + 1)
+        self._E[n] = 1.0
         self.L = float(L)
         self.settings = settings
         # ``exact``: lam is the frequency of this system's exact period map; the map at lam + h then
@@ -131,9 +133,9 @@ class ArclengthCurve:
         return self._cache[1]
 
     def evaluate(self, z):
-        """F(z) = (P(y0) - y0) / S, its Jacobian (4 x 5) and the monodromy."""
+        """F(z) = (P(y0) - y0) / S, its Jacobian (n x n+1) and the monodromy."""
         S, L = self.S, self.L
-        y, lam = z[:4] * S, z[4] * L
+        y, lam = z[:-1] * S, z[-1] * L
         pm = self.pmap(lam)
         h = 1e-7 * max(abs(lam), L)
         if self.frequency:
@@ -196,26 +198,27 @@ class ArclengthCurve:
         return None
 
     def tangent(self, J, previous):
-        t = solve(api.bordered(J, previous), _E5)
+        t = solve(api.bordered(J, previous), self._E)
         t /= _norm(t)
         return t if t @ previous >= 0 else -t
 
     def point(self, z, J, previous_t) -> CurvePoint:
-        lam = z[4] * self.L
+        lam = z[-1] * self.L
         pm = self.pmap(lam)
-        y0 = z[:4] * self.S
+        y0 = z[:-1] * self.S
         orbit = pm.orbit(y0, converged=True)
         if orbit.residual > self.settings.rel_residual:
             # one more Newton step at fixed lam, so that the row is a fixed point to rounding
             G, DG = pm.shoot(y0, self.symmetric)
-            y0 = y0 - solve(DG - _I4, G - y0)
+            y0 = y0 - solve(DG - self._I, G - y0)
             orbit = pm.orbit(y0, converged=True)
-            z = np.concatenate([y0 / self.S, [z[4]]])
+            z = np.concatenate([y0 / self.S, [z[-1]]])
         Phi = orbit.monodromy
         t = self.tangent(J, previous_t)
-        det_minus = det(Phi - _I4)
-        det_sb = det(orbit.half_monodromy - _I4) if self.symmetric else det_minus
+        I = self._I
+        det_minus = det(Phi - I)
+        det_sb = det(orbit.half_monodromy - I) if self.symmetric else det_minus
         return CurvePoint(z=z, tangent=t, orbit=orbit, signature=region_signature(orbit.regions),
-                          det_minus=det_minus, det_plus=det(Phi + _I4), det_sb=det_sb)
+                          det_minus=det_minus, det_plus=det(Phi + I), det_sb=det_sb)
 
 

@@ -107,7 +107,7 @@ def _ns_crossing(p: CurvePoint, fa: float, fb: float) -> bool:
 
 
 def _tests(p: CurvePoint) -> dict:
-    return {"fold": p.tangent[4], "+1": p.det_minus, "-1": p.det_plus, "sb": p.det_sb,
+    return {"fold": p.tangent[-1], "+1": p.det_minus, "-1": p.det_plus, "sb": p.det_sb,
             "ns": _ns_test(p)}
 
 
@@ -198,8 +198,8 @@ class EventTracer:
             if res is None:
                 break
             z, J, _ = res
-            pm = curve.pmap(z[4] * curve.L)
-            _, _, segs = pm.flow(z[:4] * curve.S, record=True)
+            pm = curve.pmap(z[-1] * curve.L)
+            _, _, segs = pm.flow(z[:-1] * curve.S, record=True)
             if region_signature(tuple(seg.s for seg in segs)) == a.signature:
                 lo, z_lo = s, (z, J)
             else:
@@ -211,7 +211,7 @@ class EventTracer:
 
     def _event(self, kind: str, p: CurvePoint, index: int, change: bool, detail: str = ""):
         o = p.orbit
-        lam = p.z[4] * self.curve.L
+        lam = p.z[-1] * self.curve.L
         self.events.append(Bifurcation(type=kind, omega=o.omega, value=float(lam), B1=o.B1, B2=o.B2,
                                        multipliers=o.multipliers, index=index,
                                        stability_change=change, detail=detail))
@@ -233,7 +233,7 @@ class EventTracer:
             return math.isfinite(fa) and math.isfinite(fb) and np.signbit(fa) != np.signbit(fb)
 
         fold = crossed("fold")
-        checks = [("fold", fold, lambda q: q.tangent[4], "fold"),
+        checks = [("fold", fold, lambda q: q.tangent[-1], "fold"),
                   ("symmetry_breaking", crossed("sb") and (self.curve.symmetric or not fold),
                    lambda q: q.det_sb, "sb"),
                   ("period_doubling", crossed("-1"), lambda q: q.det_plus, "-1"),
@@ -259,10 +259,10 @@ class EventTracer:
         """
         curve = self.curve
         S = curve.S
-        la, lb = a.z[4], z_b[4]
+        la, lb = a.z[-1], z_b[-1]
         frac = 0.5 if lb == la else (target - la) / (lb - la)
-        guess = a.z[:4] + frac * (z_b[:4] - a.z[:4])
-        span = float(np.linalg.norm(z_b[:4] - a.z[:4]))
+        guess = a.z[:-1] + frac * (z_b[:-1] - a.z[:-1])
+        span = float(np.linalg.norm(z_b[:-1] - a.z[:-1]))
         pm = curve.pmap(target * curve.L)
 
         def polish(z4, near):
@@ -283,9 +283,9 @@ class EventTracer:
             if res is None:
                 return None
             z = res[0]
-            f = z[4] - target
+            f = z[-1] - target
             if abs(f) <= 1e-6 * (hi - lo) or abs(f) <= 1e-12 * max(1.0, abs(target)):
-                return polish(z[:4], max(10 * abs(f), 1e-9))
+                return polish(z[:-1], max(10 * abs(f), 1e-9))
             if np.signbit(f) == np.signbit(flo):
                 lo, flo = s, f
                 fhi /= 2

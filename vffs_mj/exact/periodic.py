@@ -479,7 +479,7 @@ def newton(pmap: PeriodMap, y0, tol: float = 1e-12, max_iter: int = 30, symmetri
     ref = max(np.linalg.norm(D * pmap.guess()), 1e-300)
     y = np.array(y0, dtype=float)
     residual = math.inf
-    I = np.eye(4)
+    I = np.eye(len(y))
     for it in range(1, max_iter + 1):
         yT, Phi = pmap.shoot(y, symmetric)
         r = yT - y

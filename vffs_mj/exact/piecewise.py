@@ -5,7 +5,10 @@
 q the m coordinates, h_p (m,) the row that gives panel p's stretch h_p . q, and Fk_p the dead-zone
 force of eq. (10) with the panel's own stiffness k_p and slack e_p. The paper's screen is m = 2,
 one panel group, h = (0, 1) (:class:`vffs_mj.exact.periodic.ScreenSystem`); a model with several
-panels along a deck is the same with more coordinates and one row per panel.
+panels along a deck is the same with more coordinates and one row per panel
+(:class:`vffs_mj.planar.exact.PlanarSystem`). A dead zone may pull with a different stiffness on
+its two sides, k_p^+ beyond +e_p and k_p^- beyond -e_p (a single panel pulls on one side only:
+k_p^- = 0); the law is then Fk_p = k_p^+ (x - e_p) for x > e_p, k_p^- (x + e_p) for x < -e_p.
 
 On a region, the set of the panels' states s_p in {-1, 0, +1}, the system is linear:
 
@@ -68,6 +71,8 @@ class DeadZoneSystem:
         Each panel's stretch h_p . q [m per unit of q].
     stiffness, slack : array_like (P,)
         k_p [N/m] and e_p [m] of each panel.
+    stiffness_below : array_like (P,), optional
+        k_p^- [N/m], the stiffness beyond -e_p; default ``stiffness`` (a symmetric dead zone).
     names : callable, optional
         ``names(code)`` gives a region's name for an error message.
     eager : bool
@@ -75,7 +80,8 @@ class DeadZoneSystem:
         computed when an orbit first enters it.
     """
 
-    def __init__(self, M, C, K, forcing, rows=(), stiffness=(), slack=(), names=None, eager=False):
+    def __init__(self, M, C, K, forcing, rows=(), stiffness=(), slack=(), names=None, eager=False,
+                 stiffness_below=None):
         self.M = np.array(M, dtype=float)
         self.C = np.array(C, dtype=float)
         K = np.array(K, dtype=float)
@@ -84,14 +90,21 @@ class DeadZoneSystem:
         rows = np.array(rows, dtype=float).reshape(-1, m)
         stiffness = np.broadcast_to(np.asarray(stiffness, dtype=float), (len(rows),))
         slack = np.broadcast_to(np.asarray(slack, dtype=float), (len(rows),))
+        below = stiffness if stiffness_below is None else np.broadcast_to(
+            np.asarray(stiffness_below, dtype=float), (len(rows),))
         self._names = names or (lambda code: f"region {code}")
-        keep = (stiffness != 0.0) & (slack != 0.0)
+        keep = ((stiffness != 0.0) | (below != 0.0)) & (slack != 0.0)
+        bilinear = (slack == 0.0) & (stiffness != below)
+        if np.any(bilinear):
+            raise ParamError(f"dead zone {int(np.argmax(bilinear))} has no slack and different stiffnesses on its two "
+                             "sides (a bilinear spring): give it a slack > 0")
         self.e = np.array(slack[keep])
         # everything but the slacks: the same for every slack (a design map's row shares it)
-        key = (self.M.tobytes(), self.C.tobytes(), K.tobytes(), rows.tobytes(), stiffness.tobytes(), keep.tobytes())
+        key = (self.M.tobytes(), self.C.tobytes(), K.tobytes(), rows.tobytes(), stiffness.tobytes(), below.tobytes(),
+               keep.tobytes())
         modal = _MODAL.get(key) if eager else None
         if modal is None:
-            modal = self._modal(K, rows, stiffness, slack, keep, eager)
+            modal = self._modal(K, rows, stiffness, below, slack, keep, eager)
             if eager:
                 if len(_MODAL) >= 256:
                     _MODAL.pop(next(iter(_MODAL)))
@@ -110,7 +123,7 @@ class DeadZoneSystem:
             self.ready = np.zeros(3 ** self.P, dtype=np.bool_)
             self.complete = False
 
-    def _modal(self, K, rows, stiffness, slack, keep, eager) -> dict:
+    def _modal(self, K, rows, stiffness, below, slack, keep, eager) -> dict:
         """The slack-independent data: panel rows, the kernel's rows and every region's modes (eager)."""
         m = self.M.shape[0]
         for h, k, e in zip(rows, stiffness, slack):
@@ -120,7 +133,9 @@ class DeadZoneSystem:
         if P > MAX_PANELS:
             raise ParamError(f"{P} panels with a dead zone: at most {MAX_PANELS} are supported")
         n, R = 2 * m, 3 ** P
-        d = dict(K=K, m=m, n=n, P=P, rows=np.array(rows[keep]).reshape(P, m), k=np.array(stiffness[keep]))
+        d = dict(K=K, m=m, n=n, P=P, rows=np.array(rows[keep]).reshape(P, m), k=np.array(stiffness[keep]),
+                 k_below=np.array(below[keep]))
+        d["symmetric"] = bool(np.all(d["k"] == d["k_below"]))
         d["Minv"] = Minv = np.linalg.inv(self.M)
         d["trace_A"] = float(-np.trace(Minv @ self.C))
         # the kernel's view: the stretch and its rate as rows on the state y = (q, q')
@@ -149,14 +164,20 @@ class DeadZoneSystem:
     def stiffness_of(self, code: int) -> np.ndarray:
         """K_r [N/m]."""
         K = self.K.copy()
-        for h, k, s in zip(self.rows, self.k, self.states(code)):
+        for h, k, kb, s in zip(self.rows, self.k, self.k_below, self.states(code)):
             if s != 0:
-                K = K + k * np.outer(h, h)
+                K = K + (k if s > 0 else kb) * np.outer(h, h)
         return K
 
+    def side_stiffness(self, code) -> np.ndarray:
+        """Each panel's pulling stiffness in region ``code`` (or several: a slice): k_p^+, k_p^- or 0 [N/m]."""
+        s = self.signs[code]
+        return np.where(s > 0, self.k, np.where(s < 0, self.k_below, 0.0))
+
     def force_of(self, code) -> np.ndarray:
-        """The constant force of region ``code`` (or of several: a slice), sum_p s_p k_p e_p h_p [N]."""
-        return (self.signs[code] * (self.k * self.e)) @ self.rows
+        """The constant force of region ``code`` (or of several: a slice), sum_p s_p k_p e_p h_p [N]
+        (k_p the side's stiffness)."""
+        return (self.signs[code] * self.side_stiffness(code) * self.e) @ self.rows
 
     def state_matrix(self, K: np.ndarray) -> np.ndarray:
         """A = [[0, I], [-M^-1 K, -M^-1 C]] for the stiffness K [1/s, 1/s^2]."""
