@@ -30,6 +30,7 @@ only those above it):
 ``sizing``         design targets, maps, robustness, parameter curves (on dask)
 ``calibration``    parameters fitted to measured curves
 ``output``         rerun recordings
+``planar``         the screen in its vertical plane: frames that translate and pitch (issue #23)
 ``panel``          one screen panel (Section II)
 ``cli``            the ``vffs`` command, a thin layer on all of the above
 =================  =============================================================================
@@ -80,6 +81,10 @@ _NAMES = {
     "calibration.measured": ("MeasuredCurve", "read_measured"),
     "calibration.fitting": ("fit",),
     "output.rerun": ("log_sweep", "log_simulation"),
+    # the screen in its plane
+    "planar.sweep": ("planar_sweep",),
+    "planar.exact": ("PlanarOrbit", "planar_orbit", "planar_continuation"),
+    "planar.modes": ("Modes", "modes"),
 }
 _WHERE = {name: module for module, names in _NAMES.items() for name in names}
 _RENAMED = {"periodic_curve": ("exact.continuation", "continue_frequency")}
@@ -95,7 +100,7 @@ def __getattr__(name: str):
     elif name in _RENAMED:
         module, attr = _RENAMED[name]
         value = getattr(_import_module(f"{__name__}.{module}"), attr)
-    elif name in ("panel", "cli", *_compat.SUBPACKAGES):
+    elif name in ("panel", "cli", "planar", *_compat.SUBPACKAGES):
         value = _import_module(f"{__name__}.{name}")
     elif name in _compat.ALIASES:
         return _compat.alias(name)  # not cached: each use of a former path warns

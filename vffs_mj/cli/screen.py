@@ -51,6 +51,8 @@ def summary_lines(result, comparison=None) -> list[str]:
 def _cmd_sweep(args) -> int:
     params = params_from(args)
     omega = parse_omega(args.omega)
+    if params.is_planar:
+        return _planar_sweep(args, params, omega)
     if args.method != "analytic":
         check_time_marching_frequency(float(omega.min()))
     if args.rrd:
@@ -70,6 +72,51 @@ def _cmd_sweep(args) -> int:
         print(result.summary(), end="")
         for extra in summary_lines(result, comparison):
             print(extra)
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
+def _planar_sweep(args, params, omega) -> int:
+    from ..planar.sweep import PLANAR_METHODS, planar_sweep
+
+    if args.method not in (*PLANAR_METHODS, "all"):
+        raise ParamError(f"--method {args.method}: the planar screen has {', '.join(PLANAR_METHODS)} or all")
+    if args.steady != "transient":
+        raise ParamError(f"--steady {args.steady}: the planar screen's time marching has transient only")
+    if args.rrd:
+        raise ParamError("--rrd: the planar screen has no rerun recording yet (the MJCF of vffs export-mjcf opens in "
+                         "MuJoCo's viewer)")
+    if args.method in ("mujoco", "newmark", "all"):
+        check_time_marching_frequency(float(omega.min()))
+    out = prepare_dir(args.out)
+    try:
+        result = planar_sweep(params, omega, method=args.method, direction=args.direction or "both",
+                              progress=not args.quiet)
+    except Interrupted as exc:
+        if exc.partial is None:
+            print("vffs: interrupted: nothing had finished, nothing written", file=sys.stderr)
+            return 130
+        exc.partial.write(out, plot=False)
+        print(f"vffs: interrupted: kept the finished points in {out / 'sweep.csv'} (no plot: a complete run draws it)",
+              file=sys.stderr)
+        return 130
+    written = result.write(out)
+    if not args.quiet:
+        print(result.summary(), end="")
+        for path in written:
+            print(f"wrote {path}")
+    return 0
+
+
+def _cmd_modes(args) -> int:
+    from ..planar.modes import modes
+
+    result = modes(params_from(args))
+    out = prepare_dir(args.out)
+    written = result.write(out)
+    if not args.quiet:
+        print(result.summary(), end="")
         for path in written:
             print(f"wrote {path}")
     return 0
@@ -99,7 +146,12 @@ def _cmd_export(args) -> int:
 
     params = params_from(args)
     prepare_file(args.output, "-o")
-    path = export_xml(params, args.output, scene=not args.mechanism_only)
+    if params.is_planar:
+        from ..planar.mjcf import write_planar_mjcf
+
+        path = write_planar_mjcf(params, args.output, scene=not args.mechanism_only)
+    else:
+        path = export_xml(params, args.output, scene=not args.mechanism_only)
     if not args.quiet:
         print(f"wrote {path}")
     return 0
@@ -247,6 +299,16 @@ def register(sub) -> None:
     p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording of the sweep")
     p.add_argument("--quiet", action="store_true", help="no table, no progress bar (warnings still go to stderr)")
     p.set_defaults(func=_cmd_sweep)
+
+    p = sub.add_parser("modes", help="natural frequencies and mode shapes, panels slack and stretched, into DIR/modes.csv",
+                       description="The undamped natural frequencies, modal damping ratios and mode shapes of the "
+                       "screen with its panels slack and stretched (eq. 9 for the paper's model; six of the planar "
+                       "screen's, vffs_mj.planar). Writes DIR/modes.csv (mode, omega_rad_s, freq_hz, damping_ratio, "
+                       "state, then the shape's components) and DIR/modes.png.")
+    add_params_options(p)
+    add_out_option(p, "modes")
+    p.add_argument("--quiet", action="store_true", help="no table")
+    p.set_defaults(func=_cmd_modes)
 
     p = sub.add_parser("config", help="print the resolved parameters as TOML",
                        description="Print the resolved parameters as TOML that --config reads back.")

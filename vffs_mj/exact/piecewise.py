@@ -73,6 +73,8 @@ class DeadZoneSystem:
         k_p [N/m] and e_p [m] of each panel.
     stiffness_below : array_like (P,), optional
         k_p^- [N/m], the stiffness beyond -e_p; default ``stiffness`` (a symmetric dead zone).
+    constant : array_like (m,), optional
+        A constant force on q in every region (gravity) [N]; it joins each region's static offset.
     names : callable, optional
         ``names(code)`` gives a region's name for an error message.
     eager : bool
@@ -81,7 +83,7 @@ class DeadZoneSystem:
     """
 
     def __init__(self, M, C, K, forcing, rows=(), stiffness=(), slack=(), names=None, eager=False,
-                 stiffness_below=None):
+                 stiffness_below=None, constant=None):
         self.M = np.array(M, dtype=float)
         self.C = np.array(C, dtype=float)
         K = np.array(K, dtype=float)
@@ -99,6 +101,7 @@ class DeadZoneSystem:
             raise ParamError(f"dead zone {int(np.argmax(bilinear))} has no slack and different stiffnesses on its two "
                              "sides (a bilinear spring): give it a slack > 0")
         self.e = np.array(slack[keep])
+        self.constant = np.zeros(m) if constant is None else np.array(constant, dtype=float)
         # everything but the slacks: the same for every slack (a design map's row shares it)
         key = (self.M.tobytes(), self.C.tobytes(), K.tobytes(), rows.tobytes(), stiffness.tobytes(), below.tobytes(),
                keep.tobytes())
@@ -113,7 +116,7 @@ class DeadZoneSystem:
         self.static = np.zeros((3 ** self.P, self.n))
         if eager:
             # the static offsets of every region at once (they scale with the slacks)
-            F = self.force_of(slice(None))  # every region
+            F = self.force_of(slice(None)) + self.constant  # every region
             try:
                 self.static[:, :m] = np.linalg.solve(self.Kr, F[:, :, None])[:, :, 0]
             except np.linalg.LinAlgError:
@@ -201,7 +204,7 @@ class DeadZoneSystem:
             return
         self._modes(code)
         try:
-            self.static[code, : self.m] = np.linalg.solve(self.Kr[code], self.force_of(code))
+            self.static[code, : self.m] = np.linalg.solve(self.Kr[code], self.force_of(code) + self.constant)
         except np.linalg.LinAlgError:
             raise ParamError(f"{self._names(code)} has a singular stiffness: its static offset is undefined") from None
         self.ready[code] = True

@@ -1,0 +1,262 @@
+"""The planar screen (vffs_mj.planar, issue #23): its special case is the paper's model, its exact orbits
+hold against independent methods, MuJoCo and Newmark agree with them, and bad input is one line."""
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from vffs_mj.exact.periodic import periodic_orbit
+from vffs_mj.params import PRESETS, ParamError, Params, load
+from vffs_mj.planar.exact import PlanarPeriodMap, PlanarSystem, planar_continuation, planar_orbit
+from vffs_mj.planar.marching import MujocoStepper, NewmarkStepper, stepped_sweep
+from vffs_mj.planar.measures import measure_motion, orbit_motion
+from vffs_mj.planar.mjcf import planar_xml, scene_xml
+from vffs_mj.planar.model import planar_model
+from vffs_mj.planar.modes import modes
+
+ROOT = Path(__file__).resolve().parent.parent
+PLANAR = PRESETS["paper-planar"]
+SPECIAL = load(ROOT / "examples" / "planar-special-case.toml")
+# panels whose chords are inclined (floating beams 50 mm higher): every panel has its own stretch row
+INCLINED = PLANAR.replace(**{"planar.beam_normal_floating": 0.08, "panels.slack": 0.004})
+
+
+def test_the_special_case_is_the_paper_model_to_1e9():
+    # item 2: exciter along the deck through the centre of mass, no normal offsets, symmetric springs
+    assert SPECIAL.is_planar and PlanarSystem(SPECIAL).core.P == 1
+    system = PlanarSystem(SPECIAL)
+    for w in (30.0, 80.0, 100.0, 115.0, 140.0):
+        o, ref = planar_orbit(SPECIAL, w, system=system), periodic_orbit(PRESETS["paper"], w)
+        assert o.converged and ref.converged
+        # measured 1e-16 .. 5e-15 relative: the same closed form on a 12-state system
+        assert abs(o.B1 - ref.B1) <= 1e-9 * ref.B1 and abs(o.B2 - ref.B2) <= 1e-9 * ref.B2
+        # normal and pitch motion decouple: they stay at zero
+        assert np.abs(o.hi[[1, 2, 4, 5]]).max() < 1e-12 * o.B1 + 1e-18
+        assert o.stable == ref.stable
+
+
+def test_the_special_case_curve_has_the_paper_curve_events():
+    r = planar_continuation(SPECIAL, 1.0, 150.0)
+    from vffs_mj.exact.continuation import continue_frequency
+
+    ref = continue_frequency(PRESETS["paper"], 1.0, 150.0)
+    assert [b.type for b in r.bifurcations] == [b.type for b in ref.bifurcations]
+    assert np.allclose([b.omega for b in r.bifurcations], [b.omega for b in ref.bifurcations], rtol=0, atol=1e-7)
+
+
+def test_without_panels_the_orbit_is_the_linear_response_to_1e9():
+    params = PLANAR.replace(**{"panels.count": 0})
+    system = PlanarSystem(params)
+    m = system.model
+    for w in (20.0, 60.0, 110.0):
+        o = planar_orbit(params, w, system=system)
+        X = np.linalg.solve(m.K - w * w * m.M + 1j * w * m.C, m.forcing * w * w)
+        # the exact method's first harmonics of all six coordinates, 2 |c_1| e^{...}: X = 2 i c_1 conj
+        got = 2j * o.coef[:, 0]
+        assert np.abs(got - X).max() <= 1e-9 * np.abs(X).max()
+        assert np.allclose(0.5 * (o.hi - o.lo), np.abs(X), rtol=1e-9, atol=1e-15)
+
+
+def test_natural_frequencies_against_an_eigen_solve_of_the_6x6_system():
+    m = planar_model(PLANAR)
+    got = modes(PLANAR)
+    for state, K in (("slack", m.K), ("stretched", m.stretched_stiffness())):
+        want = np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(m.M, K)).real))
+        have = np.array([w for s, w in zip(got.state, got.omega) if s == state])
+        assert np.allclose(have, want, rtol=1e-10)
+    # the 2-DOF model through the same command: eq. (9)'s two frequencies (106.1 rad/s slack)
+    two = modes(PRESETS["paper"])
+    assert two.coordinates == ("x1", "x2") and len(two.omega) == 4
+
+
+def _dop853(model, w, y0, periods):
+    Minv = np.linalg.inv(model.M)
+
+    def rhs(t, y):
+        q, v = y[:6], y[6:]
+        f = model.forcing * w * w * math.sin(w * t) + model.weight - model.C @ v - model.K @ q
+        f = f - model.generalised_panel_force(q)
+        return np.concatenate([v, Minv @ f])
+
+    T = 2 * math.pi / w
+    return solve_ivp(rhs, (0, periods * T), y0, method="DOP853", rtol=1e-12, atol=1e-15, max_step=T / 400).y[:, -1]
+
+
+@pytest.mark.parametrize("params,w", [(INCLINED, 105.0), (PLANAR.replace(**{"planar.gravity": True}), 112.0)],
+                         ids=["inclined-chords", "gravity"])
+def test_stable_orbits_against_dop853_of_the_12_state_equations(params, w):
+    system = PlanarSystem(params)
+    o = planar_orbit(params, w, system=system)
+    assert o.converged and o.stable and len(o.switch_times) >= 2
+    yT = _dop853(system.model, w, o.state0, 1)
+    D = np.concatenate([np.ones(6), np.full(6, 1 / w)])
+    # measured 1e-11 .. 5e-11 relative (DOP853's tolerance over a period with switches)
+    assert np.linalg.norm(D * (yT - o.state0)) <= 1e-8 * np.linalg.norm(D * o.state0)
+
+
+def test_inclined_chords_give_every_panel_its_own_dead_zone_and_stretch():
+    system = PlanarSystem(INCLINED)
+    assert system.core.P == 8 and not system.symmetric
+    o = planar_orbit(INCLINED, 105.0, system=system)
+    m = measure_motion(system.model, orbit_motion(system, o))
+    assert np.ptp(m.stretch) > 1e-5  # the pitch loads the panels along the deck unevenly
+
+
+def test_monodromy_against_differences_of_the_period_map():
+    system = PlanarSystem(INCLINED)
+    o = planar_orbit(INCLINED, 105.0, system=system)
+    pm = PlanarPeriodMap(system, 105.0)
+    _, Phi = pm.shoot(o.state0)
+    FD = np.empty_like(Phi)
+    for j in range(12):
+        h = 1e-7 * max(abs(o.state0[j]), 1e-4 if j < 6 else 1e-2)
+        e = np.zeros(12)
+        e[j] = h
+        FD[:, j] = (pm.shoot(o.state0 + e)[0] - pm.shoot(o.state0 - e)[0]) / (2 * h)
+    # measured 2e-7 (central differences of step 1e-7 relative)
+    assert np.abs(FD - Phi).max() <= 1e-5 * np.abs(Phi).max()
+
+
+@pytest.mark.parametrize("stepper,bound", [(NewmarkStepper, 2e-3), (MujocoStepper, 1e-3)], ids=["newmark", "mujoco"])
+def test_time_marching_agrees_with_the_exact_orbits_of_paper_planar(stepper, bound):
+    system = PlanarSystem(PLANAR)
+    st = stepper(system.model)
+    omegas = [40.0, 100.0, 112.0, 130.0]
+    points = stepped_sweep(st, omegas, "up")
+    for p in points:
+        o = planar_orbit(PLANAR, p.omega, system=system)
+        assert p.converged
+        q = p.motion.q
+        # measured: Newmark (192 steps a period) 1.1e-3 at most, MuJoCo (RK4, 96 steps, finite
+        # rotations) 4.5e-4 at most, relative on B1, B2 and the pitch (unrefined sample extremes)
+        for col, want in ((0, o.B1), (3, o.B2), (2, 0.5 * (o.hi[2] - o.lo[2]))):
+            got = 0.5 * np.ptp(q[:, col])
+            assert abs(got - want) <= bound * want, (p.omega, col, got, want)
+
+
+def test_the_mjcf_files_are_the_generators_output_and_load():
+    import mujoco
+
+    assert (ROOT / "mjcf" / "planar" / "planar.xml").read_text() == planar_xml(PLANAR)
+    assert (ROOT / "mjcf" / "planar" / "scene.xml").read_text() == scene_xml()
+    m = mujoco.MjModel.from_xml_path(str(ROOT / "mjcf" / "planar" / "scene.xml"))
+    assert m.nq == 6 and m.nu == 1
+
+
+def test_mujoco_matrices_are_the_linear_models():
+    import mujoco
+
+    from vffs_mj.planar.model import _T
+
+    m = mujoco.MjModel.from_xml_string(planar_xml(PLANAR))
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    M = np.zeros((6, 6))
+    mujoco.mj_fullM(m, d, M)
+    lin = planar_model(PLANAR)
+    Ti = np.linalg.inv(_T)
+    assert np.allclose(M, Ti.T @ lin.M @ Ti, rtol=1e-12, atol=1e-9)
+    K = np.zeros((6, 6))
+    for j in range(6):
+        f = []
+        for s in (1e-7, -1e-7):
+            d.qpos[:] = 0
+            d.qpos[j] = s
+            mujoco.mj_forward(m, d)
+            f.append(d.qfrc_passive.copy())
+        K[:, j] = -(f[0] - f[1]) / 2e-7
+    assert np.abs(K - Ti.T @ lin.K @ Ti).max() <= 1e-8 * np.abs(lin.K).max()
+    # the panels' stretch rows: tendon lengths against h_p . q for a small displacement
+    q = np.array([1e-6, -2e-6, 1e-6, 3e-6, 1e-6, -2e-6])
+    d.qpos[:] = 0
+    mujoco.mj_forward(m, d)
+    L0 = d.ten_length[-8:].copy()
+    d.qpos[:] = _T @ q
+    mujoco.mj_forward(m, d)
+    assert np.allclose(d.ten_length[-8:] - L0, lin.rows @ q, rtol=1e-4, atol=1e-11)
+
+
+def test_energy_balance_of_a_mujoco_period():
+    # over one steady period the exciter's work equals what the dampers dissipate (the springs' and
+    # the frames' energy return to their values)
+    system = PlanarSystem(PLANAR)
+    p = stepped_sweep(MujocoStepper(system.model), [100.0], "up")[0]
+    m, mo = system.model, p.motion
+    t = mo.t
+    power_in = (np.sin(100.0 * t) * 100.0**2) * (mo.v @ m.forcing)
+    dissipated = np.einsum("ni,ij,nj->n", mo.v, m.C, mo.v)
+    W_in, W_out = power_in.mean(), dissipated.mean()
+    # measured 0.3 %: rectangle rule on 96 samples of a smooth periodic integrand, and RK4's own error
+    assert abs(W_in - W_out) <= 0.01 * W_out
+
+
+@pytest.mark.parametrize("setting,words", [
+    ("planar.exciter_along=2.0", "outside the frame"),
+    ("planar.beams=[0.0, 3.0]", "must have panels.count + 1"),
+    ("planar.main_inertia=-5", "must be > 0"),
+    ("planar.exciter_angle=45", "looks like degrees"),
+    ("planar.isolation_along=[-2.0, 1.2]", "outside the deck"),
+])
+def test_bad_planar_input_is_one_line_and_exit_2(setting, words, tmp_path):
+    r = subprocess.run([sys.executable, "-m", "vffs_mj.cli", "sweep", "--preset", "paper-planar", "--set", setting,
+                        "--out", str(tmp_path)], capture_output=True, text=True)
+    assert r.returncode == 2
+    assert r.stderr.count("\n") == 1 and words in r.stderr and "Traceback" not in r.stderr
+
+
+def test_planar_sweep_cli_writes_its_files(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "vffs_mj.cli", "sweep", "--preset", "paper-planar", "--method", "all",
+                        "--omega", "90:120:4", "--direction", "up", "--out", str(tmp_path), "--quiet"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    import csv
+
+    rows = list(csv.DictReader(open(tmp_path / "sweep.csv")))
+    from vffs_mj.results import CSV_COLUMNS
+
+    head = list(rows[0])
+    assert head[:len(CSV_COLUMNS)] == list(CSV_COLUMNS)
+    for col in ("feed_main_normal_mm", "discharge_floating_along_mm", "centre_main_angle_rad", "main_pitch_mrad"):
+        assert col in head
+    assert {r["method"] for r in rows} == {"analytic", "periodic", "mujoco", "newmark"}
+    panels = list(csv.DictReader(open(tmp_path / "panels.csv")))
+    assert list(panels[0])[:5] == ["method", "direction", "omega_rad_s", "branch", "panel"]
+    for name in ("sweep.png", "trajectories.png", "deck.png", "panel_forces.png", "bifurcations.csv"):
+        assert (tmp_path / name).exists()
+    # the exact grid and MuJoCo agree at the grid points (B1 within 0.5 %)
+    ex = {float(r["omega_rad_s"]): float(r["B1_mm"]) for r in rows if r["method"] == "periodic" and r["direction"] == "grid"}
+    mj = {float(r["omega_rad_s"]): float(r["B1_mm"]) for r in rows if r["method"] == "mujoco"}
+    for w, b in mj.items():
+        assert abs(b - ex[w]) <= 5e-3 * ex[w]
+
+
+def test_a_screen_without_panels_and_the_modes_command(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "vffs_mj.cli", "modes", "--preset", "paper-planar", "--set",
+                        "panels.count=0", "--out", str(tmp_path), "--quiet"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    head = (tmp_path / "modes.csv").read_text().splitlines()[0]
+    assert head == "mode,omega_rad_s,freq_hz,damping_ratio,state,x1,w1,theta1,x2,w2,theta2"
+    assert planar_orbit(PLANAR.replace(**{"panels.count": 0}), 100.0).converged
+
+
+def test_export_mjcf_writes_the_planar_model(tmp_path):
+    import mujoco
+
+    out = tmp_path / "p.xml"
+    r = subprocess.run([sys.executable, "-m", "vffs_mj.cli", "export-mjcf", "--preset", "paper-planar", "--set",
+                        "planar.exciter_angle=0.5", "-o", str(out), "--quiet"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    m = mujoco.MjModel.from_xml_path(str(out))
+    assert m.nq == 6 and abs(m.actuator_gear[0, 2] / m.actuator_gear[0, 0] - math.tan(0.5)) < 1e-9
+
+
+def test_params_round_trip_and_preset():
+    p = Params.preset("paper-planar")
+    assert load(ROOT / "examples" / "paper-planar.toml") == p
+    with pytest.raises(ParamError, match="outside the frame"):
+        p.replace(**{"planar.exciter_normal": 5.0})

@@ -1,0 +1,141 @@
+"""Natural frequencies and mode shapes of the screen with its panels slack and stretched, for the
+planar and the 2-DOF model alike (``vffs modes``).
+
+The undamped natural frequencies and mode shapes solve K_s phi = w^2 M phi (scipy's symmetric
+generalised eigensolver), K_s the stiffness with the panels slack or stretched (the 2-DOF model:
+one side's panels, k3 of eq. 10; the planar model: every dead zone on its stiffer side, the
+same on the paper's deck). A mode's damping ratio is its modal one, phi^T C phi / (2 w phi^T M phi)
+(exact for proportional damping, the usual estimate otherwise: the screens' damping is light).
+Each shape is scaled so that its largest component is +1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+
+from ..params import Params
+from ..physics import equations
+from ..protocol import Result
+
+__all__ = ["MODE_COLUMNS", "Modes", "modes"]
+
+MODE_COLUMNS = ("mode", "omega_rad_s", "freq_hz", "damping_ratio", "state")
+"""The first columns of ``modes.csv``; the mode shape's components follow."""
+
+
+@dataclass(frozen=True, eq=False)
+class Modes(Result):
+    """The natural frequencies and mode shapes of a screen, slack and stretched.
+
+    Attributes
+    ----------
+    state : tuple of str
+        ``slack`` or ``stretched`` per mode.
+    omega : ndarray
+        Undamped natural frequencies [rad/s], lowest first within each state.
+    damping_ratio : ndarray
+    shapes : ndarray (modes, coordinates)
+    coordinates : tuple of str
+        The shapes' components: x1, x2 (2-DOF) or x1, w1, theta1, x2, w2, theta2 (planar).
+    """
+
+    state: tuple
+    omega: np.ndarray
+    damping_ratio: np.ndarray
+    shapes: np.ndarray
+    coordinates: tuple
+    params: Params = field(repr=False)
+
+    CSV_NAME = "modes.csv"
+    PNG_NAME = "modes.png"
+
+    def table_columns(self) -> tuple[str, ...]:
+        return (*MODE_COLUMNS, *self.coordinates)
+
+    def table_rows(self) -> list[dict]:
+        rows = []
+        for i, (st, w, z, phi) in enumerate(zip(self.state, self.omega, self.damping_ratio, self.shapes)):
+            k = sum(1 for s in self.state[:i] if s == st) + 1
+            rows.append({"mode": k, "omega_rad_s": f"{w:.9g}", "freq_hz": f"{w / (2 * np.pi):.9g}",
+                         "damping_ratio": f"{z:.6g}", "state": st,
+                         **{c: f"{v:.6g}" for c, v in zip(self.coordinates, phi)}})
+        return rows
+
+    def plot(self, ax=None):
+        """The mode shapes as bars, one panel per mode (slack state); returns the figure."""
+        import matplotlib.figure
+
+        slack = [i for i, s in enumerate(self.state) if s == "slack"]
+        if ax is None:
+            fig = matplotlib.figure.Figure(figsize=(2.2 * len(slack), 2.6), layout="constrained")
+            axes = fig.subplots(1, len(slack), sharey=True, squeeze=False)[0]
+        else:
+            axes = np.atleast_1d(ax)
+            fig = axes[0].figure
+        for a, i in zip(axes, slack):
+            a.bar(range(len(self.coordinates)), self.shapes[i], color="tab:blue")
+            a.set_xticks(range(len(self.coordinates)), self.coordinates, rotation=60, fontsize=7)
+            a.set_title(f"{self.omega[i]:.1f} rad/s", fontsize=8)
+        axes[0].set_ylabel("mode shape (slack panels)")
+        return fig
+
+    def summary(self) -> str:
+        lines = [f"{'state':<10} {'mode':>4} {'omega [rad/s]':>14} {'f [Hz]':>8} {'zeta':>8}"]
+        for row in self.table_rows():
+            lines.append(f"{row['state']:<10} {row['mode']:>4} {float(row['omega_rad_s']):>14.4f} "
+                         f"{float(row['freq_hz']):>8.3f} {float(row['damping_ratio']):>8.4f}")
+        return "\n".join(lines) + "\n"
+
+    def __repr__(self) -> str:
+        n = sum(1 for s in self.state if s == "slack")
+        return (f"<Modes: {n} modes of {', '.join(self.coordinates)}; slack "
+                + ", ".join(f"{w:.4g}" for w in self.omega[:n]) + " rad/s>")
+
+
+def _solve(K, M, C):
+    w2, V = scipy.linalg.eigh(K, M)
+    omega = np.sqrt(np.maximum(w2, 0.0))
+    zeta = np.array([(v @ C @ v) / (2 * w * (v @ M @ v)) if w > 0 else np.nan for v, w in zip(V.T, omega)])
+    shapes = []
+    for v in V.T:
+        big = v[np.argmax(np.abs(v))]
+        shapes.append(v / big)
+    return omega, zeta, np.array(shapes)
+
+
+def modes(params: Params) -> Modes:
+    """The natural frequencies, damping ratios and mode shapes of ``params``, slack and stretched.
+
+    Parameters
+    ----------
+    params : Params
+        The paper's screen (2 coordinates) or a planar one (6).
+
+    Returns
+    -------
+    Modes
+    """
+    if params.is_planar:
+        from .model import COORDINATES, planar_model
+
+        m = planar_model(params)
+        M, C, pairs, coords = m.M, m.C, (("slack", m.K), ("stretched", m.stretched_stiffness())), COORDINATES
+    else:
+        eq = equations(params)
+        M, C, coords = eq.M, eq.C, ("x1", "x2")
+        pairs = (("slack", eq.stiffness(0) if eq.e == 0.0 else eq.K), ("stretched", eq.stiffness(1)))
+    states, omegas, zetas, shapes = [], [], [], []
+    for name, K in pairs:
+        w, z, s = _solve(K, M, C)
+        states += [name] * len(w)
+        omegas.append(w)
+        zetas.append(z)
+        shapes.append(s)
+    return Modes(state=tuple(states), omega=np.concatenate(omegas), damping_ratio=np.concatenate(zetas),
+                 shapes=np.concatenate(shapes), coordinates=tuple(coords), params=params)
+
+
+
