@@ -87,8 +87,9 @@ def _dop853(model, w, y0, periods):
     return solve_ivp(rhs, (0, periods * T), y0, method="DOP853", rtol=1e-12, atol=1e-15, max_step=T / 400).y[:, -1]
 
 
-@pytest.mark.parametrize("params,w", [(INCLINED, 105.0), (PLANAR.replace(**{"planar.gravity": True}), 112.0)],
-                         ids=["inclined-chords", "gravity"])
+@pytest.mark.parametrize("params,w", [(INCLINED, 105.0), (PLANAR.replace(**{"planar.gravity": True}), 112.0),
+                                      (INCLINED.replace(**{"planar.gravity": True}), 105.0)],
+                         ids=["inclined-chords", "gravity", "inclined-gravity-lazy-regions"])
 def test_stable_orbits_against_dop853_of_the_12_state_equations(params, w):
     system = PlanarSystem(params)
     o = planar_orbit(params, w, system=system)
