@@ -7,11 +7,11 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 LOCK := requirements-lock.txt
 # The extras that the lock holds (the test tools; the docs extra joins when the site exists).
-LOCK_EXTRAS := --extra test
+LOCK_EXTRAS := --extra test --extra docs
 UV_VERSION := 0.13.15
 LATEST := .venv-latest
 
-.PHONY: demo test test-latest lock figures benchmark clean
+.PHONY: demo test test-latest lock figures benchmark docs docs-check dist clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -52,5 +52,22 @@ figures: $(STAMP)
 benchmark: $(STAMP)
 	$(BIN)/python analysis/benchmark.py
 
+# The site (docs/): Sphinx, pydata theme, numpydoc, sphinx-gallery (runs examples/plot_*.py), myst;
+# offline, every warning an error. The docs extra is in the lock, so the same set-up installs it.
+docs: $(STAMP)
+	$(BIN)/python -m sphinx -b html -W --keep-going -j 1 docs docs/_build/html
+	@echo "open docs/_build/html/index.html"
+
+# A real headless Chromium (Debian's chromium package) driven by Playwright through the built site.
+docs-check: $(STAMP)
+	$(BIN)/python docs/check_site.py docs/_build/html
+
+# The sdist and the wheel, with the locked setuptools, into dist/.
+dist: $(STAMP)
+	rm -rf dist
+	$(BIN)/python -m pip wheel --quiet --no-deps --no-build-isolation -w dist .
+	$(BIN)/python -c "from setuptools import build_meta as b; print(b.build_sdist('dist'))"
+	@ls dist
+
 clean:
-	rm -rf results figures .pytest_cache
+	rm -rf results figures .pytest_cache docs/_build docs/auto_examples docs/reference docs/sg_execution_times.rst dist

@@ -18,7 +18,7 @@ from packaging.utils import canonicalize_name
 
 ROOT = Path(__file__).resolve().parent.parent
 LOCK = ROOT / "requirements-lock.txt"
-LOCKED_EXTRAS = ("test",)
+LOCKED_EXTRAS = ("test", "docs")
 """The optional extras that `make lock` resolves (LOCK_EXTRAS in the Makefile)."""
 
 
