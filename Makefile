@@ -11,7 +11,7 @@ LOCK_EXTRAS := --extra test --extra docs
 UV_VERSION := 0.13.15
 LATEST := .venv-latest
 
-.PHONY: demo test test-latest lock figures benchmark docs docs-check dist clean
+.PHONY: demo test test-latest lock figures benchmark docs docs-check docs-tables dist clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -57,6 +57,15 @@ benchmark: $(STAMP)
 docs: $(STAMP)
 	$(BIN)/python -m sphinx -b html -W --keep-going -j 1 docs docs/_build/html
 	@echo "open docs/_build/html/index.html"
+
+# The measured tables that the site's Accuracy and Benchmarks pages include (docs/generated/, kept in
+# the repository: the full runs take minutes). Each file starts with the command, date and machine.
+docs-tables: $(STAMP)
+	$(BIN)/python analysis/paper_figures.py --out figures
+	mkdir -p docs/generated
+	cp figures/accuracy.md docs/generated/accuracy.md
+	$(BIN)/python analysis/benchmark.py --out docs/generated
+	$(BIN)/python analysis/periodic_benchmark.py --out docs/generated
 
 # A real headless Chromium (Debian's chromium package) driven by Playwright through the built site.
 docs-check: $(STAMP)

@@ -57,6 +57,7 @@ from scipy.integrate import solve_ivp
 from vffs_mj.mj import engine as engine_mod
 from vffs_mj.marching import newmark as newmark_mod
 from vffs_mj.files import write_data_atomic
+from vffs_mj.provenance import command_line, provenance
 from vffs_mj.mj.model import build
 from vffs_mj.mj.engine import MujocoSettings as EngineSettings
 from vffs_mj.mj.engine import Stepper
@@ -363,6 +364,7 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=None, help="repetitions, best taken (default 3, quick 1)")
     args = ap.parse_args(argv)
 
+    header = provenance(command_line())
     quick = args.quick
     repeat = args.repeat or (1 if quick else 3)
     n_grid = 31 if quick else 301
@@ -542,7 +544,7 @@ def main(argv=None) -> int:
     text = "\n".join([table, "", *notes, "", "## Memory", "", mem_table])
     print(text, flush=True)
     if args.out is not None:
-        write_data_atomic(args.out / "benchmark.md", "# Benchmark\n\n" + text + "\n")
+        write_data_atomic(args.out / "benchmark.md", "# Benchmark\n\n" + header + "\n\n" + text + "\n")
         write_data_atomic(args.out / "benchmark.csv", "\n".join(csv_lines) + "\n")
         write_data_atomic(args.out / "memory.csv", "\n".join(mem_csv) + "\n")
         print(f"\nwrote {args.out / 'benchmark.md'}, {args.out / 'benchmark.csv'} and {args.out / 'memory.csv'}")

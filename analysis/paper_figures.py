@@ -26,6 +26,7 @@ import numpy as np  # noqa: E402
 
 from vffs_mj.comparison import compare  # noqa: E402
 from vffs_mj.files import write_data_atomic  # noqa: E402
+from vffs_mj.provenance import command_line, provenance  # noqa: E402
 from vffs_mj.panel.studies import spectrum_study, stiffness_study  # noqa: E402
 from vffs_mj.params import PRESETS  # noqa: E402
 from vffs_mj.studies import STUDIES, run_study  # noqa: E402
@@ -172,6 +173,7 @@ def main(argv=None) -> int:
     parser.add_argument("--no-panel", action="store_true", help="skip the panel studies (Fig. 4-6)")
     args = parser.parse_args(argv)
     out = Path(args.out)
+    header = provenance(command_line())
     base = PRESETS["paper"]
     studies, entries = {}, []
     for name in STUDIES:
@@ -195,7 +197,7 @@ def main(argv=None) -> int:
                         "panel_fig6/panel_stiffness.png",
                         f"| identified stiffness [N/m] | paper [N/m] |\n|---|---|\n| {panel['stiffness']:.0f} | 121000 |\n",
                         []))
-    report = accuracy_report(studies, panel)
+    report = header + "\n\n" + accuracy_report(studies, panel)
     write_data_atomic(out / "accuracy.md", report)
     entries.insert(0, ("Accuracy: the methods against each other and the paper", "", report, []))
     write_index(out, entries)

@@ -30,6 +30,7 @@ import numpy as np
 from vffs_mj.exact.continuation import continue_frequency
 from vffs_mj.exact.periodic import PeriodMap, ScreenSystem, periodic_orbit
 from vffs_mj.files import write_data_atomic
+from vffs_mj.provenance import command_line, provenance
 from vffs_mj.mj.engine import mujoco_sweep
 from vffs_mj.params import PRESETS
 
@@ -56,6 +57,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=None, help="also write OUT/periodic_benchmark.md")
     ap.add_argument("--repeat", type=int, default=10)
     args = ap.parse_args(argv)
+    header = provenance(command_line())
     repeat = 1 if args.quick else args.repeat
     paper = PRESETS["paper"]
     cases = {"paper's screen": paper,
@@ -97,7 +99,7 @@ def main(argv=None) -> int:
     text = "\n".join(lines) + "\n"
     print(text, end="")
     if args.out is not None:
-        write_data_atomic(args.out / "periodic_benchmark.md", "# Periodic orbits benchmark\n\n" + text)
+        write_data_atomic(args.out / "periodic_benchmark.md", "# Periodic orbits benchmark\n\n" + header + "\n\n" + text)
     return 0
 
 

@@ -1,0 +1,81 @@
+"""The planar screen's rerun recording (issue #23 item 5): the frames pitching, the panels coloured
+by tension, the trajectories at the three places; read back and compared with the exact orbit."""
+
+import numpy as np
+import pyarrow as pa
+import pytest
+from rerun.chunk import RrdReader
+
+import vffs_mj as vf
+from vffs_mj.errors import ParamError
+from vffs_mj.planar.recording import log_planar
+
+
+def _columns(path):
+    out = {}
+    for chunk in RrdReader(path).stream().to_chunks():
+        out.setdefault(chunk.entity_path, []).append(chunk.to_record_batch())
+    return out
+
+
+def _values(batches, column):
+    vals = []
+    for b in batches:
+        if column in b.schema.names:
+            col = b.column(column)
+            while pa.types.is_list(col.type) or pa.types.is_large_list(col.type):
+                col = col.flatten()
+            vals.append(np.asarray(col.to_numpy(zero_copy_only=False)))
+    return np.concatenate(vals) if vals else np.array([])
+
+
+@pytest.fixture(scope="module")
+def planar():
+    return vf.Params.preset("paper-planar")
+
+
+def test_recording_holds_the_exact_orbit(tmp_path, planar):
+    omega = 100.0
+    sweep = vf.planar_sweep(planar, [95.0, 100.0, 105.0], method="periodic", progress=False)
+    path = log_planar(planar, omega, tmp_path / "planar.rrd", periods=1, sweep=sweep)
+    cols = _columns(path)
+    orbit = vf.planar_orbit(planar, omega)
+    # The pitch signals against the orbit's extremes from the exact kernel (720 samples a period:
+    # the sampled extreme is within 1 - cos(pi / 720) = 1e-5 of the true one).
+    for frame, j in (("main", 2), ("floating", 5)):
+        pitch = _values(cols[f"/signals/{frame}_pitch_mrad"], "Scalars:scalars").astype(float)
+        assert pitch.size == 720
+        np.testing.assert_allclose(pitch.max(), orbit.hi[j] * 1e3, rtol=1e-4)
+        np.testing.assert_allclose(pitch.min(), orbit.lo[j] * 1e3, rtol=1e-4)
+    # One force signal a panel, and the colours: grey exactly where a panel is slack.
+    n = planar.panels.count
+    forces = np.stack([_values(cols[f"/signals/panel{k}_force_N"], "Scalars:scalars").astype(float)
+                       for k in range(1, n + 1)], axis=1)
+    assert forces.max() > 0 and (forces == 0).any()
+    colours = _values(cols["/screen/panels"], "LineStrips3D:colors").astype(np.uint32)
+    assert colours.size == forces.size
+    grey = colours == ((150 << 24) | (150 << 16) | (150 << 8) | 255)
+    np.testing.assert_array_equal(grey.reshape(forces.shape), forces <= 0)
+    # The trajectories at the three places of both frames, closed, and the sweep's curves.
+    for place in ("feed", "centre", "discharge"):
+        for frame in ("main", "floating"):
+            assert f"/screen/trajectories/{place}_{frame}/path" in cols
+    b2 = _values(cols["/curves/B2/periodic_grid"], "Scalars:scalars").astype(float)
+    np.testing.assert_allclose(b2, [float(r.values["B2_mm"]) for r in sweep.method_rows("periodic", "grid")],
+                               rtol=1e-12)
+    assert len(RrdReader(path).blueprints()) == 1
+
+
+def test_recording_refuses_a_screen_on_one_line(tmp_path, paper):
+    with pytest.raises(ParamError, match="planar screen"):
+        log_planar(paper, 100.0, tmp_path / "x.rrd")
+    assert not (tmp_path / "x.rrd").exists()
+
+
+def test_cli_sweep_writes_the_planar_recording(tmp_path):
+    from vffs_mj.cli import main
+
+    rrd = tmp_path / "p.rrd"
+    assert main(["sweep", "--preset", "paper-planar", "--method", "periodic", "--omega", "90:110:3",
+                 "--out", str(tmp_path / "out"), "--rrd", str(rrd), "--quiet"]) == 0
+    assert "/signals/main_pitch_mrad" in _columns(rrd)
