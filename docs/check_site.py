@@ -124,7 +124,7 @@ def check(site: Path, browser: str) -> list[str]:
             api = [h for h in hits if h.split("#")[0].endswith("vffs_mj.design_map.html")]
             ok(bool(api), f"search 'design_map': {len(hits)} hits, API page among them: {api[:1]}")
             if api:
-                page.click(f"#search-results a[href*='vffs_mj.design_map.html']")
+                page.click("#search-results a[href*='vffs_mj.design_map.html']")
                 page.wait_for_load_state("networkidle")
                 ok("design_map" in page.locator("h1").first.inner_text(),
                    f"the hit opens {page.url.removeprefix(base)}")

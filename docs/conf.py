@@ -1,6 +1,7 @@
 """Sphinx configuration of the vffs-mj site: `make docs` builds it into docs/_build/html, offline."""
 
 import os
+import shutil
 import sys
 from pathlib import Path
 
@@ -8,6 +9,10 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 os.environ.setdefault("MPLBACKEND", "Agg")
 os.environ.setdefault("MUJOCO_GL", "egl")
+# The rerun example screenshots the viewer live, headless, where Debian's chromium is installed
+# (`.ci/run` installs it before `make docs`); elsewhere it shows the stored docs/rerun.png.
+if shutil.which("chromium"):
+    os.environ.setdefault("VFFS_GALLERY_LIVE_RERUN", "1")
 
 import _generate  # noqa: E402
 
@@ -31,7 +36,7 @@ extensions = [
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
-exclude_patterns = ["_build", "_templates", "**/GALLERY_HEADER.rst", "sg_execution_times.rst"]
+exclude_patterns = ["_build", "_templates", "generated", "**/GALLERY_HEADER.rst", "sg_execution_times.rst"]
 templates_path = ["_templates"]
 
 # Markdown pages (myst): heading anchors for links like page.md#a-heading, three levels deep.

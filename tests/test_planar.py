@@ -261,3 +261,90 @@ def test_params_round_trip_and_preset():
     assert load(ROOT / "examples" / "paper-planar.toml") == p
     with pytest.raises(ParamError, match="outside the frame"):
         p.replace(**{"planar.exciter_normal": 5.0})
+
+
+# --- continuation in a parameter (item 3) -------------------------------------------------------
+def test_parameter_continuation_of_the_special_case_has_the_paper_models_folds():
+    # Fig. 9's strong case (e = 30 mm, k3 = 5e6 N/m) continued in the slack at w = 115 rad/s: the
+    # 2-DOF continuation (vffs_mj.exact.continuation, its own tests) finds a grazing and two folds;
+    # the planar special case must find the same events at the same slack. Measured: 1e-12 relative;
+    # each event is located to 1e-7 of its step, so the bound is 1e-8 relative.
+    from vffs_mj.exact.continuation import continue_parameter
+    from vffs_mj.planar.exact import planar_continue_parameter
+
+    kw = {"panels.slack": 0.03, "panels.k3": 5e6}
+    planar = planar_continue_parameter(SPECIAL.replace(**kw), "panels.slack", 0.05, 0.005, 115.0)
+    paper = continue_parameter(PRESETS["paper"].replace(**kw), "panels.slack", 0.05, 0.005, 115.0)
+    assert planar.complete and planar.parameter == "panels.slack"
+    got = [(b.type, b.value) for b in planar.bifurcations]
+    want = [(b.type, b.value) for b in paper.bifurcations]
+    assert [t for t, _ in got] == [t for t, _ in want] and sum(t == "fold" for t, _ in got) == 2
+    np.testing.assert_allclose([v for _, v in got], [v for _, v in want], rtol=1e-8)
+
+
+@pytest.mark.parametrize("key, lo, hi, at", [("panels.slack", 0.004, 0.012, (0.006, 0.01)),
+                                             ("planar.exciter_angle", 0.3, 1.2, (0.5, 1.0))])
+def test_parameter_continuation_passes_the_orbits_at_fixed_parameter(key, lo, hi, at):
+    # Each orbit the curve passes at a target value against Newton from the default guess at that
+    # value (planar_orbit); measured 1e-15 relative.
+    from vffs_mj.planar.exact import planar_continue_parameter
+
+    result, hits = planar_continue_parameter(PLANAR, key, lo, hi, 100.0, targets=list(at))
+    assert result.complete and sorted(k for k, _ in hits) == [0, 1]
+    for k, orbit in hits:
+        ref = planar_orbit(PLANAR.replace(**{key: at[k]}), 100.0)
+        np.testing.assert_allclose(orbit.state0, ref.state0, rtol=0, atol=1e-10 * np.abs(ref.state0).max())
+        assert orbit.stable == ref.stable
+
+
+def test_cli_continue_takes_a_planar_config(tmp_path):
+    from vffs_mj.cli import main
+
+    out = tmp_path / "c"
+    assert main(["continue", "--preset", "paper-planar", "--vary", "planar.exciter_angle=0.3:1.2", "--omega", "100",
+                 "--out", str(out), "--quiet"]) == 0
+    header, first, *_ = (out / "continuation.csv").read_text().splitlines()
+    assert header.startswith("planar.exciter_angle,method,") and first.startswith("0.3,periodic,")
+    row = dict(zip(header.split(","), first.split(",")))
+    assert row["a1_g"] == ""  # the 2-DOF operating quantities are not computed on 12 states
+    assert float(row["B2_mm"]) == pytest.approx(planar_orbit(PLANAR.replace(**{"planar.exciter_angle": 0.3}),
+                                                             100.0).B2 * 1e3, rel=1e-5)
+
+
+# --- vffs simulate with a planar config (item 5) ------------------------------------------------
+def test_planar_simulation_stays_on_the_exact_orbit():
+    # Started on the exact orbit, 30 periods of the MJCF (RK4, 96 steps a period): the first
+    # harmonic of each coordinate over the last period against the exact orbit's, sampled at the
+    # same instants from its closed form. Measured 3e-5 (x2) to 1e-4 (w1) of each first harmonic,
+    # the same with 768 steps a period: the finite rotations' share (they also shift the mean of x1
+    # and w1 by 0.04 mm at 100 rad/s, the exciter's force turning with the frame). Bound 5e-4.
+    from vffs_mj.planar.simulate import planar_simulate
+
+    omega = 100.0
+    series = planar_simulate(PLANAR, omega, 30 * 2 * math.pi / omega)
+    n = len(series.time) // 30
+    orbit = planar_orbit(PLANAR, omega)
+    exact = np.roll(orbit_motion(PlanarSystem(PLANAR), orbit, n=n).q, -1, axis=0)  # t = T/n, ..., T
+    h_mj = np.fft.rfft(series.q[-n:], axis=0)[1]
+    h_exact = np.fft.rfft(exact, axis=0)[1]
+    assert np.all(np.abs(h_mj - h_exact) < 5e-4 * np.abs(h_exact))
+    # the table's columns: the 2-DOF file's first, in mm
+    row = series.table_rows()[-1]
+    assert list(row)[:7] == ["time_s", "x1_mm", "x2_mm", "panel_force_N", "exciter_force_N", "v1_mm_s", "v2_mm_s"]
+    assert float(row["x2_mm"]) == pytest.approx(series.q[-1, 3] * 1e3, rel=1e-8)
+
+
+def test_cli_simulate_takes_a_planar_config_and_other_commands_refuse_it(tmp_path):
+    out = tmp_path / "s"
+    proc = subprocess.run([sys.executable, "-m", "vffs_mj.cli", "simulate", "--preset", "paper-planar", "--omega", "100",
+                           "--duration", "0.2", "--from-rest", "--out", str(out), "--quiet"], capture_output=True,
+                          text=True)
+    assert proc.returncode == 0, proc.stderr
+    header = (out / "simulation.csv").read_text().splitlines()[0]
+    assert header.endswith("floating_pitch_mrad,panel1_N,panel2_N,panel3_N,panel4_N,panel5_N,panel6_N,panel7_N,panel8_N")
+    for argv in (["simulate", "--preset", "paper-planar", "--omega", "100", "--branch", "upper"],
+                 ["design", "--preset", "paper-planar", "--omega", "100", "--vary", "panels.slack=0.001:0.01",
+                  "--target", "B2_mm=10"]):
+        proc = subprocess.run([sys.executable, "-m", "vffs_mj.cli", *argv, "--out", str(tmp_path / "x")],
+                              capture_output=True, text=True)
+        assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr, proc.stderr

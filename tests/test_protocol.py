@@ -20,8 +20,9 @@ from vffs_mj.protocol import RESULT_CLASSES, Result, ResultProtocol
 pd = pytest.importorskip("pandas")
 
 PAPER = vf.Params.preset("paper")
+PLANAR = vf.Params.preset("paper-planar")
 
-LABELS = {"method", "direction", "branch", "response", "steady", "accuracy", "regime", "unit", "key", "curve"}
+LABELS = {"method", "direction", "branch", "response", "steady", "accuracy", "regime", "unit", "key", "curve", "state"}
 """Text columns: labels, not quantities."""
 
 
@@ -107,6 +108,9 @@ BUILDERS = {
     "SpectrumStudy": lambda f: _spectrum(),
     "StiffnessStudy": lambda f: _stiffness(),
     "PanelOperating": lambda f: vf.panel.operating(PAPER, 98.6, duration=2.048, transient=0.5),
+    "PlanarSweepResult": lambda f: vf.planar_sweep(PLANAR, [95.0, 100.0, 105.0], method="all", progress=False),
+    "Modes": lambda f: vf.modes(PLANAR),
+    "PlanarTimeSeries": lambda f: vf.planar_simulate(PLANAR, 100.0, 0.2),
 }
 
 
@@ -169,5 +173,6 @@ def test_protocol(path, tmp_path, tmp_path_factory, monkeypatch):
     assert (out / obj.CSV_NAME).read_bytes() == path_csv.read_bytes()
 
     again = obj.write(out, plot=False)
-    assert not (out / obj.PNG_NAME).exists()  # a stale figure would not match the new files
-    assert {p.name for p in again} == names - {obj.PNG_NAME}
+    figures = {n for n in names if n.endswith(".png")}  # PNG_NAME, and the planar sweep's other plots
+    assert not any((out / n).exists() for n in figures)  # a stale figure would not match the new files
+    assert {p.name for p in again} == names - figures

@@ -82,9 +82,11 @@ _NAMES = {
     "calibration.fitting": ("fit",),
     "output.rerun": ("log_sweep", "log_simulation"),
     # the screen in its plane
-    "planar.sweep": ("planar_sweep",),
-    "planar.exact": ("PlanarOrbit", "planar_orbit", "planar_continuation"),
+    "planar.sweep": ("PlanarSweepResult", "planar_sweep"),
+    "planar.exact": ("PlanarOrbit", "planar_orbit", "planar_continuation", "planar_continue_parameter"),
+    "planar.simulate": ("PlanarTimeSeries", "planar_simulate"),
     "planar.modes": ("Modes", "modes"),
+    "planar.recording": ("log_planar",),
 }
 _WHERE = {name: module for module, names in _NAMES.items() for name in names}
 _RENAMED = {"periodic_curve": ("exact.continuation", "continue_frequency")}

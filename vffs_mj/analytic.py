@@ -99,14 +99,26 @@ def linear_response(omega, params: Params, k_extra=0.0) -> Response:
     k_extra : array_like
         Stiffness added to k2x [N/m], broadcast against ``omega``.
 
+    Returns
+    -------
+    Response
+        B1, B2 [m] and the phase lags beta1, beta2 [rad] (A1, A2, alpha1, alpha2 of eq. 13), in
+        the broadcast shape of ``omega`` and ``k_extra``.
+
     Notes
     -----
     With a = (m2 + m3/2) w^2 - k2x, b = c2x w, d = k1x - (m1 + m2 + m3) w^2, f = c1x w,
     g = (m2 + m3/2) w^2, F0 = m0 r w^2, the complex amplitudes solve
     X2 = F0 g / (P + iQ), X1 = (a - ib) X2 / g with P = ad + bf + g^2, Q = af - bd, so
-    A1 = F0 sqrt(a^2 + b^2) / |P + iQ|, A2 = F0 g / |P + iQ|,
+    A1 = F0 sqrt(a^2 + b^2) / ``|P + iQ|``, A2 = F0 g / ``|P + iQ|``,
     tan alpha1 = (a^2 f + b^2 f + b g^2) / (a^2 d + a g^2 + b^2 d), tan alpha2 = Q / P.
     The angles are taken with ``arctan2`` so that they land in the right quadrant.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> r = vf.linear_response([50.0, 100.0], vf.Params.preset("paper"))
+    >>> r.B2  # the classical model's relative amplitude [m]  # doctest: +SKIP
     """
     a, b, d, f, g, F0 = _terms(omega, params, k_extra)
     P = a * d + b * f + g * g
@@ -174,7 +186,9 @@ def _frequencies_for_amplitude(B2, params: Params):
 class AnalyticCurve:
     """The complete equivalent-linearization amplitude-frequency curve, ordered along the curve.
 
-    Attributes
+    Made by :func:`amplitude_curve`; each parameter is kept as the attribute of the same name.
+
+    Parameters
     ----------
     response : Response
         Points of the curve, ordered by increasing beta2 (which runs monotonically along it).
@@ -254,6 +268,8 @@ def amplitude_curve(params: Params, n: int = 4000, extra_omega=None) -> Analytic
     Returns
     -------
     AnalyticCurve
+        Every branch of the curve from the smallest amplitude to the largest, ordered by beta2,
+        with its stability and its folds.
 
     Notes
     -----
@@ -263,6 +279,12 @@ def amplitude_curve(params: Params, n: int = 4000, extra_omega=None) -> Analytic
     which increases monotonically along the curve: for fixed k_e it is the phase of a Hurwitz
     polynomial on the imaginary axis (Hermite-Biehler), and it stays monotone across the
     multi-valued part as well (checked numerically in the tests).
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> curve = vf.amplitude_curve(vf.Params.preset("paper"))
+    >>> low, high = curve.multivalued_range or (None, None)  # the jump frequencies [rad/s]
     """
     e = params.panels.slack
     top = _max_amplitude(params)
@@ -313,14 +335,33 @@ def solve_at_frequency(omega, params: Params, n_grid: int = 3000) -> FrequencySo
     omega : array_like
         Frequencies [rad/s] (1-D).
     params : Params
+        Screen and panels (eq. 9-10 with the panels linearized, eq. 17).
     n_grid : int
         Size of the log-spaced bracketing grid in B2.
+
+    Returns
+    -------
+    FrequencySolutions
+        Arrays of shape (len(omega), n_max): omega, B1, B2 [m], beta1, beta2 [rad] of each
+        solution at each frequency, sorted by B2, NaN beyond the number of solutions there (one;
+        three or more where the curve is multi-valued).
+
+    Raises
+    ------
+    ValueError
+        For a frequency that is not finite and > 0.
 
     Notes
     -----
     At a fixed w the solutions are the roots of h(B2) = B2 - A2(w; k2x + k_e(B2)), with A2 from
     eq. (13). They are bracketed on a grid from 1e-5 of the largest possible B2 up to it
     (that bound from eq. 19) and refined by vectorised bisection to machine precision.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> sol = vf.solve_at_frequency([80.8, 110.0], vf.Params.preset("paper"))
+    >>> sol.B2[0, 0]  # B2 at 80.8 rad/s [m]; Section IV.A.3: 6.44 mm  # doctest: +SKIP
     """
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
     if np.any(~np.isfinite(omega)) or np.any(omega <= 0):
@@ -404,6 +445,23 @@ def analytic_curve(params: Params, omega) -> Curve:
 
     Every solution at each grid frequency is included, plus the points of the B2-prescribed
     solve (eq. 19) that resolve the peak and the turning points; rows follow the curve.
+
+    Parameters
+    ----------
+    params : Params
+        Screen and panels.
+    omega : array_like
+        The grid frequencies [rad/s]; only its range and its points are used, not its order.
+
+    Returns
+    -------
+    Curve
+        ``method="analytic"``, ``direction=""``, with ``stable`` (False on the middle branch).
+
+    See Also
+    --------
+    amplitude_curve : The whole curve, every amplitude (eq. 17-19).
+    solve_at_frequency : Every solution at given frequencies.
     """
     omega = np.asarray(omega, dtype=float)
     curve = amplitude_curve(params, extra_omega=omega)

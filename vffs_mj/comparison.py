@@ -47,7 +47,16 @@ class Comparison(Result):
     """Per point of every method: the nearest stable analytic and periodic solutions, differences.
 
     A result of the protocol of :mod:`vffs_mj.protocol`: ``write(out)`` makes ``compare.csv``
-    (:data:`COMPARE_COLUMNS`) and ``compare.png``.
+    (:data:`COMPARE_COLUMNS`) and ``compare.png``. Made by :func:`compare`; each parameter is
+    kept as the attribute of the same name.
+
+    Parameters
+    ----------
+    result : SweepResult
+        The sweep whose methods are compared.
+    rows : tuple of dict
+        One mapping per point, keyed by :data:`COMPARE_COLUMNS`: amplitudes in mm, differences
+        in %, NaN where a reference is missing.
     """
 
     result: SweepResult
@@ -57,9 +66,11 @@ class Comparison(Result):
     PNG_NAME = "compare.png"
 
     def table_columns(self) -> tuple[str, ...]:
+        """The columns of ``compare.csv`` (:data:`COMPARE_COLUMNS`)."""
         return COMPARE_COLUMNS
 
     def table_rows(self) -> list[dict]:
+        """The rows of ``compare.csv``."""
         return list(self.rows)
 
     def __repr__(self) -> str:
@@ -72,7 +83,7 @@ class Comparison(Result):
         return "".join(line + "\n" for line in self.summary_lines())
 
     def largest(self, method: str | None = None, multivalued: bool | None = False, key: str = "B2_diff_pct"):
-        """The row with the largest |difference| among single- (or multi-) valued points."""
+        """The row with the largest ``|difference|`` among single- (or multi-) valued points."""
         rows = [r for r in self.rows if (multivalued is None or r["multivalued"] == multivalued)
                 and (method is None or r["method"] == method)]
         rows = [r for r in rows if np.isfinite(r[key])]
@@ -143,6 +154,26 @@ def compare(result: SweepResult) -> Comparison:
     The reference at a point is the stable solution at the same frequency nearest in B2: where
     the curve is multi-valued, the branch the point is on (the unstable middle branch is never
     the reference).
+
+    Parameters
+    ----------
+    result : SweepResult
+        A sweep with at least one method. The analytic reference is computed from
+        ``result.params`` whether or not the analytic method ran; the periodic columns need the
+        ``periodic`` method's ``grid`` curve and are NaN without it.
+
+    Returns
+    -------
+    Comparison
+        One row per point of every method other than ``analytic`` and ``periodic`` (the time
+        marching, ``mujoco-periodic``) and, with periodic orbits, one per stable analytic solution
+        at each grid frequency (:data:`COMPARE_COLUMNS`).
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> result = vf.sweep(vf.Params.preset("paper"), method="all")  # doctest: +SKIP
+    >>> print(vf.compare(result).summary())  # doctest: +SKIP
     """
     params = result.params
     periodic = _periodic_table(result.curve("periodic", "grid"))

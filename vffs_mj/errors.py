@@ -21,6 +21,14 @@ class ParamError(VffsError, ValueError):
     ``samples = 0: must be >= 1``. The name is also in ``parameter``. The library never names a
     command-line flag; the command line puts its flag (``--samples``) in place of the name
     (:func:`vffs_mj.cli.options.cli_message`).
+
+    Parameters
+    ----------
+    message : str
+        The one-line message.
+    parameter : str, optional
+        Name of the library argument or dotted parameter key the message is about; kept as the
+        attribute ``parameter`` (None when the message is not about one argument).
     """
 
     def __init__(self, message: str = "", parameter: str | None = None):
@@ -42,6 +50,12 @@ class Interrupted(KeyboardInterrupt):
     result computed so far (e.g. a :class:`~vffs_mj.results.SweepResult` with the finished points,
     the point cut short flagged ``converged=False``), or None when nothing had finished.
     The command line writes it and exits with status 130.
+
+    Parameters
+    ----------
+    partial : object, optional
+        The result computed so far, kept as the attribute ``partial``; None when nothing had
+        finished.
     """
 
     def __init__(self, partial=None):
@@ -50,9 +64,11 @@ class Interrupted(KeyboardInterrupt):
 
 
 class VffsWarning(UserWarning):
-    """A result that is computed but doubtful: points not converged, a likely unit slip, an
-    option without effect. The command line prints it as ``vffs: warning: <message>`` on stderr,
-    also with ``--quiet``."""
+    """A result that is computed but doubtful.
+
+    Points not converged, a likely unit slip, an option without effect. The command line prints
+    it as ``vffs: warning: <message>`` on stderr, also with ``--quiet``.
+    """
 
 
 def warn(message: str) -> None:

@@ -233,7 +233,33 @@ class PlanarParams:
 
 @dataclass(frozen=True)
 class Params:
-    """All parameters of one screen: the screen body, its panels and its exciter's motor."""
+    """All parameters of one screen: the screen body, its panels and its exciter's motor.
+
+    Frozen, in SI units; each parameter is kept as the attribute of the same name. Build one with
+    :meth:`Params.preset`, :func:`load` or :meth:`Params.replace` rather than field by field:
+    those check every value (the constructor does not).
+
+    Parameters
+    ----------
+    screen : ScreenParams
+        Masses, springs, dampers and the exciter's m0 r (Table 2 of the paper by default).
+    panels : PanelParams
+        The screen panels as a dead-zone spring (eq. 10).
+    exciter : ExciterParams
+        The rotor and motor of the rotor-driven runs (:func:`vffs_mj.run_up`); the paper's model
+        (eq. 9) does not read it.
+    planar : PlanarParams or None
+        None: the paper's model along one line (eq. 9); a :class:`PlanarParams`: the screen in its
+        vertical plane (:mod:`vffs_mj.planar`).
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> p = vf.Params.preset("paper")
+    >>> p.panels.k3  # 8 panels of 121,000 N/m, four pulling at a time [N/m]
+    484000.0
+    >>> wide = p.replace(**{"panels.slack": 0.012})
+    """
 
     screen: ScreenParams = ScreenParams()
     panels: PanelParams = PanelParams()
@@ -248,14 +274,41 @@ class Params:
 
     @classmethod
     def preset(cls, name: str = "paper") -> "Params":
-        """A named parameter set of :data:`PRESETS`, e.g. ``Params.preset("paper")`` (Table 2)."""
+        """A named parameter set of :data:`PRESETS`, e.g. ``Params.preset("paper")`` (Table 2).
+
+        Parameters
+        ----------
+        name : str
+            A key of :data:`PRESETS`: ``paper`` or ``paper-planar``.
+
+        Returns
+        -------
+        Params
+            The preset (the same frozen object each call).
+
+        Raises
+        ------
+        ParamError
+            For a name that is not a preset.
+        """
         if name not in PRESETS:
             raise ParamError(f"unknown preset '{name}'{_suggest(name, PRESETS)}; allowed: {', '.join(PRESETS)}")
         return PRESETS[name]
 
     @classmethod
     def from_toml(cls, path: str | Path) -> "Params":
-        """Parameters from a TOML file on top of the paper's preset (see :func:`load`)."""
+        """Parameters from a TOML file on top of the paper's preset (see :func:`load`).
+
+        Parameters
+        ----------
+        path : str or Path
+            TOML file with ``[screen]``, ``[panels]``, ``[exciter]`` and ``[planar]`` tables.
+
+        Returns
+        -------
+        Params
+            The file's values on top of the ``paper`` preset.
+        """
         return load(path)
 
     def to_toml(self) -> str:
@@ -266,6 +319,22 @@ class Params:
         """Return a copy with dotted keys changed, e.g. ``replace(**{"panels.slack": 0.012})``.
 
         ``panels.k3`` sets the per-panel stiffness to 2 k3 / count.
+
+        Parameters
+        ----------
+        **changes
+            Dotted keys (``TABLE.KEY``) and their values in SI units, checked as in a TOML file
+            (:func:`apply_overrides`).
+
+        Returns
+        -------
+        Params
+            The copy; ``self`` is unchanged.
+
+        Raises
+        ------
+        ParamError
+            For an unknown key or a value that is not allowed.
         """
         return apply_overrides(self, [(key, value) for key, value in changes.items()])
 
@@ -525,6 +594,29 @@ def load(path: str | Path | None = None, overrides=(), preset: str = "paper") ->
         ``"panels.slack=0.012"`` style overrides; the value is read as TOML.
     preset : str
         Name of the starting point in :data:`PRESETS`.
+
+    Returns
+    -------
+    Params
+        The preset, with the file's values and then the overrides on top.
+
+    Raises
+    ------
+    ParamError
+        For an unknown preset, a file that is missing, unreadable or not valid TOML, and for any
+        value :func:`from_mapping` rejects (the message starts with the file's path).
+
+    Warns
+    -----
+    VffsWarning
+        For a valid value that is likely a unit slip (:func:`plausibility_warnings`).
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> p = vf.load(overrides=["panels.slack=0.012", "panels.k3=5e5"])
+    >>> p.panels.stiffness  # 2 k3 / count [N/m]
+    125000.0
     """
     if preset not in PRESETS:
         raise ParamError(f"unknown preset '{preset}'{_suggest(preset, PRESETS)}; allowed: {', '.join(PRESETS)}")
@@ -631,7 +723,26 @@ def apply_overrides(params: Params, overrides) -> Params:
 
 
 def to_toml(params: Params) -> str:
-    """The parameters as TOML in the layout that :func:`load` reads back."""
+    """The parameters as TOML in the layout that :func:`load` reads back.
+
+    Parameters
+    ----------
+    params : Params
+        The parameters to write; the ``[planar]`` table only for a planar screen.
+
+    Returns
+    -------
+    str
+        ``[screen]``, ``[panels]``, ``[exciter]`` (and ``[planar]``) tables in SI units, every key
+        given, with a newline at the end.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> text = vf.to_toml(vf.Params.preset("paper"))
+    >>> text.splitlines()[0]
+    '[screen]  # SI units (Table 2 of the paper)'
+    """
 
     def fmt(value) -> str:
         if isinstance(value, str):

@@ -66,7 +66,9 @@ def panel_force(x2, k3: float, e: float):
 class Equations:
     """The data of eq. (9)-(10) for one screen.
 
-    Attributes
+    Build it with :func:`equations`; each parameter is kept as the attribute of the same name.
+
+    Parameters
     ----------
     M : ndarray (2, 2)
         Mass matrix in (x1, x2) [kg].
@@ -80,6 +82,12 @@ class Equations:
         Slack length [m].
     unbalance : float
         m0 r [kg m]: the exciter's force is unbalance w^2 sin(w t) on the main frame [N].
+
+    Notes
+    -----
+    Eq. (9) in q = (x1, x2) reads M q'' + C q' + K q + [0, Fk(x2)] = [m0 r w^2 sin(w t), 0], with
+    M = [[m1 + m2 + m3, -(m2 + m3/2)], [-(m2 + m3/2), m2 + m3/2]] and Fk the dead-zone force of
+    eq. (10) (:func:`panel_force`).
     """
 
     M: np.ndarray
@@ -95,7 +103,7 @@ class Equations:
         return self.k3 == 0.0 or self.e == 0.0
 
     def stiffness(self, region: int) -> np.ndarray:
-        """K + |s| k3 [0 0; 0 1]: the stiffness on region s in {-1, 0, +1} [N/m] (s = 0 with e = 0
+        """K + ``|s|`` k3 [0 0; 0 1]: the stiffness on region s in {-1, 0, +1} [N/m] (s = 0 with e = 0
         is the linear screen Fk = k3 x2, whose stiffness includes k3)."""
         K = self.K.copy()
         K[1, 1] += self.k3 if (region != 0 or self.e == 0.0) else 0.0
@@ -134,6 +142,15 @@ def equations(params: Params) -> Equations:
     Returns
     -------
     Equations
+        M, C, K, k3 (0 without panels), e and m0 r of the screen.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> eq = vf.equations(vf.Params.preset("paper"))
+    >>> eq.M  # [[m1 + m2 + m3, -(m2 + m3/2)], [-(m2 + m3/2), m2 + m3/2]] [kg]
+    array([[1265. , -329.5],
+           [-329.5,  329.5]])
     """
     s, p = params.screen, params.panels
     m = s.floating_mass  # m2 + m3/2
@@ -149,7 +166,27 @@ def exciter_force(params: Params, omega, t):
 
 
 def natural_frequencies(params: Params) -> tuple[float, float]:
-    """Undamped natural frequencies of eq. (9) without panels [rad/s], lowest first."""
+    """Undamped natural frequencies of eq. (9) without panels [rad/s], lowest first.
+
+    Parameters
+    ----------
+    params : Params
+        The screen; its panels are left out (the slack regime, Fk = 0).
+
+    Returns
+    -------
+    tuple of float
+        (w_1, w_2) [rad/s]: the roots of det(K - w^2 M) = 0 with K = diag(k1x, k2x).
+
+    See Also
+    --------
+    vffs_mj.physics.Equations.natural_frequencies : With the panels of one side pulling as well.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> w1, w2 = vf.natural_frequencies(vf.Params.preset("paper"))
+    """
     w = equations(params).natural_frequencies(stretched=False)
     return float(w[0]), float(w[1])
 

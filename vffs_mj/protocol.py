@@ -58,6 +58,9 @@ RESULT_CLASSES = (
     "vffs_mj.panel.studies.SpectrumStudy",
     "vffs_mj.panel.studies.StiffnessStudy",
     "vffs_mj.panel.studies.PanelOperating",
+    "vffs_mj.planar.sweep.PlanarSweepResult",
+    "vffs_mj.planar.simulate.PlanarTimeSeries",
+    "vffs_mj.planar.modes.Modes",
 )
 """Every result class, as ``module.Class``. The protocol test walks this list and checks that it
 names every class the package exports whose name ends in ``Result``."""
@@ -65,17 +68,32 @@ names every class the package exports whose name ends in ``Result``."""
 
 @runtime_checkable
 class ResultProtocol(Protocol):
-    """The methods of the result protocol (see the module's docstring)."""
+    """The methods of the result protocol (see the module's docstring).
 
-    def plot(self, ax=None): ...
+    A ``typing.Protocol`` checkable at run time: ``isinstance(result, ResultProtocol)`` says
+    whether an object has the five methods (not what they do). Every class of
+    :data:`RESULT_CLASSES` has them.
+    """
 
-    def to_pandas(self): ...
+    def plot(self, ax=None):
+        """Draw into ``ax`` (the caller's axes) or a new figure and return the figure; write nothing."""
+        ...
 
-    def to_csv(self, path: str | Path) -> Path: ...
+    def to_pandas(self):
+        """The main table as a pandas DataFrame, each column in its own dtype (needs pandas)."""
+        ...
 
-    def write(self, out: str | Path, plot: bool = True) -> list[Path]: ...
+    def to_csv(self, path: str | Path) -> Path:
+        """Write the main table to ``path`` as CSV, atomically, and return the path."""
+        ...
 
-    def summary(self) -> str: ...
+    def write(self, out: str | Path, plot: bool = True) -> list[Path]:
+        """Write every file the command line writes for the result into ``out``; return the paths."""
+        ...
+
+    def summary(self) -> str:
+        """The text the command line prints for the result."""
+        ...
 
 
 class Result:

@@ -115,20 +115,26 @@ class Trace:
 class Curve:
     """One amplitude-frequency curve: one method, one sweep direction.
 
-    Attributes
+    Frozen; each parameter is kept as the attribute of the same name. The optional arrays are
+    None where the method does not compute them.
+
+    Parameters
     ----------
     method : str
-        ``analytic``, ``mujoco`` or ``newmark``.
+        ``analytic``, ``periodic``, ``mujoco``, ``newmark``, ``mujoco-periodic``, or ``measured``
+        (recovered from accelerations, :func:`vffs_mj.measure`).
     direction : str
-        ``up``, ``down``, or ``""`` for the analytic curve (ordered along the curve instead).
+        ``up`` or ``down`` for a stepped sweep; ``""`` for a curve ordered along itself (the
+        analytic curve, a continued periodic curve); ``grid`` for the exact periodic orbits at each
+        grid frequency.
     omega : ndarray
         Excitation frequency [rad/s].
     B1, B2 : ndarray
-        Amplitudes of x1 and x2 [m].
+        Amplitudes of x1 and x2 [m] (time marching and periodic orbits: half the peak-to-peak).
     beta1, beta2 : ndarray
         Phase lags of the first harmonics behind the exciter force [rad].
     B1_h1, B2_h1 : ndarray or None
-        First-harmonic amplitudes [m] (time marching only).
+        First-harmonic amplitudes [m] (time marching and periodic orbits).
     stable : ndarray of bool or None
         Analytic curve and periodic orbits: whether the point is on a stable branch.
     converged : ndarray of bool or None
@@ -149,6 +155,13 @@ class Curve:
     operating : ndarray (n, 8) or None
         Periodic orbits: the operating quantities in SI units, one column per
         :data:`~vffs_mj.exact.operating.OPERATING_COLUMNS` entry (see :class:`~vffs_mj.exact.operating.OperatingPoint`).
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> result = vf.sweep(vf.Params.preset("paper"), method="analytic")
+    >>> curve = result.curve("analytic")
+    >>> b2_peak = curve.peaks()["B2_peak"]  # the largest B2 on the curve [m]
     """
 
     method: str
@@ -326,14 +339,26 @@ class SweepResult(Result):
     """The amplitude-frequency curves of one screen, from one or several methods.
 
     A result of the protocol of :mod:`vffs_mj.protocol`: ``write(out)`` makes ``sweep.csv``,
-    ``sweep.png`` and, with exact periodic orbits, ``bifurcations.csv``.
+    ``sweep.png`` and, with exact periodic orbits, ``bifurcations.csv``. Made by
+    :func:`vffs_mj.sweep`; each parameter is kept as the attribute of the same name.
 
-    Attributes
+    Parameters
     ----------
     params : Params
         The screen the curves belong to.
     curves : tuple of Curve
-        The analytic curve and one curve per time-marching method and sweep direction.
+        The curves in the order the methods ran: the analytic curve, the exact periodic curve and
+        its ``grid`` rows, one curve per time-marching method and sweep direction.
+    bifurcations : tuple of (str, Bifurcation)
+        ``(method, event)`` for every fold, period doubling, Neimark-Sacker, symmetry-breaking
+        or grazing point of the exact periodic orbits inside the range (empty without them).
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> result = vf.sweep(vf.Params.preset("paper"), method="analytic")
+    >>> print(result.summary())  # the peak table  # doctest: +SKIP
+    >>> fig = result.plot()
     """
 
     params: Params
@@ -344,6 +369,7 @@ class SweepResult(Result):
     PNG_NAME = "sweep.png"
 
     def table_columns(self) -> tuple[str, ...]:
+        """The columns of ``sweep.csv`` (:data:`CSV_COLUMNS`)."""
         return CSV_COLUMNS
 
     def other_files(self, out: Path) -> list[Path]:
@@ -429,12 +455,13 @@ class TimeSeries(Result):
     """One run of the screen at a fixed frequency, sampled after every step.
 
     A result of the protocol of :mod:`vffs_mj.protocol`: ``write(out)`` makes ``simulation.csv``
-    and ``simulation.png``.
+    and ``simulation.png``. Made by :func:`vffs_mj.simulate`; each parameter is kept as the
+    attribute of the same name.
 
-    Attributes
+    Parameters
     ----------
     time : ndarray
-        [s] since the start of the run.
+        Time since the start of the run [s].
     x1, x2, v1, v2 : ndarray
         Displacements [m] and velocities [m/s] of the main frame and of the relative motion.
     panel_forces : ndarray, shape (n, npanels)
@@ -445,6 +472,12 @@ class TimeSeries(Result):
         Excitation frequency [rad/s].
     screen : ScreenModel
         The compiled model it ran on (panel names, parameters).
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> series = vf.simulate(vf.Params.preset("paper"), omega=100.0, duration=1.0)
+    >>> series.to_csv("simulation.csv")  # doctest: +SKIP
     """
 
     time: np.ndarray
@@ -463,10 +496,12 @@ class TimeSeries(Result):
 
     @property
     def params(self) -> Params:
+        """The parameters of the screen it ran on."""
         return self.screen.params
 
     @property
     def panel_names(self) -> list[str]:
+        """Names of the panels' tendons in the MuJoCo model, in the order of ``panel_forces``."""
         m = self.screen.model
         return [m.tendon(t).name for t in self.screen.panels]
 
@@ -479,6 +514,7 @@ class TimeSeries(Result):
 
     @property
     def columns(self) -> tuple[str, ...]:
+        """The columns of ``simulation.csv``: :data:`TIME_SERIES_COLUMNS`, then one per panel."""
         return (*TIME_SERIES_COLUMNS, *(f"{n}_N" for n in self.panel_names))
 
     def table(self) -> np.ndarray:
@@ -492,6 +528,7 @@ class TimeSeries(Result):
                 f"w = {self.omega:g} rad/s>") if len(self.time) else "<TimeSeries: empty>"
 
     def rows(self):
+        """The rows of ``simulation.csv``, as mappings from column to formatted text."""
         for row in self.table():
             yield dict(zip(self.columns, (f"{v:.9g}" for v in row)))
 

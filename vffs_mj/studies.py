@@ -39,13 +39,15 @@ class StudyResult(Result):
 
     A result of the protocol of :mod:`vffs_mj.protocol`: ``write(out)`` makes ``NAME.csv`` (the
     curves), ``NAME_table.csv``, ``NAME_params.toml`` and ``NAME.png``; ``to_pandas()`` is the
-    curves' table.
+    curves' table. Made by :func:`run_study`; each parameter is kept as the attribute of the same
+    name.
 
-    Attributes
+    Parameters
     ----------
     name : str
         ``nonlinearity``, ``classical``, ``stiffness`` or ``slack``.
     title : str
+        Title of the figure ("Fig. N: ..." only when the screen is the paper's).
     parts : tuple of (dict, SweepResult)
         The curves of each case with the columns that tell the cases apart (the varied parameter).
     table : tuple of dict
@@ -63,6 +65,13 @@ class StudyResult(Result):
         not vary, written beside the table as ``NAME_params.toml``.
     varied : str
         What the study varies (one line).
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> study = vf.run_study("slack", vf.Params.preset("paper"))
+    >>> print(study.summary())  # doctest: +SKIP
+    >>> study.write("out/slack")  # doctest: +SKIP
     """
 
     name: str
@@ -86,6 +95,7 @@ class StudyResult(Result):
         return f"{self.legend_key} = {value}"
 
     def table_text(self) -> str:
+        """The table (``NAME_table.csv``) as aligned text, with the notes below it."""
         out = io.StringIO()
         widths = [max(len(c), 10) for c in self.columns]
         out.write("  ".join(f"{c:>{w}}" for c, w in zip(self.columns, widths)) + "\n")
@@ -96,6 +106,7 @@ class StudyResult(Result):
         return out.getvalue()
 
     def table_markdown(self) -> str:
+        """The table (``NAME_table.csv``) as a Markdown table, without the notes."""
         lines = ["| " + " | ".join(self.columns) + " |", "|" + "---|" * len(self.columns)]
         for row in self.table:
             lines.append("| " + " | ".join(format_value(row.get(c, "")) for c in self.columns) + " |")
@@ -109,10 +120,12 @@ class StudyResult(Result):
 
     @property
     def CSV_NAME(self) -> str:  # noqa: N802  (the protocol's file names, per study)
+        """The curves' file, ``NAME.csv``."""
         return f"{self.name}.csv"
 
     @property
     def PNG_NAME(self) -> str:  # noqa: N802
+        """The figure's file, ``NAME.png``."""
         return f"{self.name}.png"
 
     def table_columns(self) -> tuple[str, ...]:
@@ -120,6 +133,7 @@ class StudyResult(Result):
         return curves_table(self.parts)[0]
 
     def table_rows(self) -> list[dict]:
+        """The curves' rows (``sweep.csv`` rows of every case with its varied parameter)."""
         return curves_table(self.parts)[1]
 
     def params_toml(self) -> str:
@@ -495,7 +509,45 @@ def run_study(name: str, base: Params, quick: bool = False, progress: bool = Fal
 
     The sweeps of :data:`PARALLEL_STUDIES` run in this process by default, on a local dask cluster
     of ``workers`` processes, or on the scheduler at ``scheduler``; the result is the same value for
-    value wherever they run."""
+    value wherever they run.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`STUDIES`: ``nonlinearity`` (Fig. 9), ``classical`` (Fig. 11-12),
+        ``stiffness`` (Fig. 13) or ``slack`` (Fig. 14).
+    base : Params
+        The screen the study varies; every value it does not vary is kept. The paper's numbers
+        are compared only when the rest is the paper's screen.
+    quick : bool
+        A coarser frequency grid (4 times the step) for the studies that sweep
+        (``nonlinearity``, ``classical``); the others ignore it.
+    progress : bool
+        Show a progress bar of the sweeps on stderr (``nonlinearity``, ``classical``).
+    scheduler : str, optional
+        Address of a running dask scheduler for the sweeps of :data:`PARALLEL_STUDIES`.
+    workers : int, optional
+        Processes of a local dask cluster for those sweeps (-1: one per core); None or 0: this
+        process.
+
+    Returns
+    -------
+    StudyResult
+        The curves, the table and its notes, the figure on ``plot()``.
+
+    Raises
+    ------
+    ParamError
+        For an unknown study, or ``base`` without panels (every study varies them).
+    Interrupted
+        On Ctrl-C during the sweeps.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> study = vf.run_study("slack", vf.Params.preset("paper"))
+    >>> fig = study.plot()
+    """
     check_study(name, base)
     if name in PARALLEL_STUDIES:
         return _FUNCS[name](base, quick=quick, progress=progress, scheduler=scheduler, workers=workers)

@@ -96,8 +96,34 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
 
     Raises
     ------
+    ParamError
+        For frequencies that are not finite and > 0 (time marching: below
+        :data:`MIN_TIME_MARCHING_OMEGA`), or an unknown ``method``, ``direction`` or ``steady``.
     Interrupted
         On Ctrl-C; ``partial`` is a SweepResult of what finished (or None).
+
+    Warns
+    -----
+    VffsWarning
+        For time-marching points that did not converge, and for a slack larger than every B2 of
+        the analytic curve on the grid (the panels never pull).
+
+    Notes
+    -----
+    Every method solves the model of eq. (9) with the dead-zone panel force of eq. (10):
+    ``analytic`` by the equivalent linearization (eq. 11-19, :func:`~vffs_mj.analytic.amplitude_curve`),
+    ``periodic`` exactly (the piecewise-linear period map, :mod:`vffs_mj.exact.continuation`),
+    ``mujoco`` and ``newmark`` by stepping the frequency and marching in time to the steady state
+    at each point.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import vffs_mj as vf
+    >>> p = vf.Params.preset("paper")
+    >>> result = vf.sweep(p, np.linspace(60.0, 130.0, 141), method="periodic")
+    >>> fig = result.plot()
+    >>> result.to_csv("sweep.csv")  # doctest: +SKIP
     """
     if omega is None:
         lo, hi, n = DEFAULT_OMEGA

@@ -268,6 +268,8 @@ def fit(data, start: Params, keys, bounds: dict | None = None, measure: str = "p
     Returns
     -------
     FitResult
+        The fitted values with standard errors, 95 % intervals and correlations, the fitted
+        curve at the measured points, and warnings about what the data cannot determine.
 
     Raises
     ------
@@ -275,11 +277,26 @@ def fit(data, start: Params, keys, bounds: dict | None = None, measure: str = "p
         For a key that cannot be fitted, bad bounds, an unknown measure, or too few points.
     SimulationError
         When the model has no stable orbit at a measured frequency.
+    Interrupted
+        On Ctrl-C; ``partial`` is a FitResult of the best parameters so far (``converged=False``).
 
     Notes
     -----
-    The method, the scaling, the covariance s^2 (J^T J)^-1 and the test for several minima are
-    described in the module docstring.
+    The model value of a point is the amplitude of the exact periodic orbit of eq. (9)-(10) on the
+    branch a stepped sweep in the point's direction reaches. The fit minimises
+    S = sum_i (B1_model - B1_i)^2 + (B2_model - B2_i)^2 with
+    :func:`scipy.optimize.least_squares` in scaled unknowns (ln p, or p over its range where the
+    lower bound is 0); the covariance is s^2 (J^T J)^-1 with s^2 = S / (2 m - n), the intervals
+    from Student's t. A residual above :data:`POOR_FIT` times the noise of the data (from its
+    second differences) restarts the fit from spread points. The details are in
+    :mod:`vffs_mj.calibration.fitting`.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> start = vf.Params.preset("paper")
+    >>> result = vf.fit("measured.csv", start, ["panels.slack", "panels.k3"])  # doctest: +SKIP
+    >>> print(result.summary())  # doctest: +SKIP
     """
     from scipy.optimize import least_squares
     from scipy.stats import qmc, t as student_t

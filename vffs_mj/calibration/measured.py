@@ -22,7 +22,10 @@ _REQUIRED = ("omega_rad_s", "B1_mm", "B2_mm")
 class MeasuredCurve:
     """Measured amplitude-frequency points.
 
-    Attributes
+    Made by :func:`read_measured` (or directly, from arrays in SI units); each parameter is kept
+    as the attribute of the same name, and the constructor checks them.
+
+    Parameters
     ----------
     omega : ndarray
         Excitation frequency [rad/s].
@@ -34,6 +37,20 @@ class MeasuredCurve:
         The ``method`` of the rows taken from a file with several, or ``""``.
     source : str
         The file read, or ``""``.
+
+    Raises
+    ------
+    ParamError
+        For fewer than two points, arrays of different lengths, a frequency or amplitude that is
+        not a finite number > 0, or a direction other than ``up`` and ``down``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import vffs_mj as vf
+    >>> w = np.array([90.0, 100.0, 110.0])
+    >>> data = vf.MeasuredCurve(omega=w, direction=np.array(["up"] * 3, dtype=object),
+    ...                         B1=np.array([2e-3, 2.2e-3, 3e-3]), B2=np.array([1.2e-2, 1.7e-2, 2.5e-2]))
     """
 
     omega: np.ndarray
@@ -78,11 +95,28 @@ def read_measured(path: str | Path, method: str | None = None) -> MeasuredCurve:
         the only method, else the first time-marching method (``mujoco``, ``newmark``), else the
         first method of the file.
 
+    Returns
+    -------
+    MeasuredCurve
+        The points of that method, amplitudes converted from mm to m; for the exact periodic
+        method, its stable ``grid`` rows where one orbit is stable.
+
     Raises
     ------
     ParamError
         For a missing or unreadable file, a missing column, a value that is not a number, an
         amplitude or frequency that is not > 0, an unknown direction or fewer than two points.
+
+    Warns
+    -----
+    VffsWarning
+        For the exact periodic method's rows: frequencies where two orbits are stable are left
+        out (a steady measurement cannot say which was measured).
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> data = vf.read_measured("sweep.csv", method="mujoco")  # doctest: +SKIP
     """
     path = Path(path)
     table = read_csv_rows(path, "measured file ")

@@ -31,21 +31,24 @@ class FitResult(Result):
 
     A result of the protocol of :mod:`vffs_mj.protocol`: its table is the measured and fitted
     curves (:data:`FIT_COLUMNS`); ``write(out)`` makes ``fit.csv``, ``fit.toml`` (the fitted
-    parameters, for ``--config``), ``fit_params.csv`` and ``fit.png``.
+    parameters, for ``--config``), ``fit_params.csv`` and ``fit.png``. Made by
+    :func:`~vffs_mj.calibration.fitting.fit`; each parameter is kept as the attribute of the same
+    name.
 
-    Attributes
+    Parameters
     ----------
     keys : tuple of str
         Fitted parameters (dotted keys of :data:`FIT_KEYS`).
     values, stderr, ci_low, ci_high : ndarray
         Fitted values, standard errors and 95 % intervals [SI units of :data:`FIT_KEYS`].
     start, lower, upper : ndarray
-        Start and bounds of each parameter.
+        Start and bounds of each parameter [SI units of :data:`FIT_KEYS`].
     correlation : ndarray (n, n)
         Correlation matrix of the estimates.
     params : Params
         The start's parameters with the fitted values.
     data : MeasuredCurve
+        The measured points the fit was made to.
     B1_fit, B2_fit : ndarray
         The fitted model's amplitudes at the measured points [m].
     jump : ndarray of bool
@@ -55,7 +58,8 @@ class FitResult(Result):
     rms : float
         Residual standard deviation s = sqrt(S / (2m - n)) [m].
     noise : float
-        Noise of the data estimated from its second differences [m] (see the module docstring).
+        Noise of the data estimated from its second differences [m] (see
+        :mod:`vffs_mj.calibration.fitting`).
     minima : int
         Distinct local minima among the starts tried.
     starts : int
@@ -69,6 +73,13 @@ class FitResult(Result):
     converged : bool
         False for a fit cut short by Ctrl-C: ``values`` are the best evaluated so far, without
         standard errors, intervals or correlations (NaN).
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> data = vf.read_measured("measured.csv")  # doctest: +SKIP
+    >>> result = vf.fit(data, vf.Params.preset("paper"), ["panels.slack", "panels.k3"])  # doctest: +SKIP
+    >>> result.value("panels.slack")  # [m]  # doctest: +SKIP
     """
 
     keys: tuple
@@ -113,6 +124,7 @@ class FitResult(Result):
                 for i in range(len(d))]
 
     def table_columns(self) -> tuple[str, ...]:
+        """The columns of ``fit.csv`` (:data:`FIT_COLUMNS`)."""
         return FIT_COLUMNS
 
     def param_rows(self) -> list[dict]:
@@ -210,4 +222,5 @@ class FitResult(Result):
         return fig
 
     def other_files(self, out: Path) -> list[Path]:
+        """``fit.toml`` (:meth:`to_toml`) and ``fit_params.csv`` (:meth:`params_to_csv`)."""
         return [write_data_atomic(out / "fit.toml", self.to_toml()), self.params_to_csv(out / "fit_params.csv")]

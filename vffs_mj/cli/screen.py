@@ -85,8 +85,7 @@ def _planar_sweep(args, params, omega) -> int:
     if args.steady != "transient":
         raise ParamError(f"--steady {args.steady}: the planar screen's time marching has transient only")
     if args.rrd:
-        raise ParamError("--rrd: the planar screen has no rerun recording yet (the MJCF of vffs export-mjcf opens in "
-                         "MuJoCo's viewer)")
+        prepare_file(args.rrd, "--rrd")
     if args.method in ("mujoco", "newmark", "all"):
         check_time_marching_frequency(float(omega.min()))
     out = prepare_dir(args.out)
@@ -102,6 +101,11 @@ def _planar_sweep(args, params, omega) -> int:
               file=sys.stderr)
         return 130
     written = result.write(out)
+    if args.rrd:
+        from ..planar.recording import log_planar
+
+        # The motion at the frequency the trajectory plot shows (the operating row), the curves beside it.
+        written.append(log_planar(params, result.operating_row().omega, args.rrd, sweep=result))
     if not args.quiet:
         print(result.summary(), end="")
         for path in written:
@@ -192,6 +196,8 @@ def _cmd_simulate(args) -> int:
     if duration < 2 * math.pi / omega:
         raise ParamError(f"--duration {args.duration}: shorter than one period at w = {omega:g} rad/s "
                          f"({2 * math.pi / omega:.4g} s)")
+    if params.is_planar:
+        return _planar_simulate(args, params, omega, duration)
     steps = math.ceil(duration * omega / (2 * math.pi)) * steps_per_period(params, omega)
     if steps > MAX_SIMULATE_STEPS:
         raise ParamError(f"--duration {args.duration}: {steps:,} steps at w = {omega:g} rad/s, more than "
@@ -211,6 +217,28 @@ def _cmd_simulate(args) -> int:
     return 0
 
 
+def _planar_simulate(args, params, omega: float, duration: float) -> int:
+    """``vffs simulate`` with a planar config: the MJCF of mjcf/planar, from the exact orbit or from rest."""
+    from ..planar.marching import steps_per_period as planar_steps
+    from ..planar.model import planar_model
+    from ..planar.simulate import planar_simulate
+
+    if args.branch:
+        raise ParamError(f"--branch {args.branch}: the planar screen starts on its exact periodic orbit (the default) "
+                         "or from rest (--from-rest)")
+    if args.rrd:
+        raise ParamError("--rrd: vffs simulate has no planar recording; `vffs sweep --preset paper-planar --rrd FILE` "
+                         "records the planar screen's motion")
+    steps = math.ceil(duration * omega / (2 * math.pi)) * planar_steps(planar_model(params), omega)
+    if steps > MAX_SIMULATE_STEPS:
+        raise ParamError(f"--duration {args.duration}: {steps:,} steps at w = {omega:g} rad/s, more than "
+                         f"{MAX_SIMULATE_STEPS:,}; shorten it")
+    out = prepare_dir(args.out)
+    series = planar_simulate(params, omega, duration, from_rest=args.from_rest)
+    report(series, series.write(out), args.quiet)
+    return 0
+
+
 def _cmd_continue(args) -> int:
     from ..errors import SimulationError
     from ..sizing.parameter_curves import parameter_curve
@@ -219,12 +247,30 @@ def _cmd_continue(args) -> int:
     key, lo, hi = parse_range(args.vary, params, "continue")
     omega = parse_frequency(args.omega)
     out = prepare_dir(args.out)
-    pc = parameter_curve(params, key, lo, hi, omega)
+    if params.is_planar:
+        pc = _planar_parameter_curve(params, key, lo, hi, omega)
+    else:
+        pc = parameter_curve(params, key, lo, hi, omega)
     written = pc.write(out)
     report(pc, written, args.quiet)
     if not pc.complete:
         raise SimulationError(f"{pc.message} (the curve traced so far is in {out / 'continuation.csv'})")
     return 0
+
+
+def _planar_parameter_curve(params, key, lo, hi, omega):
+    """The planar screen's continuation in ``key`` as a ParameterCurve (its files and figure)."""
+    from ..errors import SimulationError
+    from ..planar.exact import planar_continue_parameter
+    from ..sizing.parameter_curves import ParameterCurve
+
+    try:
+        curve = planar_continue_parameter(params, key, lo, hi, omega)
+    except SimulationError as exc:
+        if getattr(exc, "partial", None) is None:
+            raise
+        curve = exc.partial
+    return ParameterCurve(params=params, key=key, omega=float(omega), curve=curve)
 
 
 RRD_MAGIC = (b"RRF2", b"RRF0", b"RRIO")
@@ -296,7 +342,7 @@ def register(sub) -> None:
     p.add_argument("--omega", default="1:150:300", metavar="MIN:MAX:N",
                    help="N frequencies from MIN to MAX inclusive, or one frequency W [rad/s] (default: 1:150:300)")
     add_out_option(p, "sweep")
-    p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording of the sweep")
+    p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording of the sweep (planar screen: its motion at the trajectory plot's frequency, with the curves)")
     p.add_argument("--quiet", action="store_true", help="no table, no progress bar (warnings still go to stderr)")
     p.set_defaults(func=_cmd_sweep)
 

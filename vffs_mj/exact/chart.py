@@ -226,28 +226,41 @@ def _trace(system: _CurveSystem, z0, direction: float, box, others, max_points: 
 
 @dataclass(frozen=True, eq=False)
 class OperatingChart(Result):
-    """Fold and grazing curves in (w, ``key``): where the response is single-valued, where it can
-    jump (between the fold curves), where the panels pull (beyond the grazing curve).
+    """Fold and grazing curves of the exact periodic orbits in (w, ``key``).
+
+    The chart shows where the response is single-valued, where it can jump (between the fold
+    curves) and where the panels pull (beyond the grazing curve).
 
     A result of the protocol of :mod:`vffs_mj.protocol`: its table is ``chart.csv`` (``curve``, the
     key's column [SI], :data:`CHART_COLUMNS`); ``write(out)`` adds ``cusps.csv`` and the figure
-    ``chart.png``.
+    ``chart.png``. Made by :func:`operating_chart`; each parameter is kept as the attribute of the
+    same name.
 
-    Attributes
+    Parameters
     ----------
     params : Params
+        The screen the chart starts from (``key`` takes the chart's values).
     key : str
-        The parameter (SI values).
+        The dotted key of the parameter (SI values).
     bounds, omega_range : (float, float)
         The chart's ranges of the parameter and of w [rad/s].
     curves : tuple of (str, tuple of ChartPoint)
         Labelled stretches: ``fold_lower`` (at each value the fold at the lower frequency),
         ``fold_upper``, ``grazing``; in the order traced.
     cusps : tuple of ChartPoint
+        Where a fold curve turns back in the parameter: the bistable band closes there.
     messages : tuple of str
         How each trace ended.
     operating : float or None
-        An operating frequency to mark, with its margins to the fold curves.
+        An operating frequency to mark [rad/s]; the figure marks the parameter values at which
+        it crosses the fold and grazing curves (its margins).
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> stiff = vf.Params.preset("paper").replace(**{"panels.k3": 5e6})
+    >>> chart = vf.operating_chart(stiff, "panels.slack", 0.025, 0.035, (80.0, 150.0))
+    >>> slack, omega = chart.curve("fold_lower")  # [m], [rad/s]
     """
 
     params: Params
@@ -263,18 +276,22 @@ class OperatingChart(Result):
     PNG_NAME = "chart.png"
 
     def table_columns(self) -> tuple[str, ...]:
+        """The columns of ``chart.csv``: ``curve``, the key's column, then w, B1 and B2."""
         return ("curve", self.key, *CHART_COLUMNS[1:])
 
     def table_rows(self) -> list[dict]:
+        """The rows of ``chart.csv``: every point of every curve, in the order traced."""
         return [{"curve": label, self.key: f"{p.value:.9g}", "omega_rad_s": f"{p.omega:.9g}",
                  "B1_mm": f"{p.B1 * 1e3:.6g}", "B2_mm": f"{p.B2 * 1e3:.6g}"}
                 for label, pts in self.curves for p in pts]
 
     def cusp_rows(self) -> list[dict]:
+        """The rows of ``cusps.csv``: the key's value, w [rad/s] and B2 [mm] of each cusp."""
         return [{self.key: f"{c.value:.9g}", "omega_rad_s": f"{c.omega:.9g}", "B2_mm": f"{c.B2 * 1e3:.6g}"}
                 for c in self.cusps]
 
     def other_files(self, out: Path) -> list[Path]:
+        """``cusps.csv`` (:meth:`cusp_rows`)."""
         return [write_table(out / "cusps.csv", (self.key, "omega_rad_s", "B2_mm"), self.cusp_rows())]
 
     def curve(self, label: str) -> tuple[np.ndarray, np.ndarray]:
@@ -290,6 +307,7 @@ class OperatingChart(Result):
         return plot_operating_chart(self, ax=ax)
 
     def summary(self) -> str:
+        """The ranges, the points of each curve, each cusp and how each trace ended."""
         lo, hi = self.bounds
         lines = [f"operating chart in {self.key} over [{lo:g}, {hi:g}] and w over "
                  f"[{self.omega_range[0]:g}, {self.omega_range[1]:g}] rad/s: "
@@ -379,12 +397,44 @@ def operating_chart(params: Params, key: str, lo: float, hi: float, omega_range=
     Parameters
     ----------
     params : Params
+        The screen; every value but ``key`` stays fixed.
     key : str
-        A dotted parameter key (``panels.slack``, ``panels.k3``, ...); ``lo``, ``hi`` its range [SI].
+        A dotted parameter key (``panels.slack``, ``panels.k3``, ...).
+    lo, hi : float
+        The range of ``key`` [SI units of the key], ``lo < hi``.
     omega_range : (float, float)
         The chart's frequencies [rad/s].
     operating : float, optional
-        An operating frequency to mark on the figure.
+        An operating frequency to mark on the figure [rad/s].
+    max_points : int
+        Most points of each trace of a fold curve (a trace that reaches it stops there).
+
+    Returns
+    -------
+    OperatingChart
+        The fold curves (``fold_lower``, ``fold_upper``), the grazing curve, the cusps and how
+        each trace ended.
+
+    Raises
+    ------
+    ParamError
+        For a key or a value :meth:`Params.replace` rejects, ``lo >= hi`` or a frequency range
+        that is not 0 < min < max.
+
+    Notes
+    -----
+    A fold is where the symmetric orbits' half-period shooting function F = H(y0) - y0 has a
+    singular Jacobian; the folds are continued as the zeros of F and a bordered fold test in
+    (y0, w, lam). Traces start from the folds of the frequency curves at ``lo``, the middle and
+    ``hi``. The grazing curve is where the slack screen's harmonic response (eq. 13 without
+    panels) has the amplitude ``|X2| = e``, found in closed form.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> stiff = vf.Params.preset("paper").replace(**{"panels.k3": 5e6})
+    >>> chart = vf.operating_chart(stiff, "panels.slack", 0.025, 0.035, (80.0, 150.0), operating=115.0)
+    >>> fig = chart.plot()
     """
     from .continuation import _amplitude_scale
 

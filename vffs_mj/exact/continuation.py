@@ -85,13 +85,15 @@ class ContinuationResult(Result):
     A result of the protocol of :mod:`vffs_mj.protocol`: its table is the columns of
     ``sweep.csv`` (method ``periodic``), after a column of the continued parameter when that is
     not w; ``write(out)`` makes ``continuation.csv``, ``bifurcations.csv`` and ``continuation.png``.
+    Made by :func:`continue_frequency` and :func:`continue_parameter`; each parameter is kept as
+    the attribute of the same name.
 
-    Attributes
+    Parameters
     ----------
     parameter : str
         "omega" or the dotted key of the continued parameter.
     value : ndarray
-        The continued value along the curve.
+        The continued value along the curve (SI units of ``parameter``; [rad/s] for w).
     omega : ndarray
         Excitation frequency [rad/s].
     B1, B2, B1_h1, B2_h1 : ndarray
@@ -101,15 +103,21 @@ class ContinuationResult(Result):
     harmonics : ndarray (n, 2, 3)
         Harmonic amplitudes at w, 2w, 3w of x1 (row 0) and x2 (row 1) [m].
     stable : ndarray of bool
+        Whether each orbit is asymptotically stable (every Floquet multiplier inside the unit
+        circle by ``STABILITY_MARGIN``).
     max_multiplier : ndarray
+        Largest modulus of the Floquet multipliers of each orbit.
     multipliers : ndarray (n, 4) complex
+        Floquet multipliers of each orbit, by decreasing modulus.
     state0 : ndarray (n, 4)
-        States at exciter phase 0.
+        States (x1, x2, v1, v2) at exciter phase 0 [m, m/s].
     n_switches : ndarray of int
         Switches per period.
     asymmetry : ndarray
         Distance from the odd symmetry (see ``PeriodicOrbit.asymmetry``).
     bifurcations : tuple of Bifurcation
+        The events located along the curve (folds, period doubling, Neimark-Sacker, symmetry
+        breaking, grazing), in curve order.
     complete : bool
         The curve reached the end of the range.
     message : str
@@ -120,6 +128,13 @@ class ContinuationResult(Result):
         The orbits are the exact map's (False for another period map, e.g. the MuJoCo model's,
         whose orbits carry no region record): only then are the operating quantities computed
         from them.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> curve = vf.periodic_curve(vf.Params.preset("paper"), 1.0, 150.0)
+    >>> folds = curve.events("fold")
+    >>> fig = curve.plot()
     """
 
     parameter: str
@@ -156,8 +171,8 @@ class ContinuationResult(Result):
         """The operating quantities of every orbit, (n, 8) in SI units, one column per
         :data:`~vffs_mj.results.OPERATING_COLUMNS` entry (computed on first use; None without
         ``params`` or for another map's orbits, see ``exact``)."""
-        if self.params is None or not self.exact:
-            return None
+        if self.params is None or not self.exact or self.params.is_planar:
+            return None  # the planar screen's measures are vffs_mj.planar.measures' (12 states, not 4)
         rows = []
         for v, w, y in zip(self.value, self.omega, self.state0):
             p = self.params if self.parameter == "omega" else self.params.replace(**{self.parameter: float(v)})
@@ -176,15 +191,18 @@ class ContinuationResult(Result):
         return () if self.parameter == "omega" else (self.parameter,)
 
     def table_columns(self) -> tuple[str, ...]:
+        """The columns of ``continuation.csv``: the continued parameter (unless w), then ``sweep.csv``'s."""
         return (*self._key_column(), *CSV_COLUMNS)
 
     def table_rows(self) -> list[dict]:
+        """The rows of ``continuation.csv``, one per orbit in curve order, as formatted text."""
         rows = curve_rows(self.as_curve())
         if self.parameter == "omega":
             return list(rows)
         return [{self.parameter: f"{v:.9g}", **row} for v, row in zip(self.value, rows)]
 
     def bifurcation_columns(self) -> tuple[str, ...]:
+        """The columns of ``bifurcations.csv``: ``BIFURCATION_COLUMNS``, then the parameter's."""
         return (*BIFURCATION_COLUMNS, *self._key_column())
 
     def bifurcation_rows(self) -> list[dict]:
@@ -194,6 +212,7 @@ class ContinuationResult(Result):
                 for b in self.bifurcations]
 
     def other_files(self, out) -> list:
+        """``bifurcations.csv`` (:meth:`bifurcation_rows`)."""
         return [write_table(out / "bifurcations.csv", self.bifurcation_columns(), self.bifurcation_rows())]
 
     def plot(self, ax=None):
@@ -428,13 +447,16 @@ def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float 
     Parameters
     ----------
     params : Params
+        The screen and its panels (eq. 9-10).
     omega_min, omega_max : float
         Range [rad/s]. The curve starts at ``omega_min`` (``omega_max`` with ``reverse``), which
         should be a frequency with a single periodic orbit (low enough), and ends when w leaves
         the range.
     state0 : array_like (4,), optional
-        Starting guess at the first frequency (default: the linear slack response, eq. 13).
+        Starting guess (x1, x2, v1, v2) at the first frequency [m, m/s] (default: the linear
+        slack response, eq. 13).
     settings : ContinuationSettings, optional
+        Step control of the continuation; default ``ContinuationSettings()``.
     reverse : bool
         Start at ``omega_max`` and go down.
     symmetric : bool
@@ -452,6 +474,7 @@ def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float 
     Returns
     -------
     ContinuationResult
+        The orbits along the curve (``parameter="omega"``) and its bifurcations.
 
     Raises
     ------
@@ -470,6 +493,14 @@ def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float 
     range. Each row of the result is polished to a relative residual below
     ``settings.rel_residual`` and evaluated exactly (amplitudes from the zeros of the
     velocities, harmonics in closed form, multipliers of the exact monodromy of eq. 9-10).
+
+    ``vffs_mj.periodic_curve`` is this function under a clearer name.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> curve = vf.continue_frequency(vf.Params.preset("paper"), 1.0, 150.0)
+    >>> print(curve.summary())  # doctest: +SKIP
     """
     if not (0 < omega_min < omega_max) or not math.isfinite(omega_max):
         raise ParamError(f"omega range [{omega_min!r}, {omega_max!r}]: need 0 < omega_min < omega_max")
@@ -494,6 +525,7 @@ def continue_parameter(params: Params, key: str, start: float, stop: float, omeg
     Parameters
     ----------
     params : Params
+        The screen; every value but ``key`` stays fixed.
     key : str
         Any dotted key that :meth:`Params.replace` accepts with a float value, e.g.
         "panels.slack", "panels.k3", "panels.stiffness", "screen.k2x", "screen.c2x".
@@ -502,7 +534,10 @@ def continue_parameter(params: Params, key: str, start: float, stop: float, omeg
     omega : float
         Excitation frequency [rad/s].
     state0 : array_like (4,), optional
+        Starting guess (x1, x2, v1, v2) at ``start`` [m, m/s] (default: the linear slack
+        response, eq. 13).
     settings : ContinuationSettings, optional
+        Step control of the continuation; default ``ContinuationSettings()``.
     symmetric : bool
         As in :func:`continue_frequency`.
 
@@ -517,6 +552,11 @@ def continue_parameter(params: Params, key: str, start: float, stop: float, omeg
         For an unknown key or a value the key does not accept.
     SimulationError
         As :func:`continue_frequency`, with ``exc.partial``.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> curve = vf.continue_parameter(vf.Params.preset("paper"), "panels.slack", 0.0, 0.03, 100.0)
     """
     settings = settings or ContinuationSettings()
     params.replace(**{key: float(start)})  # validates the key
@@ -557,16 +597,21 @@ def _without_degenerate_grazing(result: ContinuationResult) -> ContinuationResul
 class SolutionsAt:
     """Every periodic orbit at each frequency of a grid: arrays (n_omega, n_max), NaN-padded.
 
-    Attributes
+    Made by :func:`solutions_at`; each parameter is kept as the attribute of the same name.
+
+    Parameters
     ----------
     omega : ndarray (n_omega,)
+        The grid frequencies [rad/s].
     count : ndarray of int (n_omega,)
         Number of orbits found at each frequency.
     B1, B2, B1_h1, B2_h1, beta1, beta2, max_multiplier : ndarray (n_omega, n_max)
-        Sorted by B2 at each frequency.
+        Amplitudes [m], phase lags [rad] and the largest Floquet multiplier's modulus of each
+        orbit, sorted by B2 at each frequency.
     stable : ndarray of bool (n_omega, n_max)
         False in the padding.
     orbits : tuple of tuple of PeriodicOrbit
+        The orbits at each frequency, sorted by B2.
     curve : ContinuationResult
         The continued curve that was intersected.
     """
@@ -593,24 +638,40 @@ def solutions_at(params: Params, omegas, omega_start: float | None = None,
     Parameters
     ----------
     params : Params
+        The screen and its panels (eq. 9-10).
     omegas : array_like
         Frequencies [rad/s], > 0.
     omega_start, omega_stop : float, optional
         Range of the continuation (default half the lowest and 1.25 times the highest
         frequency); it starts at ``omega_start``, where the orbit should be unique.
     settings : ContinuationSettings, optional
+        Step control of the continuation; default ``ContinuationSettings()``.
     symmetric : bool
         As in :func:`continue_frequency` (the polishing Newton iteration uses the same map).
 
     Returns
     -------
     SolutionsAt
+        The orbits at each frequency and the continued curve.
+
+    Raises
+    ------
+    ParamError
+        For ``omegas`` that are not a 1-D array of finite frequencies > 0.
+    SimulationError
+        As :func:`continue_frequency`.
 
     Notes
     -----
     The curve is intersected with each w: wherever two successive points enclose w, the state
     interpolated between them is polished by Newton shooting at that w. Orbits that are not on
     the curve through the low-frequency orbit (isolas) are not found.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> sol = vf.solutions_at(vf.Params.preset("paper"), [80.0, 110.0])
+    >>> sol.count  # orbits at each frequency  # doctest: +SKIP
     """
     omegas = np.atleast_1d(np.asarray(omegas, dtype=float))
     if omegas.ndim != 1 or not np.all(np.isfinite(omegas)) or np.any(omegas <= 0):

@@ -30,24 +30,32 @@ _SAMPLES = 2048
 class OperatingPoint:
     """Peak quantities of one periodic orbit (SI units).
 
-    Attributes
+    Made by :func:`operating_point`; each parameter is kept as the attribute of the same name.
+
+    Parameters
     ----------
     omega : float
         Excitation frequency [rad/s].
     X3 : float
         Half peak-to-peak of the floating frame's displacement x3 = x1 - x2 [m].
     a1, a3, a2 : float
-        Peak |x1''|, |x3''| = |x1'' - x2''| and |x2''| [m/s^2] (main frame, floating frame,
+        Peak ``|x1''|``, ``|x3''| = |x1'' - x2''|`` and ``|x2''|`` [m/s^2] (main frame, floating frame,
         relative motion).
     F_foundation : float
-        Peak |k1x x1 + c1x x1'|, the force of the isolation springs on the foundation [N].
+        Peak ``|k1x x1 + c1x x1'|``, the force of the isolation springs on the foundation [N].
     F_shear : float
-        Peak |k2x x2 + c2x x2'|, the force in the shear springs [N].
+        Peak ``|k2x x2 + c2x x2'|``, the force in the shear springs [N].
     F_panel : float
-        Peak tension of one panel [N]: the peak |Fk| of eq. (10) divided by count/2 (half the
+        Peak tension of one panel [N]: the peak ``|Fk|`` of eq. (10) divided by count/2 (half the
         panels pull at a time); NaN without panels.
     stretched_fraction : float
-        Fraction of the period with |x2| > e (the panels taut).
+        Fraction of the period with ``|x2| > e`` (the panels taut).
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> op = vf.operating_point(vf.periodic_orbit(vf.Params.preset("paper"), 100.0))
+    >>> op.value("a1_g")  # the main frame's peak acceleration [g]  # doctest: +SKIP
     """
 
     omega: float
@@ -94,19 +102,29 @@ def operating_point(orbit: PeriodicOrbit, n: int = _SAMPLES) -> OperatingPoint:
     Parameters
     ----------
     orbit : PeriodicOrbit
+        The orbit, e.g. from :func:`~vffs_mj.exact.periodic.periodic_orbit`.
     n : int
         Samples of the period (peaks refined by a parabola: relative error about (pi/n)^4).
 
     Returns
     -------
     OperatingPoint
+        The floating frame's amplitude, peak accelerations and forces, and the stretched
+        fraction of the period.
 
     Notes
     -----
     x3 = x1 - x2 and x3'' = x1'' - x2'' with the accelerations from eq. (9); the foundation force
     is that of the isolation springs, k1x x1 + c1x x1', the shear force k2x x2 + c2x x2', and one
-    panel pulls with |Fk(x2)| / (count / 2) of eq. (10). The stretched fraction is exact: the
-    durations of the segments outside |x2| <= e between the switching instants.
+    panel pulls with ``|Fk(x2)| / (count / 2)`` of eq. (10). The stretched fraction is exact: the
+    durations of the segments outside ``|x2| <= e`` between the switching instants.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> orbit = vf.periodic_orbit(vf.Params.preset("paper"), 100.0)
+    >>> op = vf.operating_point(orbit)
+    >>> op.F_panel  # peak tension of one panel [N]  # doctest: +SKIP
     """
     ts = orbit_time_series(orbit, n)
     return _from_series(orbit.params, orbit.omega, ts, orbit.state0)

@@ -319,9 +319,10 @@ class PeriodicOrbit(Result):
     """One T-periodic response of eq. (9)-(10), T = 2 pi / w.
 
     A result of the protocol of :mod:`vffs_mj.protocol`: its table is one period sampled 256
-    times (:data:`ORBIT_COLUMNS`); ``write(out)`` makes ``orbit.csv`` and ``orbit.png``.
+    times (:data:`ORBIT_COLUMNS`); ``write(out)`` makes ``orbit.csv`` and ``orbit.png``. Made by
+    :func:`periodic_orbit`; each parameter is kept as the attribute of the same name.
 
-    Attributes
+    Parameters
     ----------
     omega : float
         Excitation frequency w [rad/s].
@@ -340,15 +341,15 @@ class PeriodicOrbit(Result):
     monodromy : ndarray (4, 4)
         d y(T) / d y(0).
     stable : bool
-        Newton converged and all |mu| < 1 - STABILITY_MARGIN.
+        Newton converged and all ``|mu| < 1 - STABILITY_MARGIN``.
     max_multiplier : float
-        Largest |mu|.
+        Largest ``|mu|``.
     switch_times : tuple of float
         Instants in [0, T) at which the region changes [s].
     regions : tuple of int
         Region of each segment (-1: x2 < -e, 0: slack, +1: x2 > e), in time order.
     asymmetry : float
-        |y(T/2) + y(0)| / |y(0)| in the weighted norm of :meth:`PeriodMap.scale`; zero for an
+        ``|y(T/2) + y(0)| / |y(0)|`` in the weighted norm of :meth:`PeriodMap.scale`; zero for an
         orbit with the odd symmetry of eq. (9)-(10).
     half_monodromy : ndarray (4, 4)
         d y(T/2) / d y(0). For a symmetric orbit the monodromy is its square and the
@@ -358,9 +359,23 @@ class PeriodicOrbit(Result):
     converged : bool
         Whether Newton met the tolerance.
     residual : float
-        Relative weighted residual |P(y0) - y0| / |y0| at state0.
+        Relative weighted residual ``|P(y0) - y0| / |y0|`` at ``state0``.
     params : Params
         The parameters of the orbit.
+
+    Notes
+    -----
+    The orbit solves eq. (9)-(10) exactly: the system is linear in each region of the panel force,
+    so the period is the closed form (P1) of :mod:`vffs_mj.exact.periodic` segment by segment, and
+    the Floquet multipliers are the eigenvalues of the product of the segments' transition
+    matrices.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> orbit = vf.periodic_orbit(vf.Params.preset("paper"), 100.0)
+    >>> orbit.converged, orbit.stable
+    (True, True)
     """
 
     omega: float
@@ -396,6 +411,7 @@ class PeriodicOrbit(Result):
         return 2 * math.pi / self.omega
 
     def table_columns(self) -> tuple[str, ...]:
+        """The columns of ``orbit.csv`` (:data:`ORBIT_COLUMNS`)."""
         return ORBIT_COLUMNS
 
     def table_rows(self) -> list[dict]:
@@ -427,18 +443,22 @@ class PeriodicOrbit(Result):
 
     @property
     def B1_h2(self) -> float:
+        """Amplitude of the harmonic of x1 at 2w [m] (``harmonics[0, 1]``)."""
         return float(self.harmonics[0, 1])
 
     @property
     def B1_h3(self) -> float:
+        """Amplitude of the harmonic of x1 at 3w [m] (``harmonics[0, 2]``)."""
         return float(self.harmonics[0, 2])
 
     @property
     def B2_h2(self) -> float:
+        """Amplitude of the harmonic of x2 at 2w [m] (``harmonics[1, 1]``)."""
         return float(self.harmonics[1, 1])
 
     @property
     def B2_h3(self) -> float:
+        """Amplitude of the harmonic of x2 at 3w [m] (``harmonics[1, 2]``)."""
         return float(self.harmonics[1, 2])
 
 
@@ -506,13 +526,16 @@ def periodic_orbit(params: Params, omega: float, state0=None, tol: float = 1e-12
     Parameters
     ----------
     params : Params
+        The screen and its panels (eq. 9-10).
     omega : float
         Excitation frequency [rad/s].
     state0 : array_like (4,), optional
-        Starting guess at phase 0; default the linear response of the slack screen (eq. 13).
+        Starting guess (x1, x2, v1, v2) at phase 0 [m, m/s]; default the linear response of the
+        slack screen (eq. 13).
     tol : float
         Relative tolerance on the Newton step (weighted norm, see :meth:`PeriodMap.scale`).
     max_iter : int
+        Most Newton iterations.
     symmetric : bool
         Look for an orbit with the odd symmetry only (half-period shooting, see :func:`newton`).
 
@@ -531,11 +554,17 @@ def periodic_orbit(params: Params, omega: float, state0=None, tol: float = 1e-12
     Notes
     -----
     Eq. (9)-(10) are linear in each region of the panel force, so the period map is evaluated in
-    closed form (P1) of the module docstring, segment by segment between the switching instants,
+    closed form (P1) of :mod:`vffs_mj.exact.periodic`, segment by segment between the switching instants,
     and its Jacobian is the product of the segments' transition matrices (identity saltation,
     because Fk is continuous). Newton's iteration (Phi - I) dy = y0 - P(y0) then converges
     quadratically; the amplitudes, harmonics and multipliers of the returned orbit are evaluated
     at its state.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> orbit = vf.periodic_orbit(vf.Params.preset("paper"), 100.0)
+    >>> print(orbit.summary())  # doctest: +SKIP
     """
     pmap = PeriodMap(ScreenSystem(params), omega)
     y0 = pmap.guess() if state0 is None else np.asarray(state0, dtype=float)

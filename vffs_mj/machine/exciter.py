@@ -266,17 +266,41 @@ def run_up(params: Params, to_omega: float, ramp_time: float | None = None,
     ramp_time : float, optional
         Duration of the ramp [s]; default ``params.exciter.ramp_time``.
     settings : RunSettings, optional
+        Time step, chunks and the steady-state test of the hold; default ``RunSettings()``.
     progress : bool
         Progress bar on stderr (only when it is a terminal).
 
     Returns
     -------
     RunResult
+        ``kind="runup"``: every step from rest through the ramp and the hold until steady.
 
     Raises
     ------
     ParamError
         For a frequency or ramp time that is not a finite positive number within limits.
+    Interrupted
+        On Ctrl-C; ``partial`` is the run up to the last finished chunk (``interrupted=True``),
+        or None.
+
+    Warns
+    -----
+    VffsWarning
+        When the motor is torque-limited and the rotor does not reach ``to_omega``
+        (:meth:`RunResult.speed_warning`: captured below the first resonance, the Sommerfeld
+        effect, or stopped short above it).
+
+    Notes
+    -----
+    The paper's model (eq. 9) prescribes the exciter force m0 r w^2 sin(w t). Here the eccentric
+    blocks are a rotor on the main frame turned by a motor of limited torque, integrated in the
+    MuJoCo model of ``mjcf/exciter/``, so the screen can hold the rotor back.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> run = vf.run_up(vf.Params.preset("paper"), to_omega=98.6)
+    >>> print(run.summary())  # doctest: +SKIP
     """
     settings = settings or RunSettings()
     to_omega = _check_omega(to_omega, "to_omega")
@@ -312,19 +336,38 @@ def run_down(params: Params, from_omega: float, ramp_time: float | None = None, 
     Parameters
     ----------
     params : Params
+        The screen and its exciter (``params.exciter``: rotor inertia, motor).
     from_omega : float
         The converter's frequency before the stop [rad/s].
     ramp_time : float, optional
-        Duration of the ramp to 0 [s] (default ``params.exciter.ramp_time``); ignored when coasting.
+        Duration of the ramp to 0 [s] (default ``params.exciter.ramp_time``); checked but not
+        used when coasting.
     coast : bool
         Switch the motor off instead: the rotor runs down against the frames and its bearings,
         until it is slower than ``settings.coast_stop`` x ``from_omega`` (or ``settings.max_coast``).
     settings : RunSettings, optional
+        Time step, chunks and the steady-state test; default ``RunSettings()``.
     progress : bool
+        Progress bar on stderr (only when it is a terminal).
 
     Returns
     -------
     RunResult
+        ``kind="rundown"``, time 0 at the start of the ramp-down (or of the coast).
+
+    Raises
+    ------
+    ParamError
+        For a frequency or ramp time that is not a finite positive number within limits.
+    Interrupted
+        On Ctrl-C; ``partial`` is the run up to the last finished chunk (``interrupted=True``),
+        or None.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> run = vf.run_down(vf.Params.preset("paper"), from_omega=98.6, coast=True)
+    >>> run.time_to_speed()  # [s]  # doctest: +SKIP
     """
     settings = settings or RunSettings()
     from_omega = _check_omega(from_omega, "from_omega")

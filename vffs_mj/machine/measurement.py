@@ -34,10 +34,13 @@ MIN_ROWS = 200
 class AccelerationRecord:
     """Accelerations of the two frames against time.
 
-    Attributes
+    Made by :func:`read_accelerations` (or directly, from arrays); each parameter is kept as the
+    attribute of the same name.
+
+    Parameters
     ----------
     time : ndarray
-        [s], strictly increasing.
+        Time [s], strictly increasing.
     a1 : ndarray
         Acceleration of the main frame x1'' [m/s^2].
     a3 : ndarray
@@ -46,6 +49,14 @@ class AccelerationRecord:
         Rotor speed [rad/s] when the record has it.
     source : str
         Where it came from (for messages).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import vffs_mj as vf
+    >>> t = np.linspace(0.0, 20.0, 20001)
+    >>> a1 = 9.0 * np.sin(100.0 * t)  # [m/s^2]
+    >>> record = vf.AccelerationRecord(time=t, a1=a1, a3=2.0 * a1, source="synthetic")
     """
 
     time: np.ndarray
@@ -58,11 +69,30 @@ class AccelerationRecord:
 def read_accelerations(path: str | Path) -> AccelerationRecord:
     """Read ``time_s`` and ``a1_g``/``a3_g`` (or ``a1_m_s2``/``a3_m_s2``) and, if present, ``rotor_speed_rad_s``.
 
+    Every other column (true displacements among them) is ignored.
+
+    Parameters
+    ----------
+    path : str or Path
+        A CSV file with a header row, e.g. the ``runup.csv`` that ``vffs runup`` writes.
+
+    Returns
+    -------
+    AccelerationRecord
+        The accelerations in m/s^2 (columns in g are multiplied by the standard gravity), the
+        rotor speed where the file has it, ``source`` the path.
+
     Raises
     ------
     ParamError
         One line for a missing or unreadable file, a missing column, too few rows, a value that is
         not a finite number, or a time column that does not increase.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> record = vf.read_accelerations("runup.csv")  # doctest: +SKIP
+    >>> m = vf.measure(record)  # doctest: +SKIP
     """
     path = Path(path)
     rows = read_csv_rows(path)
@@ -217,9 +247,10 @@ class Measurement(Result):
 
     A result of the protocol of :mod:`vffs_mj.protocol`: its table is the measured rows of
     ``sweep.csv`` (the columns of :data:`vffs_mj.results.CSV_COLUMNS`); ``write(out)`` makes
-    ``sweep.csv`` and ``sweep.png``.
+    ``sweep.csv`` and ``sweep.png``. Made by :func:`measure`; each parameter is kept as the
+    attribute of the same name.
 
-    Attributes
+    Parameters
     ----------
     sweep : SweepResult
         One curve, method ``measured``, direction ``up`` or ``down`` (how the speed went).
@@ -236,6 +267,7 @@ class Measurement(Result):
 
     @property
     def curve(self) -> Curve:
+        """The measured curve (``method="measured"``), ``sweep``'s only one."""
         return self.sweep.curves[0]
 
     CSV_NAME = "sweep.csv"
@@ -243,6 +275,7 @@ class Measurement(Result):
     PNG_DPI = 120
 
     def table_columns(self) -> tuple[str, ...]:
+        """The columns of ``sweep.csv`` (:data:`vffs_mj.results.CSV_COLUMNS`)."""
         return CSV_COLUMNS
 
     def table_rows(self) -> list[dict]:
@@ -302,13 +335,23 @@ def measure(record: AccelerationRecord, params: Params | None = None,
     Parameters
     ----------
     record : AccelerationRecord
+        The frames' accelerations (and the rotor speed, if recorded) against time.
     params : Params, optional
         Only for the reference curve in the plot (default: the paper's screen).
     settings : MeasureSettings, optional
+        Filters, windows and speed bins; default ``MeasureSettings()``.
 
     Returns
     -------
     Measurement
+        The measured curve (direction ``up`` or ``down``, as the speed went), the exact steady
+        curve of ``params`` over the same speeds, and how the speed was found.
+
+    Raises
+    ------
+    ParamError
+        For a record too short for the high-pass's settling, or with too few whole revolutions
+        above twice the high-pass corner.
 
     Notes
     -----
@@ -318,6 +361,17 @@ def measure(record: AccelerationRecord, params: Params | None = None,
     peak-to-peak of the fitted periodic part is the amplitude at the window's mean speed. The
     windows are averaged in speed bins. Speeds below twice the high-pass corner are dropped
     (the filter would take amplitude off them).
+
+    This is the paper's test pipeline (Section IV.A, Fig. 8): accelerometers at the frames'
+    centroids, the accelerations integrated twice to displacements.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> p = vf.Params.preset("paper")
+    >>> run = vf.run_up(p, to_omega=98.6)
+    >>> run.to_csv("runup.csv")  # doctest: +SKIP
+    >>> m = vf.measure(vf.read_accelerations("runup.csv"), p)  # doctest: +SKIP
     """
     settings = settings or MeasureSettings()
     params = params or Params()

@@ -54,21 +54,23 @@ class RunResult(Result):
 
     A result of the protocol of :mod:`vffs_mj.protocol`: its table is :data:`RUN_COLUMNS`, one
     row per step; ``write(out)`` makes ``KIND.csv`` and ``KIND.png`` (KIND: ``runup``,
-    ``rundown`` or ``hold``).
+    ``rundown`` or ``hold``). Made by :func:`~vffs_mj.machine.exciter.run_up`,
+    :func:`~vffs_mj.machine.exciter.run_down` and :func:`~vffs_mj.machine.exciter.run_at_speed`;
+    each parameter is kept as the attribute of the same name.
 
-    Attributes
+    Parameters
     ----------
     kind : str
-        ``runup`` or ``rundown``.
+        ``runup``, ``rundown`` or ``hold`` (the converter held at one frequency).
     omega : float
-        The converter's target (run-up) or start (run-down) frequency [rad/s].
+        The converter's target (run-up), start (run-down) or held (hold) frequency [rad/s].
     ramp_time : float
         Duration of the converter's ramp [s] (0 for a coasting run-down).
     coast : bool
         Run-down with the motor switched off.
     time, converter, rotor_speed, rotor_angle, motor_torque : ndarray
-        [s], the converter's frequency [rad/s], the rotor's speed [rad/s] and angle [rad], the
-        motor's torque [N m].
+        Time since the start of the run [s], the converter's frequency [rad/s], the rotor's speed
+        [rad/s] and angle [rad], the motor's torque [N m].
     x1, x2, v1, v2, a1, a3 : ndarray
         Main-frame displacement x1 and relative displacement x2 [m], their velocities [m/s], and
         the accelerations of the main frame x1'' and of the floating frame x3'' = x1'' - x2''
@@ -76,10 +78,18 @@ class RunResult(Result):
     kinetic, potential : ndarray
         Kinetic energy of frames and rotor, and the energy stored in the springs and panels [J].
     rotor : RotorModel
+        The compiled screen with its rotor that the run integrated (its parameters, motor law).
     step_ctrl : ndarray
         The converter frequency held over each integration step [rad/s].
     interrupted : bool
         The run was cut short by Ctrl-C: it ends at the last finished chunk.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> run = vf.run_up(vf.Params.preset("paper"), to_omega=98.6)
+    >>> run.final_speed()  # the operating speed reached [rad/s]  # doctest: +SKIP
+    >>> fig = run.plot()
     """
 
     kind: str
@@ -105,6 +115,7 @@ class RunResult(Result):
 
     @property
     def params(self) -> Params:
+        """The parameters of the screen and its exciter that the run integrated."""
         return self.rotor.params
 
     # ----- derived quantities -----
@@ -143,7 +154,7 @@ class RunResult(Result):
         dict
             ``omega_split`` [rad/s]; ``B1_transient``, ``B2_transient`` [m] and the speeds where
             they occur ``omega_B1``, ``omega_B2`` [rad/s]; ``B1_steady``, ``B2_steady`` [m] and
-            ``omega_B1_steady`` [rad/s]; ``x1_max`` = max |x1| below the split [m].
+            ``omega_B1_steady`` [rad/s]; ``x1_max`` = max ``|x1|`` below the split [m].
         """
         w1, w2 = natural_frequencies(self.params)
         split = math.sqrt(w1 * w2)
@@ -271,6 +282,7 @@ class RunResult(Result):
 
     @property
     def columns(self) -> tuple[str, ...]:
+        """The columns of ``KIND.csv`` (:data:`RUN_COLUMNS`)."""
         return RUN_COLUMNS
 
     def table(self) -> np.ndarray:

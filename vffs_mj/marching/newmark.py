@@ -40,6 +40,9 @@ class NewmarkSettings:
         Largest time step [s]; only the transients need it, see Notes.
     steady : SteadyState
         The same steady-state contract as the engine sweeps.
+    steps_per_mode_period : int
+        Fewest steps per period of the screen's fastest mode (the panels stretched), at the
+        frequencies where the panels can pull; see Notes.
 
     Notes
     -----
@@ -311,6 +314,44 @@ def newmark_sweep(params: Params, omega, directions=("up", "down"), settings: Ne
     ``steady="shooting"``: each point by shooting, as the MuJoCo sweeps' (``sweep_direction``);
     ``steady="newton"``: the points on the exact branch each direction follows by Newton from the
     exact orbits, every direction at once (:mod:`vffs_mj.marching.warm`), the rest by shooting.
+
+    Parameters
+    ----------
+    params : Params
+        The screen and its panels; eq. (9)-(10) are integrated directly (no MuJoCo model).
+    omega : array_like
+        Grid [rad/s]; swept in increasing order for ``up`` and decreasing for ``down``.
+    directions : sequence of {"up", "down"}
+        The sweep directions, one curve each.
+    settings : NewmarkSettings, optional
+        Time steps and the steady-state test; default ``NewmarkSettings()``.
+    progress : bool
+        Progress bar on stderr (shown only when stderr is a terminal).
+    steady : {"transient", "shooting", "newton"}
+        How each point reaches its steady state: marched on from the previous point, shooting,
+        or Newton from the exact orbits (see above).
+
+    Returns
+    -------
+    list of Curve
+        One per direction (``method="newmark"``), rows in sweep order; ``B1``/``B2`` are half
+        peak-to-peak, each point labelled by its accuracy against the exact orbit.
+
+    Raises
+    ------
+    ParamError
+        For an unknown ``steady``.
+
+    Notes
+    -----
+    The average-acceleration Newmark-beta rule (the trapezoidal rule, unconditionally stable, no
+    numerical damping) applied to eq. (9)-(10); see :class:`NewmarkSettings` for its time steps.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import vffs_mj as vf
+    >>> up, down = vf.newmark_sweep(vf.Params.preset("paper"), np.linspace(60.0, 130.0, 36))
     """
     if steady not in ("transient", "shooting", "newton"):
         raise ParamError(f"steady '{steady}': allowed: transient, shooting, newton")

@@ -502,10 +502,13 @@ def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: Muj
     Parameters
     ----------
     params : Params
+        The screen; its MuJoCo model is built from it (:func:`~vffs_mj.mj.model.build`).
     omega : array_like
         Grid [rad/s]; swept in increasing order for ``up`` and decreasing for ``down``.
     directions : sequence of {"up", "down"}
-    settings : EngineSettings, optional
+        The sweep directions, one curve each.
+    settings : MujocoSettings, optional
+        Integrator, time steps and the steady-state test; default ``MujocoSettings()``.
     progress : bool
         Progress bar on stderr (shown only when stderr is a terminal).
     steady : {"transient", "shooting", "newton"}
@@ -521,6 +524,12 @@ def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: Muj
     Interrupted
         On Ctrl-C, after every worker has stopped; ``partial`` is the list of curves of the points
         that finished (the one cut short flagged unconverged).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import vffs_mj as vf
+    >>> up, down = vf.mujoco_sweep(vf.Params.preset("paper"), np.linspace(60.0, 130.0, 36))
     """
     settings = settings or MujocoSettings()
     screen = build(params)
@@ -597,6 +606,7 @@ def simulate(params: Params, omega: float, duration: float, from_rest: bool = Tr
     Parameters
     ----------
     params : Params
+        The screen; its MuJoCo model is built from it (:func:`~vffs_mj.mj.model.build`).
     omega : float
         Excitation frequency [rad/s].
     duration : float
@@ -605,6 +615,7 @@ def simulate(params: Params, omega: float, duration: float, from_rest: bool = Tr
         Start from rest; with False, start from the steady state found by a stepped point at
         ``omega`` from rest (the branch reached from rest).
     settings : MujocoSettings, optional
+        Integrator and time step; default ``MujocoSettings()``.
     branch : {"upper", "lower"}, optional
         Where the response is multi-valued: start the stepped point from the harmonic state of
         the analytic branch with the largest (``upper``) or smallest (``lower``) B2
@@ -614,6 +625,20 @@ def simulate(params: Params, omega: float, duration: float, from_rest: bool = Tr
     Returns
     -------
     TimeSeries
+        The states, the panels' tensions and the exciter force after every step.
+
+    Raises
+    ------
+    ParamError
+        For a ``branch`` other than ``upper`` or ``lower``.
+    SimulationError
+        When the integration produces NaN or infinity, or MuJoCo warns.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> series = vf.simulate(vf.Params.preset("paper"), omega=100.0, duration=1.0)
+    >>> fig = series.plot()
     """
     with mujoco_warnings_captured():
         return _simulate(params, omega, duration, from_rest, settings or MujocoSettings(), branch)

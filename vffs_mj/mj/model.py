@@ -124,9 +124,12 @@ def build_spec(params: Params, xml: str | Path = SCREEN_XML) -> mujoco.MjSpec:
 class ScreenModel:
     """A compiled screen model and the addresses that the simulations need.
 
-    Attributes
+    Made by :func:`build`; each parameter is kept as the attribute of the same name.
+
+    Parameters
     ----------
     model : mujoco.MjModel
+        The compiled MJCF of ``mjcf/screen/`` with ``params`` applied.
     params : Params
         The parameters it was built from.
     qpos_x1, qpos_x2 : int
@@ -190,7 +193,34 @@ class ScreenModel:
 
 
 def build(params: Params, xml: str | Path = SCREEN_XML) -> ScreenModel:
-    """Compile the screen with ``params`` applied."""
+    """Compile the screen with ``params`` applied.
+
+    Parameters
+    ----------
+    params : Params
+        Masses, springs, dampers, the exciter's m0 r and the panels applied to the MJCF.
+    xml : str or Path
+        The MJCF to load: :data:`SCREEN_XML` (the mechanism, default) or :data:`SCREEN_SCENE_XML`
+        (with floor and lights).
+
+    Returns
+    -------
+    ScreenModel
+        The compiled model with the qpos addresses of x1 and x2 and the panels' tendon ids.
+
+    Notes
+    -----
+    The main frame body carries m1 + m3/2, the floating frame body m2 + m3/2 on a slide joint
+    whose coordinate is x2 = x1 - x3, so the mass matrix in (x1, x2) is that of eq. (9); each
+    panel is a tendon with the dead band of eq. (10) (:func:`build_spec`).
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> screen = vf.build(vf.Params.preset("paper"))
+    >>> len(screen.panels)
+    8
+    """
     spec = build_spec(params, xml)
     model = spec.compile()
     panels = tuple(
@@ -217,6 +247,27 @@ def export_xml(params: Params, path: str | Path, scene: bool = True) -> Path:
 
     The default classes carry the applied values, and a comment at the top gives them and says
     how to drive the exciter (ctrl = w^2 sin(w t)), which the file alone cannot do.
+
+    Parameters
+    ----------
+    params : Params
+        The parameters to apply (as :func:`build`).
+    path : str or Path
+        The file to write, atomically.
+    scene : bool
+        Include the floor, lights and camera of ``scene.xml`` (for MuJoCo's viewer); False: the
+        mechanism alone.
+
+    Returns
+    -------
+    Path
+        The path written.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> vf.export_xml(vf.Params.preset("paper"), "screen.xml")  # doctest: +SKIP
+    PosixPath('screen.xml')
     """
     from ..files import write_data_atomic
 

@@ -224,6 +224,24 @@ def log_sweep(result: SweepResult, path: str | Path) -> Path:
     The motion is that of the MuJoCo up-sweep (else the first time-marching curve): the measured
     periods of each point, on ``sim_time`` and spread over ``omega_mrad_s`` between the point's
     frequency and the next one, the timeline the recording opens on.
+
+    Parameters
+    ----------
+    result : SweepResult
+        The sweep; its time-marching curves carry the motion (``Curve.trace``).
+    path : str or Path
+        The ``.rrd`` file to write, atomically.
+
+    Returns
+    -------
+    Path
+        The path written.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> result = vf.sweep(vf.Params.preset("paper"), method="mujoco")  # doctest: +SKIP
+    >>> vf.log_sweep(result, "sweep.rrd")  # doctest: +SKIP
     """
     screen = build(result.params)
     marching = [c for c in result.curves if c.trace is not None]
@@ -281,7 +299,27 @@ def _phase(tr) -> np.ndarray:
 
 
 def log_simulation(series, path: str | Path) -> Path:
-    """Write a recording of one run at a fixed frequency (a :class:`~vffs_mj.results.TimeSeries`)."""
+    """Write a recording of one run at a fixed frequency (a :class:`~vffs_mj.results.TimeSeries`).
+
+    Parameters
+    ----------
+    series : TimeSeries
+        The run, e.g. from :func:`vffs_mj.simulate`: the screen's geometry, its motion and the
+        exciter force on ``sim_time``.
+    path : str or Path
+        The ``.rrd`` file to write, atomically.
+
+    Returns
+    -------
+    Path
+        The path written.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> series = vf.simulate(vf.Params.preset("paper"), omega=100.0, duration=1.0)
+    >>> vf.log_simulation(series, "simulation.rrd")  # doctest: +SKIP
+    """
 
     def fill(rec):
         screen_geometry(rec, series.screen)

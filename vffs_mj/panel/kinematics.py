@@ -43,6 +43,11 @@ def relative_motion(a1, alpha1, a3, alpha3):
     A1 sin(w t - a1) - A3 sin(w t - a3) = A2 sin(w t - a2) with
     A2 cos a2 = A1 cos a1 - A3 cos a3 and A2 sin a2 = A1 sin a1 - A3 sin a3 (eq. 6); eq. (7)
     is evaluated with atan2 so that the phase lands in the right quadrant.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> a2, alpha2 = vf.panel.relative_motion(0.002, 0.1, 0.008, 3.0)  # [m], [rad]
     """
     c = np.asarray(a1) * np.cos(alpha1) - np.asarray(a3) * np.cos(alpha3)
     s = np.asarray(a1) * np.sin(alpha1) - np.asarray(a3) * np.sin(alpha3)
@@ -89,6 +94,14 @@ def regime(tension, a2):
     -----
     The comparisons are exact; pass values rounded to the resolution you mean (e.g. 1e-12 m)
     when the boundary cases matter, as in the paper's e = -6 mm, A2 = 6 mm (Delta L = 2 A2).
+
+    Examples
+    --------
+    >>> import math
+    >>> import vffs_mj as vf
+    >>> dl = vf.panel.tension_value(0.006, math.pi / 2, -0.006)  # A2 = 6 mm, e = -6 mm
+    >>> str(vf.panel.regime(dl, 0.006))
+    'always_stretched'
     """
     dl = np.asarray(tension, dtype=float)
     a2 = np.asarray(a2, dtype=float)

@@ -34,6 +34,8 @@ than any cast polyurethane, so 30 is taken as the lower end.
 class Material:
     """Small-strain constants of a polyurethane of given hardness (eq. 1-4).
 
+    Made by :func:`from_shore`; each parameter is kept as the attribute of the same name.
+
     Parameters
     ----------
     shore_a : float
@@ -112,6 +114,13 @@ def from_shore(shore_a: float) -> Material:
     2 (C10 + C01) (eq. 4) and E = 3G = 6 (C10 + C01), so these constants and E describe the same
     material at small strain. Shore A 89 gives E = 2497 psi = 17.22 MPa, C10 = 2.30 MPa,
     C01 = 0.57 MPa (Table 1).
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> m = vf.panel.from_shore(89.0)
+    >>> round(m.youngs_modulus / 1e6, 2), round(m.c10 / 1e6, 2)  # [MPa], Table 1
+    (17.22, 2.3)
     """
     try:
         h = float(shore_a)

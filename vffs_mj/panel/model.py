@@ -280,6 +280,24 @@ def build_panel_spec(panel: Panel, slack: float) -> mujoco.MjSpec:
     (the arithmetic is in the comments of panel.xml): element length l = L0 / n, axial spring
     eta E b t / l, bending spring eta E I / l (2 eta E I / l at the clamps), damping beta times
     stiffness, sheet density rho (1 - phi); the moving beam stands at D = L0 - e.
+
+    Parameters
+    ----------
+    panel : Panel
+        The panel and its discretisation.
+    slack : float
+        Slack length e [m]: the moving beam stands at D = L0 - e; negative e stretches the panel
+        by -e at x2 = 0 (Section II.B).
+
+    Returns
+    -------
+    mujoco.MjSpec
+        The spec of ``mjcf/panel/panel.xml`` with every value applied, not compiled.
+
+    Raises
+    ------
+    ValueError
+        For fewer than two links.
     """
     spec = mujoco.MjSpec.from_file(str(PANEL_XML))
     n = int(panel.n_links)
@@ -318,7 +336,25 @@ def build_panel_spec(panel: Panel, slack: float) -> mujoco.MjSpec:
 
 
 def build_panel_model(panel: Panel, slack: float) -> mujoco.MjModel:
-    """Compiled model of ``panel`` at slack length ``slack`` [m] (see :func:`build_panel_spec`)."""
+    """Compiled model of ``panel`` at slack length ``slack`` [m] (see :func:`build_panel_spec`).
+
+    Parameters
+    ----------
+    panel : Panel
+        The panel and its discretisation.
+    slack : float
+        Slack length e [m] (negative: stretched at x2 = 0).
+
+    Returns
+    -------
+    mujoco.MjModel
+        The compiled chain model.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> model = vf.panel.build_panel_model(vf.panel.Panel(), 0.006)
+    """
     return build_panel_spec(panel, slack).compile()
 
 
@@ -349,6 +385,20 @@ def initial_qpos(model: mujoco.MjModel, panel: Panel, slack: float) -> np.ndarra
 
     Taut (e <= 0): a straight chain, every element stretched by -e / n. Slack (e > 0): the first
     buckling shape of a clamped-clamped strip with arc length L0 over D = L0 - e.
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+        The compiled panel model (:func:`build_panel_model` of the same ``panel`` and ``slack``).
+    panel : Panel
+        The panel and its discretisation.
+    slack : float
+        Slack length e [m].
+
+    Returns
+    -------
+    ndarray
+        ``model.qpos0`` with the stretch and bend joints of the chain set.
     """
     n = int(panel.n_links)
     l = panel.length / n
@@ -424,6 +474,14 @@ def simulate_panel(panel: Panel, drive: Drive, duration: float = 10.24, transien
     Returns
     -------
     PanelRun
+        The record of the steady part: time, x2 and the force on the fixed beam, sampled at
+        ``fs_hz``.
+
+    Raises
+    ------
+    ValueError
+        For a ``transient`` shorter than ``ramp``, or a time step that does not divide the
+        sampling period.
 
     Notes
     -----
@@ -433,6 +491,13 @@ def simulate_panel(panel: Panel, drive: Drive, duration: float = 10.24, transien
     the panel's last node on it. The force is read from the force sensor ``fixed_end_force``
     (the interaction force between the fixed beam and the panel, from mj_rnePostConstraint), at
     the state at the start of each sampled step.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> drive = vf.panel.Drive(slack=0.006, amplitude=0.006, omega=2 * 3.141592653589793 * 12)
+    >>> run = vf.panel.simulate_panel(vf.panel.Panel(), drive)
+    >>> spectrum = run.spectrum()
     """
     if transient < ramp:
         raise ValueError(f"transient {transient} s must cover the ramp {ramp} s")
@@ -498,6 +563,22 @@ def fit_stiffness(run: PanelRun) -> float:
     """Least-squares slope of force against displacement [N/m] (Fig. 6).
 
     The slope of the straight line F = k x2 + F0 through all samples of the record.
+
+    Parameters
+    ----------
+    run : PanelRun
+        A record, best of a taut panel (e <= 0) that pulls throughout the cycle.
+
+    Returns
+    -------
+    float
+        k [N/m]; Section II.C.3 identifies 121,000 N/m.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> drive = vf.panel.Drive(slack=-0.006, amplitude=0.006, omega=2 * 3.141592653589793 * 12)
+    >>> k = vf.panel.fit_stiffness(vf.panel.simulate_panel(vf.panel.Panel(), drive))  # [N/m]
     """
     k, _ = np.polyfit(run.x2, run.force, 1)
     return float(k)

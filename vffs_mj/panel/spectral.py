@@ -108,6 +108,10 @@ def sinusoid_peak_psd(amplitude, fs_hz: float = FS_HZ, nperseg: int = NPERSEG):
     ----------
     amplitude : float or array_like
         Amplitude F of the sinusoid [N].
+    fs_hz : float
+        Sampling frequency [Hz] (Section II: 2000 Hz).
+    nperseg : int
+        Length of the Hamming window [samples] (Section II: 4096).
 
     Returns
     -------
@@ -116,10 +120,15 @@ def sinusoid_peak_psd(amplitude, fs_hz: float = FS_HZ, nperseg: int = NPERSEG):
 
     Notes
     -----
-    From the density scaling S = 2 |sum w x e^{-i w t}|^2 / (fs sum w^2); for x = F cos at a bin
+    From the density scaling S = 2 ``|sum w x e^{-i w t}|^2`` / (fs sum w^2); for x = F cos at a bin
     centre the sum is F sum(w) / 2, hence S = F^2 (sum w)^2 / (2 fs sum w^2) = F^2 / (2 ENBW).
     Off a bin centre the value is lower (scalloping): by up to about 8 % half-way between two bins
     of nfft = 8192 (a quarter bin of the 4096-sample window); 12 Hz, 0.15 bins off, loses 1 %.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> peak = vf.panel.sinusoid_peak_psd(697.0)  # about 3.65e5 N^2/Hz, the paper's peak at 12 Hz
     """
     return np.asarray(amplitude, dtype=float) ** 2 / (2.0 * enbw_hz(fs_hz, nperseg))
 

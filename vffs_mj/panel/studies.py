@@ -35,7 +35,9 @@ and a spectrum is a statistic: the spread says how far one record's value can be
 class PeakRow:
     """One case of a spectrum study and the force's PSD at its first three harmonics.
 
-    Attributes
+    Made by :func:`spectrum_study`; each parameter is kept as the attribute of the same name.
+
+    Parameters
     ----------
     slack, amplitude, tension : float
         Slack length e, relative amplitude A2 and tension value Delta L (eq. 8) [m].
@@ -56,14 +58,17 @@ class PeakRow:
 
     @property
     def slack_mm(self) -> float:
+        """Slack length e [mm], rounded to 1e-9 mm."""
         return round(self.slack * 1e3, 9)
 
     @property
     def amplitude_mm(self) -> float:
+        """Relative amplitude A2 [mm], rounded to 1e-9 mm."""
         return round(self.amplitude * 1e3, 9)
 
     @property
     def tension_mm(self) -> float:
+        """Tension value Delta L (eq. 8) [mm], rounded to 1e-9 mm."""
         return round(self.tension * 1e3, 9)
 
     def row(self) -> dict:
@@ -97,7 +102,15 @@ class SpectrumStudy(Result):
 
     A result of the protocol of :mod:`vffs_mj.protocol`: its table is ``panel_peaks.csv``, one row
     per case (:data:`PEAK_COLUMNS`); ``write(out)`` adds each case's ``force_TAG.csv`` and
-    ``psd_TAG.csv`` and the figure ``panel_spectrum.png``.
+    ``psd_TAG.csv`` and the figure ``panel_spectrum.png``. Made by :func:`spectrum_study`; each
+    parameter is kept as the attribute of the same name.
+
+    Parameters
+    ----------
+    rows : tuple of PeakRow
+        Each case's slack, amplitude, tension value, regime and harmonic peaks.
+    runs : tuple of PanelRun
+        Each case's simulated record, in the order of ``rows``.
     """
 
     rows: tuple[PeakRow, ...]
@@ -108,9 +121,11 @@ class SpectrumStudy(Result):
     PNG_DPI = 120
 
     def table_columns(self) -> tuple[str, ...]:
+        """The columns of ``panel_peaks.csv`` (:data:`PEAK_COLUMNS`)."""
         return PEAK_COLUMNS
 
     def table_rows(self) -> list[dict]:
+        """The rows of ``panel_peaks.csv``, one per case."""
         return [r.row() for r in self.rows]
 
     def summary(self) -> str:
@@ -155,6 +170,29 @@ def spectrum_study(slacks, amplitudes, omega: float = PAPER_OMEGA, duration: flo
         The panel (Table 1 by default).
     progress : bool
         Progress bar on stderr.
+
+    Returns
+    -------
+    SpectrumStudy
+        One case per (slack, amplitude) pair, slacks in the outer loop.
+
+    Raises
+    ------
+    SimulationError
+        When MuJoCo warns during a case's simulation.
+
+    Notes
+    -----
+    Each case drives the moving end with x2 = A2 sin(w t) (eq. 5) at slack e; its regime follows
+    from the tension value Delta L = A2 (1 + sin alpha2) - e (eq. 8). The force's PSD is Welch's
+    estimate with the paper's settings (Section II: Hamming window of 4096 samples, 50 %
+    overlap, nfft = 8192, 2000 Hz).
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> study = vf.panel.spectrum_study([-0.006, 0.0, 0.006], [0.006])  # Fig. 4: e = -6, 0, 6 mm
+    >>> print(study.summary())  # doctest: +SKIP
     """
     pm = panel or Panel()
     rows, runs = [], []
@@ -176,7 +214,15 @@ class StiffnessStudy(Result):
     """Fig. 6: the always-stretched panel; its stiffness is the least-squares slope of force on displacement.
 
     A result of the protocol of :mod:`vffs_mj.protocol`: its table is ``panel_stiffness.csv``
-    (``displacement_mm,force_N``); ``write(out)`` adds ``panel_stiffness.png``.
+    (``displacement_mm,force_N``); ``write(out)`` adds ``panel_stiffness.png``. Made by
+    :func:`stiffness_study`; each parameter is kept as the attribute of the same name.
+
+    Parameters
+    ----------
+    stiffness : float
+        The least-squares stiffness [N/m] (:func:`~vffs_mj.panel.model.fit_stiffness`).
+    run : PanelRun
+        The simulated record it was fitted to.
     """
 
     stiffness: float
@@ -187,12 +233,15 @@ class StiffnessStudy(Result):
     PNG_DPI = 120
 
     def table_columns(self) -> tuple[str, ...]:
+        """The columns of ``panel_stiffness.csv``: ``displacement_mm``, ``force_N``."""
         return ("displacement_mm", "force_N")
 
     def table_rows(self) -> list[dict]:
+        """The rows of ``panel_stiffness.csv``: x2 [mm] and the force [N] of every sample."""
         return [{"displacement_mm": f"{x * 1e3:.6f}", "force_N": f"{f:.6f}"} for x, f in zip(self.run.x2, self.run.force)]
 
     def summary(self) -> str:
+        """The stiffness, in one line [N/m]."""
         return f"stiffness: {self.stiffness:.0f} N/m\n"
 
     def __repr__(self) -> str:
@@ -207,7 +256,35 @@ class StiffnessStudy(Result):
 
 def stiffness_study(omega: float = PAPER_OMEGA, duration: float = 10.24, transient: float = 2.0,
                     panel: Panel | None = None) -> StiffnessStudy:
-    """Fig. 6: e = -6 mm, A2 = 6 mm (always stretched); the least-squares stiffness [N/m]."""
+    """Fig. 6: e = -6 mm, A2 = 6 mm (always stretched); the least-squares stiffness [N/m].
+
+    Parameters
+    ----------
+    omega : float
+        Excitation frequency [rad/s] (the paper: 12 Hz).
+    duration : float
+        Length of the steady-state record kept [s].
+    transient : float
+        Simulated time discarded before the record [s].
+    panel : Panel, optional
+        The panel (Table 1 by default).
+
+    Returns
+    -------
+    StiffnessStudy
+        The slope of the force against x2 and the record; Section II.C.3 reads 121,000 N/m.
+
+    Raises
+    ------
+    SimulationError
+        When MuJoCo warns during the simulation.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> study = vf.panel.stiffness_study()
+    >>> study.stiffness  # [N/m]  # doctest: +SKIP
+    """
     d = Drive(slack=-6e-3, amplitude=6e-3, omega=float(omega))
     run = _checked(simulate_panel(panel or Panel(), d, duration=duration, transient=transient))
     return StiffnessStudy(stiffness=fit_stiffness(run), run=run)
@@ -239,9 +316,32 @@ clamp, and the magnitude of the mid-span node's acceleration in g."""
 
 
 def operating_drive(params, omega: float, harmonics: int = OPERATING_HARMONICS) -> Drive:
-    """The panel's drive at the operating point: the relative motion x2(t) of the screen's exact
-    periodic orbit at ``omega`` (the stable orbit of largest B2, as ``vffs design`` picks it), as
-    its first ``harmonics`` harmonics, with the screen's slack ``panels.slack``."""
+    """The panel's drive at the screen's operating point: x2(t) of its exact periodic orbit.
+
+    The relative motion x2(t) of the screen's exact periodic orbit at ``omega`` (the stable orbit
+    of largest B2, as ``vffs design`` picks it), as its first ``harmonics`` harmonics, with the
+    screen's slack ``panels.slack``.
+
+    Parameters
+    ----------
+    params : Params
+        The screen (eq. 9-10); its slack is the panel's.
+    omega : float
+        The screen's operating frequency [rad/s].
+    harmonics : int
+        Harmonics of x2(t) kept (:data:`OPERATING_HARMONICS`).
+
+    Returns
+    -------
+    Drive
+        ``harmonics`` as (k, a_k, b_k) [m], ``amplitude`` the orbit's B2 [m], ``phase`` 0 (the
+        exciter's phase).
+
+    Raises
+    ------
+    SimulationError
+        When no periodic orbit of the screen is found at ``omega``.
+    """
     from ..exact.continuation import solutions_at
     from ..exact.operating import pick_orbit
     from ..exact.periodic import orbit_time_series
@@ -265,7 +365,9 @@ class PanelOperating(Result):
     (:data:`OPERATING_COLUMNS`); ``write(out)`` adds the force's PSD (``panel_operating_psd.csv``)
     and the figure ``panel_operating.png``.
 
-    Attributes
+    Made by :func:`operating`; each parameter is kept as the attribute of the same name.
+
+    Parameters
     ----------
     omega : float
         The screen's operating frequency [rad/s].
@@ -273,6 +375,12 @@ class PanelOperating(Result):
         The simulation, with the mid-span acceleration.
     screen_B2 : float
         The screen's relative amplitude there [m].
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> op = vf.panel.operating(vf.Params.preset("paper"), 100.0)
+    >>> op.peak_mid_acc_g  # [g]  # doctest: +SKIP
     """
 
     omega: float
@@ -285,7 +393,7 @@ class PanelOperating(Result):
 
     @property
     def mid_acc_g(self) -> np.ndarray:
-        """|acceleration| of the mid-span node at each sample [g]."""
+        """``|acceleration|`` of the mid-span node at each sample [g]."""
         return np.linalg.norm(self.run.mid_acc, axis=1) / G
 
     @property
@@ -295,6 +403,7 @@ class PanelOperating(Result):
 
     @property
     def rms_mid_acc_g(self) -> float:
+        """Root mean square of the mid-span acceleration over the record [g]."""
         return float(np.sqrt(np.mean(self.mid_acc_g ** 2)))
 
     @property
@@ -303,14 +412,17 @@ class PanelOperating(Result):
         return float(self.run.force.max())
 
     def table_columns(self) -> tuple[str, ...]:
+        """The columns of ``panel_operating.csv`` (:data:`OPERATING_COLUMNS`)."""
         return OPERATING_COLUMNS
 
     def table_rows(self) -> list[dict]:
+        """The rows of ``panel_operating.csv``, one per sample."""
         r = self.run
         return [{"time_s": f"{t:.6f}", "x2_mm": f"{x * 1e3:.6f}", "force_N": f"{f:.6f}", "mid_acc_g": f"{a:.6g}"}
                 for t, x, f, a in zip(r.time, r.x2, r.force, self.mid_acc_g)]
 
     def other_files(self, out: Path) -> list[Path]:
+        """``panel_operating_psd.csv``: the Welch PSD of the clamp force [N^2/Hz]."""
         sp = self.run.spectrum()
         return [write_table(out / "panel_operating_psd.csv", ("freq_hz", "psd_N2_per_hz"),
                             ({"freq_hz": f"{f:.6f}", "psd_N2_per_hz": f"{p:.6g}"} for f, p in zip(sp.freq_hz, sp.psd)))]
@@ -322,6 +434,7 @@ class PanelOperating(Result):
         return plot_operating(self, axes=ax)
 
     def summary(self) -> str:
+        """The mid-span acceleration (peak, rms), the operating point, the drive and the largest force."""
         d = self.run.drive
         return (f"panel mid-span: {self.peak_mid_acc_g:.1f} g peak, {self.rms_mid_acc_g:.1f} g rms, at the screen's "
                 f"operating point w = {self.omega:g} rad/s ({d.freq_hz:.2f} Hz; relative motion B2 = "
@@ -335,8 +448,43 @@ class PanelOperating(Result):
 
 def operating(params, omega: float, duration: float = 10.24, transient: float = 2.0,
               panel: Panel | None = None) -> PanelOperating:
-    """Drive the panel (Table 1 by default) with the relative motion of the screen's exact periodic
-    orbit at ``omega`` [rad/s] and record the clamp force and the mid-span acceleration."""
+    """Drive the panel with the screen's relative motion at an operating point and record it.
+
+    The panel (Table 1 by default) is driven with the relative motion of the screen's exact
+    periodic orbit at ``omega`` [rad/s] (:func:`operating_drive`); the clamp force and the
+    mid-span acceleration are recorded.
+
+    Parameters
+    ----------
+    params : Params
+        The screen (eq. 9-10); its slack is the panel's.
+    omega : float
+        The screen's operating frequency [rad/s].
+    duration : float
+        Length of the steady-state record kept [s].
+    transient : float
+        Simulated time discarded before the record [s].
+    panel : Panel, optional
+        The panel (Table 1 by default).
+
+    Returns
+    -------
+    PanelOperating
+        The record with the mid-span acceleration, and the screen's B2 there.
+
+    Raises
+    ------
+    ParamError
+        For a frequency that is not a finite number > 0.
+    SimulationError
+        When the screen has no periodic orbit at ``omega``, or MuJoCo warns.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> op = vf.panel.operating(vf.Params.preset("paper"), 100.0)
+    >>> print(op.summary())  # doctest: +SKIP
+    """
     if not (math.isfinite(omega) and omega > 0):
         raise ParamError(f"omega = {omega!r}: must be a finite number > 0 [rad/s]", "omega")
     drive = operating_drive(params, omega)

@@ -127,14 +127,67 @@ class PlanarPeriodMap(PeriodMap):
 
 @dataclass(frozen=True, eq=False)
 class PlanarOrbit:
-    """One T-periodic response of the planar screen (the attributes of
-    :class:`~vffs_mj.exact.periodic.PeriodicOrbit`, with 12 states).
+    """One T-periodic response of the planar screen, T = 2 pi / w, with 12 states.
 
+    The attributes of :class:`~vffs_mj.exact.periodic.PeriodicOrbit`, with 12 states.
     ``B1`` and ``B2`` are the half peak-to-peak of x1 (main frame along the deck, at its centre
     of mass) and x2 (the frames' relative along-deck displacement), the 2-DOF model's
     amplitudes. ``hi`` and ``lo`` are the extremes of the six coordinates, ``coef`` their complex
     Fourier coefficients at w, 2w, 3w. :func:`vffs_mj.planar.measures.orbit_measures` gives what a
     designer reads at the feed end, the centre and the discharge end.
+
+    Made by :func:`planar_orbit`; each parameter is kept as the attribute of the same name.
+
+    Parameters
+    ----------
+    omega : float
+        Excitation frequency w [rad/s].
+    state0 : ndarray (12,)
+        The six coordinates q = (x1, w1, theta1, x2, w2, theta2) [m, m, rad, m, m, rad] and their
+        velocities at exciter phase 0.
+    B1, B2 : float
+        Exact half peak-to-peak of x1 and x2 [m].
+    B1_h1, B2_h1 : float
+        Amplitudes of the first harmonics of x1 and x2 [m].
+    beta1, beta2 : float
+        Phase lags of those first harmonics behind the exciter force, in (-pi, pi] [rad].
+    harmonics : ndarray (2, 3)
+        Amplitudes of the harmonics at w, 2w, 3w; row 0 x1, row 1 x2 [m].
+    multipliers : ndarray (12,) complex
+        Floquet multipliers, eigenvalues of the monodromy, sorted by decreasing modulus.
+    monodromy : ndarray (12, 12)
+        d y(T) / d y(0).
+    stable : bool
+        Newton converged and all ``|mu| < 1 - STABILITY_MARGIN``.
+    max_multiplier : float
+        Largest ``|mu|``.
+    switch_times : tuple of float
+        Instants in [0, T) at which the region changes [s].
+    regions : tuple of int
+        Region code of each segment (which dead zones pull, and on which side), in time order.
+    asymmetry : float
+        Distance of y(T/2) from -y(0), relative to ``|y(0)|`` in the weighted norm (zero for an
+        orbit with the odd symmetry).
+    half_monodromy : ndarray (12, 12)
+        d y(T/2) / d y(0).
+    iterations : int
+        Newton iterations.
+    converged : bool
+        Whether Newton met the tolerance.
+    residual : float
+        Relative weighted residual ``|P(y0) - y0| / |y0|`` at ``state0``.
+    hi, lo : ndarray (6,)
+        Largest and smallest value of each coordinate over the period [m, m, rad, m, m, rad].
+    coef : ndarray (6, 3) complex
+        Complex Fourier coefficients of each coordinate at w, 2w, 3w [m or rad].
+    params : Params
+        The planar screen's parameters.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> orbit = vf.planar_orbit(vf.Params.preset("paper-planar"), 100.0)
+    >>> pitch = 0.5 * (orbit.hi[2] - orbit.lo[2])  # the main frame's pitch amplitude [rad]
     """
 
     omega: float
@@ -164,6 +217,7 @@ class PlanarOrbit:
 
     @property
     def period(self) -> float:
+        """T = 2 pi / w [s]."""
         return 2 * math.pi / self.omega
 
     def __repr__(self) -> str:
@@ -219,6 +273,7 @@ def planar_orbit(params: Params, omega: float, state0=None, tol: float = 1e-12, 
     tol : float
         Relative tolerance on the Newton step.
     max_iter : int
+        Most Newton iterations.
     system : PlanarSystem, optional
         The system of ``params``, when the caller has it.
 
@@ -226,6 +281,25 @@ def planar_orbit(params: Params, omega: float, state0=None, tol: float = 1e-12, 
     -------
     PlanarOrbit
         Check ``converged``.
+
+    Raises
+    ------
+    ParamError
+        For a frequency that is not a finite number > 0.
+
+    Notes
+    -----
+    The small-rotation planar model is linear on each region (the set of dead zones pulling, and
+    on which side), so the period map is evaluated in closed form as for eq. (9)-(10)
+    (:func:`vffs_mj.exact.periodic.periodic_orbit`), with 12 states instead of 4; each dead zone
+    is the force law of eq. (10) for its panels.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> orbit = vf.planar_orbit(vf.Params.preset("paper-planar"), 100.0)
+    >>> orbit.converged
+    True
     """
     system = system or PlanarSystem(params)
     pmap = PlanarPeriodMap(system, omega)
@@ -269,7 +343,9 @@ def planar_continuation(params: Params, omega_min: float = 1.0, omega_max: float
     targets : array_like, optional
         Frequencies at which every orbit the curve passes is returned too.
     settings : ContinuationSettings, optional
+        Step control of the continuation; default ``ContinuationSettings()``.
     system : PlanarSystem, optional
+        The system of ``params``, when the caller has it (built otherwise).
 
     Returns
     -------
@@ -278,8 +354,16 @@ def planar_continuation(params: Params, omega_min: float = 1.0, omega_max: float
 
     Raises
     ------
+    ParamError
+        For a frequency range that is not 0 < ``omega_min`` < ``omega_max``, finite.
     SimulationError
         When the corrector fails at the step floor (``exc.partial`` has the curve so far).
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> curve = vf.planar_continuation(vf.Params.preset("paper-planar"), 1.0, 150.0)
+    >>> print(curve.summary())  # doctest: +SKIP
     """
     if not (math.isfinite(omega_min) and math.isfinite(omega_max) and 0 < omega_min < omega_max):
         raise ParamError(f"frequency range {omega_min!r}..{omega_max!r}: need 0 < min < max [rad/s]")
@@ -344,3 +428,68 @@ def planar_curve(params: Params, omega, system: PlanarSystem | None = None) -> P
     if missing:
         raise SimulationError(f"the planar curve has no orbit at w = {missing[0]:.6g} rad/s")
     return PlanarCurve(continuation=result, omega=omega, orbits=rows, system=system)
+
+
+def planar_continue_parameter(params: Params, key: str, start: float, stop: float, omega: float,
+                              settings: ContinuationSettings | None = None, targets=None):
+    """Continue the planar screen's periodic orbit at fixed w in a parameter, through every fold.
+
+    The planar counterpart of :func:`vffs_mj.exact.continuation.continue_parameter`: the same
+    pseudo-arclength continuation, events (folds, grazing of each dead zone, period doubling,
+    Neimark-Sacker) and stability, on the 12-state period map of :class:`PlanarPeriodMap`.
+
+    Parameters
+    ----------
+    params : Params
+        A planar screen; every value but ``key`` stays fixed.
+    key : str
+        Any dotted key that :meth:`Params.replace` accepts with a float value: those of the 2-DOF
+        screen (``panels.slack``, ``panels.stiffness``, ``screen.k2x``, ...) and of the ``[planar]``
+        table (``planar.exciter_angle`` [rad], ``planar.exciter_along`` [m], ...).
+    start, stop : float
+        Range of the parameter [SI units of the key]; the curve starts at ``start``.
+    omega : float
+        Excitation frequency w [rad/s].
+    settings : ContinuationSettings, optional
+        Step control of the continuation; default ``ContinuationSettings()``.
+    targets : array_like, optional
+        Parameter values at which every orbit the curve passes is returned too.
+
+    Returns
+    -------
+    ContinuationResult
+        ``value`` holds the parameter, ``omega`` is constant; the orbits are :class:`PlanarOrbit`
+        (and, with ``targets``, the list of (index of the target, PlanarOrbit) hits).
+
+    Raises
+    ------
+    ParamError
+        For a screen that is not planar, an unknown key, a value the key does not accept, or
+        ``start == stop``.
+    SimulationError
+        When the corrector fails at the step floor (``exc.partial`` has the curve so far).
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> p = vf.Params.preset("paper-planar")
+    >>> curve = vf.planar_continue_parameter(p, "panels.slack", 0.004, 0.012, 100.0)  # doctest: +SKIP
+    """
+    if not params.is_planar:
+        raise ParamError("planar_continue_parameter needs a planar screen (a [planar] table, preset 'paper-planar')")
+    if not (math.isfinite(omega) and omega > 0):
+        raise ParamError(f"omega = {omega!r}: the excitation frequency must be positive [rad/s]")
+    settings = settings or ContinuationSettings()
+    first = PlanarSystem(params.replace(**{key: float(start)}))  # validates the key and both ends
+    last = PlanarSystem(params.replace(**{key: float(stop)}))
+    if start == stop:
+        raise ParamError(f"{key}: start and stop are both {start!r}")
+    if first.symmetric != last.symmetric:
+        raise ParamError(f"{key} from {start!r} to {stop!r}: the screen's symmetry changes over the range")
+
+    def make(p):
+        return PlanarPeriodMap(PlanarSystem(params.replace(**{key: float(p)})), omega)
+
+    S = np.maximum(_scales(first, omega, omega), _scales(last, omega, omega))
+    curve = ArclengthCurve(make, S, abs(stop - start) / 15.0, settings, symmetric=first.symmetric)
+    return _run(curve, float(start), float(stop), None, key, settings, targets)

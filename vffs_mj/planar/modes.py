@@ -30,16 +30,25 @@ MODE_COLUMNS = ("mode", "omega_rad_s", "freq_hz", "damping_ratio", "state")
 class Modes(Result):
     """The natural frequencies and mode shapes of a screen, slack and stretched.
 
-    Attributes
+    A result of the protocol of :mod:`vffs_mj.protocol`: its table is one row per mode
+    (:data:`MODE_COLUMNS`, then the shape's components); ``write(out)`` makes ``modes.csv`` and
+    ``modes.png``. Made by :func:`modes`; each parameter is kept as the attribute of the same
+    name.
+
+    Parameters
     ----------
     state : tuple of str
         ``slack`` or ``stretched`` per mode.
     omega : ndarray
         Undamped natural frequencies [rad/s], lowest first within each state.
     damping_ratio : ndarray
+        Modal damping ratio of each mode, phi^T C phi / (2 w phi^T M phi) [-].
     shapes : ndarray (modes, coordinates)
+        Mode shapes, each scaled so that its largest component is +1.
     coordinates : tuple of str
         The shapes' components: x1, x2 (2-DOF) or x1, w1, theta1, x2, w2, theta2 (planar).
+    params : Params
+        The screen the modes belong to.
     """
 
     state: tuple
@@ -53,9 +62,11 @@ class Modes(Result):
     PNG_NAME = "modes.png"
 
     def table_columns(self) -> tuple[str, ...]:
+        """The columns of ``modes.csv``: :data:`MODE_COLUMNS`, then the coordinates."""
         return (*MODE_COLUMNS, *self.coordinates)
 
     def table_rows(self) -> list[dict]:
+        """The rows of ``modes.csv``: one per mode, numbered from 1 within each state."""
         rows = []
         for i, (st, w, z, phi) in enumerate(zip(self.state, self.omega, self.damping_ratio, self.shapes)):
             k = sum(1 for s in self.state[:i] if s == st) + 1
@@ -66,15 +77,10 @@ class Modes(Result):
 
     def plot(self, ax=None):
         """The mode shapes as bars, one panel per mode (slack state); returns the figure."""
-        import matplotlib.figure
+        from ..plotting import new_axes
 
         slack = [i for i, s in enumerate(self.state) if s == "slack"]
-        if ax is None:
-            fig = matplotlib.figure.Figure(figsize=(2.2 * len(slack), 2.6), layout="constrained")
-            axes = fig.subplots(1, len(slack), sharey=True, squeeze=False)[0]
-        else:
-            axes = np.atleast_1d(ax)
-            fig = axes[0].figure
+        fig, axes = new_axes(ax, 1, len(slack), figsize=(2.2 * len(slack), 2.6), sharey=True)
         for a, i in zip(axes, slack):
             a.bar(range(len(self.coordinates)), self.shapes[i], color="tab:blue")
             a.set_xticks(range(len(self.coordinates)), self.coordinates, rotation=60, fontsize=7)
@@ -83,6 +89,7 @@ class Modes(Result):
         return fig
 
     def summary(self) -> str:
+        """A text table of each mode's state, number, frequency [rad/s and Hz] and damping ratio."""
         lines = [f"{'state':<10} {'mode':>4} {'omega [rad/s]':>14} {'f [Hz]':>8} {'zeta':>8}"]
         for row in self.table_rows():
             lines.append(f"{row['state']:<10} {row['mode']:>4} {float(row['omega_rad_s']):>14.4f} "
@@ -117,6 +124,20 @@ def modes(params: Params) -> Modes:
     Returns
     -------
     Modes
+        The modes with the panels slack, then with them stretched.
+
+    Notes
+    -----
+    K_s phi = w^2 M phi with the matrices of eq. (9): slack, K = diag(k1x, k2x) (with a slack
+    e = 0 the panels always pull, and the slack state has k3 too); stretched, one side's panels
+    pulling, K + k3 [0 0; 0 1] (eq. 10). For a planar screen, the planar model's matrices with
+    every dead zone slack, or on its stiffer side.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> m = vf.modes(vf.Params.preset("paper"))
+    >>> print(m.summary())  # doctest: +SKIP
     """
     if params.is_planar:
         from .model import COORDINATES, planar_model

@@ -1,5 +1,6 @@
 """Figures of a planar sweep: the curves, the trajectories along the deck, the amplitudes along the deck
-against frequency, the panels' peak forces. Each returns a matplotlib Figure (no pyplot, nothing shown)."""
+against frequency, the panels' peak forces. Each returns a matplotlib Figure (made with pyplot, as the
+2-DOF figures are, so that notebooks and sphinx-gallery show it; nothing is saved or shown)."""
 
 from __future__ import annotations
 
@@ -13,10 +14,9 @@ _STYLE = {"analytic": ("tab:gray", "-"), "periodic": ("k", "-"), "mujoco": ("tab
 
 
 def _figure(n: int, size=(9, 3.2)):
-    import matplotlib.figure
+    from ..plotting import new_axes
 
-    fig = matplotlib.figure.Figure(figsize=size, layout="constrained")
-    return fig, fig.subplots(1, n, squeeze=False)[0]
+    return new_axes(None, 1, n, figsize=size)
 
 
 def plot_sweep(result, ax=None):

@@ -52,11 +52,20 @@ class PlanarRow:
 class PlanarSweepResult(Result):
     """The planar screen's sweep: rows of every method, the exact curve's events.
 
-    Attributes
+    A result of the protocol of :mod:`vffs_mj.protocol`: ``write(out)`` makes ``sweep.csv`` (the
+    2-DOF file's columns, then the planar measures), ``panels.csv``, ``bifurcations.csv``,
+    ``sweep.png``, ``trajectories.png``, ``deck.png`` and ``panel_forces.png``. Made by
+    :func:`planar_sweep`.
+
+    Parameters
     ----------
     params : Params
+        The planar screen.
     rows : tuple of PlanarRow
+        One row per solution: method, direction, frequency, the 2-DOF columns and the measures of
+        :mod:`vffs_mj.planar.measures`.
     bifurcations : tuple of (str, Bifurcation)
+        The events of the exact curve (and their method).
     """
 
     params: Params = field(repr=False)
@@ -68,12 +77,15 @@ class PlanarSweepResult(Result):
 
     @property
     def n_isolation(self) -> int:
+        """The number of isolation springs (their foundation-force columns)."""
         return len(self.params.planar.isolation_along)
 
     def table_columns(self) -> tuple[str, ...]:
+        """The columns of ``sweep.csv``: ``CSV_COLUMNS``, then the planar measures."""
         return (*CSV_COLUMNS, *measure_columns(self.n_isolation))
 
     def table_rows(self) -> list[dict]:
+        """The rows of ``sweep.csv``, one per solution."""
         out = []
         for r in self.rows:
             row = {"method": r.method, "direction": r.direction, "omega_rad_s": f"{r.omega:.9g}",
@@ -99,6 +111,7 @@ class PlanarSweepResult(Result):
         return out
 
     def other_files(self, out: Path) -> list[Path]:
+        """``panels.csv`` and, with exact rows, ``bifurcations.csv`` in ``out``."""
         out = Path(out)
         files = [write_table(out / "panels.csv", PANEL_COLUMNS, self.panel_rows())]
         if any(m == "periodic" for m, _ in self.bifurcations) or self.method_rows("periodic"):
@@ -107,6 +120,10 @@ class PlanarSweepResult(Result):
         return files
 
     def write(self, out, plot: bool = True) -> list[Path]:
+        """Write the tables and, with ``plot``, the four figures into ``out``; returns the paths.
+
+        Without ``plot``, figures left from an earlier run are removed.
+        """
         written = super().write(out, plot=plot)
         out = Path(out)
         from ..files import save_figure
@@ -116,12 +133,19 @@ class PlanarSweepResult(Result):
                  ("panel_forces.png", plot_panel_forces))
         for name, fn in extra:
             if plot:
-                written.append(save_figure(fn(self), out / name))
+                import matplotlib.pyplot as plt
+
+                fig = fn(self)
+                try:
+                    written.append(save_figure(fig, out / name))
+                finally:
+                    plt.close(fig)
             else:
                 (out / name).unlink(missing_ok=True)
         return written
 
     def method_rows(self, method: str, direction: str | None = None) -> list:
+        """The rows of one method (and direction: ``up``, ``down``, ``grid``, ``""``)."""
         return [r for r in self.rows if r.method == method and (direction is None or r.direction == direction)]
 
     def reference_rows(self) -> list:
@@ -140,11 +164,67 @@ class PlanarSweepResult(Result):
         return min(stable, key=lambda r: (abs(r.omega - omega), r.index))
 
     def plot(self, ax=None):
+        """B1 and B2 against w for every method, the exact curve dashed where unstable.
+
+        Parameters
+        ----------
+        ax : sequence of two matplotlib Axes, optional
+            Where to draw (a new figure otherwise).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
         from .plotting import plot_sweep
 
         return plot_sweep(self, ax=ax)
 
+    def plot_trajectories(self, omega: float | None = None):
+        """The trajectories of both frames at the feed end, the centre and the discharge end
+        (``trajectories.png``), at the row nearest ``omega`` [rad/s] (default: :meth:`operating_row`'s).
+
+        Parameters
+        ----------
+        omega : float, optional
+            The frequency [rad/s] whose orbit is drawn.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from .plotting import plot_trajectories
+
+        return plot_trajectories(self, omega)
+
+    def plot_deck(self):
+        """The amplitudes along and normal to the deck at the three places against w (``deck.png``).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from .plotting import plot_deck
+
+        return plot_deck(self)
+
+    def plot_panel_forces(self, omega: float | None = None):
+        """Each panel's peak force as bars at the row nearest ``omega`` (``panel_forces.png``).
+
+        Parameters
+        ----------
+        omega : float, optional
+            The frequency [rad/s] (default: :meth:`operating_row`'s).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from .plotting import plot_panel_forces
+
+        return plot_panel_forces(self, omega)
+
     def summary(self) -> str:
+        """Per method: its rows, the largest B1 and where; the exact curve's events."""
         lines = []
         for method in PLANAR_METHODS:
             rows = self.method_rows(method)

@@ -138,10 +138,12 @@ class DesignMap(Result):
 
     A result of the protocol of :mod:`vffs_mj.protocol`: its table is one row per cell;
     ``write(out)`` makes ``map.csv``, ``map.nc`` (:meth:`to_xarray` as NetCDF) and ``map.png``.
+    Made by :func:`design_map`; each parameter is kept as the attribute of the same name.
 
-    Attributes
+    Parameters
     ----------
     params : Params
+        The screen the map starts from (the two keys take the grids' values).
     omega : float
         Operating frequency [rad/s].
     key1, key2 : str
@@ -149,8 +151,21 @@ class DesignMap(Result):
     values1, values2 : ndarray
         Their grids [SI].
     data : dict of str -> ndarray
-        :data:`MAP_VARIABLES`.
+        Each of :data:`MAP_VARIABLES`, shape (len(values2), len(values1)); NaN in rows an
+        interrupt left uncomputed.
     target : tuple (column, value) or None
+        The target drawn as a contour (a column of
+        :data:`~vffs_mj.sizing.targets.TARGET_COLUMNS` and its value in the column's unit).
+    finished : ndarray of bool or None
+        Which rows were computed, for a map cut short by Ctrl-C; None for a complete map.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> p = vf.Params.preset("paper")
+    >>> m = vf.design_map(p, 115.0, vary=["panels.slack=0.02:0.04:10", "panels.k3=3e6:6e6:4"],
+    ...                   target="B2_mm=30")
+    >>> ds = m.to_xarray()  # doctest: +SKIP
     """
 
     params: Params
@@ -201,6 +216,7 @@ class DesignMap(Result):
         return write_atomic(path, lambda tmp: ds.to_netcdf(tmp, engine="scipy"))
 
     def table_columns(self) -> tuple[str, ...]:
+        """The columns of ``map.csv``: ``key2``, ``key1``, then :data:`MAP_VARIABLES`."""
         return (self.key2, self.key1, *MAP_VARIABLES)
 
     def rows(self) -> list[dict]:
@@ -231,6 +247,7 @@ class DesignMap(Result):
         return plot_design_map(self, axes=ax)
 
     def summary_text(self) -> str:
+        """Cells, how many are multi-valued or have no stable response, the target's range."""
         n = self.data["n_stable"]
         lines = [f"{self.key1} x {self.key2}: {n.size} cells at w = {self.omega:g} rad/s; "
                  f"{int(np.sum(n >= 2))} with two or more stable responses, {int(np.sum(n == 0))} with none"]
@@ -241,6 +258,7 @@ class DesignMap(Result):
         return "\n".join(lines) + "\n"
 
     def other_files(self, out: Path) -> list[Path]:
+        """``map.nc`` (:meth:`to_netcdf`)."""
         return [self.to_netcdf(out / "map.nc")]
 
     def summary(self) -> str:
@@ -362,6 +380,7 @@ def design_map(params: Params, omega: float, key1: str | None = None, values1=No
     Parameters
     ----------
     params : Params
+        The screen; every value but the two varied ones stays fixed.
     omega : float
         Operating frequency [rad/s].
     key1, values1 : str, array_like
@@ -388,6 +407,24 @@ def design_map(params: Params, omega: float, key1: str | None = None, values1=No
     Returns
     -------
     DesignMap
+        Every :data:`MAP_VARIABLES` array over the grid.
+
+    Raises
+    ------
+    ParamError
+        For two keys that are the same, a form of ``vary`` or ``target`` it cannot accept, or a
+        grid value :meth:`Params.replace` rejects.
+    Interrupted
+        On Ctrl-C; ``partial`` is the map of the rows that finished (``finished`` says which), or
+        None.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> p = vf.Params.preset("paper")
+    >>> m = vf.design_map(p, 115.0, vary=["panels.slack=0.02:0.04:10", "panels.k3=3e6:6e6:4"],
+    ...                   target="B2_mm=30", workers=2)
+    >>> fig = m.plot()
     """
     from ..progress import Progress
 

@@ -21,9 +21,10 @@ class ParameterCurve(Result):
 
     A result of the protocol of :mod:`vffs_mj.protocol`, whose table, files and figure are its
     curve's (:class:`~vffs_mj.exact.continuation.ContinuationResult`): ``write(out)`` makes
-    ``continuation.csv``, ``bifurcations.csv`` and ``continuation.png``.
+    ``continuation.csv``, ``bifurcations.csv`` and ``continuation.png``. Made by
+    :func:`parameter_curve`; each parameter is kept as the attribute of the same name.
 
-    Attributes
+    Parameters
     ----------
     params : Params
         The screen; ``key`` is varied, everything else is kept.
@@ -33,6 +34,12 @@ class ParameterCurve(Result):
         Excitation frequency [rad/s].
     curve : ContinuationResult
         The continued curve (possibly partial, see ``complete`` and ``message``).
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> pc = vf.parameter_curve(vf.Params.preset("paper"), "panels.slack", 0.0, 0.03, 100.0)
+    >>> pc.complete, len(pc.curve.value)  # doctest: +SKIP
     """
 
     params: Params
@@ -45,16 +52,20 @@ class ParameterCurve(Result):
 
     @property
     def complete(self) -> bool:
+        """Whether the continuation reached ``stop`` (the curve's ``complete``)."""
         return self.curve.complete
 
     @property
     def message(self) -> str:
+        """Why the continuation stopped early ("" when complete)."""
         return self.curve.message
 
     def as_curve(self) -> Curve:
+        """The curve as a :class:`~vffs_mj.results.Curve` of method ``periodic`` (in curve order)."""
         return self.curve.as_curve()
 
     def table_columns(self) -> tuple[str, ...]:
+        """The columns of ``continuation.csv``: the key's, then those of ``sweep.csv``."""
         return self.curve.table_columns()
 
     def table_rows(self) -> list[dict]:
@@ -62,18 +73,23 @@ class ParameterCurve(Result):
         return self.curve.table_rows()
 
     def rows(self) -> list[dict]:
+        """The same as :meth:`table_rows`."""
         return self.table_rows()
 
     def bifurcation_rows(self) -> list[dict]:
+        """Rows of ``bifurcations.csv``; the parameter's value in the last column."""
         return self.curve.bifurcation_rows()
 
     def bifurcations_to_csv(self, path: str | Path) -> Path:
+        """Write ``bifurcations.csv`` to ``path``; returns the path."""
         return write_table(path, self.curve.bifurcation_columns(), self.bifurcation_rows())
 
     def other_files(self, out: Path) -> list[Path]:
+        """``bifurcations.csv``, as the curve writes it."""
         return self.curve.other_files(out)
 
     def summary(self) -> str:
+        """The curve's summary: the range, the orbits, each event, why it stopped if it did."""
         return self.curve.summary()
 
     def summary_text(self) -> str:
@@ -93,6 +109,36 @@ def parameter_curve(params: Params, key: str, start: float, stop: float, omega: 
 
     A continuation that cannot proceed does not raise: the result holds the curve traced so far
     with ``complete=False`` and the reason in ``message`` (see :func:`vffs_mj.exact.continuation.continue_parameter`).
+
+    Parameters
+    ----------
+    params : Params
+        The screen; every value but ``key`` stays fixed.
+    key : str
+        Any dotted key that :meth:`Params.replace` accepts with a float value, e.g.
+        ``panels.slack``, ``panels.k3``, ``screen.k2x``.
+    start, stop : float
+        Range of the parameter [SI units of the key]; the curve starts at ``start``.
+    omega : float
+        Excitation frequency [rad/s].
+
+    Returns
+    -------
+    ParameterCurve
+        The curve, complete or as far as it was traced.
+
+    Raises
+    ------
+    ParamError
+        For an unknown key, a value it does not accept, or ``start == stop``.
+    SimulationError
+        Only when the continuation fails before it has a curve to return.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> pc = vf.parameter_curve(vf.Params.preset("paper"), "panels.slack", 0.0, 0.03, 100.0)
+    >>> fig = pc.plot()
     """
     try:
         curve = continue_parameter(params, key, float(start), float(stop), float(omega))

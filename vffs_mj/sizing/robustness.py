@@ -57,18 +57,35 @@ class RobustResult(Result):
 
     A result of the protocol of :mod:`vffs_mj.protocol`: its table is one row per sample (the
     drawn parameters, then :data:`ROBUST_COLUMNS`); ``write(out)`` makes ``robust.csv`` and
-    ``robust.png``.
+    ``robust.png``. Made by :func:`robust`; each parameter is kept as the attribute of the same
+    name.
 
-    Attributes
+    Parameters
     ----------
     params : Params
+        The nominal screen the samples scatter around.
     omega : float
+        Operating frequency [rad/s].
     scatters : tuple of Scatter
+        The spread of each scattered parameter.
     values : ndarray (n, len(scatters))
         The drawn parameters [SI].
     rows : tuple of dict
         :data:`ROBUST_COLUMNS` of each sample.
     seed : int
+        Seed of the generator the samples were drawn from.
+    index : ndarray of int or None
+        The numbers of the held samples in the seeded draw, for a run cut short by Ctrl-C; None
+        when every sample finished.
+    requested : int or None
+        The number of samples asked for, for a run cut short by Ctrl-C; None otherwise.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> p = vf.Params.preset("paper")
+    >>> r = vf.robust(p, 100.0, 200, scatter={"screen.k2x": "10%", "panels.slack": 0.001})
+    >>> r.p_multi_valued  # fraction of samples with two or more stable responses  # doctest: +SKIP
     """
 
     params: Params
@@ -94,6 +111,7 @@ class RobustResult(Result):
         return self.requested is not None and len(self.rows) < self.requested
 
     def column(self, name: str) -> np.ndarray:
+        """One of :data:`ROBUST_COLUMNS` over the samples, as floats (NaN where empty)."""
         return np.array([r[name] for r in self.rows], dtype=float)
 
     @property
@@ -102,6 +120,7 @@ class RobustResult(Result):
         return float(np.mean(self.column("n_stable") >= 2))
 
     def table_columns(self) -> tuple[str, ...]:
+        """The columns of ``robust.csv``: ``sample``, the scattered keys, :data:`ROBUST_COLUMNS`."""
         return ("sample", *(s.key for s in self.scatters), *ROBUST_COLUMNS)
 
     def table_rows(self) -> list[dict]:
@@ -127,6 +146,7 @@ class RobustResult(Result):
                 f"seed {self.seed}, P(jump-prone) {p}>")
 
     def summary_text(self) -> str:
+        """P(jump-prone) and the mean, spread and 5-95 % range of each quantity."""
         n = len(self.rows)
         lines = [f"{n} samples at w = {self.omega:g} rad/s (seed {self.seed}): "
                  f"P(two or more stable responses) = {self.p_multi_valued:.3f}, "
@@ -242,6 +262,57 @@ def robust(params: Params, omega: float, samples: int, scatters=None, seed: int 
     other) and run in batches of ``batch`` on dask (see :func:`vffs_mj.sizing.maps.run_rows`:
     ``scheduler``, or a local cluster of ``workers`` processes, or this process by default), so the
     result does not depend on where it runs.
+
+    Parameters
+    ----------
+    params : Params
+        The nominal screen.
+    omega : float
+        Operating frequency [rad/s].
+    samples : int
+        Number of screens drawn, >= 1.
+    scatters : dict or sequence, optional
+        The spreads, positionally: ``{KEY: SPREAD}``, ``["KEY=SPREAD", ...]`` or :class:`Scatter`
+        objects.
+    seed : int
+        Seed of ``numpy.random.default_rng``.
+    scheduler : str, optional
+        Address of a running dask scheduler.
+    workers : int, optional
+        Without a scheduler: processes of a local dask cluster (-1: one per core); None or 0:
+        this process.
+    batch : int
+        Samples per task.
+    progress : bool
+        A progress bar on stderr (one step a batch).
+    scatter : dict or sequence, keyword only
+        The same as ``scatters``, by name; give one of the two.
+
+    Returns
+    -------
+    RobustResult
+        One row per sample: the drawn parameters and the quantities of the stable orbit of
+        largest B2 at ``omega`` (empty for a sample without an orbit).
+
+    Raises
+    ------
+    ParamError
+        For ``samples < 1``, no scatter, a parameter given twice, or a spread it cannot accept.
+    Interrupted
+        On Ctrl-C; ``partial`` is the result of the batches that finished, or None.
+
+    Warns
+    -----
+    VffsWarning
+        When draws fell outside the parameters' allowed values and were drawn again (the
+        distribution is truncated).
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> p = vf.Params.preset("paper")
+    >>> r = vf.robust(p, 100.0, 200, scatter={"screen.k2x": "10%", "panels.slack": 0.001}, workers=2)
+    >>> print(r.summary())  # doctest: +SKIP
     """
     from .maps import run_rows
     from ..progress import Progress

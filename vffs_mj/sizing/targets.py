@@ -140,13 +140,15 @@ class DesignResult(Result):
     """Every solution of a target at the operating point, and the continued parameter curve.
 
     A result of the protocol of :mod:`vffs_mj.protocol`: its table is one row per solution;
-    ``write(out)`` makes ``design.csv``, ``design_curve.csv`` and ``design.png``.
+    ``write(out)`` makes ``design.csv``, ``design_curve.csv`` and ``design.png``. Made by
+    :func:`design`; each parameter is kept as the attribute of the same name.
 
-    Attributes
+    Parameters
     ----------
     params : Params
+        The screen the design starts from (``key`` takes the curve's values).
     key : str
-        The varied parameter.
+        The varied parameter's dotted key.
     bounds : tuple of float
         Its range [SI].
     omega : float
@@ -154,7 +156,7 @@ class DesignResult(Result):
     target : str
         The target's column, e.g. ``B2_mm``.
     target_value : float
-        In the column's unit.
+        The target's value, in the column's unit.
     designs : tuple of Design
         Sorted by the parameter's value.
     curves : tuple of ContinuationResult
@@ -162,6 +164,13 @@ class DesignResult(Result):
         one (possibly partial: ``complete``, ``message``).
     curve_rows : tuple of tuple of dict
         The quantities of every row of each curve.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> p = vf.Params.preset("paper")
+    >>> result = vf.design(p, 100.0, target="B2_mm=15", vary="panels.slack=0:0.03")
+    >>> [d.value for d in result.stable_designs]  # slack lengths that give B2 = 15 mm [m]  # doctest: +SKIP
     """
 
     params: Params
@@ -189,6 +198,7 @@ class DesignResult(Result):
         return float(np.nanmin(v)), float(np.nanmax(v))
 
     def table_columns(self) -> tuple[str, ...]:
+        """The columns of ``design.csv``: the key's, then :data:`DESIGN_COLUMNS`."""
         return (self.key, *DESIGN_COLUMNS)
 
     def rows(self) -> list[dict]:
@@ -204,6 +214,7 @@ class DesignResult(Result):
         return write_table(path, (self.key, *CURVE_COLUMNS, "curve"), rows)
 
     def other_files(self, out: Path) -> list[Path]:
+        """``design_curve.csv`` (:meth:`curve_to_csv`)."""
         return [self.curve_to_csv(out / "design_curve.csv")]
 
     def summary(self) -> str:
@@ -242,6 +253,7 @@ class DesignResult(Result):
                 f"{where}")
 
     def summary_text(self) -> str:
+        """The solutions with their folds, margins and quantities, or the range the target spans."""
         lo, hi = self.bounds
         head = (f"{self.target} = {self.target_value:g} at w = {self.omega:g} rad/s, "
                 f"{self.key} in [{lo:g}, {hi:g}]")
@@ -353,6 +365,7 @@ def design(params: Params, omega: float, target, value: float | None = None, key
     Parameters
     ----------
     params : Params
+        The screen; every value but the varied one stays fixed.
     omega : float
         Operating frequency W [rad/s].
     target : str or (str, float)
@@ -376,6 +389,26 @@ def design(params: Params, omega: float, target, value: float | None = None, key
     ------
     ParamError
         One line naming ``target`` or ``vary`` for a form, column, key or bounds it cannot accept.
+
+    Warns
+    -----
+    VffsWarning
+        When the target is met only on unstable orbits (:meth:`DesignResult.no_stable_line`).
+
+    Notes
+    -----
+    At W the exact periodic orbit is continued in the parameter (through its folds); every sign
+    change of quantity - target along the curve is refined by Brent's method with Newton
+    shooting at each trial value. Each solution gets its Floquet stability, the folds in w along
+    its branch (a continuation in w over ``frequency_range``), the distance to the parameter
+    curve's nearest fold, the sensitivity and the operating quantities.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> p = vf.Params.preset("paper")
+    >>> result = vf.design(p, 100.0, target="B2_mm=15", vary="panels.slack=0:0.03")
+    >>> print(result.summary())  # doctest: +SKIP
     """
     target, value = as_target(target, value)
     if vary is not None:
