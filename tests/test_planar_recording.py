@@ -2,31 +2,13 @@
 by tension, the trajectories at the three places; read back and compared with the exact orbit."""
 
 import numpy as np
-import pyarrow as pa
 import pytest
 from rerun.chunk import RrdReader
+from test_recording import _columns, _values  # the readers of the 2-DOF recording's tests
 
 import vffs_mj as vf
 from vffs_mj.errors import ParamError
 from vffs_mj.planar.recording import log_planar
-
-
-def _columns(path):
-    out = {}
-    for chunk in RrdReader(path).stream().to_chunks():
-        out.setdefault(chunk.entity_path, []).append(chunk.to_record_batch())
-    return out
-
-
-def _values(batches, column):
-    vals = []
-    for b in batches:
-        if column in b.schema.names:
-            col = b.column(column)
-            while pa.types.is_list(col.type) or pa.types.is_large_list(col.type):
-                col = col.flatten()
-            vals.append(np.asarray(col.to_numpy(zero_copy_only=False)))
-    return np.concatenate(vals) if vals else np.array([])
 
 
 @pytest.fixture(scope="module")

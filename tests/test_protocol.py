@@ -9,6 +9,7 @@ removing a stale figure, and summary() as text.
 from __future__ import annotations
 
 import csv
+import html
 import importlib
 
 import numpy as np
@@ -159,6 +160,29 @@ def test_protocol(path, tmp_path, tmp_path_factory, monkeypatch):
         if col in LABELS or df[col].isna().all():
             continue
         assert pd.api.types.is_numeric_dtype(df[col]) or pd.api.types.is_bool_dtype(df[col]), (col, df[col].dtype)
+
+    # The notebook view (issue #24 item 1): the repr, then the table's header and its first and last rows.
+    from html.parser import HTMLParser
+
+    class Cells(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.header, self.rows, self._in = [], 0, None
+
+        def handle_starttag(self, tag, attrs):
+            self._in = tag
+            self.rows += tag == "tr"
+
+        def handle_data(self, data):
+            if self._in == "th":
+                self.header.append(data)
+
+    page = obj._repr_html_()
+    parsed = Cells()
+    parsed.feed(page)
+    assert parsed.header == list(df.columns)
+    assert parsed.rows - 1 == min(len(df), obj.HTML_ROWS + 1 if len(df) > obj.HTML_ROWS else len(df))
+    assert html.escape(text) in page
 
     path_csv = obj.to_csv(tmp_path / "table.csv")
     with open(path_csv, newline="") as fh:

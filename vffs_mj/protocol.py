@@ -124,6 +124,34 @@ class Result:
         """Write the main table to ``path`` as CSV, atomically; returns the path."""
         return write_table(path, self.table_columns(), self.table_rows())
 
+    HTML_ROWS: ClassVar[int] = 10
+
+    def _repr_html_(self) -> str:
+        """A notebook's view: the one-line ``repr``, then the main table (its first and last
+        ``HTML_ROWS // 2`` rows when longer), as pandas and xarray show theirs."""
+        import html
+
+        columns = self.table_columns()
+        rows = list(self.table_rows())
+        half = self.HTML_ROWS // 2
+        shown = rows if len(rows) <= self.HTML_ROWS else [*rows[:half], None, *rows[-half:]]
+
+        def cell(value) -> str:
+            if value is None or (isinstance(value, float) and value != value):
+                return ""
+            return html.escape(f"{value:.6g}" if isinstance(value, float) else str(value))
+
+        head = "".join(f"<th>{html.escape(c)}</th>" for c in columns)
+        body = []
+        for row in shown:
+            if row is None:
+                body.append(f"<tr><td colspan='{len(columns)}'>... {len(rows) - 2 * half} more rows ...</td></tr>")
+            else:
+                body.append("<tr>" + "".join(f"<td>{cell(row.get(c))}</td>" for c in columns) + "</tr>")
+        return (f"<div><p><code>{html.escape(repr(self))}</code> ({len(rows)} rows; <code>.to_pandas()</code> has "
+                f"them all)</p><div style='overflow-x:auto'><table><thead><tr>{head}</tr></thead><tbody>"
+                + "".join(body) + "</tbody></table></div></div>")
+
     def other_files(self, out: Path) -> list[Path]:
         """Files that ``write`` adds besides the main table and the figure (none by default)."""
         return []
