@@ -83,3 +83,25 @@ def test_sweep_rows_carry_the_columns_for_periodic_only():
     assert float(grid[1]["a3_g"]) == pytest.approx(op.a3 / G, rel=1e-5)
     a = sweep(PAPER, [90.0, 100.0], method="analytic")
     assert all(row.get("a3_g", "") == "" for row in a.rows())
+
+
+def test_operating_point_of_a_branch_from_the_parameters():
+    # Issue #24 item 1: vf.operating_point(params, omega, branch=...). Fig. 9's strong case has three
+    # orbits at 115 rad/s (the exact curve's folds are at 111.32 and 121.25 rad/s, docs/periodic.md):
+    # each branch is the orbit of that rank in B2 that periodic_orbit finds from its state, and
+    # "worst" is the stable one of largest B2, as vffs design reports.
+    import vffs_mj as vf
+
+    strong = PAPER.replace(**{"panels.slack": 0.03, "panels.k3": 5e6})
+    orbits = vf.solutions_at(strong, [115.0]).orbits[0]
+    assert len(orbits) == 3 and [o.stable for o in orbits] == [True, False, True]
+    for branch, k in (("lower", 0), ("middle", 1), ("upper", 2), (1, 1), ("worst", 2)):
+        ref = periodic_orbit(strong, 115.0, state0=orbits[k].state0)
+        got = vf.operating_point(strong, 115.0, branch=branch)
+        assert got.row()["a3_g"] == pytest.approx(operating_point(ref).row()["a3_g"], rel=1e-9), branch
+    with pytest.raises(vf.ParamError, match="has 1 orbit"):
+        vf.operating_point(strong, 100.0, branch="middle")
+    with pytest.raises(vf.ParamError, match="branch 'top'"):
+        vf.operating_point(strong, 115.0, branch="top")
+    with pytest.raises(vf.ParamError, match="omega"):
+        vf.operating_point(periodic_orbit(PAPER, 100.0), 100.0)

@@ -97,6 +97,8 @@ BUILDERS = {
     "StudyResult": lambda f: _study(),
     "PeriodicOrbit": lambda f: vf.periodic_orbit(PAPER, 100.0),
     "ContinuationResult": lambda f: vf.periodic_curve(PAPER, 60.0, 130.0),
+    "SolutionsAt": lambda f: vf.solutions_at(PAPER.replace(**{"panels.slack": 0.03, "panels.k3": 5e6}),
+                                             [100.0, 115.0, 125.0]),
     "OperatingChart": lambda f: vf.operating_chart(PAPER.replace(**{"panels.k3": 5e6}), "panels.slack", 0.025, 0.035,
                                                    (100.0, 130.0)),
     "DesignResult": lambda f: _design(),

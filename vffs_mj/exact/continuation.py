@@ -593,11 +593,19 @@ def _without_degenerate_grazing(result: ContinuationResult) -> ContinuationResul
     return result if len(kept) == len(result.bifurcations) else dataclasses.replace(result, bifurcations=kept)
 
 
+SOLUTIONS_COLUMNS = ("omega_rad_s", "solution", "count", "B1_mm", "B2_mm", "B1_h1_mm", "B2_h1_mm", "beta1_rad",
+                     "beta2_rad", "max_multiplier", "stable")
+"""Columns of ``solutions.csv``: one row per orbit, ``solution`` 0, 1, ... by increasing B2 at its
+frequency, ``count`` the orbits there."""
+
+
 @dataclass(frozen=True, eq=False)
-class SolutionsAt:
+class SolutionsAt(Result):
     """Every periodic orbit at each frequency of a grid: arrays (n_omega, n_max), NaN-padded.
 
-    Made by :func:`solutions_at`; each parameter is kept as the attribute of the same name.
+    A result of the protocol of :mod:`vffs_mj.protocol`: ``write(out)`` makes ``solutions.csv``
+    (:data:`SOLUTIONS_COLUMNS`, one row per orbit) and ``solutions.png``. Made by
+    :func:`solutions_at`; each parameter is kept as the attribute of the same name.
 
     Parameters
     ----------
@@ -628,6 +636,66 @@ class SolutionsAt:
     stable: np.ndarray
     orbits: tuple
     curve: ContinuationResult
+
+    CSV_NAME = "solutions.csv"
+    PNG_NAME = "solutions.png"
+
+    def table_columns(self) -> tuple[str, ...]:
+        """The columns of ``solutions.csv`` (:data:`SOLUTIONS_COLUMNS`)."""
+        return SOLUTIONS_COLUMNS
+
+    def table_rows(self) -> list[dict]:
+        """One row per orbit, by frequency then B2, in the columns' units."""
+        rows = []
+        for i, w in enumerate(self.omega):
+            for j in range(int(self.count[i])):
+                rows.append({"omega_rad_s": float(w), "solution": j, "count": int(self.count[i]),
+                             "B1_mm": self.B1[i, j] * 1e3, "B2_mm": self.B2[i, j] * 1e3,
+                             "B1_h1_mm": self.B1_h1[i, j] * 1e3, "B2_h1_mm": self.B2_h1[i, j] * 1e3,
+                             "beta1_rad": self.beta1[i, j], "beta2_rad": self.beta2[i, j],
+                             "max_multiplier": self.max_multiplier[i, j], "stable": bool(self.stable[i, j])})
+        return rows
+
+    def summary(self) -> str:
+        """One line per frequency: how many orbits, their B2 and stability."""
+        lines = []
+        for i, w in enumerate(self.omega):
+            n = int(self.count[i])
+            each = ", ".join(f"B2 {self.B2[i, j] * 1e3:.4g} mm {'stable' if self.stable[i, j] else 'unstable'}"
+                             for j in range(n))
+            lines.append(f"w = {w:g} rad/s: {n} orbit{'s' if n != 1 else ''}" + (f" ({each})" if n else ""))
+        return "\n".join(lines) + "\n"
+
+    def plot(self, ax=None):
+        """B1 and B2 of every orbit against w over the continued curve (unstable hollow).
+
+        Parameters
+        ----------
+        ax : sequence of two matplotlib Axes, optional
+            Where to draw (a new figure otherwise).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from ..plotting import new_axes
+
+        fig, axes = new_axes(ax, 2, 1, figsize=(7, 6), sharex=True)
+        for a, name, curve_y, y in ((axes[0], "B1", self.curve.B1, self.B1), (axes[1], "B2", self.curve.B2, self.B2)):
+            a.plot(self.curve.omega, curve_y * 1e3, color="0.6", lw=1, label="continued curve")
+            w = np.repeat(self.omega[:, None], y.shape[1], axis=1)
+            a.plot(w[self.stable], y[self.stable] * 1e3, "o", color="C0", label="stable orbit")
+            unstable = ~self.stable & np.isfinite(y)
+            a.plot(w[unstable], y[unstable] * 1e3, "o", mfc="white", color="C3", label="unstable orbit")
+            a.set_ylabel(f"${name[0]}_{name[1]}$ [mm]")
+            a.grid(alpha=0.3)
+        axes[0].legend(fontsize=8)
+        axes[1].set_xlabel("excitation frequency $\\omega$ [rad/s]")
+        return fig
+
+    def __repr__(self) -> str:
+        return (f"<SolutionsAt: {len(self.omega)} frequencies, {int(self.count.sum())} orbits, "
+                f"at most {int(self.count.max()) if len(self.count) else 0} at one frequency>")
 
 
 def solutions_at(params: Params, omegas, omega_start: float | None = None,
