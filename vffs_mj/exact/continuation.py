@@ -162,9 +162,9 @@ class ContinuationResult(Result):
     CSV_NAME = "continuation.csv"
     PNG_NAME = "continuation.png"
 
-    def events(self, type: str) -> tuple:
-        """The bifurcations of one type."""
-        return tuple(b for b in self.bifurcations if b.type == type)
+    def events(self, type: str | None = None) -> tuple:
+        """The bifurcations of one type (``fold``, ``grazing``, ...; every one without ``type``)."""
+        return tuple(b for b in self.bifurcations if type is None or b.type == type)
 
     @functools.cached_property
     def operating(self) -> np.ndarray | None:

@@ -202,7 +202,8 @@ class RunResult(Result):
         w1, w2 = natural_frequencies(self.params)
         split = math.sqrt(w1 * w2)
         if final < split:
-            return (f"captured at {final:.2f} rad/s below the first resonance (natural frequency {w1:.1f} rad/s): "
+            return (f"captured at {final:.2f} rad/s by the first resonance (natural frequency {w1:.1f} rad/s; "
+                    f"below {split:.1f} rad/s, the geometric mean of the two): "
                     f"the motor's torque sits at its limit, {limit:g} N m, and does not drive the screen "
                     f"through it to {self.omega:g} rad/s (Sommerfeld effect); raise exciter.torque_limit")
         return (f"did not reach {self.omega:g} rad/s: torque-limited at {final:.2f} rad/s (the motor's torque "
