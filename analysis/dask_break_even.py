@@ -26,6 +26,7 @@ import numpy as np
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 
+from vffs_mj.provenance import command_line, provenance  # noqa: E402
 from vffs_mj.files import write_data_atomic, write_table  # noqa: E402
 from vffs_mj.params import Params  # noqa: E402
 from vffs_mj.sizing.maps import design_map  # noqa: E402
@@ -48,6 +49,7 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="the smallest size of each job (smoke test)")
     ap.add_argument("--out", default="results/dask_break_even", help="output folder")
     args = ap.parse_args(argv)
+    header = provenance(command_line())
     out = Path(args.out)
     p = Params.preset("paper")
     rows_grid = ROWS[:1] if args.quick else ROWS
@@ -87,7 +89,7 @@ def main(argv=None) -> int:
     text = "\n".join(lines) + "\n"
     print(text)
     write_table(out / "dask_break_even.csv", ("job", "size", "unit", "serial_s", "cluster_s", "speedup"), table)
-    write_data_atomic(out / "dask_break_even.md", text)
+    write_data_atomic(out / "dask_break_even.md", header + "\n\n" + text)
     return 0
 
 

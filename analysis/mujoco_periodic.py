@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vffs_mj.provenance import command_line, provenance
 from vffs_mj.exact.continuation import continue_frequency
 from vffs_mj.mj.engine import MujocoSettings, Stepper, mujoco_sweep
 from vffs_mj.mj.periodic import MujocoPeriodMap, mujoco_continuation
@@ -169,6 +170,7 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="reduced grids (a smoke test)")
     ap.add_argument("--out", default="results/mujoco_periodic", metavar="DIR", help="output folder")
     args = ap.parse_args(argv)
+    header = provenance(command_line())
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     params = strong_case()
@@ -204,7 +206,7 @@ def main(argv=None) -> int:
                                               else "") + ".", ""]
     text = "\n".join(parts)
     print(text)
-    (out / "mujoco_periodic.md").write_text(text + "\n")
+    (out / "mujoco_periodic.md").write_text(header + "\n\n" + text + "\n")
     return 0
 
 
