@@ -463,10 +463,10 @@ def main(argv=None) -> int:
 
     # ---- table
     rows = [
-        ("engine sweep, MuJoCo rk4 (up || down, 2 threads)", t_eng, 2 * n_grid, eng_steps, eng_steps / t_eng,
+        ("engine sweep, MuJoCo rk4 (up and down at once, 2 threads)", t_eng, 2 * n_grid, eng_steps, eng_steps / t_eng,
          t_base / t_eng),
         ("engine sweep, up only (1 thread)", t_up, n_grid, up_steps, up_steps / t_up, 0.5 * t_base / t_up),
-        ("engine sweep, --steady newton (from the exact orbits, up and down)", t_nw, 2 * n_grid, nw_steps,
+        ("engine sweep, `--steady newton` (from the exact orbits, up and down)", t_nw, 2 * n_grid, nw_steps,
          nw_steps / t_nw, t_base / t_nw),
         ("Newmark-beta sweep, numpy (up, down)", t_nm, 2 * n_grid, nm_exec_steps, nm_exec_steps / t_nm,
          t_base / t_nm),

@@ -78,3 +78,5 @@ html_theme_options = {
 }
 html_context = {"default_mode": "light"}
 html_show_sourcelink = False
+# "--set" and "--steady" stay two hyphens (docutils would make them an en dash).
+smartquotes = False
