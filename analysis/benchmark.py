@@ -364,7 +364,7 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=None, help="repetitions, best taken (default 3, quick 1)")
     args = ap.parse_args(argv)
 
-    header = provenance(command_line())
+    made_by = provenance(command_line())
     quick = args.quick
     repeat = args.repeat or (1 if quick else 3)
     n_grid = 31 if quick else 301
@@ -544,7 +544,7 @@ def main(argv=None) -> int:
     text = "\n".join([table, "", *notes, "", "## Memory", "", mem_table])
     print(text, flush=True)
     if args.out is not None:
-        write_data_atomic(args.out / "benchmark.md", "# Benchmark\n\n" + header + "\n\n" + text + "\n")
+        write_data_atomic(args.out / "benchmark.md", "# Benchmark\n\n" + made_by + "\n\n" + text + "\n")
         write_data_atomic(args.out / "benchmark.csv", "\n".join(csv_lines) + "\n")
         write_data_atomic(args.out / "memory.csv", "\n".join(mem_csv) + "\n")
         print(f"\nwrote {args.out / 'benchmark.md'}, {args.out / 'benchmark.csv'} and {args.out / 'memory.csv'}")

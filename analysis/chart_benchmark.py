@@ -31,7 +31,7 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="a narrow slack range only (smoke test)")
     ap.add_argument("--out", default="results/chart_benchmark", help="output folder")
     args = ap.parse_args(argv)
-    header = provenance(command_line())
+    made_by = provenance(command_line())
     strong = vf.Params.preset("paper").replace(**{"panels.slack": 0.03, "panels.k3": 5e6})
     cases = (("panels.slack", 0.028, 0.032),) if args.quick else CASES
     rows = []
@@ -54,7 +54,7 @@ def main(argv=None) -> int:
     print(text)
     out = Path(args.out)
     write_table(out / "chart_benchmark.csv", ("key", "range", "wall_s", "fold_points", "grazing_points", "cusps"), rows)
-    write_data_atomic(out / "chart_benchmark.md", header + "\n\n" + text)
+    write_data_atomic(out / "chart_benchmark.md", made_by + "\n\n" + text)
     return 0
 
 

@@ -49,7 +49,7 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="the smallest size of each job (smoke test)")
     ap.add_argument("--out", default="results/dask_break_even", help="output folder")
     args = ap.parse_args(argv)
-    header = provenance(command_line())
+    made_by = provenance(command_line())
     out = Path(args.out)
     p = Params.preset("paper")
     rows_grid = ROWS[:1] if args.quick else ROWS
@@ -89,7 +89,7 @@ def main(argv=None) -> int:
     text = "\n".join(lines) + "\n"
     print(text)
     write_table(out / "dask_break_even.csv", ("job", "size", "unit", "serial_s", "cluster_s", "speedup"), table)
-    write_data_atomic(out / "dask_break_even.md", header + "\n\n" + text)
+    write_data_atomic(out / "dask_break_even.md", made_by + "\n\n" + text)
     return 0
 
 

@@ -41,7 +41,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="results/design_benchmark", help="output folder")
     ap.add_argument("--quick", action="store_true", help="2 rows of 10 cells (smoke test)")
     args = ap.parse_args(argv)
-    header = provenance(command_line())
+    made_by = provenance(command_line())
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rows, cols = (2, 10) if args.quick else (200, 200)
@@ -93,7 +93,7 @@ def main(argv=None) -> int:
     write_table(out / "design_benchmark.csv", ("run", "wall_s", "cells", "cells_per_s", "parallel_efficiency",
                                                 "cluster_start_s", "memory_per_worker_MB"),
                 csv_rows)
-    write_data_atomic(out / "design_benchmark.md", header + "\n\n" + text)
+    write_data_atomic(out / "design_benchmark.md", made_by + "\n\n" + text)
     return 0 if same else 1
 
 

@@ -170,7 +170,7 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="reduced grids (a smoke test)")
     ap.add_argument("--out", default="results/mujoco_periodic", metavar="DIR", help="output folder")
     args = ap.parse_args(argv)
-    header = provenance(command_line())
+    made_by = provenance(command_line())
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     params = strong_case()
@@ -206,7 +206,7 @@ def main(argv=None) -> int:
                                               else "") + ".", ""]
     text = "\n".join(parts)
     print(text)
-    (out / "mujoco_periodic.md").write_text(header + "\n\n" + text + "\n")
+    (out / "mujoco_periodic.md").write_text(made_by + "\n\n" + text + "\n")
     return 0
 
 

@@ -173,7 +173,7 @@ def main(argv=None) -> int:
     parser.add_argument("--no-panel", action="store_true", help="skip the panel studies (Fig. 4-6)")
     args = parser.parse_args(argv)
     out = Path(args.out)
-    header = provenance(command_line())
+    made_by = provenance(command_line())
     base = PRESETS["paper"]
     studies, entries = {}, []
     for name in STUDIES:
@@ -197,7 +197,7 @@ def main(argv=None) -> int:
                         "panel_fig6/panel_stiffness.png",
                         f"| identified stiffness [N/m] | paper [N/m] |\n|---|---|\n| {panel['stiffness']:.0f} | 121000 |\n",
                         []))
-    report = header + "\n\n" + accuracy_report(studies, panel)
+    report = made_by + "\n\n" + accuracy_report(studies, panel)
     write_data_atomic(out / "accuracy.md", report)
     entries.insert(0, ("Accuracy: the methods against each other and the paper", "", report, []))
     write_index(out, entries)

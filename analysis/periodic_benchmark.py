@@ -57,7 +57,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=None, help="also write OUT/periodic_benchmark.md")
     ap.add_argument("--repeat", type=int, default=10)
     args = ap.parse_args(argv)
-    header = provenance(command_line())
+    made_by = provenance(command_line())
     repeat = 1 if args.quick else args.repeat
     paper = PRESETS["paper"]
     cases = {"paper's screen": paper,
@@ -99,7 +99,7 @@ def main(argv=None) -> int:
     text = "\n".join(lines) + "\n"
     print(text, end="")
     if args.out is not None:
-        write_data_atomic(args.out / "periodic_benchmark.md", "# Periodic orbits benchmark\n\n" + header + "\n\n" + text)
+        write_data_atomic(args.out / "periodic_benchmark.md", "# Periodic orbits benchmark\n\n" + made_by + "\n\n" + text)
     return 0
 
 

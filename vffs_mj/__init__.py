@@ -61,8 +61,8 @@ _NAMES = {
     # the exact periodic orbits
     "exact.periodic": ("PeriodicOrbit", "periodic_orbit"),
     "exact.continuation": ("ContinuationResult", "SolutionsAt", "solutions_at", "continue_parameter",
-                           "continue_frequency"),
-    "exact.operating": ("OperatingPoint", "operating_point"),
+                           "continue_frequency", "operating_point"),
+    "exact.operating": ("OperatingPoint",),
     "exact.chart": ("OperatingChart", "operating_chart"),
     # time marching and the MuJoCo model
     "marching.steady": ("SteadyState",),

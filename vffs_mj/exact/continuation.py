@@ -57,7 +57,8 @@ from ..files import write_table
 from ..protocol import Result
 from ..results import (BIFURCATION_COLUMNS, CSV_COLUMNS, OPERATING_COLUMNS, OPERATING_UNITS, Curve, bifurcation_row,
                        curve_rows)
-from .operating import operating_from_state
+from .operating import OperatingPoint, operating_from_state, pick_orbit
+from .operating import operating_point as _operating_point
 from .corrector import ArclengthCurve, ContinuationSettings, CurvePoint
 from .events import BIFURCATION_TYPES, Bifurcation, EventTracer, point_stable
 from . import kernel
@@ -76,6 +77,8 @@ __all__ = [
     "continue_frequency",
     "continue_parameter",
     "solutions_at",
+    "operating_point",
+    "BRANCHES",
 ]
 
 @dataclass(frozen=True, eq=False)
@@ -778,3 +781,75 @@ def solutions_at(params: Params, omegas, omega_start: float | None = None,
                        beta1=table("beta1"), beta2=table("beta2"),
                        max_multiplier=table("max_multiplier"), stable=stable,
                        orbits=tuple(found), curve=curve)
+
+
+BRANCHES = ("worst", "lower", "middle", "upper")
+"""Names of the orbits at one frequency: ``worst`` as :func:`pick_orbit` (what ``vffs design``
+reports), then by increasing B2 (``middle`` where there are three)."""
+
+
+def operating_point(orbit, omega: float | None = None, branch="worst", n: int = 2048) -> OperatingPoint:
+    """The operating quantities of an exact periodic orbit, or of one branch at a frequency.
+
+    Parameters
+    ----------
+    orbit : PeriodicOrbit or Params
+        The orbit, e.g. from :func:`~vffs_mj.exact.periodic.periodic_orbit`; or the screen's
+        parameters, with ``omega`` and ``branch``: the orbit is then found on the continued curve
+        (:func:`solutions_at`).
+    omega : float, optional
+        Excitation frequency [rad/s], with ``Params`` only.
+    branch : {"worst", "lower", "middle", "upper"} or int, optional
+        Which orbit at ``omega``, with ``Params`` only. ``worst`` (default): the stable orbit of
+        largest B2, the one ``vffs design`` reports (:func:`~vffs_mj.exact.operating.pick_orbit`).
+        By increasing B2: ``lower`` the smallest, ``upper`` the largest (the same orbit where
+        there is one), ``middle`` the unstable one of three; an int is the index in that order.
+    n : int
+        Samples of the period (peaks refined by a parabola: relative error about (pi/n)^4).
+
+    Returns
+    -------
+    OperatingPoint
+        The floating frame's amplitude, peak accelerations and forces, and the stretched
+        fraction of the period (:func:`vffs_mj.exact.operating.operating_point`).
+
+    Raises
+    ------
+    ParamError
+        For ``Params`` without a positive ``omega``, an ``omega`` with an orbit, or a branch that
+        the frequency does not have.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> op = vf.operating_point(vf.periodic_orbit(vf.Params.preset("paper"), 100.0))
+    >>> strong = vf.Params.preset("paper").replace(**{"panels.slack": 0.03, "panels.k3": 5e6})
+    >>> top = vf.operating_point(strong, 115.0, branch="upper")  # doctest: +SKIP
+    """
+    if isinstance(orbit, Params):
+        orbit = _orbit_on_branch(orbit, omega, branch)
+    elif omega is not None:
+        raise ParamError(f"omega = {omega!r}: give the frequency with the parameters, not with an orbit (its own "
+                         f"is {orbit.omega:g} rad/s)")
+    return _operating_point(orbit, n)
+
+
+def _orbit_on_branch(params: Params, omega, branch):
+    """The orbit of ``branch`` at ``omega`` on the continued curve of ``params``."""
+    if omega is None or not (isinstance(omega, (int, float)) and math.isfinite(omega) and omega > 0):
+        raise ParamError(f"omega = {omega!r}: with parameters, operating_point needs the frequency [rad/s], > 0")
+    orbits = solutions_at(params, [float(omega)]).orbits[0]
+    n = len(orbits)
+    if isinstance(branch, str):
+        if branch not in BRANCHES:
+            raise ParamError(f"branch {branch!r}: one of {', '.join(BRANCHES)} or an index")
+        if branch == "worst":
+            return pick_orbit(orbits)
+        if branch == "middle" and n != 3:
+            raise ParamError(f"branch 'middle': w = {omega:g} rad/s has {n} orbit(s), not three")
+        index = {"lower": 0, "middle": 1, "upper": n - 1}[branch]
+    else:
+        index = int(branch)
+        if not 0 <= index < n:
+            raise ParamError(f"branch {branch!r}: w = {omega:g} rad/s has {n} orbit(s), indices 0 to {n - 1}")
+    return orbits[index]

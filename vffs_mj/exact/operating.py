@@ -13,12 +13,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ParamError
 from ..params import Params
 from ..peaks import refined_max, refined_maxima
 from ..physics import G
 from ..results import OPERATING_COLUMNS, OPERATING_UNITS  # the table's columns: results owns them
-from .periodic import PeriodMap, ScreenSystem, orbit_time_series
+from .periodic import PeriodicOrbit, PeriodMap, ScreenSystem, orbit_time_series
 
 __all__ = ["G", "OPERATING_COLUMNS", "OPERATING_UNITS", "OperatingPoint", "operating_point", "pick_orbit",
            "operating_from_state", "peak"]
@@ -97,27 +96,16 @@ def pick_orbit(orbits):
     return max(stable, key=lambda o: o.B2) if stable else min(orbits, key=lambda o: o.max_multiplier)
 
 
-BRANCHES = ("worst", "lower", "middle", "upper")
-"""Names of the orbits at one frequency: ``worst`` as :func:`pick_orbit` (what ``vffs design``
-reports), then by increasing B2 (``middle`` where there are three)."""
-
-
-def operating_point(orbit, omega: float | None = None, branch="worst", n: int = _SAMPLES) -> OperatingPoint:
+def operating_point(orbit: PeriodicOrbit, n: int = _SAMPLES) -> OperatingPoint:
     """The operating quantities of an exact periodic orbit.
+
+    ``vf.operating_point`` is :func:`vffs_mj.exact.continuation.operating_point`, which also takes
+    the parameters, a frequency and a branch.
 
     Parameters
     ----------
-    orbit : PeriodicOrbit or Params
-        The orbit, e.g. from :func:`~vffs_mj.exact.periodic.periodic_orbit`; or the screen's
-        parameters, with ``omega`` and ``branch``: the orbit is then found on the continued curve
-        (:func:`~vffs_mj.exact.continuation.solutions_at`).
-    omega : float, optional
-        Excitation frequency [rad/s], with ``Params`` only.
-    branch : {"worst", "lower", "middle", "upper"} or int, optional
-        Which orbit at ``omega``, with ``Params`` only. ``worst`` (default): the stable orbit of
-        largest B2, the one ``vffs design`` reports (:func:`pick_orbit`). By increasing B2:
-        ``lower`` the smallest, ``upper`` the largest (the same orbit where there is one),
-        ``middle`` the unstable one of three; an int is the index in that order.
+    orbit : PeriodicOrbit
+        The orbit, e.g. from :func:`~vffs_mj.exact.periodic.periodic_orbit`.
     n : int
         Samples of the period (peaks refined by a parabola: relative error about (pi/n)^4).
 
@@ -140,45 +128,9 @@ def operating_point(orbit, omega: float | None = None, branch="worst", n: int = 
     >>> orbit = vf.periodic_orbit(vf.Params.preset("paper"), 100.0)
     >>> op = vf.operating_point(orbit)
     >>> op.F_panel  # peak tension of one panel [N]  # doctest: +SKIP
-    >>> strong = vf.Params.preset("paper").replace(**{"panels.slack": 0.03, "panels.k3": 5e6})
-    >>> top = vf.operating_point(strong, 115.0, branch="upper")  # doctest: +SKIP
-
-    Raises
-    ------
-    ParamError
-        For ``Params`` without a positive ``omega``, an ``omega`` with an orbit, or a branch that
-        the frequency does not have.
     """
-    if isinstance(orbit, Params):
-        orbit = _orbit_on_branch(orbit, omega, branch)
-    elif omega is not None:
-        raise ParamError(f"omega = {omega!r}: give the frequency with the parameters, not with an orbit (its own "
-                         f"is {orbit.omega:g} rad/s)")
     ts = orbit_time_series(orbit, n)
     return _from_series(orbit.params, orbit.omega, ts, orbit.state0)
-
-
-def _orbit_on_branch(params: Params, omega, branch):
-    """The orbit of ``branch`` at ``omega`` on the continued curve of ``params``."""
-    from .continuation import solutions_at
-
-    if omega is None or not (isinstance(omega, (int, float)) and math.isfinite(omega) and omega > 0):
-        raise ParamError(f"omega = {omega!r}: with parameters, operating_point needs the frequency [rad/s], > 0")
-    orbits = solutions_at(params, [float(omega)]).orbits[0]
-    n = len(orbits)
-    if isinstance(branch, str):
-        if branch not in BRANCHES:
-            raise ParamError(f"branch {branch!r}: one of {', '.join(BRANCHES)} or an index")
-        if branch == "worst":
-            return pick_orbit(orbits)
-        if branch == "middle" and n != 3:
-            raise ParamError(f"branch 'middle': w = {omega:g} rad/s has {n} orbit(s), not three")
-        index = {"lower": 0, "middle": 1, "upper": n - 1}[branch]
-    else:
-        index = int(branch)
-        if not 0 <= index < n:
-            raise ParamError(f"branch {branch!r}: w = {omega:g} rad/s has {n} orbit(s), indices 0 to {n - 1}")
-    return orbits[index]
 
 
 def operating_from_state(params: Params, omega: float, state0, n: int = _SAMPLES,
