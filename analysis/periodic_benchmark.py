@@ -33,6 +33,7 @@ from vffs_mj.files import write_data_atomic
 from vffs_mj.provenance import command_line, provenance
 from vffs_mj.mj.engine import mujoco_sweep
 from vffs_mj.params import PRESETS
+from vffs_mj.planar.exact import planar_continuation
 
 
 def best(fn, repeat):
@@ -70,6 +71,12 @@ def main(argv=None) -> int:
         continued[name] = t
         events = ", ".join(f"{b.type} {b.omega:.2f}" for b in r.bifurcations)
         lines.append(f"| continued curve 1-150 rad/s, {name} | {t:.3f} | {len(r.omega)} | {events} |")
+    # The screen in its plane (issue #23): 6 DOF, 12 states, one dead zone per group of panels.
+    planar = PRESETS["paper-planar"]
+    t, r = best(lambda: planar_continuation(planar, 1.0, 150.0), repeat)
+    events = ", ".join(f"{b.type} {b.omega:.2f}" for b in r.bifurcations)
+    lines.append(f"| continued curve 1-150 rad/s, paper-planar (12 states, {planar.panels.count} panels) | {t:.3f} | "
+                 f"{len(r.omega)} | {events} |")
     pm = PeriodMap(ScreenSystem(paper), 98.6)
     y0 = periodic_orbit(paper, 98.6).state0
     calls = 2000 if args.quick else 20000
