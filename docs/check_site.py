@@ -56,6 +56,7 @@ class _QuietHandler(http.server.SimpleHTTPRequestHandler):
 def broken_links(base: str) -> tuple[int, list[str]]:
     """Every page reachable from index.html, fetched; (pages crawled, 'page -> link' that 404)."""
     seen, queue, broken, pages = set(), [urllib.parse.urljoin(base, "index.html")], [], 0
+    status: dict[str, int] = {}  # each target asked once: every page links the same CSS and scripts
     while queue:
         url = queue.pop()
         if url in seen:
@@ -77,10 +78,14 @@ def broken_links(base: str) -> tuple[int, list[str]]:
             target = urllib.parse.urljoin(url, link).split("#")[0]
             if not target.startswith(base):
                 continue  # external (none should be needed offline) or mailto
-            try:
-                urllib.request.urlopen(urllib.request.Request(target, method="HEAD")).close()
-            except urllib.error.HTTPError as exc:
-                broken.append(f"{url} -> {link} ({exc.code})")
+            if target not in status:
+                try:
+                    urllib.request.urlopen(urllib.request.Request(target, method="HEAD")).close()
+                    status[target] = 200
+                except urllib.error.HTTPError as exc:
+                    status[target] = exc.code
+            if status[target] != 200:
+                broken.append(f"{url} -> {link} ({status[target]})")
                 continue
             if target.endswith(".html") or target.endswith("/"):
                 queue.append(target)

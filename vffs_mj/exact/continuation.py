@@ -57,7 +57,7 @@ from ..files import write_table
 from ..protocol import Result
 from ..results import (BIFURCATION_COLUMNS, CSV_COLUMNS, OPERATING_COLUMNS, OPERATING_UNITS, Curve, bifurcation_row,
                        curve_rows)
-from .operating import OperatingPoint, operating_from_state, pick_orbit
+from .operating import _SAMPLES, OperatingPoint, operating_from_state, pick_orbit
 from .operating import operating_point as _operating_point
 from .corrector import ArclengthCurve, ContinuationSettings, CurvePoint
 from .events import BIFURCATION_TYPES, Bifurcation, EventTracer, point_stable
@@ -788,7 +788,7 @@ BRANCHES = ("worst", "lower", "middle", "upper")
 reports), then by increasing B2 (``middle`` where there are three)."""
 
 
-def operating_point(orbit, omega: float | None = None, branch="worst", n: int = 2048) -> OperatingPoint:
+def operating_point(orbit, omega: float | None = None, branch="worst", n: int = _SAMPLES) -> OperatingPoint:
     """The operating quantities of an exact periodic orbit, or of one branch at a frequency.
 
     Parameters
