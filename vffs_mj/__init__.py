@@ -26,11 +26,12 @@ only those above it):
 ``exact``          the exact periodic orbits, their operating quantities, the continuation, the chart
 ``marching``       the steady-state contract, Newmark-beta, shooting, the scipy reference
 ``mj``             the MuJoCo screen model, its stepped sweeps and its own periodic orbits
+``planar``         the screen in its vertical plane: frames that translate and pitch (issue #23)
 ``machine``        the rotor on its motor: run-up and run-down; accelerometers to curves
-``sizing``         design targets, maps, robustness, parameter curves (on dask)
+``sizing``         design targets, maps, robustness, parameter curves (on dask); a planar screen's
+                   design runs on ``planar.operating``
 ``calibration``    parameters fitted to measured curves
 ``output``         rerun recordings
-``planar``         the screen in its vertical plane: frames that translate and pitch (issue #23)
 ``panel``          one screen panel (Section II)
 ``cli``            the ``vffs`` command, a thin layer on all of the above
 =================  =============================================================================

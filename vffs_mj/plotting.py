@@ -110,9 +110,21 @@ def parameter_axis(key: str) -> tuple[str, float]:
     return (f"{name} [{shown}]" if shown else name), factor
 
 
+_PLACE_WORDS = {"feed": "feed end", "centre": "centre", "discharge": "discharge end"}
+_PLANAR_WORDS = {"along": "amplitude along the deck", "normal": "amplitude normal to the deck",
+                 "major": "major half-axis", "minor": "minor half-axis", "angle": "throw angle to the deck",
+                 "a": "peak acceleration"}
+
+
 def quantity_label(column: str) -> str:
-    """The axis label of a table column, e.g. ``a3_g`` -> "floating-frame acceleration a3 [g]"."""
-    return _QUANTITY_LABELS.get(column, column)
+    """The axis label of a table column, e.g. ``a3_g`` -> "floating-frame acceleration a3 [g]",
+    ``feed_main_a_g`` (a planar column) -> "feed end, main frame: peak acceleration [g]"."""
+    if column in _QUANTITY_LABELS:
+        return _QUANTITY_LABELS[column]
+    parts = column.split("_")
+    if len(parts) == 4 and parts[0] in _PLACE_WORDS and parts[1] in ("main", "floating") and parts[2] in _PLANAR_WORDS:
+        return f"{_PLACE_WORDS[parts[0]]}, {parts[1]} frame: {_PLANAR_WORDS[parts[2]]} [{parts[3]}]"
+    return column
 
 
 _EVENT_MARKERS = {"fold": ("D", "tab:red"), "period_doubling": ("s", "tab:purple"),

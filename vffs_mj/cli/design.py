@@ -10,11 +10,11 @@ __all__ = ["register"]
 
 
 def _cmd_design(args) -> int:
-    from ..sizing.targets import design, parse_target
+    from ..sizing.targets import design, design_model, parse_target
 
     params = params_from(args)
     omega = parse_frequency(args.omega)
-    target, value = parse_target(args.target)
+    target, value = parse_target(args.target, design_model(params).columns)
     key, lo, hi = parse_range(args.vary, params, "design")
     out = prepare_dir(args.out)
     result = design(params, omega, target, value, key, lo, hi)
@@ -143,14 +143,16 @@ def register(sub) -> None:
         description="At the operating frequency --omega, continue the exact periodic orbit in the "
         "parameter of --vary and find every value at which the --target quantity is met, with its "
         "stability, the folds in w along its branch (where the response would jump), the distance to "
-        "the nearest fold in the parameter, the sensitivity and the forces. Writes DIR/design.csv, "
-        "DIR/design_curve.csv and DIR/design.png.",
+        "the nearest fold in the parameter, the sensitivity and the forces. A planar screen (--preset "
+        "paper-planar, a [planar] table) runs on its 12-state orbits, with the quantities at the feed end, centre and "
+        "discharge end. Writes DIR/design.csv, DIR/design_curve.csv and DIR/design.png.",
     )
     add_params_options(p)
     p.add_argument("--omega", required=True, metavar="W", help="operating frequency [rad/s]")
     p.add_argument("--target", required=True, metavar="COLUMN=VALUE",
                    help="e.g. B2_mm=15 or a3_g=12 (B1_mm, B2_mm, X3_mm, a1_g, a3_g, a2_g, F_foundation_N, "
-                        "F_shear_N, F_panel_N, stretched_fraction)")
+                        "F_shear_N, F_panel_N, stretched_fraction); a planar screen: B1_mm, B2_mm or a column of its "
+                        "sweep.csv, e.g. feed_main_a_g=4.5, centre_main_angle_rad=0.8, panel_force_max_N=900")
     p.add_argument("--vary", required=True, metavar="KEY=MIN:MAX",
                    help="the parameter and its bounds, e.g. panels.slack=0:0.03 (SI units)")
     add_out_option(p, "design")

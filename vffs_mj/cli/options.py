@@ -66,7 +66,7 @@ def join_negative_values(argv: list[str], options: set[str]) -> list[str]:
     return out
 
 
-PLANAR_COMMANDS = ("sweep", "simulate", "continue", "modes", "export-mjcf", "config")
+PLANAR_COMMANDS = ("sweep", "simulate", "continue", "design", "modes", "export-mjcf", "config")
 """The commands that run a planar screen (a [planar] table, preset paper-planar)."""
 
 

@@ -431,7 +431,7 @@ def planar_curve(params: Params, omega, system: PlanarSystem | None = None) -> P
 
 
 def planar_continue_parameter(params: Params, key: str, start: float, stop: float, omega: float,
-                              settings: ContinuationSettings | None = None, targets=None):
+                              settings: ContinuationSettings | None = None, targets=None, state0=None):
     """Continue the planar screen's periodic orbit at fixed w in a parameter, through every fold.
 
     The planar counterpart of :func:`vffs_mj.exact.continuation.continue_parameter`: the same
@@ -454,6 +454,9 @@ def planar_continue_parameter(params: Params, key: str, start: float, stop: floa
         Step control of the continuation; default ``ContinuationSettings()``.
     targets : array_like, optional
         Parameter values at which every orbit the curve passes is returned too.
+    state0 : array_like (12,), optional
+        Starting guess of the orbit at ``start`` (a branch of several); default the harmonic
+        response with the panels slack.
 
     Returns
     -------
@@ -492,4 +495,4 @@ def planar_continue_parameter(params: Params, key: str, start: float, stop: floa
 
     S = np.maximum(_scales(first, omega, omega), _scales(last, omega, omega))
     curve = ArclengthCurve(make, S, abs(stop - start) / 15.0, settings, symmetric=first.symmetric)
-    return _run(curve, float(start), float(stop), None, key, settings, targets)
+    return _run(curve, float(start), float(stop), state0, key, settings, targets)

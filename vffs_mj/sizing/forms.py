@@ -28,18 +28,20 @@ TARGET_COLUMNS = ("B1_mm", "B2_mm", *OPERATING_COLUMNS)
 """Quantities a target may be set on (CSV column names, with their units)."""
 
 
-def parse_target(text: str) -> tuple[str, float]:
-    """``COLUMN=VALUE`` -> (column, value in the column's unit); ParamError naming what is wrong."""
+def parse_target(text: str, columns=TARGET_COLUMNS) -> tuple[str, float]:
+    """``COLUMN=VALUE`` -> (column, value in the column's unit); ParamError naming what is wrong.
+    ``columns`` are those allowed (a planar screen's are its design model's)."""
     col, sep, val = str(text).partition("=")
     if not sep or not col.strip():
         raise ParamError(f"target '{text}': expected COLUMN=VALUE, e.g. B2_mm=15", "target")
-    return check_target(col.strip(), val, text)
+    return check_target(col.strip(), val, text, columns)
 
 
-def check_target(col: str, value, shown) -> tuple[str, float]:
-    """(column, float value) after checking both; ``shown`` is the target as the caller gave it."""
-    if col not in TARGET_COLUMNS:
-        raise ParamError(f"target '{shown}': unknown column '{col}'; allowed: {', '.join(TARGET_COLUMNS)}", "target")
+def check_target(col: str, value, shown, columns=TARGET_COLUMNS) -> tuple[str, float]:
+    """(column, float value) after checking both; ``shown`` is the target as the caller gave it,
+    ``columns`` those allowed."""
+    if col not in columns:
+        raise ParamError(f"target '{shown}': unknown column '{col}'; allowed: {', '.join(columns)}", "target")
     try:
         value = float(value)
     except (TypeError, ValueError):
@@ -162,19 +164,19 @@ def nominal_value(params: Params, key: str) -> float:
 
 
 
-def as_target(target, value=None) -> tuple[str, float]:
+def as_target(target, value=None, columns=TARGET_COLUMNS) -> tuple[str, float]:
     """(column, value) of a target given as ``"B2_mm=15"``, ``("B2_mm", 15)`` or ``"B2_mm"`` with
-    ``value``."""
+    ``value``; ``columns`` are those allowed."""
     if isinstance(target, str) and "=" in target:
         if value is not None:
             raise ParamError(f"target '{target}' and value = {value!r}: give the value once", "target")
-        return parse_target(target)
+        return parse_target(target, columns)
     if isinstance(target, str) and value is not None:
-        return check_target(target, value, f"{target}={value}")  # shown in messages, never parsed
+        return check_target(target, value, f"{target}={value}", columns)  # shown in messages, never parsed
     if isinstance(target, (tuple, list)) and len(target) == 2 and isinstance(target[0], str) and value is None:
-        return check_target(target[0], target[1], f"{target[0]}={target[1]}")
+        return check_target(target[0], target[1], f"{target[0]}={target[1]}", columns)
     raise ParamError(f"target = {target!r}: expected 'COLUMN=VALUE' or (COLUMN, VALUE), e.g. 'B2_mm=15'; "
-                     f"columns: {', '.join(TARGET_COLUMNS)}", "target")
+                     f"columns: {', '.join(columns)}", "target")
 
 
 def as_vary(vary, params: Params, need_n: bool = False) -> tuple[str, float, float, int | None]:

@@ -29,16 +29,21 @@ from .forms import TARGET_COLUMNS, as_target, as_vary, parse_target  # noqa: F40
 from ..exact.periodic import PeriodMap, ScreenSystem, newton, orbit_from_state
 
 __all__ = ["TARGET_COLUMNS", "Design", "DesignResult", "design", "quantities", "fold_margins",
-           "parse_target"]
+           "parse_target", "ScreenDesignModel", "design_model"]
 
-DESIGN_COLUMNS = ("omega_rad_s", "stable", "max_multiplier", "fold_below_rad_s", "fold_above_rad_s",
-                  "margin_below_rad_s", "margin_above_rad_s", "parameter_margin", "sensitivity",
-                  "B1_mm", "B2_mm", *OPERATING_COLUMNS)
-"""Columns of ``design.csv`` after the varied parameter's own column (named by its key, SI)."""
+MARGIN_COLUMNS = ("omega_rad_s", "stable", "max_multiplier", "fold_below_rad_s", "fold_above_rad_s",
+                  "margin_below_rad_s", "margin_above_rad_s", "parameter_margin", "sensitivity")
+"""Columns of ``design.csv`` after the varied parameter's own column, before the quantities."""
+
+DESIGN_COLUMNS = (*MARGIN_COLUMNS, "B1_mm", "B2_mm", *OPERATING_COLUMNS)
+"""Columns of ``design.csv`` of the 2-DOF screen after the varied parameter's own column (named by
+its key, SI); a planar screen's quantities after :data:`MARGIN_COLUMNS` are those of
+:attr:`vffs_mj.planar.operating.PlanarDesignModel.columns`."""
 
 CURVE_COLUMNS = ("omega_rad_s", "stable", "max_multiplier", "B1_mm", "B2_mm", *OPERATING_COLUMNS)
 """Columns of ``design_curve.csv`` after the parameter's column (a last column ``curve`` numbers
-the parameter curves, one per branch at the lower bound)."""
+the parameter curves, one per branch at the lower bound); the planar screen's quantities in
+place of B1_mm and after."""
 
 
 def quantities(params: Params, omega: float, state0) -> dict:
@@ -49,10 +54,69 @@ def quantities(params: Params, omega: float, state0) -> dict:
     return q
 
 
-def _curve_quantities(params: Params, key: str, curve: ContinuationResult) -> list[dict]:
+class ScreenDesignModel:
+    """What :func:`design` asks of a screen model, for the 2-DOF screen of eq. (9)-(10).
+
+    The planar screen's counterpart, :class:`vffs_mj.planar.operating.PlanarDesignModel`, has the
+    same attributes and methods; :func:`design_model` picks one for a parameter set.
+
+    Attributes
+    ----------
+    columns : tuple of str
+        The quantities of an orbit, in their CSV units: the columns a target may be set on.
+    shown : tuple of str
+        The four quantities of the summary's table.
+    """
+
+    columns = TARGET_COLUMNS
+    shown = ("B1_mm", "B2_mm", "a3_g", "F_panel_N")
+
+    def quantities(self, params: Params, omega: float, state0) -> dict:
+        """The :attr:`columns` of the orbit through ``state0`` at ``omega`` (:func:`quantities`)."""
+        return quantities(params, omega, state0)
+
+    def orbit(self, params: Params, omega: float, state0):
+        """The periodic orbit through ``state0`` (amplitudes, multipliers, stability)."""
+        return orbit_from_state(PeriodMap(ScreenSystem(params), omega), state0)
+
+    def solve(self, params: Params, omega: float, guess) -> tuple[np.ndarray, bool]:
+        """Newton shooting at ``omega`` from ``guess``: (state at phase 0, converged)."""
+        y, _, _, ok, _ = newton(PeriodMap(ScreenSystem(params), omega), guess, symmetric=True)
+        return y, ok
+
+    def scale(self, params: Params, omega: float) -> np.ndarray:
+        """Weights that make the state's displacements and velocities comparable."""
+        return np.array([1.0, 1.0, 1.0 / omega, 1.0 / omega])
+
+    def orbits_at(self, params: Params, omega: float) -> list:
+        """Every orbit of the frequency curve at ``omega``."""
+        from ..exact.continuation import solutions_at
+
+        return list(solutions_at(params, [omega]).orbits[0])
+
+    def continue_parameter(self, params: Params, key: str, lo: float, hi: float, omega: float,
+                           state0=None) -> ContinuationResult:
+        """The orbit at ``omega`` continued in ``key`` from ``lo`` to ``hi``, from ``state0``."""
+        return continue_parameter(params, key, lo, hi, omega, state0=state0)
+
+    def continue_frequency(self, params: Params, omega_min: float, omega_max: float) -> ContinuationResult:
+        """The orbit continued in w over [``omega_min``, ``omega_max``]."""
+        return continue_frequency(params, omega_min, omega_max)
+
+
+def design_model(params: Params):
+    """The :class:`ScreenDesignModel` of ``params``: the planar one for a planar screen."""
+    if params.is_planar:
+        from ..planar.operating import PlanarDesignModel
+
+        return PlanarDesignModel(params)
+    return ScreenDesignModel()
+
+
+def _curve_quantities(model, params: Params, key: str, curve: ContinuationResult) -> list[dict]:
     rows = []
     for v, w, y in zip(curve.value, curve.omega, curve.state0):
-        rows.append(quantities(params.replace(**{key: float(v)}), float(w), y))
+        rows.append(model.quantities(params.replace(**{key: float(v)}), float(w), y))
     return rows
 
 
@@ -104,8 +168,8 @@ class Design:
     sensitivity : float
         d(target quantity)/d(parameter) [target's unit per SI unit of the parameter].
     quantities : dict
-        B1_mm, B2_mm and the operating columns.
-    state0 : ndarray (4,)
+        B1_mm, B2_mm and the operating columns (a planar screen: its quantities).
+    state0 : ndarray (4,) or (12,)
     """
 
     value: float
@@ -164,6 +228,10 @@ class DesignResult(Result):
         one (possibly partial: ``complete``, ``message``).
     curve_rows : tuple of tuple of dict
         The quantities of every row of each curve.
+    columns : tuple of str
+        The quantities' columns (the screen model's :attr:`ScreenDesignModel.columns`).
+    shown : tuple of str
+        The four quantities of the summary's table.
 
     Examples
     --------
@@ -182,6 +250,8 @@ class DesignResult(Result):
     designs: tuple
     curves: tuple
     curve_rows: tuple
+    columns: tuple = TARGET_COLUMNS
+    shown: tuple = ScreenDesignModel.shown
 
     CSV_NAME = "design.csv"
     PNG_NAME = "design.png"
@@ -198,8 +268,9 @@ class DesignResult(Result):
         return float(np.nanmin(v)), float(np.nanmax(v))
 
     def table_columns(self) -> tuple[str, ...]:
-        """The columns of ``design.csv``: the key's, then :data:`DESIGN_COLUMNS`."""
-        return (self.key, *DESIGN_COLUMNS)
+        """The columns of ``design.csv``: the key's, :data:`MARGIN_COLUMNS`, then the quantities
+        (:data:`DESIGN_COLUMNS` for the 2-DOF screen)."""
+        return (self.key, *MARGIN_COLUMNS, *self.columns)
 
     def rows(self) -> list[dict]:
         """``design.csv``: one row per solution."""
@@ -211,7 +282,7 @@ class DesignResult(Result):
                  "curve": n}
                 for n, (c, qs) in enumerate(zip(self.curves, self.curve_rows))
                 for v, w, st, mm, q in zip(c.value, c.omega, c.stable, c.max_multiplier, qs)]
-        return write_table(path, (self.key, *CURVE_COLUMNS, "curve"), rows)
+        return write_table(path, (self.key, *MARGIN_COLUMNS[:3], *self.columns, "curve"), rows)
 
     def other_files(self, out: Path) -> list[Path]:
         """``design_curve.csv`` (:meth:`curve_to_csv`)."""
@@ -262,21 +333,23 @@ class DesignResult(Result):
             text = (f"{head}: not reached; {self.target} spans {a:.6g} to {b:.6g} there\n")
         else:
             n_stable = len(self.stable_designs)
+            widths = [max(9, len(c)) for c in self.shown]
             lines = [f"{head}: {len(self.designs)} solution(s), {n_stable} stable"
                      + ("" if n_stable else f"\n{self.no_stable_line()}"),
                      f"{self.key:>16} {'stable':>6} {'fold below':>10} {'fold above':>10} "
-                     f"{'param margin':>12} {'sensitivity':>12} {'B1_mm':>8} {'B2_mm':>8} {'a3_g':>7} "
-                     f"{'F_panel_N':>9}"]
+                     f"{'param margin':>12} {'sensitivity':>12} "
+                     + " ".join(f"{c:>{n}}" for c, n in zip(self.shown, widths))]
 
             def f(v, fmt):
-                return format(v, fmt) if math.isfinite(v) else "-"
+                return format(v, fmt) if math.isfinite(v) else format("-", ">" + fmt.partition(".")[0])
 
             for d in self.designs:
                 q = d.quantities
                 lines.append(f"{d.value:16.6g} {str(d.stable).lower():>6} {f(d.fold_below, '10.3f')} "
                              f"{f(d.fold_above, '10.3f')} {f(d.parameter_margin, '12.4g')} "
-                             f"{f(d.sensitivity, '12.4g')} {q['B1_mm']:8.3f} {q['B2_mm']:8.3f} "
-                             f"{q['a3_g']:7.3f} {f(q['F_panel_N'], '9.1f')}")
+                             f"{f(d.sensitivity, '12.4g')} "
+                             + " ".join(f(float(q[c]), f"{n}.{1 if c.endswith('_N') else 3}f")
+                                        for c, n in zip(self.shown, widths)))
             text = "\n".join(lines) + "\n"
         for c in self.curves:
             if not c.complete and "turned back" not in c.message:
@@ -320,36 +393,35 @@ class DesignResult(Result):
         return fig
 
 
-def _solve_at(params: Params, key: str, value: float, omega: float, guess):
+def _solve_at(model, params: Params, key: str, value: float, omega: float, guess):
     p = params.replace(**{key: float(value)})
-    pm = PeriodMap(ScreenSystem(p), omega)
-    y, _, _, ok, _ = newton(pm, guess, symmetric=True)
+    y, ok = model.solve(p, omega, guess)
     if not ok:
         raise SimulationError(f"Newton failed at {key} = {value:.9g}")
     return p, y
 
 
-def _refine(params, key, omega, target, value, curve, k, f_a, f_b):
+def _refine(model, params, key, omega, target, value, curve, k, f_a, f_b):
     """The root of quantity - target on the segment k, k+1 of the parameter curve."""
     va, vb = float(curve.value[k]), float(curve.value[k + 1])
     ya, yb = curve.state0[k], curve.state0[k + 1]
-    scale = np.array([1.0, 1.0, 1.0 / omega, 1.0 / omega])
+    scale = model.scale(params, omega)
 
     def g(f):
         guess = ya + f * (yb - ya)
-        p, y = _solve_at(params, key, va + f * (vb - va), omega, guess)
+        p, y = _solve_at(model, params, key, va + f * (vb - va), omega, guess)
         # the segment is short: a solution far from the chord is on another branch
         gap = np.linalg.norm(scale * (y - guess)) / max(np.linalg.norm(scale * (yb - ya)), 1e-300)
         if gap > 5.0:
             raise SimulationError("Newton left the branch")
-        return quantities(p, omega, y)[target] - value
+        return model.quantities(p, omega, y)[target] - value
 
     if va == vb:
         f = 0.5
     else:
         f = brentq(g, 0.0, 1.0, xtol=1e-12, rtol=1e-12, maxiter=60) if f_a * f_b < 0 else (0.0 if f_a == 0 else 1.0)
     guess = ya + f * (yb - ya)
-    p, y = _solve_at(params, key, va + f * (vb - va), omega, guess)
+    p, y = _solve_at(model, params, key, va + f * (vb - va), omega, guess)
     return va + f * (vb - va), p, y
 
 
@@ -370,7 +442,9 @@ def design(params: Params, omega: float, target, value: float | None = None, key
         Operating frequency W [rad/s].
     target : str or (str, float)
         ``"COLUMN=VALUE"``, ``(COLUMN, VALUE)``, or a column with ``value``: one of
-        :data:`TARGET_COLUMNS` (e.g. ``"B2_mm"``, ``"a3_g"``) in its unit.
+        :data:`TARGET_COLUMNS` (e.g. ``"B2_mm"``, ``"a3_g"``) in its unit; for a planar screen
+        one of :attr:`vffs_mj.planar.operating.PlanarDesignModel.columns` (e.g.
+        ``"feed_main_a_g"``, ``"panel_force_max_N"``).
     value : float, optional
         The target's value when ``target`` is only the column.
     key, lo, hi : optional
@@ -410,7 +484,8 @@ def design(params: Params, omega: float, target, value: float | None = None, key
     >>> result = vf.design(p, 100.0, target="B2_mm=15", vary="panels.slack=0:0.03")
     >>> print(result.summary())  # doctest: +SKIP
     """
-    target, value = as_target(target, value)
+    model = design_model(params)
+    target, value = as_target(target, value, columns=model.columns)
     if vary is not None:
         if key is not None or lo is not None or hi is not None:
             raise ParamError("vary and key, lo, hi: give the varied parameter once", "vary")
@@ -421,36 +496,36 @@ def design(params: Params, omega: float, target, value: float | None = None, key
         key, lo, hi, _ = as_vary((key, lo, hi), params)
     omega = float(omega)
     curves, all_rows, designs = [], [], []
-    for curve in _parameter_curves(params, key, float(lo), float(hi), omega):
-        rows = _curve_quantities(params, key, curve)
-        designs.extend(_designs_on(params, key, float(lo), float(hi), omega, target, value, curve, rows,
+    for curve in _parameter_curves(params, key, float(lo), float(hi), omega, model):
+        rows = _curve_quantities(model, params, key, curve)
+        designs.extend(_designs_on(model, params, key, float(lo), float(hi), omega, target, value, curve, rows,
                                    frequency_range))
         curves.append(curve)
         all_rows.append(tuple(rows))
     designs.sort(key=lambda d: d.value)
     result = DesignResult(params=params, key=key, bounds=(float(lo), float(hi)), omega=omega, target=target,
                           target_value=float(value), designs=tuple(designs), curves=tuple(curves),
-                          curve_rows=tuple(all_rows))
+                          curve_rows=tuple(all_rows), columns=tuple(model.columns), shown=tuple(model.shown))
     if designs and not result.stable_designs:
         warn(result.no_stable_line())
     return result
 
 
-def _parameter_curves(params: Params, key: str, lo: float, hi: float, omega: float) -> list:
+def _parameter_curves(params: Params, key: str, lo: float, hi: float, omega: float, model=None) -> list:
     """The parameter curves through every orbit at ``lo`` (each branch once).
 
     The orbits at the start value are all those on the frequency curve at ``omega``
-    (:func:`solutions_at`); a start that lies on a curve already traced (one that turned back
-    through a fold and left the range at its start) is skipped.
+    (:func:`~vffs_mj.exact.continuation.solutions_at`); a start that lies on a curve already
+    traced (one that turned back through a fold and left the range at its start) is skipped.
+    ``model`` is the screen's :func:`design_model`.
     """
-    from ..exact.continuation import solutions_at
-
+    model = model or design_model(params)
     try:
-        starts = list(solutions_at(params.replace(**{key: lo}), [omega]).orbits[0])
+        starts = model.orbits_at(params.replace(**{key: lo}), omega)
     except SimulationError:
         starts = []
     curves = []
-    scale = np.array([1.0, 1.0, 1.0 / omega, 1.0 / omega])
+    scale = model.scale(params, omega)
     for orbit in starts or [None]:
         y0 = None if orbit is None else orbit.state0
         if y0 is not None and any(
@@ -458,7 +533,7 @@ def _parameter_curves(params: Params, key: str, lo: float, hi: float, omega: flo
                 for c in curves for i in range(len(c.value)) if abs(c.value[i] - lo) <= 1e-9 * abs(hi - lo)):
             continue
         try:
-            curve = continue_parameter(params, key, lo, hi, omega, state0=y0)
+            curve = model.continue_parameter(params, key, lo, hi, omega, state0=y0)
         except SimulationError as exc:
             curve = getattr(exc, "partial", None)
             if curve is None:
@@ -469,7 +544,7 @@ def _parameter_curves(params: Params, key: str, lo: float, hi: float, omega: flo
     return curves
 
 
-def _designs_on(params, key, lo, hi, omega, target, value, curve, rows, frequency_range) -> list:
+def _designs_on(model, params, key, lo, hi, omega, target, value, curve, rows, frequency_range) -> list:
     """The solutions on one parameter curve (see :func:`design`)."""
     q = np.array([r[target] for r in rows]) - value
     folds = curve.events("fold")
@@ -478,22 +553,22 @@ def _designs_on(params, key, lo, hi, omega, target, value, curve, rows, frequenc
         if not (q[k] == 0 or q[k] * q[k + 1] < 0) or (k > 0 and q[k] == 0 and q[k - 1] * q[k + 1] > 0):
             continue
         try:
-            v, p, y = _refine(params, key, omega, target, value, curve, k, q[k], q[k + 1])
+            v, p, y = _refine(model, params, key, omega, target, value, curve, k, q[k], q[k + 1])
         except (SimulationError, ValueError):
             continue
-        orbit = orbit_from_state(PeriodMap(ScreenSystem(p), omega), y)
+        orbit = model.orbit(p, omega, y)
         # sensitivity: central difference on the branch, with Newton from the solution
         h = 1e-5 * abs(hi - lo)
         try:
-            pp, yp = _solve_at(params, key, v + h, omega, y)
-            pm, ym = _solve_at(params, key, v - h, omega, y)
-            sens = (quantities(pp, omega, yp)[target] - quantities(pm, omega, ym)[target]) / (2 * h)
+            pp, yp = _solve_at(model, params, key, v + h, omega, y)
+            pm, ym = _solve_at(model, params, key, v - h, omega, y)
+            sens = (model.quantities(pp, omega, yp)[target] - model.quantities(pm, omega, ym)[target]) / (2 * h)
         except (SimulationError, ParamError):
             sens = math.nan
         # folds in w along the design's branch
         a, b = frequency_range
         try:
-            wc = continue_frequency(p, a * omega, b * omega)
+            wc = model.continue_frequency(p, a * omega, b * omega)
         except SimulationError as exc:
             wc = getattr(exc, "partial", None)
         below, above = fold_margins(wc, omega, orbit.B2) if wc is not None else (math.nan, math.nan)
@@ -506,5 +581,5 @@ def _designs_on(params, key, lo, hi, omega, target, value, curve, rows, frequenc
         designs.append(Design(value=float(v), omega=omega, stable=orbit.stable,
                               max_multiplier=orbit.max_multiplier, fold_below=below, fold_above=above,
                               parameter_margin=pmargin, sensitivity=float(sens),
-                              quantities=quantities(p, omega, y), state0=y))
+                              quantities=model.quantities(p, omega, y), state0=y))
     return designs
