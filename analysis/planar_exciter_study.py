@@ -7,8 +7,9 @@ rad/s), for each exciter position (along, normal) and angle, the exact periodic 
 measures at the feed end, the centre and the discharge end of the main frame: the stroke (the
 trajectory's major half-axis), the throw angle (its angle to the deck) and the largest panel force.
 Uniformity is the ratio of the smallest to the largest stroke of the three places and the spread
-(largest minus smallest) of the three throw angles: straight-line motion, the same along the whole
-deck, has ratio 1 and spread 0.
+of the three throw angles (the narrowest arc that holds the three axes, ``axis_spread``: -89 and
++89 degrees are 2 degrees apart): straight-line motion, the same along the whole deck, has ratio 1
+and spread 0.
 
 Also times the continued curve of ``paper-planar`` over 1-150 rad/s with stability (best of 5, one
 process): the speed the issue asks for ("a few seconds on one core").
@@ -30,7 +31,7 @@ import numpy as np
 from vffs_mj.files import save_figure, write_table
 from vffs_mj.params import PRESETS
 from vffs_mj.planar.exact import PlanarSystem, planar_continuation, planar_orbit
-from vffs_mj.planar.measures import measure_motion, orbit_motion
+from vffs_mj.planar.measures import axis_spread, measure_motion, orbit_motion
 from vffs_mj.planar.model import PLACES
 
 OMEGA = 100.0
@@ -46,7 +47,7 @@ def cell(params):
     m = measure_motion(system.model, orbit_motion(system, o))
     strokes = [m.places[(p, "main")]["major"] for p in PLACES]
     angles = [m.places[(p, "main")]["angle"] for p in PLACES]
-    return {"stroke_ratio": min(strokes) / max(strokes), "angle_spread_rad": max(angles) - min(angles),
+    return {"stroke_ratio": min(strokes) / max(strokes), "angle_spread_rad": axis_spread(angles),
             "centre_angle_rad": angles[1], "centre_stroke_mm": strokes[1] * 1e3,
             "panel_force_max_N": float(m.peak_force.max()), "main_pitch_mrad": m.pitch[0] * 1e3,
             "stable": o.stable}

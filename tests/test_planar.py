@@ -348,3 +348,15 @@ def test_cli_simulate_takes_a_planar_config_and_map_refuses_it(tmp_path):
         proc = subprocess.run([sys.executable, "-m", "vffs_mj.cli", *argv, "--out", str(tmp_path / "x")],
                               capture_output=True, text=True)
         assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr, proc.stderr
+
+
+def test_throw_angle_spread_does_not_wrap_at_90_degrees():
+    # axes are lines: -89 and +89 degrees are 2 degrees apart (the exciter study took 178)
+    from vffs_mj.planar.measures import axis_spread
+
+    d = math.radians
+    assert axis_spread([d(-89), d(89)]) == pytest.approx(d(2), abs=1e-12)
+    assert axis_spread([d(-89), d(0), d(89)]) == pytest.approx(d(91), abs=1e-12)  # 89 -> 91 (= -89) -> 180 (= 0)
+    assert axis_spread([d(10), d(20), d(-5)]) == pytest.approx(d(25), abs=1e-12)
+    assert axis_spread([d(0), d(60), d(-60)]) == pytest.approx(d(120), abs=1e-12)
+    assert axis_spread([d(30)]) == 0.0

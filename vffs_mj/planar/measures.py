@@ -21,7 +21,7 @@ from ..physics import G as GRAVITY
 from .model import FRAMES, PLACES, PlanarModel
 
 __all__ = ["SAMPLES", "PLACE_QUANTITIES", "Motion", "OrbitMeasures", "measure_motion", "orbit_motion",
-           "place_columns", "measure_columns"]
+           "place_columns", "measure_columns", "axis_spread"]
 
 SAMPLES = 720
 """Samples of the period the measures are taken from."""
@@ -119,6 +119,21 @@ def _ellipse(omega: float, t: np.ndarray, d: np.ndarray):
     elif angle > math.pi / 2:
         angle -= math.pi
     return float(sv[0]), float(sv[1]), angle
+
+
+def axis_spread(angles) -> float:
+    """The spread of trajectory axes' angles [rad]: the narrowest arc that holds them all, axes
+    being lines (an angle and that angle + pi are the same axis): pi less the widest gap between
+    neighbouring axes, in [0, pi (1 - 1/n)] for n angles.
+
+    Angles of -89 and +89 degrees are two axes 2 degrees apart, not 178: the largest minus the
+    smallest would wrap at +-90 degrees.
+    """
+    a = np.sort(np.mod(np.asarray(angles, dtype=float), math.pi))
+    if a.size < 2:
+        return 0.0
+    gaps = np.diff(np.concatenate([a, [a[0] + math.pi]]))
+    return float(math.pi - gaps.max())
 
 
 def accelerations(model: PlanarModel, omega: float, t, q, v) -> np.ndarray:
