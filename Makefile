@@ -66,6 +66,8 @@ docs-tables: $(STAMP)
 	cp figures/accuracy.md docs/generated/accuracy.md
 	$(BIN)/python analysis/benchmark.py --out docs/generated
 	$(BIN)/python analysis/periodic_benchmark.py --out docs/generated
+	$(BIN)/python analysis/planar_accuracy.py --out docs/generated
+	rm -f docs/generated/planar_accuracy.csv
 
 # A real headless Chromium (Debian's chromium package) driven by Playwright through the built site.
 docs-check: $(STAMP)

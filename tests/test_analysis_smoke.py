@@ -41,7 +41,8 @@ EXTRA_QUICK = {"sommerfeld.py": "sommerfeld.csv", "periodic_benchmark.py": "peri
                "ramp_rate.py": "ramp_rate.csv", "panel_chaos.py": "panel_sensitivity.csv",
                "import_graph.py": "import_graph.png", "dask_break_even.py": "dask_break_even.md",
                "chart_benchmark.py": "chart_benchmark.md", "period_map_reference.py": "period_map_reference.npz",
-               "peer_benchmark.py": "peer_benchmark.md", "planar_exciter_study.py": "planar_exciter_study.csv"}
+               "peer_benchmark.py": "peer_benchmark.md", "planar_exciter_study.py": "planar_exciter_study.csv",
+               "planar_accuracy.py": "planar_accuracy.md"}
 """Scripts smoke-tested by the generic quick run below: name -> the file or folder it writes."""
 
 
