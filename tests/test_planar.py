@@ -147,6 +147,10 @@ def test_the_mjcf_files_are_the_generators_output_and_load():
     assert (ROOT / "mjcf" / "planar" / "scene.xml").read_text() == scene_xml()
     m = mujoco.MjModel.from_xml_path(str(ROOT / "mjcf" / "planar" / "scene.xml"))
     assert m.nq == 6 and m.nu == 1
+    assert (ROOT / "mjcf" / "planar" / "planar_rotor.xml").read_text() == planar_xml(PLANAR, drive="rotor")
+    assert (ROOT / "mjcf" / "planar" / "scene_rotor.xml").read_text() == scene_xml("planar_rotor.xml")
+    m = mujoco.MjModel.from_xml_path(str(ROOT / "mjcf" / "planar" / "scene_rotor.xml"))
+    assert m.nq == 8 and m.nu == 1 and m.neq == 1
 
 
 def test_mujoco_matrices_are_the_linear_models():

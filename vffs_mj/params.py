@@ -152,6 +152,9 @@ class ExciterParams:
 MOTORS = ("induction", "dcmotor")
 """Motor models of :class:`ExciterParams` (``exciter.motor``)."""
 
+EXCITER_DRIVES = ("force", "rotor", "twin-motors")
+"""How a planar screen's MJCF drives its exciter (``planar.exciter_drive``)."""
+
 
 @dataclass(frozen=True)
 class PlanarParams:
@@ -177,6 +180,16 @@ class PlanarParams:
         Angle of the exciter's line of force to the deck, towards the normal [rad].
     exciter_along, exciter_normal : float
         Point of application of the exciter's force on the main frame [m].
+    exciter_drive : str
+        ``force``: the exciter is the force m0 r w^2 sin(w t) along its line at a prescribed
+        speed (eq. 9's). In the MJCF (``vffs simulate``, ``vffs export-mjcf``) it may instead be
+        a pair of counter-rotating eccentric rotors, each with m0/2 at r, whose resultant force
+        lies along the exciter's line while they turn in phase (``mjcf/planar/README.md``):
+        ``rotor``, geared together and turned by the induction motor of the ``[exciter]`` table
+        (the exciter gearbox of a linear-motion screen); ``twin-motors``, each on its own motor
+        of half that kv and torque limit and not geared, so that they keep in phase only as far
+        as the frame's motion synchronises them. The analyses at a prescribed speed (sweeps,
+        orbits, design) run the force, which a geared pair gives at a constant speed.
     main_inertia, floating_inertia : float
         Moments of inertia of the main frame (with m3/2) and of the floating frame (with m3/2)
         about the cross axis through their centres of mass [kg m^2].
@@ -212,6 +225,7 @@ class PlanarParams:
     exciter_angle: float = 0.7853981633974483
     exciter_along: float = 0.0
     exciter_normal: float = 0.45
+    exciter_drive: str = "force"
     main_inertia: float = 666.0
     floating_inertia: float = 200.0
     floating_along: float = 0.0
@@ -396,6 +410,7 @@ _PLANAR_RULES = {
     "exciter_angle": ("angle", -_ANGLE, False, "rad"),
     "exciter_along": ("position", None, False, "m"),
     "exciter_normal": ("position", None, False, "m"),
+    "exciter_drive": ("choice", EXCITER_DRIVES, False, ""),
     "main_inertia": ("float", 0.0, True, "kg m^2"),
     "floating_inertia": ("float", 0.0, True, "kg m^2"),
     "floating_along": ("position", None, False, "m"),

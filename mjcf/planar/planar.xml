@@ -2,7 +2,7 @@
   The vibrating flip-flow screen in its vertical plane (vffs_mj.planar): written by
   vffs_mj/planar/mjcf.py from the parameters below; do not edit by hand (vffs export-mjcf).
   deck 2.7 m at 15 deg, exciter at 45 deg to the deck at (0, 0.45) m,
-  8 panels; gravity off. See mjcf/planar/README.md.
+  8 panels; gravity off; the exciter a force. See mjcf/planar/README.md.
 -->
 <mujoco model="vffs_planar">
   <compiler angle="radian" autolimits="true"/>

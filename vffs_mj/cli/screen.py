@@ -398,13 +398,17 @@ def register(sub) -> None:
         help="run the MuJoCo model at one frequency: DIR/simulation.csv, DIR/simulation.png",
         description="Integrate the MuJoCo model at one excitation frequency and write the time series "
         "(time_s,x1_mm,x2_mm,panel_force_N,exciter_force_N,v1_mm_s,v2_mm_s, one column per panel; "
-        "panel_force_N is the sum of the panels' tensions).",
+        "panel_force_N is the sum of the panels' tensions). A planar screen (--preset paper-planar) runs "
+        "mjcf/planar from its exact orbit; with --set planar.exciter_drive=rotor (a geared counter-rotating pair on "
+        "the [exciter] motor) or twin-motors (two ungeared motors) W is the converter's frequency and the rotors' "
+        "speeds, phase difference and motor torque are the last columns.",
     )
     add_params_options(p)
     p.add_argument("--omega", required=True, metavar="W", help="excitation frequency [rad/s]")
     p.add_argument("--duration", required=True, metavar="S", help="simulated time [s]")
     p.add_argument("--from-rest", action="store_true",
-                   help="start from rest (default: from the steady state reached by a stepped point at W)")
+                   help="start from rest (default: from the steady state reached by a stepped point at W; a planar "
+                        "rotor drive: the converter ramps from 0 to W in exciter.ramp_time, a start-up)")
     p.add_argument("--branch", choices=["upper", "lower"],
                    help="where the response is multi-valued: start on the analytic branch with the largest "
                         "(upper) or smallest (lower) B2 and settle there (default: the branch reached from rest)")

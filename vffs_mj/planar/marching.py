@@ -151,7 +151,7 @@ class MujocoStepper:
         from .mjcf import planar_xml
 
         self.model = model
-        self.mj = mujoco.MjModel.from_xml_string(planar_xml(model.params))
+        self.mj = mujoco.MjModel.from_xml_string(planar_xml(model.params, drive="force"))  # a prescribed speed
         self.data = mujoco.MjData(self.mj)
         self._mujoco = mujoco
 

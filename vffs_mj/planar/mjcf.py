@@ -17,20 +17,37 @@ between sites on the beams, so their stretch follows the frames' finite rotation
 ``springlength="0 L0+e"`` makes each a one-sided spring (eq. 10 per panel). The exciter is a
 ``general`` actuator on a site of the main frame with gear (m0 r) (cos b, 0, sin b) in the
 frame's axes, so that its force turns with the frame; ctrl = w^2 sin(w t).
+
+With ``planar.exciter_drive = "rotor"`` or ``"twin-motors"`` (:func:`rotor_layout`) the exciter is
+instead a pair of counter-rotating rotors at that site, each with m0/2 at the radius r on its own
+hinge about the cross axis. ``rotor``: geared together (a joint equality, rotor 2's angle = rotor
+1's, as stiff as the step allows) and turned by the ``[exciter]`` table's induction motor on rotor
+1 (``velocity`` actuator ``motor``, ctrl = the converter frequency [rad/s], as in
+``mjcf/exciter/``); ``twin-motors``: each on its own motor of half that size (``motor1``,
+``motor2``), not geared. Rotor 1 turns about +y, rotor 2 about -y, both from an angle phi
+at which their blocks sit at +-r e_p (e_p normal to the exciter's line e_b): their centre of
+mass is then r sin(phi) e_b from the shaft when both angles are phi, and the pair's inertia force
+m0 r (phi'^2 sin(phi) - phi'' cos(phi)) lies along e_b; at phi = w t it is the force of the
+``force`` drive. The main frame body keeps m1 + m3/2 - m0 with its centre of mass and inertia
+moved so that the frame with its rotors has the mass, centre of mass and pitch inertia of
+:mod:`vffs_mj.planar.model` (the joints stay at that centre of mass).
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from ..errors import ParamError
 from ..files import write_data_atomic
-from ..params import PRESETS, Params
+from ..params import EXCITER_DRIVES, PRESETS, Params
 from .model import beams, planar_model
 
-__all__ = ["MJCF_DIR", "planar_xml", "scene_xml", "write_planar_mjcf", "JOINTS"]
+__all__ = ["MJCF_DIR", "planar_xml", "scene_xml", "write_planar_mjcf", "JOINTS", "ROTOR_JOINTS", "RotorLayout",
+           "rotor_layout"]
 
 MJCF_DIR = Path(__file__).resolve().parent.parent / "mjcf" / "planar"
 """The package's copy of ``mjcf/planar/`` (installed with the wheel)."""
@@ -38,16 +55,104 @@ MJCF_DIR = Path(__file__).resolve().parent.parent / "mjcf" / "planar"
 JOINTS = ("main_along", "main_normal", "main_pitch", "floating_along", "floating_normal", "floating_pitch")
 """The joints in qpos order: the absolute coordinates (u1, w1, theta1, u2, w2, theta2)."""
 
+ROTOR_JOINTS = ("rotor1", "rotor2")
+"""The rotor drive's hinges: rotor 1 about +y, rotor 2 about -y (counter-rotating at equal angles)."""
+
 _G = 9.80665
+ROTOR_SPACING = 0.25
+"""The rotors' offset across the frame, +-y [m]: drawing only (the motion is in the x-z plane)."""
+
+
+@dataclass(frozen=True)
+class RotorLayout:
+    """The rotor drive's masses (module docstring), SI units.
+
+    Attributes
+    ----------
+    body_mass : float
+        The main frame body without the rotors, m1 + m3/2 - m0 [kg].
+    body_centre : ndarray (3,)
+        Its centre of mass in the frame's axes, -m0 s / (m1 + m3/2 - m0) for the shaft at s [m].
+    body_inertia : float
+        Its moment of inertia about the cross axis through that centre [kg m^2].
+    shaft : ndarray (3,)
+        The shafts' position s in the frame's axes [m].
+    block : ndarray (3,)
+        Rotor 1's centre of mass from its shaft at angle 0, r e_p (rotor 2's is -r e_p) [m].
+    """
+
+    body_mass: float
+    body_centre: np.ndarray
+    body_inertia: float
+    shaft: np.ndarray
+    block: np.ndarray
+
+
+def rotor_layout(params: Params) -> RotorLayout:
+    """The rotor drive's masses for ``params``; ParamError if the frame cannot carry the rotors.
+
+    The frame with its rotors keeps the model's mass m1 + m3/2, centre of mass (the origin) and
+    pitch inertia I1: I_body = I1 - m_body |c|^2 - m0 (|s|^2 + r^2) - J, J the rotating parts'
+    own inertia (``exciter.inertia``) shared by the two rotors; at angle phi the pair's
+    inertia about the centre oscillates by 2 m0 r sin(phi) (s . e_b) around it, which the
+    force drive lacks.
+    """
+    p, s, ex = params.planar, params.screen, params.exciter
+    if ex.motor != "induction":
+        raise ParamError(f"exciter.motor = {ex.motor!r}: the planar rotor drive has the induction motor only "
+                         "(planar.exciter_drive = 'rotor')")
+    m0, r = s.m0, s.r
+    body_mass = s.main_mass - m0
+    if body_mass <= 0:
+        raise ParamError(f"screen.m0 = {m0!r}: the main frame without its rotors would weigh {body_mass:g} kg "
+                         "(planar.exciter_drive = 'rotor' needs m1 + m3/2 > m0)")
+    shaft = np.array([p.exciter_along, 0.0, p.exciter_normal])
+    centre = -m0 * shaft / body_mass
+    b = p.exciter_angle
+    block = r * np.array([-math.sin(b), 0.0, math.cos(b)])
+    inertia = p.main_inertia - body_mass * float(centre @ centre) - m0 * (float(shaft @ shaft) + r * r) - ex.inertia
+    if inertia <= 0:
+        raise ParamError(f"planar.main_inertia = {p.main_inertia!r}: too small to carry the rotors at "
+                         f"({p.exciter_along:g}, {p.exciter_normal:g}) m; the frame's own part would be {inertia:.4g} kg m^2 "
+                         "(planar.exciter_drive = 'rotor')")
+    return RotorLayout(body_mass=body_mass, body_centre=centre, body_inertia=inertia, shaft=shaft, block=block)
+
+
+def _rotor_lines(params: Params, layout: RotorLayout) -> list[str]:
+    """The two rotor bodies, children of the main frame body."""
+    ex, s = params.exciter, params.screen
+    half_inertia = ex.inertia / 2
+    lines = []
+    for k, (axis, sign, y) in enumerate(((1, 1, -ROTOR_SPACING), (-1, -1, ROTOR_SPACING))):
+        c = sign * layout.block
+        lines += [
+            f'        <body name="rotor{k + 1}" pos="{_f(layout.shaft[0])} {_f(y)} {_f(layout.shaft[2])}">',
+            f'          <joint name="rotor{k + 1}" type="hinge" axis="0 {axis} 0" damping="{_f(ex.bearing_damping / 2)}"/>',
+            f'          <inertial pos="{_f(c[0])} 0 {_f(c[2])}" mass="{_f(s.m0 / 2)}" diaginertia="{_f(half_inertia)} '
+            f'{_f(half_inertia)} {_f(half_inertia)}"/>',
+            '          <geom type="cylinder" size="0.035 0.06" euler="1.5708 0 0" rgba="0.55 0.55 0.58 1"/>',
+            f'          <geom name="eccentric_block{k + 1}" type="box" pos="{_f(c[0])} 0 {_f(c[2])}" size="0.05 0.05 0.05" '
+            'rgba="0.85 0.20 0.12 1"/>',
+            "        </body>",
+        ]
+    return lines
 
 
 def _f(x: float) -> str:
     return f"{float(x):.12g}"
 
 
-def planar_xml(params: Params, timestep: float = 0.0005) -> str:
-    """The mechanism's MJCF text for ``params`` (a planar screen)."""
+def planar_xml(params: Params, timestep: float = 0.0005, drive: str | None = None) -> str:
+    """The mechanism's MJCF text for ``params`` (a planar screen).
+
+    ``drive`` is ``force``, ``rotor`` or ``twin-motors`` (the module docstring); default
+    ``planar.exciter_drive``.
+    """
     p = params.planar
+    drive = p.exciter_drive if drive is None else drive
+    if drive not in EXCITER_DRIVES:
+        raise ParamError(f"drive = {drive!r}: must be one of {', '.join(EXCITER_DRIVES)}")
+    rotor = rotor_layout(params) if drive != "force" else None
     s, panels = params.screen, params.panels
     model = planar_model(params)
     b = beams(params)
@@ -59,7 +164,8 @@ def planar_xml(params: Params, timestep: float = 0.0005) -> str:
         "  vffs_mj/planar/mjcf.py from the parameters below; do not edit by hand (vffs export-mjcf).",
         f"  deck {L:g} m at {math.degrees(p.deck_angle):.4g} deg, exciter at {math.degrees(p.exciter_angle):.4g} deg "
         f"to the deck at ({p.exciter_along:g}, {p.exciter_normal:g}) m,",
-        f"  {panels.count} panels; gravity {'on' if p.gravity else 'off'}. See mjcf/planar/README.md.",
+        f"  {panels.count} panels; gravity {'on' if p.gravity else 'off'}; the exciter "
+        + ("a pair of counter-rotating rotors on induction motors" if rotor else "a force") + ". See mjcf/planar/README.md.",
         "-->",
         '<mujoco model="vffs_planar">',
         '  <compiler angle="radian" autolimits="true"/>',
@@ -89,8 +195,10 @@ def planar_xml(params: Params, timestep: float = 0.0005) -> str:
         '        <joint name="main_along" type="slide" axis="1 0 0"/>',
         '        <joint name="main_normal" type="slide" axis="0 0 1"/>',
         '        <joint name="main_pitch" type="hinge" axis="0 1 0"/>',
-        f'        <inertial pos="0 0 0" mass="{_f(s.main_mass)}" diaginertia="{_f(p.main_inertia)} '
-        f'{_f(p.main_inertia)} {_f(p.main_inertia)}"/>',
+        (f'        <inertial pos="0 0 0" mass="{_f(s.main_mass)}" diaginertia="{_f(p.main_inertia)} '
+         f'{_f(p.main_inertia)} {_f(p.main_inertia)}"/>' if rotor is None else
+         f'        <inertial pos="{_f(rotor.body_centre[0])} 0 {_f(rotor.body_centre[2])}" mass="{_f(rotor.body_mass)}" '
+         f'diaginertia="{_f(rotor.body_inertia)} {_f(rotor.body_inertia)} {_f(rotor.body_inertia)}"/>'),
         f'        <geom name="main_side" type="box" pos="0 0.46 0" size="{_f(L / 2 + 0.1)} 0.015 0.18" '
         'rgba="0.45 0.5 0.56 1"/>',
         f'        <geom name="exciter" type="cylinder" pos="{_f(p.exciter_along)} 0 {_f(p.exciter_normal)}" '
@@ -101,6 +209,8 @@ def planar_xml(params: Params, timestep: float = 0.0005) -> str:
         lines.append(f'        <site name="isolation{i + 1}" pos="{_f(a)} 0 {_f(p.isolation_normal)}"/>')
     heights = (p.beam_normal_main, p.beam_normal_floating)
     cf = model.centres[1]
+    if rotor is not None:
+        lines += _rotor_lines(params, rotor)
     for i in range(0, len(b), 2):
         lines.append(f'        <geom name="beam{i}" type="cylinder" fromto="{_f(b[i])} -0.445 {_f(heights[0] - 0.03)} '
                      f'{_f(b[i])} 0.445 {_f(heights[0] - 0.03)}" size="0.03" rgba="0.2 0.22 0.25 1"/>')
@@ -158,13 +268,33 @@ def planar_xml(params: Params, timestep: float = 0.0005) -> str:
                      f'<site site="anchor{i}"/><site site="anchor{i + 1}"/></spatial>')
     beta = p.exciter_angle
     g = np.array([math.cos(beta), 0.0, math.sin(beta)]) * s.unbalance
+    gears: list[str] = []
+    if rotor is None:
+        actuators = [f'    <general name="exciter" site="exciter" gear="{_f(g[0])} 0 {_f(g[2])} 0 0 0" ctrllimited="false"/>']
+        sensors = []
+
+    else:
+        # induction motors as in mjcf/exciter: torque kv (W - w), limited; the twins half the size each
+        ex = params.exciter
+        share, names = (1.0, ("",)) if drive == "rotor" else (0.5, ("1", "2"))
+        actuators = [f'    <velocity name="motor{k}" joint="rotor{k or 1}" kv="{_f(ex.kv * share)}" forcelimited="true" '
+                     f'forcerange="{_f(-ex.torque_limit * share)} {_f(ex.torque_limit * share)}" ctrllimited="false"/>'
+                     for k in names]
+        sensors = [f'    <jointvel name="rotor{k}_speed" joint="rotor{k}"/>' for k in (1, 2)]
+        if drive == "rotor":
+            # the gearbox: rotor 2's angle = rotor 1's (counter-rotating: their axes are opposite);
+            # timeconst below two steps is raised to two by MuJoCo, the stiffest it integrates
+            gears = ["  <equality>", '    <joint name="gears" joint1="rotor2" joint2="rotor1" polycoef="0 1 0 0 0" '
+                     'solref="0.001 1" solimp="0.99 0.999 0.001"/>', "  </equality>"]
     lines += [
         "  </tendon>",
         "  <actuator>",
-        f'    <general name="exciter" site="exciter" gear="{_f(g[0])} 0 {_f(g[2])} 0 0 0" ctrllimited="false"/>',
+        *actuators,
         "  </actuator>",
+        *gears,
         "  <sensor>",
         *[f'    <jointpos name="{j}" joint="{j}"/>' for j in JOINTS],
+        *sensors,
         "  </sensor>",
         "</mujoco>",
     ]
@@ -204,4 +334,6 @@ if __name__ == "__main__":  # python -m vffs_mj.planar.mjcf: the files of mjcf/p
     out.mkdir(parents=True, exist_ok=True)
     (out / "planar.xml").write_text(planar_xml(PRESETS["paper-planar"]))
     (out / "scene.xml").write_text(scene_xml())
-    print(f"wrote {out / 'planar.xml'} and {out / 'scene.xml'}")
+    (out / "planar_rotor.xml").write_text(planar_xml(PRESETS["paper-planar"], drive="rotor"))
+    (out / "scene_rotor.xml").write_text(scene_xml("planar_rotor.xml"))
+    print(f"wrote {out / 'planar.xml'}, {out / 'scene.xml'}, {out / 'planar_rotor.xml'} and {out / 'scene_rotor.xml'}")

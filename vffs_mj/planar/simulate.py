@@ -5,6 +5,12 @@ The run starts on the exact periodic orbit (the steady state, :func:`~vffs_mj.pl
 or from rest, and records every step of MuJoCo's RK4 (:class:`~vffs_mj.planar.marching.MujocoStepper`,
 96 or more steps a period) in the coordinates q = (x1, w1, theta1, x2, w2, theta2) of
 :mod:`vffs_mj.planar.model`.
+
+With ``planar.exciter_drive = "rotor"`` or ``"twin-motors"`` the exciter is the MJCF's pair of
+counter-rotating rotors on their induction motor(s) (:mod:`vffs_mj.planar.mjcf`), and w is the
+converter's frequency, the motors' synchronous speed: the rotors run below it by their slip, and their speed ripples over a
+revolution with the load. On the orbit the rotors start at angle 0 turning at w; from rest the
+converter ramps from 0 to w in ``exciter.ramp_time`` (a start-up through the rocking modes).
 """
 
 from __future__ import annotations
@@ -24,6 +30,12 @@ __all__ = ["PlanarTimeSeries", "planar_simulate", "PLANAR_TIME_SERIES_COLUMNS"]
 PLANAR_TIME_SERIES_COLUMNS = ("main_normal_mm", "main_pitch_mrad", "floating_normal_mm", "floating_pitch_mrad")
 """The columns of a planar ``simulation.csv`` after :data:`~vffs_mj.results.TIME_SERIES_COLUMNS`
 (the frames' centres of mass: normal displacements, pitch); one ``panelN_N`` column per panel follows."""
+
+ROTOR_COLUMNS = ("converter_rad_s", "rotor1_speed_rad_s", "rotor2_speed_rad_s", "rotor_phase_difference_rad",
+                 "motor_torque_N_m")
+"""The last columns of a rotor-driven run's ``simulation.csv``: the converter's frequency, each
+rotor's speed, rotor 1's angle less rotor 2's (0: the force along the exciter's line) and the two
+motors' torque together."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,9 +58,11 @@ class PlanarTimeSeries(Result):
     exciter_force : ndarray (n,)
         m0 r w^2 sin(w t) [N].
     omega : float
-        Excitation frequency w [rad/s].
+        Excitation frequency w [rad/s] (the rotor drive: the converter's frequency at the end).
     params : Params
         The planar screen.
+    rotor : ndarray (n, 5), optional
+        The rotor drive's :data:`ROTOR_COLUMNS` in SI units; None for the force drive.
     """
 
     time: np.ndarray
@@ -58,6 +72,7 @@ class PlanarTimeSeries(Result):
     exciter_force: np.ndarray
     omega: float
     params: Params = field(repr=False)
+    rotor: np.ndarray | None = None
 
     CSV_NAME = "simulation.csv"
     PNG_NAME = "simulation.png"
@@ -65,7 +80,8 @@ class PlanarTimeSeries(Result):
     def table_columns(self) -> tuple[str, ...]:
         """The columns of ``simulation.csv``."""
         return (*TIME_SERIES_COLUMNS, *PLANAR_TIME_SERIES_COLUMNS,
-                *(f"panel{k + 1}_N" for k in range(self.panel_forces.shape[1])))
+                *(f"panel{k + 1}_N" for k in range(self.panel_forces.shape[1])),
+                *(ROTOR_COLUMNS if self.rotor is not None else ()))
 
     def table(self) -> np.ndarray:
         """The columns of ``simulation.csv`` as one array (rows: samples), in its units."""
@@ -73,7 +89,7 @@ class PlanarTimeSeries(Result):
         total = self.panel_forces.sum(axis=1) if self.panel_forces.size else np.zeros(len(self.time))
         return np.column_stack([self.time, q[:, 0] * 1e3, q[:, 3] * 1e3, total, self.exciter_force, v[:, 0] * 1e3,
                                 v[:, 3] * 1e3, q[:, 1] * 1e3, q[:, 2] * 1e3, q[:, 4] * 1e3, q[:, 5] * 1e3,
-                                self.panel_forces])
+                                self.panel_forces, *(() if self.rotor is None else (self.rotor,))])
 
     def table_rows(self) -> list[dict]:
         """The rows of ``simulation.csv`` as formatted text."""
@@ -84,15 +100,23 @@ class PlanarTimeSeries(Result):
         """The ranges of x2 and of the main frame's pitch over the second half of the run."""
         n = len(self.time) // 2
         x2, th = self.q[n:, 3] * 1e3, self.q[n:, 2] * 1e3
-        return (f"w = {self.omega:g} rad/s, {len(self.time)} steps over {self.time[-1]:.4g} s: over the second half, "
+        text = (f"w = {self.omega:g} rad/s, {len(self.time)} steps over {self.time[-1]:.4g} s: over the second half, "
                 f"x2 in [{x2.min():.3f}, {x2.max():.3f}] mm, main frame pitch in [{th.min():.3f}, {th.max():.3f}] mrad\n")
+        if self.rotor is not None:
+            last = max(1, round(2 * math.pi / self.omega / (self.time[1] - self.time[0]))) if len(self.time) > 1 else 1
+            r = self.rotor[-last:]
+            text += (f"over the last period, rotors on their motors: rotor 1 at {r[:, 1].mean():.3f} rad/s (ripple "
+                     f"{r[:, 1].min():.3f} to {r[:, 1].max():.3f}) for a converter at {r[-1, 0]:g} rad/s, phase "
+                     f"difference {r[:, 3].mean():.4g} rad, motors {r[:, 4].mean():.2f} N m together on average\n")
+        return text
 
     def plot(self, ax=None):
-        """x1 and x2, the normal motions and the pitches, the panels' forces, against time.
+        """x1 and x2, the normal motions and the pitches, the panels' forces (and the rotors' speeds
+        with the converter's frequency, for a rotor drive), against time.
 
         Parameters
         ----------
-        ax : sequence of three matplotlib Axes, optional
+        ax : sequence of three (rotor drive: four) matplotlib Axes, optional
             Where to draw (a new figure otherwise).
 
         Returns
@@ -101,7 +125,8 @@ class PlanarTimeSeries(Result):
         """
         from ..plotting import new_axes
 
-        fig, ax = new_axes(ax, 3, 1, figsize=(9, 7.5), sharex=True)
+        rows = 3 if self.rotor is None else 4
+        fig, ax = new_axes(ax, rows, 1, figsize=(9, 2.5 * rows), sharex=True)
         t = self.time
         ax[0].plot(t, self.q[:, 0] * 1e3, label="x1 (main frame, along the deck)")
         ax[0].plot(t, self.q[:, 3] * 1e3, label="x2 (relative, along the deck)")
@@ -116,7 +141,13 @@ class PlanarTimeSeries(Result):
         for k in range(self.panel_forces.shape[1]):
             ax[2].plot(t, self.panel_forces[:, k] / 1e3, lw=0.8, label=f"panel {k + 1}")
         ax[2].set_ylabel("panel force [kN]")
-        ax[2].set_xlabel("time [s]")
+        if self.rotor is not None:
+            ax[3].plot(t, self.rotor[:, 0], "k--", lw=0.8, label="converter (synchronous speed)")
+            ax[3].plot(t, self.rotor[:, 1], lw=0.8, label="rotor 1")
+            ax[3].plot(t, self.rotor[:, 2], lw=0.8, label="rotor 2")
+            ax[3].set_ylabel("speed [rad/s]")
+            ax[3].legend(loc="lower right", fontsize=7)
+        ax[-1].set_xlabel("time [s]")
         ax[0].legend(loc="upper right", fontsize=7)
         ax[1].legend(loc="upper left", fontsize=7)
         twin.legend(loc="upper right", fontsize=7)
@@ -124,7 +155,8 @@ class PlanarTimeSeries(Result):
             ax[2].legend(loc="upper right", fontsize=7, ncol=2)
         for a in ax:
             a.grid(alpha=0.3)
-        fig.suptitle(f"the planar screen in MuJoCo at w = {self.omega:g} rad/s")
+        drive = "" if self.rotor is None else f", the exciter {self.params.planar.exciter_drive}"
+        fig.suptitle(f"the planar screen in MuJoCo at w = {self.omega:g} rad/s{drive}")
         return fig
 
     def __repr__(self) -> str:
@@ -168,6 +200,8 @@ def planar_simulate(params: Params, omega: float, duration: float, from_rest: bo
     if not (math.isfinite(duration) and duration > 0):
         raise ParamError(f"duration = {duration!r}: must be positive [s]")
     model = planar_model(params)
+    if params.planar.exciter_drive != "force":
+        return _rotor_run(params, model, omega, duration, from_rest)
     stepper = MujocoStepper(model)
     stepper.start(omega)
     periods = max(1, math.ceil(duration * omega / (2 * math.pi) - 1e-9))
@@ -184,3 +218,49 @@ def planar_simulate(params: Params, omega: float, duration: float, from_rest: bo
     exciter = params.screen.unbalance * omega**2 * np.sin(omega * time)
     return PlanarTimeSeries(time=time, q=q, v=v, panel_forces=forces, exciter_force=exciter, omega=float(omega),
                             params=params)
+
+
+def _rotor_run(params: Params, model, omega: float, duration: float, from_rest: bool) -> PlanarTimeSeries:
+    """The rotor drive's run (module docstring): every step of MuJoCo's RK4 at the force drive's step."""
+    import mujoco
+
+    from .exact import planar_orbit
+    from .marching import steps_per_period
+    from .mjcf import JOINTS, ROTOR_JOINTS, planar_xml
+    from .model import _T
+
+    mj = mujoco.MjModel.from_xml_string(planar_xml(params))
+    n = steps_per_period(model, omega)
+    dt = 2 * math.pi / omega / n
+    mj.opt.timestep = dt
+    d = mujoco.MjData(mj)
+    qa = np.array([mj.joint(j).qposadr[0] for j in JOINTS])
+    va = np.array([mj.joint(j).dofadr[0] for j in JOINTS])
+    ra = np.array([mj.joint(j).qposadr[0] for j in ROTOR_JOINTS])
+    rv = np.array([mj.joint(j).dofadr[0] for j in ROTOR_JOINTS])
+    if not from_rest:
+        y = planar_orbit(params, omega).state0
+        d.qpos[qa] = _T @ y[:6]
+        d.qvel[va] = _T @ y[6:]
+        d.qvel[rv] = omega
+    steps = max(1, math.ceil(duration * omega / (2 * math.pi) - 1e-9)) * n
+    ramp = params.exciter.ramp_time
+    Tinv = np.linalg.inv(_T)
+    Q, V = np.empty((steps, 6)), np.empty((steps, 6))
+    rotor = np.empty((steps, 5))
+    force = np.empty(steps)
+    half = 0.5 * params.screen.unbalance
+    for i in range(steps):
+        w = omega * min(1.0, (i + 0.5) * dt / ramp) if from_rest else omega
+        d.ctrl[:] = w
+        mujoco.mj_step(mj, d)
+        Q[i], V[i] = d.qpos[qa], d.qvel[va]
+        phi, dphi, ddphi = d.qpos[ra], d.qvel[rv], d.qacc[rv]
+        # the pair's inertia force along the exciter's line, m0/2 r (phi'^2 sin phi - phi'' cos phi) each
+        force[i] = half * float(np.sum(dphi**2 * np.sin(phi) - ddphi * np.cos(phi)))
+        rotor[i] = (w, dphi[0], dphi[1], phi[0] - phi[1], float(d.actuator_force.sum()))
+    q, v = Q @ Tinv.T, V @ Tinv.T
+    time = np.arange(1, steps + 1) * dt
+    forces = model.panel_forces(q @ model.rows.T) if model.n_panels else np.zeros((steps, 0))
+    return PlanarTimeSeries(time=time, q=q, v=v, panel_forces=forces, exciter_force=force, omega=float(omega),
+                            params=params, rotor=rotor)

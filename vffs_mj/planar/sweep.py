@@ -381,6 +381,9 @@ def planar_sweep(params: Params, omega, method: str = "periodic", direction: str
         if m not in PLANAR_METHODS:
             raise ParamError(f"method '{m}': the planar screen has {', '.join(PLANAR_METHODS)}, all")
     directions = ("up", "down") if direction == "both" else (direction,)
+    if params.planar.exciter_drive != "force":
+        warn(f"planar.exciter_drive = {params.planar.exciter_drive!r}: a sweep prescribes the exciter's speed, so it "
+             "runs the force drive (the rotors at a constant speed); planar_simulate runs the rotors on their motors")
     system = PlanarSystem(params)
     rows: list = []
     events: tuple = ()
