@@ -9,7 +9,7 @@ Prints markdown tables and writes them to OUT/mujoco_periodic.md:
 3. stepped sweeps with ``steady="shooting"`` against ``"transient"``: agreement, jumps and the
    error of both against the exact orbits;
 4. the benchmark: the 301-point up+down sweep of the paper's screen with both, their ratio,
-   and the scipy baseline (quoted from the README's benchmark table, see BASELINE_S).
+   and the scipy baseline (read from docs/generated/benchmark.csv, see BASELINE_CSV).
 
 Usage: python analysis/mujoco_periodic.py [--quick] [--out DIR]
 """
@@ -17,6 +17,7 @@ Usage: python analysis/mujoco_periodic.py [--quick] [--out DIR]
 from __future__ import annotations
 
 import argparse
+import csv
 import time
 from pathlib import Path
 
@@ -31,9 +32,19 @@ from vffs_mj.params import PRESETS
 from vffs_mj.exact.continuation import solutions_at
 from vffs_mj.exact.periodic import newton, periodic_orbit
 
-BASELINE_S = 39.2  # analysis/benchmark.py, 2026-12-16 (the baseline row of the README benchmark table)
-"""The scipy baseline of the 301-point up+down sweep [s], quoted from the README's benchmark table
-(`analysis/benchmark.py` is edited elsewhere; it is not imported)."""
+BASELINE_CSV = Path(__file__).resolve().parent.parent / "docs" / "generated" / "benchmark.csv"
+"""The engine-sweeps benchmark as ``analysis/benchmark.py --out docs/generated`` last wrote it (its
+provenance line is in ``benchmark.md`` beside it): its baseline row is the scipy integration of the
+301-point up+down sweep (39 s; the script is not rerun here)."""
+
+
+def baseline_seconds() -> float:
+    """The wall time of the scipy baseline row of :data:`BASELINE_CSV` [s]."""
+    with open(BASELINE_CSV, newline="") as f:
+        for row in csv.DictReader(f):
+            if row["method"].startswith("baseline scipy"):
+                return float(row["wall_s"])
+    raise SystemExit(f"{BASELINE_CSV}: no baseline row (run python analysis/benchmark.py --out docs/generated)")
 
 
 def strong_case():
@@ -196,13 +207,14 @@ def main(argv=None) -> int:
     paper = PRESETS["paper"]
     grid = np.linspace(1, 150, 31 if args.quick else 301)
     rows, ratio_b, diff_b, (t_tr, t_sh) = sweep_study(paper, grid, "paper")
+    baseline = baseline_seconds()
     parts += [f"## Benchmark: {len(grid)}-point up+down sweep of the paper's screen", "",
               table(header, rows), "",
               "shooting against transient stepping (wall / CPU / periods): "
               + " / ".join(f"{r:.2f}x" for r in ratio_b) + "; largest relative B2 difference "
-              + f"{diff_b:.2e}. Against the scipy baseline of the 301-point sweep ({BASELINE_S} s, quoted "
-              f"from the README's benchmark table): transient {BASELINE_S / t_tr:.1f}x, shooting "
-              f"{BASELINE_S / t_sh:.1f}x" + (" (the quick grid has fewer points: not comparable)" if args.quick
+              + f"{diff_b:.2e}. Against the scipy baseline of the 301-point sweep ({baseline:.1f} s, read "
+              f"from docs/generated/benchmark.csv): transient {baseline / t_tr:.1f}x, shooting "
+              f"{baseline / t_sh:.1f}x" + (" (the quick grid has fewer points: not comparable)" if args.quick
                                               else "") + ".", ""]
     text = "\n".join(parts)
     print(text)

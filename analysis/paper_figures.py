@@ -4,7 +4,7 @@ Runs the screen studies (``vffs study nonlinearity|classical|stiffness|slack``: 
 the panel studies (``vffs panel spectrum``/``stiffness``: Fig. 4-6), writes their CSV files and
 figures into OUT, an ``index.html`` and ``index.md`` that put each figure next to its table, and
 ``accuracy.md``: how the analytic solution, the MuJoCo engine and Newmark-beta agree with each
-other and with the paper on these cases (the README's accuracy section is pasted from it).
+other and with the paper on these cases (the site's accuracy page includes it: make docs-tables copies it to docs/generated/).
 
     python analysis/paper_figures.py --out figures          # the full set (a few minutes)
     python analysis/paper_figures.py --out /tmp/f --quick   # reduced grids (smoke test)

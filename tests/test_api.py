@@ -134,3 +134,20 @@ def test_a_designers_day_runs_from_the_top_level_names_alone(tmp_path):
     for name in ("SweepResult/sweep.csv", "ContinuationResult/continuation.csv", "DesignResult/design.csv",
                  "DesignMap/map.nc", "RobustResult/robust.csv", "RunResult/runup.csv", "FitResult/fit.toml"):
         assert (tmp_path / "day" / name).stat().st_size > 0, name
+
+
+def test_sweep_takes_a_list_of_methods():
+    # A helper's note (issue #24 review): method="all" or one name only. A list runs those named,
+    # in its order, each once; the curves are those of separate calls.
+    import numpy as np
+
+    p = vf.Params.preset("paper")
+    grid = np.linspace(60.0, 130.0, 15)
+    both = vf.sweep(p, grid, method=["periodic", "analytic", "periodic"])
+    assert [c.method for c in both.curves] == ["periodic", "periodic", "analytic"]
+    alone = vf.sweep(p, grid, method="analytic").curves[0]
+    assert np.array_equal(both.curves[2].B2, alone.B2)
+    for bad, words in ((["analytic", 3], "method '3'"), ([], "give at least one"), ("al", "method 'al'"),
+                       (["all"], "method 'all'"), (7, "method = 7")):
+        with pytest.raises(vf.ParamError, match=words):
+            vf.sweep(p, grid, method=bad)

@@ -6,7 +6,7 @@ group, dask's worker processes included. The command must exit with 130, print o
 ``vffs: interrupted: kept ...`` line and nothing else (no traceback, no dask log line), and leave
 the finished work in its usual files, complete (no temporary ``.part`` file). The exit is timed
 and printed; the bound asserted (20 s) is headroom for a loaded machine, not the goal (within 2 s
-without a plot: measured below 1.5 s on an idle machine, see the README).
+without a plot: measured below 1.5 s on an idle machine).
 """
 
 import csv

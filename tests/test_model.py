@@ -47,6 +47,12 @@ def test_tendon_panels_reproduce_eq10(paper, count, stiffness, slack):
     d.qpos[sm.qpos_x2] = 0.03
     mujoco.mj_forward(sm.model, d)
     assert sm.panel_forces(d.ten_length).sum() == pytest.approx(float(eq10(0.03, params.panels.k3, e)), rel=1e-9)
+    # the MjData itself is taken; a length array of the wrong size is one clear line, not an IndexError
+    np.testing.assert_array_equal(sm.panel_forces(d), sm.panel_forces(d.ten_length))
+    from vffs_mj.errors import ParamError
+
+    with pytest.raises(ParamError, match=r"expected the model's \d+ tendon lengths"):
+        sm.panel_forces(d.ten_length[:1])
 
 
 def test_no_panels(paper):
@@ -150,3 +156,15 @@ def test_the_compiled_mjcf_has_the_matrices_and_panel_law_of_physics(paper, chan
                                rtol=1e-12)
     x2 = np.linspace(-0.03, 0.03, 61) + 1e-5 * np.sqrt(2)
     np.testing.assert_allclose(panel_generalized_force(sm, x2), eq.panel_force(x2), rtol=1e-9, atol=1e-9)
+
+
+def test_build_with_the_scene(paper):
+    # A helper's note (issue #24 review): vf.build had no scene option; export_xml had.
+    from vffs_mj.errors import ParamError
+    from vffs_mj.mj.model import build
+
+    scene, alone = build(paper, scene=True), build(paper)
+    assert scene.model.nlight >= 1 and alone.model.nlight == 0
+    assert scene.model.nq == alone.model.nq and scene.panels == alone.panels
+    with pytest.raises(ParamError, match="give one of them"):
+        build(paper, "other.xml", scene=True)

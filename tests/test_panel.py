@@ -88,7 +88,7 @@ def test_no_warnings(runs):
 
 def test_stiffness_is_reported_not_tested_against_the_paper(runs):
     # The chain model's stiffness (106,700 N/m) is 12 % below the paper's FE value of 121,000 N/m
-    # (Section II.C.3): a result for the README's accuracy section, not a tolerance. Here only
+    # (Section II.C.3): a result for the accuracy page (docs/accuracy.md), not a tolerance. Here only
     # that it is a tensile stiffness of the right order: below the straight strip's eta E b t / L0
     # (bending and sag can only soften it) and above half of it.
     k = panel.fit_stiffness(runs["stretched"])

@@ -96,6 +96,7 @@ BUILDERS = {
     "Comparison": lambda f: _comparison(),
     "StudyResult": lambda f: _study(),
     "PeriodicOrbit": lambda f: vf.periodic_orbit(PAPER, 100.0),
+    "OperatingPoint": lambda f: vf.operating_point(PAPER, 100.0),
     "ContinuationResult": lambda f: vf.periodic_curve(PAPER, 60.0, 130.0),
     "SolutionsAt": lambda f: vf.solutions_at(PAPER.replace(**{"panels.slack": 0.03, "panels.k3": 5e6}),
                                              [100.0, 115.0, 125.0]),

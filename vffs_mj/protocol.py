@@ -48,6 +48,7 @@ RESULT_CLASSES = (
     "vffs_mj.exact.periodic.PeriodicOrbit",
     "vffs_mj.exact.continuation.ContinuationResult",
     "vffs_mj.exact.continuation.SolutionsAt",
+    "vffs_mj.exact.operating.OperatingPoint",
     "vffs_mj.exact.chart.OperatingChart",
     "vffs_mj.sizing.targets.DesignResult",
     "vffs_mj.sizing.maps.DesignMap",

@@ -62,7 +62,7 @@ def mujoco_periodic_curve(params: Params, omega) -> tuple[Curve, tuple]:
     return curve, events
 
 
-def sweep(params: Params, omega=None, method: str = "analytic", direction: str = "both",
+def sweep(params: Params, omega=None, method="analytic", direction: str = "both",
           progress: bool = False, steady: str = "transient") -> SweepResult:
     """Amplitude-frequency curves of ``params`` on the grid ``omega`` [rad/s].
 
@@ -72,11 +72,12 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
         The screen (e.g. ``Params.preset("paper")``).
     omega : array_like, optional
         Frequencies [rad/s]; default :data:`DEFAULT_OMEGA`, 300 points from 1 to 150 rad/s.
-    method : {"analytic", "periodic", "mujoco", "newmark", "all", "mujoco-periodic"}
+    method : {"analytic", "periodic", "mujoco", "newmark", "all", "mujoco-periodic"} or list of str
         The equivalent linearization (every branch), the exact periodic orbits with their
         stability (continued through every fold), stepped-sine sweeps of the MuJoCo model or of
         Newmark-beta, or all four; ``mujoco-periodic`` (not in ``all``): the MuJoCo model's
-        periodic orbits continued through its folds, with stability.
+        periodic orbits continued through its folds, with stability. A list runs those named,
+        in its order, e.g. ``["periodic", "mujoco"]``.
     direction : {"up", "down", "both"}
         Sweep directions of the time-marching methods.
     progress : bool
@@ -131,10 +132,7 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
     if omega.size == 0 or not np.all(np.isfinite(omega)) or np.any(omega <= 0):
         raise ParamError("omega: the frequencies must be finite and > 0 [rad/s]")
-    methods = METHODS if method == "all" else (method,)
-    for m in methods:
-        if m not in METHODS + EXTRA_METHODS:
-            raise ParamError(f"method '{m}': allowed: {', '.join(METHODS + EXTRA_METHODS)}, all")
+    methods = method_list(method)
     if steady not in ("transient", "shooting", "newton"):
         raise ParamError(f"steady '{steady}': allowed: transient, shooting, newton")
     if direction not in ("up", "down", "both"):
@@ -172,6 +170,25 @@ def sweep(params: Params, omega=None, method: str = "analytic", direction: str =
     warn_unconverged(curves)
     _warn_slack(params, omega, next((c for c in curves if c.method == "analytic"), None))
     return SweepResult(params=params, curves=tuple(curves), bifurcations=bifurcations)
+
+
+def method_list(method) -> tuple[str, ...]:
+    """The methods of ``method``: a name of :data:`METHODS` or :data:`EXTRA_METHODS`, ``"all"``, or a
+    list of names (each once, in its order); ParamError naming what is not allowed."""
+    allowed = f"allowed: {', '.join(METHODS + EXTRA_METHODS)}, all, or a list of them"
+    if isinstance(method, str):
+        methods = METHODS if method == "all" else (method,)
+    else:
+        try:
+            methods = tuple(dict.fromkeys(method))
+        except TypeError:
+            raise ParamError(f"method = {method!r}: {allowed}", "method") from None
+        if not methods:
+            raise ParamError(f"method = {method!r}: give at least one; {allowed}", "method")
+    for m in methods:
+        if not isinstance(m, str) or m not in METHODS + EXTRA_METHODS:
+            raise ParamError(f"method '{m}': {allowed}", "method")
+    return methods
 
 
 def _warn_slack(params: Params, omega, analytic: Curve | None) -> None:

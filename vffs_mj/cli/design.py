@@ -28,7 +28,7 @@ MAP_CLUSTER_MIN_CELLS = 1600
 smaller maps run in this process. Measured with ``analysis/dask_break_even.py`` on 2 cores (the
 paper's screen at 98.6 rad/s, rows of 25 cells), with the compiled period map: 800 cells took
 2.72 s in this process and 3.46 s on a fresh cluster of 2, 1600 cells 5.61 s and 5.45 s (see the
-README's design benchmark; before the period map was compiled the break-even was 200 cells)."""
+Dask section of docs/benchmarks.md; before the period map was compiled the break-even was 200 cells)."""
 
 ROBUST_CLUSTER_MIN_SAMPLES = 256
 """``vffs robust`` starts a local cluster by default from this many samples. Measured as above:

@@ -16,6 +16,7 @@ import numpy as np
 from ..params import Params
 from ..peaks import refined_max, refined_maxima
 from ..physics import G
+from ..protocol import Result
 from ..results import OPERATING_COLUMNS, OPERATING_UNITS  # the table's columns: results owns them
 from .periodic import PeriodicOrbit, PeriodMap, ScreenSystem, orbit_time_series
 
@@ -27,10 +28,13 @@ _SAMPLES = 2048
 
 
 @dataclass(frozen=True)
-class OperatingPoint:
+class OperatingPoint(Result):
     """Peak quantities of one periodic orbit (SI units).
 
-    Made by :func:`operating_point`; each parameter is kept as the attribute of the same name.
+    A result of the protocol of :mod:`vffs_mj.protocol`: its table is one row, ``omega_rad_s``
+    and the :data:`OPERATING_COLUMNS`; ``write(out)`` makes ``operating.csv`` and
+    ``operating.png``. Made by :func:`operating_point`; each parameter is kept as the attribute
+    of the same name.
 
     Parameters
     ----------
@@ -67,6 +71,54 @@ class OperatingPoint:
     F_shear: float
     F_panel: float
     stretched_fraction: float
+
+    CSV_NAME = "operating.csv"
+    PNG_NAME = "operating.png"
+
+    def table_columns(self) -> tuple[str, ...]:
+        """The columns of ``operating.csv``: ``omega_rad_s``, then :data:`OPERATING_COLUMNS`."""
+        return ("omega_rad_s", *OPERATING_COLUMNS)
+
+    def table_rows(self) -> list[dict]:
+        """One row: the frequency and :meth:`row`."""
+        return [{"omega_rad_s": self.omega, **self.row()}]
+
+    def summary(self) -> str:
+        """The quantities, one a line, in their columns' units."""
+        lines = [f"at w = {self.omega:g} rad/s ({self.omega / (2 * math.pi):.4g} Hz):"]
+        lines += [f"  {col:<20} {value:.6g}" for col, value in self.row().items()]
+        return "\n".join(lines) + "\n"
+
+    def __repr__(self) -> str:
+        """One line: the frequency, the accelerations in g and the largest force."""
+        q = self.row()
+        return (f"<OperatingPoint at w = {self.omega:g} rad/s: a1 {q['a1_g']:.3g} g, a3 {q['a3_g']:.3g} g, "
+                f"F_foundation {q['F_foundation_N']:.4g} N, F_panel {q['F_panel_N']:.4g} N>")
+
+    def plot(self, ax=None):
+        """The peak accelerations [g] and forces [kN] as bars, side by side. Returns the Figure.
+
+        Parameters
+        ----------
+        ax : sequence of two matplotlib Axes, optional
+            Where to draw (a new figure otherwise).
+        """
+        from ..plotting import new_axes
+
+        fig, ax = new_axes(ax, 1, 2, figsize=(8, 3.2))
+        q = self.row()
+        acc = ("a1_g", "a3_g", "a2_g")
+        ax[0].bar(["main frame a1", "floating frame a3", "relative a2"], [q[c] for c in acc], color="C0")
+        ax[0].set_ylabel("peak acceleration [g]")
+        forces = ("F_foundation_N", "F_shear_N", "F_panel_N")
+        ax[1].bar(["foundation", "shear springs", "one panel"], [q[c] / 1e3 for c in forces], color="C1")
+        ax[1].set_ylabel("peak force [kN]")
+        for a in ax:
+            a.grid(alpha=0.3, axis="y")
+            a.tick_params(axis="x", labelsize=8)
+        fig.suptitle(f"operating point at w = {self.omega:g} rad/s; the panels taut {100 * q['stretched_fraction']:.0f} % "
+                     "of the period", fontsize=10)
+        return fig
 
     def row(self) -> dict:
         """The :data:`OPERATING_COLUMNS` as numbers in their columns' units."""

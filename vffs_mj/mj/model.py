@@ -9,6 +9,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from ..errors import ParamError
 from ..params import Params
 from ..physics import exciter_force, highest_natural_frequency, panel_force  # eq. (9)-(10), written once
 
@@ -145,12 +146,24 @@ class ScreenModel:
     panels: tuple[int, ...]
 
     def panel_forces(self, ten_length) -> np.ndarray:
-        """Tension of each panel [N] from tendon lengths (last axis: the panels).
+        """Tension of each panel [N] from the tendon lengths: ``data.ten_length`` of an ``MjData``
+        (or the ``MjData`` itself), or an array of them (last axis: every tendon of the model).
 
         A panel pulls with its stiffness times the stretch beyond the top of its dead band
         [0, L0 + e] (eq. 10 for one panel); it never pushes.
+
+        Raises
+        ------
+        ParamError
+            When the last axis is not the model's ``ntendon`` tendon lengths.
         """
-        return self._tensions(np.asarray(ten_length)[..., list(self.panels)])
+        if hasattr(ten_length, "ten_length"):  # an MjData
+            ten_length = ten_length.ten_length
+        lengths = np.asarray(ten_length, dtype=float)
+        if lengths.ndim == 0 or lengths.shape[-1] != self.model.ntendon:
+            raise ParamError(f"ten_length of shape {lengths.shape}: expected the model's {self.model.ntendon} tendon "
+                             "lengths on the last axis (data.ten_length)")
+        return self._tensions(lengths[..., list(self.panels)])
 
     def panel_forces_at(self, x1, x2) -> np.ndarray:
         """Tension of each panel [N] at displacements x1, x2 [m], shape (n, npanels)."""
@@ -192,7 +205,7 @@ class ScreenModel:
         return out
 
 
-def build(params: Params, xml: str | Path = SCREEN_XML) -> ScreenModel:
+def build(params: Params, xml: str | Path = SCREEN_XML, *, scene: bool = False) -> ScreenModel:
     """Compile the screen with ``params`` applied.
 
     Parameters
@@ -202,6 +215,14 @@ def build(params: Params, xml: str | Path = SCREEN_XML) -> ScreenModel:
     xml : str or Path
         The MJCF to load: :data:`SCREEN_XML` (the mechanism, default) or :data:`SCREEN_SCENE_XML`
         (with floor and lights).
+    scene : bool, keyword only
+        Load :data:`SCREEN_SCENE_XML`, the mechanism with floor, lights and camera, as
+        :func:`export_xml` writes it by default (for ``mujoco.viewer.launch(screen.model)``).
+
+    Raises
+    ------
+    ParamError
+        For ``scene=True`` with an ``xml`` of its own.
 
     Returns
     -------
@@ -221,6 +242,10 @@ def build(params: Params, xml: str | Path = SCREEN_XML) -> ScreenModel:
     >>> len(screen.panels)
     8
     """
+    if scene:
+        if Path(xml) != Path(SCREEN_XML):
+            raise ParamError(f"scene=True and xml = {str(xml)!r}: give one of them (scene loads {SCREEN_SCENE_XML})")
+        xml = SCREEN_SCENE_XML
     spec = build_spec(params, xml)
     model = spec.compile()
     panels = tuple(
