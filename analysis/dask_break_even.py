@@ -34,7 +34,7 @@ from vffs_mj.sizing.robustness import parse_scatter, robust  # noqa: E402
 
 OMEGA = 98.6
 CELLS_PER_ROW = 25
-ROWS = (1, 2, 4, 8, 16, 32, 64, 128)
+ROWS = (1, 2, 4, 8, 16, 32, 64, 128, 256)
 SAMPLES = (8, 16, 32, 64, 128, 256, 512)
 
 

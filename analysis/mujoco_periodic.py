@@ -38,6 +38,10 @@ provenance line is in ``benchmark.md`` beside it): its baseline row is the scipy
 301-point up+down sweep (39 s; the script is not rerun here)."""
 
 
+SWEEPS_MARK = "<!-- the stepped sweeps: docs/benchmarks.md includes the report from here -->"
+"""A comment line before the sweeps' sections (invisible in Markdown), where the benchmarks page starts its include."""
+
+
 def baseline_seconds() -> float:
     """The wall time of the scipy baseline row of :data:`BASELINE_CSV` [s]."""
     with open(BASELINE_CSV, newline="") as f:
@@ -198,7 +202,8 @@ def main(argv=None) -> int:
     header = ("case", "steady", "direction", "wall [s]", "CPU [s]", "periods", "largest B2 step", "max rel. err. B2 vs exact",
               "max rel. err. B2_h1 vs exact", "all converged")
     rows, ratio_s, diff_s, _ = sweep_study(params, np.arange(lo, hi + 1e-9, 1.0 if args.quick else 0.5), "strong")
-    parts += [f"## Stepped sweeps: shooting against transient (strong case, steps of {1.0 if args.quick else 0.5} rad/s)",
+    parts += [SWEEPS_MARK, "",
+              f"## Stepped sweeps: shooting against transient (strong case, steps of {1.0 if args.quick else 0.5} rad/s)",
               "",
               table(header, rows), "",
               "speed-up of shooting (wall / CPU / periods): " + " / ".join(f"{r:.2f}x" for r in ratio_s)

@@ -23,17 +23,21 @@ def _cmd_design(args) -> int:
     return 0
 
 
-MAP_CLUSTER_MIN_CELLS = 1600
+MAP_CLUSTER_MIN_CELLS = 6400
 """``vffs map`` starts a local cluster (one process per core) by default from this many cells;
 smaller maps run in this process. Measured with ``analysis/dask_break_even.py`` on 2 cores (the
-paper's screen at 98.6 rad/s, rows of 25 cells), with the compiled period map: 800 cells took
-2.72 s in this process and 3.46 s on a fresh cluster of 2, 1600 cells 5.61 s and 5.45 s (see the
-Dask section of docs/benchmarks.md; before the period map was compiled the break-even was 200 cells)."""
+paper's screen at 98.6 rad/s, rows of 25 cells), with the compiled period map, three runs on
+2026-12-19 (a machine whose MuJoCo step takes 11.7 us): at 3200 cells the cluster took 1.05,
+1.06 and 0.91 times the time in this process, at 6400 cells (the third run) 0.88 times (22.6 s
+against 25.6 s); the whole 200 x 200 map of ``analysis/design_benchmark.py`` 0.71 times. On the
+machine of 2026-12-17 the break-even was 1600 cells (before the period map was compiled, 200
+cells). The generated table is on the benchmarks page (docs/benchmarks.md)."""
 
 ROBUST_CLUSTER_MIN_SAMPLES = 256
 """``vffs robust`` starts a local cluster by default from this many samples. Measured as above:
-128 samples took 2.72 s in this process and 3.12 s on the cluster, 256 samples 5.02 s and 4.71 s
-(16 samples before the period map was compiled)."""
+at 256 samples the cluster took 0.98, 0.81 and 1.15 times the time in this process in the three
+runs of 2026-12-19, at 512 samples 0.96, 0.99 and 0.94 times: 256 is the break-even within this
+machine's noise (16 samples before the period map was compiled)."""
 
 
 def _workers_for(args, size: int, smallest: int) -> int:
