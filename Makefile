@@ -68,11 +68,12 @@ docs-tables: $(STAMP)
 	$(BIN)/python analysis/periodic_benchmark.py --out docs/generated
 	$(BIN)/python analysis/planar_accuracy.py --out docs/generated
 	rm -f docs/generated/planar_accuracy.csv
+	$(BIN)/python analysis/convergence.py --out results/convergence
 	$(BIN)/python analysis/chart_benchmark.py --out results/chart_benchmark
 	$(BIN)/python analysis/dask_break_even.py --out results/dask_break_even
 	$(BIN)/python analysis/design_benchmark.py --out results/design_benchmark
 	$(BIN)/python analysis/mujoco_periodic.py --out results/mujoco_periodic
-	cp results/chart_benchmark/chart_benchmark.md results/dask_break_even/dask_break_even.md \
+	cp results/convergence/convergence.md results/chart_benchmark/chart_benchmark.md results/dask_break_even/dask_break_even.md \
 	   results/design_benchmark/design_benchmark.md results/mujoco_periodic/mujoco_periodic.md docs/generated/
 
 # A real headless Chromium (Debian's chromium package) driven by Playwright through the built site.

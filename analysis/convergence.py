@@ -44,6 +44,7 @@ from scipy.integrate import solve_ivp
 from vffs_mj.analytic import linear_response
 from vffs_mj.errors import SimulationError
 from vffs_mj.files import write_data_atomic
+from vffs_mj.provenance import command_line, provenance
 from vffs_mj.mj.model import build
 from vffs_mj.mj.engine import MujocoSettings as EngineSettings
 from vffs_mj.mj.engine import Stepper
@@ -307,6 +308,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=None, help="also write OUT/convergence.md")
     ap.add_argument("--repeat", type=int, default=None, help="timing repetitions, best taken (default 3, quick 1)")
     args = ap.parse_args(argv)
+    made_by = provenance(command_line())
     g = QUICK if args.quick else FULL
     repeat = args.repeat or (1 if args.quick else 3)
     t_start = time.perf_counter()
@@ -457,7 +459,7 @@ def main(argv=None) -> int:
     emit()
     emit(f"Total run time {time.perf_counter() - t_start:.1f} s.")
     if args.out is not None:
-        write_data_atomic(args.out / "convergence.md", "\n".join(out) + "\n")
+        write_data_atomic(args.out / "convergence.md", made_by + "\n\n" + "\n".join(out) + "\n")
         print(f"wrote {args.out / 'convergence.md'}")
     return 0
 
