@@ -73,8 +73,10 @@ docs-tables: $(STAMP)
 	$(BIN)/python analysis/dask_break_even.py --out results/dask_break_even
 	$(BIN)/python analysis/design_benchmark.py --out results/design_benchmark
 	$(BIN)/python analysis/mujoco_periodic.py --out results/mujoco_periodic
+	$(BIN)/python analysis/fit_benchmark.py --out results/fit_benchmark
 	cp results/convergence/convergence.md results/chart_benchmark/chart_benchmark.md results/dask_break_even/dask_break_even.md \
-	   results/design_benchmark/design_benchmark.md results/mujoco_periodic/mujoco_periodic.md docs/generated/
+	   results/design_benchmark/design_benchmark.md results/mujoco_periodic/mujoco_periodic.md \
+	   results/fit_benchmark/fit_benchmark.md docs/generated/
 
 # A real headless Chromium (Debian's chromium package) driven by Playwright through the built site.
 docs-check: $(STAMP)

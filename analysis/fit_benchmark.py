@@ -6,7 +6,8 @@ The measured curve is a MuJoCo up-sweep (60 points, 60-130 rad/s; 20 with --quic
 paper's screen with k2x +20 %, c2x -20 %, k3 +25 %, e = 7.5 mm, with 0.1 mm of seeded Gaussian
 noise on B1 and B2. From the paper's values as the start the script fits four parameters
 (k2x, c2x, k3, e) and all six (k1x, c1x as well) and prints a table of wall time, model curves computed and the largest error against the
-truth in standard errors. Writes DIR/fit_benchmark.csv.
+truth in standard errors. Writes DIR/fit_benchmark.csv and DIR/fit_benchmark.md (the table with
+the command, date and machine, which the benchmarks page includes: ``make docs-tables``).
 """
 
 from __future__ import annotations
@@ -21,7 +22,8 @@ import numpy as np
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-from vffs_mj.files import write_table  # noqa: E402
+from vffs_mj.files import write_data_atomic, write_table  # noqa: E402
+from vffs_mj.provenance import command_line, provenance  # noqa: E402
 from vffs_mj.calibration.fitting import MeasuredCurve, fit  # noqa: E402
 from vffs_mj.mj.engine import mujoco_sweep  # noqa: E402
 from vffs_mj.params import PRESETS  # noqa: E402
@@ -45,13 +47,16 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="20 points instead of 60")
     ap.add_argument("--out", default="out/fit_benchmark", type=Path, help="output folder")
     args = ap.parse_args(argv)
+    made_by = provenance(command_line())
     args.out.mkdir(parents=True, exist_ok=True)
     n = 20 if args.quick else 60
     data = measured(n)
     four = ["screen.k2x", "screen.c2x", "panels.k3", "panels.slack"]
     rows = []
-    print("| parameters | points | wall time [s] | CPU time [s] | model curves | max abs (fit - truth)/se | max rel. error |")
-    print("|---|---|---|---|---|---|---|")
+    lines = ["| parameters | points | wall time [s] | CPU time [s] | model curves | max abs (fit - truth)/se | "
+             "max rel. error |", "|---|---|---|---|---|---|---|"]
+    for line in lines:
+        print(line)
     cases = [four, list(TRUTH)] if not args.quick else [four]
     for keys in cases:
         t, c = time.perf_counter(), time.process_time()
@@ -61,11 +66,16 @@ def main(argv=None) -> int:
         z = np.max(np.abs((r.values - true) / r.stderr))
         rel = np.max(np.abs(r.values / true - 1))
         rows.append(dict(zip(COLUMNS, (len(keys), n, wall, cpu, r.evaluations, z, rel))))
-        print(f"| {len(keys)} | {n} | {wall:.2f} | {cpu:.2f} | {r.evaluations} | {z:.2f} | {rel:.4f} |")
+        worst = keys[int(np.argmax(np.abs(r.values / true - 1)))]
+        lines.append(f"| {len(keys)} ({', '.join(k.split('.')[1] for k in keys)}) | {n} | {wall:.2f} | {cpu:.2f} | "
+                     f"{r.evaluations} | {z:.2f} | {100 * rel:.1f} % ({worst.split('.')[1]}) |")
+        print(lines[-1])
         if keys is cases[-1]:
             print()
             print(r.table())
     write_table(args.out / "fit_benchmark.csv", COLUMNS, rows)
+    write_data_atomic(args.out / "fit_benchmark.md", made_by + f"\n\nload average at the end {os.getloadavg()[0]:.2f}\n\n"
+                      + "\n".join(lines) + "\n")
     return 0
 
 

@@ -69,7 +69,7 @@ def test_generated_tables_say_how_when_and_where_they_were_made():
                         ("benchmarks.md", "periodic_benchmark.md"), ("guide/planar.md", "planar_accuracy.md"),
                         ("benchmarks.md", "chart_benchmark.md"), ("benchmarks.md", "dask_break_even.md"),
                         ("benchmarks.md", "design_benchmark.md"), ("benchmarks.md", "mujoco_periodic.md"),
-                        ("benchmarks.md", "convergence.md")):
+                        ("benchmarks.md", "convergence.md"), ("benchmarks.md", "fit_benchmark.md")):
         up = "../" * page.count("/")  # a page in a folder includes from one level up
         assert f"```{{include}} {up}generated/{table}" in (DOCS / page).read_text(), (page, table)
     for path in sorted((DOCS / "generated").glob("*.md")):
