@@ -61,3 +61,26 @@ def test_cli_sweep_writes_the_planar_recording(tmp_path):
     assert main(["sweep", "--preset", "paper-planar", "--method", "periodic", "--omega", "90:110:3",
                  "--out", str(tmp_path / "out"), "--rrd", str(rrd), "--quiet"]) == 0
     assert "/signals/main_pitch_mrad" in _columns(rrd)
+
+
+def test_recording_of_a_rotor_driven_run(tmp_path, planar):
+    # vffs simulate --rrd with a planar config: the run's own samples, the rotors' signals added.
+    from vffs_mj.cli import main
+    from vffs_mj.planar.recording import log_planar_series
+    from vffs_mj.planar.simulate import ROTOR_COLUMNS
+
+    series = vf.planar_simulate(planar.replace(**{"planar.exciter_drive": "twin-motors"}), 100.0, 0.3)
+    path = log_planar_series(series, tmp_path / "run.rrd", max_frames=100)
+    cols = _columns(path)
+    pitch = _values(cols["/signals/main_pitch_mrad"], "Scalars:scalars").astype(float)
+    np.testing.assert_array_equal(pitch, series.q[:, 2] * 1e3)  # every step, true values
+    for k, name in enumerate(ROTOR_COLUMNS):
+        np.testing.assert_array_equal(_values(cols[f"/signals/{name}"], "Scalars:scalars").astype(float),
+                                      series.rotor[:, k])
+    # the 3D view at every k-th step: no more than max_frames frames
+    frames = sum(b.num_rows for b in cols["/screen/main_frame/centre_of_mass"] if "Points3D:positions" in b.schema.names)
+    assert 50 <= frames <= 100, frames
+    rrd = tmp_path / "cli.rrd"
+    assert main(["simulate", "--preset", "paper-planar", "--omega", "100", "--duration", "0.1", "--out",
+                 str(tmp_path / "out"), "--rrd", str(rrd), "--quiet"]) == 0
+    assert "/signals/floating_pitch_mrad" in _columns(rrd) and "/signals/rotor1_speed_rad_s" not in _columns(rrd)

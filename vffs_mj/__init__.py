@@ -87,7 +87,7 @@ _NAMES = {
     "planar.exact": ("PlanarOrbit", "planar_orbit", "planar_continuation", "planar_continue_parameter"),
     "planar.simulate": ("PlanarTimeSeries", "planar_simulate"),
     "planar.modes": ("Modes", "modes"),
-    "planar.recording": ("log_planar",),
+    "planar.recording": ("log_planar", "log_planar_series"),
 }
 _WHERE = {name: module for module, names in _NAMES.items() for name in names}
 _RENAMED = {"periodic_curve": ("exact.continuation", "continue_frequency")}

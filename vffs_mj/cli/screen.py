@@ -226,16 +226,20 @@ def _planar_simulate(args, params, omega: float, duration: float) -> int:
     if args.branch:
         raise ParamError(f"--branch {args.branch}: the planar screen starts on its exact periodic orbit (the default) "
                          "or from rest (--from-rest)")
-    if args.rrd:
-        raise ParamError("--rrd: vffs simulate has no planar recording; `vffs sweep --preset paper-planar --rrd FILE` "
-                         "records the planar screen's motion")
     steps = math.ceil(duration * omega / (2 * math.pi)) * planar_steps(planar_model(params), omega)
     if steps > MAX_SIMULATE_STEPS:
         raise ParamError(f"--duration {args.duration}: {steps:,} steps at w = {omega:g} rad/s, more than "
                          f"{MAX_SIMULATE_STEPS:,}; shorten it")
+    if args.rrd:
+        prepare_file(args.rrd, "--rrd")
     out = prepare_dir(args.out)
     series = planar_simulate(params, omega, duration, from_rest=args.from_rest)
-    report(series, series.write(out), args.quiet)
+    written = series.write(out)
+    if args.rrd:
+        from ..planar.recording import log_planar_series
+
+        written.append(log_planar_series(series, args.rrd))
+    report(series, written, args.quiet)
     return 0
 
 
@@ -413,7 +417,8 @@ def register(sub) -> None:
                    help="where the response is multi-valued: start on the analytic branch with the largest "
                         "(upper) or smallest (lower) B2 and settle there (default: the branch reached from rest)")
     add_out_option(p, "simulate")
-    p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording")
+    p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording (a planar screen: its frames, panels "
+                                                 "and paths, and the rotors' signals)")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors and warnings")
     p.set_defaults(func=_cmd_simulate)
 

@@ -1,7 +1,8 @@
 """rerun recording of the planar screen: the frames pitching, the panels coloured by tension, the
 trajectories at the feed end, the centre and the discharge end (issue #23 item 5).
 
-The motion is one exact periodic orbit (:func:`~vffs_mj.planar.exact.planar_orbit`), drawn with the
+The motion is one exact periodic orbit (:func:`~vffs_mj.planar.exact.planar_orbit`, :func:`log_planar`)
+or a MuJoCo run (:func:`log_planar_series`, ``vffs simulate --rrd``), drawn with the
 linearized kinematics of :mod:`vffs_mj.planar.model` and magnified (``magnify``, default 40: the
 motion is millimetres on a deck of metres), in the screen's vertical plane x-z as the MJCF of
 ``mjcf/planar/`` places it (the deck inclined by ``deck_angle`` about y, the discharge end low).
@@ -13,9 +14,9 @@ Entities
 ``screen/panels``
     The panels as segments between their anchors, grey when slack, blue to red with the tension.
 ``screen/trajectories/<place>_<frame>``
-    The closed path of each designer's point over the period (static) and the point itself.
+    The closed path of each designer's point over the (last) period (static) and the point itself.
 ``signals/<frame>_pitch_mrad``, ``signals/panelN_force_N``
-    Time series on ``sim_time``.
+    Time series on ``sim_time`` (a rotor-driven run adds its speeds, phase difference and torque).
 ``curves/<B1|B2|pitch>/<method>``
     With a sweep: its amplitude curves on the ``omega_mrad_s`` timeline.
 """
@@ -32,7 +33,7 @@ from ..files import write_atomic
 from ..params import Params
 from .model import FRAMES, PLACES, beams, planar_model
 
-__all__ = ["log_planar"]
+__all__ = ["log_planar", "log_planar_series"]
 
 SIM_TIME = "sim_time"
 OMEGA_TIMELINE = "omega_mrad_s"
@@ -83,9 +84,6 @@ def log_planar(params: Params, omega: float, path: str | Path, *, magnify: float
         For a screen that is not planar, a frequency that is not positive, or ``magnify`` or
         ``periods`` below 1.
     """
-    import rerun as rr
-    import rerun.blueprint as rrb
-
     from .exact import PlanarSystem, planar_orbit
     from .measures import orbit_motion
 
@@ -95,10 +93,67 @@ def log_planar(params: Params, omega: float, path: str | Path, *, magnify: float
         raise ParamError(f"omega = {omega!r}: the excitation frequency must be positive [rad/s]")
     if not magnify >= 1 or int(periods) < 1:
         raise ParamError(f"magnify = {magnify!r}, periods = {periods!r}: both must be at least 1")
+    motion = orbit_motion(PlanarSystem(params), planar_orbit(params, omega))
+    T = 2 * math.pi / omega
+    times = np.concatenate([j * T + motion.t for j in range(int(periods))])
+    q = np.tile(motion.q, (int(periods), 1))
+    return _record(params, times, q, len(motion.t), path, magnify, f"the screen at w = {omega:g} rad/s", sweep=sweep)
+
+
+def log_planar_series(series, path: str | Path, *, magnify: float = 40.0, max_frames: int = 20000) -> Path:
+    """Write a rerun recording of a MuJoCo run of the planar screen (:func:`~vffs_mj.planar.simulate.planar_simulate`).
+
+    The entities of :func:`log_planar` (the frames, the panels coloured by tension, the three
+    places' paths, drawn over the run's last period), on ``sim_time`` from the run's own samples;
+    a rotor drive adds its signals (``signals/converter_rad_s``, ``rotor1_speed_rad_s``,
+    ``rotor2_speed_rad_s``, ``rotor_phase_difference_rad``, ``motor_torque_N_m``).
+
+    Parameters
+    ----------
+    series : PlanarTimeSeries
+        The run.
+    path : str or Path
+        The ``.rrd`` file to write, atomically.
+    magnify : float, optional
+        Factor on the displacements in the 3D view. Default 40.
+    max_frames : int, optional
+        Most frames of the 3D view: a longer run is drawn at every k-th step (its signals keep
+        every step). Default 20000.
+
+    Returns
+    -------
+    Path
+        The written file.
+
+    Raises
+    ------
+    ParamError
+        For ``magnify`` below 1 or ``max_frames`` below 2.
+    """
+    if not magnify >= 1 or int(max_frames) < 2:
+        raise ParamError(f"magnify = {magnify!r}, max_frames = {max_frames!r}: magnify at least 1, max_frames at least 2")
+    dt = float(series.time[1] - series.time[0]) if len(series.time) > 1 else 1.0
+    per_period = max(1, min(len(series.time), round(2 * math.pi / series.omega / dt)))
+    signals = {}
+    if series.rotor is not None:
+        from .simulate import ROTOR_COLUMNS
+
+        signals = {name: series.rotor[:, k] for k, name in enumerate(ROTOR_COLUMNS)}
+    drive = "" if series.rotor is None else f", the exciter {series.params.planar.exciter_drive}"
+    return _record(series.params, series.time, series.q, per_period, path, magnify,
+                   f"MuJoCo at w = {series.omega:g} rad/s{drive}", signals=signals,
+                   stride=max(1, math.ceil(len(series.time) / int(max_frames))))
+
+
+def _record(params: Params, times, q, per_period: int, path, magnify: float, title: str, sweep=None, signals=None,
+            stride: int = 1) -> Path:
+    """The recording of the motion q (n, 6) at ``times``, with the places' paths over its last
+    ``per_period`` samples (a period), ``signals`` added on ``sim_time``, the 3D view at every
+    ``stride``-th sample."""
+    import rerun as rr
+    import rerun.blueprint as rrb
+
     model = planar_model(params)
-    system = PlanarSystem(params)
-    orbit = planar_orbit(params, omega)
-    motion = orbit_motion(system, orbit)
     p = params.planar
     a = p.deck_angle
     along_dir = np.array([math.cos(a), 0.0, -math.sin(a)])
@@ -109,7 +164,6 @@ def log_planar(params: Params, omega: float, path: str | Path, *, magnify: float
 
     beam_s = beams(params)
     normals = (p.beam_normal_main, p.beam_normal_floating)
-    q = motion.q
 
     def frame_points(frame, s, n):
         """World positions (time, points, 3) of the points (s, n) of ``frame`` over the motion."""
@@ -126,18 +180,17 @@ def log_planar(params: Params, omega: float, path: str | Path, *, magnify: float
             for k in range(model.n_panels)]
     forces = model.panel_forces(q @ model.rows.T) if model.n_panels else np.zeros((len(q), 0))
     peak = float(forces.max()) if forces.size else 0.0
-    T = 2 * math.pi / omega
-    n = len(motion.t)
+    frames = range(0, len(times), int(stride))
 
     def fill(rec):
         rec.log("screen", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         for (name, f), path_ in places.items():
+            last = path_[-per_period:]
             rec.log(f"screen/trajectories/{name}_{FRAMES[f]}/path",
-                    rr.LineStrips3D([np.vstack([path_, path_[:1]])], colors=[_FRAME_RGBA[f]], radii=0.002),
+                    rr.LineStrips3D([np.vstack([last, last[:1]])], colors=[_FRAME_RGBA[f]], radii=0.002),
                     static=True)
-        for k in range(int(periods) * n):
-            i = k % n
-            rec.set_time(SIM_TIME, duration=(k // n) * T + motion.t[i])
+        for i in frames:
+            rec.set_time(SIM_TIME, duration=float(times[i]))
             for f in (0, 1):
                 rec.log(f"screen/{FRAMES[f]}_frame/beams",
                         rr.LineStrips3D([lines[f][i]], colors=[_FRAME_RGBA[f]], radii=0.006))
@@ -151,14 +204,15 @@ def log_planar(params: Params, omega: float, path: str | Path, *, magnify: float
             if ends:
                 rec.log("screen/panels", rr.LineStrips3D([e[i] for e in ends],
                                                          colors=_tension_rgba(forces[i], peak), radii=0.004))
-        times = np.concatenate([j * T + motion.t for j in range(int(periods))])
-        tile = int(periods)
+        index = [rr.TimeColumn(SIM_TIME, duration=np.asarray(times, dtype=float))]
         for f in (0, 1):
-            rec.send_columns(f"signals/{FRAMES[f]}_pitch_mrad", indexes=[rr.TimeColumn(SIM_TIME, duration=times)],
-                             columns=rr.Scalars.columns(scalars=np.tile(q[:, 3 * f + 2] * 1e3, tile)))
+            rec.send_columns(f"signals/{FRAMES[f]}_pitch_mrad", indexes=index,
+                             columns=rr.Scalars.columns(scalars=q[:, 3 * f + 2] * 1e3))
         for k in range(model.n_panels):
-            rec.send_columns(f"signals/panel{k + 1}_force_N", indexes=[rr.TimeColumn(SIM_TIME, duration=times)],
-                             columns=rr.Scalars.columns(scalars=np.tile(forces[:, k], tile)))
+            rec.send_columns(f"signals/panel{k + 1}_force_N", indexes=index,
+                             columns=rr.Scalars.columns(scalars=forces[:, k]))
+        for name, values in (signals or {}).items():
+            rec.send_columns(f"signals/{name}", indexes=index, columns=rr.Scalars.columns(scalars=values))
         if sweep is not None:
             for method in sorted({r.method for r in sweep.rows}):
                 for direction in sorted({r.direction for r in sweep.rows if r.method == method}):
@@ -175,11 +229,16 @@ def log_planar(params: Params, omega: float, path: str | Path, *, magnify: float
                                                                                           sequence=seq[keep])],
                                          columns=rr.Scalars.columns(scalars=np.asarray(values, float)[keep]))
 
-    views = [rrb.Spatial3DView(origin="screen", name=f"the screen at w = {omega:g} rad/s (motion x{magnify:g})"),
+    views = [rrb.Spatial3DView(origin="screen", name=f"{title} (motion x{magnify:g})"),
              rrb.TimeSeriesView(origin="signals", contents=["$origin/main_pitch_mrad", "$origin/floating_pitch_mrad"],
                                 name="pitch [mrad]"),
              rrb.TimeSeriesView(origin="signals", contents=["$origin/panel*"], name="panel forces [N]")]
-    layout = rrb.Vertical(*views, row_shares=[3, 2, 2])
+    shares = [3, 2, 2]
+    if signals:
+        views.append(rrb.TimeSeriesView(origin="signals", contents=["$origin/converter_rad_s", "$origin/rotor*_speed_rad_s"],
+                                        name="converter and rotor speeds [rad/s]"))
+        shares.append(2)
+    layout = rrb.Vertical(*views, row_shares=shares)
     if sweep is not None:
         layout = rrb.Horizontal(layout, rrb.Vertical(
             rrb.TimeSeriesView(origin="curves/B1", name="B1 [mm] against omega_mrad_s"),
