@@ -338,7 +338,7 @@ def test_planar_simulation_stays_on_the_exact_orbit():
     assert float(row["x2_mm"]) == pytest.approx(series.q[-1, 3] * 1e3, rel=1e-8)
 
 
-def test_cli_simulate_takes_a_planar_config_and_map_refuses_it(tmp_path):
+def test_cli_simulate_takes_a_planar_config_and_robust_refuses_it(tmp_path):
     out = tmp_path / "s"
     proc = subprocess.run([sys.executable, "-m", "vffs_mj.cli", "simulate", "--preset", "paper-planar", "--omega", "100",
                            "--duration", "0.2", "--from-rest", "--out", str(out), "--quiet"], capture_output=True,
@@ -347,8 +347,8 @@ def test_cli_simulate_takes_a_planar_config_and_map_refuses_it(tmp_path):
     header = (out / "simulation.csv").read_text().splitlines()[0]
     assert header.endswith("floating_pitch_mrad,panel1_N,panel2_N,panel3_N,panel4_N,panel5_N,panel6_N,panel7_N,panel8_N")
     for argv in (["simulate", "--preset", "paper-planar", "--omega", "100", "--branch", "upper"],
-                 ["map", "--preset", "paper-planar", "--omega", "100", "--vary", "panels.slack=0.001:0.01:3",
-                  "--vary", "panels.stiffness=1e5:2e5:3"]):
+                 ["robust", "--preset", "paper-planar", "--omega", "100", "--samples", "4",
+                  "--scatter", "panels.slack=0.001"]):
         proc = subprocess.run([sys.executable, "-m", "vffs_mj.cli", *argv, "--out", str(tmp_path / "x")],
                               capture_output=True, text=True)
         assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr, proc.stderr

@@ -111,3 +111,40 @@ def test_planar_design_bad_input(tmp_path, argv, words):
                           capture_output=True, text=True)
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr, proc.stderr
     assert words in proc.stderr, proc.stderr
+
+
+def test_the_special_case_map_is_the_paper_map():
+    # vffs map on the planar special case: every cell's orbit count, stability, pick and fold margin
+    # are the 2-DOF map's (its own fast path: half-period shooting, the kernel's sampled peaks), on
+    # the strong case at 115 rad/s where three orbits coexist. Measured 2e-13 mm; bound 1e-9 relative.
+    import numpy as np
+
+    from vffs_mj.sizing.maps import design_map
+
+    vary = ["panels.slack=0.026:0.034:5", "panels.k3=4.5e6:5.5e6:2"]
+    ref = design_map(PAPER.replace(**STRONG), 115.0, vary=vary)
+    got = design_map(SPECIAL.replace(**STRONG), 115.0, vary=vary)
+    assert np.array_equal(ref.data["n_orbits"], got.data["n_orbits"]) and ref.data["n_orbits"].max() == 3
+    for v in ("n_stable", "stable"):
+        assert np.array_equal(ref.data[v], got.data[v]), v
+    for v in ("B1_mm", "B2_mm", "fold_margin"):
+        np.testing.assert_allclose(got.data[v], ref.data[v], rtol=1e-9, atol=1e-15)
+    assert "discharge_main_normal_mm" in got.table_columns() and "a3_g" not in got.table_columns()
+
+
+def test_cli_map_with_a_planar_preset(tmp_path):
+    out = tmp_path / "m"
+    assert main(["map", "--preset", "paper-planar", "--omega", "100", "--vary", "panels.slack=0.004:0.012:3",
+                 "--vary", "panels.stiffness=1e5:1.4e5:2", "--target", "feed_main_a_g=4.7", "--out", str(out),
+                 "--quiet"]) == 0
+    rows = list(csv.DictReader(open(out / "map.csv")))
+    assert len(rows) == 6 and all(r["n_orbits"] == "1" for r in rows)
+    # a cell against the orbit shot independently, to the 6 digits map.csv prints
+    cell = rows[4]
+    at = PLANAR.replace(**{"panels.slack": float(cell["panels.slack"]), "panels.stiffness": float(cell["panels.stiffness"])})
+    assert float(cell["feed_main_a_g"]) == pytest.approx(_measured(at, 100.0, "feed_main_a_g"), rel=1e-6)
+    assert (out / "map.nc").stat().st_size > 0 and (out / "map.png").stat().st_size > 0
+    proc = subprocess.run([sys.executable, "-m", "vffs_mj.cli", "map", "--preset", "paper-planar", "--omega", "100",
+                           "--vary", "panels.slack=0.004:0.012:3", "--vary", "panels.stiffness=1e5:1.4e5:2",
+                           "--omega-margins", "--out", str(tmp_path / "x")], capture_output=True, text=True)
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "--omega-margins" in proc.stderr, proc.stderr

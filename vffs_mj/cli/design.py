@@ -51,7 +51,7 @@ def _workers_for(args, size: int, smallest: int) -> int:
 def _cmd_map(args) -> int:
     import numpy as np
 
-    from ..sizing.targets import parse_target
+    from ..sizing.targets import design_model, parse_target
     from ..sizing.maps import connect, design_map
     from ..errors import ParamError
 
@@ -65,7 +65,7 @@ def _cmd_map(args) -> int:
         if n is None:
             raise ParamError(f"--vary '{text}': a map needs N, e.g. {key}={lo:g}:{hi:g}:20")
         grids.append((key, np.linspace(lo, hi, n)))
-    target = parse_target(args.target) if args.target else None
+    target = parse_target(args.target, design_model(params).columns) if args.target else None
     workers = _workers_for(args, len(grids[0][1]) * len(grids[1][1]), MAP_CLUSTER_MIN_CELLS)
     out = prepare_dir(args.out)
     if args.scheduler:
@@ -171,7 +171,8 @@ def register(sub) -> None:
         "number of coexisting (stable) orbits, the quantities of the stable one of largest B2 and the "
         "distance to the nearest fold in the first parameter. Rows run on --scheduler, else on a local "
         "cluster (--workers N) or in this process (--workers 0; the default below "
-        f"{MAP_CLUSTER_MIN_CELLS} cells, where a cluster's start costs more than it gains).",
+        f"{MAP_CLUSTER_MIN_CELLS} cells, where a cluster's start costs more than it gains). A planar screen "
+        "(--preset paper-planar) maps the quantities of vffs design at the feed end, centre and discharge end.",
     )
     add_params_options(p)
     p.add_argument("--omega", required=True, metavar="W", help="operating frequency [rad/s]")

@@ -66,7 +66,7 @@ def join_negative_values(argv: list[str], options: set[str]) -> list[str]:
     return out
 
 
-PLANAR_COMMANDS = ("sweep", "simulate", "continue", "design", "modes", "export-mjcf", "config")
+PLANAR_COMMANDS = ("sweep", "simulate", "continue", "design", "map", "modes", "export-mjcf", "config")
 """The commands that run a planar screen (a [planar] table, preset paper-planar)."""
 
 
@@ -282,7 +282,7 @@ def prepare_file(path: str | Path, option: str) -> Path:
 
 CLI_FLAGS = {"target": "--target", "scatter": "--scatter", "scatters": "--scatter", "samples": "--samples",
              "scheduler": "--scheduler", "keys": "--fit", "bounds": "--bounds", "measure": "--measure",
-             "key1, key2": "--vary", "vary": "--vary", "branch": "--branch"}
+             "key1, key2": "--vary", "vary": "--vary", "branch": "--branch", "omega_margins": "--omega-margins"}
 """The library's argument names (``ParamError.parameter``) and the flags that give them."""
 
 

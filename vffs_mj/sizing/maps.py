@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .targets import _parameter_curves
+from .targets import _parameter_curves, design_model
 from ..errors import Interrupted, ParamError, SimulationError
 from ..interrupts import children_ignore_sigint
 from ..files import write_atomic
@@ -39,7 +39,7 @@ from ..exact.operating import OPERATING_COLUMNS, operating_from_state, pick_orbi
 from ..params import Params
 from ..exact.periodic import PeriodMap, ScreenSystem, _orbit_and_segments, newton
 
-__all__ = ["MAP_VARIABLES", "DesignMap", "design_map", "map_row", "connect"]
+__all__ = ["MAP_VARIABLES", "DesignMap", "design_map", "map_row", "map_variables", "connect"]
 
 MAP_VARIABLES = ("n_orbits", "n_stable", "stable", "B1_mm", "B2_mm", *OPERATING_COLUMNS, "fold_margin",
                  "fold_margin_omega_rad_s")
@@ -75,19 +75,66 @@ def _omega_margins(p_row: Params, key1: str, values1: np.ndarray, omega: float) 
 _SAMPLES = 512  # samples of a period for the operating quantities (peaks refined: ~1e-5 relative)
 
 
+def map_variables(params: Params) -> tuple[str, ...]:
+    """The map's variables for ``params``: :data:`MAP_VARIABLES`, or for a planar screen the
+    quantities of its design model (:attr:`vffs_mj.planar.operating.PlanarDesignModel.columns`)
+    in place of B1_mm, B2_mm and the operating columns."""
+    if not params.is_planar:
+        return MAP_VARIABLES
+    return ("n_orbits", "n_stable", "stable", *design_model(params).columns, "fold_margin", "fold_margin_omega_rad_s")
+
+
+def _model_row(params: Params, key1: str, values1: np.ndarray, p_row: Params, omega: float, out: dict) -> dict:
+    """:func:`map_row` through the screen's design model (the planar screen): Newton at each cell
+    from the row's parameter curves, the orbit picked as for the 2-DOF map, its quantities."""
+    model = design_model(params)
+    lo, hi = float(values1[0]), float(values1[-1])
+    try:
+        curves = _parameter_curves(p_row, key1, lo, hi, omega, model)
+    except SimulationError:
+        return out
+    scale = model.scale(p_row, omega)
+    for i, v in enumerate(values1):
+        p = p_row.replace(**{key1: float(v)})
+        orbits, margins = [], []
+        for c in curves:
+            x = c.value
+            for k in np.nonzero((x[:-1] - v) * (x[1:] - v) <= 0)[0]:
+                d = x[k + 1] - x[k]
+                f = 0.5 if d == 0 else (v - x[k]) / d
+                y, ok = model.solve(p, omega, c.state0[k] + f * (c.state0[k + 1] - c.state0[k]))
+                if not ok or any(np.linalg.norm(scale * (y - o.state0)) <= 1e-7 * np.linalg.norm(scale * y)
+                                 for o in orbits):
+                    continue
+                orbits.append(model.orbit(p, omega, y))
+            margins.extend(abs(b.value - v) for b in c.events("fold"))
+        if not orbits:
+            continue
+        pick = pick_orbit(orbits)
+        out["n_orbits"][i] = len(orbits)
+        out["n_stable"][i] = sum(bool(o.stable) for o in orbits)
+        out["stable"][i] = float(pick.stable)
+        for col, value in model.quantities(p, omega, pick.state0).items():
+            out[col][i] = value
+        out["fold_margin"][i] = min(margins) if margins else math.nan
+    return out
+
+
 def map_row(params: Params, key1: str, values1, key2: str, value2: float, omega: float,
             omega_margins: bool = False) -> dict:
-    """One row of the map: every variable of :data:`MAP_VARIABLES` at each value of ``key1``.
+    """One row of the map: every variable of :func:`map_variables` at each value of ``key1``.
 
     Returns a dict of 1-D float arrays (``stable`` as 0/1, NaN where no orbit was found).
     """
     values1 = np.asarray(values1, dtype=float)
     p_row = params.replace(**{key2: float(value2)})
     n = len(values1)
-    out = {v: np.full(n, np.nan) for v in MAP_VARIABLES}
+    out = {v: np.full(n, np.nan) for v in map_variables(params)}
     out["n_orbits"][:] = 0
     out["n_stable"][:] = 0
     lo, hi = float(values1[0]), float(values1[-1])
+    if params.is_planar:
+        return _model_row(params, key1, values1, p_row, float(omega), out)
     if omega_margins:
         out["fold_margin_omega_rad_s"] = _omega_margins(p_row, key1, values1, float(omega))
     try:
@@ -151,8 +198,8 @@ class DesignMap(Result):
     values1, values2 : ndarray
         Their grids [SI].
     data : dict of str -> ndarray
-        Each of :data:`MAP_VARIABLES`, shape (len(values2), len(values1)); NaN in rows an
-        interrupt left uncomputed.
+        Each of :data:`MAP_VARIABLES` (a planar screen: :func:`map_variables`), shape
+        (len(values2), len(values1)); NaN in rows an interrupt left uncomputed.
     target : tuple (column, value) or None
         The target drawn as a contour (a column of
         :data:`~vffs_mj.sizing.targets.TARGET_COLUMNS` and its value in the column's unit).
@@ -182,6 +229,11 @@ class DesignMap(Result):
     PNG_NAME = "map.png"
 
     @property
+    def variables(self) -> tuple[str, ...]:
+        """The map's variables: :func:`map_variables` of its screen."""
+        return map_variables(self.params)
+
+    @property
     def partial(self) -> bool:
         """Whether an interrupt left rows uncomputed (NaN in ``data``; see ``finished``)."""
         return self.finished is not None and not bool(np.all(self.finished))
@@ -201,7 +253,7 @@ class DesignMap(Result):
         import xarray as xr
 
         dims = (self.key2, self.key1)
-        ds = xr.Dataset({v: (dims, self.data[v]) for v in MAP_VARIABLES},
+        ds = xr.Dataset({v: (dims, self.data[v]) for v in self.variables},
                         coords={self.key1: self.values1, self.key2: self.values2})
         ds.attrs.update(omega_rad_s=self.omega, picked="stable orbit of largest B2 (else least unstable)")
         if self.target is not None:
@@ -216,8 +268,8 @@ class DesignMap(Result):
         return write_atomic(path, lambda tmp: ds.to_netcdf(tmp, engine="scipy"))
 
     def table_columns(self) -> tuple[str, ...]:
-        """The columns of ``map.csv``: ``key2``, ``key1``, then :data:`MAP_VARIABLES`."""
-        return (self.key2, self.key1, *MAP_VARIABLES)
+        """The columns of ``map.csv``: ``key2``, ``key1``, then :attr:`variables`."""
+        return (self.key2, self.key1, *self.variables)
 
     def rows(self) -> list[dict]:
         """``map.csv``: one row per cell (of the finished rows only, in an interrupted map)."""
@@ -227,7 +279,7 @@ class DesignMap(Result):
                 continue  # an interrupted map: the rows that finished
             for i, v1 in enumerate(self.values1):
                 row = {self.key2: f"{v2:.9g}", self.key1: f"{v1:.9g}"}
-                for v in MAP_VARIABLES:
+                for v in self.variables:
                     x = self.data[v][j, i]
                     if v in ("n_orbits", "n_stable"):
                         row[v] = str(int(x))
@@ -407,7 +459,8 @@ def design_map(params: Params, omega: float, key1: str | None = None, values1=No
     Returns
     -------
     DesignMap
-        Every :data:`MAP_VARIABLES` array over the grid.
+        Every :data:`MAP_VARIABLES` array over the grid (a planar screen: :func:`map_variables`,
+        its quantities those of ``vffs design``).
 
     Raises
     ------
@@ -445,7 +498,10 @@ def design_map(params: Params, omega: float, key1: str | None = None, values1=No
     if key1 == key2:
         raise ParamError(f"key1, key2: the two parameters must differ (both are '{key1}')", "key1, key2")
     if target is not None:
-        target = as_target(target)
+        target = as_target(target, columns=design_model(params).columns)
+    if omega_margins and params.is_planar:
+        raise ParamError("omega_margins: the fold curves in w are the 2-DOF model's (vffs chart); a planar map "
+                         "has fold_margin in its first parameter", "omega_margins")
     values1 = np.asarray(values1, dtype=float)
     values2 = np.asarray(values2, dtype=float)
     for key, vals in ((key1, values1), (key2, values2)):
@@ -463,7 +519,7 @@ def design_map(params: Params, omega: float, key1: str | None = None, values1=No
         bar.close()
     finished = np.array([r is not None for r in rows])
     empty = np.full(len(values1), np.nan)
-    data = {v: np.vstack([empty if r is None else r[v] for r in rows]) for v in MAP_VARIABLES}
+    data = {v: np.vstack([empty if r is None else r[v] for r in rows]) for v in map_variables(params)}
     result = DesignMap(params=params, omega=float(omega), key1=key1, key2=key2, values1=values1,
                        values2=values2, data=data, target=target, finished=finished if interrupted else None)
     if interrupted:
