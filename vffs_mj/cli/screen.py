@@ -198,15 +198,9 @@ def _cmd_simulate(args) -> int:
                          f"({2 * math.pi / omega:.4g} s)")
     if params.is_planar:
         return _planar_simulate(args, params, omega, duration)
-    steps = math.ceil(duration * omega / (2 * math.pi)) * steps_per_period(params, omega)
-    if steps > MAX_SIMULATE_STEPS:
-        raise ParamError(f"--duration {args.duration}: {steps:,} steps at w = {omega:g} rad/s, more than "
-                         f"{MAX_SIMULATE_STEPS:,}; shorten it")
-    if args.rrd:
-        prepare_file(args.rrd, "--rrd")
-    out = prepare_dir(args.out)
     if args.branch and args.from_rest:
         raise ParamError("--branch and --from-rest: give one of them (--branch starts on an analytic branch)")
+    out = _prepare_run(args, omega, duration, steps_per_period(params, omega))
     series = simulate(params, omega, duration, from_rest=args.from_rest, branch=args.branch)
     written = series.write(out)
     if args.rrd:
@@ -215,6 +209,18 @@ def _cmd_simulate(args) -> int:
         written.append(log_simulation(series, args.rrd))
     report(series, written, args.quiet)
     return 0
+
+
+def _prepare_run(args, omega: float, duration: float, per_period: int):
+    """The run's size checked (at most MAX_SIMULATE_STEPS steps), then the ``--rrd`` file and the
+    output folder prepared; returns the folder."""
+    steps = math.ceil(duration * omega / (2 * math.pi)) * per_period
+    if steps > MAX_SIMULATE_STEPS:
+        raise ParamError(f"--duration {args.duration}: {steps:,} steps at w = {omega:g} rad/s, more than "
+                         f"{MAX_SIMULATE_STEPS:,}; shorten it")
+    if args.rrd:
+        prepare_file(args.rrd, "--rrd")
+    return prepare_dir(args.out)
 
 
 def _planar_simulate(args, params, omega: float, duration: float) -> int:
@@ -226,13 +232,7 @@ def _planar_simulate(args, params, omega: float, duration: float) -> int:
     if args.branch:
         raise ParamError(f"--branch {args.branch}: the planar screen starts on its exact periodic orbit (the default) "
                          "or from rest (--from-rest)")
-    steps = math.ceil(duration * omega / (2 * math.pi)) * planar_steps(planar_model(params), omega)
-    if steps > MAX_SIMULATE_STEPS:
-        raise ParamError(f"--duration {args.duration}: {steps:,} steps at w = {omega:g} rad/s, more than "
-                         f"{MAX_SIMULATE_STEPS:,}; shorten it")
-    if args.rrd:
-        prepare_file(args.rrd, "--rrd")
-    out = prepare_dir(args.out)
+    out = _prepare_run(args, omega, duration, planar_steps(planar_model(params), omega))
     series = planar_simulate(params, omega, duration, from_rest=args.from_rest)
     written = series.write(out)
     if args.rrd:
