@@ -72,8 +72,15 @@ def test_the_geared_pair_on_a_stiff_motor_is_the_force_drive():
     series = planar_simulate(params, omega, 30 * 2 * math.pi / omega)
     assert np.abs(series.rotor[:, 3]).max() < 2e-5
     assert _amplitude_error(series, params, omega) < 2e-4
-    # the pair's force along the line: m0 r w^2 sin(phi) at the speed it turns (measured 1.1e-4)
+    # and it starts on the orbit, in phase: the first period's complex first harmonics are the
+    # exact orbit's (measured 2.1e-3 of the largest, the motor's slip setting in; the rotors
+    # started 0.5 rad off give 14 %); bound 1e-2
     n = round(2 * math.pi / omega / (series.time[1] - series.time[0]))
+    exact = np.roll(orbit_motion(PlanarSystem(params), planar_orbit(params, omega), n=n).q, -1, axis=0)
+    arm = np.array([1, 1, 0.5 * params.planar.deck_length, 1, 1, 0.5 * params.planar.deck_length])
+    got, want = np.fft.rfft(series.q[:n], axis=0)[1] * arm, np.fft.rfft(exact, axis=0)[1] * arm
+    assert np.abs(got - want).max() < 1e-2 * np.abs(want).max()
+    # the pair's force along the line: m0 r w^2 sin(phi) at the speed it turns (measured 1.1e-4)
     amplitude = 2 * np.abs(np.fft.rfft(series.exciter_force[-n:]))[1] / n
     assert amplitude == pytest.approx(params.screen.unbalance * series.rotor[-n:, 1].mean() ** 2, rel=1e-3)
 
