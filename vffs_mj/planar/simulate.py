@@ -247,18 +247,18 @@ def _rotor_run(params: Params, model, omega: float, duration: float, from_rest: 
     ramp = params.exciter.ramp_time
     Tinv = np.linalg.inv(_T)
     Q, V = np.empty((steps, 6)), np.empty((steps, 6))
-    rotor = np.empty((steps, 5))
-    force = np.empty(steps)
-    half = 0.5 * params.screen.unbalance
-    for i in range(steps):
-        w = omega * min(1.0, (i + 0.5) * dt / ramp) if from_rest else omega
-        d.ctrl[:] = w
+    phi, dphi, ddphi = np.empty((steps, 2)), np.empty((steps, 2)), np.empty((steps, 2))
+    converter, torque = np.empty(steps), np.empty(steps)
+    for i in range(steps):  # the loop only steps and records
+        converter[i] = omega * min(1.0, (i + 0.5) * dt / ramp) if from_rest else omega
+        d.ctrl[:] = converter[i]
         mujoco.mj_step(mj, d)
         Q[i], V[i] = d.qpos[qa], d.qvel[va]
-        phi, dphi, ddphi = d.qpos[ra], d.qvel[rv], d.qacc[rv]
-        # the pair's inertia force along the exciter's line, m0/2 r (phi'^2 sin phi - phi'' cos phi) each
-        force[i] = half * float(np.sum(dphi**2 * np.sin(phi) - ddphi * np.cos(phi)))
-        rotor[i] = (w, dphi[0], dphi[1], phi[0] - phi[1], float(d.actuator_force.sum()))
+        phi[i], dphi[i], ddphi[i] = d.qpos[ra], d.qvel[rv], d.qacc[rv]
+        torque[i] = d.actuator_force.sum()
+    # the pair's inertia force along the exciter's line, m0/2 r (phi'^2 sin phi - phi'' cos phi) each
+    force = 0.5 * params.screen.unbalance * (dphi**2 * np.sin(phi) - ddphi * np.cos(phi)).sum(axis=1)
+    rotor = np.column_stack([converter, dphi, phi[:, 0] - phi[:, 1], torque])
     q, v = Q @ Tinv.T, V @ Tinv.T
     time = np.arange(1, steps + 1) * dt
     forces = model.panel_forces(q @ model.rows.T) if model.n_panels else np.zeros((steps, 0))
