@@ -4,12 +4,18 @@ from __future__ import annotations
 
 import csv
 import os
+from importlib import resources
 from pathlib import Path
 from typing import Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
-__all__ = ["write_atomic", "write_data_atomic", "write_table", "read_csv_rows", "format_value", "save_figure"]
+__all__ = ["MJCF_DIR", "write_atomic", "write_data_atomic", "write_table", "read_csv_rows", "format_value",
+           "save_figure"]
+
+MJCF_DIR = Path(str(resources.files("vffs_mj") / "mjcf"))
+"""Folder of the MJCF models. In a checkout ``vffs_mj/mjcf`` is a link to the repository's
+top-level ``mjcf/`` (the source); a wheel carries a copy as package data."""
 
 
 def write_atomic(path: str | Path, write: Callable[[Path], object]) -> Path:

@@ -286,6 +286,12 @@ class Params:
         """Whether this is a planar screen (a ``[planar]`` table, :mod:`vffs_mj.planar`)."""
         return self.planar is not None
 
+    @property
+    def kind(self) -> str:
+        """The screen model these parameters describe, a key of :data:`vffs_mj.screens.SCREENS`:
+        ``planar`` with a ``[planar]`` table, else ``2dof`` (the paper's eq. 9)."""
+        return "planar" if self.planar is not None else "2dof"
+
     @classmethod
     def preset(cls, name: str = "paper") -> "Params":
         """A named parameter set of :data:`PRESETS`, e.g. ``Params.preset("paper")`` (Table 2).

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_branches", "plot_bifurcations", "plot_curves", "plot_sweep", "plot_comparison", "plot_time_series", "plot_study", "plot_continuation",
+__all__ = ["plot_branches", "plot_bifurcations", "plot_curves", "plot_sweep", "plot_comparison", "plot_time_series",
+           "plot_panel_forces", "plot_study", "plot_continuation",
            "plot_parameter_curve", "plot_orbit", "new_axes",
            "parameter_axis", "quantity_label", "plot_design_map", "cell_edges",
            "plot_operating_chart"]
@@ -243,25 +244,73 @@ def plot_comparison(comparison, axes=None):
 
 
 def plot_time_series(series, axes=None):
-    """Displacements with the slack +-e, the panels' total force and the exciter force."""
-    fig, axes = new_axes(axes, 3, 1, figsize=(8, 7), sharex=True)
-    axes[0].plot(series.time, series.x1 * 1e3, label="$x_1$ (main frame)")
-    axes[0].plot(series.time, series.x2 * 1e3, label="$x_2$ (relative)")
+    """Displacements with the slack +-e, the panels' total force and the exciter force (a screen with more
+    coordinates: a panel of them; a rotor drive: the rotors' speeds with the converter's frequency)."""
+    screen = series.screen
+    others = [(i, c, u) for i, (c, u) in enumerate(zip(screen.coordinates, screen.units))
+              if i not in (screen.main, screen.relative)]
+    rows = 3 + bool(others) + (series.rotor is not None)
+    fig, axes = new_axes(axes, rows, 1, figsize=(8, 2.4 * rows), sharex=True)
+    axes[0].plot(series.time, series.x1 * 1e3, label="$x_1$ (main frame, along the deck)")
+    axes[0].plot(series.time, series.x2 * 1e3, label="$x_2$ (relative, along the deck)")
     e = series.params.panels.slack
-    if series.screen.panels:
+    if screen.n_panels:
         axes[0].axhline(e * 1e3, color="tab:purple", ls=":", lw=1, label=f"$\\pm e$ = $\\pm${e * 1e3:g} mm")
         axes[0].axhline(-e * 1e3, color="tab:purple", ls=":", lw=1)
     axes[0].set_ylabel("displacement [mm]")
-    axes[0].legend(loc="upper right", fontsize=8)
-    axes[1].plot(series.time, series.total_panel_force, color="tab:red")
-    axes[1].set_ylabel("panel force, sum of tensions [N]")
-    axes[2].plot(series.time, series.exciter_force, color="tab:purple")
-    axes[2].set_ylabel("exciter force [N]")
-    axes[2].set_xlabel("time [s]")
-    axes[0].set_title(f"MuJoCo model at $\\omega$ = {series.omega:g} rad/s\n{_params_line(series.params)}",
+    axes[0].legend(loc="upper left", fontsize=8, ncol=3, bbox_to_anchor=(0.0, 1.0), framealpha=0.8)
+    k = 1
+    if others:
+        ax = axes[k]
+        disp = [(i, c) for i, c, u in others if u == "m"]
+        rot = [(i, c) for i, c, u in others if u != "m"]
+        for i, c in disp:
+            ax.plot(series.time, series.q[:, i] * 1e3, lw=0.9, label=f"{c} [mm]")
+        ax.set_ylabel("normal displacement [mm]" if disp else "")
+        if rot:
+            twin = ax.twinx()
+            for n, (i, c) in enumerate(rot):
+                twin.plot(series.time, series.q[:, i] * 1e3, lw=0.8, ls="--" if n == 0 else ":", color="k",
+                          label=f"{c} [mrad]")
+            twin.set_ylabel("pitch [mrad]")
+            twin.legend(loc="upper right", fontsize=7)
+        ax.legend(loc="upper left", fontsize=7)
+        k += 1
+    axes[k].plot(series.time, series.total_panel_force, color="tab:red")
+    axes[k].set_ylabel("panel force, sum of tensions [N]")
+    axes[k + 1].plot(series.time, series.exciter_force, color="tab:purple")
+    axes[k + 1].set_ylabel("exciter force [N]")
+    if series.rotor is not None:
+        ax = axes[k + 2]
+        ax.plot(series.time, series.rotor[:, 0], "k--", lw=0.8, label="converter (synchronous speed)")
+        ax.plot(series.time, series.rotor[:, 1], lw=0.8, label="rotor 1")
+        ax.plot(series.time, series.rotor[:, 2], lw=0.8, label="rotor 2")
+        ax.set_ylabel("speed [rad/s]")
+        ax.legend(loc="lower right", fontsize=7)
+    axes[-1].set_xlabel("time [s]")
+    drive = "" if series.drive == "force" else f", exciter {series.drive}"
+    axes[0].set_title(f"{screen.title} in MuJoCo at $\\omega$ = {series.omega:g} rad/s{drive}\n{_params_line(series.params)}",
                       fontsize=10)
     for ax in axes:
         ax.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_panel_forces(result, omega=None):
+    """Each panel's peak force [N] and the fraction of the period it pulls, at the row
+    :meth:`~vffs_mj.results.SweepResult.operating_row` picks, as bars."""
+    curve, k = result.operating_row(omega)
+    fig, axes = new_axes(None, 1, 2, figsize=(8, 3))
+    panels = curve.panels[k]
+    idx = np.arange(1, len(panels) + 1)
+    axes[0].bar(idx, panels[:, 1], color="tab:orange")
+    axes[0].set_ylabel("peak force [N]")
+    axes[1].bar(idx, panels[:, 2], color="tab:green")
+    axes[1].set_ylabel("fraction of the period pulling")
+    for a in axes:
+        a.set_xlabel("panel (feed -> discharge)")
+        a.grid(alpha=0.3, axis="y")
+    fig.suptitle(f"panels at w = {curve.omega[k]:.4g} rad/s ({curve.label})", fontsize=10)
     return fig
 
 

@@ -10,8 +10,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
-
 import numpy as np
 
 from .files import write_table
@@ -19,11 +17,10 @@ from .protocol import Result, array_to_pandas, to_pandas
 from .physics import G
 from .params import Params
 
-if TYPE_CHECKING:  # annotations only
-    from .mj.model import ScreenModel
-
 __all__ = ["Trace", "Curve", "SweepResult", "TimeSeries", "CSV_COLUMNS", "BIFURCATION_COLUMNS", "TIME_SERIES_COLUMNS",
-           "curve_rows", "bifurcation_row", "curves_table", "write_curves_csv", "to_pandas"]
+           "PANEL_TABLE_COLUMNS", "ROTOR_COLUMNS", "OPERATING_COLUMNS", "OPERATING_UNITS", "curve_rows",
+           "bifurcation_row", "curves_table", "write_curves_csv", "to_pandas", "coordinate_columns",
+           "coordinate_values"]
 
 
 PEAK_PROMINENCE = 0.02
@@ -79,7 +76,22 @@ response). ``accuracy`` (time marching) is ``fine`` (within 0.05 % of the exact 
 ``accuracy_error_pct`` the point's relative distance from the exact orbit (see
 :func:`vffs_mj.marching.warm.check_accuracy` and :func:`~vffs_mj.marching.warm.label_by_exact`). The last columns are the
 operating quantities of :mod:`vffs_mj.exact.operating` (``X3_mm``, ``a1_g``, ..., ``stretched_fraction``),
-computed for the periodic orbits only and empty for the other methods."""
+computed for the periodic orbits and the time-marching points (from their last period) and empty for
+the analytic curve. A screen with more coordinates than x1 and x2 adds its own columns after them
+(:attr:`vffs_mj.screens.Screen.extra_columns`: the planar screen's measuring points)."""
+
+PANEL_TABLE_COLUMNS = ("method", "direction", "omega_rad_s", "branch", "panel", "stretch_amplitude_mm", "peak_force_N",
+                       "stretched_fraction")
+"""Columns of ``panels.csv``: one row per panel and row of ``sweep.csv`` that has them (the periodic
+orbits and the time-marching points); ``branch`` numbers the orbits at one frequency (0: smallest
+B2) of the periodic grid, the others 0."""
+
+ROTOR_COLUMNS = ("converter_rad_s", "rotor1_speed_rad_s", "rotor2_speed_rad_s", "rotor_phase_difference_rad",
+                 "motor_torque_N_m")
+"""The last columns of a rotor-driven run's ``simulation.csv``: the converter's frequency, each
+rotor's speed (a single rotor: rotor 2's equal to rotor 1's), rotor 1's angle less rotor 2's, each
+in its own sense of rotation (0: the force along the exciter's line), and the motors' torque
+together."""
 
 BIFURCATION_COLUMNS = ("type", "omega_rad_s", "B1_mm", "B2_mm", "method", "stability_change", "detail")
 """Columns of ``bifurcations.csv``: ``type`` is ``fold``, ``period_doubling``, ``neimark_sacker``,
@@ -87,8 +99,27 @@ BIFURCATION_COLUMNS = ("type", "omega_rad_s", "B1_mm", "B2_mm", "method", "stabi
 on the two sides; ``detail`` for a grazing point what the multipliers did across it."""
 
 TIME_SERIES_COLUMNS = ("time_s", "x1_mm", "x2_mm", "panel_force_N", "exciter_force_N", "v1_mm_s", "v2_mm_s")
-"""First columns of ``simulation.csv``; one ``panelN_N`` column per panel follows.
-``panel_force_N`` is the sum of the panels' tensions (never negative: a panel only pulls)."""
+"""First columns of ``simulation.csv``; the screen's other coordinates follow
+(:func:`coordinate_columns`), then one ``panelN_N`` column per panel (and, for a rotor drive,
+:data:`ROTOR_COLUMNS`). ``panel_force_N`` is the sum of the panels' tensions (never negative: a
+panel only pulls)."""
+
+
+def coordinate_columns(screen) -> tuple[str, ...]:
+    """The columns of a screen's coordinates other than x1 and x2, in their units (``main_pitch_mrad``):
+    the names of :attr:`vffs_mj.screens.Screen.coordinate_labels`, in the order of the coordinates."""
+    out = []
+    for i, (c, unit) in enumerate(zip(screen.coordinates, screen.units)):
+        if i in (screen.main, screen.relative):
+            continue
+        out.append(f"{screen.coordinate_labels.get(c, c)}_{'mm' if unit == 'm' else 'mrad'}")
+    return tuple(out)
+
+
+def coordinate_values(screen, q) -> np.ndarray:
+    """The values of :func:`coordinate_columns` at states q (n, m), in millimetres and milliradians."""
+    keep = [i for i in range(len(screen.coordinates)) if i not in (screen.main, screen.relative)]
+    return np.asarray(q, dtype=float)[:, keep] * 1e3
 
 
 @dataclass(frozen=True)
@@ -101,14 +132,27 @@ class Trace:
         Simulated time since the start of the sweep [s] (with gaps where transients were dropped).
     omega : ndarray
         Excitation frequency of each sample [rad/s].
-    x1, x2 : ndarray
-        Main-frame and relative displacement [m].
+    q : ndarray (n, m)
+        The screen's coordinates at each sample [m, rad].
+    main, relative : int
+        The indices of x1 and x2 in q.
     """
 
     time: np.ndarray
     omega: np.ndarray
-    x1: np.ndarray
-    x2: np.ndarray
+    q: np.ndarray
+    main: int = 0
+    relative: int = 1
+
+    @property
+    def x1(self) -> np.ndarray:
+        """Main-frame displacement along the deck [m]."""
+        return self.q[:, self.main]
+
+    @property
+    def x2(self) -> np.ndarray:
+        """Relative displacement along the deck [m]."""
+        return self.q[:, self.relative]
 
 
 @dataclass(frozen=True)
@@ -152,9 +196,16 @@ class Curve:
         :class:`~vffs_mj.marching.steady.PointResult`).
     accuracy_error : ndarray or None
         Time marching: the estimated relative error where the accuracy was checked (NaN elsewhere).
-    operating : ndarray (n, 8) or None
-        Periodic orbits: the operating quantities in SI units, one column per
-        :data:`~vffs_mj.exact.operating.OPERATING_COLUMNS` entry (see :class:`~vffs_mj.exact.operating.OperatingPoint`).
+    quantities : ndarray (n, k) or None
+        Periodic orbits and time-marching points: the screen's quantities after B1_mm and B2_mm
+        in their columns' units, one column per ``quantity_columns`` entry (the
+        :data:`OPERATING_COLUMNS`, then the screen's own, :meth:`vffs_mj.screens.Screen.quantities`).
+    quantity_columns : tuple of str
+        The names of ``quantities``' columns.
+    panels : ndarray (n, P, 3) or None
+        Per row and panel: stretch amplitude [m], peak tension [N], fraction of the period pulling.
+    state0 : ndarray (n, 2m) or None
+        Periodic orbits: each orbit's state at phase 0 (to draw its motion again).
 
     Examples
     --------
@@ -179,10 +230,19 @@ class Curve:
     trace: Trace | None = field(default=None, repr=False, compare=False)
     max_multiplier: np.ndarray | None = None
     response: np.ndarray | None = None
-    operating: np.ndarray | None = None
+    quantities: np.ndarray | None = field(default=None, repr=False)
     steady: np.ndarray | None = None
     accuracy: np.ndarray | None = None
     accuracy_error: np.ndarray | None = None
+    quantity_columns: tuple = ()
+    panels: np.ndarray | None = field(default=None, repr=False, compare=False)
+    state0: np.ndarray | None = field(default=None, repr=False, compare=False)
+
+    def quantity(self, column: str) -> np.ndarray | None:
+        """One quantity's column (its unit), or None where the curve has none."""
+        if self.quantities is None or column not in self.quantity_columns:
+            return None
+        return self.quantities[:, self.quantity_columns.index(column)]
 
     @property
     def label(self) -> str:
@@ -305,11 +365,28 @@ def curve_rows(c: Curve):
 
 
 def _operating_cells(c: Curve, i: int) -> dict:
-    """The operating columns of row ``i`` in their units ('' where not computed)."""
-    if c.operating is None:
+    """The quantity columns of row ``i`` in their units ('' where not computed)."""
+    if c.quantities is None:
         return {}
-    return {col: ("" if not np.isfinite(v) else f"{v * OPERATING_UNITS[col][1]:.6g}")
-            for col, v in zip(OPERATING_COLUMNS, c.operating[i])}
+    return {col: ("" if not np.isfinite(v) else f"{v:.6g}") for col, v in zip(c.quantity_columns, c.quantities[i])}
+
+
+def panel_rows(curves) -> list[dict]:
+    """Rows of ``panels.csv`` (:data:`PANEL_TABLE_COLUMNS`) of every curve with panel measures."""
+    out = []
+    for c in curves:
+        if c.panels is None:
+            continue
+        branch = np.zeros(len(c.omega), dtype=int)
+        if c.direction == "grid":  # the orbits at one frequency, by increasing B2
+            for i in range(1, len(c.omega)):
+                branch[i] = branch[i - 1] + 1 if c.omega[i] == c.omega[i - 1] else 0
+        for i, w in enumerate(c.omega):
+            for p, (stretch, force, frac) in enumerate(c.panels[i]):
+                out.append({"method": c.method, "direction": c.direction, "omega_rad_s": f"{w:.9g}",
+                            "branch": int(branch[i]), "panel": p + 1, "stretch_amplitude_mm": f"{stretch * 1e3:.9g}",
+                            "peak_force_N": f"{force:.9g}", "stretched_fraction": f"{frac:.6g}"})
+    return out
 
 
 def bifurcation_row(method: str, b) -> dict:
@@ -322,11 +399,12 @@ def bifurcation_row(method: str, b) -> dict:
 def curves_table(parts) -> tuple[tuple[str, ...], list[dict]]:
     """The columns and rows of several results in one table: ``parts`` is a list of
     (extra columns, SweepResult), every part with the same extra column names (e.g. the varied
-    parameter of a study)."""
+    parameter of a study) and the same screen."""
     parts = list(parts)
     extra_names = tuple(parts[0][0]) if parts else ()
+    screen_cols = parts[0][1].table_columns()[len(CSV_COLUMNS):] if parts else ()
     rows = [{**row, **extra} for extra, result in parts for c in result.curves for row in c.rows()]
-    return (*CSV_COLUMNS, *extra_names), rows
+    return (*CSV_COLUMNS, *screen_cols, *extra_names), rows
 
 
 def write_curves_csv(path: str | Path, parts) -> Path:
@@ -352,6 +430,9 @@ class SweepResult(Result):
     bifurcations : tuple of (str, Bifurcation)
         ``(method, event)`` for every fold, period doubling, Neimark-Sacker, symmetry-breaking
         or grazing point of the exact periodic orbits inside the range (empty without them).
+    motion : Motion, optional
+        One period of the row :meth:`operating_row` picks (the trajectories a screen's figures
+        draw), when the sweep computed it.
 
     Examples
     --------
@@ -364,20 +445,104 @@ class SweepResult(Result):
     params: Params
     curves: tuple[Curve, ...] = field(default_factory=tuple)
     bifurcations: tuple = ()
+    motion: object = field(default=None, repr=False, compare=False)
 
     CSV_NAME = "sweep.csv"
     PNG_NAME = "sweep.png"
 
+    def reference_curve(self) -> Curve | None:
+        """The rows a designer's figures read: the exact orbits on the grid where there are, else the first
+        curve with quantities (a time-marching sweep's), else None."""
+        grid = self.curve("periodic", "grid")
+        if grid is not None and len(grid.omega):
+            return grid
+        return next((c for c in self.curves if c.quantities is not None and len(c.omega)), None)
+
+    def operating_row(self, omega: float | None = None) -> tuple[Curve, int] | None:
+        """(curve, row) of the row the trajectories show: among :meth:`reference_curve`'s stable rows (all,
+        where none is), the one nearest ``omega`` [rad/s] (default: three quarters up the grid), the
+        smallest B2 first; None without quantities."""
+        c = self.reference_curve()
+        if c is None:
+            return None
+        w = np.asarray(c.omega, dtype=float)
+        if omega is None:
+            omega = float(w.min() + 0.75 * (w.max() - w.min()))
+        rows = np.arange(len(w))
+        if c.stable is not None and np.any(c.stable):
+            rows = rows[np.asarray(c.stable, bool)]
+        elif c.converged is not None and np.any(c.converged):
+            rows = rows[np.asarray(c.converged, bool)]
+        k = min(rows, key=lambda i: (abs(w[i] - omega), float(c.B2[i])))
+        return c, int(k)
+
+    def figures(self) -> dict:
+        """The figures ``write`` makes besides ``sweep.png``: ``panel_forces.png`` where the rows have panel
+        measures, and the screen's own (:meth:`vffs_mj.screens.Screen.sweep_figures`: the planar
+        screen's ``trajectories.png`` and ``deck.png``); name -> function(result) -> Figure."""
+        out = {}
+        ref = self.reference_curve()
+        if ref is not None and ref.panels is not None and ref.panels.shape[1]:
+            from .plotting import plot_panel_forces
+
+            out["panel_forces.png"] = plot_panel_forces
+        if ref is not None:
+            out.update(self.screen.sweep_figures())
+        return out
+
+    def write(self, out, plot: bool = True) -> list[Path]:
+        """Write ``sweep.csv``, ``bifurcations.csv``, ``panels.csv`` and, with ``plot``, ``sweep.png`` and
+        :meth:`figures` into ``out``; returns the paths. Without ``plot``, figures left from an earlier
+        run are removed."""
+        from .files import save_figure
+
+        written = super().write(out, plot=plot)
+        out = Path(out)
+        figures = self.figures()
+        for name in dict.fromkeys(("panel_forces.png", "trajectories.png", "deck.png", *figures)):
+            if name in figures and plot:
+                import matplotlib.pyplot as plt
+
+                fig = figures[name](self)
+                try:
+                    written.append(save_figure(fig, out / name))
+                finally:
+                    plt.close(fig)
+            elif name not in figures or not plot:
+                (out / name).unlink(missing_ok=True)
+        return list(dict.fromkeys(written))
+
+    @property
+    def screen(self):
+        """The screen model the curves belong to (:func:`vffs_mj.screens.screen_model`)."""
+        from .screens import screen_model
+
+        return screen_model(self.params)
+
     def table_columns(self) -> tuple[str, ...]:
-        """The columns of ``sweep.csv`` (:data:`CSV_COLUMNS`)."""
-        return CSV_COLUMNS
+        """The columns of ``sweep.csv``: :data:`CSV_COLUMNS`, then the screen's own
+        (:attr:`vffs_mj.screens.Screen.extra_columns`; none for the paper's screen)."""
+        return (*CSV_COLUMNS, *self.screen.extra_columns)
+
+    def panel_rows(self) -> list[dict]:
+        """Rows of ``panels.csv`` (:data:`PANEL_TABLE_COLUMNS`)."""
+        return panel_rows(self.curves)
 
     def other_files(self, out: Path) -> list[Path]:
-        """``bifurcations.csv`` where the sweep has exact periodic orbits (a stale one is removed)."""
+        """``bifurcations.csv`` where the sweep has exact periodic orbits, ``panels.csv`` where its rows
+        have panel measures (a stale file of either is removed)."""
+        out = Path(out)
+        files = []
         if self.curve("periodic") is not None or self.curve("mujoco-periodic") is not None:
-            return [self.bifurcations_to_csv(out / "bifurcations.csv")]
-        (out / "bifurcations.csv").unlink(missing_ok=True)
-        return []
+            files.append(self.bifurcations_to_csv(out / "bifurcations.csv"))
+        else:
+            (out / "bifurcations.csv").unlink(missing_ok=True)
+        rows = self.panel_rows()
+        if rows:
+            files.append(write_table(out / "panels.csv", PANEL_TABLE_COLUMNS, rows))
+        else:
+            (out / "panels.csv").unlink(missing_ok=True)
+        return files
 
     def summary(self) -> str:
         """The peak table (:meth:`peak_table`)."""
@@ -408,7 +573,7 @@ class SweepResult(Result):
         return [row for c in self.curves for row in c.rows()]
 
     def to_csv(self, path: str | Path, extra: dict[str, str] | None = None) -> Path:
-        """Write every curve's rows to ``path`` (columns :data:`CSV_COLUMNS` plus ``extra``)."""
+        """Write every curve's rows to ``path`` (:meth:`table_columns` plus ``extra``)."""
         return write_curves_csv(path, [(dict(extra or {}), self)])
 
     def peak_table(self) -> str:
@@ -450,28 +615,33 @@ class SweepResult(Result):
         return plot_sweep(self, axes=ax, title=title)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class TimeSeries(Result):
-    """One run of the screen at a fixed frequency, sampled after every step.
+    """One run of a screen at a fixed frequency, sampled after every step.
 
     A result of the protocol of :mod:`vffs_mj.protocol`: ``write(out)`` makes ``simulation.csv``
-    and ``simulation.png``. Made by :func:`vffs_mj.simulate`; each parameter is kept as the
-    attribute of the same name.
+    (:data:`TIME_SERIES_COLUMNS`, the screen's other coordinates, one column a panel and, for a
+    rotor drive, :data:`ROTOR_COLUMNS`) and ``simulation.png``. Made by :func:`vffs_mj.simulate`;
+    each parameter is kept as the attribute of the same name.
 
     Parameters
     ----------
-    time : ndarray
+    time : ndarray (n,)
         Time since the start of the run [s].
-    x1, x2, v1, v2 : ndarray
-        Displacements [m] and velocities [m/s] of the main frame and of the relative motion.
+    q, v : ndarray (n, m)
+        The screen's coordinates and their rates [m, rad; m/s, rad/s] (the paper's screen: x1, x2).
     panel_forces : ndarray, shape (n, npanels)
         Tension of each panel [N].
-    exciter_force : ndarray
-        m0 r w^2 sin(w t) [N].
+    exciter_force : ndarray (n,)
+        m0 r w^2 sin(w t), or the rotors' inertia force along the exciter's line [N].
     omega : float
-        Excitation frequency [rad/s].
-    screen : ScreenModel
-        The compiled model it ran on (panel names, parameters).
+        Excitation frequency w [rad/s] (a rotor drive: the converter's frequency at the end).
+    params : Params
+        The screen's parameters.
+    rotor : ndarray (n, 5), optional
+        A rotor drive's :data:`ROTOR_COLUMNS` in SI units; None for the force drive.
+    drive : str
+        The exciter drive of the run (``force``, ``rotor``, ``twin-motors``).
 
     Examples
     --------
@@ -481,29 +651,48 @@ class TimeSeries(Result):
     """
 
     time: np.ndarray
-    x1: np.ndarray
-    x2: np.ndarray
-    v1: np.ndarray
-    v2: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
     panel_forces: np.ndarray
     exciter_force: np.ndarray
     omega: float
-    screen: "ScreenModel" = field(repr=False)
+    params: Params = field(repr=False)
+    rotor: np.ndarray | None = None
+    drive: str = "force"
 
     CSV_NAME = "simulation.csv"
     PNG_NAME = "simulation.png"
     PNG_DPI = 120
 
     @property
-    def params(self) -> Params:
-        """The parameters of the screen it ran on."""
-        return self.screen.params
+    def screen(self):
+        """The screen model of the run (:func:`vffs_mj.screens.screen_model`)."""
+        from .screens import screen_model
+
+        return screen_model(self.params)
+
+    @property
+    def x1(self) -> np.ndarray:
+        """The main frame's displacement along the deck [m]."""
+        return self.q[:, self.screen.main]
+
+    @property
+    def x2(self) -> np.ndarray:
+        """The frames' relative displacement along the deck [m]."""
+        return self.q[:, self.screen.relative]
+
+    @property
+    def v1(self) -> np.ndarray:
+        return self.v[:, self.screen.main]
+
+    @property
+    def v2(self) -> np.ndarray:
+        return self.v[:, self.screen.relative]
 
     @property
     def panel_names(self) -> list[str]:
-        """Names of the panels' tendons in the MuJoCo model, in the order of ``panel_forces``."""
-        m = self.screen.model
-        return [m.tendon(t).name for t in self.screen.panels]
+        """The panels' names (the MJCF's tendons), in the order of ``panel_forces``."""
+        return [f"panel{k + 1}" for k in range(self.panel_forces.shape[1])]
 
     @property
     def total_panel_force(self) -> np.ndarray:
@@ -514,26 +703,36 @@ class TimeSeries(Result):
 
     @property
     def columns(self) -> tuple[str, ...]:
-        """The columns of ``simulation.csv``: :data:`TIME_SERIES_COLUMNS`, then one per panel."""
-        return (*TIME_SERIES_COLUMNS, *(f"{n}_N" for n in self.panel_names))
+        """The columns of ``simulation.csv`` (the class docstring)."""
+        return (*TIME_SERIES_COLUMNS, *coordinate_columns(self.screen), *(f"{n}_N" for n in self.panel_names),
+                *(ROTOR_COLUMNS if self.rotor is not None else ()))
+
+    def table_columns(self) -> tuple[str, ...]:
+        return self.columns
 
     def table(self) -> np.ndarray:
         """The columns of ``simulation.csv`` as one array (rows: samples), in its units."""
         return np.column_stack([self.time, self.x1 * 1e3, self.x2 * 1e3, self.total_panel_force,
-                                self.exciter_force, self.v1 * 1e3, self.v2 * 1e3, self.panel_forces])
+                                self.exciter_force, self.v1 * 1e3, self.v2 * 1e3,
+                                coordinate_values(self.screen, self.q), self.panel_forces,
+                                *(() if self.rotor is None else (self.rotor,))])
 
     def __repr__(self) -> str:
         """One line: the run it holds."""
         return (f"<TimeSeries: {len(self.time)} samples over {float(self.time[-1] - self.time[0]):.4g} s at "
-                f"w = {self.omega:g} rad/s>") if len(self.time) else "<TimeSeries: empty>"
+                f"w = {self.omega:g} rad/s, {self.panel_forces.shape[1]} panels>") if len(self.time) else \
+            "<TimeSeries: empty>"
 
     def rows(self):
         """The rows of ``simulation.csv``, as mappings from column to formatted text."""
         for row in self.table():
             yield dict(zip(self.columns, (f"{v:.9g}" for v in row)))
 
+    def table_rows(self) -> list[dict]:
+        return list(self.rows())
+
     def to_csv(self, path: str | Path) -> Path:
-        """``time_s,x1_mm,x2_mm,panel_force_N,exciter_force_N,v1_mm_s,v2_mm_s,panel1_N,...``."""
+        """``time_s,x1_mm,x2_mm,panel_force_N,exciter_force_N,v1_mm_s,v2_mm_s,...,panel1_N,...``."""
         return write_table(path, self.columns, self.rows())
 
     def to_pandas(self):
@@ -541,18 +740,31 @@ class TimeSeries(Result):
         return array_to_pandas(self.columns, self.table())
 
     def summary(self) -> str:
-        """The ranges of x1 and x2 over the second half of the run (the steady part of a long one)."""
+        """The ranges of x1 and x2 (and of every other coordinate) over the second half of the run (the
+        steady part of a long one), and the rotors' speeds over its last period."""
         if not len(self.time):
             return "empty run\n"
         n = len(self.time) // 2
-        return (f"w = {self.omega:g} rad/s: over the second half, x1 in [{self.x1[n:].min() * 1e3:.3f}, "
-                f"{self.x1[n:].max() * 1e3:.3f}] mm, x2 in [{self.x2[n:].min() * 1e3:.3f}, "
-                f"{self.x2[n:].max() * 1e3:.3f}] mm\n")
+        screen = self.screen
+        parts = []
+        for i, (c, unit) in enumerate(zip(screen.coordinates, screen.units)):
+            x = self.q[n:, i] * 1e3
+            parts.append(f"{c} in [{x.min():.3f}, {x.max():.3f}] {'mm' if unit == 'm' else 'mrad'}")
+        text = f"w = {self.omega:g} rad/s: over the second half, " + ", ".join(parts) + "\n"
+        if self.rotor is not None:
+            last = max(1, round(2 * np.pi / self.omega / (self.time[1] - self.time[0]))) if len(self.time) > 1 else 1
+            r = self.rotor[-last:]
+            text += (f"over the last period, the rotor{'s' if r.shape[1] and np.any(r[:, 2] != r[:, 1]) else ''} on "
+                     f"{'their' if self.drive == 'twin-motors' else 'its'} motor: rotor 1 at {r[:, 1].mean():.3f} rad/s "
+                     f"(ripple {r[:, 1].min():.3f} to {r[:, 1].max():.3f}) for a converter at {r[-1, 0]:g} rad/s, "
+                     f"phase difference {r[:, 3].mean():.4g} rad, motor torque {r[:, 4].mean():.2f} N m on average\n")
+        return text
 
     def plot(self, ax=None):
-        """Displacements, the panels' total force and the exciter force against time.
+        """Displacements, the panels' total force and the exciter force against time (and the other
+        coordinates, and the rotors' speeds, where there are).
 
-        Returns the matplotlib Figure (``ax``: three Axes to draw into, optional).
+        Returns the matplotlib Figure (``ax``: the Axes to draw into, optional).
         """
         from .plotting import plot_time_series
 

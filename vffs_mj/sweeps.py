@@ -1,18 +1,20 @@
-"""Frequency sweeps: the amplitude-frequency curves of one screen by one or several methods."""
+"""Frequency sweeps: the amplitude-frequency curves of any screen by one or several methods."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
-from .analytic import analytic_curve
+from .analytic import analytic_curve  # noqa: F401  (the paper's closed form: its former home)
 from .errors import Interrupted, ParamError, warn
-from .params import Params
 from .exact.curves import CURVE_FIELDS, periodic_curves, steady_curve  # noqa: F401  (steady_curve: its former home)
 from .results import Curve, SweepResult
+from .screens import as_screen
 
 __all__ = ["METHODS", "EXTRA_METHODS", "DEFAULT_OMEGA", "warn_unconverged", "MIN_TIME_MARCHING_OMEGA",
            "check_time_marching_frequency", "sweep", "analytic_curve", "periodic_curves", "mujoco_periodic_curve",
-           "steady_curve", "comparison_of"]
+           "steady_curve", "comparison_of", "operating_motion"]
 
 METHODS = ("analytic", "periodic", "mujoco", "newmark")
 """The methods of :func:`sweep` that ``all`` runs."""
@@ -38,7 +40,7 @@ def check_time_marching_frequency(omega_min: float) -> None:
         )
 
 
-def mujoco_periodic_curve(params: Params, omega) -> tuple[Curve, tuple]:
+def mujoco_periodic_curve(params, omega) -> tuple[Curve, tuple]:
     """The MuJoCo model's continued curve over [min(omega), max(omega)] and its bifurcations.
 
     Returns
@@ -57,19 +59,20 @@ def mujoco_periodic_curve(params: Params, omega) -> tuple[Curve, tuple]:
     inside = (c.omega >= lo) & (c.omega <= hi)
     # No operating quantities: the MuJoCo orbit keeps x1, x2 only (not the exact flow they need).
     curve = Curve(method="mujoco-periodic", direction="",
-                  **{f: getattr(c, f)[inside] for f in CURVE_FIELDS if f != "operating"})
+                  **{f: getattr(c, f)[inside] for f in CURVE_FIELDS if f not in ("quantities", "panels", "state0")})
     events = tuple(("mujoco-periodic", b) for b in c.bifurcations if lo <= b.omega <= hi)
     return curve, events
 
 
-def sweep(params: Params, omega=None, method="analytic", direction: str = "both",
+def sweep(params, omega=None, method="analytic", direction: str = "both",
           progress: bool = False, steady: str = "transient") -> SweepResult:
-    """Amplitude-frequency curves of ``params`` on the grid ``omega`` [rad/s].
+    """Amplitude-frequency curves of a screen on the grid ``omega`` [rad/s].
 
     Parameters
     ----------
-    params : Params
-        The screen (e.g. ``Params.preset("paper")``).
+    params : Params or Screen
+        The screen (e.g. ``Params.preset("paper")``, or ``"paper-planar"``: every method runs the
+        screen's own model, :mod:`vffs_mj.screens`).
     omega : array_like, optional
         Frequencies [rad/s]; default :data:`DEFAULT_OMEGA`, 300 points from 1 to 150 rad/s.
     method : {"analytic", "periodic", "mujoco", "newmark", "all", "mujoco-periodic"} or list of str
@@ -93,7 +96,9 @@ def sweep(params: Params, omega=None, method="analytic", direction: str = "both"
     Returns
     -------
     SweepResult
-        ``.plot()``, ``.to_csv(path)``, ``.to_pandas()``, ``.curve(method, direction)``.
+        ``.plot()``, ``.to_csv(path)``, ``.to_pandas()``, ``.curve(method, direction)``; the rows
+        of the exact orbits and of the time-marching points carry the screen's quantities
+        (:meth:`vffs_mj.screens.Screen.quantities`) and panel measures.
 
     Raises
     ------
@@ -111,11 +116,13 @@ def sweep(params: Params, omega=None, method="analytic", direction: str = "both"
 
     Notes
     -----
-    Every method solves the model of eq. (9) with the dead-zone panel force of eq. (10):
-    ``analytic`` by the equivalent linearization (eq. 11-19, :func:`~vffs_mj.analytic.amplitude_curve`),
-    ``periodic`` exactly (the piecewise-linear period map, :mod:`vffs_mj.exact.continuation`),
-    ``mujoco`` and ``newmark`` by stepping the frequency and marching in time to the steady state
-    at each point.
+    Every method solves the screen's model (eq. 9 with the dead-zone panel force of eq. 10 for the
+    paper's): ``analytic`` by the equivalent linearization (the paper's screen: eq. 11-19 in closed
+    form, :func:`~vffs_mj.analytic.amplitude_curve`; any other: one equivalent stiffness per dead
+    zone, :mod:`vffs_mj.screens.linearization`), ``periodic`` exactly (the piecewise-linear period
+    map, :mod:`vffs_mj.exact.continuation`), ``mujoco`` and ``newmark`` by stepping the frequency and
+    marching in time to the steady state at each point. A rotor drive (the planar screen's
+    ``planar.exciter_drive``) is run as the force at a prescribed speed: a sweep prescribes it.
 
     Examples
     --------
@@ -126,12 +133,17 @@ def sweep(params: Params, omega=None, method="analytic", direction: str = "both"
     >>> fig = result.plot()
     >>> result.to_csv("sweep.csv")  # doctest: +SKIP
     """
+    screen = as_screen(params)
+    params = screen.params
     if omega is None:
         lo, hi, n = DEFAULT_OMEGA
         omega = np.linspace(lo, hi, n)
-    omega = np.atleast_1d(np.asarray(omega, dtype=float))
-    if omega.size == 0 or not np.all(np.isfinite(omega)) or np.any(omega <= 0):
-        raise ParamError("omega: the frequencies must be finite and > 0 [rad/s]")
+    try:
+        omega = np.atleast_1d(np.asarray(omega, dtype=float))
+    except (TypeError, ValueError):
+        raise ParamError(f"omega = {omega!r}: must be frequencies, finite numbers > 0 [rad/s]", "omega") from None
+    if omega.ndim != 1 or omega.size == 0 or not np.all(np.isfinite(omega)) or np.any(omega <= 0):
+        raise ParamError("omega: the frequencies must be finite and > 0 [rad/s]", "omega")
     methods = method_list(method)
     if steady not in ("transient", "shooting", "newton"):
         raise ParamError(f"steady '{steady}': allowed: transient, shooting, newton")
@@ -140,25 +152,28 @@ def sweep(params: Params, omega=None, method="analytic", direction: str = "both"
     directions = ("up", "down") if direction == "both" else (direction,)
     if any(m in ("mujoco", "newmark", "mujoco-periodic") for m in methods):
         check_time_marching_frequency(float(np.min(omega)))
+    if screen.default_drive != "force":
+        warn(f"exciter drive {screen.default_drive!r}: a sweep prescribes the exciter's speed, so it runs the force "
+             "drive (the rotors at a constant speed); vffs simulate runs the rotors on their motors")
     curves: list[Curve] = []
     bifurcations: tuple = ()
     try:
         for m in methods:
             if m == "analytic":
-                curves.append(analytic_curve(params, omega))
+                curves.append(screen.analytic_curve(omega))
             elif m == "periodic":
-                curve, grid, bifurcations = periodic_curves(params, omega)
+                curve, grid, bifurcations = periodic_curves(screen, omega)
                 curves.extend((curve, grid))
             elif m == "mujoco":
                 from .mj.engine import mujoco_sweep
 
-                curves.extend(mujoco_sweep(params, omega, directions, progress=progress, steady=steady))
+                curves.extend(mujoco_sweep(screen, omega, directions, progress=progress, steady=steady))
             elif m == "newmark":
                 from .marching.newmark import newmark_sweep
 
-                curves.extend(newmark_sweep(params, omega, directions, progress=progress, steady=steady))
+                curves.extend(newmark_sweep(screen, omega, directions, progress=progress, steady=steady))
             elif m == "mujoco-periodic":
-                curve, events = mujoco_periodic_curve(params, omega)
+                curve, events = mujoco_periodic_curve(screen, omega)
                 curves.append(curve)
                 bifurcations = bifurcations + events
     except KeyboardInterrupt as exc:
@@ -168,8 +183,41 @@ def sweep(params: Params, omega=None, method="analytic", direction: str = "both"
         raise Interrupted(SweepResult(params=params, curves=tuple(curves), bifurcations=bifurcations)
                           if curves else None) from None
     warn_unconverged(curves)
-    _warn_slack(params, omega, next((c for c in curves if c.method == "analytic"), None))
-    return SweepResult(params=params, curves=tuple(curves), bifurcations=bifurcations)
+    _warn_slack(screen, omega)
+    result = SweepResult(params=params, curves=tuple(curves), bifurcations=bifurcations)
+    if screen.sweep_figures():
+        result = dataclasses.replace(result, motion=operating_motion(result))
+    return result
+
+
+def operating_motion(result: SweepResult):
+    """One period of the row :meth:`SweepResult.operating_row` picks, as a :class:`~vffs_mj.screens.Motion`:
+    the exact orbit's closed form, or a time-marching point's last measured period; None without one."""
+    picked = result.operating_row()
+    if picked is None:
+        return None
+    curve, k = picked
+    w = float(curve.omega[k])
+    if curve.state0 is not None:
+        from .exact.periodic import PeriodMap, orbit_motion
+
+        pmap = PeriodMap(result.params, w)
+        return orbit_motion(pmap.orbit(curve.state0[k]), pmap=pmap)
+    tr = curve.trace
+    if tr is None:
+        return None
+    rows = np.nonzero(tr.omega == w)[0]
+    if len(rows) < 2:
+        return None
+    dt = float(tr.time[rows[1]] - tr.time[rows[0]])
+    n = max(2, int(round(2 * np.pi / w / dt)))
+    q = tr.q[rows[-n:]]
+    screen = result.screen
+    t = np.arange(n) * dt
+    v = np.gradient(q, dt, axis=0)
+    from .screens import Motion
+
+    return Motion(omega=w, t=t, q=q, v=v, a=screen.accelerations(w, t, q, v))
 
 
 def method_list(method) -> tuple[str, ...]:
@@ -191,22 +239,21 @@ def method_list(method) -> tuple[str, ...]:
     return methods
 
 
-def _warn_slack(params: Params, omega, analytic: Curve | None) -> None:
-    """A warning when the panels never pull on the grid: the slack exceeds every B2 the analytic
-    curve reaches there (likely a slack typed in mm as metres)."""
-    p = params.panels
-    if not p.count or p.k3 <= 0 or p.slack <= 0:
+def _warn_slack(screen, omega) -> None:
+    """A warning when the panels never pull on the grid: every dead zone's slack exceeds the largest
+    stretch of the slack screen's harmonic response there (likely a slack typed in mm as metres)."""
+    z = screen.zones
+    if not z.count or np.all(z.slack <= 0):
         return
-    if analytic is None:
-        analytic = analytic_curve(params, omega)
-    if not len(analytic.B2):
+    reach = np.abs(screen.linear_response(omega) @ z.rows.T).max(axis=0) + np.abs(z.rows @ screen.static_offset())
+    if np.any(reach >= z.slack):
         return
-    top = float(np.nanmax(analytic.B2))
-    if p.slack > top:
-        # a slip of millimetres typed as metres only where the slack is beyond any panel's (5 cm)
-        hint = f"; did you mean {p.slack / 1000:g} ({p.slack:g} mm)?" if p.slack >= 0.05 and p.slack / 1000 < top else ""
-        warn(f"panels.slack = {p.slack:g} m is larger than any relative amplitude on the grid (largest B2 = "
-             f"{top * 1e3:.3g} mm): the panels never pull{hint}")
+    e = float(screen.params.panels.slack)
+    top = float(reach.max())
+    # a slip of millimetres typed as metres only where the slack is beyond any panel's (5 cm)
+    hint = f"; did you mean {e / 1000:g} ({e:g} mm)?" if e >= 0.05 and e / 1000 < top else ""
+    warn(f"panels.slack = {e:g} m is larger than any relative amplitude on the grid (largest B2 = "
+         f"{top * 1e3:.3g} mm): the panels never pull{hint}")
 
 
 def warn_unconverged(curves) -> None:

@@ -249,7 +249,8 @@ def fit(data, start: Params, keys, bounds: dict | None = None, measure: str = "p
     start : Params
         Known parameters, and the start of the fitted ones.
     keys : sequence of str
-        Parameters to fit, from :data:`FIT_KEYS`.
+        Parameters to fit, from :func:`~vffs_mj.calibration.model.fit_keys` of ``start`` (:data:`FIT_KEYS`,
+        and a planar screen's ``planar.*`` of :data:`~vffs_mj.calibration.model.PLANAR_FIT_KEYS`).
     bounds : dict, optional
         ``{key: (min, max)}`` [SI]; default a factor of 10 around the start (:func:`complete_bounds`).
     measure : {"pp", "h1"}
@@ -303,7 +304,7 @@ def fit(data, start: Params, keys, bounds: dict | None = None, measure: str = "p
 
     t0 = time.perf_counter()
     data = as_measured(data)
-    keys = check_keys(keys)
+    keys = check_keys(keys, start)
     if measure not in MEASURES:
         raise ParamError(f"measure '{measure}': allowed: {', '.join(MEASURES)}", "measure")
     if starts is not None and starts < 0:

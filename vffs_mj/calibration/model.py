@@ -1,7 +1,9 @@
 """The model a fit evaluates: the fitted keys, and the exact periodic amplitudes at measured points.
 
 A point of a stepped sweep takes the orbit on the branch that the sweep reaches (see the
-docstring of :mod:`vffs_mj.calibration.fitting`).
+docstring of :mod:`vffs_mj.calibration.fitting`). Every screen model is fitted the same way on its
+own exact orbits (:mod:`vffs_mj.exact.periodic`); the planar screen's ``planar.*`` stiffnesses,
+dampings, inertias and exciter line may be fitted too (:func:`fit_keys`).
 """
 
 from __future__ import annotations
@@ -9,12 +11,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParamError, SimulationError
-from ..params import Params
+from ..params import Params, unit_of
 # the period map's measures (extremes, harmonics) are the compiled kernel's one copy of those integrals
-from ..exact.periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, newton, periodic_orbit
+from ..exact.periodic import STABILITY_MARGIN, PeriodMap, newton, periodic_orbit, system_of
 from .measured import MeasuredCurve
 
-__all__ = ["FIT_KEYS", "MEASURES", "check_keys", "model_amplitudes"]
+__all__ = ["FIT_KEYS", "PLANAR_FIT_KEYS", "MEASURES", "fit_keys", "check_keys", "model_amplitudes"]
 
 FIT_KEYS = {
     "screen.k1x": "N/m",
@@ -25,7 +27,21 @@ FIT_KEYS = {
     "panels.stiffness": "N/m",
     "panels.slack": "m",
 }
-"""The parameters :func:`fit` can fit, with their SI units."""
+"""The parameters :func:`fit` can fit on every screen, with their SI units."""
+
+PLANAR_FIT_KEYS = ("planar.k1n", "planar.c1n", "planar.k2n", "planar.c2n", "planar.main_inertia",
+                   "planar.floating_inertia", "planar.exciter_angle", "planar.exciter_normal")
+"""The planar screen's own parameters a fit can take (a ``[planar]`` table): the springs' and
+dampers' normal constants, the frames' inertias and the exciter's line."""
+
+
+def fit_keys(params=None) -> dict:
+    """The keys a fit of ``params``' screen can take, with their SI units: :data:`FIT_KEYS`, and for a
+    screen with a ``[planar]`` table :data:`PLANAR_FIT_KEYS` too."""
+    keys = dict(FIT_KEYS)
+    if params is not None and getattr(params, "planar", None) is not None:
+        keys.update({k: unit_of(k) for k in PLANAR_FIT_KEYS})
+    return keys
 
 MEASURES = ("pp", "h1")
 """Amplitude measures: ``pp`` half peak-to-peak (``B1``, ``B2``), ``h1`` first harmonic."""
@@ -38,17 +54,19 @@ def _get(params: Params, key: str) -> float:
     return float(getattr(getattr(params, table), name))
 
 
-def check_keys(keys) -> list[str]:
+def check_keys(keys, params=None) -> list[str]:
+    """The keys to fit, checked against :func:`fit_keys` of ``params`` (one line for a key that is not one)."""
+    allowed = fit_keys(params)
     keys = [k.strip() for k in keys]
     if not keys or any(not k for k in keys):
-        raise ParamError(f"keys '{','.join(keys)}': name at least one parameter; allowed: {', '.join(FIT_KEYS)}", "keys")
+        raise ParamError(f"keys '{','.join(keys)}': name at least one parameter; allowed: {', '.join(allowed)}", "keys")
     for k in keys:
-        if k not in FIT_KEYS:
+        if k not in allowed:
             import difflib
 
-            close = difflib.get_close_matches(k, list(FIT_KEYS), n=1)
+            close = difflib.get_close_matches(k, list(allowed), n=1)
             hint = f" (did you mean '{close[0]}'?)" if close else ""
-            raise ParamError(f"keys: '{k}' cannot be fitted{hint}; allowed: {', '.join(FIT_KEYS)}", "keys")
+            raise ParamError(f"keys: '{k}' cannot be fitted{hint}; allowed: {', '.join(allowed)}", "keys")
     if len(set(keys)) != len(keys):
         raise ParamError(f"keys '{','.join(keys)}': a key is named twice", "keys")
     if "panels.k3" in keys and "panels.stiffness" in keys:
@@ -86,7 +104,7 @@ def model_amplitudes(params: Params, data: MeasuredCurve, measure: str = "pp", w
     params : Params
     data : MeasuredCurve
     measure : {"pp", "h1"}
-    warm : ndarray (n, 4), optional
+    warm : ndarray (n, 2m), optional
         Newton starts per point (e.g. the orbits of nearby parameters); a start whose orbit is
         not converged and stable is replaced by the sweep's own start.
 
@@ -94,7 +112,7 @@ def model_amplitudes(params: Params, data: MeasuredCurve, measure: str = "pp", w
     -------
     B1, B2 : ndarray
         Amplitudes [m] in the order of ``data``.
-    states : ndarray (n, 4)
+    states : ndarray (n, 2m)
         The orbits' states at phase 0.
     jump : ndarray of bool
         Points where Newton from the previous orbit failed or found an unstable orbit, so that
@@ -104,9 +122,9 @@ def model_amplitudes(params: Params, data: MeasuredCurve, measure: str = "pp", w
     """
     n = len(data)
     B1, B2 = np.empty(n), np.empty(n)
-    states = np.empty((n, 4))
+    system = system_of(params)
+    states = np.empty((n, 2 * system.core.m))
     jump = np.zeros(n, dtype=bool)
-    system = ScreenSystem(params)
     for d in ("up", "down"):
         idx = np.flatnonzero(data.direction == d)
         idx = idx[np.argsort(data.omega[idx], kind="stable")]
@@ -122,7 +140,8 @@ def model_amplitudes(params: Params, data: MeasuredCurve, measure: str = "pp", w
                 point = _symmetric_point(system, w, None if prev is None else prev[0], measure)
             if point is None:
                 # Newton failed or found an unstable orbit: the sweep jumps.
-                fallback = periodic_orbit(params, w, state0=None if prev is None else prev[0], symmetric=True)
+                fallback = periodic_orbit(params, w, state0=None if prev is None else prev[0],
+                                          symmetric=system.symmetric)
                 orbit = _jump_target(params, w, prev[1] if prev is not None else fallback.B2)
                 point = (*_amp(orbit, measure), orbit.state0, orbit.B2)
                 jump[i] = prev is not None
@@ -135,23 +154,34 @@ _FIRST = np.array([1.0])
 
 
 def _symmetric_point(system, w: float, y0, measure: str):
-    """(B1, B2, state0, B2 half peak-to-peak) of the stable symmetric orbit Newton finds from y0, or None.
+    """(B1, B2, state0, B2 half peak-to-peak) of the stable orbit Newton finds from y0, or None.
 
-    The same orbit as :func:`vffs_mj.exact.periodic.periodic_orbit` with ``symmetric=True``, at a third
-    of its cost: an orbit with y(t + T/2) = -y(t) has its extremes and its first harmonic on half
-    a period (the odd harmonics' integrals over the two halves are equal), and its multipliers
-    are the squares of the eigenvalues of the half-period monodromy (:func:`newton`).
+    On a symmetric screen the same orbit as :func:`vffs_mj.exact.periodic.periodic_orbit` with
+    ``symmetric=True``, at a third of its cost: an orbit with y(t + T/2) = -y(t) has its extremes
+    and its first harmonic on half a period (the odd harmonics' integrals over the two halves are
+    equal), and its multipliers are the squares of the eigenvalues of the half-period monodromy
+    (:func:`newton`). A screen without the symmetry (gravity) shoots on the full period.
     """
     pmap = PeriodMap(system, w)
-    y, G, _, ok, _ = newton(pmap, pmap.guess() if y0 is None else y0, symmetric=True)
+    screen = system.screen
+    i, j = screen.main, screen.relative
+    y, G, _, ok, _ = newton(pmap, pmap.guess() if y0 is None else y0, symmetric=system.symmetric)
     if not ok:
         return None
-    if np.max(np.abs(np.linalg.eigvals(-G)) ** 2) >= 1.0 - STABILITY_MARGIN:
-        return None
-    _, _, segments = pmap.core.run(y, 0.0, 0.5 * pmap.T, True)
-    (h1, h2), (l1, l2), coef = pmap.core.measures(segments, ks=_FIRST)
-    pp = (max(h1, -l1), max(h2, -l2))
+    if system.symmetric:
+        if np.max(np.abs(np.linalg.eigvals(-G)) ** 2) >= 1.0 - STABILITY_MARGIN:
+            return None
+        _, _, segments = pmap.core.run(y, 0.0, 0.5 * pmap.T, True)
+        hi, lo, coef = pmap.core.measures(segments, ks=_FIRST)
+        pp = (max(hi[i], -lo[i]), max(hi[j], -lo[j]))
+        coef = 2.0 * np.asarray(coef)
+    else:
+        if np.max(np.abs(np.linalg.eigvals(G))) >= 1.0 - STABILITY_MARGIN:
+            return None
+        _, _, segments = pmap.core.run(y, 0.0, pmap.T, True)
+        hi, lo, coef = pmap.core.measures(segments, ks=_FIRST)
+        pp = (0.5 * (hi[i] - lo[i]), 0.5 * (hi[j] - lo[j]))
+        coef = np.asarray(coef)
     if measure == "pp":
         return pp[0], pp[1], y, pp[1]
-    coef = 2.0 * coef
-    return 2.0 * abs(coef[0, 0]), 2.0 * abs(coef[1, 0]), y, pp[1]
+    return 2.0 * abs(coef[i, 0]), 2.0 * abs(coef[j, 0]), y, pp[1]

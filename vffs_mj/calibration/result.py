@@ -11,7 +11,7 @@ from ..files import write_data_atomic, write_table
 from ..params import Params, to_toml
 from ..protocol import Result
 from .measured import MeasuredCurve
-from .model import FIT_KEYS
+from ..params import unit_of
 
 __all__ = ["FitResult", "FIT_COLUMNS", "FIT_PARAM_COLUMNS"]
 
@@ -38,11 +38,11 @@ class FitResult(Result):
     Parameters
     ----------
     keys : tuple of str
-        Fitted parameters (dotted keys of :data:`FIT_KEYS`).
+        Fitted parameters (dotted keys of :func:`~vffs_mj.calibration.model.fit_keys`).
     values, stderr, ci_low, ci_high : ndarray
-        Fitted values, standard errors and 95 % intervals [SI units of :data:`FIT_KEYS`].
+        Fitted values, standard errors and 95 % intervals [SI units of their keys].
     start, lower, upper : ndarray
-        Start and bounds of each parameter [SI units of :data:`FIT_KEYS`].
+        Start and bounds of each parameter [SI units of their keys].
     correlation : ndarray (n, n)
         Correlation matrix of the estimates.
     params : Params
@@ -133,7 +133,7 @@ class FitResult(Result):
         for k, key in enumerate(self.keys):
             row = {"key": key, "value": self.values[k], "stderr": self.stderr[k], "ci95_low": self.ci_low[k],
                    "ci95_high": self.ci_high[k], "start": self.start[k], "lower": self.lower[k],
-                   "upper": self.upper[k], "unit": FIT_KEYS[key]}
+                   "upper": self.upper[k], "unit": unit_of(key)}
             row.update({f"corr_{other}": self.correlation[k, j] for j, other in enumerate(self.keys)})
             row["converged"] = str(self.converged).lower()
             rows.append(row)
@@ -165,7 +165,7 @@ class FitResult(Result):
         for k, key in enumerate(self.keys):
             lines.append(f"{key:<18} {self.values[k]:12.5g} {self.stderr[k]:11.3g} "
                          f"{'[' + format(self.ci_low[k], '.5g') + ', ' + format(self.ci_high[k], '.5g') + ']':>27} "
-                         f"{self.start[k]:11.4g}  {FIT_KEYS[key]}")
+                         f"{self.start[k]:11.4g}  {unit_of(key)}")
         if len(self.keys) > 1:
             lines.append("correlation:")
             short = [k.split(".")[1] for k in self.keys]

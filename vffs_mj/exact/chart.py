@@ -3,8 +3,10 @@
 Mathematics
 -----------
 A fold of the frequency curve is an orbit where w turns back. With the half-period map H of
-:mod:`vffs_mj.exact.periodic` (the orbits with the odd symmetry), F(y0; w, lam) = H(y0) - y0 = 0
-and J = dF/dy0 = -Phi_half - I is singular there. The bordered system
+:mod:`vffs_mj.exact.periodic` (the orbits with the odd symmetry; on a screen without the
+symmetry, gravity or one-sided zones, the full period map P), F(y0; w, lam) = H(y0) - y0 = 0
+and J = dF/dy0 = -Phi_half - I is singular there. Every screen model's orbits are charted the same
+way, with n = 2m states (4 for the paper's screen). The bordered system
 
     [ J    b ] [v]   [0]
     [ c^T  0 ] [g] = [1]
@@ -18,8 +20,9 @@ exact, and the other columns of the Jacobian are forward differences.
 
 Grazing. An orbit that touches the slack +-e from inside spends its whole period in the slack
 region, where eq. (9)-(10) is linear (Fk = 0). It is therefore the harmonic response of the slack
-system, q = Re(Z^-1 [m0 r w^2, 0] e^(i w t)) with Z = K - w^2 M + i w C (eq. 13 without panels),
-and it touches exactly where that response's amplitude |X2(w; lam)| equals e. The grazing curve
+system, q = q_s + Re(Z^-1 f w^2 e^(i w t)) with Z = K - w^2 M + i w C (eq. 13 without panels) and
+q_s the static offset (gravity's sag), and it touches exactly where a dead zone's stretch reaches
+its slack: |h . q_s| + |h . X(w; lam)| = e (the paper's screen: |X2(w; lam)| = e). The grazing curve
 is this level set, found in closed form, not by continuation: the period map is only C^1 at
 grazing, and a corrector's Jacobian straddles the kink there. For ``panels.slack`` it is
 e = |X2(w)|; for another key the roots in w of |X2(w; lam)| - e(lam), by Brent's method on a fine
@@ -55,8 +58,8 @@ from ..errors import ParamError, SimulationError
 from ..files import write_table
 from ..params import Params
 from ..protocol import Result
-from ..physics import equations
-from .periodic import PeriodMap, ScreenSystem
+from ..screens import as_screen
+from .periodic import PeriodMap, system_of
 
 __all__ = ["CHART_COLUMNS", "INTERPOLATION_TOL", "ChartPoint", "OperatingChart", "operating_chart", "grazing_curve",
            "slack_amplitude"]
@@ -85,16 +88,20 @@ class _CurveSystem:
 
     def __init__(self, params: Params, key: str, scale: np.ndarray):
         self.params, self.key, self.scale = params, key, scale
+        self.n = len(scale) - 2
+        self.iw, self.il = self.n, self.n + 1
+        self.symmetric = system_of(params).symmetric
         self.b = self.c = None
 
     def _map(self, omega: float, lam: float) -> PeriodMap:
-        return PeriodMap(ScreenSystem(self.params.replace(**{self.key: float(lam)})), float(omega))
+        return PeriodMap(self.params.replace(**{self.key: float(lam)}), float(omega))
 
     def _parts(self, z):
-        y = np.asarray(z[:4], dtype=float)
-        pm = self._map(z[4], z[5])
-        H, JH = pm.shoot(y, symmetric=True)
-        return pm, y, H - y, JH - np.eye(4)
+        n = self.n
+        y = np.asarray(z[:n], dtype=float)
+        pm = self._map(z[self.iw], z[self.il])
+        H, JH = pm.shoot(y, symmetric=self.symmetric)
+        return pm, y, H - y, JH - np.eye(n)
 
     def border(self, z) -> None:
         _, _, _, J = self._parts(z)
@@ -102,51 +109,58 @@ class _CurveSystem:
         self.b, self.c = U[:, -1].copy(), Vt[-1].copy()
 
     def _g(self, pm, y, J, lam) -> float:
-        M = np.zeros((5, 5))
-        M[:4, :4], M[:4, 4], M[4, :4] = J, self.b, self.c
-        return float(np.linalg.solve(M, np.array([0.0, 0.0, 0.0, 0.0, 1.0]))[4])
+        n = self.n
+        M = np.zeros((n + 1, n + 1))
+        M[:n, :n], M[:n, n], M[n, :n] = J, self.b, self.c
+        rhs = np.zeros(n + 1)
+        rhs[n] = 1.0
+        return float(np.linalg.solve(M, rhs)[n])
 
     def G(self, z) -> np.ndarray:
         pm, y, F, J = self._parts(z)
-        return np.concatenate([F, [self._g(pm, y, J, z[5])]])
+        return np.concatenate([F, [self._g(pm, y, J, z[self.il])]])
 
     def jacobian(self, z):
-        """(G(z), dG/dz, 5 x 6)."""
+        """(G(z), dG/dz, (n + 1) x (n + 2))."""
+        n = self.n
         z = np.asarray(z, dtype=float)
         pm, y, F, J = self._parts(z)
-        G0 = np.concatenate([F, [self._g(pm, y, J, z[5])]])
-        D = np.zeros((5, 6))
-        D[:4, :4] = J
-        for j in range(6):
+        G0 = np.concatenate([F, [self._g(pm, y, J, z[self.il])]])
+        D = np.zeros((n + 1, n + 2))
+        D[:n, :n] = J
+        for j in range(n + 2):
             h = 1e-7 * max(abs(z[j]), self.scale[j])
             zp = z.copy()
             zp[j] += h
-            if j < 4:  # dF/dy0 is J already: only g's column
+            if j < n:  # dF/dy0 is J already: only g's column
                 pmp, yp, _, Jp = self._parts(zp)
-                D[4, j] = (self._g(pmp, yp, Jp, zp[5]) - G0[4]) / h
+                D[n, j] = (self._g(pmp, yp, Jp, zp[self.il]) - G0[n]) / h
             else:
                 D[:, j] = (self.G(zp) - G0) / h
         return G0, D
 
     def point(self, z) -> ChartPoint:
+        n = self.n
         try:
-            orbit = self._map(z[4], z[5]).orbit(np.asarray(z[:4], dtype=float))
+            orbit = self._map(z[self.iw], z[self.il]).orbit(np.asarray(z[:n], dtype=float))
             b1, b2 = float(orbit.B1), float(orbit.B2)
         except (SimulationError, ParamError):
             b1 = b2 = math.nan
-        return ChartPoint(state0=np.array(z[:4], dtype=float), omega=float(z[4]), value=float(z[5]), B1=b1, B2=b2)
+        return ChartPoint(state0=np.array(z[:n], dtype=float), omega=float(z[self.iw]), value=float(z[self.il]),
+                          B1=b1, B2=b2)
 
-    def locate(self, z, fixed: int = 5, tol: float = 1e-11, max_iter: int = 20) -> np.ndarray:
-        """Newton on G = 0 with component ``fixed`` of z held (5: the parameter, 4: w)."""
+    def locate(self, z, fixed: int | None = None, tol: float = 1e-11, max_iter: int = 20) -> np.ndarray:
+        """Newton on G = 0 with component ``fixed`` of z held (default the parameter; ``iw``: w)."""
+        fixed = self.il if fixed is None else fixed
         z = np.array(z, dtype=float)
-        free = [j for j in range(6) if j != fixed]
+        free = [j for j in range(self.n + 2) if j != fixed]
         for _ in range(max_iter):
             G0, D = self.jacobian(z)
             dz = np.linalg.solve(D[:, free], -G0)
             z[free] += dz
             if np.linalg.norm(dz / self.scale[free]) <= tol:
                 return z
-        raise SimulationError(f"no fold found near w = {z[4]:.6g} rad/s, {self.key} = {z[5]:.6g}")
+        raise SimulationError(f"no fold found near w = {z[self.iw]:.6g} rad/s, {self.key} = {z[self.il]:.6g}")
 
     def correct(self, a, t, ds, D_a=None):
         """The point on the curve at pseudo-arclength ``ds`` from a along t, with its Jacobian
@@ -183,11 +197,12 @@ def _trace(system: _CurveSystem, z0, direction: float, box, others, max_points: 
     """Pseudo-arclength from z0 towards ``direction`` in lam: (points z, index of a cusp or None,
     complete, message). ``box`` = (lo, hi, w_lo, w_hi); ``others``: scaled points already traced."""
     S = system.scale
+    iw, il = system.iw, system.il
     lo, hi, w_lo, w_hi = box
     zs = [np.array(z0, dtype=float)]
     _, D = system.jacobian(zs[0])
     t = _null(D * S)
-    if t[5] * direction < 0:
+    if t[il] * direction < 0:
         t = -t
     ds, cusp, message, complete = ds0, None, f"stopped after {max_points} points", False
     while len(zs) < max_points:
@@ -201,19 +216,19 @@ def _trace(system: _CurveSystem, z0, direction: float, box, others, max_points: 
                 t_new = -t_new
             turn = float(np.linalg.norm(t_new - t))
             # the chord's midpoint departs from the curve by about ds |dt| / 8 (scaled units)
-            ok = turn <= 0.2 and S[4] * ds * turn / 8 <= INTERPOLATION_TOL
+            ok = turn <= 0.2 and S[iw] * ds * turn / 8 <= INTERPOLATION_TOL
         if not ok:
             if ds <= ds_min:
-                message = f"the corrector fails at {system.key} = {a[5]:.6g}, w = {a[4]:.6g} rad/s"
+                message = f"the corrector fails at {system.key} = {a[il]:.6g}, w = {a[iw]:.6g} rad/s"
                 break
             ds = max(0.5 * ds, ds_min)
             continue
-        if not (lo <= z[5] <= hi and w_lo <= z[4] <= w_hi):
+        if not (lo <= z[il] <= hi and w_lo <= z[iw] <= w_hi):
             zs.append(z)  # the first point outside: the curve leaves the chart between it and the last
             message, complete = "left the chart's ranges", True
             break
-        if t_new[5] * t[5] < 0 and cusp is None:
-            cusp = len(zs) if abs(z[5] - zs[0][5]) > abs(a[5] - zs[0][5]) else len(zs) - 1
+        if t_new[il] * t[il] < 0 and cusp is None:
+            cusp = len(zs) if abs(z[il] - zs[0][il]) > abs(a[il] - zs[0][il]) else len(zs) - 1
         zs.append(z)
         t, D = t_new, D_new
         if others is not None and len(others) and len(zs) > 3:
@@ -324,23 +339,43 @@ class OperatingChart(Result):
                 f"{len(self.curves)} curve(s), {len(self.cusps)} cusp(s)>")
 
 
-def slack_amplitude(params: Params, omega) -> np.ndarray:
-    """|X2(w)| of the slack system's harmonic response (eq. 13 without panels) [m]."""
-    eq = equations(params)
+def slack_amplitude(params, omega) -> np.ndarray:
+    """The largest reach of a dead zone's stretch in the slack screen's harmonic response,
+    max over the zones of |h . q_s| + |h . X(w)| [m] (the paper's screen: |X2(w)| of eq. 13 without
+    panels)."""
+    screen = as_screen(params)
+    z = screen.zones
     w = np.atleast_1d(np.asarray(omega, dtype=float))
-    Z = eq.K[None] - (w * w)[:, None, None] * eq.M[None] + 1j * w[:, None, None] * eq.C[None]
-    F = np.zeros((len(w), 2), dtype=complex)
-    F[:, 0] = eq.unbalance * w * w
-    return np.abs(np.linalg.solve(Z, F[..., None])[:, 1, 0])
+    if not z.count:
+        return np.zeros(len(w))
+    X = screen.linear_response(w)
+    reach = np.abs(X @ z.rows.T) + np.abs(z.rows @ screen.static_offset())[None, :]
+    return reach.max(axis=1)
 
 
-def grazing_curve(params: Params, key: str, lo: float, hi: float, w_lo: float, w_hi: float,
+def _grazing_margin(params) -> callable:
+    """f(w) = max over the zones of (reach - slack) of the slack response [m]: zero where an orbit grazes."""
+    screen = as_screen(params)
+    z = screen.zones
+    offset = np.abs(z.rows @ screen.static_offset())
+
+    def f(w):
+        X = screen.linear_response(np.atleast_1d(w))
+        return (np.abs(X @ z.rows.T) + offset[None, :] - z.slack[None, :]).max(axis=1)
+
+    return f
+
+
+def grazing_curve(params, key: str, lo: float, hi: float, w_lo: float, w_hi: float,
                   n: int = 400) -> list[list[ChartPoint]]:
-    """The points of (w, ``key``) where the orbit touches the slack, |X2(w; key)| = e(key), as
-    connected pieces (a piece per stretch inside the range, or per root in w)."""
+    """The points of (w, ``key``) where the orbit touches a slack, the slack response's reach equal to
+    it (:func:`slack_amplitude`), as connected pieces (a piece per stretch inside the range, or per
+    root in w)."""
     from scipy.optimize import brentq
 
     pieces: list[list[tuple[float, float]]] = []
+    if not as_screen(params).zones.count:
+        return []
     if key == "panels.slack":
         w = np.linspace(w_lo, w_hi, 20 * n + 1)
         e = slack_amplitude(params, w)
@@ -359,19 +394,23 @@ def grazing_curve(params: Params, key: str, lo: float, hi: float, w_lo: float, w
         w = np.linspace(w_lo, w_hi, 4 * n + 1)
         for lam in np.linspace(lo, hi, n):
             p = params.replace(**{key: float(lam)})
-            f = slack_amplitude(p, w) - p.panels.slack
+            margin = _grazing_margin(p)
+            f = margin(w)
             crossings = np.nonzero(np.signbit(f[:-1]) != np.signbit(f[1:]))[0]
             for rank, k in enumerate(crossings):
-                root = brentq(lambda x: float(slack_amplitude(p, x)[0]) - p.panels.slack, w[k], w[k + 1], xtol=1e-12)
+                root = brentq(lambda x: float(margin(x)[0]), w[k], w[k + 1], xtol=1e-12)
                 branches.setdefault(rank, []).append((root, float(lam)))
         pieces = [branches[r] for r in sorted(branches)]
     out = []
     for piece in pieces:
         pts = []
         for w_, v in piece:
-            pm = PeriodMap(ScreenSystem(params.replace(**{key: v})), w_)
-            pts.append(ChartPoint(state0=pm.particular(0, 0.0), omega=float(w_), value=float(v),
-                                  B1=float(abs(pm.Y[0][0])), B2=float(abs(pm.Y[0][1]))))
+            pm = PeriodMap(params.replace(**{key: v}), w_)
+            y = pm.guess()
+            screen = pm.system.screen
+            Y = pm.Y[pm.system.signs[pm.system.slack_code]]
+            pts.append(ChartPoint(state0=y, omega=float(w_), value=float(v), B1=float(abs(Y[screen.main])),
+                                  B2=float(abs(Y[screen.relative]))))
         out.append(pts)
     return out
 
@@ -436,7 +475,7 @@ def operating_chart(params: Params, key: str, lo: float, hi: float, omega_range=
     >>> chart = vf.operating_chart(stiff, "panels.slack", 0.025, 0.035, (80.0, 150.0), operating=115.0)
     >>> fig = chart.plot()
     """
-    from .continuation import _amplitude_scale
+    from .continuation import _amplitude_scale, state_scale
 
     lo, hi = float(lo), float(hi)
     w_lo, w_hi = float(omega_range[0]), float(omega_range[1])
@@ -446,9 +485,12 @@ def operating_chart(params: Params, key: str, lo: float, hi: float, omega_range=
         raise ParamError(f"vary '{key}={lo:g}:{hi:g}': MIN must be below MAX", "vary")
     if not 0 < w_lo < w_hi:
         raise ParamError(f"omega range {w_lo:g}:{w_hi:g}: need 0 < MIN < MAX [rad/s]", "omega")
-    a = max(_amplitude_scale(ScreenSystem(params.replace(**{key: v})), [w_lo, w_hi]) for v in (lo, hi))
+    ends = [system_of(params.replace(**{key: v})) for v in (lo, hi)]
+    if ends[0].symmetric != ends[1].symmetric:
+        raise ParamError(f"vary '{key}={lo:g}:{hi:g}': the screen's symmetry changes over the range", "vary")
+    a = max(_amplitude_scale(sys_, [w_lo, w_hi]) for sys_ in ends)
     w_mid = 0.5 * (w_lo + w_hi)
-    scale = np.array([a, a, a * w_mid, a * w_mid, (w_hi - w_lo) / 15.0, (hi - lo) / 15.0])
+    scale = np.concatenate([state_scale(ends[0], a, w_mid), [(w_hi - w_lo) / 15.0, (hi - lo) / 15.0]])
     box = (lo, hi, w_lo, w_hi)
     traced: list[np.ndarray] = []
     curves, cusps, messages = [], [], []
@@ -478,7 +520,7 @@ def operating_chart(params: Params, key: str, lo: float, hi: float, omega_range=
                 if direction > 0:  # z0 is the first point of the other direction's trace already
                     pieces[0] = (pieces[0][0], pieces[0][1][1:])
                 curves += [(lab, tuple(ps)) for lab, ps in pieces if ps]
-                messages.append(f"{label} from w = {z0[4]:.5g} rad/s at {key} = {value:g}, "
+                messages.append(f"{label} from w = {z0[system.iw]:.5g} rad/s at {key} = {value:g}, "
                                 f"{'down' if direction < 0 else 'up'} in {key}: {message}")
                 traced.extend(zz / scale for zz in zs)
     for piece in grazing_curve(params, key, lo, hi, w_lo, w_hi):

@@ -1,11 +1,12 @@
-"""Pseudo-arclength continuation of the periodic orbits of eq. (9)-(10), with bifurcation location.
+"""Pseudo-arclength continuation of the periodic orbits of a screen, with bifurcation location.
 
 Mathematics
 -----------
-The periodic orbits of eq. (9)-(10) at a value lam of the continued scalar (the excitation
-frequency w, or one design parameter at fixed w) are the zeros of the shooting function
+The periodic orbits of a screen (eq. 9-10 for the paper's, any model of :mod:`vffs_mj.screens`)
+at a value lam of the continued scalar (the excitation frequency w, or one design parameter at
+fixed w) are the zeros of the shooting function
 
-    F(y0, lam) = P(y0; lam) - y0,            F : R^4 x R -> R^4,
+    F(y0, lam) = P(y0; lam) - y0,            F : R^n x R -> R^n (n = 4 for the paper's screen),
 
 with P the period map of :mod:`vffs_mj.exact.periodic` (closed form, exact monodromy Phi = dP/dy0).
 The zeros form curves in R^5. In scaled unknowns z = (y0 / S, lam / L) (S: displacement and
@@ -21,8 +22,9 @@ is a forward difference. The step ds shrinks when the corrector fails or needs m
 or when the tangent turns by more than a set angle, and grows when the corrector converges in
 at most two iterations; it is bounded by a floor and a ceiling.
 
-Symmetric orbits. The curve through the low-frequency response consists of orbits with the odd
-symmetry y(t + T/2) = -y(t) of eq. (9)-(10). By default the shooting function is the
+Symmetric orbits. On a screen with the odd symmetry (:attr:`vffs_mj.screens.Screen.symmetric`:
+no gravity, every dead zone pulling equally on its two sides) the curve through the
+low-frequency response consists of orbits with the symmetry y(t + T/2) = -y(t). By default the shooting function is the
 half-period one, F = -y(T/2; y0) - y0, whose Jacobian is -Phi_half - I with Phi_half the
 monodromy over half a period; the full monodromy is Phi = Phi_half^2, so the multipliers are
 mu = lambda^2 for the eigenvalues lambda of Phi_half. A multiplier mu = +1 comes either from
@@ -55,18 +57,14 @@ from ..errors import ParamError, SimulationError
 from ..params import Params
 from ..files import write_table
 from ..protocol import Result
-from ..results import (BIFURCATION_COLUMNS, CSV_COLUMNS, OPERATING_COLUMNS, OPERATING_UNITS, Curve, bifurcation_row,
-                       curve_rows)
-from .operating import _SAMPLES, OperatingPoint, operating_from_state, pick_orbit
+from ..results import BIFURCATION_COLUMNS, CSV_COLUMNS, Curve, bifurcation_row, curve_rows
+from ..screens import as_screen
+from .operating import _SAMPLES, OperatingPoint, orbit_quantities, pick_orbit
 from .operating import operating_point as _operating_point
 from .corrector import ArclengthCurve, ContinuationSettings, CurvePoint
 from .events import BIFURCATION_TYPES, Bifurcation, EventTracer, point_stable
 from . import kernel
-from .periodic import (
-    PeriodMap,
-    ScreenSystem,
-    newton,
-)
+from .periodic import PeriodMap, ScreenSystem, newton, system_of
 
 __all__ = [
     "BIFURCATION_TYPES",
@@ -78,6 +76,7 @@ __all__ = [
     "continue_parameter",
     "solutions_at",
     "operating_point",
+    "state_scale",
     "BRANCHES",
 ]
 
@@ -110,10 +109,10 @@ class ContinuationResult(Result):
         circle by ``STABILITY_MARGIN``).
     max_multiplier : ndarray
         Largest modulus of the Floquet multipliers of each orbit.
-    multipliers : ndarray (n, 4) complex
+    multipliers : ndarray (n, 2m) complex
         Floquet multipliers of each orbit, by decreasing modulus.
-    state0 : ndarray (n, 4)
-        States (x1, x2, v1, v2) at exciter phase 0 [m, m/s].
+    state0 : ndarray (n, 2m)
+        States (q, q') at exciter phase 0 [m, m/s] ((x1, x2, v1, v2) for the paper's screen).
     n_switches : ndarray of int
         Switches per period.
     asymmetry : ndarray
@@ -169,33 +168,48 @@ class ContinuationResult(Result):
         """The bifurcations of one type (``fold``, ``grazing``, ...; every one without ``type``)."""
         return tuple(b for b in self.bifurcations if type is None or b.type == type)
 
+    @property
+    def screen(self):
+        """The screen model at the curve's first point (None without ``params``)."""
+        return None if self.params is None else as_screen(self.params)
+
+    @property
+    def quantity_columns(self) -> tuple[str, ...]:
+        """The screen's columns after B1_mm and B2_mm (:meth:`vffs_mj.screens.Screen.quantities`)."""
+        return () if self.params is None else self.screen.columns[2:]
+
     @functools.cached_property
-    def operating(self) -> np.ndarray | None:
-        """The operating quantities of every orbit, (n, 8) in SI units, one column per
-        :data:`~vffs_mj.results.OPERATING_COLUMNS` entry (computed on first use; None without
-        ``params`` or for another map's orbits, see ``exact``)."""
-        if self.params is None or not self.exact or self.params.is_planar:
-            return None  # the planar screen's measures are vffs_mj.planar.measures' (12 states, not 4)
+    def quantities(self) -> np.ndarray | None:
+        """The quantities of every orbit, (n, k) in their columns' units, one column per
+        :attr:`quantity_columns` entry (computed on first use; None without ``params`` or for
+        another map's orbits, see ``exact``)."""
+        if self.params is None or not self.exact:
+            return None
         rows = []
+        cols = self.quantity_columns
         for v, w, y in zip(self.value, self.omega, self.state0):
             p = self.params if self.parameter == "omega" else self.params.replace(**{self.parameter: float(v)})
-            op = operating_from_state(p, float(w), y)
-            rows.append([getattr(op, OPERATING_UNITS[c][0]) for c in OPERATING_COLUMNS])
-        return np.array(rows, dtype=float).reshape(len(self.value), len(OPERATING_COLUMNS))
+            q = orbit_quantities(p, float(w), y)
+            rows.append([q[c] for c in cols])
+        return np.array(rows, dtype=float).reshape(len(self.value), len(cols))
 
     def as_curve(self):
         """The curve as a :class:`~vffs_mj.results.Curve` of method ``periodic`` (in curve order),
-        with the operating quantities of its orbits."""
+        with the quantities of its orbits."""
         return Curve(method="periodic", direction="", omega=self.omega, B1=self.B1, B2=self.B2, beta1=self.beta1,
                      beta2=self.beta2, B1_h1=self.B1_h1, B2_h1=self.B2_h1, stable=self.stable,
-                     max_multiplier=self.max_multiplier, operating=self.operating)
+                     max_multiplier=self.max_multiplier, quantities=self.quantities,
+                     quantity_columns=self.quantity_columns if self.quantities is not None else (),
+                     state0=self.state0)
 
     def _key_column(self) -> tuple[str, ...]:
         return () if self.parameter == "omega" else (self.parameter,)
 
     def table_columns(self) -> tuple[str, ...]:
-        """The columns of ``continuation.csv``: the continued parameter (unless w), then ``sweep.csv``'s."""
-        return (*self._key_column(), *CSV_COLUMNS)
+        """The columns of ``continuation.csv``: the continued parameter (unless w), then ``sweep.csv``'s
+        (with the screen's own columns)."""
+        extra = () if self.params is None else self.screen.extra_columns
+        return (*self._key_column(), *CSV_COLUMNS, *extra)
 
     def table_rows(self) -> list[dict]:
         """The rows of ``continuation.csv``, one per orbit in curve order, as formatted text."""
@@ -422,26 +436,32 @@ def _result(tracer: EventTracer, name: str, complete: bool, message: str) -> Con
 
 
 def _amplitude_scale(system: ScreenSystem, omegas) -> float:
-    """Largest linear amplitude of x1, x2 of the slack and the taut screen over ``omegas`` [m],
-    and at least the slack e: the scale of the displacements in the arclength."""
-    top = system.e
+    """The largest linear amplitude of a displacement coordinate of the slack and of the stretched screen
+    over ``omegas`` [m], and at least the largest slack: the scale of the displacements in the arclength."""
+    screen = system.screen
+    top = float(np.max(screen.zones.slack)) if screen.zones.count else 0.0
     omegas = np.atleast_1d(np.asarray(omegas, dtype=float))
+    disp = np.array([u == "m" for u in screen.units])
     core = system.core
-    for w in omegas:
-        Y, _ = kernel.api.map_data(core.Kr, core.M, core.C, core.forcing, float(w), core.shortest)
-        top = max(top, float(np.abs(Y[:, :2]).max()))
-    if system.k3 > 0 and not system.linear:
-        K = system.K.copy()
-        K[1, 1] += system.k3
-        w = omegas[:, None, None]
-        Z = K - w * w * system.M + 1j * w * system.C
-        F = np.zeros((len(omegas), 2, 1))
-        F[:, 0, 0] = system.unbalance * omegas * omegas
-        top = max(top, float(np.abs(np.linalg.solve(Z, F)).max()))
+    for w in omegas:  # every computed region's particular solution
+        ready = np.nonzero(core.ready)[0]
+        Y, _ = kernel.api.map_data(core.Kr[ready], core.M, core.C, core.forcing, float(w), core.shortest[ready])
+        top = max(top, float(np.abs(Y[:, :screen.m][:, disp]).max()))
+    if not system.linear:
+        X = screen.linear_response(omegas, screen.stretched_stiffness())
+        top = max(top, float(np.abs(X[:, disp]).max()))
     return top
 
 
-def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float = 150.0,
+def state_scale(system: ScreenSystem, a: float, w_ref: float) -> np.ndarray:
+    """The scales S of the state's components in the arclength: ``a`` [m] for a displacement, a / l for
+    a rotation (l the screen's :attr:`~vffs_mj.screens.Screen.length_scale`), times w_ref for the rates."""
+    screen = system.screen
+    u = np.array([1.0 if unit == "m" else 1.0 / screen.length_scale for unit in screen.units])
+    return np.concatenate([a * u, a * u * w_ref])
+
+
+def continue_frequency(params, omega_min: float = 1.0, omega_max: float = 150.0,
                        state0=None, settings: ContinuationSettings | None = None,
                        reverse: bool = False, symmetric: bool = True,
                        _targets=None, period_map=None) -> ContinuationResult:
@@ -449,24 +469,25 @@ def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float 
 
     Parameters
     ----------
-    params : Params
-        The screen and its panels (eq. 9-10).
+    params : Params or Screen
+        The screen and its panels (eq. 9-10 for the paper's; any screen model).
     omega_min, omega_max : float
         Range [rad/s]. The curve starts at ``omega_min`` (``omega_max`` with ``reverse``), which
         should be a frequency with a single periodic orbit (low enough), and ends when w leaves
         the range.
-    state0 : array_like (4,), optional
-        Starting guess (x1, x2, v1, v2) at the first frequency [m, m/s] (default: the linear
-        slack response, eq. 13).
+    state0 : array_like (2m,), optional
+        Starting guess (q, q') at the first frequency [m, m/s] (default: the harmonic response
+        with every panel slack, eq. 13, with the static offset).
     settings : ContinuationSettings, optional
         Step control of the continuation; default ``ContinuationSettings()``.
     reverse : bool
         Start at ``omega_max`` and go down.
     symmetric : bool
         Continue in the space of orbits with the odd symmetry y(t + T/2) = -y(t) by shooting on
-        the half-period map (default): the curve cannot jump onto an asymmetric branch where
-        one leaves it (symmetry breaking, or grazing of a near-rigid panel), and each shot costs
-        half a period. False shoots on the full period map (any orbit).
+        the half-period map (default, on a screen that has the symmetry): the curve cannot jump
+        onto an asymmetric branch where one leaves it (symmetry breaking, or grazing of a
+        near-rigid panel), and each shot costs half a period. False, or a screen without the
+        symmetry (gravity, one-sided dead zones), shoots on the full period map (any orbit).
     period_map : callable, optional
         w -> a period map with the interface of :class:`~vffs_mj.exact.periodic.PeriodMap`
         (``shoot(y0, symmetric)``, ``guess()``, ``scale(y0)``, ``orbit(y0, ...)``), e.g. the
@@ -490,10 +511,10 @@ def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float 
 
     Notes
     -----
-    The unknowns are scaled by S = (a, a, a w_ref, a w_ref) for the state and L = range / 15 for
-    w, with a the largest linear amplitude of the slack and of the taut screen over the range
-    (eq. 13 with k2x and with k2x + k3) and at least the slack e, and w_ref the middle of the
-    range. Each row of the result is polished to a relative residual below
+    The unknowns are scaled by S = (a, a, a w_ref, a w_ref) for the paper's state (a / l for a
+    rotation, :func:`state_scale`) and L = range / 15 for w, with a the largest linear amplitude
+    of a displacement of the slack and of the taut screen over the range (eq. 13 with k2x and
+    with k2x + k3) and at least the slack e, and w_ref the middle of the range. Each row of the result is polished to a relative residual below
     ``settings.rel_residual`` and evaluated exactly (amplitudes from the zeros of the
     velocities, harmonics in closed form, multipliers of the exact monodromy of eq. 9-10).
 
@@ -508,11 +529,11 @@ def continue_frequency(params: Params, omega_min: float = 1.0, omega_max: float 
     if not (0 < omega_min < omega_max) or not math.isfinite(omega_max):
         raise ParamError(f"omega range [{omega_min!r}, {omega_max!r}]: need 0 < omega_min < omega_max")
     settings = settings or ContinuationSettings()
-    system = ScreenSystem(params)
+    system = system_of(params)
+    symmetric = bool(symmetric and system.symmetric)
     grid = np.linspace(omega_min, omega_max, 200)
     a = _amplitude_scale(system, grid)
-    w_ref = 0.5 * (omega_min + omega_max)
-    S = np.array([a, a, a * w_ref, a * w_ref])
+    S = state_scale(system, a, 0.5 * (omega_min + omega_max))
     L = (omega_max - omega_min) / 15.0
     make = period_map or (lambda w: PeriodMap(system, w))
     curve = ArclengthCurve(make, S, L, settings, symmetric, exact=system.core if period_map is None else None)
@@ -536,9 +557,9 @@ def continue_parameter(params: Params, key: str, start: float, stop: float, omeg
         Range of the parameter (SI units of the key); the curve starts at ``start``.
     omega : float
         Excitation frequency [rad/s].
-    state0 : array_like (4,), optional
-        Starting guess (x1, x2, v1, v2) at ``start`` [m, m/s] (default: the linear slack
-        response, eq. 13).
+    state0 : array_like (2m,), optional
+        Starting guess (q, q') at ``start`` [m, m/s] (default: the harmonic response with every
+        panel slack, eq. 13).
     settings : ContinuationSettings, optional
         Step control of the continuation; default ``ContinuationSettings()``.
     symmetric : bool
@@ -570,11 +591,15 @@ def continue_parameter(params: Params, key: str, start: float, stop: float, omeg
     def make(p):
         if (p - start) * (stop - start) < -1e-12 * abs(stop - start) and p < 0:
             raise SimulationError(f"{key} = {p!r} left the range")
-        return PeriodMap(ScreenSystem(params.replace(**{key: float(p)})), omega)
+        return PeriodMap(params.replace(**{key: float(p)}), omega)
 
-    a = max(_amplitude_scale(ScreenSystem(params.replace(**{key: float(v)})), [omega])
-            for v in (start, stop))
-    S = np.array([a, a, a * omega, a * omega])
+    ends = [system_of(params.replace(**{key: float(v)})) for v in (start, stop)]
+    if ends[0].symmetric != ends[1].symmetric:
+        raise ParamError(f"{key} from {start!r} to {stop!r}: the screen's symmetry changes over the range "
+                         "(a dead zone becomes one-sided, or gravity switches)", "vary")
+    symmetric = bool(symmetric and ends[0].symmetric)
+    a = max(_amplitude_scale(sys_, [omega]) for sys_ in ends)
+    S = state_scale(ends[0], a, omega)
     L = abs(stop - start) / 15.0
     curve = ArclengthCurve(make, S, L, settings, symmetric)
     try:
@@ -701,7 +726,7 @@ class SolutionsAt(Result):
                 f"at most {int(self.count.max()) if len(self.count) else 0} at one frequency>")
 
 
-def solutions_at(params: Params, omegas, omega_start: float | None = None,
+def solutions_at(params, omegas, omega_start: float | None = None,
                  omega_stop: float | None = None,
                  settings: ContinuationSettings | None = None, symmetric: bool = True) -> SolutionsAt:
     """Every periodic orbit on the continued curve at each frequency of ``omegas``.
@@ -756,7 +781,7 @@ def solutions_at(params: Params, omegas, omega_start: float | None = None,
         here = [o for k, o in hits if k == i and o is not None]
         distinct = []
         for o in here:
-            D = np.array([1.0, 1.0, 1.0 / w, 1.0 / w])
+            D = np.concatenate([np.ones(len(o.state0) // 2), np.full(len(o.state0) // 2, 1.0 / w)])
             size = np.linalg.norm(D * o.state0)
             if all(np.linalg.norm(D * (o.state0 - q.state0)) > 1e-7 * size for q in distinct):
                 distinct.append(o)

@@ -10,23 +10,14 @@ from ..analytic import analytic_curve
 from ..errors import SimulationError, warn
 from ..params import Params
 from ..results import Curve
+from ..screens import as_screen
+from .operating import orbit_tables
 
 __all__ = ["CURVE_FIELDS", "periodic_curves", "steady_curve"]
 
 
-CURVE_FIELDS = ("omega", "B1", "B2", "beta1", "beta2", "B1_h1", "B2_h1", "stable", "max_multiplier", "operating")
-
-
-def _operating_table(params: Params, omega, states) -> np.ndarray:
-    """Operating quantities (SI, columns of OPERATING_COLUMNS) of the orbits through ``states``."""
-    from .operating import OPERATING_UNITS, operating_from_state
-
-    attrs = [a for a, _ in OPERATING_UNITS.values()]
-    out = np.empty((len(omega), len(attrs)))
-    for i, (w, y) in enumerate(zip(omega, states)):
-        op = operating_from_state(params, float(w), y)
-        out[i] = [getattr(op, a) for a in attrs]
-    return out
+CURVE_FIELDS = ("omega", "B1", "B2", "beta1", "beta2", "B1_h1", "B2_h1", "stable", "max_multiplier", "quantities",
+                "panels", "state0")
 
 
 def _along_curve(c, grid: Curve) -> np.ndarray:
@@ -42,7 +33,7 @@ def _along_curve(c, grid: Curve) -> np.ndarray:
     return pos
 
 
-def periodic_curves(params: Params, omega) -> tuple[Curve, Curve, tuple]:
+def periodic_curves(params, omega) -> tuple[Curve, Curve, tuple]:
     """The exact periodic orbits over the grid: the continued curve, every orbit at each grid
     frequency, and the bifurcations (see :mod:`vffs_mj.exact.continuation`).
 
@@ -66,21 +57,28 @@ def periodic_curves(params: Params, omega) -> tuple[Curve, Curve, tuple]:
     have = np.isfinite(sol.B2)
     rows, cols = np.nonzero(have)
     W = np.broadcast_to(sol.omega[:, None], sol.B2.shape)
-    grid_states = [sol.orbits[i][j].state0 for i, j in zip(rows, cols)]
+    grid_states = np.array([sol.orbits[i][j].state0 for i, j in zip(rows, cols)]).reshape(len(rows), -1)
+    columns = as_screen(params).columns[2:]
+    g_quantities, g_panels = orbit_tables(params, W[rows, cols], grid_states)
     grid = Curve(method="periodic", direction="grid", omega=W[rows, cols], B1=sol.B1[rows, cols],
                  B2=sol.B2[rows, cols], beta1=sol.beta1[rows, cols], beta2=sol.beta2[rows, cols],
                  B1_h1=sol.B1_h1[rows, cols], B2_h1=sol.B2_h1[rows, cols], stable=sol.stable[rows, cols],
-                 max_multiplier=sol.max_multiplier[rows, cols],
-                 operating=_operating_table(params, W[rows, cols], grid_states))
-    c_operating = _operating_table(params, c.omega, c.state0)
+                 max_multiplier=sol.max_multiplier[rows, cols], quantities=g_quantities, quantity_columns=columns,
+                 panels=g_panels, state0=grid_states)
+    inside_c = (c.omega >= lo) & (c.omega <= hi)
+    c_quantities = np.full((len(c.omega), len(columns)), np.nan)
+    c_panels = np.full((len(c.omega), grid.panels.shape[1], 3), np.nan)
+    c_quantities[inside_c], c_panels[inside_c] = orbit_tables(params, c.omega[inside_c], c.state0[inside_c])
+    cont = {"quantities": c_quantities, "panels": c_panels}
     # The continued points and the grid's orbits, merged in arclength order: the curve is drawn
     # through every grid frequency, with the points where continuation took small steps.
     position = np.concatenate([np.arange(len(c.omega), dtype=float), _along_curve(c, grid)])
     order = np.argsort(position, kind="stable")
-    merged = {f: np.concatenate([c_operating if f == "operating" else getattr(c, f), getattr(grid, f)])[order]
+    merged = {f: np.concatenate([cont[f] if f in cont else getattr(c, f), getattr(grid, f)])[order]
               for f in CURVE_FIELDS}
     inside = (merged["omega"] >= lo) & (merged["omega"] <= hi)
-    curve = Curve(method="periodic", direction="", **{f: v[inside] for f, v in merged.items()})
+    curve = Curve(method="periodic", direction="", quantity_columns=columns,
+                  **{f: v[inside] for f, v in merged.items()})
     events = tuple(("periodic", b) for b in c.bifurcations if lo <= b.omega <= hi)
     return curve, grid, events
 

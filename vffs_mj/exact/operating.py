@@ -1,27 +1,29 @@
 """Operating-point quantities of an exact periodic orbit: amplitudes, accelerations and forces.
 
 The quantities a designer reads off a running screen, from one period of the exact orbit
-(:func:`vffs_mj.exact.periodic.orbit_time_series`): x1 is the main frame, x2 the relative motion of
-the two frames (the shear springs' and the panels' elongation, the paper's B2) and x3 = x1 - x2
-the floating frame's own displacement.
+(:func:`vffs_mj.exact.periodic.orbit_motion`): its screen's columns
+(:meth:`vffs_mj.screens.Screen.quantities`), which every screen begins with B1, B2 and the
+:data:`OPERATING_COLUMNS` (x1 the main frame along the deck, x2 the relative motion of the two
+frames, the paper's B2, and x3 = x1 - x2 the floating frame's own displacement), and the planar
+screen continues with its measuring points.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..params import Params
-from ..peaks import refined_max, refined_maxima
+from ..peaks import refined_max
 from ..physics import G
 from ..protocol import Result
 from ..results import OPERATING_COLUMNS, OPERATING_UNITS  # the table's columns: results owns them
-from .periodic import PeriodicOrbit, PeriodMap, ScreenSystem, orbit_time_series
+from ..screens import as_screen
+from .periodic import PeriodicOrbit, PeriodMap, orbit_motion
 
 __all__ = ["G", "OPERATING_COLUMNS", "OPERATING_UNITS", "OperatingPoint", "operating_point", "pick_orbit",
-           "operating_from_state", "peak"]
+           "operating_from_state", "orbit_quantities", "orbit_tables", "peak"]
 
 
 _SAMPLES = 2048
@@ -29,31 +31,42 @@ _SAMPLES = 2048
 
 @dataclass(frozen=True)
 class OperatingPoint(Result):
-    """Peak quantities of one periodic orbit (SI units).
+    """The quantities of one periodic orbit, in the units of their columns.
 
     A result of the protocol of :mod:`vffs_mj.protocol`: its table is one row, ``omega_rad_s``
-    and the :data:`OPERATING_COLUMNS`; ``write(out)`` makes ``operating.csv`` and
-    ``operating.png``. Made by :func:`operating_point`; each parameter is kept as the attribute
-    of the same name.
+    and the screen's columns (:meth:`vffs_mj.screens.Screen.quantities`: B1_mm, B2_mm, the
+    :data:`OPERATING_COLUMNS`, then a planar screen's measuring points); ``write(out)`` makes
+    ``operating.csv`` and ``operating.png``. Made by :func:`operating_point`. The SI values of the
+    operating columns are attributes as well (``op.a1`` [m/s^2], ``op.F_panel`` [N], ...).
 
     Parameters
     ----------
     omega : float
         Excitation frequency [rad/s].
+    values : dict
+        Column -> value in the column's unit.
+    columns : tuple of str
+        The columns in order.
+    title : str
+        The screen's name, for the figure.
+
+    Attributes
+    ----------
     X3 : float
         Half peak-to-peak of the floating frame's displacement x3 = x1 - x2 [m].
     a1, a3, a2 : float
         Peak ``|x1''|``, ``|x3''| = |x1'' - x2''|`` and ``|x2''|`` [m/s^2] (main frame, floating frame,
-        relative motion).
+        relative motion, along the deck).
     F_foundation : float
-        Peak ``|k1x x1 + c1x x1'|``, the force of the isolation springs on the foundation [N].
+        Peak resultant force of the isolation springs on the foundation [N] (the paper's screen:
+        ``|k1x x1 + c1x x1'|``).
     F_shear : float
-        Peak ``|k2x x2 + c2x x2'|``, the force in the shear springs [N].
+        Peak resultant force of the shear springs [N] (the paper's screen: ``|k2x x2 + c2x x2'|``).
     F_panel : float
-        Peak tension of one panel [N]: the peak ``|Fk|`` of eq. (10) divided by count/2 (half the
-        panels pull at a time); NaN without panels.
+        The largest panel's peak tension [N] (the paper's screen: the peak ``|Fk|`` of eq. 10
+        divided by count/2, half the panels pulling at a time); NaN without panels.
     stretched_fraction : float
-        Fraction of the period with ``|x2| > e`` (the panels taut).
+        Fraction of the period during which some panel pulls (the paper's screen: ``|x2| > e``).
 
     Examples
     --------
@@ -63,37 +76,41 @@ class OperatingPoint(Result):
     """
 
     omega: float
-    X3: float
-    a1: float
-    a3: float
-    a2: float
-    F_foundation: float
-    F_shear: float
-    F_panel: float
-    stretched_fraction: float
+    values: dict = field(repr=False)
+    columns: tuple = field(default=("B1_mm", "B2_mm", *OPERATING_COLUMNS), repr=False)
+    title: str = ""
 
     CSV_NAME = "operating.csv"
     PNG_NAME = "operating.png"
 
+    def __getattr__(self, name: str):
+        for col, (attr, f) in OPERATING_UNITS.items():
+            if attr == name:
+                return self.values[col] / f
+        if name in ("B1", "B2"):
+            return self.values[f"{name}_mm"] * 1e-3
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
     def table_columns(self) -> tuple[str, ...]:
-        """The columns of ``operating.csv``: ``omega_rad_s``, then :data:`OPERATING_COLUMNS`."""
-        return ("omega_rad_s", *OPERATING_COLUMNS)
+        """The columns of ``operating.csv``: ``omega_rad_s``, then the screen's columns."""
+        return ("omega_rad_s", *self.columns)
 
     def table_rows(self) -> list[dict]:
         """One row: the frequency and :meth:`row`."""
         return [{"omega_rad_s": self.omega, **self.row()}]
 
     def summary(self) -> str:
-        """The quantities, one a line, in their columns' units."""
+        """B1 and B2, then every other quantity, one a line, in their columns' units."""
         lines = [f"at w = {self.omega:g} rad/s ({self.omega / (2 * math.pi):.4g} Hz):"]
-        lines += [f"  {col:<20} {value:.6g}" for col, value in self.row().items()]
+        lines += [f"  {col:<28} {value:.6g}" for col, value in self.row().items()]
         return "\n".join(lines) + "\n"
 
     def __repr__(self) -> str:
-        """One line: the frequency, the accelerations in g and the largest force."""
-        q = self.row()
-        return (f"<OperatingPoint at w = {self.omega:g} rad/s: a1 {q['a1_g']:.3g} g, a3 {q['a3_g']:.3g} g, "
-                f"F_foundation {q['F_foundation_N']:.4g} N, F_panel {q['F_panel_N']:.4g} N>")
+        """One line: the frequency, the amplitudes, the accelerations in g and the largest force."""
+        q = self.values
+        return (f"<OperatingPoint at w = {self.omega:g} rad/s: B1 {q['B1_mm']:.4g} mm, B2 {q['B2_mm']:.4g} mm, "
+                f"a1 {q['a1_g']:.3g} g, a3 {q['a3_g']:.3g} g, F_foundation {q['F_foundation_N']:.4g} N, "
+                f"F_panel {q['F_panel_N']:.4g} N>")
 
     def plot(self, ax=None):
         """The peak accelerations [g] and forces [kN] as bars, side by side. Returns the Figure.
@@ -111,23 +128,23 @@ class OperatingPoint(Result):
         ax[0].bar(["main frame a1", "floating frame a3", "relative a2"], [q[c] for c in acc], color="C0")
         ax[0].set_ylabel("peak acceleration [g]")
         forces = ("F_foundation_N", "F_shear_N", "F_panel_N")
-        ax[1].bar(["foundation", "shear springs", "one panel"], [q[c] / 1e3 for c in forces], color="C1")
+        ax[1].bar(["foundation", "shear springs", "largest panel"], [q[c] / 1e3 for c in forces], color="C1")
         ax[1].set_ylabel("peak force [kN]")
         for a in ax:
             a.grid(alpha=0.3, axis="y")
             a.tick_params(axis="x", labelsize=8)
-        fig.suptitle(f"operating point at w = {self.omega:g} rad/s; the panels taut {100 * q['stretched_fraction']:.0f} % "
-                     "of the period", fontsize=10)
+        fig.suptitle(f"operating point at w = {self.omega:g} rad/s ({self.title}): B1 {q['B1_mm']:.3g} mm, "
+                     f"B2 {q['B2_mm']:.3g} mm; some panel taut {100 * q['stretched_fraction']:.0f} % of the period",
+                     fontsize=10)
         return fig
 
     def row(self) -> dict:
-        """The :data:`OPERATING_COLUMNS` as numbers in their columns' units."""
-        return {col: getattr(self, attr) * f for col, (attr, f) in OPERATING_UNITS.items()}
+        """The columns as numbers in their units."""
+        return {c: float(self.values[c]) for c in self.columns}
 
     def value(self, column: str) -> float:
         """One column's value in its unit (e.g. ``"a3_g"``)."""
-        attr, f = OPERATING_UNITS[column]
-        return getattr(self, attr) * f
+        return float(self.values[column])
 
 
 def peak(values: np.ndarray) -> float:
@@ -148,6 +165,11 @@ def pick_orbit(orbits):
     return max(stable, key=lambda o: o.B2) if stable else min(orbits, key=lambda o: o.max_multiplier)
 
 
+def _point(orbit: PeriodicOrbit, values: dict) -> OperatingPoint:
+    screen = as_screen(orbit.params)
+    return OperatingPoint(omega=float(orbit.omega), values=values, columns=screen.columns, title=screen.title)
+
+
 def operating_point(orbit: PeriodicOrbit, n: int = _SAMPLES) -> OperatingPoint:
     """The operating quantities of an exact periodic orbit.
 
@@ -164,15 +186,17 @@ def operating_point(orbit: PeriodicOrbit, n: int = _SAMPLES) -> OperatingPoint:
     Returns
     -------
     OperatingPoint
-        The floating frame's amplitude, peak accelerations and forces, and the stretched
-        fraction of the period.
+        The screen's columns: the amplitudes, peak accelerations and forces, the stretched
+        fraction of the period (and a planar screen's measuring points).
 
     Notes
     -----
-    x3 = x1 - x2 and x3'' = x1'' - x2'' with the accelerations from eq. (9); the foundation force
-    is that of the isolation springs, k1x x1 + c1x x1', the shear force k2x x2 + c2x x2', and one
-    panel pulls with ``|Fk(x2)| / (count / 2)`` of eq. (10). The stretched fraction is exact: the
-    durations of the segments outside ``|x2| <= e`` between the switching instants.
+    x3 = x1 - x2 and x3'' = x1'' - x2'' with the accelerations from the equations of motion; the
+    foundation force is that of the isolation springs (k1x x1 + c1x x1' on the paper's screen),
+    the shear force that of the shear springs (k2x x2 + c2x x2'), and a panel pulls with
+    k_p max(h_p . q - e_p, 0) (``|Fk(x2)| / (count / 2)`` of eq. 10 on the paper's screen). B1, B2
+    and the stretched fraction are exact: the extremes of the closed form and the durations of the
+    segments in which some dead zone pulls.
 
     Examples
     --------
@@ -181,66 +205,56 @@ def operating_point(orbit: PeriodicOrbit, n: int = _SAMPLES) -> OperatingPoint:
     >>> op = vf.operating_point(orbit)
     >>> op.F_panel  # peak tension of one panel [N]  # doctest: +SKIP
     """
-    ts = orbit_time_series(orbit, n)
-    return _from_series(orbit.params, orbit.omega, ts, orbit.state0)
+    return _point(orbit, as_screen(orbit.params).quantities(orbit_motion(orbit, n)))
 
 
-def operating_from_state(params: Params, omega: float, state0, n: int = _SAMPLES,
-                         pmap: PeriodMap | None = None, segments=None) -> OperatingPoint:
+def orbit_quantities(params, omega: float, state0, n: int = _SAMPLES, pmap: PeriodMap | None = None) -> dict:
+    """The screen's columns (:meth:`vffs_mj.screens.Screen.quantities`) of the periodic orbit through
+    ``state0`` at phase 0 (no Newton), in their units."""
+    pmap = pmap or PeriodMap(params, float(omega))
+    orbit, segments = _orbit_and_segments(pmap, state0)
+    return pmap.system.screen.quantities(orbit_motion(orbit, n, pmap=pmap, segments=segments))
+
+
+def operating_from_state(params, omega: float, state0, n: int = _SAMPLES, pmap: PeriodMap | None = None,
+                         segments=None) -> OperatingPoint:
     """:func:`operating_point` of the periodic orbit through ``state0`` at phase 0 (no Newton).
 
-    ``pmap`` and ``segments`` (the orbit's period map and the segments of its period, see
-    :func:`vffs_mj.exact.periodic.orbit_time_series`) save computing them again when the caller has them.
+    ``pmap`` (the orbit's period map) saves building it again when the caller has it.
     """
-    orbit = _Bare(omega=float(omega), state0=np.asarray(state0, dtype=float), params=params)
-    if pmap is None:
-        pmap = PeriodMap(ScreenSystem(params), float(omega))
-    if segments is None:
-        _, _, segments = pmap.flow(orbit.state0, record=True)
-    ts = orbit_time_series(orbit, n, pmap=pmap, segments=segments)
-    return _from_series(params, omega, ts, orbit.state0, pmap=pmap, segments=segments)
+    pmap = pmap or PeriodMap(params, float(omega))
+    orbit, segs = _orbit_and_segments(pmap, state0)
+    values = pmap.system.screen.quantities(orbit_motion(orbit, n, pmap=pmap, segments=segments or segs))
+    return _point(orbit, values)
 
 
-@dataclass(frozen=True)
-class _Bare:
-    """The fields of a PeriodicOrbit that :func:`orbit_time_series` reads."""
+def _orbit_and_segments(pmap: PeriodMap, state0):
+    from .periodic import _orbit_and_segments as pair
 
-    omega: float
-    state0: np.ndarray
-    params: Params
+    return pair(pmap, np.asarray(state0, dtype=float))
 
 
-def _from_series(params: Params, omega: float, ts, state0, pmap: PeriodMap | None = None,
-                 segments=None) -> OperatingPoint:
-    s, p = params.screen, params.panels
-    x3 = ts.x1 - ts.x2
-    a3 = ts.a1 - ts.a2
-    mid = 0.5 * (x3.max() + x3.min())
-    # x3 of a symmetric orbit has no mean; the centring keeps others exact. Every peak of a periodic
-    # sampled signal refined by parabolas at once (vffs_mj.peaks.refined_maxima, as peak()).
-    X3, a1, a3_, a2, F_foundation, F_shear, F_k = refined_maxima(np.abs(np.array([
-        x3 - mid, ts.a1, a3, ts.a2, s.k1x * ts.x1 + s.c1x * ts.v1, s.k2x * ts.x2 + s.c2x * ts.v2,
-        ts.panel_force])), periodic=True).tolist()
-    system = pmap.system if pmap is not None else ScreenSystem(params)
-    if system.linear:
-        stretched = float(np.mean(np.abs(ts.x2) > p.slack)) if p.count else 0.0
-        if p.count and p.slack == 0.0:
-            stretched = 1.0
-    else:
-        if pmap is None:
-            pmap = PeriodMap(system, omega)
-        if segments is None:
-            _, _, segments = pmap.flow(np.asarray(state0, dtype=float), record=True)
-        stretched = sum(seg.t1 - seg.t0 for seg in segments if seg.s != 0) / pmap.T
-    F_panel = F_k / (p.count / 2) if p.count else math.nan
-    return OperatingPoint(
-        omega=float(omega),
-        X3=X3,
-        a1=a1,
-        a3=a3_,
-        a2=a2,
-        F_foundation=F_foundation,
-        F_shear=F_shear,
-        F_panel=F_panel,
-        stretched_fraction=float(stretched),
-    )
+def orbit_tables(params, omegas, states, n: int = _SAMPLES):
+    """The quantities and panel measures of the orbits through ``states`` (rows, at phase 0) at ``omegas``.
+
+    Returns
+    -------
+    quantities : ndarray (k, c)
+        The screen's columns after B1_mm and B2_mm, in their units (:meth:`vffs_mj.screens.Screen.quantities`).
+    panels : ndarray (k, P, 3)
+        Per orbit and panel: stretch amplitude [m], peak tension [N], fraction of the period pulling.
+    """
+    screen = as_screen(params)
+    cols = screen.columns[2:]
+    Q = np.empty((len(omegas), len(cols)))
+    panels = np.empty((len(omegas), screen.n_panels, 3))
+    maps: dict = {}
+    for k, (w, y) in enumerate(zip(omegas, states)):
+        pmap = maps.get(float(w)) or maps.setdefault(float(w), PeriodMap(params, float(w)))
+        orbit, segments = _orbit_and_segments(pmap, y)
+        motion = orbit_motion(orbit, n, pmap=pmap, segments=segments)
+        q = screen.quantities(motion)
+        Q[k] = [q[c] for c in cols]
+        pm = screen.panel_measures(motion)
+        panels[k] = np.column_stack([pm.stretch, pm.peak_force, pm.stretched_fraction]).reshape(screen.n_panels, 3)
+    return Q, panels

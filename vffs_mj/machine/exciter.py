@@ -1,9 +1,11 @@
-"""Start-up and shut-down of the screen driven by a rotor on a motor of limited torque (``mjcf/exciter/``).
+"""Start-up and shut-down of a screen driven by rotors on motors of limited torque.
 
 The paper's model (eq. 9) prescribes the exciter force m0 r w^2 sin(w t). Here the eccentric
-blocks are a rotor body on the main frame, turned by a motor whose converter ramps its frequency;
-the rotor's reaction on the frames acts through the MuJoCo model, and the motor's limited torque
-lets the screen hold back the rotor (Sommerfeld effect).
+blocks are rotor bodies on the main frame (:mod:`vffs_mj.machine.rotor`: the paper's screen one
+rotor, ``mjcf/exciter/``; the planar screen a geared counter-rotating pair), turned by a motor
+whose converter ramps its frequency; the rotors' reaction on the frames acts through the MuJoCo
+model, and the motor's limited torque lets the screen hold back the rotor (Sommerfeld effect).
+Every screen model runs the same integration (its coordinates read off its joints).
 """
 
 from __future__ import annotations
@@ -19,17 +21,13 @@ from mujoco import rollout
 
 from ..errors import Interrupted, ParamError, SimulationError, warn
 from . import MAX_OMEGA, MAX_RAMP_TIME  # the limits of a run, in the light subpackage face
-from ..params import Params
-from ..physics import G, natural_frequencies
+from ..physics import G
 from ..progress import Progress
 
-from .rotor import (PREFIX, ROTOR_SCENE_XML, ROTOR_XML, RotorModel, build, build_spec,  # noqa: F401
-                    export_xml)
-from .run import RUN_COLUMNS, Envelope, RunResult  # noqa: F401  (this module's former contents)
+from .rotor import RotorModel, build, export_xml  # noqa: F401
+from .run import RUN_COLUMNS, Envelope, RunResult, natural_frequencies  # noqa: F401  (this module's former contents)
 
 __all__ = [
-    "ROTOR_XML",
-    "ROTOR_SCENE_XML",
     "G",
     "RUN_COLUMNS",
     "MAX_OMEGA",
@@ -38,7 +36,6 @@ __all__ = [
     "RotorModel",
     "RunResult",
     "Envelope",
-    "build_spec",
     "build",
     "export_xml",
     "natural_frequencies",
@@ -100,25 +97,37 @@ class _Integrator:
         self.nstate = mujoco.mj_stateSize(self.model, self.spec)
         self.dt = dt
         m = self.model
-        self.iq = 1 + np.array([rotor.screen.qpos_x1, rotor.screen.qpos_x2, rotor.qpos_phi])
-        self.iv = 1 + m.nq + np.array([rotor.dof_x1, rotor.dof_x2, rotor.dof_phi])
+        self.iq = 1 + np.asarray(rotor.screen.qpos)
+        self.iv = 1 + m.nq + np.asarray(rotor.screen.dof)
+        self.ir = 1 + np.asarray(rotor.rotor_qpos)
+        self.irv = 1 + m.nq + np.asarray(rotor.rotor_dof)
+        self.to_q = rotor.screen.to_coordinates
+        sc = rotor.screen.screen
+        self.pair = [sc.main, sc.relative]
 
     def coast(self) -> None:
-        """Switch the motor off: its torque clamped to zero."""
-        self.model.actuator_forcelimited[self.rotor.actuator] = 1
-        self.model.actuator_forcerange[self.rotor.actuator] = 0.0
+        """Switch the motors off: their torque clamped to zero."""
+        for a in self.rotor.actuators:
+            self.model.actuator_forcelimited[a] = 1
+            self.model.actuator_forcerange[a] = 0.0
 
     def initial(self, speed: float = 0.0) -> np.ndarray:
         state = np.zeros(self.nstate)
-        state[self.iv[2]] = speed
+        state[1:1 + self.model.nq] = self.model.qpos0
+        state[self.irv] = speed
         return state
+
+    def coordinates(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q, q') of full-physics states (n, nstate)."""
+        return states[:, self.iq] @ self.to_q.T, states[:, self.iv] @ self.to_q.T
 
     def run(self, state: np.ndarray, ctrl: np.ndarray) -> np.ndarray:
         nstep = len(ctrl)
+        nu = self.model.nu
         out = np.empty((1, nstep, self.nstate))
         self.data.warning.number[:] = 0
-        rollout.rollout([self.model], [self.data], state.reshape(1, -1).copy(),
-                        np.asarray(ctrl, dtype=float).reshape(1, nstep, 1), state=out, nstep=nstep,
+        control = np.repeat(np.asarray(ctrl, dtype=float).reshape(1, nstep, 1), nu, axis=2)
+        rollout.rollout([self.model], [self.data], state.reshape(1, -1).copy(), control, state=out, nstep=nstep,
                         skip_checks=True)
         states = out[0]
         if not np.all(np.isfinite(states[-1])):
@@ -130,7 +139,7 @@ class _Integrator:
 
 
 def _amplitudes(states: np.ndarray, it: _Integrator) -> np.ndarray:
-    x = states[:, it.iq[:2]]
+    x = (states[:, it.iq] @ it.to_q.T)[:, it.pair]
     return 0.5 * np.ptp(x, axis=0)
 
 
@@ -159,7 +168,7 @@ def _hold(it: _Integrator, state, ctrl_value: float, settings: RunSettings, limi
                 break
             continue
         amp = _amplitudes(states, it)
-        speed = float(np.mean(states[:, it.iv[2]]))
+        speed = float(np.mean(states[:, it.irv[0]]))
         now = np.array([*amp, speed])
         if np.all(amp < settings.rest_amplitude) and abs(speed) < 1e-3 * max(abs(ctrl_value), 1.0):
             break
@@ -177,35 +186,34 @@ def _assemble(kind, omega, ramp_time, coast, rotor: RotorModel, it: _Integrator,
     ctrl = np.concatenate(ctrls)
     m, d = it.model, mujoco.MjData(it.model)
     n = len(states)
-    qacc = np.empty((n, 2))
+    qacc = np.empty((n, len(it.iv)))
     kinetic = np.empty(n)
     torque = np.empty(n)
     mv = np.empty(m.nv)
-    dofs = [rotor.dof_x1, rotor.dof_x2]
+    dofs = it.iv - 1 - m.nq
+    motors = list(rotor.actuators)
     # The control held from each sample on (the last sample keeps the last step's).
     sample_ctrl = np.append(ctrl, ctrl[-1])
     for k in range(n):
         mujoco.mj_setState(m, d, states[k], it.spec)
-        d.ctrl[0] = sample_ctrl[k]
+        d.ctrl[:] = sample_ctrl[k]
         mujoco.mj_forward(m, d)
         qacc[k] = d.qacc[dofs]
-        torque[k] = d.actuator_force[rotor.actuator]
+        torque[k] = d.actuator_force[motors].sum()
         mujoco.mj_mulM(m, d, mv, d.qvel)
         kinetic[k] = 0.5 * float(d.qvel @ mv)
-    q = states[:, it.iq]
-    v = states[:, it.iv]
-    s = rotor.params.screen
-    potential = 0.5 * s.k1x * q[:, 0] ** 2 + 0.5 * s.k2x * q[:, 1] ** 2
-    if rotor.screen.panels:
-        k_panel = rotor.params.panels.stiffness
-        if k_panel > 0:
-            forces = rotor.screen.panel_forces_at(q[:, 0], q[:, 1])
-            potential = potential + np.sum(forces ** 2, axis=1) / (2 * k_panel)
+    q, v = it.coordinates(states)
+    a = qacc @ it.to_q.T
+    screen = rotor.screen.screen
+    _, potential = screen.energy(q, v)
+    potential = potential - q @ screen.weight  # gravity's potential: the constant force's
+    i, j = screen.main, screen.relative
     time = states[:, 0] - states[0, 0]
     return RunResult(kind=kind, omega=omega, ramp_time=ramp_time, coast=coast, time=time,
-                     converter=sample_ctrl, rotor_speed=v[:, 2], rotor_angle=q[:, 2], motor_torque=torque,
-                     x1=q[:, 0], x2=q[:, 1], v1=v[:, 0], v2=v[:, 1], a1=qacc[:, 0], a3=qacc[:, 0] - qacc[:, 1],
-                     kinetic=kinetic, potential=potential, rotor=rotor, step_ctrl=ctrl)
+                     converter=sample_ctrl, rotor_speed=states[:, it.irv[0]], rotor_angle=states[:, it.ir[0]],
+                     motor_torque=torque, x1=q[:, i], x2=q[:, j], v1=v[:, i], v2=v[:, j], a1=a[:, i],
+                     a3=a[:, i] - a[:, j], kinetic=kinetic, potential=potential, rotor=rotor, step_ctrl=ctrl,
+                     q=q, v=v, a=a, rotor_speeds=states[:, it.irv], rotor_angles=states[:, it.ir])
 
 
 def _check_omega(value, name: str) -> float:
@@ -253,14 +261,16 @@ def _run_ramp(it: _Integrator, state: np.ndarray, ramp: np.ndarray, settings: Ru
     return pieces, ctrls, state
 
 
-def run_up(params: Params, to_omega: float, ramp_time: float | None = None,
+def run_up(params, to_omega: float, ramp_time: float | None = None,
            settings: RunSettings | None = None, progress: bool = False) -> RunResult:
     """Start the screen from rest: the converter ramps linearly from 0 to ``to_omega``, then holds.
 
     Parameters
     ----------
-    params : Params
-        The screen and its exciter (``params.exciter``: rotor inertia, motor).
+    params : Params or Screen
+        The screen and its exciter (``params.exciter``: rotor inertia, motor); its rotor drive
+        (:func:`vffs_mj.machine.rotor.rotor_drive`: the paper's screen's rotor, the planar
+        screen's geared pair unless ``planar.exciter_drive`` names twin motors).
     to_omega : float
         The converter's final frequency, the motor's synchronous speed [rad/s].
     ramp_time : float, optional
@@ -293,8 +303,9 @@ def run_up(params: Params, to_omega: float, ramp_time: float | None = None,
     Notes
     -----
     The paper's model (eq. 9) prescribes the exciter force m0 r w^2 sin(w t). Here the eccentric
-    blocks are a rotor on the main frame turned by a motor of limited torque, integrated in the
-    MuJoCo model of ``mjcf/exciter/``, so the screen can hold the rotor back.
+    blocks are rotors on the main frame turned by a motor of limited torque, integrated in the
+    screen's MuJoCo model with its rotor drive (``mjcf/exciter/`` on the paper's screen), so the
+    screen can hold the rotor back.
 
     Examples
     --------
@@ -325,7 +336,7 @@ def run_up(params: Params, to_omega: float, ramp_time: float | None = None,
     return result
 
 
-def run_down(params: Params, from_omega: float, ramp_time: float | None = None, coast: bool = False,
+def run_down(params, from_omega: float, ramp_time: float | None = None, coast: bool = False,
              settings: RunSettings | None = None, progress: bool = False) -> RunResult:
     """Stop the screen from its steady state at ``from_omega``: ramp the converter to 0, or coast.
 
@@ -335,8 +346,8 @@ def run_down(params: Params, from_omega: float, ramp_time: float | None = None, 
 
     Parameters
     ----------
-    params : Params
-        The screen and its exciter (``params.exciter``: rotor inertia, motor).
+    params : Params or Screen
+        The screen and its exciter (``params.exciter``: rotor inertia, motor), as :func:`run_up`.
     from_omega : float
         The converter's frequency before the stop [rad/s].
     ramp_time : float, optional
@@ -406,7 +417,7 @@ def _interrupted(kind, omega, ramp_time, coast, rotor, it, start, pieces, ctrls)
     return Interrupted(dataclasses.replace(run, interrupted=True))
 
 
-def run_at_speed(params: Params, omega: float, duration: float, settings: RunSettings | None = None) -> RunResult:
+def run_at_speed(params, omega: float, duration: float, settings: RunSettings | None = None) -> RunResult:
     """Hold the converter at ``omega`` for ``duration`` seconds, the rotor started at that speed.
 
     With a stiff motor (large ``exciter.kv`` and ``exciter.inertia``) the rotor turns at a constant

@@ -2,9 +2,14 @@
 
 The paper's test measured the two frames with accelerometers at their centroids while a frequency
 converter swept the motor, and integrated the accelerations twice to displacements. Here the
-same is done to a CSV record: only ``time_s`` and the frames' accelerations are needed
+same is done to a CSV record: only ``time_s`` and the accelerometers' channels are needed
 (``rotor_speed_rad_s`` is used where present; every other column, the true displacements among
-them, is ignored).
+them, is ignored). A screen names its channels (:meth:`vffs_mj.screens.Screen.accelerometers`):
+the paper's screen ``a1`` and ``a3``, the frames' accelerations along the deck at their centroids;
+the planar screen also one per measuring point, frame and direction (``feed_main_along``, ...,
+``discharge_floating_normal``). Each channel is a linear function of the coordinates, so the
+coordinates' displacements follow from the channels' by least squares; a record must hold enough
+channels to fix them (the planar screen: its measuring points, or its coordinates' own rows).
 """
 
 from __future__ import annotations
@@ -24,15 +29,20 @@ from ..protocol import Result
 from ..results import CSV_COLUMNS, Curve, SweepResult
 
 __all__ = ["G", "MIN_ROWS", "AccelerationRecord", "MeasureSettings", "Measurement", "read_accelerations",
-           "integrate_twice", "estimate_speed", "measure"]
+           "integrate_twice", "estimate_speed", "measure", "channel_columns"]
 
 MIN_ROWS = 200
 """Fewest samples a record must have."""
 
 
+def channel_columns(screen) -> tuple[str, ...]:
+    """The CSV columns of a screen's accelerometer channels, in g (``a1_g``, ``a3_g``, ``feed_main_along_g``, ...)."""
+    return tuple(f"{name}_g" for name, _ in screen.accelerometers())
+
+
 @dataclass(frozen=True)
 class AccelerationRecord:
-    """Accelerations of the two frames against time.
+    """Accelerometer channels against time.
 
     Made by :func:`read_accelerations` (or directly, from arrays); each parameter is kept as the
     attribute of the same name.
@@ -41,14 +51,17 @@ class AccelerationRecord:
     ----------
     time : ndarray
         Time [s], strictly increasing.
-    a1 : ndarray
-        Acceleration of the main frame x1'' [m/s^2].
-    a3 : ndarray
+    a1 : ndarray, optional
+        Acceleration of the main frame x1'' along the deck at its centroid [m/s^2].
+    a3 : ndarray, optional
         Acceleration of the floating frame x3'' [m/s^2] (x3 = x1 - x2).
     speed : ndarray or None
         Rotor speed [rad/s] when the record has it.
     source : str
         Where it came from (for messages).
+    channels : dict, optional
+        More channels by name (:meth:`vffs_mj.screens.Screen.accelerometers`) [m/s^2]; ``a1`` and
+        ``a3`` join them.
 
     Examples
     --------
@@ -60,21 +73,34 @@ class AccelerationRecord:
     """
 
     time: np.ndarray
-    a1: np.ndarray
-    a3: np.ndarray
+    a1: np.ndarray | None = None
+    a3: np.ndarray | None = None
     speed: np.ndarray | None = None
     source: str = ""
+    channels: dict | None = None
+
+    def all_channels(self) -> dict:
+        """Every channel by name [m/s^2]: ``channels`` with ``a1`` and ``a3``."""
+        out = dict(self.channels or {})
+        for name in ("a1", "a3"):
+            if getattr(self, name) is not None:
+                out[name] = np.asarray(getattr(self, name), dtype=float)
+        return out
 
 
-def read_accelerations(path: str | Path) -> AccelerationRecord:
-    """Read ``time_s`` and ``a1_g``/``a3_g`` (or ``a1_m_s2``/``a3_m_s2``) and, if present, ``rotor_speed_rad_s``.
+def read_accelerations(path: str | Path, params=None) -> AccelerationRecord:
+    """Read ``time_s``, the accelerometer channels and, if present, ``rotor_speed_rad_s``.
 
-    Every other column (true displacements among them) is ignored.
+    The channels are the screen's (:meth:`vffs_mj.screens.Screen.accelerometers`; default the
+    paper's, ``a1_g``/``a3_g`` or ``a1_m_s2``/``a3_m_s2``); every other column (true displacements
+    among them) is ignored.
 
     Parameters
     ----------
     path : str or Path
         A CSV file with a header row, e.g. the ``runup.csv`` that ``vffs runup`` writes.
+    params : Params or Screen, optional
+        The screen whose channels to read (default: the paper's).
 
     Returns
     -------
@@ -102,17 +128,25 @@ def read_accelerations(path: str | Path) -> AccelerationRecord:
     index = {name: i for i, name in enumerate(header)}
     if "time_s" not in index:
         raise ParamError(f"'{path}': no column time_s (columns: {', '.join(header[:8])})")
+    from ..screens import as_screen
+
+    screen = as_screen(params if params is not None else Params())
+    wanted = [name for name, _ in screen.accelerometers()]
     unit = None
     for suffix, scale in (("_g", G), ("_m_s2", 1.0)):
-        if f"a1{suffix}" in index and f"a3{suffix}" in index:
+        if any(f"{c}{suffix}" in index for c in wanted):
             unit = (suffix, scale)
             break
-    if unit is None:
-        raise ParamError(f"'{path}': needs the columns a1_g and a3_g (or a1_m_s2 and a3_m_s2)")
+    present = [c for c in wanted if unit is not None and f"{c}{unit[0]}" in index]
+    if unit is None or not present:
+        raise ParamError(f"'{path}': needs the columns a1_g and a3_g (or a1_m_s2 and a3_m_s2)"
+                         + ("" if len(wanted) == 2 else f" or the {screen.title}'s channels "
+                            f"({', '.join(c + '_g' for c in wanted[2:5])}, ...)"))
     data = rows[1:]
     if len(data) < MIN_ROWS:
         raise ParamError(f"'{path}': {len(data)} rows, need at least {MIN_ROWS}")
-    names = ["time_s", f"a1{unit[0]}", f"a3{unit[0]}"] + (["rotor_speed_rad_s"] if "rotor_speed_rad_s" in index else [])
+    names = ["time_s", *(f"{c}{unit[0]}" for c in present)] + (["rotor_speed_rad_s"] if "rotor_speed_rad_s" in index
+                                                              else [])
     cols = {}
     for name in names:
         j = index[name]
@@ -130,8 +164,9 @@ def read_accelerations(path: str | Path) -> AccelerationRecord:
     if np.any(np.diff(t) <= 0):
         i = int(np.nonzero(np.diff(t) <= 0)[0][0])
         raise ParamError(f"'{path}' line {i + 3}: time_s must increase ({t[i]:g} then {t[i + 1]:g})")
-    return AccelerationRecord(time=t, a1=cols[names[1]] * unit[1], a3=cols[names[2]] * unit[1],
-                              speed=cols.get("rotor_speed_rad_s"), source=str(path))
+    channels = {c: cols[f"{c}{unit[0]}"] * unit[1] for c in present}
+    return AccelerationRecord(time=t, a1=channels.pop("a1", None), a3=channels.pop("a3", None),
+                              speed=cols.get("rotor_speed_rad_s"), source=str(path), channels=channels or None)
 
 
 @dataclass(frozen=True)
@@ -168,13 +203,15 @@ class MeasureSettings:
 
 
 def _uniform(rec: AccelerationRecord):
+    """(t, channels, speed, dt) on a uniform clock (the record's own where it is uniform)."""
     t = rec.time
     dt = float(np.median(np.diff(t)))
+    channels = rec.all_channels()
     if np.allclose(np.diff(t), dt, rtol=1e-3):
-        return t, rec.a1, rec.a3, rec.speed, dt
+        return t, channels, rec.speed, dt
     tu = np.arange(t[0], t[-1], dt)
     interp = lambda y: None if y is None else np.interp(tu, t, y)  # noqa: E731
-    return tu, interp(rec.a1), interp(rec.a3), interp(rec.speed), dt
+    return tu, {k: interp(v) for k, v in channels.items()}, interp(rec.speed), dt
 
 
 def integrate_twice(a: np.ndarray, dt: float, highpass_hz: float, lowpass_hz: float | None = None) -> np.ndarray:
@@ -328,16 +365,17 @@ def _window_fit(t, phase, x, harmonics):
     return 0.5 * float(np.ptp(periodic))
 
 
-def measure(record: AccelerationRecord, params: Params | None = None,
+def measure(record: AccelerationRecord, params=None,
             settings: MeasureSettings | None = None) -> Measurement:
-    """Amplitude-frequency curves B1(w), B2(w) from the frames' accelerations.
+    """Amplitude-frequency curves B1(w), B2(w) from a screen's accelerometers.
 
     Parameters
     ----------
     record : AccelerationRecord
-        The frames' accelerations (and the rotor speed, if recorded) against time.
-    params : Params, optional
-        Only for the reference curve in the plot (default: the paper's screen).
+        The accelerometer channels (and the rotor speed, if recorded) against time.
+    params : Params or Screen, optional
+        The screen the channels are on (which coordinates they see) and of the reference curve in
+        the plot (default: the paper's screen).
     settings : MeasureSettings, optional
         Filters, windows and speed bins; default ``MeasureSettings()``.
 
@@ -350,13 +388,14 @@ def measure(record: AccelerationRecord, params: Params | None = None,
     Raises
     ------
     ParamError
-        For a record too short for the high-pass's settling, or with too few whole revolutions
-        above twice the high-pass corner.
+        For a record too short for the high-pass's settling, with channels that do not fix the
+        screen's coordinates, or with too few whole revolutions above twice the high-pass corner.
 
     Notes
     -----
-    a2 = a1 - a3 is the relative acceleration (x2 = x1 - x3, eq. 5). Each is integrated twice to
-    a displacement (:func:`integrate_twice`); over windows of a few revolutions the displacement is
+    Each channel is integrated twice to a displacement (:func:`integrate_twice`) and the
+    coordinates are the least-squares solution of the channels' rows (the paper's screen: x1 from
+    a1, x2 = x1 - x3 from a1 - a3, eq. 5); over windows of a few revolutions the displacement is
     fitted by a mean, a trend and the first harmonics of the rotor's phase, and the half
     peak-to-peak of the fitted periodic part is the amplitude at the window's mean speed. The
     windows are averaged in speed bins. Speeds below twice the high-pass corner are dropped
@@ -373,18 +412,35 @@ def measure(record: AccelerationRecord, params: Params | None = None,
     >>> run.to_csv("runup.csv")  # doctest: +SKIP
     >>> m = vf.measure(vf.read_accelerations("runup.csv"), p)  # doctest: +SKIP
     """
+    from ..screens import as_screen
+
     settings = settings or MeasureSettings()
-    params = params or Params()
-    t, a1, a3, speed, dt = _uniform(record)
+    screen = as_screen(params if params is not None else Params())
+    params = screen.params
+    t, channels, speed, dt = _uniform(record)
+    rows = dict(screen.accelerometers())
+    unknown = [c for c in channels if c not in rows]
+    if unknown:
+        raise ParamError(f"'{record.source}': channel {unknown[0]!r} is not one of the {screen.title}'s "
+                         f"({', '.join(rows)})")
+    if not channels:
+        raise ParamError(f"'{record.source}': no accelerometer channel")
+    names = list(channels)
+    R = np.array([rows[c] for c in names])
+    if np.linalg.matrix_rank(R) < screen.m:
+        raise ParamError(f"'{record.source}': the channels {', '.join(names)} do not fix the {screen.title}'s "
+                         f"{screen.m} coordinates; record more of {', '.join(rows)}")
     w_top = float(np.nanmax(speed)) if speed is not None else 0.5 * math.pi / dt / settings.lowpass_factor
     lowpass = settings.lowpass_factor * max(w_top, 1.0) / (2 * math.pi)
-    x1 = integrate_twice(a1, dt, settings.highpass_hz, lowpass)
-    x2 = integrate_twice(a1 - a3, dt, settings.highpass_hz, lowpass)
+    disp = np.column_stack([integrate_twice(channels[c], dt, settings.highpass_hz, lowpass) for c in names])
+    q = np.linalg.lstsq(R, disp.T, rcond=None)[0].T
+    x1, x2 = q[:, screen.main], q[:, screen.relative]
     edge = settings.edge_periods / settings.highpass_hz
-    peak = max(float(np.max(np.abs(a1 - np.mean(a1)))), float(np.max(np.abs(a3 - np.mean(a3)))), 1e-300)
+    acc = np.column_stack([channels[c] for c in names])
+    peak = max(float(np.max(np.abs(acc - acc.mean(axis=0)))), 1e-300)
 
     def at_rest(sel):
-        return all(np.ptp(a[sel]) < 0.02 * peak for a in (a1, a3))
+        return bool(np.all(np.ptp(acc[sel], axis=0) < 0.02 * peak))
 
     head = t <= t[0] + 1.0
     tail = t >= t[-1] - 1.0

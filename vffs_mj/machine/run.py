@@ -12,10 +12,32 @@ import numpy as np
 from ..protocol import Result, array_to_pandas
 from .rotor import RotorModel
 from ..params import Params
-from ..physics import G, natural_frequencies
+from ..physics import G
+from ..results import coordinate_columns, coordinate_values
+from ..screens import as_screen
 
 
-__all__ = ["RUN_COLUMNS", "TORQUE_LIMITED", "Envelope", "RunResult"]
+__all__ = ["RUN_COLUMNS", "PAIR_COLUMNS", "TORQUE_LIMITED", "Envelope", "RunResult", "natural_frequencies",
+           "resonance_split"]
+
+
+def natural_frequencies(params) -> tuple[float, ...]:
+    """The screen's undamped natural frequencies with its panels slack [rad/s], lowest first."""
+    return tuple(float(w) for w in as_screen(params).natural_frequencies())
+
+
+def resonance_split(params) -> tuple[float, tuple, tuple]:
+    """(split, modes below, modes above): the frequency that separates a screen's low resonances, which
+    a run-up passes on its way, from its high ones, around which it runs [rad/s]. The geometric mean
+    of the two neighbouring natural frequencies (panels slack) furthest apart in ratio: on the
+    paper's screen the mean of its two, sqrt(w1 w2); on the planar screen the gap between its
+    frames' rocking and bouncing modes and its shear modes."""
+    w = np.array(natural_frequencies(params))
+    w = w[w > 0]
+    if len(w) < 2:
+        return math.inf, tuple(w), ()
+    k = int(np.argmax(w[1:] / w[:-1]))
+    return math.sqrt(w[k] * w[k + 1]), tuple(w[:k + 1]), tuple(w[k + 1:])
 
 TORQUE_LIMITED = 0.9
 """A run-up is torque-limited when the motor's torque is at its limit over this fraction of the
@@ -24,8 +46,15 @@ run's last second."""
 RUN_COLUMNS = ("time_s", "rotor_speed_rad_s", "motor_torque_Nm", "x1_mm", "x2_mm", "a1_g", "a3_g",
                "converter_rad_s", "rotor_angle_rad", "v1_mm_s", "v2_mm_s")
 """Columns of ``runup.csv`` / ``rundown.csv``: the first seven are the contract of issue #12; a1 is
-the main frame's acceleration and a3 the floating frame's (x3 = x1 - x2), both at the frames'
-centroids (the frames only translate, so every point of a frame has the same acceleration)."""
+the main frame's acceleration and a3 the floating frame's (x3 = x1 - x2) along the deck, at the
+frames' centres of mass (the paper's frames only translate, so every point of a frame has the same
+acceleration). ``rotor_speed_rad_s`` and ``rotor_angle_rad`` are rotor 1's; the motors' torque is
+their sum. A screen with more coordinates adds them after these
+(:func:`vffs_mj.results.coordinate_columns`), a pair of rotors :data:`PAIR_COLUMNS` last."""
+
+PAIR_COLUMNS = ("rotor2_speed_rad_s", "rotor_phase_difference_rad")
+"""The last columns of a run of a pair of rotors: rotor 2's speed, rotor 1's angle less rotor 2's
+(each in its own sense of rotation)."""
 
 
 @dataclass(frozen=True)
@@ -52,8 +81,9 @@ class Envelope:
 class RunResult(Result):
     """One run-up or run-down of the rotor-driven screen, sampled after every step.
 
-    A result of the protocol of :mod:`vffs_mj.protocol`: its table is :data:`RUN_COLUMNS`, one
-    row per step; ``write(out)`` makes ``KIND.csv`` and ``KIND.png`` (KIND: ``runup``,
+    A result of the protocol of :mod:`vffs_mj.protocol`: its table is :data:`RUN_COLUMNS` (then
+    a planar screen's other coordinates, a pair of rotors' :data:`PAIR_COLUMNS` and its
+    accelerometer channels at the measuring points, ``feed_main_along_g``, ...), one row per step; ``write(out)`` makes ``KIND.csv`` and ``KIND.png`` (KIND: ``runup``,
     ``rundown`` or ``hold``). Made by :func:`~vffs_mj.machine.exciter.run_up`,
     :func:`~vffs_mj.machine.exciter.run_down` and :func:`~vffs_mj.machine.exciter.run_at_speed`;
     each parameter is kept as the attribute of the same name.
@@ -83,6 +113,10 @@ class RunResult(Result):
         The converter frequency held over each integration step [rad/s].
     interrupted : bool
         The run was cut short by Ctrl-C: it ends at the last finished chunk.
+    q, v, a : ndarray (n, m)
+        Every coordinate of the screen, its rate and acceleration (x1 and x2 among them).
+    rotor_speeds, rotor_angles : ndarray (n, k)
+        Each rotor's speed [rad/s] and angle [rad].
 
     Examples
     --------
@@ -112,6 +146,11 @@ class RunResult(Result):
     rotor: RotorModel = field(repr=False)
     step_ctrl: np.ndarray = field(repr=False, default=None)
     interrupted: bool = False
+    q: np.ndarray | None = field(repr=False, default=None)
+    v: np.ndarray | None = field(repr=False, default=None)
+    a: np.ndarray | None = field(repr=False, default=None)
+    rotor_speeds: np.ndarray | None = field(repr=False, default=None)
+    rotor_angles: np.ndarray | None = field(repr=False, default=None)
 
     @property
     def params(self) -> Params:
@@ -145,9 +184,10 @@ class RunResult(Result):
     def first_resonance(self) -> dict[str, float]:
         """The largest amplitudes through the first resonance against the steady values there.
 
-        The first resonance is the region below the geometric mean of the two natural frequencies
-        (:func:`natural_frequencies`); the transient is the largest per-revolution amplitude while
-        the rotor is slower than that, the steady value the largest of the exact steady curve there.
+        The first resonance is the region below the split of the screen's natural frequencies
+        (:func:`resonance_split`: the geometric mean of the paper's two); the transient is the
+        largest per-revolution amplitude while the rotor is slower than that, the steady value the
+        largest of the exact steady curve there.
 
         Returns
         -------
@@ -156,8 +196,7 @@ class RunResult(Result):
             they occur ``omega_B1``, ``omega_B2`` [rad/s]; ``B1_steady``, ``B2_steady`` [m] and
             ``omega_B1_steady`` [rad/s]; ``x1_max`` = max ``|x1|`` below the split [m].
         """
-        w1, w2 = natural_frequencies(self.params)
-        split = math.sqrt(w1 * w2)
+        split, _, _ = resonance_split(self.params)
         env = self.envelope()
         below = env.omega < split
         curve = self.steady_curve()
@@ -187,8 +226,9 @@ class RunResult(Result):
 
         The motor is torque-limited when its torque sits at ``exciter.torque_limit`` over most of
         the run's last second (:data:`TORQUE_LIMITED`). Then the rotor is *captured* if its final
-        speed lies below the first resonance, i.e. below the geometric mean of the two natural
-        frequencies: the Sommerfeld effect, the motor's torque spent on the screen's resonance.
+        speed lies below the first resonance, i.e. below the split of the natural frequencies
+        (:func:`resonance_split`): the Sommerfeld effect, the motor's torque spent on the screen's
+        resonance.
         Otherwise the rotor stops short above the first resonance.
         """
         if self.kind != "runup" or self.interrupted or not len(self.time):
@@ -199,11 +239,12 @@ class RunResult(Result):
         if at_limit < TORQUE_LIMITED:
             return ""
         final = self.final_speed()
-        w1, w2 = natural_frequencies(self.params)
-        split = math.sqrt(w1 * w2)
+        split, low, high = resonance_split(self.params)
         if final < split:
-            return (f"captured at {final:.2f} rad/s by the first resonance (natural frequency {w1:.1f} rad/s; "
-                    f"below {split:.1f} rad/s, the geometric mean of the two): "
+            modes = (f"natural frequency {low[0]:.1f} rad/s" if len(low) == 1 else
+                     f"natural frequencies {', '.join(f'{w:.1f}' for w in low)} rad/s")
+            return (f"captured at {final:.2f} rad/s by the first resonance ({modes}; "
+                    f"below {split:.1f} rad/s, the geometric mean of {low[-1]:.1f} and {high[0]:.1f} rad/s): "
                     f"the motor's torque sits at its limit, {limit:g} N m, and does not drive the screen "
                     f"through it to {self.omega:g} rad/s (Sommerfeld effect); raise exciter.torque_limit")
         return (f"did not reach {self.omega:g} rad/s: torque-limited at {final:.2f} rad/s (the motor's torque "
@@ -227,22 +268,26 @@ class RunResult(Result):
     def energy_balance(self) -> dict[str, float]:
         """Work of the motor against the energy dissipated and stored over the run [J].
 
-        The motor's work is the trapezoidal integral of torque x speed over each step with the
+        The motors' work is the trapezoidal integral of torque x speed over each step with the
         converter frequency that was held over that step (0 when coasting); the dissipation the integral of
-        c1x x1'^2 + c2x x2'^2 + (bearing) w^2. ``error`` is work - dissipated - stored change,
-        ``relative`` that over the work.
+        q' C q' (the paper's c1x x1'^2 + c2x x2'^2) + the bearings' c_b w^2 of each rotor. ``error``
+        is work - dissipated - stored change, ``relative`` that over the work.
         """
-        s, e = self.params.screen, self.params.exciter
-        t, w = self.time, self.rotor_speed
+        t = self.time
         dt = np.diff(t)
         c = self.step_ctrl
+        speeds = self.rotor_speeds if self.rotor_speeds is not None else self.rotor_speed[:, None]
+        motored = speeds[:, :len(self.rotor.actuators)]
         if self.coast:
             work = 0.0
         else:
-            start = self.rotor.motor_torque(c, w[:-1]) * w[:-1]
-            end = self.rotor.motor_torque(c, w[1:]) * w[1:]
+            start = np.sum(self.rotor.motor_torque(c, motored[:-1]) * motored[:-1], axis=-1)
+            end = np.sum(self.rotor.motor_torque(c, motored[1:]) * motored[1:], axis=-1)
             work = float(np.sum(0.5 * dt * (start + end)))
-        loss = s.c1x * self.v1 ** 2 + s.c2x * self.v2 ** 2 + e.bearing_damping * w ** 2
+        screen = as_screen(self.params)
+        v = self.v if self.v is not None else np.column_stack([self.v1, self.v2])
+        bearings = self.rotor.model.dof_damping[self.rotor.rotor_dof]
+        loss = np.einsum("ni,ij,nj->n", v, screen.C, v) + speeds ** 2 @ bearings
         dissipated = float(np.sum(0.5 * dt * (loss[:-1] + loss[1:])))
         stored = float(self.kinetic[-1] + self.potential[-1] - self.kinetic[0] - self.potential[0])
         err = work - dissipated - stored
@@ -282,15 +327,34 @@ class RunResult(Result):
     # ----- presentation -----
 
     @property
+    def pair(self) -> bool:
+        """Whether the run has two rotors."""
+        return self.rotor_speeds is not None and self.rotor_speeds.shape[1] > 1
+
+    @property
     def columns(self) -> tuple[str, ...]:
-        """The columns of ``KIND.csv`` (:data:`RUN_COLUMNS`)."""
-        return RUN_COLUMNS
+        """The columns of ``KIND.csv``: :data:`RUN_COLUMNS`, the screen's other coordinates and, for a
+        pair of rotors, :data:`PAIR_COLUMNS`."""
+        screen = as_screen(self.params)
+        extra = coordinate_columns(screen) if self.q is not None else ()
+        channels = tuple(f"{c}_g" for c, _ in self._channels()) if self.a is not None else ()
+        return (*RUN_COLUMNS, *extra, *(PAIR_COLUMNS if self.pair else ()), *channels)
+
+    def _channels(self):
+        """The screen's accelerometer channels beyond a1 and a3 (:meth:`vffs_mj.screens.Screen.accelerometers`)."""
+        return [(c, row) for c, row in as_screen(self.params).accelerometers() if c not in ("a1", "a3")]
 
     def table(self) -> np.ndarray:
-        """The columns of :data:`RUN_COLUMNS` in their units (rows: samples)."""
-        return np.column_stack([self.time, self.rotor_speed, self.motor_torque, self.x1 * 1e3, self.x2 * 1e3,
-                                self.a1 / G, self.a3 / G, self.converter, self.rotor_angle,
-                                self.v1 * 1e3, self.v2 * 1e3])
+        """The :attr:`columns` in their units (rows: samples)."""
+        parts = [self.time, self.rotor_speed, self.motor_torque, self.x1 * 1e3, self.x2 * 1e3,
+                 self.a1 / G, self.a3 / G, self.converter, self.rotor_angle, self.v1 * 1e3, self.v2 * 1e3]
+        if self.q is not None:
+            parts.append(coordinate_values(as_screen(self.params), self.q))
+        if self.pair:
+            parts += [self.rotor_speeds[:, 1], self.rotor_angles[:, 0] - self.rotor_angles[:, 1]]
+        if self.a is not None:
+            parts += [self.a @ row / G for _, row in self._channels()]
+        return np.column_stack(parts)
 
     CSV_NAME = property(lambda self: f"{self.kind}.csv")
     PNG_NAME = property(lambda self: f"{self.kind}.png")

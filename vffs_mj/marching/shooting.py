@@ -1,15 +1,15 @@
 """Period maps of time integrations, their difference-quotient monodromy, and shooting stepped points.
 
 A time integration with a whole number N of steps a period (MuJoCo's, Newmark-beta's) has a
-period map y(0) -> y(T) on the state y = (x1, x2, v1, v2) at exciter phase 0, like the exact
-piecewise-linear system (:class:`vffs_mj.exact.periodic.PeriodMap`). :class:`DifferenceMap` gives it
+period map y(0) -> y(T) on the state y = (q, q') at exciter phase 0 (x1, x2, v1, v2 for the paper's
+screen), like the exact piecewise-linear system (:class:`vffs_mj.exact.periodic.PeriodMap`). :class:`DifferenceMap` gives it
 the same interface (``shoot``, ``guess``, ``scale``), so that Newton shooting
 (:func:`vffs_mj.exact.periodic.newton`) and the continuation (:mod:`vffs_mj.exact.continuation`) run on it;
 a subclass brings only ``integrate``, which runs several initial states in one batched call.
 
-Jacobian. The monodromy is a difference quotient of the state: the nominal state and 4
-(forward) or 2 x 4 (central) perturbed ones run in ONE call. Column j is perturbed by
-dy_j = eps |D y0| / D_j, D = (1, 1, 1/w, 1/w). A fixed-step integration of the piecewise-linear
+Jacobian. The monodromy is a difference quotient of the state: the nominal state and 2m
+(forward) or 2 x 2m (central) perturbed ones run in ONE call. Column j is perturbed by
+dy_j = eps |D y0| / D_j, D = (1, ..., 1, 1/w, ..., 1/w). A fixed-step integration of the piecewise-linear
 panel force is piecewise polynomial in y0, with kinks where a stage crosses x2 = +-e; a quotient
 across a kink errs by the kink's share of the perturbation, rounding by 1e-16 / eps. The
 measured error of the multipliers against the exact monodromy (``analysis/mujoco_periodic.py``,
@@ -34,8 +34,8 @@ import math
 import numpy as np
 
 from ..errors import ParamError, SimulationError
-from ..params import Params
-from ..exact.periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, newton
+from ..exact.periodic import STABILITY_MARGIN, PeriodMap, newton
+from ..screens import as_screen
 from .steady import measure
 
 __all__ = ["DEFAULT_EPS", "SECANT_TRUST", "REFRESH_POINTS", "DifferenceMap", "shoot_orbit", "shoot_or_march",
@@ -52,7 +52,8 @@ class DifferenceMap:
 
     Parameters
     ----------
-    params : Params
+    params : Params or Screen
+        The screen.
     omega : float
         Excitation frequency [rad/s].
     n : int
@@ -60,27 +61,35 @@ class DifferenceMap:
     eps : float
         Relative perturbation size of the Jacobian.
     central : bool
-        Central differences (8 perturbed states) or forward (4).
+        Central differences (2 x 2m perturbed states) or forward (2m).
+
+    Attributes
+    ----------
+    pair : (int, int)
+        The state's indices of x1 and x2.
     """
 
-    def __init__(self, params: Params, omega: float, n: int, eps: float = DEFAULT_EPS, central: bool = True):
+    def __init__(self, params, omega: float, n: int, eps: float = DEFAULT_EPS, central: bool = True):
         omega = float(omega)
         if not math.isfinite(omega) or omega <= 0:
             raise ParamError(f"omega = {omega!r}: must be a finite number > 0 [rad/s]")
-        self.params = params
+        self.screen = as_screen(params)
+        self.params = self.screen.params
         self.omega = omega
         self.T = 2 * math.pi / omega
         self.n = int(n)
         self.eps = float(eps)
         self.central = central
-        self._exact = PeriodMap(ScreenSystem(params), omega)
+        self.size = 2 * self.screen.m
+        self.pair = (self.screen.main, self.screen.relative)
+        self._exact = PeriodMap(self.screen, omega)
         self.periods_run = 0.0  # periods integrated, perturbed trajectories included
 
     def integrate(self, rows, nstep: int):
-        """Integrate every row (x1, x2, v1, v2) at phase 0 for ``nstep`` steps, in one call.
+        """Integrate every row (q, q') at phase 0 for ``nstep`` steps, in one call.
 
-        Returns (x, end): x1, x2 after each step, shape (k, 2, nstep), and the final states (k, 4).
-        Adds the periods to ``periods_run``.
+        Returns (x, end): the states after each step, shape (k, 2m, nstep), and the final states
+        (k, 2m). Adds the periods to ``periods_run``.
         """
         raise NotImplementedError
 
@@ -89,17 +98,17 @@ class DifferenceMap:
         return self._exact.guess()
 
     def scale(self, y0) -> np.ndarray:
-        """Weights (1, 1, 1/w, 1/w)."""
+        """Weights (1, ..., 1, 1/w, ..., 1/w)."""
         return self._exact.scale(y0)
 
     def perturbed(self, y0):
-        """The nominal state and its perturbations (rows), and the perturbation sizes (4,)."""
+        """The nominal state and its perturbations (rows), and the perturbation sizes (2m,)."""
         D = self.scale(None)
         size = max(np.linalg.norm(D * y0), np.linalg.norm(D * self.guess()), 1e-300)
         h = self.eps * size / D
         rows = [y0]
-        for j in range(4):
-            e = np.zeros(4)
+        for j in range(self.size):
+            e = np.zeros(self.size)
             e[j] = h[j]
             rows.append(y0 + e)
             if self.central:
@@ -108,8 +117,8 @@ class DifferenceMap:
 
     def jacobian(self, ends, h) -> np.ndarray:
         """The difference quotient from the end states of :meth:`perturbed`'s rows."""
-        J = np.empty((4, 4))
-        for j in range(4):
+        J = np.empty((self.size, self.size))
+        for j in range(self.size):
             if self.central:
                 J[:, j] = (ends[1 + 2 * j] - ends[2 + 2 * j]) / (2 * h[j])
             else:
@@ -143,9 +152,9 @@ def shoot_orbit(pmap: DifferenceMap, y0, jacobian=None, tol: float = 1e-8, max_i
     Parameters
     ----------
     pmap : DifferenceMap
-    y0 : array_like (4,)
+    y0 : array_like (2m,)
         Predicted state at phase 0.
-    jacobian : ndarray (4, 4), optional
+    jacobian : ndarray (2m, 2m), optional
         A monodromy near the orbit's (the previous point's); default one computed at y0.
     tol : float
         Relative weighted step at which the iteration stops.
@@ -157,7 +166,7 @@ def shoot_orbit(pmap: DifferenceMap, y0, jacobian=None, tol: float = 1e-8, max_i
     Returns
     -------
     (x, y_end, monodromy, fresh) or None
-        x1, x2 over one period from the orbit (2, n), the state after it, the monodromy there
+        The states over one period from the orbit (2m, n), the state after it, the monodromy there
         and whether it is a difference quotient (False: the secant one); None when the
         iteration does not converge or the orbit is not stable.
 
@@ -180,7 +189,8 @@ def shoot_orbit(pmap: DifferenceMap, y0, jacobian=None, tol: float = 1e-8, max_i
     try:
         if jacobian is None:
             _, jacobian = pmap.shoot(y)
-        A = jacobian - np.eye(4)
+        I = np.eye(len(y))
+        A = jacobian - I
         F = pmap.integrate(y[None], n)[1][0] - y
         for _ in range(max_iter):
             dy = np.linalg.solve(A, -F)
@@ -196,7 +206,7 @@ def shoot_orbit(pmap: DifferenceMap, y0, jacobian=None, tol: float = 1e-8, max_i
             fresh = True
         if not ok:
             return None
-        Phi = A + np.eye(4)
+        Phi = A + I
         fresh = fresh or float(np.abs(np.linalg.eigvals(Phi)).max()) > SECANT_TRUST
         if fresh:
             rows, h = pmap.perturbed(y)
@@ -228,7 +238,7 @@ def shoot_or_march(pmap: DifferenceMap, y0, jacobian, fresh: bool, steady, march
     march : callable
         ``march() -> (PointResult, state)``: the point time-marched from the previous state.
     to_state : callable, optional
-        The engine's state from an orbit's (x1, x2, v1, v2) (default: that vector itself).
+        The engine's state from an orbit's (q, q') (default: that vector itself).
 
     Returns
     -------
@@ -241,7 +251,8 @@ def shoot_or_march(pmap: DifferenceMap, y0, jacobian, fresh: bool, steady, march
     spent = int(math.ceil(pmap.periods_run - 1e-9))
     if found is not None:
         x, y_end, Phi, fresh = found
-        r = dataclasses.replace(measure(x, pmap.n, pmap.omega, spent, True, steady, orbit=True), steady="shooting")
+        r = dataclasses.replace(measure(x, pmap.n, pmap.omega, spent, True, steady, orbit=True, pair=pmap.pair),
+                                steady="shooting")
         return r, (y_end if to_state is None else to_state(y_end)), Phi, fresh
     r, state = march()
     total = r.periods + spent
@@ -266,7 +277,7 @@ def stepped_sweep(grid, state, march, shoot=None, project=None, stop=None, progr
         ``predictor`` None). The jacobian is carried from point to point and recomputed as a
         difference quotient at least every :data:`REFRESH_POINTS` points.
     project : callable, optional
-        The (x1, x2, v1, v2) of an engine state, for the predictor (default: the state itself).
+        The (q, q') of an engine state, for the predictor (default: the state itself).
     stop : threading.Event, optional
         Ends the sweep before the next point.
     progress : Progress, optional

@@ -1,11 +1,15 @@
 """The steady state of time marching: the march-to-steady loop, convergence, amplitudes, curves.
 
 The MuJoCo (:mod:`vffs_mj.mj.engine`) and Newmark-beta (:mod:`vffs_mj.marching.newmark`) sweeps share
-this contract and this loop (:func:`march_to_steady`); each brings only its own stepping. A point
-is integrated in whole excitation periods of N samples each, and it has reached its steady state
-when the estimated distance of its amplitudes to their steady values is below ``tol`` (relative):
-the last changes times q / (1 - q), with q the decay ratio of the changes per period
-(:func:`is_converged`).
+this contract and this loop (:func:`march_to_steady`); each brings only its own stepping, for any
+screen model (:mod:`vffs_mj.screens`). A point is integrated in whole excitation periods of N
+samples each, and it has reached its steady state when the estimated distance of its amplitudes
+to their steady values is below ``tol`` (relative): the last changes times q / (1 - q), with q the
+decay ratio of the changes per period (:func:`is_converged`). The amplitudes tested are those of
+x1 and x2 (the main frame and the relative motion along the deck, the paper's B1 and B2: every
+screen has them); the screen's other coordinates decay with the same modes. A point keeps the
+whole state (the coordinates and their rates) over its last periods, from which its quantities
+are measured (:func:`points_to_curve`).
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ import numpy as np
 from ..errors import SimulationError
 from ..peaks import refined_max
 from ..results import Curve, Trace
+from ..screens import Motion
 
 __all__ = [
     "SteadyState",
@@ -36,6 +41,7 @@ __all__ = [
     "half_peak_to_peak",
     "measure",
     "PointResult",
+    "point_motion",
 ]
 
 
@@ -195,8 +201,9 @@ class PointResult:
     periods : int
     steps : int
         Integration steps taken at this point.
-    trace : ndarray, shape (2, m)
-        x1 and x2 over the measured periods (m = measure_periods x samples per period).
+    trace : ndarray, shape (2m, k)
+        The state (the coordinates, then their rates) over the measured periods, sampled after each
+        step (k = measure_periods x samples per period).
     dt : float
         Sample spacing of ``trace`` [s].
     response : str
@@ -231,6 +238,13 @@ class PointResult:
     steady: str = "transient"
     accuracy: str = ""
     accuracy_error: float = math.nan
+    pair: tuple = (0, 1)
+    """The rows of ``trace`` that are x1 and x2."""
+
+    @property
+    def samples_per_period(self) -> int:
+        """N, the samples of one period of ``trace``."""
+        return int(round(2 * math.pi / self.omega / self.dt))
 
 
 def response_kind(extremes: np.ndarray, tol: float = 1e-3, max_period: int = 4, repeats: int = 3) -> str:
@@ -264,8 +278,9 @@ def half_peak_to_peak(x: np.ndarray) -> np.ndarray:
 
 
 def measure(x: np.ndarray, n: int, omega: float, periods: int, converged: bool, settings: SteadyState,
-            offset: float = 1.0, orbit: bool = False) -> PointResult:
-    """Amplitudes and first harmonics of the last ``measure_periods`` of ``x`` (rows: x1, x2).
+            offset: float = 1.0, orbit: bool = False, pair=(0, 1)) -> PointResult:
+    """Amplitudes and first harmonics of x1 and x2 (the rows ``pair`` of the states ``x``) over the last
+    ``measure_periods`` of ``x``.
 
     ``orbit``: ``x`` is one period of a periodic orbit (shooting): it is repeated to
     ``measure_periods`` periods, as the orbit repeats, so that an extreme at the seam of the period
@@ -275,22 +290,24 @@ def measure(x: np.ndarray, n: int, omega: float, periods: int, converged: bool, 
     if orbit:
         x = np.tile(x[..., -n:], settings.measure_periods)
     tail = x[..., -settings.measure_periods * n:]
-    amp = half_peak_to_peak(tail)
-    h1, lag = first_harmonic(tail, n, offset=offset)
+    two = tail[list(pair)]
+    amp = half_peak_to_peak(two)
+    h1, lag = first_harmonic(two, n, offset=offset)
     return PointResult(omega=float(omega), amplitude=amp, h1=h1, lag=lag, converged=converged,
-                       periods=periods, steps=periods * n, trace=tail, dt=2 * np.pi / omega / n)
+                       periods=periods, steps=periods * n, trace=tail, dt=2 * np.pi / omega / n, pair=tuple(pair))
 
 
 def march_to_steady(advance, omega, n: int, settings: SteadyState, offset: float = 1.0,
-                    stop=None) -> list[PointResult]:
+                    stop=None, pair=(0, 1)) -> list[PointResult]:
     """Integrate every lane in chunks of whole periods until it is steady or reaches the cap.
 
     Parameters
     ----------
     advance : callable
         ``advance(active, periods) -> x``: advances the lanes ``active`` (indices into ``omega``)
-        by ``periods`` excitation periods and returns their displacements after each step,
-        shape ``(len(active), 2, periods * n)`` (rows x1, x2). The integrator keeps the states.
+        by ``periods`` excitation periods and returns their states after each step, shape
+        ``(len(active), 2m, periods * n)`` (the coordinates, then their rates). The integrator keeps
+        the states.
     omega : array_like
         Frequency of each lane [rad/s].
     n : int
@@ -301,6 +318,8 @@ def march_to_steady(advance, omega, n: int, settings: SteadyState, offset: float
     stop : threading.Event, optional
         Checked before every chunk: once set, the lanes still running are measured from what
         they have and returned unconverged (a lane without a single period: None).
+    pair : (int, int)
+        The rows of the states that are x1 and x2, whose amplitudes decide convergence.
 
     Returns
     -------
@@ -313,28 +332,29 @@ def march_to_steady(advance, omega, n: int, settings: SteadyState, offset: float
     lanes = len(omega)
     keep = st.measure_periods * n
     amps: list[np.ndarray] = [np.empty((4, 0)) for _ in range(lanes)]
-    tails: list[np.ndarray] = [np.empty((2, 0)) for _ in range(lanes)]
+    tails: list[np.ndarray | None] = [None] * lanes
     results: list[PointResult | None] = [None] * lanes
     active = np.arange(lanes)
     periods = 0
+    rows = list(pair)
     while len(active):
         if stop is not None and stop.is_set():
             for k in active:
-                if tails[k].shape[1] >= n:
-                    results[k] = measure(tails[k], n, omega[k], periods, False, st, offset=offset)
+                if tails[k] is not None and tails[k].shape[1] >= n:
+                    results[k] = measure(tails[k], n, omega[k], periods, False, st, offset=offset, pair=pair)
             break
         chunk = min(st.chunk_periods, st.max_periods - periods)
         x = advance(active, chunk)
         periods += chunk
         still = []
         for j, k in enumerate(active):
-            tails[k] = np.concatenate([tails[k], x[j]], axis=1)[:, -keep:]
+            tails[k] = x[j][:, -keep:] if tails[k] is None else np.concatenate([tails[k], x[j]], axis=1)[:, -keep:]
             # Each period's largest and smallest x1 and x2: what the measurement takes its
             # amplitudes from (a drifting offset changes them, not the per-period amplitude).
-            amps[k] = np.concatenate([amps[k], period_extremes(x[j], n).reshape(4, -1)], axis=1)
+            amps[k] = np.concatenate([amps[k], period_extremes(x[j][rows], n).reshape(4, -1)], axis=1)
             done = is_converged(amps[k], st)
             if done or periods >= st.max_periods:
-                results[k] = measure(tails[k], n, omega[k], periods, done, st, offset=offset)
+                results[k] = measure(tails[k], n, omega[k], periods, done, st, offset=offset, pair=pair)
                 if not done:
                     results[k] = dataclasses.replace(results[k], response=response_kind(amps[k]))
             else:
@@ -343,26 +363,57 @@ def march_to_steady(advance, omega, n: int, settings: SteadyState, offset: float
     return results
 
 
-def sweep_trace(points: list[PointResult]) -> Trace:
-    """The measured periods of each point, in sweep order, on the sweep's own clock."""
-    times, omegas, xs = [], [], []
+def sweep_trace(points: list[PointResult], m: int | None = None) -> Trace:
+    """The measured periods of each point, in sweep order, on the sweep's own clock: the coordinates
+    (the first ``m`` rows of each point's trace; all of them by default, half the rows)."""
+    times, omegas, qs = [], [], []
     clock = 0.0
+    pair = points[0].pair if points else (0, 1)
     for p in points:
         clock += p.steps * p.dt
-        m = p.trace.shape[1]
-        times.append(clock - p.dt * np.arange(m - 1, -1, -1))
-        omegas.append(np.full(m, p.omega))
-        xs.append(p.trace)
-    x = np.concatenate(xs, axis=1)
-    return Trace(time=np.concatenate(times), omega=np.concatenate(omegas), x1=x[0], x2=x[1])
+        k = p.trace.shape[1]
+        times.append(clock - p.dt * np.arange(k - 1, -1, -1))
+        omegas.append(np.full(k, p.omega))
+        qs.append(p.trace[: (m or p.trace.shape[0] // 2)].T)
+    q = np.concatenate(qs) if qs else np.zeros((0, 2))
+    return Trace(time=np.concatenate(times) if times else np.zeros(0), omega=np.concatenate(omegas) if omegas
+                 else np.zeros(0), q=q, main=pair[0], relative=pair[1])
 
 
-def points_to_curve(points: list[PointResult], direction: str, method: str) -> Curve:
-    """A sweep's points (in sweep order) as a :class:`~vffs_mj.results.Curve` of ``method``."""
+def point_motion(point: PointResult, screen) -> Motion:
+    """The last period of a point as a :class:`~vffs_mj.screens.Motion` of ``screen``: its samples,
+    rolled so that the first is at phase 0 (the samples are taken after each step), and the
+    accelerations from the equations of motion."""
+    n = point.samples_per_period
+    m = screen.m
+    x = point.trace[:, -n:]
+    t = np.arange(1, n + 1) * point.dt
+    q, v = np.roll(x[:m].T, 1, axis=0), np.roll(x[m:2 * m].T, 1, axis=0)
+    t = np.roll(t, 1)
+    t[0] = 0.0
+    return Motion(omega=point.omega, t=t, q=q, v=v, a=screen.accelerations(point.omega, t, q, v))
+
+
+def points_to_curve(points: list[PointResult], direction: str, method: str, screen=None) -> Curve:
+    """A sweep's points (in sweep order) as a :class:`~vffs_mj.results.Curve` of ``method``; with
+    ``screen``, each point's quantities and panel measures from its last period
+    (:meth:`vffs_mj.screens.Screen.quantities`)."""
 
     def col(f):
         return np.array([f(p) for p in points])
 
+    quantities = panels = None
+    columns: tuple = ()
+    if screen is not None and points:
+        columns = screen.columns[2:]
+        quantities = np.empty((len(points), len(columns)))
+        panels = np.empty((len(points), screen.n_panels, 3))
+        for k, p in enumerate(points):
+            motion = point_motion(p, screen)
+            q = screen.quantities(motion)
+            quantities[k] = [q[c] for c in columns]
+            pm = screen.panel_measures(motion)
+            panels[k] = np.column_stack([pm.stretch, pm.peak_force, pm.stretched_fraction]).reshape(-1, 3)
     return Curve(
         method=method,
         direction=direction,
@@ -379,5 +430,8 @@ def points_to_curve(points: list[PointResult], direction: str, method: str) -> C
         steady=col(lambda p: p.steady),
         accuracy=col(lambda p: p.accuracy),
         accuracy_error=col(lambda p: p.accuracy_error),
-        trace=sweep_trace(points),
+        trace=sweep_trace(points) if points else None,
+        quantities=quantities,
+        quantity_columns=columns,
+        panels=panels,
     )

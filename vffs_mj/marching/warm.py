@@ -45,8 +45,7 @@ import math
 import numpy as np
 
 from ..errors import ParamError, SimulationError
-from ..exact.periodic import STABILITY_MARGIN, PeriodMap, ScreenSystem, newton
-from ..params import Params
+from ..exact.periodic import STABILITY_MARGIN, PeriodMap, newton, system_of
 from .shooting import SECANT_TRUST
 from .steady import PointResult, SteadyState, half_peak_to_peak, measure
 
@@ -76,9 +75,9 @@ class Start:
 
     Attributes
     ----------
-    state : ndarray (4,)
-        (x1, x2, v1, v2) at phase 0 [m, m/s].
-    monodromy : ndarray (4, 4)
+    state : ndarray (2m,)
+        (q, q') at phase 0 [m, m/s].
+    monodromy : ndarray (2m, 2m)
     max_multiplier : float
     B2 : float
         Its amplitude of x2 [m].
@@ -97,12 +96,12 @@ class Start:
     B1: float = math.nan
 
 
-def followed_orbits(params: Params, grid, window: float = WINDOW) -> list:
+def followed_orbits(params, grid, window: float = WINDOW) -> list:
     """The exact orbit a stepped sweep over ``grid`` (in sweep order) sits on at each point, or None.
 
     Parameters
     ----------
-    params : Params
+    params : Params or Screen
     grid : array_like
         Frequencies [rad/s], increasing (up sweep) or decreasing (down sweep).
     window : float
@@ -129,7 +128,7 @@ def followed_orbits(params: Params, grid, window: float = WINDOW) -> list:
         w, stable, states = w[::-1], stable[::-1], states[::-1]
     sign = 1.0 if up else -1.0
     events = np.array([b.omega for b in curve.bifurcations if b.type == "fold" or b.stability_change])
-    system = ScreenSystem(params)
+    system = system_of(params)
     out = []
     k = 0
     for wg in grid:
@@ -146,7 +145,7 @@ def followed_orbits(params: Params, grid, window: float = WINDOW) -> list:
         f = 0.5 if d == 0 else (wg - w[j]) / d
         guess = states[j] + f * (states[j + 1] - states[j])
         pm = PeriodMap(system, float(wg))
-        y, _, _, ok, _ = newton(pm, guess, symmetric=True)
+        y, _, _, ok, _ = newton(pm, guess, symmetric=system.symmetric)
         if not ok:
             out.append(None)
             continue
@@ -166,8 +165,8 @@ def newton_points(evaluate, omegas, starts, tol: float = 1e-8, max_iter: int = 8
     ----------
     evaluate : callable
         ``evaluate(indices, states) -> (x, ends)``: one period of the engine from each state (rows)
-        at the frequencies ``omegas[indices]``, in one batched call; ``x`` is a list of the x1, x2
-        samples of each row (2, n_i) and ``ends`` the states after the period (k, 4).
+        at the frequencies ``omegas[indices]``, in one batched call; ``x`` is a list of the state's
+        samples of each row (2m, n_i) and ``ends`` the states after the period (k, 2m).
     omegas : array_like
         The points' frequencies [rad/s].
     starts : list of Start or None
@@ -180,7 +179,7 @@ def newton_points(evaluate, omegas, starts, tol: float = 1e-8, max_iter: int = 8
     Returns
     -------
     list of (x, y_end, monodromy, periods) or None
-        For each point: one period of the engine's orbit (2, n), the state after it, its monodromy
+        For each point: one period of the engine's orbit (2m, n), the state after it, its monodromy
         (the secant one, or the difference quotient where the secant one has a multiplier above
         SECANT_TRUST) and the periods the point cost; None where Newton did not converge, the
         period's residual is above 1e3 tol or the orbit is unstable.
@@ -190,9 +189,12 @@ def newton_points(evaluate, omegas, starts, tol: float = 1e-8, max_iter: int = 8
     out = [None] * len(starts)
     if not idx:
         return out
-    D = {i: np.array([1.0, 1.0, 1.0 / omegas[i], 1.0 / omegas[i]]) for i in idx}
+    size = len(starts[idx[0]].state)
+    I = np.eye(size)
+    half = size // 2
+    D = {i: np.concatenate([np.ones(half), np.full(half, 1.0 / omegas[i])]) for i in idx}
     y = {i: np.array(starts[i].state, dtype=float) for i in idx}
-    A = {i: starts[i].monodromy - np.eye(4) for i in idx}
+    A = {i: starts[i].monodromy - I for i in idx}
     periods = dict.fromkeys(idx, 0)
     try:
         _, ends = evaluate(idx, np.array([y[i] for i in idx]))
@@ -210,7 +212,7 @@ def newton_points(evaluate, omegas, starts, tol: float = 1e-8, max_iter: int = 8
             try:
                 dy = np.linalg.solve(A[i], -F[i])
             except np.linalg.LinAlgError:
-                dy = np.full(4, np.nan)
+                dy = np.full(size, np.nan)
             steps[i] = dy
             y[i] = y[i] + dy
         active = [i for i in active if np.all(np.isfinite(y[i]))]
@@ -238,17 +240,17 @@ def newton_points(evaluate, omegas, starts, tol: float = 1e-8, max_iter: int = 8
         return out
     # stability: the secant monodromy where it is clearly inside, the difference quotient elsewhere
     check = [(i, xi, yi) for i, xi, yi in done
-             if np.abs(np.linalg.eigvals(A[i] + np.eye(4))).max() > SECANT_TRUST]
-    Phi = {i: A[i] + np.eye(4) for i, _, _ in done}
+             if np.abs(np.linalg.eigvals(A[i] + I)).max() > SECANT_TRUST]
+    Phi = {i: A[i] + I for i, _, _ in done}
     if check:
         rows, owners, hs = [], [], {}
         for i, _, _ in check:
-            size = max(np.linalg.norm(D[i] * y[i]), 1e-300)
-            hs[i] = 1e-4 * size / D[i]
+            norm = max(np.linalg.norm(D[i] * y[i]), 1e-300)
+            hs[i] = 1e-4 * norm / D[i]
             rows.append(y[i])
             owners.append(i)
-            for j in range(4):
-                e = np.zeros(4)
+            for j in range(size):
+                e = np.zeros(size)
                 e[j] = hs[i][j]
                 rows.append(y[i] + e)
                 owners.append(i)
@@ -257,9 +259,9 @@ def newton_points(evaluate, omegas, starts, tol: float = 1e-8, max_iter: int = 8
         except SimulationError:
             return out
         for c, (i, _, _) in enumerate(check):
-            base = ends[5 * c]
-            Phi[i] = np.column_stack([(ends[5 * c + 1 + j] - base) / hs[i][j] for j in range(4)])
-            periods[i] += 5
+            base = ends[(size + 1) * c]
+            Phi[i] = np.column_stack([(ends[(size + 1) * c + 1 + j] - base) / hs[i][j] for j in range(size)])
+            periods[i] += size + 1
     for i, xi, yi in done:
         if np.abs(np.linalg.eigvals(Phi[i])).max() < 1.0 - STABILITY_MARGIN:
             out[i] = (xi, yi, Phi[i], periods[i])
@@ -300,7 +302,7 @@ def solve_directions(grids, starts, evaluate) -> list:
 
 def warm_sweep(grid, starts, solved, steps_for, settings: SteadyState, sequential, to_state, project,
                state0, stop=None, progress=None, out=None, refine=None, slack: float = 0.0, exact=None,
-               evaluate=None) -> list:
+               evaluate=None, pair=(0, 1)) -> list:
     """A stepped sweep over ``grid`` whose points on the followed exact branch are solved at once.
 
     Parameters
@@ -319,7 +321,7 @@ def warm_sweep(grid, starts, solved, steps_for, settings: SteadyState, sequentia
         ``sequential(w, state) -> (PointResult or None, state)``: a point stepped from the previous
         point's engine state (shooting, else time marching).
     to_state, project : callable
-        The engine's state from an orbit's (x1, x2, v1, v2), and back.
+        The engine's state from an orbit's (q, q'), and back.
     state0 : ndarray
         The engine's state at rest.
     stop : threading.Event, optional
@@ -337,6 +339,8 @@ def warm_sweep(grid, starts, solved, steps_for, settings: SteadyState, sequentia
         The batched period of :func:`newton_points` (with an attribute ``factor``, the multiple of
         the steps a period it runs at): the accuracy refinements of all points in a few batches
         instead of ``refine`` one point at a time. The checks run once every point is in ``out``.
+    pair : (int, int)
+        The state's indices of x1 and x2.
 
     Returns
     -------
@@ -352,7 +356,7 @@ def warm_sweep(grid, starts, solved, steps_for, settings: SteadyState, sequentia
         if solved[i] is not None:
             x, y_end, _, periods = solved[i]
             n = steps_for(w)
-            result = dataclasses.replace(measure(x, n, w, periods, True, settings, orbit=True),
+            result = dataclasses.replace(measure(x, n, w, periods, True, settings, orbit=True, pair=pair),
                                          steady="newton")
             y_point = y_end
             state = to_state(y_end)
@@ -396,7 +400,7 @@ def _check_all(out, states, starts, refine, settings, exact, slack, evaluate, st
             got = newton_points(evaluate, evaluate.omegas, from_points, tol=1e-9)
             evaluate.factor = 1
             for (k, _, _), g in zip(batch, got):
-                memo[(k, factor)] = None if g is None else _amplitudes(g)
+                memo[(k, factor)] = None if g is None else _amplitudes(g, out[k].pair)
         index = {round(out[k].omega, 12): k for k, _, _ in need}
 
         def lookup(w, n, y0):
@@ -409,10 +413,10 @@ def _check_all(out, states, starts, refine, settings, exact, slack, evaluate, st
         out[k] = check_accuracy(out[k], start, y, lookup, settings, exact=None, slack=slack, reference=ref)
 
 
-def _amplitudes(solved):
+def _amplitudes(solved, pair=(0, 1)):
     """(B1, B2, x, periods) of a refined orbit from :func:`newton_points`, the seam refined."""
     x, _, _, periods = solved
-    amp = half_peak_to_peak(np.tile(np.asarray(x), 2))
+    amp = half_peak_to_peak(np.tile(np.asarray(x)[list(pair)], 2))
     return float(amp[0]), float(amp[1]), np.asarray(x), periods
 
 
@@ -425,7 +429,7 @@ def _unsettled(point: PointResult, got, tol: float = None) -> bool:
     return not np.all(np.abs(amp - np.asarray(point.amplitude)) <= tol * np.abs(amp))
 
 
-def label_by_exact(points: list, params: Params, exact_tol: float = EXACT_TOL) -> list:
+def label_by_exact(points: list, params, exact_tol: float = EXACT_TOL) -> list:
     """The accuracy of stepped points that have none (``--steady transient`` or ``shooting``): each
     converged point's distance from the stable exact orbit nearest to it in B2 at its frequency
     (every orbit :func:`~vffs_mj.exact.continuation.solutions_at` finds there), ``fine`` within
@@ -471,16 +475,16 @@ def refiner(make_map):
             x, _ = pmap.integrate(y[None], n)
         except (SimulationError, np.linalg.LinAlgError):
             return None
-        amp = half_peak_to_peak(np.tile(x[0], 2))
+        amp = half_peak_to_peak(np.tile(x[0][list(pmap.pair)], 2))
         return float(amp[0]), float(amp[1]), x[0], int(math.ceil(pmap.periods_run))
 
     return refine
 
 
-def exact_amplitudes(params: Params):
+def exact_amplitudes(params):
     """``exact(w, y0)`` of :func:`check_accuracy`: (B1, B2) of the exact orbit Newton finds from y0 at w
     (the engine point's own state: the exact orbit on the engine point's branch), or None."""
-    system = ScreenSystem(params)
+    system = system_of(params)
 
     def exact(w, y0):
         pm = PeriodMap(system, float(w))
@@ -529,7 +533,7 @@ def check_accuracy(point: PointResult, start: Start, y0, refine, settings: Stead
     start : Start
         The exact orbit of the branch the sweep follows there (its multipliers and amplitude say
         whether the point lies next to a fold or grazing).
-    y0 : ndarray (4,) or None
+    y0 : ndarray (2m,) or None
         The point's orbit state (default: the exact one).
     refine : callable
         ``refine(w, n, y0) -> (B1, B2, x, periods) or None``: the engine's orbit at n steps a period.
@@ -588,7 +592,7 @@ def check_accuracy(point: PointResult, start: Start, y0, refine, settings: Stead
                                    accuracy_error=err if ref is not None else step_diff)
     agreed = len(finer) == 2 and np.all(np.abs(finer[1][0] - finer[0][0]) <= tol * np.abs(finer[1][0]))
     if agreed or (len(finer) == 1 and step_diff <= tol):
-        r = measure(best_x, best_n, point.omega, point.periods, True, settings, orbit=True)
+        r = measure(best_x, best_n, point.omega, point.periods, True, settings, orbit=True, pair=point.pair)
         e_best = distance(best_amp)
         label = "refined" if not (e_best > exact_tol) else "coarse"
         return dataclasses.replace(r, steady=point.steady, accuracy=label, response=point.response,

@@ -1,4 +1,10 @@
-"""The ``mujoco`` method: stepped-sine sweeps and single runs of the MuJoCo screen model (``mujoco.rollout``)."""
+"""The ``mujoco`` method: stepped-sine sweeps and single runs of any screen's MuJoCo model (``mujoco.rollout``).
+
+The screen's MJCF (:mod:`vffs_mj.mj.model`) is integrated with its exciter as the prescribed force
+m0 r w^2 sin(w t); the states are MuJoCo's full physics, and the screen's coordinates q are read
+off the joints (qpos[joints] = :attr:`vffs_mj.screens.Screen.joint_map` q). A rotor-driven run (the
+planar screen's ``rotor`` and ``twin-motors`` drives) is :func:`simulate` with that drive.
+"""
 
 from __future__ import annotations
 
@@ -14,12 +20,12 @@ from mujoco import rollout
 
 from ..errors import Interrupted, ParamError, SimulationError, warn
 from ..interrupts import sigint_sets
-from ..analytic import first_pull_frequency
-from .model import ScreenModel, build, exciter_control, exciter_force, highest_natural_frequency
-from ..params import Params
+from .model import ScreenModel, build, exciter_control
 from ..progress import Progress
 from ..results import Curve, TimeSeries
+from ..screens import as_screen
 from ..exact.periodic import STABILITY_MARGIN, PeriodicOrbit
+from ..marching.newmark import grazing_slack
 from ..marching.shooting import DEFAULT_EPS, DifferenceMap, shoot_or_march, stepped_sweep
 from ..marching.warm import (exact_amplitudes, followed_orbits, label_by_exact, refiner, solve_directions,
                              warm_sweep)
@@ -131,20 +137,21 @@ def mujoco_warnings_captured():
                 mujoco.set_mju_user_warning(_WARNINGS_DEPTH.pop())
 
 
-def fastest_modes(params: Params) -> tuple[float, float, float]:
+def fastest_modes(params) -> tuple[float, float, float]:
     """(stretched, slack, from): the fastest mode with the panels stretched and slack [rad/s], and
     the frequency from which the stretched one bounds the step [rad/s].
 
     RK4 must resolve the stretched screen's fastest mode wherever the panels may pull (its
     stability needs it, not only its accuracy); below half the first frequency at which they can
-    pull (:func:`~vffs_mj.analytic.first_pull_frequency`) the screen is slack and its own fastest
-    mode suffices.
+    pull (:meth:`vffs_mj.screens.Screen.first_pull_frequency`) the screen is slack and its own
+    fastest mode suffices.
     """
-    return (highest_natural_frequency(params), highest_natural_frequency(params, stretched=False),
-            0.5 * first_pull_frequency(params))
+    screen = as_screen(params)
+    return (screen.highest_natural_frequency(), screen.highest_natural_frequency(stretched=False),
+            0.5 * screen.first_pull_frequency())
 
 
-def steps_per_period(params: Params, omega: float, settings: MujocoSettings | None = None, modes=None) -> int:
+def steps_per_period(params, omega: float, settings: MujocoSettings | None = None, modes=None) -> int:
     """Steps per excitation period of the MuJoCo method at ``omega`` [rad/s] for the screen ``params``."""
     settings = settings or MujocoSettings()
     stretched, slack, start = modes or fastest_modes(params)
@@ -156,7 +163,7 @@ class Stepper:
 
     The exciter's control is :func:`~vffs_mj.mj.model.exciter_control`: held constant over each step
     at w^2 sin(w (k + 1/2) dt) / sinc(w dt/2), so that the held force has exactly the right first
-    harmonic.
+    harmonic. The screen's state (q, q') maps to the full physics state through the joints.
     """
 
     def __init__(self, screen: ScreenModel, settings: MujocoSettings):
@@ -170,16 +177,30 @@ class Stepper:
         self.spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
         self.nstate = mujoco.mj_stateSize(self.model, self.spec)
         # Offsets in the full-physics state: time, then qpos, then qvel.
-        self.iq = 1 + np.array([screen.qpos_x1, screen.qpos_x2])
-        self.iv = 1 + self.model.nq + np.array([screen.qpos_x1, screen.qpos_x2])
-        self._modes = fastest_modes(screen.params)
+        self.iq = 1 + np.asarray(screen.qpos)
+        self.iv = 1 + self.model.nq + np.asarray(screen.dof)
+        self.m = screen.screen.m
+        self.pair = (screen.screen.main, screen.screen.relative)
+        self._to_q = screen.to_coordinates
+        self._to_j = screen.to_joints
+        self._identity = bool(np.array_equal(self._to_j, np.eye(self.m)))
+        self._modes = fastest_modes(screen.screen)
 
     def steps_for(self, omega: float) -> int:
         """Steps per excitation period at ``omega`` for this model (see :func:`steps_per_period`)."""
-        return steps_per_period(self.screen.params, omega, self.settings, modes=self._modes)
+        return steps_per_period(self.screen.screen, omega, self.settings, modes=self._modes)
 
     def rest_state(self) -> np.ndarray:
-        return np.zeros(self.nstate)
+        state = np.zeros(self.nstate)
+        state[1:1 + self.model.nq] = self.model.qpos0
+        return state
+
+    def coordinates(self, states: np.ndarray) -> np.ndarray:
+        """(q, q') of full-physics states (..., nstate): (..., 2m)."""
+        qj, vj = states[..., self.iq], states[..., self.iv]
+        if self._identity:
+            return np.concatenate([qj, vj], axis=-1)
+        return np.concatenate([qj @ self._to_q.T, vj @ self._to_q.T], axis=-1)
 
     def run(self, state: np.ndarray, omega: float, n: int, periods: int) -> np.ndarray:
         """Integrate ``periods`` periods of ``n`` steps from ``state``; returns the states."""
@@ -207,25 +228,26 @@ class Stepper:
         return out[0]
 
     def state_of(self, y) -> np.ndarray:
-        """Full-physics states of (x1, x2, v1, v2) rows [m, m/s]: shape (k, nstate)."""
+        """Full-physics states of (q, q') rows [m, m/s]: shape (k, nstate)."""
         y = np.atleast_2d(np.asarray(y, dtype=float))
-        out = np.zeros((len(y), self.nstate))
-        out[:, self.iq] = y[:, :2]
-        out[:, self.iv] = y[:, 2:]
+        out = np.tile(self.rest_state(), (len(y), 1))
+        m = self.m
+        out[:, self.iq] = y[:, :m] @ self._to_j.T
+        out[:, self.iv] = y[:, m:] @ self._to_j.T
         return out
 
     def run_batch(self, y, omega: float, n: int, nstep: int, nthread: int = 2) -> np.ndarray:
         """Integrate ``nstep`` steps (period of ``n`` steps) from every row of ``y`` in one rollout.
 
-        The rows (x1, x2, v1, v2) at exciter phase 0 run in one ``mujoco.rollout`` call across
-        ``nthread`` threads (one MjData each). Returns (k, nstep, 4): x1, x2, v1, v2 after each step.
+        The rows (q, q') at exciter phase 0 run in one ``mujoco.rollout`` call across ``nthread``
+        threads (one MjData each). Returns (k, nstep, 2m): the states after each step.
         """
         return self.run_points(y, np.full(len(np.atleast_2d(y)), float(omega)), n, nstep, nthread)
 
     def run_points(self, y, omegas, n: int, nstep: int, nthread: int = 2) -> np.ndarray:
         """Like :meth:`run_batch`, but every row at its own frequency (the same ``n`` steps a period):
         one model copy per frequency (its time step T/n), all rows in one ``mujoco.rollout`` call.
-        Returns (k, nstep, 4)."""
+        Returns (k, nstep, 2m)."""
         init = self.state_of(y)
         k = len(init)
         omegas = np.asarray(omegas, dtype=float)
@@ -250,7 +272,7 @@ class Stepper:
             d.warning.number[:] = 0
         out = np.empty((k, nstep, self.nstate))
         rollout.rollout(models, pool[:nthread], init, control, state=out, nstep=nstep, skip_checks=True)
-        traj = out[:, :, np.concatenate([self.iq, self.iv])]
+        traj = self.coordinates(out)
         where = (f"w = {omegas.min():.3f} rad/s" if omegas.min() == omegas.max() else
                  f"one of w = {omegas.min():.3f}-{omegas.max():.3f} rad/s")
         if not np.all(np.isfinite(traj)):
@@ -270,9 +292,9 @@ class Stepper:
         def advance(active, periods):
             states = self.run(box[0], omega, n, periods)
             box[0] = states[-1]
-            return states[:, self.iq].T[None]
+            return self.coordinates(states).T[None]
 
-        (result,) = march_to_steady(advance, [omega], n, self.settings.steady, stop=stop)
+        (result,) = march_to_steady(advance, [omega], n, self.settings.steady, stop=stop, pair=self.pair)
         return result, box[0]
 
 
@@ -301,18 +323,18 @@ class MujocoPeriodMap(DifferenceMap):
         if n is None:
             n = stepper.steps_for(float(omega))
             n += n % 2
-        super().__init__(stepper.screen.params, omega, n, eps, central)
+        super().__init__(stepper.screen.screen, omega, n, eps, central)
         self.stepper = stepper
         self.nthread = nthread
 
     def trajectories(self, rows, nstep: int) -> np.ndarray:
-        """All rows for ``nstep`` steps in one rollout: (k, nstep, 4) states after each step."""
+        """All rows for ``nstep`` steps in one rollout: (k, nstep, 2m) states after each step."""
         self.periods_run += len(rows) * nstep / self.n
         return self.stepper.run_batch(rows, self.omega, self.n, nstep, self.nthread)
 
     def integrate(self, rows, nstep: int):
         traj = self.trajectories(rows, nstep)
-        return traj[:, :, :2].transpose(0, 2, 1), traj[:, -1]
+        return traj.transpose(0, 2, 1), traj[:, -1]
 
     def flow(self, y0, record: bool = False, **_):
         """y(T) and the monodromy (no segments: the MuJoCo orbit has no region record)."""
@@ -329,7 +351,7 @@ class MujocoPeriodMap(DifferenceMap):
         half = self.n // 2
         Phi = self.jacobian(traj[:, -1], h)
         Phi_half = self.jacobian(traj[:, half - 1], h)
-        x = traj[0, :, :2].T
+        x = traj[0, :, list(self.pair)].T
         D = self.scale(None)
         size = max(np.linalg.norm(D * y0), np.linalg.norm(D * self.guess()), 1e-300)
         if math.isnan(residual):
@@ -349,7 +371,8 @@ class MujocoPeriodMap(DifferenceMap):
             max_multiplier=mmax, switch_times=(), regions=(),
             asymmetry=float(np.linalg.norm(D * (traj[0, half - 1] + y0)) / size),
             half_monodromy=Phi_half, iterations=int(iterations), converged=bool(converged),
-            residual=float(residual), params=self.stepper.screen.params)
+            residual=float(residual), params=self.stepper.screen.params,
+            hi=traj[0].max(axis=0)[:self.screen.m], lo=traj[0].min(axis=0)[:self.screen.m])
 
 
 
@@ -365,9 +388,9 @@ def shooting_point(stepper: Stepper, state: np.ndarray, omega: float, predictor=
         The previous point's final full-physics state (phase 0).
     omega : float
         [rad/s].
-    predictor : array_like (4,), optional
-        Predicted (x1, x2, v1, v2) of the orbit (default: that of ``state``).
-    jacobian : ndarray (4, 4), optional
+    predictor : array_like (2m,), optional
+        Predicted (q, q') of the orbit (default: that of ``state``).
+    jacobian : ndarray (2m, 2m), optional
         The previous point's monodromy (see :func:`vffs_mj.marching.shooting.shoot_orbit`).
     eps : float
         Perturbation of the forward-difference monodromy.
@@ -380,7 +403,7 @@ def shooting_point(stepper: Stepper, state: np.ndarray, omega: float, predictor=
         ``periods`` counts every period integrated at the point, perturbed ones included.
     state : ndarray
         Final full-physics state.
-    monodromy : ndarray (4, 4) or None
+    monodromy : ndarray (2m, 2m) or None
         At the orbit, when it is the point (None after time marching).
     fresh : bool
         Whether the monodromy is a difference quotient.
@@ -396,8 +419,7 @@ def shooting_point(stepper: Stepper, state: np.ndarray, omega: float, predictor=
     """
     n = stepper.steps_for(omega)
     pmap = MujocoPeriodMap(stepper, omega, eps=eps, central=False, n=n)
-    sel = np.concatenate([stepper.iq, stepper.iv])
-    y0 = state[sel] if predictor is None else predictor
+    y0 = stepper.coordinates(state) if predictor is None else predictor
     return shoot_or_march(pmap, y0, jacobian, fresh, stepper.settings.steady,
                           lambda: stepper.steady_point(state, omega), to_state=lambda y: stepper.state_of(y)[0])
 
@@ -414,8 +436,7 @@ def newton_starts(stepper: Stepper, grids) -> list:
 
     Returns one (starts, solved) pair per grid, for :func:`sweep_direction`'s ``warm``.
     """
-    params = stepper.screen.params
-    starts = [followed_orbits(params, g) for g in grids]
+    starts = [followed_orbits(stepper.screen.screen, g) for g in grids]
     solved = solve_directions(grids, starts, _batched_periods(stepper))
     return list(zip(starts, solved))
 
@@ -429,17 +450,18 @@ def _batched_periods(stepper: Stepper):
         grid = evaluate.omegas
         indices = list(indices)
         x = [None] * len(indices)
-        ends = np.empty((len(indices), 4))
+        ends = np.empty((len(indices), 2 * stepper.m))
         ns = np.array([evaluate.factor * stepper.steps_for(float(grid[i])) for i in indices])
         for n in np.unique(ns):
             rows = np.nonzero(ns == n)[0]
             traj = stepper.run_points(states[rows], grid[np.asarray(indices)[rows]], int(n), int(n))
             for r, t in zip(rows, traj):
-                x[r] = t[:, :2].T
+                x[r] = t.T
                 ends[r] = t[-1]
         return x, ends
 
     evaluate.factor = 1  # the multiple of the steps a period (the accuracy refinements run at 2 and 4)
+    evaluate.pair = stepper.pair
     return evaluate
 
 
@@ -466,7 +488,6 @@ def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | No
     """
     if steady not in STEADY_MODES:
         raise ParamError(f"steady '{steady}': allowed: {', '.join(STEADY_MODES)}")
-    sel = np.concatenate([stepper.iq, stepper.iv])
 
     def march(w, state):
         return stepper.steady_point(state, w, stop=stop)
@@ -475,7 +496,7 @@ def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | No
         return shooting_point(stepper, state, w, predictor, jacobian, fresh=fresh)
 
     if steady == "newton":
-        params = stepper.screen.params
+        screen = stepper.screen.screen
         if warm is None:
             warm = newton_starts(stepper, [omega])[0]
         starts, solved = warm
@@ -485,24 +506,24 @@ def sweep_direction(stepper: Stepper, omega: np.ndarray, progress: Progress | No
             return result, state
 
         return warm_sweep(omega, starts, solved, stepper.steps_for, stepper.settings.steady, sequential,
-                          lambda y: stepper.state_of(y)[0], lambda state: state[sel], stepper.rest_state(),
+                          lambda y: stepper.state_of(y)[0], stepper.coordinates, stepper.rest_state(),
                           stop=stop, progress=progress,
-                          out=out, refine=_refined_orbit(stepper), exact=exact_amplitudes(params),
-                          evaluate=_batched_periods(stepper),
-                          slack=params.panels.slack if params.panels.count else 0.0)
+                          out=out, refine=_refined_orbit(stepper), exact=exact_amplitudes(screen),
+                          evaluate=_batched_periods(stepper), slack=grazing_slack(screen), pair=stepper.pair)
 
     return stepped_sweep(omega, stepper.rest_state(), march, shoot if steady == "shooting" else None,
-                         project=lambda state: state[sel], stop=stop, progress=progress, out=out)
+                         project=stepper.coordinates, stop=stop, progress=progress, out=out)
 
 
-def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: MujocoSettings | None = None,
+def mujoco_sweep(params, omega, directions=("up", "down"), settings: MujocoSettings | None = None,
                  progress: bool = False, steady: str = "transient") -> list[Curve]:
     """Stepped-sine sweeps of the MuJoCo model, the directions run concurrently (one thread each).
 
     Parameters
     ----------
-    params : Params
-        The screen; its MuJoCo model is built from it (:func:`~vffs_mj.mj.model.build`).
+    params : Params or Screen
+        The screen; its MuJoCo model is built from it with the force drive
+        (:func:`~vffs_mj.mj.model.build`: a sweep prescribes the exciter's speed).
     omega : array_like
         Grid [rad/s]; swept in increasing order for ``up`` and decreasing for ``down``.
     directions : sequence of {"up", "down"}
@@ -532,7 +553,7 @@ def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: Muj
     >>> up, down = vf.mujoco_sweep(vf.Params.preset("paper"), np.linspace(60.0, 130.0, 36))
     """
     settings = settings or MujocoSettings()
-    screen = build(params)
+    screen = build(params, drive="force")
     grid = np.sort(np.asarray(omega, dtype=float))
     bar = Progress(total=len(grid) * len(directions), label="mujoco sweep", enabled=progress)
     results: dict[str, list[PointResult]] = {d: [] for d in directions}
@@ -588,8 +609,8 @@ def mujoco_sweep(params: Params, omega, directions=("up", "down"), settings: Muj
     if errors:
         raise errors[0]
     if steady != "newton" and not interrupt.is_set():
-        results = {d: label_by_exact(results[d], params) for d in directions}  # accuracy against the exact
-    curves = [points_to_curve(results[d], d, method="mujoco") for d in directions if results[d]]
+        results = {d: label_by_exact(results[d], screen.screen) for d in directions}  # accuracy against the exact
+    curves = [points_to_curve(results[d], d, method="mujoco", screen=screen.screen) for d in directions if results[d]]
     if interrupt.is_set():
         raise Interrupted(curves)
     return curves
@@ -599,38 +620,47 @@ engine_sweep = mujoco_sweep
 """Former name of :func:`mujoco_sweep`."""
 
 
-def simulate(params: Params, omega: float, duration: float, from_rest: bool = True,
-             settings: MujocoSettings | None = None, branch: str | None = None) -> TimeSeries:
-    """Integrate the MuJoCo model at one frequency for ``duration`` seconds.
+def simulate(params, omega: float, duration: float, from_rest: bool = True,
+             settings: MujocoSettings | None = None, branch: str | None = None, drive: str | None = None) -> TimeSeries:
+    """Integrate a screen's MuJoCo model at one frequency for ``duration`` seconds.
 
     Parameters
     ----------
-    params : Params
+    params : Params or Screen
         The screen; its MuJoCo model is built from it (:func:`~vffs_mj.mj.model.build`).
     omega : float
-        Excitation frequency [rad/s].
+        Excitation frequency [rad/s]; with a rotor drive, the converter's frequency (the motors'
+        synchronous speed).
     duration : float
         Simulated time [s] (whole periods are integrated, the samples up to ``duration`` kept).
     from_rest : bool
-        Start from rest; with False, start from the steady state found by a stepped point at
-        ``omega`` from rest (the branch reached from rest).
+        Start from rest (a rotor drive: the converter ramps from 0 to ``omega`` over
+        ``exciter.ramp_time``, a start-up); with False, start from the steady state found by a
+        stepped point of the force drive at ``omega`` from rest (the branch reached from rest),
+        a rotor drive's rotors at angle 0 turning at ``omega``.
     settings : MujocoSettings, optional
         Integrator and time step; default ``MujocoSettings()``.
     branch : {"upper", "lower"}, optional
-        Where the response is multi-valued: start the stepped point from the harmonic state of
-        the analytic branch with the largest (``upper``) or smallest (``lower``) B2
-        (:func:`~vffs_mj.marching.newmark.branch_states`) instead of from rest, so that it settles on that
-        branch (implies ``from_rest=False``).
+        Where the response is multi-valued: start on the stable exact periodic orbit with the
+        largest (``upper``) or smallest (``lower``) B2 at ``omega``
+        (:func:`~vffs_mj.marching.newmark.branch_states`), so that the run stays on that branch
+        (implies ``from_rest=False``).
+    drive : str, optional
+        The exciter, one of the screen's drives (:attr:`vffs_mj.screens.Screen.drives`); default
+        its :attr:`~vffs_mj.screens.Screen.default_drive` (the planar screen's
+        ``planar.exciter_drive``).
 
     Returns
     -------
     TimeSeries
-        The states, the panels' tensions and the exciter force after every step.
+        The states, the panels' tensions and the exciter force after every step (a rotor drive:
+        the rotors' speeds, phase difference and the motors' torque too).
 
     Raises
     ------
     ParamError
-        For a ``branch`` other than ``upper`` or ``lower``.
+        For a ``branch`` other than ``upper`` or ``lower``, a drive the screen does not have, a
+        frequency or duration that is not a finite number > 0.
     SimulationError
         When the integration produces NaN or infinity, or MuJoCo warns.
 
@@ -640,49 +670,102 @@ def simulate(params: Params, omega: float, duration: float, from_rest: bool = Tr
     >>> series = vf.simulate(vf.Params.preset("paper"), omega=100.0, duration=1.0)
     >>> fig = series.plot()
     """
+    for name, value, unit in (("omega", omega, "rad/s"), ("duration", duration, "s")):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+            raise ParamError(f"{name} = {value!r}: must be a finite number > 0 [{unit}]", name)
+    if branch is not None and branch not in ("upper", "lower"):
+        raise ParamError(f"branch '{branch}': allowed: upper, lower", "branch")
+    screen = as_screen(params)
+    drive = screen.check_drive(screen.default_drive if drive is None else drive)
     with mujoco_warnings_captured():
-        return _simulate(params, omega, duration, from_rest, settings or MujocoSettings(), branch)
+        return _simulate(screen, float(omega), float(duration), from_rest, settings or MujocoSettings(), branch,
+                         drive)
 
 
-def _simulate(params, omega, duration, from_rest, settings, branch) -> TimeSeries:
-    screen = build(params)
-    stepper = Stepper(screen, settings)
+def _start_state(screen, omega, branch, settings) -> np.ndarray:
+    """(q, q') at phase 0 the run starts from: the exact orbit of ``branch``, else the force drive's
+    stepped point from rest."""
+    stepper = Stepper(build(screen, drive="force"), settings)
     state = stepper.rest_state()
     if branch is not None:
         from ..marching.newmark import branch_states
 
-        if branch not in ("upper", "lower"):
-            raise ParamError(f"branch '{branch}': allowed: upper, lower", "branch")
-        states = branch_states(params, omega)
+        states = branch_states(screen, omega)
         if len(states) < 2:
-            warn(f"branch '{branch}': the analytic response at {omega:g} rad/s is single-valued; "
-                 "the run starts from its one branch")
+            warn(f"branch '{branch}': the response at {omega:g} rad/s has {len(states)} stable periodic orbit(s); "
+                 "the run starts from " + ("its one orbit" if len(states) else "rest"))
         if len(states):
-            pick = states[-1] if branch == "upper" else states[0]
-            state[stepper.iq] = pick[:2]
-            state[stepper.iv] = pick[2:]
-        from_rest = False
-    if not from_rest:
-        start, state = stepper.steady_point(state, omega)
-        if not start.converged:
-            warn(f"omega = {omega:g} rad/s: the stepped point from rest did not reach its steady state in "
-                 f"{start.periods} periods (the free vibration of the screen's modes, at "
-                 f"{highest_natural_frequency(params, False):.0f} rad/s and below, outlasts them); the run "
-                 "starts from where it got, so x1 and x2 still carry that transient")
+            return states[-1] if branch == "upper" else states[0]
+        return stepper.coordinates(state)
+    start, state = stepper.steady_point(state, omega)
+    if not start.converged:
+        warn(f"omega = {omega:g} rad/s: the stepped point from rest did not reach its steady state in "
+             f"{start.periods} periods (the free vibration of the screen's modes, at "
+             f"{screen.highest_natural_frequency(False):.0f} rad/s and below, outlasts them); the run "
+             "starts from where it got, so x1 and x2 still carry that transient")
+    return stepper.coordinates(state)
+
+
+def _simulate(screen, omega, duration, from_rest, settings, branch, drive) -> TimeSeries:
+    y0 = None if (from_rest and branch is None) else _start_state(screen, omega, branch, settings)
+    if drive != "force":
+        return _rotor_run(screen, omega, duration, y0, settings, drive)
+    compiled = build(screen, drive="force")
+    stepper = Stepper(compiled, settings)
+    state = stepper.rest_state() if y0 is None else stepper.state_of(y0)[0]
     n = stepper.steps_for(omega)
-    periods = max(1, math.ceil(duration * omega / (2 * math.pi)))
+    periods = max(1, math.ceil(duration * omega / (2 * math.pi) - 1e-9))
     states = stepper.run(state, omega, n, periods)
     dt = 2 * math.pi / omega / n
     nkeep = min(len(states), max(1, int(round(duration / dt))))
-    states = states[:nkeep]
+    y = stepper.coordinates(states[:nkeep])
     t = dt * np.arange(1, nkeep + 1)
-    x1, x2 = states[:, stepper.iq[0]], states[:, stepper.iq[1]]
-    # The rollout returns states only; the panels' lengths follow from x1 and x2.
-    if screen.panels:
-        forces = screen.panel_forces_at(x1, x2)
-    else:
-        forces = np.zeros((nkeep, 0))
+    m = screen.m
+    forces = compiled.panel_forces_at(y[:, :m]) if screen.n_panels else np.zeros((nkeep, 0))
     # The force at the sample times; the integrator holds it at its mid-step value in between.
-    return TimeSeries(time=t, x1=x1, x2=x2, v1=states[:, stepper.iv[0]], v2=states[:, stepper.iv[1]],
-                      panel_forces=forces, exciter_force=exciter_force(params, omega, t), omega=omega,
-                      screen=screen)
+    return TimeSeries(time=t, q=y[:, :m], v=y[:, m:], panel_forces=forces, exciter_force=screen.exciter_force(omega, t),
+                      omega=omega, params=screen.params, drive="force")
+
+
+def _rotor_run(screen, omega, duration, y0, settings, drive) -> TimeSeries:
+    """A rotor drive's run: every step of MuJoCo's RK4 (the force drive's step), the rotors on their
+    motors; from rest the converter ramps over ``exciter.ramp_time``, else it holds ``omega`` and the
+    run starts from ``y0`` with the rotors at angle 0 turning at ``omega``."""
+    compiled = build(screen, drive=drive)
+    mj = copy.copy(compiled.model)
+    n = Stepper(build(screen, drive="force"), settings).steps_for(omega)
+    dt = 2 * math.pi / omega / n
+    mj.opt.timestep = dt
+    mj.opt.integrator = _INTEGRATORS[settings.integrator]
+    d = mujoco.MjData(mj)
+    qa, va = compiled.qpos, compiled.dof
+    ra = np.array([mj.jnt_qposadr[j] for j in compiled.rotors])
+    rv = np.array([mj.jnt_dofadr[j] for j in compiled.rotors])
+    m = screen.m
+    if y0 is not None:
+        d.qpos[qa] = compiled.to_joints @ y0[:m]
+        d.qvel[va] = compiled.to_joints @ y0[m:]
+        d.qvel[rv] = omega
+    steps = max(1, math.ceil(duration * omega / (2 * math.pi) - 1e-9)) * n
+    ramp = screen.params.exciter.ramp_time
+    Q, V = np.empty((steps, len(qa))), np.empty((steps, len(va)))
+    phi, dphi, ddphi = (np.empty((steps, len(ra))) for _ in range(3))
+    converter, torque = np.empty(steps), np.empty(steps)
+    for i in range(steps):  # the loop only steps and records
+        converter[i] = omega * min(1.0, (i + 0.5) * dt / ramp) if y0 is None else omega
+        d.ctrl[:] = converter[i]
+        mujoco.mj_step(mj, d)
+        Q[i], V[i] = d.qpos[qa], d.qvel[va]
+        phi[i], dphi[i], ddphi[i] = d.qpos[ra], d.qvel[rv], d.qacc[rv]
+        torque[i] = d.actuator_force[list(compiled.motors)].sum()
+    if not np.all(np.isfinite(Q)):
+        raise SimulationError(f"MuJoCo diverged in the rotor-driven run at w = {omega:g} rad/s")
+    to_q = compiled.to_coordinates
+    q, v = Q @ to_q.T, V @ to_q.T
+    speed2 = dphi[:, -1]
+    difference = phi[:, 0] - phi[:, -1]
+    rotor = np.column_stack([converter, dphi[:, 0], speed2, difference, torque])
+    time = np.arange(1, steps + 1) * dt
+    forces = compiled.panel_forces_at(q) if screen.n_panels else np.zeros((steps, 0))
+    return TimeSeries(time=time, q=q, v=v, panel_forces=forces, exciter_force=screen.rotor_force(phi, dphi, ddphi),
+                      omega=float(omega), params=screen.params, rotor=rotor, drive=drive)

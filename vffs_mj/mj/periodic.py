@@ -11,16 +11,15 @@ from __future__ import annotations
 
 from .engine import MujocoPeriodMap, MujocoSettings, Stepper, shooting_point
 from .model import build
-from ..params import Params
 from ..marching.shooting import DEFAULT_EPS
 
 __all__ = ["DEFAULT_EPS", "MujocoPeriodMap", "mujoco_map_family", "mujoco_continuation", "shooting_point"]
 
 
-def mujoco_map_family(params: Params, settings: MujocoSettings | None = None, eps: float = DEFAULT_EPS,
+def mujoco_map_family(params, settings: MujocoSettings | None = None, eps: float = DEFAULT_EPS,
                       central: bool = True, nthread: int = 2):
     """A function w -> MujocoPeriodMap on one model (the family the continuation follows)."""
-    stepper = Stepper(build(params), settings or MujocoSettings())
+    stepper = Stepper(build(params, drive="force"), settings or MujocoSettings())
 
     def make(omega):
         return MujocoPeriodMap(stepper, omega, eps=eps, central=central, nthread=nthread)
@@ -28,7 +27,7 @@ def mujoco_map_family(params: Params, settings: MujocoSettings | None = None, ep
     return make
 
 
-def mujoco_continuation(params: Params, omega_min: float, omega_max: float,
+def mujoco_continuation(params, omega_min: float, omega_max: float,
                         settings: MujocoSettings | None = None, continuation=None, eps: float = DEFAULT_EPS):
     """The MuJoCo model's periodic orbits continued in w over [omega_min, omega_max].
 

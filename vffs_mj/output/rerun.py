@@ -1,15 +1,28 @@
-"""rerun recordings: the screen in 3D, its signals on the simulation clock, the amplitude curves.
+"""rerun recordings of any screen: its MuJoCo bodies moving, its panels by tension, its signals, its curves.
+
+The screen is drawn from its compiled MJCF (:mod:`vffs_mj.mj.model`): every body's geoms once, in
+the body's frame, and each body's pose over ``sim_time`` from MuJoCo's kinematics at the logged
+coordinates (qpos[joints] = :attr:`vffs_mj.screens.Screen.joint_map` q; a rotor drive's hinges at
+the rotors' angles). The displacements are magnified by the screen's
+:attr:`~vffs_mj.screens.Screen.draw_magnify` (the planar screen's millimetres on a deck of metres:
+40; the paper's screen: 1) in the 3D view only; the signals are true values.
 
 Entities
 --------
-``screen/main_frame``, ``screen/main_frame/floating_frame``
-    The frames' geometry (static, from the compiled MJCF) and their translations over ``sim_time``.
+``screen/<body>/<child body>/...``
+    The MJCF's bodies in its tree (the paper's screen: ``screen/main_frame``,
+    ``screen/main_frame/floating_frame``), their geometry static, their transforms on ``sim_time``.
 ``screen/panels/panelN``
     Each panel as a thin capsule between its anchors, coloured by tension (grey when slack).
 ``screen/exciter_force``
-    An arrow for the exciter force on the main frame.
-``signals/x1_mm``, ``signals/x2_mm``, ``signals/panel_force_N``, ``signals/exciter_force_N``
-    Time series on ``sim_time`` (``signals/omega_rad_s`` too for sweeps).
+    An arrow for the exciter's force on the main frame, along its line.
+``screen/points/<name>``
+    The screen's measuring points (the planar screen's feed end, centre and discharge end of each
+    frame, :meth:`vffs_mj.screens.Screen.measuring_points`): the point and its path over the last
+    period.
+``signals/x1_mm``, ``signals/x2_mm``, ``signals/<coordinate>``, ``signals/panel_force_N``, ``signals/panelN_force_N``, ``signals/exciter_force_N``
+    Time series on ``sim_time`` (``signals/omega_rad_s`` too for sweeps; a run's rotor speeds and
+    torque).
 ``curves/<B1|B2>/<series>``
     Amplitude-frequency curves on the ``omega_mrad_s`` timeline (frequency in mrad/s as an
     integer sequence): ``analytic/branchK`` one entity per branch of the analytic curve,
@@ -20,6 +33,7 @@ Everything time-dependent is sent with ``rr.send_columns``.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import mujoco
@@ -27,11 +41,13 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from ..errors import ParamError
 from ..files import write_atomic
-from ..mj.model import ScreenModel, build, exciter_force
-from ..results import Curve, SweepResult, Trace
+from ..mj.model import ScreenModel, build
+from ..results import Curve, SweepResult, Trace, coordinate_columns, coordinate_values
+from ..screens import as_screen
 
-__all__ = ["log_sweep", "log_simulation", "log_run", "screen_geometry"]
+__all__ = ["log_sweep", "log_simulation", "log_run", "log_orbit", "screen_geometry"]
 
 SIM_TIME = "sim_time"
 OMEGA_TIMELINE = "omega_mrad_s"
@@ -44,28 +60,56 @@ def _rgba(model: mujoco.MjModel, geom: int) -> list[int]:
     return [int(255 * c) for c in rgba]
 
 
+def _paths(m: mujoco.MjModel) -> dict[int, str]:
+    """Entity path of every body but the world, following the MJCF's tree."""
+    out = {0: "screen"}
+    for b in range(1, m.nbody):
+        name = m.body(b).name or f"body{b}"
+        out[b] = f"{out[int(m.body_parentid[b])]}/{name}"
+    return out
+
+
+def _xyzw(q: np.ndarray) -> np.ndarray:
+    """MuJoCo's (w, x, y, z) quaternions as rerun's (x, y, z, w)."""
+    q = np.asarray(q)
+    return np.concatenate([q[..., 1:], q[..., :1]], axis=-1)
+
+
+def _relative(d: mujoco.MjData, m: mujoco.MjModel, b: int):
+    """(translation, quaternion wxyz) of body b in its parent's frame."""
+    p = int(m.body_parentid[b])
+    inv = np.empty(4)
+    mujoco.mju_negQuat(inv, d.xquat[p])
+    t = np.empty(3)
+    mujoco.mju_rotVecQuat(t, d.xpos[b] - d.xpos[p], inv)
+    q = np.empty(4)
+    mujoco.mju_mulQuat(q, inv, d.xquat[b])
+    return t, q
+
+
 def screen_geometry(rec: rr.RecordingStream, screen: ScreenModel) -> None:
-    """Log the geoms of the frames and the rack as static boxes and cylinders (body frames)."""
+    """Log every body's boxes and cylinders, static, in the body's frame at the model's rest pose."""
     m = screen.model
     d = mujoco.MjData(m)
     mujoco.mj_kinematics(m, d)
-    paths = {0: "screen/rack", m.body("main_frame").id: "screen/main_frame",
-             m.body("floating_frame").id: "screen/main_frame/floating_frame"}
+    paths = _paths(m)
+    inv = np.empty(4)
     for body, path in paths.items():
         boxes, cyls = [], []
+        mujoco.mju_negQuat(inv, d.xquat[body])
         for g in range(m.ngeom):
             if m.geom_bodyid[g] != body:
                 continue
-            # Geometry in the body frame at qpos0 (the body frames coincide with the world at rest
-            # up to their fixed offsets, which the body translation logged below includes).
-            pos = d.geom_xpos[g] - d.xpos[body]
-            quat = np.empty(4)
-            mujoco.mju_mat2Quat(quat, d.geom_xmat[g])
-            xyzw = [quat[1], quat[2], quat[3], quat[0]]
+            pos = np.empty(3)
+            mujoco.mju_rotVecQuat(pos, d.geom_xpos[g] - d.xpos[body], inv)
+            gq, rel = np.empty(4), np.empty(4)
+            mujoco.mju_mat2Quat(gq, d.geom_xmat[g])
+            mujoco.mju_mulQuat(rel, inv, gq)
+            item = (pos, m.geom_size[g], _xyzw(rel), _rgba(m, g))
             if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
-                boxes.append((pos, m.geom_size[g], xyzw, _rgba(m, g)))
+                boxes.append(item)
             elif m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER:
-                cyls.append((pos, m.geom_size[g], xyzw, _rgba(m, g)))
+                cyls.append(item)
         if boxes:
             rec.log(f"{path}/boxes", rr.Boxes3D(
                 centers=[b[0] for b in boxes], half_sizes=[b[1] for b in boxes],
@@ -85,52 +129,130 @@ def _tension_colors(force: np.ndarray, scale: float) -> np.ndarray:
     return np.where(force[..., None] > 0, hot, _SLACK_RGBA).astype(np.uint8)
 
 
-def _log_motion(rec, screen: ScreenModel, time, x1, x2, exciter_force, extra=None, sweep_index=None) -> None:
-    """Frames' translations, panel lines, exciter arrow and signals over ``sim_time``.
+def _z_onto(v: np.ndarray) -> np.ndarray:
+    """Quaternions (x, y, z, w) turning +z onto the directions v (n, 3)."""
+    v = v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-300)
+    z = np.array([0.0, 0.0, 1.0])
+    axis = np.cross(np.broadcast_to(z, v.shape), v)
+    c = v @ z
+    q = np.concatenate([axis, (1.0 + c)[:, None]], axis=1)
+    flip = c < -1 + 1e-12  # opposite: half a turn about x
+    q[flip] = [1.0, 0.0, 0.0, 0.0]
+    return (q / np.linalg.norm(q, axis=1, keepdims=True)).astype(np.float32)
+
+
+def _kinematics(compiled: ScreenModel, q: np.ndarray, rotor_angles=None, magnify: float = 1.0):
+    """Per sample: every body's pose in its parent (translations (n, B, 3), quaternions wxyz (n, B, 4)), the
+    panels' anchors (n, P, 2, 3) and the exciter site (n, 3), from MuJoCo's kinematics."""
+    m = compiled.model
+    d = mujoco.MjData(m)
+    n = len(q)
+    qpos = compiled.qpos_of(np.asarray(q) * magnify)
+    if rotor_angles is not None and len(compiled.rotors):
+        addr = [m.jnt_qposadr[j] for j in compiled.rotors]
+        qpos[:, addr] = np.asarray(rotor_angles).reshape(n, -1)[:, :len(addr)]
+    B = m.nbody
+    trans, quats = np.empty((n, B, 3)), np.empty((n, B, 4))
+    sites = [[m.wrap_objid[m.tendon_adr[t] + k] for k in (0, 1)] for t in compiled.panels]
+    anchors = np.empty((n, len(sites), 2, 3))
+    exciter = m.site("exciter").id if "exciter" in [m.site(i).name for i in range(m.nsite)] else -1
+    ex = np.zeros((n, 3))
+    for i in range(n):
+        d.qpos[:] = qpos[i]
+        mujoco.mj_kinematics(m, d)
+        for b in range(1, B):
+            trans[i, b], quats[i, b] = _relative(d, m, b)
+        for k, (a, bb) in enumerate(sites):
+            anchors[i, k, 0], anchors[i, k, 1] = d.site_xpos[a], d.site_xpos[bb]
+        if exciter >= 0:
+            ex[i] = d.site_xpos[exciter]
+    return trans, quats, anchors, ex
+
+
+def _exciter_axis(compiled: ScreenModel) -> np.ndarray:
+    """The exciter's line in the world at rest: the screen's :attr:`~vffs_mj.screens.Screen.exciter_line`
+    (along and normal to the deck) in the axes of the main frame body at rest (its x along the deck)."""
+    m = compiled.model
+    d = mujoco.MjData(m)
+    mujoco.mj_kinematics(m, d)
+    R = d.xmat[m.body("main_frame").id].reshape(3, 3)
+    along, normal = compiled.screen.exciter_line
+    return R @ np.array([along, 0.0, normal])
+
+
+def _log_motion(rec, compiled: ScreenModel, time, q, exciter_force, extra=None, sweep_index=None,
+                rotor_angles=None, per_period: int | None = None) -> None:
+    """Bodies' transforms, panel capsules, exciter arrow, measuring points and signals over ``sim_time``.
 
     ``sweep_index`` (integers, one a sample) also places every sample on the ``omega_mrad_s``
     timeline, so that scrubbing the frequency plays the motion of each point of a sweep.
     """
-    idx = [rr.TimeColumn(SIM_TIME, duration=time)]
+    screen = compiled.screen
+    idx = [rr.TimeColumn(SIM_TIME, duration=np.asarray(time, dtype=float))]
     if sweep_index is not None:
         idx.append(rr.TimeColumn(OMEGA_TIMELINE, sequence=sweep_index))
+    q = np.atleast_2d(np.asarray(q, dtype=float))
     n = len(time)
-    m = screen.model
-    d = mujoco.MjData(m)
-    mujoco.mj_kinematics(m, d)
-    rest_main = d.xpos[m.body("main_frame").id]
-    rec.send_columns("screen/main_frame", indexes=idx, columns=rr.Transform3D.columns(
-        translation=rest_main + np.c_[x1, np.zeros(n), np.zeros(n)]))
-    rec.send_columns("screen/main_frame/floating_frame", indexes=idx, columns=rr.Transform3D.columns(
-        translation=np.c_[-x2, np.zeros(n), np.zeros(n)]))
+    m = compiled.model
+    magnify = screen.draw_magnify
+    trans, quats, anchors, ex = _kinematics(compiled, q, rotor_angles, magnify)
+    for b, path in _paths(m).items():
+        if b == 0 or (np.ptp(trans[:, b], axis=0).max() == 0 and np.ptp(quats[:, b], axis=0).max() == 0):
+            if b:
+                rec.log(path, rr.Transform3D(translation=trans[0, b], quaternion=rr.Quaternion(xyzw=_xyzw(quats[0, b]))),
+                        static=True)
+            continue
+        rec.send_columns(path, indexes=idx, columns=rr.Transform3D.columns(
+            translation=trans[:, b], quaternion=_xyzw(quats[:, b]).astype(np.float32)))
     total = np.zeros(n)
-    if screen.panels:
-        ends = screen.panel_endpoints(x1, x2)
-        length = np.linalg.norm(ends[:, :, 1] - ends[:, :, 0], axis=-1)
-        force = screen.panel_forces_at(x1, x2)
+    if len(compiled.panels):
+        force = compiled.panel_forces_at(q)
         total = force.sum(axis=1)
         colors = _tension_colors(force, float(force.max()))
-        # A panel is a thin capsule from one anchor to the other (both on a line along x), so
-        # that every column is a plain numpy array; +z of the capsule is turned onto +x.
-        along_x = np.tile(np.array([0.0, np.sqrt(0.5), 0.0, np.sqrt(0.5)], dtype=np.float32), (n, 1))
-        for j, t in enumerate(screen.panels):
+        for j, t in enumerate(compiled.panels):
             name = m.tendon(t).name
-            start = np.minimum(ends[:, j, 0], ends[:, j, 1]) + np.array([0.0, 0.0, 0.02])
+            start, end = anchors[:, j, 0], anchors[:, j, 1]
             rec.send_columns(f"screen/panels/{name}", indexes=idx, columns=rr.Capsules3D.columns(
-                translations=start, lengths=length[:, j].astype(np.float32),
-                radii=np.full(n, 0.012, dtype=np.float32), quaternions=along_x,
-                colors=colors[:, j]))
-    exc_site = d.site_xpos[m.site("exciter").id]
-    peak = max(float(np.abs(exciter_force).max()), 1e-9)
-    vectors = np.c_[0.6 * exciter_force / peak, np.zeros(n), np.zeros(n)]
-    origins = exc_site + np.c_[x1, np.zeros(n), np.zeros(n)]
-    rec.send_columns("screen/exciter_force", indexes=idx, columns=rr.Arrows3D.columns(
-        vectors=vectors, origins=origins, colors=np.tile([200, 40, 200, 255], (n, 1)).astype(np.uint8),
-        radii=np.full(n, 0.02, dtype=np.float32)).partition(np.ones(n, dtype=int)))
-    signals = {"x1_mm": x1 * 1e3, "x2_mm": x2 * 1e3, "panel_force_N": total, "exciter_force_N": exciter_force}
+                translations=start, lengths=np.linalg.norm(end - start, axis=1).astype(np.float32),
+                radii=np.full(n, 0.012, dtype=np.float32), quaternions=_z_onto(end - start), colors=colors[:, j]))
+    if np.any(ex):
+        peak = max(float(np.abs(exciter_force).max()), 1e-9)
+        vectors = np.outer(0.6 * exciter_force / peak, _exciter_axis(compiled))
+        rec.send_columns("screen/exciter_force", indexes=idx, columns=rr.Arrows3D.columns(
+            vectors=vectors, origins=ex, colors=np.tile([200, 40, 200, 255], (n, 1)).astype(np.uint8),
+            radii=np.full(n, 0.02, dtype=np.float32)).partition(np.ones(n, dtype=int)))
+    _log_points(rec, compiled, q, idx, magnify, per_period or n)
+    i, j = screen.main, screen.relative
+    signals = {"x1_mm": q[:, i] * 1e3, "x2_mm": q[:, j] * 1e3, "panel_force_N": total, "exciter_force_N": exciter_force}
+    for name, values in zip(coordinate_columns(screen), coordinate_values(screen, q).T):
+        signals[name] = values
+    if len(compiled.panels):
+        for k in range(force.shape[1]):
+            signals[f"panel{k + 1}_force_N"] = force[:, k]
     signals.update(extra or {})
     for name, values in signals.items():
         rec.send_columns(f"signals/{name}", indexes=idx, columns=rr.Scalars.columns(scalars=values))
+
+
+def _log_points(rec, compiled: ScreenModel, q, idx, magnify: float, per_period: int) -> None:
+    """The measuring points (:meth:`vffs_mj.screens.Screen.measuring_points`): each point over time and its
+    path over the last ``per_period`` samples, in the deck's plane of the main frame body at rest."""
+    points = compiled.screen.measuring_points()
+    if not points:
+        return
+    m = compiled.model
+    d = mujoco.MjData(m)
+    mujoco.mj_kinematics(m, d)
+    body = m.body("main_frame").id
+    R, origin = d.xmat[body].reshape(3, 3), d.xpos[body].copy()
+    for name, along, normal, G in points:
+        disp = (q @ G.T) * magnify  # (n, 2): along, normal
+        world = origin + np.outer(along + disp[:, 0], R[:, 0]) + np.outer(normal + disp[:, 1], R[:, 2])
+        last = world[-per_period:]
+        rec.log(f"screen/points/{name}/path", rr.LineStrips3D([np.vstack([last, last[:1]])], radii=0.002,
+                                                              colors=[[40, 90, 160, 255]]), static=True)
+        rec.send_columns(f"screen/points/{name}", indexes=idx, columns=rr.Points3D.columns(
+            positions=world, radii=np.full(len(world), 0.01, dtype=np.float32)).partition(np.ones(len(world), dtype=int)))
 
 
 def _branches(c: Curve):
@@ -156,7 +278,7 @@ def _log_curves(rec, result: SweepResult) -> None:
             continue
         for key in ("B1", "B2"):
             y = getattr(c, key) * 1e3
-            if c.method in ("analytic", "periodic"):
+            if c.method in ("analytic", "periodic") and c.direction == "":
                 for k, sl, stable in _branches(c):
                     order = np.argsort(c.omega[sl], kind="stable")
                     w, v = c.omega[sl][order], y[sl][order]
@@ -171,30 +293,40 @@ def _log_curves(rec, result: SweepResult) -> None:
                     rec.send_columns(path, indexes=[rr.TimeColumn(OMEGA_TIMELINE, sequence=seq)],
                                      columns=rr.Scalars.columns(scalars=v[first]))
             else:
-                path = f"curves/{key}/{c.method}_{c.direction}"
+                path = f"curves/{key}/{c.method}_{c.direction}" if c.direction else f"curves/{key}/{c.method}"
+                order = np.argsort(c.omega, kind="stable") if not c.direction else np.arange(len(c.omega))
+                seq = np.round(c.omega[order] * 1e3).astype(np.int64)
                 rec.log(path, rr.SeriesPoints(colors=colors.get((c.method, c.direction), [100, 100, 100]),
                                               names=f"{c.label} {key}",
                                               markers="up" if c.direction == "up" else "down",
                                               marker_sizes=3.0), static=True)
-                rec.send_columns(path, indexes=[rr.TimeColumn(OMEGA_TIMELINE, sequence=np.round(c.omega * 1e3).astype(np.int64))],
-                                 columns=rr.Scalars.columns(scalars=y))
+                rec.send_columns(path, indexes=[rr.TimeColumn(OMEGA_TIMELINE, sequence=seq)],
+                                 columns=rr.Scalars.columns(scalars=y[order]))
 
 
-def _blueprint(with_curves: bool, omega_range=None) -> rrb.Blueprint:
+def _signal_views(screen, axis=None) -> list:
+    views = [rrb.TimeSeriesView(origin="signals", contents=["$origin/x1_mm", "$origin/x2_mm"],
+                                name="displacements x1, x2 [mm]", axis_x=axis),
+             rrb.TimeSeriesView(origin="signals", contents=["$origin/panel_force_N", "$origin/exciter_force_N"],
+                                name="panel and exciter forces [N]", axis_x=axis)]
+    extra = coordinate_columns(screen)
+    if extra:
+        views.append(rrb.TimeSeriesView(origin="signals", contents=[f"$origin/{c}" for c in extra],
+                                        name="the other coordinates [mm, mrad]", axis_x=axis))
+    return views
+
+
+def _blueprint(screen, with_curves: bool, omega_range=None, extra_views=()) -> rrb.Blueprint:
     axis = None
     if with_curves and omega_range is not None:
         # Show the whole sweep, not a window around the time cursor.
         lo, hi = (int(round(w * 1e3)) for w in omega_range)
         axis = rrb.TimeAxis(view_range=rrb.TimeRange(start=rrb.TimeRangeBoundary.absolute(seq=lo),
                                                      end=rrb.TimeRangeBoundary.absolute(seq=hi)))
-    left = rrb.Vertical(
-        rrb.Spatial3DView(origin="screen", name="screen (MuJoCo model)"),
-        rrb.TimeSeriesView(origin="signals", contents=["$origin/x1_mm", "$origin/x2_mm"],
-                           name="displacements x1, x2 [mm]", axis_x=axis),
-        rrb.TimeSeriesView(origin="signals", contents=["$origin/panel_force_N", "$origin/exciter_force_N"],
-                           name="panel and exciter forces [N]", axis_x=axis),
-        row_shares=[3, 2, 2],
-    )
+    magnify = "" if screen.draw_magnify == 1 else f", motion x{screen.draw_magnify:g}"
+    views = [rrb.Spatial3DView(origin="screen", name=f"{screen.title} (MuJoCo model{magnify})"),
+             *_signal_views(screen, axis), *extra_views]
+    left = rrb.Vertical(*views, row_shares=[3] + [2] * (len(views) - 1))
     if with_curves:
         right = rrb.Vertical(
             rrb.TimeSeriesView(origin="curves/B1", name="B1 [mm] against omega_mrad_s", axis_x=axis),
@@ -203,8 +335,8 @@ def _blueprint(with_curves: bool, omega_range=None) -> rrb.Blueprint:
         layout = rrb.Horizontal(left, right, column_shares=[3, 2])
     else:
         layout = left
-    panel = rrb.TimePanel(timeline=OMEGA_TIMELINE if with_curves else SIM_TIME, play_state="playing",
-                          loop_mode="all")
+    panel = rrb.TimePanel(timeline=OMEGA_TIMELINE if with_curves and omega_range is not None else SIM_TIME,
+                          play_state="playing", loop_mode="all")
     return rrb.Blueprint(layout, panel, collapse_panels=False)
 
 
@@ -218,12 +350,54 @@ def _save(path: str | Path, fill) -> Path:
     return write_atomic(path, write)
 
 
+def _orbit_samples(params, omega: float, periods: int):
+    """(times, q, exciter force) of ``periods`` periods of the exact orbit at ``omega`` (720 samples a period)."""
+    from ..exact.continuation import solutions_at
+    from ..exact.operating import pick_orbit
+    from ..exact.periodic import orbit_motion
+
+    orbits = solutions_at(params, [float(omega)]).orbits[0]
+    if not orbits:
+        raise ParamError(f"omega = {omega:g} rad/s: no periodic orbit found to record")
+    motion = orbit_motion(pick_orbit(orbits), 720)
+    T = 2 * math.pi / omega
+    times = np.concatenate([k * T + motion.t for k in range(periods)])
+    q = np.tile(motion.q, (periods, 1))
+    return times, q, as_screen(params).exciter_force(omega, times), len(motion.t)
+
+
+def log_orbit(params, omega: float, path: str | Path, periods: int = 2) -> Path:
+    """Write a recording of a screen's exact periodic motion at one frequency (the stable orbit of largest
+    B2, :func:`vffs_mj.exact.operating.pick_orbit`), ``periods`` periods on ``sim_time``.
+
+    Raises
+    ------
+    ParamError
+        For a frequency that is not a finite number > 0, or ``periods`` below 1.
+    """
+    if isinstance(omega, bool) or not isinstance(omega, (int, float)) or not (math.isfinite(omega) and omega > 0):
+        raise ParamError(f"omega = {omega!r}: must be a finite number > 0 [rad/s]", "omega")
+    if int(periods) < 1:
+        raise ParamError(f"periods = {periods!r}: must be at least 1", "periods")
+    screen = as_screen(params)
+    compiled = build(screen, drive="force")
+    times, q, force, per = _orbit_samples(screen, float(omega), int(periods))
+
+    def fill(rec):
+        screen_geometry(rec, compiled)
+        _log_motion(rec, compiled, times, q, force, per_period=per)
+
+    fill.blueprint = _blueprint(screen, with_curves=False)
+    return _save(path, fill)
+
+
 def log_sweep(result: SweepResult, path: str | Path) -> Path:
     """Write a recording of a sweep: amplitude curves, and the motion of an engine sweep.
 
     The motion is that of the MuJoCo up-sweep (else the first time-marching curve): the measured
     periods of each point, on ``sim_time`` and spread over ``omega_mrad_s`` between the point's
-    frequency and the next one, the timeline the recording opens on.
+    frequency and the next one, the timeline the recording opens on. A sweep without time marching
+    records two periods of the exact orbit at three quarters of its range (on ``sim_time``).
 
     Parameters
     ----------
@@ -243,22 +417,31 @@ def log_sweep(result: SweepResult, path: str | Path) -> Path:
     >>> result = vf.sweep(vf.Params.preset("paper"), method="mujoco")  # doctest: +SKIP
     >>> vf.log_sweep(result, "sweep.rrd")  # doctest: +SKIP
     """
-    screen = build(result.params)
+    screen = as_screen(result.params)
+    compiled = build(screen, drive="force")
     marching = [c for c in result.curves if c.trace is not None]
     motion = next((c for c in marching if (c.method, c.direction) == ("mujoco", "up")), None)
     motion = motion or next(iter(marching), None)
+    grid = np.concatenate([c.omega for c in result.curves])
+    orbit = None
+    if motion is None and result.curve("periodic") is not None:
+        w_show = float(grid.min() + 0.75 * (grid.max() - grid.min()))
+        orbit = _orbit_samples(screen, w_show, 2)
 
     def fill(rec):
-        screen_geometry(rec, screen)
+        screen_geometry(rec, compiled)
         _log_curves(rec, result)
         if motion is not None:
             tr = _thin(motion.trace, per_period=24)
-            force = exciter_force(result.params, tr.omega, _phase(tr) / tr.omega)
-            _log_motion(rec, screen, tr.time, tr.x1, tr.x2, force, extra={"omega_rad_s": tr.omega},
-                        sweep_index=_sweep_index(tr, motion.omega))
+            force = screen.exciter_force(tr.omega, _phase(tr) / tr.omega)
+            _log_motion(rec, compiled, tr.time, tr.q, force, extra={"omega_rad_s": tr.omega},
+                        sweep_index=_sweep_index(tr, motion.omega), per_period=24)
+        elif orbit is not None:
+            times, q, force, per = orbit
+            _log_motion(rec, compiled, times, q, force, per_period=per)
 
-    grid = np.concatenate([c.omega for c in result.curves])
-    fill.blueprint = _blueprint(with_curves=True, omega_range=(grid.min(), grid.max()))
+    fill.blueprint = _blueprint(screen, with_curves=True,
+                                omega_range=(grid.min(), grid.max()) if motion is not None else None)
     return _save(path, fill)
 
 
@@ -285,7 +468,7 @@ def _thin(tr: Trace, per_period: int) -> Trace:
         step = max(1, int(round(2 * np.pi / tr.omega[s] / dt / per_period)))
         keep.append(np.arange(e - 1, s - 1, -step)[::-1])
     k = np.concatenate(keep)
-    return Trace(time=tr.time[k], omega=tr.omega[k], x1=tr.x1[k], x2=tr.x2[k])
+    return Trace(time=tr.time[k], omega=tr.omega[k], q=tr.q[k], main=tr.main, relative=tr.relative)
 
 
 def _phase(tr) -> np.ndarray:
@@ -298,21 +481,32 @@ def _phase(tr) -> np.ndarray:
     return out
 
 
-def log_simulation(series, path: str | Path) -> Path:
+def _stride(n: int, max_frames: int) -> np.ndarray:
+    return np.arange(0, n, max(1, int(math.ceil(n / max(int(max_frames), 1)))))
+
+
+def log_simulation(series, path: str | Path, max_frames: int = 20000) -> Path:
     """Write a recording of one run at a fixed frequency (a :class:`~vffs_mj.results.TimeSeries`).
 
     Parameters
     ----------
     series : TimeSeries
         The run, e.g. from :func:`vffs_mj.simulate`: the screen's geometry, its motion and the
-        exciter force on ``sim_time``.
+        exciter force on ``sim_time``; a rotor drive's speeds, phase difference and torque.
     path : str or Path
         The ``.rrd`` file to write, atomically.
+    max_frames : int
+        Most samples recorded: a longer run is recorded at every k-th step.
 
     Returns
     -------
     Path
         The path written.
+
+    Raises
+    ------
+    ParamError
+        For ``max_frames`` below 2.
 
     Examples
     --------
@@ -320,57 +514,56 @@ def log_simulation(series, path: str | Path) -> Path:
     >>> series = vf.simulate(vf.Params.preset("paper"), omega=100.0, duration=1.0)
     >>> vf.log_simulation(series, "simulation.rrd")  # doctest: +SKIP
     """
+    if int(max_frames) < 2:
+        raise ParamError(f"max_frames = {max_frames!r}: must be at least 2", "max_frames")
+    screen = series.screen
+    compiled = build(screen, drive="force")
+    k = _stride(len(series.time), max_frames)
+    dt = float(series.time[1] - series.time[0]) if len(series.time) > 1 else 1.0
+    per = max(1, min(len(k), round(2 * math.pi / series.omega / dt / max(1, k[1] - k[0] if len(k) > 1 else 1))))
+    extra = {}
+    if series.rotor is not None:
+        from ..results import ROTOR_COLUMNS
+
+        extra = {name: series.rotor[k, i] for i, name in enumerate(ROTOR_COLUMNS)}
 
     def fill(rec):
-        screen_geometry(rec, series.screen)
-        _log_motion(rec, series.screen, series.time, series.x1, series.x2, series.exciter_force)
+        screen_geometry(rec, compiled)
+        _log_motion(rec, compiled, series.time[k], series.q[k], series.exciter_force[k], extra=extra, per_period=per)
 
-    fill.blueprint = _blueprint(with_curves=False)
+    fill.blueprint = _blueprint(screen, with_curves=False)
     return _save(path, fill)
 
 
 def log_run(result, path: str | Path, max_samples: int = 20000) -> Path:
     """Write a recording of a run-up or run-down (a :class:`~vffs_mj.machine.run.RunResult`).
 
-    Besides the screen of :func:`log_simulation`, ``screen/main_frame/rotor`` is the rotor: its
-    eccentric block (static, in the rotor's frame) turned by the logged rotation about the shaft;
-    ``screen/exciter_force`` is the x component of the rotor's inertia force on the frame,
+    Besides the screen of :func:`log_simulation`, the rotor bodies of the screen's rotor drive turn
+    with the run's rotor angles (the paper's screen: ``screen/main_frame/exciter_rotor``);
+    ``screen/exciter_force`` is the rotors' inertia force along the exciter's line,
     m0 r (w^2 sin(phi) - w' cos(phi)); ``signals/rotor_speed_rad_s``, ``converter_rad_s`` and
     ``motor_torque_Nm`` join the displacements on ``sim_time``.
     """
     rotor = result.rotor
-    screen = rotor.screen
-    m = rotor.model
-    step = max(1, int(np.ceil(len(result.time) / max_samples)))
-    k = np.arange(0, len(result.time), step)
-    time, phi, w = result.time[k], result.rotor_angle[k], result.rotor_speed[k]
-    alpha = np.gradient(result.rotor_speed, result.time)[k]
-    s = result.params.screen
-    force = s.m0 * s.r * (w * w * np.sin(phi) - alpha * np.cos(phi))
+    compiled = rotor.screen
+    screen = compiled.screen
+    k = _stride(len(result.time), max_samples)
+    time = result.time[k]
+    speeds = result.rotor_speeds if result.rotor_speeds is not None else result.rotor_speed[:, None]
+    angles = result.rotor_angles if result.rotor_angles is not None else result.rotor_angle[:, None]
+    alpha = np.gradient(speeds, result.time, axis=0)
+    force = screen.rotor_force(angles[k], speeds[k], alpha[k])
+    q = result.q if result.q is not None else np.column_stack([result.x1, result.x2])
 
     def fill(rec):
-        screen_geometry(rec, screen)
-        _log_motion(rec, screen, time, result.x1[k], result.x2[k], force, extra={
-            "rotor_speed_rad_s": w, "converter_rad_s": result.converter[k],
+        screen_geometry(rec, compiled)
+        _log_motion(rec, compiled, time, q[k], force, rotor_angles=angles[k], extra={
+            "rotor_speed_rad_s": result.rotor_speed[k], "converter_rad_s": result.converter[k],
             "motor_torque_Nm": result.motor_torque[k]})
-        d = mujoco.MjData(m)
-        mujoco.mj_kinematics(m, d)
-        body = m.body("exciter_rotor").id
-        offset = d.xpos[body] - d.xpos[m.body("main_frame").id]
-        rec.log("screen/main_frame/rotor/block", rr.Boxes3D(
-            centers=[[0.0, -s.r, 0.0]], half_sizes=[[0.07, 0.05, 0.06]], colors=[[215, 50, 30, 255]],
-            fill_mode="solid"), static=True)
-        rec.log("screen/main_frame/rotor/shaft", rr.Cylinders3D(
-            centers=[[0.0, 0.0, 0.0]], radii=[0.04], lengths=[0.18], colors=[[140, 140, 148, 255]],
-            fill_mode="solid"), static=True)
-        quat = np.c_[np.zeros((len(phi), 2)), np.sin(phi / 2), np.cos(phi / 2)]  # about z, xyzw
-        rec.send_columns("screen/main_frame/rotor", indexes=[rr.TimeColumn(SIM_TIME, duration=time)],
-                         columns=rr.Transform3D.columns(translation=np.tile(offset, (len(time), 1)),
-                                                        quaternion=quat))
 
     fill.blueprint = rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial3DView(origin="screen", name="screen with its rotor (MuJoCo model)"),
+            rrb.Spatial3DView(origin="screen", name=f"{screen.title} with its rotor (MuJoCo model)"),
             rrb.Vertical(
                 rrb.TimeSeriesView(origin="signals", contents=["$origin/rotor_speed_rad_s", "$origin/converter_rad_s"],
                                    name="rotor speed and converter frequency [rad/s]"),

@@ -13,7 +13,7 @@ _NAMES = {
               "fit_stiffness", "initial_qpos", "simulate_panel"),
     "spectral": ("Spectrum", "harmonic_psd", "sinusoid_peak_psd", "welch_psd"),
     "studies": ("PAPER_OMEGA", "PeakRow", "SpectrumStudy", "StiffnessStudy", "spectrum_study", "stiffness_study",
-                "PanelOperating", "operating", "operating_drive"),
+                "PanelOperating", "operating", "operating_drive", "panel_drives"),
 }
 _WHERE = {name: module for module, names in _NAMES.items() for name in names}
 

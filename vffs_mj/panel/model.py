@@ -10,7 +10,7 @@ import mujoco
 import numpy as np
 
 from ..files import write_table
-from ..mj.model import MJCF_DIR
+from ..files import MJCF_DIR
 from . import kinematics
 from . import material
 from . import spectral

@@ -18,6 +18,7 @@ from .spectral import HarmonicStats
 
 __all__ = ["PEAK_COLUMNS", "PeakRow", "SpectrumStudy", "StiffnessStudy", "spectrum_study", "stiffness_study",
            "peak_table", "PAPER_OMEGA", "OPERATING_COLUMNS", "OPERATING_HARMONICS", "PanelOperating", "operating_drive",
+           "panel_drives",
            "operating"]
 
 PAPER_OMEGA = 2 * math.pi * 12.0
@@ -315,55 +316,77 @@ OPERATING_COLUMNS = ("time_s", "x2_mm", "force_N", "mid_acc_g")
 clamp, and the magnitude of the mid-span node's acceleration in g."""
 
 
-def operating_drive(params, omega: float, harmonics: int = OPERATING_HARMONICS) -> Drive:
-    """The panel's drive at the screen's operating point: x2(t) of its exact periodic orbit.
-
-    The relative motion x2(t) of the screen's exact periodic orbit at ``omega`` (the stable orbit
-    of largest B2, as ``vffs design`` picks it), as its first ``harmonics`` harmonics, with the
-    screen's slack ``panels.slack``.
-
-    Parameters
-    ----------
-    params : Params
-        The screen (eq. 9-10); its slack is the panel's.
-    omega : float
-        The screen's operating frequency [rad/s].
-    harmonics : int
-        Harmonics of x2(t) kept (:data:`OPERATING_HARMONICS`).
+def panel_drives(params, omega: float, harmonics: int = OPERATING_HARMONICS) -> tuple[list, object]:
+    """Every panel's drive at the screen's operating point: its own stretch h_p . q(t) on the screen's
+    exact periodic orbit at ``omega`` (the stable orbit of largest B2, as ``vffs design`` picks it), as
+    its first ``harmonics`` harmonics, with the panel's slack less the stretch's mean (a static sag
+    under gravity takes it up).
 
     Returns
     -------
-    Drive
-        ``harmonics`` as (k, a_k, b_k) [m], ``amplitude`` the orbit's B2 [m], ``phase`` 0 (the
-        exciter's phase).
+    drives : list of Drive
+        One per panel of the screen, in order along the deck.
+    orbit : PeriodicOrbit
+        The orbit.
 
     Raises
     ------
     SimulationError
         When no periodic orbit of the screen is found at ``omega``.
+    ParamError
+        For a screen without panels.
     """
     from ..exact.continuation import solutions_at
     from ..exact.operating import pick_orbit
-    from ..exact.periodic import orbit_time_series
+    from ..exact.periodic import orbit_motion
+    from ..screens import as_screen
 
-    sol = solutions_at(params, [float(omega)])
+    screen = as_screen(params)
+    if not screen.n_panels:
+        raise ParamError("panels.count = 0: the screen has no panel to drive")
+    sol = solutions_at(screen, [float(omega)])
     if not sol.orbits[0]:
         raise SimulationError(f"no periodic orbit of the screen found at w = {omega:g} rad/s")
     orbit = pick_orbit(sol.orbits[0])
     n = 2048
-    ts = orbit_time_series(orbit, n=n)
-    c = np.fft.rfft(ts.x2) * 2.0 / n
-    terms = tuple((k, float(c[k].real), float(-c[k].imag)) for k in range(1, harmonics + 1))
-    return Drive(slack=float(params.panels.slack), amplitude=float(orbit.B2), omega=float(omega), harmonics=terms)
+    motion = orbit_motion(orbit, n)
+    stretch = screen.stretch(motion.q)
+    drives = []
+    for p in range(screen.n_panels):
+        c = np.fft.rfft(stretch[:, p]) * 2.0 / n
+        terms = tuple((k, float(c[k].real), float(-c[k].imag)) for k in range(1, harmonics + 1))
+        mean = float(c[0].real / 2)
+        drives.append(Drive(slack=float(screen.slack[p]) - mean, amplitude=0.5 * float(np.ptp(stretch[:, p])),
+                            omega=float(omega), harmonics=terms))
+    return drives, orbit
+
+
+def operating_drive(params, omega: float, harmonics: int = OPERATING_HARMONICS) -> Drive:
+    """The drive of the screen's first panel at its operating point (:func:`panel_drives`): on the paper's
+    screen the relative motion x2(t) of its exact periodic orbit, half a period shifted (the first
+    panel stretches with -x2; the orbit's odd symmetry makes it the others' too)."""
+    return panel_drives(params, omega, harmonics)[0][0]
+
+
+def _same_drive(a: Drive, b: Drive, tol: float = 1e-9) -> bool:
+    """Two drives of equal harmonic amplitudes and slack: the one motion shifted in time (the same record's
+    statistics)."""
+    if abs(a.slack - b.slack) > tol * max(abs(a.slack), 1e-12) + 1e-15:
+        return False
+    ha = np.array([np.hypot(x, y) for _, x, y in a.harmonics])
+    hb = np.array([np.hypot(x, y) for _, x, y in b.harmonics])
+    return bool(np.allclose(ha, hb, rtol=1e-9, atol=tol * max(float(ha.max(initial=0.0)), 1e-12)))
 
 
 @dataclass(frozen=True)
 class PanelOperating(Result):
-    """The panel of Section II driven at a screen's operating point.
+    """The panels of Section II driven at a screen's operating point, each by its own stretch.
 
     A result of the protocol of :mod:`vffs_mj.protocol`: its table is ``panel_operating.csv``
-    (:data:`OPERATING_COLUMNS`); ``write(out)`` adds the force's PSD (``panel_operating_psd.csv``)
-    and the figure ``panel_operating.png``.
+    (:data:`OPERATING_COLUMNS`) of the worst panel (the largest peak mid-span acceleration);
+    ``write(out)`` adds the force's PSD (``panel_operating_psd.csv``), ``panels_operating.csv`` (each
+    panel's peak and rms mid-span acceleration and peak clamp force) and the figure
+    ``panel_operating.png``.
 
     Made by :func:`operating`; each parameter is kept as the attribute of the same name.
 
@@ -372,9 +395,14 @@ class PanelOperating(Result):
     omega : float
         The screen's operating frequency [rad/s].
     run : PanelRun
-        The simulation, with the mid-span acceleration.
+        The worst panel's simulation, with the mid-span acceleration.
     screen_B2 : float
         The screen's relative amplitude there [m].
+    runs : tuple of PanelRun
+        Every panel's simulation, in order along the deck (panels with the same drive, shifted in
+        time, share one).
+    worst : int
+        The worst panel's index in ``runs``.
 
     Examples
     --------
@@ -386,15 +414,21 @@ class PanelOperating(Result):
     omega: float
     run: PanelRun
     screen_B2: float
+    runs: tuple = ()
+    worst: int = 0
 
     CSV_NAME = "panel_operating.csv"
     PNG_NAME = "panel_operating.png"
     PNG_DPI = 120
 
+    @staticmethod
+    def _mid(run: PanelRun) -> np.ndarray:
+        return np.linalg.norm(run.mid_acc, axis=1) / G
+
     @property
     def mid_acc_g(self) -> np.ndarray:
-        """``|acceleration|`` of the mid-span node at each sample [g]."""
-        return np.linalg.norm(self.run.mid_acc, axis=1) / G
+        """``|acceleration|`` of the worst panel's mid-span node at each sample [g]."""
+        return self._mid(self.run)
 
     @property
     def peak_mid_acc_g(self) -> float:
@@ -411,6 +445,15 @@ class PanelOperating(Result):
         """Largest pull of the panel on the fixed clamp [N]."""
         return float(self.run.force.max())
 
+    def panel_rows(self) -> list[dict]:
+        """``panels_operating.csv``: per panel, its peak and rms mid-span acceleration [g], peak clamp force [N]."""
+        rows = []
+        for k, r in enumerate(self.runs or (self.run,)):
+            a = self._mid(r)
+            rows.append({"panel": k + 1, "mid_acc_peak_g": float(a.max()), "mid_acc_rms_g": float(np.sqrt(np.mean(a ** 2))),
+                         "force_peak_N": float(r.force.max()), "worst": k == self.worst})
+        return rows
+
     def table_columns(self) -> tuple[str, ...]:
         """The columns of ``panel_operating.csv`` (:data:`OPERATING_COLUMNS`)."""
         return OPERATING_COLUMNS
@@ -422,10 +465,12 @@ class PanelOperating(Result):
                 for t, x, f, a in zip(r.time, r.x2, r.force, self.mid_acc_g)]
 
     def other_files(self, out: Path) -> list[Path]:
-        """``panel_operating_psd.csv``: the Welch PSD of the clamp force [N^2/Hz]."""
+        """``panel_operating_psd.csv`` (the Welch PSD of the clamp force [N^2/Hz]) and ``panels_operating.csv``."""
         sp = self.run.spectrum()
         return [write_table(out / "panel_operating_psd.csv", ("freq_hz", "psd_N2_per_hz"),
-                            ({"freq_hz": f"{f:.6f}", "psd_N2_per_hz": f"{p:.6g}"} for f, p in zip(sp.freq_hz, sp.psd)))]
+                            ({"freq_hz": f"{f:.6f}", "psd_N2_per_hz": f"{p:.6g}"} for f, p in zip(sp.freq_hz, sp.psd))),
+                write_table(out / "panels_operating.csv", ("panel", "mid_acc_peak_g", "mid_acc_rms_g", "force_peak_N",
+                                                           "worst"), self.panel_rows())]
 
     def plot(self, ax=None):
         """x2 and the clamp force over four periods, the mid-span acceleration, the force's PSD."""
@@ -434,30 +479,34 @@ class PanelOperating(Result):
         return plot_operating(self, axes=ax)
 
     def summary(self) -> str:
-        """The mid-span acceleration (peak, rms), the operating point, the drive and the largest force."""
+        """The worst panel's mid-span acceleration (peak, rms), the operating point, its drive and the
+        largest force; with several panels, which is the worst."""
         d = self.run.drive
-        return (f"panel mid-span: {self.peak_mid_acc_g:.1f} g peak, {self.rms_mid_acc_g:.1f} g rms, at the screen's "
-                f"operating point w = {self.omega:g} rad/s ({d.freq_hz:.2f} Hz; relative motion B2 = "
+        n = len(self.runs) or 1
+        which = f"panel {self.worst + 1} of {n} (the largest peak), " if n > 1 else ""
+        return (f"panel mid-span: {which}{self.peak_mid_acc_g:.1f} g peak, {self.rms_mid_acc_g:.1f} g rms, at the "
+                f"screen's operating point w = {self.omega:g} rad/s ({d.freq_hz:.2f} Hz; relative motion B2 = "
                 f"{self.screen_B2 * 1e3:.2f} mm, {len(d.harmonics)} harmonics; slack {d.slack * 1e3:g} mm, "
                 f"regime {d.regime}); largest force at the clamp {self.peak_force:.0f} N\n")
 
     def __repr__(self) -> str:
-        return (f"<PanelOperating at w = {self.omega:g} rad/s: mid-span {self.peak_mid_acc_g:.1f} g peak, "
-                f"{len(self.run.time)} samples>")
+        return (f"<PanelOperating at w = {self.omega:g} rad/s: mid-span {self.peak_mid_acc_g:.1f} g peak (panel "
+                f"{self.worst + 1}), {len(self.run.time)} samples>")
 
 
 def operating(params, omega: float, duration: float = 10.24, transient: float = 2.0,
               panel: Panel | None = None) -> PanelOperating:
-    """Drive the panel with the screen's relative motion at an operating point and record it.
+    """Drive each of the screen's panels with its own stretch at an operating point and record it.
 
-    The panel (Table 1 by default) is driven with the relative motion of the screen's exact
-    periodic orbit at ``omega`` [rad/s] (:func:`operating_drive`); the clamp force and the
-    mid-span acceleration are recorded.
+    Each panel (Table 1 by default) is driven with its stretch on the screen's exact periodic orbit
+    at ``omega`` [rad/s] (:func:`panel_drives`); panels whose drives are the same motion shifted in
+    time are simulated once. The clamp force and the mid-span acceleration are recorded; the
+    worst panel (largest peak mid-span acceleration) is reported.
 
     Parameters
     ----------
-    params : Params
-        The screen (eq. 9-10); its slack is the panel's.
+    params : Params or Screen
+        The screen (eq. 9-10, or the planar screen: each panel's stretch from its anchors).
     omega : float
         The screen's operating frequency [rad/s].
     duration : float
@@ -470,12 +519,12 @@ def operating(params, omega: float, duration: float = 10.24, transient: float = 
     Returns
     -------
     PanelOperating
-        The record with the mid-span acceleration, and the screen's B2 there.
+        The worst panel's record with the mid-span acceleration, every panel's, and the screen's B2.
 
     Raises
     ------
     ParamError
-        For a frequency that is not a finite number > 0.
+        For a frequency that is not a finite number > 0, or a screen without panels.
     SimulationError
         When the screen has no periodic orbit at ``omega``, or MuJoCo warns.
 
@@ -485,8 +534,17 @@ def operating(params, omega: float, duration: float = 10.24, transient: float = 
     >>> op = vf.panel.operating(vf.Params.preset("paper"), 100.0)
     >>> print(op.summary())  # doctest: +SKIP
     """
-    if not (math.isfinite(omega) and omega > 0):
+    if isinstance(omega, bool) or not isinstance(omega, (int, float)) or not (math.isfinite(omega) and omega > 0):
         raise ParamError(f"omega = {omega!r}: must be a finite number > 0 [rad/s]", "omega")
-    drive = operating_drive(params, omega)
-    run = _checked(simulate_panel(panel or Panel(), drive, duration=duration, transient=transient, mid_span=True))
-    return PanelOperating(omega=float(omega), run=run, screen_B2=float(drive.amplitude))
+    drives, orbit = panel_drives(params, omega)
+    unique: list[tuple[Drive, PanelRun]] = []
+    runs = []
+    for d in drives:
+        done = next((r for u, r in unique if _same_drive(u, d)), None)
+        if done is None:
+            done = _checked(simulate_panel(panel or Panel(), d, duration=duration, transient=transient, mid_span=True))
+            unique.append((d, done))
+        runs.append(done)
+    worst = int(np.argmax([float(np.linalg.norm(r.mid_acc, axis=1).max()) for r in runs]))
+    return PanelOperating(omega=float(omega), run=runs[worst], screen_B2=float(orbit.B2), runs=tuple(runs),
+                          worst=worst)

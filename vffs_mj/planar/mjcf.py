@@ -42,14 +42,14 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParamError
-from ..files import write_data_atomic
+from ..files import MJCF_DIR as _ROOT, write_data_atomic
 from ..params import EXCITER_DRIVES, PRESETS, Params
 from .model import beams, planar_model
 
 __all__ = ["MJCF_DIR", "planar_xml", "scene_xml", "write_planar_mjcf", "JOINTS", "ROTOR_JOINTS", "RotorLayout",
            "rotor_layout"]
 
-MJCF_DIR = Path(__file__).resolve().parent.parent / "mjcf" / "planar"
+MJCF_DIR = _ROOT / "planar"
 """The package's copy of ``mjcf/planar/`` (installed with the wheel)."""
 
 JOINTS = ("main_along", "main_normal", "main_pitch", "floating_along", "floating_normal", "floating_pitch")

@@ -32,7 +32,6 @@ The paper's masses carry m3 half on each frame (eq. 9).
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 
@@ -42,42 +41,21 @@ from ..errors import ParamError
 from ..params import Params
 from ..physics import G as GRAVITY
 
-__all__ = ["COORDINATES", "PLACES", "FRAMES", "PlanarModel", "planar_model", "DeadZones"]
+__all__ = ["COORDINATES", "UNITS", "PLACES", "FRAMES", "TO_JOINTS", "PlanarModel", "planar_model", "beams"]
 
 COORDINATES = ("x1", "w1", "theta1", "x2", "w2", "theta2")
 """The six coordinates q [m, m, rad, m, m, rad] (module docstring)."""
 PLACES = {"feed": -0.5, "centre": 0.0, "discharge": 0.5}
 """The places a designer reads, as fractions of the deck length along it."""
+UNITS = ("m", "m", "rad", "m", "m", "rad")
+"""The units of the six coordinates."""
 FRAMES = ("main", "floating")
 
 # q -> the absolute coordinates (u1, w1, theta1, u2, w2, theta2): u2 = x1 - x2
 _T = np.eye(6)
 _T[3, 0], _T[3, 3] = 1.0, -1.0
-
-
-@dataclass(frozen=True, eq=False)
-class DeadZones:
-    """The panels grouped into dead zones for the exact method (:mod:`vffs_mj.planar.exact`).
-
-    Panels whose stretch rows are equal up to their sign and whose slacks are equal act as one
-    dead zone that pulls with the + panels' stiffness beyond +e and the - panels' beyond -e (on the
-    paper's deck every panel stretches by -+x2: one zone, k3 on each side, eq. 10).
-
-    Attributes
-    ----------
-    rows : ndarray (Z, 6)
-    above, below : ndarray (Z,)
-        Stiffness beyond +e and beyond -e [N/m].
-    slack : ndarray (Z,)
-    members : tuple of tuple of (int, int)
-        (panel, sign) of each zone's panels.
-    """
-
-    rows: np.ndarray
-    above: np.ndarray
-    below: np.ndarray
-    slack: np.ndarray
-    members: tuple
+TO_JOINTS = _T
+"""The matrix from q to the MJCF's joint positions (u1, w1, theta1, u2, w2, theta2) (u2 = x1 - x2)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -105,6 +83,10 @@ class PlanarModel:
         Displacement of each isolation spring's upper end, along and normal [m per q].
     isolation_stiffness, isolation_damping : ndarray (2,)
         Of one isolation spring, along and normal [N/m, N s/m].
+    shear : ndarray (J, 2, 6)
+        The relative displacement of each shear spring's ends (floating less main), along and normal.
+    shear_stiffness, shear_damping : ndarray (2,)
+        Of one shear spring, along and normal [N/m, N s/m].
     centres : ndarray (2, 2)
         Each frame's centre of mass at rest [m].
     """
@@ -123,6 +105,9 @@ class PlanarModel:
     isolation: np.ndarray
     isolation_stiffness: np.ndarray
     isolation_damping: np.ndarray
+    shear: np.ndarray
+    shear_stiffness: np.ndarray
+    shear_damping: np.ndarray
     centres: np.ndarray
 
     @property
@@ -142,52 +127,6 @@ class PlanarModel:
     def panel_forces(self, stretch) -> np.ndarray:
         """The panels' tensions k_p max(stretch - e_p, 0) [N] (last axis: the panels)."""
         return self.stiffness * np.maximum(np.asarray(stretch) - self.slack, 0.0)
-
-    def generalised_panel_force(self, q) -> np.ndarray:
-        """sum_p h_p F_p(h_p . q) [N] for states q (..., 6)."""
-        return self.panel_forces(np.asarray(q) @ self.rows.T) @ self.rows
-
-    def stiffness_with(self, pulling) -> np.ndarray:
-        """K + sum over the ``pulling`` panels (boolean (P,)) of k_p h_p h_p^T [N/m]."""
-        K = self.K.copy()
-        for h, k, on in zip(self.rows, self.stiffness, pulling):
-            if on:
-                K += k * np.outer(h, h)
-        return K
-
-    @functools.cached_property
-    def zones(self) -> DeadZones:
-        """The panels grouped into dead zones (:class:`DeadZones`)."""
-        rows, above, below, slack, members = [], [], [], [], []
-        for p, (h, k, e) in enumerate(zip(self.rows, self.stiffness, self.slack)):
-            if k == 0.0:
-                continue
-            tol = 1e-12 * max(float(np.abs(h).max()), 1e-300)
-            for z, r in enumerate(rows):
-                if slack[z] != e:
-                    continue
-                sign = 1 if np.allclose(h, r, rtol=0, atol=tol) else -1 if np.allclose(h, -r, rtol=0, atol=tol) else 0
-                if sign:
-                    (above if sign > 0 else below)[z] += k
-                    members[z].append((p, sign))
-                    break
-            else:
-                rows.append(h.copy())
-                above.append(float(k))
-                below.append(0.0)
-                slack.append(float(e))
-                members.append([(p, 1)])
-        return DeadZones(rows=np.array(rows).reshape(-1, 6), above=np.array(above), below=np.array(below),
-                         slack=np.array(slack), members=tuple(tuple(m) for m in members))
-
-    def stretched_stiffness(self) -> np.ndarray:
-        """K with every dead zone pulling on its stiffer side [N/m]: on the paper's deck one side's
-        panels, the k3 of eq. (10), as the 2-DOF model's stretched state."""
-        z = self.zones
-        K = self.K.copy()
-        for h, a, b in zip(z.rows, z.above, z.below):
-            K += max(a, b) * np.outer(h, h)
-        return K
 
 
 def _point(centres, frame: int, along: float, normal: float) -> np.ndarray:
@@ -242,8 +181,8 @@ def planar_model(params: Params) -> PlanarModel:
         Cu += G.T @ np.diag(c_iso) @ G
     k_sh = np.array([s.k2x, p.k2n]) / len(p.shear_along)
     c_sh = np.array([s.c2x, p.c2n]) / len(p.shear_along)
-    for a in p.shear_along:
-        D = _point(centres, 1, a, p.shear_normal) - _point(centres, 0, a, p.shear_normal)
+    shear = [_point(centres, 1, a, p.shear_normal) - _point(centres, 0, a, p.shear_normal) for a in p.shear_along]
+    for D in shear:
         Ku += D.T @ np.diag(k_sh) @ D
         Cu += D.T @ np.diag(c_sh) @ D
     # the exciter: along the unit vector at exciter_angle to the deck, at its point of the main frame
@@ -272,4 +211,4 @@ def planar_model(params: Params) -> PlanarModel:
         rows=(np.array(rows).reshape(-1, 6) @ T), stiffness=stiffness, slack=slack,
         anchors=np.array(anchors).reshape(-1, 2, 2), anchor_frames=np.array(frames, dtype=int).reshape(-1, 2),
         isolation=np.array([G @ T for G in iso]), isolation_stiffness=k_iso, isolation_damping=c_iso,
-        centres=centres)
+        shear=np.array([D @ T for D in shear]), shear_stiffness=k_sh, shear_damping=c_sh, centres=centres)

@@ -34,10 +34,11 @@ from ..errors import Interrupted, ParamError, SimulationError
 from ..interrupts import children_ignore_sigint
 from ..files import write_atomic
 from ..protocol import Result
+from ..screens import as_screen
 from .forms import as_target, as_vary
-from ..exact.operating import OPERATING_COLUMNS, operating_from_state, pick_orbit
+from ..exact.operating import OPERATING_COLUMNS, orbit_quantities, pick_orbit
 from ..params import Params
-from ..exact.periodic import PeriodMap, ScreenSystem, _orbit_and_segments, newton
+from ..exact.periodic import PeriodMap, newton
 
 __all__ = ["MAP_VARIABLES", "DesignMap", "design_map", "map_row", "map_variables", "connect"]
 
@@ -75,52 +76,14 @@ def _omega_margins(p_row: Params, key1: str, values1: np.ndarray, omega: float) 
 _SAMPLES = 512  # samples of a period for the operating quantities (peaks refined: ~1e-5 relative)
 
 
-def map_variables(params: Params) -> tuple[str, ...]:
-    """The map's variables for ``params``: :data:`MAP_VARIABLES`, or for a planar screen the
-    quantities of its design model (:attr:`vffs_mj.planar.operating.PlanarDesignModel.columns`)
-    in place of B1_mm, B2_mm and the operating columns."""
-    if not params.is_planar:
-        return MAP_VARIABLES
-    return ("n_orbits", "n_stable", "stable", *design_model(params).columns, "fold_margin", "fold_margin_omega_rad_s")
+def map_variables(params) -> tuple[str, ...]:
+    """The map's variables for ``params``: the orbit counts, then the screen's columns
+    (:attr:`vffs_mj.screens.Screen.columns`), then the fold margins; :data:`MAP_VARIABLES` for the
+    paper's screen."""
+    return ("n_orbits", "n_stable", "stable", *as_screen(params).columns, "fold_margin", "fold_margin_omega_rad_s")
 
 
-def _model_row(params: Params, key1: str, values1: np.ndarray, p_row: Params, omega: float, out: dict) -> dict:
-    """:func:`map_row` through the screen's design model (the planar screen): Newton at each cell
-    from the row's parameter curves, the orbit picked as for the 2-DOF map, its quantities."""
-    model = design_model(params)
-    lo, hi = float(values1[0]), float(values1[-1])
-    try:
-        curves = _parameter_curves(p_row, key1, lo, hi, omega, model)
-    except SimulationError:
-        return out
-    scale = model.scale(p_row, omega)
-    for i, v in enumerate(values1):
-        p = p_row.replace(**{key1: float(v)})
-        orbits, margins = [], []
-        for c in curves:
-            x = c.value
-            for k in np.nonzero((x[:-1] - v) * (x[1:] - v) <= 0)[0]:
-                d = x[k + 1] - x[k]
-                f = 0.5 if d == 0 else (v - x[k]) / d
-                y, ok = model.solve(p, omega, c.state0[k] + f * (c.state0[k + 1] - c.state0[k]))
-                if not ok or any(np.linalg.norm(scale * (y - o.state0)) <= 1e-7 * np.linalg.norm(scale * y)
-                                 for o in orbits):
-                    continue
-                orbits.append(model.orbit(p, omega, y))
-            margins.extend(abs(b.value - v) for b in c.events("fold"))
-        if not orbits:
-            continue
-        pick = pick_orbit(orbits)
-        out["n_orbits"][i] = len(orbits)
-        out["n_stable"][i] = sum(bool(o.stable) for o in orbits)
-        out["stable"][i] = float(pick.stable)
-        for col, value in model.quantities(p, omega, pick.state0).items():
-            out[col][i] = value
-        out["fold_margin"][i] = min(margins) if margins else math.nan
-    return out
-
-
-def map_row(params: Params, key1: str, values1, key2: str, value2: float, omega: float,
+def map_row(params, key1: str, values1, key2: str, value2: float, omega: float,
             omega_margins: bool = False) -> dict:
     """One row of the map: every variable of :func:`map_variables` at each value of ``key1``.
 
@@ -133,19 +96,18 @@ def map_row(params: Params, key1: str, values1, key2: str, value2: float, omega:
     out["n_orbits"][:] = 0
     out["n_stable"][:] = 0
     lo, hi = float(values1[0]), float(values1[-1])
-    if params.is_planar:
-        return _model_row(params, key1, values1, p_row, float(omega), out)
     if omega_margins:
         out["fold_margin_omega_rad_s"] = _omega_margins(p_row, key1, values1, float(omega))
     try:
         curves = _parameter_curves(p_row, key1, lo, hi, float(omega))
     except SimulationError:
         return out
-    scale = np.array([1.0, 1.0, 1.0 / omega, 1.0 / omega])
     for i, v in enumerate(values1):
         p = p_row.replace(**{key1: float(v)})
-        pm = PeriodMap(ScreenSystem(p), float(omega))
-        orbits, segments, margins = [], [], []
+        pm = PeriodMap(p, float(omega))
+        symmetric = pm.system.symmetric
+        scale = pm.weights
+        orbits, margins = [], []
         for c in curves:
             x = c.value
             ks = np.nonzero((x[:-1] - v) * (x[1:] - v) <= 0)[0]
@@ -153,28 +115,23 @@ def map_row(params: Params, key1: str, values1, key2: str, value2: float, omega:
                 d = x[k + 1] - x[k]
                 f = 0.5 if d == 0 else (v - x[k]) / d
                 guess = c.state0[k] + f * (c.state0[k + 1] - c.state0[k])
-                y, _, _, ok, _ = newton(pm, guess, symmetric=True)
+                y, _, _, ok, _ = newton(pm, guess, symmetric=symmetric)
                 if not ok:
                     continue
                 if any(np.linalg.norm(scale * (y - o.state0)) <= 1e-7 * np.linalg.norm(scale * y) for o in orbits):
                     continue
-                orbit, segs = _orbit_and_segments(pm, y)
-                orbits.append(orbit)
-                segments.append(segs)
+                orbits.append(pm.orbit(y))
             margins.extend(abs(b.value - v) for b in c.events("fold"))
         if not orbits:
             continue
         stable = [o for o in orbits if o.stable]
         pick = pick_orbit(orbits)
-        op = operating_from_state(p, float(omega), pick.state0, n=_SAMPLES, pmap=pm,
-                                  segments=segments[orbits.index(pick)]).row()
+        quantities = orbit_quantities(p, float(omega), pick.state0, n=_SAMPLES, pmap=pm)
         out["n_orbits"][i] = len(orbits)
         out["n_stable"][i] = len(stable)
         out["stable"][i] = float(pick.stable)
-        out["B1_mm"][i] = pick.B1 * 1e3
-        out["B2_mm"][i] = pick.B2 * 1e3
-        for col in OPERATING_COLUMNS:
-            out[col][i] = op[col]
+        for col, value in quantities.items():
+            out[col][i] = value
         out["fold_margin"][i] = min(margins) if margins else math.nan
     return out
 
@@ -499,9 +456,6 @@ def design_map(params: Params, omega: float, key1: str | None = None, values1=No
         raise ParamError(f"key1, key2: the two parameters must differ (both are '{key1}')", "key1, key2")
     if target is not None:
         target = as_target(target, columns=design_model(params).columns)
-    if omega_margins and params.is_planar:
-        raise ParamError("omega_margins: the fold curves in w are the 2-DOF model's (vffs chart); a planar map "
-                         "has fold_margin in its first parameter", "omega_margins")
     values1 = np.asarray(values1, dtype=float)
     values2 = np.asarray(values2, dtype=float)
     for key, vals in ((key1, values1), (key2, values2)):

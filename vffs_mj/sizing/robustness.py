@@ -18,21 +18,31 @@ import numpy as np
 from ..exact.continuation import solutions_at
 from ..errors import Interrupted, ParamError, SimulationError, warn
 from ..protocol import Result
-from ..exact.operating import OPERATING_COLUMNS, operating_from_state, pick_orbit
+from ..exact.operating import OPERATING_COLUMNS, orbit_quantities, pick_orbit
 from ..params import Params
+from ..screens import as_screen
 from .forms import Scatter, as_scatters, nominal_value, parse_scatter  # noqa: F401  (parse_scatter, Scatter: their former home)
 
-__all__ = ["Scatter", "parse_scatter", "RobustResult", "robust", "sample_batch", "ROBUST_COLUMNS"]
+__all__ = ["Scatter", "parse_scatter", "RobustResult", "robust", "sample_batch", "ROBUST_COLUMNS",
+           "robust_columns"]
 
 ROBUST_COLUMNS = ("n_orbits", "n_stable", "stable", "B1_mm", "B2_mm", *OPERATING_COLUMNS)
-"""Columns of ``robust.csv`` after ``sample`` and the scattered parameters (SI)."""
+"""Columns of ``robust.csv`` of the paper's screen after ``sample`` and the scattered parameters
+(SI); a screen with more columns has them after these (:func:`robust_columns`)."""
+
+
+def robust_columns(params) -> tuple[str, ...]:
+    """The columns of ``robust.csv`` after the sample and its parameters: the orbit counts, then the
+    screen's columns (:attr:`vffs_mj.screens.Screen.columns`)."""
+    return ("n_orbits", "n_stable", "stable", *as_screen(params).columns)
 
 
 def sample_batch(params: Params, keys, values, omega: float) -> list[dict]:
-    """The rows of :data:`ROBUST_COLUMNS` for a batch of samples (``values``: (n, len(keys)))."""
+    """The rows of :func:`robust_columns` for a batch of samples (``values``: (n, len(keys)))."""
     rows = []
+    columns = robust_columns(params)
     for vals in values:
-        row = {c: math.nan for c in ROBUST_COLUMNS}
+        row = {c: math.nan for c in columns}
         row.update(n_orbits=0, n_stable=0)
         try:
             p = params.replace(**{k: float(v) for k, v in zip(keys, vals)})
@@ -45,8 +55,7 @@ def sample_batch(params: Params, keys, values, omega: float) -> list[dict]:
         row.update(n_orbits=len(orbits), n_stable=len(stable))
         if orbits:
             pick = pick_orbit(orbits)
-            row.update(stable=float(pick.stable), B1_mm=pick.B1 * 1e3, B2_mm=pick.B2 * 1e3,
-                       **operating_from_state(p, omega, pick.state0, n=512).row())
+            row.update(stable=float(pick.stable), **orbit_quantities(p, omega, pick.state0, n=512))
         rows.append(row)
     return rows
 
@@ -110,8 +119,13 @@ class RobustResult(Result):
         """Whether an interrupt left samples uncomputed (only the finished ones are held)."""
         return self.requested is not None and len(self.rows) < self.requested
 
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """The quantities of each sample (:func:`robust_columns`)."""
+        return robust_columns(self.params)
+
     def column(self, name: str) -> np.ndarray:
-        """One of :data:`ROBUST_COLUMNS` over the samples, as floats (NaN where empty)."""
+        """One of :attr:`columns` over the samples, as floats (NaN where empty)."""
         return np.array([r[name] for r in self.rows], dtype=float)
 
     @property
@@ -120,8 +134,8 @@ class RobustResult(Result):
         return float(np.mean(self.column("n_stable") >= 2))
 
     def table_columns(self) -> tuple[str, ...]:
-        """The columns of ``robust.csv``: ``sample``, the scattered keys, :data:`ROBUST_COLUMNS`."""
-        return ("sample", *(s.key for s in self.scatters), *ROBUST_COLUMNS)
+        """The columns of ``robust.csv``: ``sample``, the scattered keys, :attr:`columns`."""
+        return ("sample", *(s.key for s in self.scatters), *self.columns)
 
     def table_rows(self) -> list[dict]:
         """One row per sample: its number in the seeded draw, its parameters [SI], its quantities."""
@@ -151,12 +165,12 @@ class RobustResult(Result):
         lines = [f"{n} samples at w = {self.omega:g} rad/s (seed {self.seed}): "
                  f"P(two or more stable responses) = {self.p_multi_valued:.3f}, "
                  f"{int(np.sum(self.column('n_orbits') == 0))} without an orbit",
-                 f"{'quantity':<20} {'mean':>10} {'std':>10} {'p5':>10} {'p95':>10}"]
-        for c in ("B1_mm", "B2_mm", *OPERATING_COLUMNS):
+                 f"{'quantity':<28} {'mean':>10} {'std':>10} {'p5':>10} {'p95':>10}"]
+        for c in self.columns[3:]:
             x = self.column(c)
             x = x[np.isfinite(x)]
             if len(x):
-                lines.append(f"{c:<20} {x.mean():10.4g} {x.std():10.4g} {np.percentile(x, 5):10.4g} "
+                lines.append(f"{c:<28} {x.mean():10.4g} {x.std():10.4g} {np.percentile(x, 5):10.4g} "
                              f"{np.percentile(x, 95):10.4g}")
         return "\n".join(lines) + "\n"
 

@@ -23,94 +23,98 @@ from ..exact.continuation import ContinuationResult, continue_frequency, continu
 from ..errors import ParamError, SimulationError, warn
 from ..files import write_table
 from ..protocol import Result
-from ..exact.operating import OPERATING_COLUMNS, operating_from_state
+from ..exact.operating import OPERATING_COLUMNS, orbit_quantities
 from ..params import Params
+from ..screens import as_screen
 from .forms import TARGET_COLUMNS, as_target, as_vary, parse_target  # noqa: F401  (their former home)
-from ..exact.periodic import PeriodMap, ScreenSystem, newton, orbit_from_state
+from ..exact.periodic import PeriodMap, newton, orbit_from_state, system_of
 
 __all__ = ["TARGET_COLUMNS", "Design", "DesignResult", "design", "quantities", "fold_margins",
-           "parse_target", "ScreenDesignModel", "design_model"]
+           "parse_target", "DesignModel", "design_model"]
 
 MARGIN_COLUMNS = ("omega_rad_s", "stable", "max_multiplier", "fold_below_rad_s", "fold_above_rad_s",
                   "margin_below_rad_s", "margin_above_rad_s", "parameter_margin", "sensitivity")
 """Columns of ``design.csv`` after the varied parameter's own column, before the quantities."""
 
 DESIGN_COLUMNS = (*MARGIN_COLUMNS, "B1_mm", "B2_mm", *OPERATING_COLUMNS)
-"""Columns of ``design.csv`` of the 2-DOF screen after the varied parameter's own column (named by
-its key, SI); a planar screen's quantities after :data:`MARGIN_COLUMNS` are those of
-:attr:`vffs_mj.planar.operating.PlanarDesignModel.columns`."""
+"""Columns of ``design.csv`` of the paper's screen after the varied parameter's own column (named
+by its key, SI); every screen's quantities after :data:`MARGIN_COLUMNS` are its columns
+(:attr:`vffs_mj.screens.Screen.columns`: these, then a planar screen's measuring points)."""
 
 CURVE_COLUMNS = ("omega_rad_s", "stable", "max_multiplier", "B1_mm", "B2_mm", *OPERATING_COLUMNS)
 """Columns of ``design_curve.csv`` after the parameter's column (a last column ``curve`` numbers
-the parameter curves, one per branch at the lower bound); the planar screen's quantities in
-place of B1_mm and after."""
+the parameter curves, one per branch at the lower bound); a screen with more columns has them
+after these."""
 
 
-def quantities(params: Params, omega: float, state0) -> dict:
-    """B1_mm, B2_mm and the operating columns of the orbit through ``state0`` (column units)."""
-    orbit = orbit_from_state(PeriodMap(ScreenSystem(params), omega), state0)
-    q = {"B1_mm": orbit.B1 * 1e3, "B2_mm": orbit.B2 * 1e3}
-    q.update(operating_from_state(params, omega, orbit.state0).row())
-    return q
+def quantities(params, omega: float, state0) -> dict:
+    """The screen's columns of the orbit through ``state0`` (column units): B1_mm, B2_mm, the
+    operating columns and the screen's own (:func:`vffs_mj.exact.operating.orbit_quantities`)."""
+    return orbit_quantities(params, omega, state0)
 
 
-class ScreenDesignModel:
-    """What :func:`design` asks of a screen model, for the 2-DOF screen of eq. (9)-(10).
+class DesignModel:
+    """What :func:`design` and the maps ask of a screen, written once on the exact orbits of any
+    screen model (:mod:`vffs_mj.screens`).
 
-    The planar screen's counterpart, :class:`vffs_mj.planar.operating.PlanarDesignModel`, has the
-    same attributes and methods; :func:`design_model` picks one for a parameter set.
+    Parameters
+    ----------
+    params : Params or Screen
+        The screen; the varied parameter takes other values in the calls.
 
     Attributes
     ----------
     columns : tuple of str
-        The quantities of an orbit, in their CSV units: the columns a target may be set on.
+        The quantities of an orbit, in their CSV units: the columns a target may be set on (the
+        screen's :attr:`~vffs_mj.screens.Screen.columns`).
     shown : tuple of str
-        The four quantities of the summary's table.
+        The four quantities of the summary's table (:attr:`~vffs_mj.screens.Screen.shown`).
     """
 
-    columns = TARGET_COLUMNS
-    shown = ("B1_mm", "B2_mm", "a3_g", "F_panel_N")
+    def __init__(self, params):
+        screen = as_screen(params)
+        self.columns = tuple(screen.columns)
+        self.shown = tuple(screen.shown)
 
-    def quantities(self, params: Params, omega: float, state0) -> dict:
+    def quantities(self, params, omega: float, state0) -> dict:
         """The :attr:`columns` of the orbit through ``state0`` at ``omega`` (:func:`quantities`)."""
         return quantities(params, omega, state0)
 
-    def orbit(self, params: Params, omega: float, state0):
+    def orbit(self, params, omega: float, state0):
         """The periodic orbit through ``state0`` (amplitudes, multipliers, stability)."""
-        return orbit_from_state(PeriodMap(ScreenSystem(params), omega), state0)
+        return orbit_from_state(PeriodMap(params, omega), np.asarray(state0, dtype=float))
 
-    def solve(self, params: Params, omega: float, guess) -> tuple[np.ndarray, bool]:
-        """Newton shooting at ``omega`` from ``guess``: (state at phase 0, converged)."""
-        y, _, _, ok, _ = newton(PeriodMap(ScreenSystem(params), omega), guess, symmetric=True)
+    def solve(self, params, omega: float, guess) -> tuple[np.ndarray, bool]:
+        """Newton shooting at ``omega`` from ``guess`` (on the half-period map where the screen is
+        symmetric): (state at phase 0, converged)."""
+        pmap = PeriodMap(params, omega)
+        y, _, _, ok, _ = newton(pmap, guess, symmetric=pmap.system.symmetric)
         return y, ok
 
-    def scale(self, params: Params, omega: float) -> np.ndarray:
-        """Weights that make the state's displacements and velocities comparable."""
-        return np.array([1.0, 1.0, 1.0 / omega, 1.0 / omega])
+    def scale(self, params, omega: float) -> np.ndarray:
+        """Weights that make the state's displacements and velocities comparable (1 and 1/w)."""
+        m = system_of(params).core.m
+        return np.concatenate([np.ones(m), np.full(m, 1.0 / omega)])
 
-    def orbits_at(self, params: Params, omega: float) -> list:
+    def orbits_at(self, params, omega: float) -> list:
         """Every orbit of the frequency curve at ``omega``."""
         from ..exact.continuation import solutions_at
 
         return list(solutions_at(params, [omega]).orbits[0])
 
-    def continue_parameter(self, params: Params, key: str, lo: float, hi: float, omega: float,
+    def continue_parameter(self, params, key: str, lo: float, hi: float, omega: float,
                            state0=None) -> ContinuationResult:
         """The orbit at ``omega`` continued in ``key`` from ``lo`` to ``hi``, from ``state0``."""
         return continue_parameter(params, key, lo, hi, omega, state0=state0)
 
-    def continue_frequency(self, params: Params, omega_min: float, omega_max: float) -> ContinuationResult:
+    def continue_frequency(self, params, omega_min: float, omega_max: float) -> ContinuationResult:
         """The orbit continued in w over [``omega_min``, ``omega_max``]."""
         return continue_frequency(params, omega_min, omega_max)
 
 
-def design_model(params: Params):
-    """The :class:`ScreenDesignModel` of ``params``: the planar one for a planar screen."""
-    if params.is_planar:
-        from ..planar.operating import PlanarDesignModel
-
-        return PlanarDesignModel(params)
-    return ScreenDesignModel()
+def design_model(params) -> DesignModel:
+    """The :class:`DesignModel` of ``params`` (any screen)."""
+    return DesignModel(params)
 
 
 def _curve_quantities(model, params: Params, key: str, curve: ContinuationResult) -> list[dict]:
@@ -169,7 +173,7 @@ class Design:
         d(target quantity)/d(parameter) [target's unit per SI unit of the parameter].
     quantities : dict
         B1_mm, B2_mm and the operating columns (a planar screen: its quantities).
-    state0 : ndarray (4,) or (12,)
+    state0 : ndarray (2m,)
     """
 
     value: float
@@ -229,7 +233,7 @@ class DesignResult(Result):
     curve_rows : tuple of tuple of dict
         The quantities of every row of each curve.
     columns : tuple of str
-        The quantities' columns (the screen model's :attr:`ScreenDesignModel.columns`).
+        The quantities' columns (the screen's :attr:`vffs_mj.screens.Screen.columns`).
     shown : tuple of str
         The four quantities of the summary's table.
 
@@ -251,7 +255,7 @@ class DesignResult(Result):
     curves: tuple
     curve_rows: tuple
     columns: tuple = TARGET_COLUMNS
-    shown: tuple = ScreenDesignModel.shown
+    shown: tuple = ("B1_mm", "B2_mm", "a3_g", "F_panel_N")
 
     CSV_NAME = "design.csv"
     PNG_NAME = "design.png"
@@ -442,8 +446,8 @@ def design(params: Params, omega: float, target, value: float | None = None, key
         Operating frequency W [rad/s].
     target : str or (str, float)
         ``"COLUMN=VALUE"``, ``(COLUMN, VALUE)``, or a column with ``value``: one of
-        :data:`TARGET_COLUMNS` (e.g. ``"B2_mm"``, ``"a3_g"``) in its unit; for a planar screen
-        one of :attr:`vffs_mj.planar.operating.PlanarDesignModel.columns` (e.g.
+        :data:`TARGET_COLUMNS` (e.g. ``"B2_mm"``, ``"a3_g"``) in its unit, or any other of the
+        screen's columns (:attr:`vffs_mj.screens.Screen.columns`; a planar screen's e.g.
         ``"feed_main_a_g"``, ``"panel_force_max_N"``).
     value : float, optional
         The target's value when ``target`` is only the column.
