@@ -22,6 +22,10 @@ GROUPS = [
     ("Parameters, errors and the equations", ("params", "errors", "physics"),
      "The screen's parameters (Table 2 of the paper as the preset ``paper``), the errors a user's "
      "mistake raises, and eq. (9)-(10) written once."),
+    ("Screen models", ("screens", "screens.", "planar."),
+     "The screen protocol every capability is written against, and its implementations: the "
+     "paper's 2-DOF screen and the planar screen (frames that translate and pitch, panels along "
+     "the deck, the exciter at an angle); their modes."),
     ("Curves over frequency", ("sweeps", "results", "analytic", "comparison", "studies"),
      "Every method over a frequency grid; the equivalent linearization of eq. (11)-(19)."),
     ("Exact periodic orbits", ("exact.",),
@@ -35,8 +39,6 @@ GROUPS = [
      "Targets, maps and robustness (on dask)."),
     ("Calibration", ("calibration.",), "Parameters fitted to a measured curve."),
     ("Recordings", ("output.",), "rerun recordings of sweeps and runs."),
-    ("The screen in its plane", ("planar.",),
-     "Frames that translate and pitch, panels along the deck, the exciter at an angle."),
     ("The result protocol", ("protocol",),
      "What every result object offers: ``plot``, ``to_pandas``, ``to_csv``, ``write``."),
 ]

@@ -228,13 +228,13 @@ def test_runup_recording(tmp_path, default_runup):
                 out.append(np.asarray(c.to_numpy(zero_copy_only=False), dtype=float))
         return np.concatenate(out)
 
-    for entity in ("/screen/main_frame", "/screen/main_frame/rotor", "/screen/main_frame/rotor/block",
+    for entity in ("/screen/main_frame", "/screen/main_frame/exciter_rotor", "/screen/main_frame/exciter_rotor/boxes",
                    "/signals/rotor_speed_rad_s", "/signals/motor_torque_Nm", "/signals/x1_mm"):
         assert entity in cols, entity
     step = int(np.ceil(len(default_runup.time) / 2000))
     speed = values("/signals/rotor_speed_rad_s", "Scalars:scalars")
     np.testing.assert_allclose(speed, default_runup.rotor_speed[::step], rtol=1e-12)
-    quat = values("/screen/main_frame/rotor", "Transform3D:quaternion").reshape(-1, 4)
+    quat = values("/screen/main_frame/exciter_rotor", "Transform3D:quaternion").reshape(-1, 4)
     phi = default_runup.rotor_angle[::step]
     np.testing.assert_allclose(quat[:, 2], np.sin(phi / 2), atol=1e-6)  # stored as float32
     np.testing.assert_allclose(quat[:, 3], np.cos(phi / 2), atol=1e-6)

@@ -4,7 +4,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from vffs_mj.mj.model import MJCF_DIR, SCREEN_SCENE_XML as SCENE_XML, build, exciter_control, export_xml, panel_force
+from vffs_mj.files import MJCF_DIR
+from vffs_mj.mj.model import build, exciter_control, export_xml, panel_force
+from vffs_mj.screens.two_dof_mjcf import SCREEN_SCENE_XML as SCENE_XML
 
 
 def eq10(x2, k3, e):

@@ -6,7 +6,8 @@ import pytest
 from vffs_mj.analytic import linear_response
 from vffs_mj.mj.model import build
 from vffs_mj.mj.engine import MujocoSettings, Stepper
-from vffs_mj.marching.newmark import branch_states, newmark_steady, newmark_sweep
+from vffs_mj.analytic import solve_at_frequency
+from vffs_mj.marching.newmark import branch_states, harmonic_state, newmark_steady, newmark_sweep
 from vffs_mj.marching.reference import scipy_steady
 
 from data.paper import FIG9_K3_STRONG, FIG9_SLACK_M
@@ -67,9 +68,15 @@ def test_both_branches_of_the_strong_case(paper):
     # transient decays slowest); tolerance 2.5e-3.
     params = paper.replace(**{"panels.slack": FIG9_SLACK_M, "panels.k3": FIG9_K3_STRONG})
     w = 115.0
-    states = branch_states(params, w)
+    # the analytic (equivalent-linearization) harmonic states, not the exact orbits that
+    # branch_states gives: each method must itself converge from a state off its orbit
+    sol = solve_at_frequency([w], params)
+    ok = np.isfinite(sol.B2[0])
+    states = harmonic_state(w, sol.B1[0][ok], sol.B2[0][ok], sol.beta1[0][ok], sol.beta2[0][ok])
     assert len(states) == 3
     lower, upper = states[0], states[2]
+    exact = branch_states(params, w)  # the stable exact orbits: the lower and the upper branch
+    assert len(exact) == 2
     nm, _ = newmark_steady(params, [w, w], np.stack([lower, upper]))
     assert all(r.converged for r in nm)
     ref_lower = scipy_steady(params, w, y0=lower)
@@ -79,6 +86,9 @@ def test_both_branches_of_the_strong_case(paper):
     np.testing.assert_allclose(nm[1].amplitude, ref_upper, rtol=2.5e-3)
     np.testing.assert_allclose(_engine_from(params, lower, w).amplitude, ref_lower, rtol=2.5e-3)
     np.testing.assert_allclose(_engine_from(params, upper, w).amplitude, ref_upper, rtol=2.5e-3)
+    on_orbit, _ = newmark_steady(params, [w, w], exact)  # started on the branches' exact orbits
+    np.testing.assert_allclose(on_orbit[0].amplitude, ref_lower, rtol=2.5e-3)
+    np.testing.assert_allclose(on_orbit[1].amplitude, ref_upper, rtol=2.5e-3)
 
 
 def test_shooting_sweep_shoots_and_agrees_with_the_transient_sweep(paper):

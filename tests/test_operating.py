@@ -60,7 +60,7 @@ def test_paper_screen_against_dop853():
         tol = 1e-4 if name == "stretched_fraction" else 1e-6
         assert getattr(op, name) == pytest.approx(value, rel=tol), name
     assert op.row()["a1_g"] == pytest.approx(op.a1 / G)
-    assert list(op.row()) == list(OPERATING_COLUMNS)
+    assert list(op.row()) == ["B1_mm", "B2_mm", *OPERATING_COLUMNS]
 
 
 def test_linear_stretched_fraction_with_e_and_k3_zero_slack():

@@ -20,14 +20,16 @@ pytestmark = pytest.mark.xdist_group("panel")
 
 def test_the_drive_is_the_screens_relative_motion():
     # The drive's 15 harmonics against the orbit's closed form at 777 instants (not the 2048 the
-    # harmonics were taken from). Measured: 4.7e-6 of B2.
+    # harmonics were taken from). The first panel of the paper's screen is one of those that pull
+    # when x2 < -delta (eq. 9: half the panels each way), so its stretch is -x2. Measured: 4.7e-6 of B2.
     d = operating_drive(PAPER, 98.6)
     orbit = pick_orbit(solutions_at(PAPER, [98.6]).orbits[0])
     ts = orbit_time_series(orbit, n=777)
     th = 98.6 * ts.t
     x = sum(a * np.cos(k * th) + b * np.sin(k * th) for k, a, b in d.harmonics)
-    assert np.abs(x - ts.x2).max() < 1e-5 * orbit.B2
-    assert d.slack == PAPER.panels.slack and d.amplitude == pytest.approx(orbit.B2)
+    assert np.abs(x + ts.x2).max() < 1e-5 * orbit.B2
+    # the orbit is odd-symmetric (eq. 9), so the stretch has no mean: measured 2e-18 m
+    assert d.slack == pytest.approx(PAPER.panels.slack, abs=1e-12) and d.amplitude == pytest.approx(orbit.B2)
 
 
 def test_a_pure_sine_through_the_harmonic_drive_is_todays_panel():

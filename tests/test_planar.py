@@ -10,14 +10,13 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from vffs_mj.exact.periodic import periodic_orbit
+from vffs_mj.exact.continuation import continue_frequency, continue_parameter
+from vffs_mj.exact.periodic import PeriodMap, orbit_motion, periodic_orbit, system_of
 from vffs_mj.params import PRESETS, ParamError, Params, load
-from vffs_mj.planar.exact import PlanarPeriodMap, PlanarSystem, planar_continuation, planar_orbit
-from vffs_mj.planar.marching import MujocoStepper, NewmarkStepper, stepped_sweep
-from vffs_mj.planar.measures import measure_motion, orbit_motion
 from vffs_mj.planar.mjcf import planar_xml, scene_xml
-from vffs_mj.planar.model import planar_model
-from vffs_mj.planar.modes import modes
+from vffs_mj.planar.model import TO_JOINTS, planar_model
+from vffs_mj.screens import screen_model
+from vffs_mj.screens.modes import modes
 
 ROOT = Path(__file__).resolve().parent.parent
 PLANAR = PRESETS["paper-planar"]
@@ -28,10 +27,9 @@ INCLINED = PLANAR.replace(**{"planar.beam_normal_floating": 0.08, "panels.slack"
 
 def test_the_special_case_is_the_paper_model_to_1e9():
     # item 2: exciter along the deck through the centre of mass, no normal offsets, symmetric springs
-    assert SPECIAL.is_planar and PlanarSystem(SPECIAL).core.P == 1
-    system = PlanarSystem(SPECIAL)
+    assert SPECIAL.is_planar and system_of(SPECIAL).core.P == 1
     for w in (30.0, 80.0, 100.0, 115.0, 140.0):
-        o, ref = planar_orbit(SPECIAL, w, system=system), periodic_orbit(PRESETS["paper"], w)
+        o, ref = periodic_orbit(SPECIAL, w), periodic_orbit(PRESETS["paper"], w)
         assert o.converged and ref.converged
         # measured 1e-16 .. 5e-15 relative: the same closed form on a 12-state system
         assert abs(o.B1 - ref.B1) <= 1e-9 * ref.B1 and abs(o.B2 - ref.B2) <= 1e-9 * ref.B2
@@ -41,9 +39,7 @@ def test_the_special_case_is_the_paper_model_to_1e9():
 
 
 def test_the_special_case_curve_has_the_paper_curve_events():
-    r = planar_continuation(SPECIAL, 1.0, 150.0)
-    from vffs_mj.exact.continuation import continue_frequency
-
+    r = continue_frequency(SPECIAL, 1.0, 150.0)
     ref = continue_frequency(PRESETS["paper"], 1.0, 150.0)
     assert [b.type for b in r.bifurcations] == [b.type for b in ref.bifurcations]
     assert np.allclose([b.omega for b in r.bifurcations], [b.omega for b in ref.bifurcations], rtol=0, atol=1e-7)
@@ -51,10 +47,9 @@ def test_the_special_case_curve_has_the_paper_curve_events():
 
 def test_without_panels_the_orbit_is_the_linear_response_to_1e9():
     params = PLANAR.replace(**{"panels.count": 0})
-    system = PlanarSystem(params)
-    m = system.model
+    m = planar_model(params)
     for w in (20.0, 60.0, 110.0):
-        o = planar_orbit(params, w, system=system)
+        o = periodic_orbit(params, w)
         X = np.linalg.solve(m.K - w * w * m.M + 1j * w * m.C, m.forcing * w * w)
         # the exact method's first harmonics of all six coordinates, 2 |c_1| e^{...}: X = 2 i c_1 conj
         got = 2j * o.coef[:, 0]
@@ -63,7 +58,7 @@ def test_without_panels_the_orbit_is_the_linear_response_to_1e9():
 
 
 def test_natural_frequencies_against_an_eigen_solve_of_the_6x6_system():
-    m = planar_model(PLANAR)
+    m = screen_model(PLANAR)
     got = modes(PLANAR)
     for state, K in (("slack", m.K), ("stretched", m.stretched_stiffness())):
         want = np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(m.M, K)).real))
@@ -75,12 +70,15 @@ def test_natural_frequencies_against_an_eigen_solve_of_the_6x6_system():
 
 
 def _dop853(model, w, y0, periods):
+    """The 12-state equations integrated by scipy, the panels' force from the model's own rows (written
+    here: k_p max(h_p . q - e_p, 0) on h_p), independent of the dead zones the exact method groups."""
     Minv = np.linalg.inv(model.M)
 
     def rhs(t, y):
         q, v = y[:6], y[6:]
         f = model.forcing * w * w * math.sin(w * t) + model.weight - model.C @ v - model.K @ q
-        f = f - model.generalised_panel_force(q)
+        tension = model.stiffness * np.maximum(model.rows @ q - model.slack, 0.0)
+        f = f - tension @ model.rows
         return np.concatenate([v, Minv @ f])
 
     T = 2 * math.pi / w
@@ -91,27 +89,25 @@ def _dop853(model, w, y0, periods):
                                       (INCLINED.replace(**{"planar.gravity": True}), 105.0)],
                          ids=["inclined-chords", "gravity", "inclined-gravity-lazy-regions"])
 def test_stable_orbits_against_dop853_of_the_12_state_equations(params, w):
-    system = PlanarSystem(params)
-    o = planar_orbit(params, w, system=system)
+    o = periodic_orbit(params, w)
     assert o.converged and o.stable and len(o.switch_times) >= 2
-    yT = _dop853(system.model, w, o.state0, 1)
+    yT = _dop853(planar_model(params), w, o.state0, 1)
     D = np.concatenate([np.ones(6), np.full(6, 1 / w)])
     # measured 1e-11 .. 5e-11 relative (DOP853's tolerance over a period with switches)
     assert np.linalg.norm(D * (yT - o.state0)) <= 1e-8 * np.linalg.norm(D * o.state0)
 
 
 def test_inclined_chords_give_every_panel_its_own_dead_zone_and_stretch():
-    system = PlanarSystem(INCLINED)
+    system = system_of(INCLINED)
     assert system.core.P == 8 and not system.symmetric
-    o = planar_orbit(INCLINED, 105.0, system=system)
-    m = measure_motion(system.model, orbit_motion(system, o))
+    o = periodic_orbit(INCLINED, 105.0)
+    m = screen_model(INCLINED).panel_measures(orbit_motion(o))
     assert np.ptp(m.stretch) > 1e-5  # the pitch loads the panels along the deck unevenly
 
 
 def test_monodromy_against_differences_of_the_period_map():
-    system = PlanarSystem(INCLINED)
-    o = planar_orbit(INCLINED, 105.0, system=system)
-    pm = PlanarPeriodMap(system, 105.0)
+    o = periodic_orbit(INCLINED, 105.0)
+    pm = PeriodMap(INCLINED, 105.0)
     _, Phi = pm.shoot(o.state0)
     FD = np.empty_like(Phi)
     for j in range(12):
@@ -123,21 +119,20 @@ def test_monodromy_against_differences_of_the_period_map():
     assert np.abs(FD - Phi).max() <= 1e-5 * np.abs(Phi).max()
 
 
-@pytest.mark.parametrize("stepper,bound", [(NewmarkStepper, 2e-3), (MujocoStepper, 1e-3)], ids=["newmark", "mujoco"])
-def test_time_marching_agrees_with_the_exact_orbits_of_paper_planar(stepper, bound):
-    system = PlanarSystem(PLANAR)
-    st = stepper(system.model)
+@pytest.mark.parametrize("method,bound", [("newmark", 2e-3), ("mujoco", 1e-3)])
+def test_time_marching_agrees_with_the_exact_orbits_of_paper_planar(method, bound):
+    from vffs_mj.sweeps import sweep
+
     omegas = [40.0, 100.0, 112.0, 130.0]
-    points = stepped_sweep(st, omegas, "up")
-    for p in points:
-        o = planar_orbit(PLANAR, p.omega, system=system)
-        assert p.converged
-        q = p.motion.q
-        # measured: Newmark (192 steps a period) 1.1e-3 at most, MuJoCo (RK4, 96 steps, finite
-        # rotations) 4.5e-4 at most, relative on B1, B2 and the pitch (unrefined sample extremes)
-        for col, want in ((0, o.B1), (3, o.B2), (2, 0.5 * (o.hi[2] - o.lo[2]))):
-            got = 0.5 * np.ptp(q[:, col])
-            assert abs(got - want) <= bound * want, (p.omega, col, got, want)
+    curve = sweep(PLANAR, omegas, method=method, direction="up").curve(method, "up")
+    for w, b1, b2, pitch, ok in zip(curve.omega, curve.B1, curve.B2, curve.quantity("main_pitch_mrad"),
+                                    curve.converged):
+        o = periodic_orbit(PLANAR, w)
+        assert ok
+        # measured: Newmark (256 steps a period) 1.1e-3 at most, MuJoCo (RK4, 48 steps or 16 of the
+        # fastest mode, finite rotations) 4.5e-4 at most, relative on B1, B2 and the pitch
+        for got, want in ((b1, o.B1), (b2, o.B2), (pitch * 1e-3, 0.5 * (o.hi[2] - o.lo[2]))):
+            assert abs(got - want) <= bound * want, (w, got, want)
 
 
 def test_the_mjcf_files_are_the_generators_output_and_load():
@@ -156,8 +151,7 @@ def test_the_mjcf_files_are_the_generators_output_and_load():
 def test_mujoco_matrices_are_the_linear_models():
     import mujoco
 
-    from vffs_mj.planar.model import _T
-
+    _T = TO_JOINTS
     m = mujoco.MjModel.from_xml_string(planar_xml(PLANAR))
     d = mujoco.MjData(m)
     mujoco.mj_forward(m, d)
@@ -189,12 +183,17 @@ def test_mujoco_matrices_are_the_linear_models():
 def test_energy_balance_of_a_mujoco_period():
     # over one steady period the exciter's work equals what the dampers dissipate (the springs' and
     # the frames' energy return to their values)
-    system = PlanarSystem(PLANAR)
-    p = stepped_sweep(MujocoStepper(system.model), [100.0], "up")[0]
-    m, mo = system.model, p.motion
+    from vffs_mj.mj.engine import MujocoSettings, Stepper
+    from vffs_mj.mj.model import build
+    from vffs_mj.marching.steady import point_motion
+
+    screen = screen_model(PLANAR)
+    stepper = Stepper(build(PLANAR, drive="force"), MujocoSettings(steps_per_period=96))
+    point, _ = stepper.steady_point(stepper.rest_state(), 100.0)
+    mo = point_motion(point, screen)
     t = mo.t
-    power_in = (np.sin(100.0 * t) * 100.0**2) * (mo.v @ m.forcing)
-    dissipated = np.einsum("ni,ij,nj->n", mo.v, m.C, mo.v)
+    power_in = (np.sin(100.0 * t) * 100.0**2) * (mo.v @ screen.forcing)
+    dissipated = np.einsum("ni,ij,nj->n", mo.v, screen.C, mo.v)
     W_in, W_out = power_in.mean(), dissipated.mean()
     # measured 0.3 %: rectangle rule on 96 samples of a smooth periodic integrand, and RK4's own error
     assert abs(W_in - W_out) <= 0.01 * W_out
@@ -246,7 +245,7 @@ def test_a_screen_without_panels_and_the_modes_command(tmp_path):
     assert r.returncode == 0, r.stderr
     head = (tmp_path / "modes.csv").read_text().splitlines()[0]
     assert head == "mode,omega_rad_s,freq_hz,damping_ratio,state,x1,w1,theta1,x2,w2,theta2"
-    assert planar_orbit(PLANAR.replace(**{"panels.count": 0}), 100.0).converged
+    assert periodic_orbit(PLANAR.replace(**{"panels.count": 0}), 100.0).converged
 
 
 def test_export_mjcf_writes_the_planar_model(tmp_path):
@@ -273,11 +272,8 @@ def test_parameter_continuation_of_the_special_case_has_the_paper_models_folds()
     # 2-DOF continuation (vffs_mj.exact.continuation, its own tests) finds a grazing and two folds;
     # the planar special case must find the same events at the same slack. Measured: 1e-12 relative;
     # each event is located to 1e-7 of its step, so the bound is 1e-8 relative.
-    from vffs_mj.exact.continuation import continue_parameter
-    from vffs_mj.planar.exact import planar_continue_parameter
-
     kw = {"panels.slack": 0.03, "panels.k3": 5e6}
-    planar = planar_continue_parameter(SPECIAL.replace(**kw), "panels.slack", 0.05, 0.005, 115.0)
+    planar = continue_parameter(SPECIAL.replace(**kw), "panels.slack", 0.05, 0.005, 115.0)
     paper = continue_parameter(PRESETS["paper"].replace(**kw), "panels.slack", 0.05, 0.005, 115.0)
     assert planar.complete and planar.parameter == "panels.slack"
     got = [(b.type, b.value) for b in planar.bifurcations]
@@ -290,13 +286,11 @@ def test_parameter_continuation_of_the_special_case_has_the_paper_models_folds()
                                              ("planar.exciter_angle", 0.3, 1.2, (0.5, 1.0))])
 def test_parameter_continuation_passes_the_orbits_at_fixed_parameter(key, lo, hi, at):
     # Each orbit the curve passes at a target value against Newton from the default guess at that
-    # value (planar_orbit); measured 1e-15 relative.
-    from vffs_mj.planar.exact import planar_continue_parameter
-
-    result, hits = planar_continue_parameter(PLANAR, key, lo, hi, 100.0, targets=list(at))
+    # value (periodic_orbit); measured 1e-15 relative.
+    result, hits = continue_parameter(PLANAR, key, lo, hi, 100.0, targets=list(at))
     assert result.complete and sorted(k for k, _ in hits) == [0, 1]
     for k, orbit in hits:
-        ref = planar_orbit(PLANAR.replace(**{key: at[k]}), 100.0)
+        ref = periodic_orbit(PLANAR.replace(**{key: at[k]}), 100.0)
         np.testing.assert_allclose(orbit.state0, ref.state0, rtol=0, atol=1e-10 * np.abs(ref.state0).max())
         assert orbit.stable == ref.stable
 
@@ -310,25 +304,34 @@ def test_cli_continue_takes_a_planar_config(tmp_path):
     header, first, *_ = (out / "continuation.csv").read_text().splitlines()
     assert header.startswith("planar.exciter_angle,method,") and first.startswith("0.3,periodic,")
     row = dict(zip(header.split(","), first.split(",")))
-    assert row["a1_g"] == ""  # the 2-DOF operating quantities are not computed on 12 states
-    assert float(row["B2_mm"]) == pytest.approx(planar_orbit(PLANAR.replace(**{"planar.exciter_angle": 0.3}),
-                                                             100.0).B2 * 1e3, rel=1e-5)
+    at = PLANAR.replace(**{"planar.exciter_angle": 0.3})
+    orbit = periodic_orbit(at, 100.0)
+    assert float(row["B2_mm"]) == pytest.approx(orbit.B2 * 1e3, rel=1e-5)
+    # the operating quantities of every screen, on its own orbit: the main frame's peak acceleration
+    # along the deck against the orbit's closed form sampled finely here (4096 samples, the peak of
+    # |x1''| from M^-1 of the equations); the file's 6 digits
+    from vffs_mj.exact.periodic import orbit_time_series
+
+    ts = orbit_time_series(orbit, 4096)
+    assert float(row["a1_g"]) == pytest.approx(np.abs(ts.a1).max() / 9.80665, rel=1e-5)
+    assert "feed_main_a_g" in header
 
 
 # --- vffs simulate with a planar config (item 5) ------------------------------------------------
 def test_planar_simulation_stays_on_the_exact_orbit():
-    # Started on the exact orbit, 30 periods of the MJCF (RK4, 96 steps a period): the first
-    # harmonic of each coordinate over the last period against the exact orbit's, sampled at the
-    # same instants from its closed form. Measured 3e-5 (x2) to 1e-4 (w1) of each first harmonic,
-    # the same with 768 steps a period: the finite rotations' share (they also shift the mean of x1
-    # and w1 by 0.04 mm at 100 rad/s, the exciter's force turning with the frame). Bound 5e-4.
-    from vffs_mj.planar.simulate import planar_simulate
+    # Started on the exact orbit (branch "lower": the one stable orbit there), 30 periods of the MJCF
+    # (RK4): the first harmonic of each coordinate over the last period against the exact orbit's,
+    # sampled at the same instants from its closed form. Measured 3e-5 (x2) to 1e-4 (w1) of each first
+    # harmonic, the same with 768 steps a period: the finite rotations' share (they also shift the
+    # mean of x1 and w1 by 0.04 mm at 100 rad/s, the exciter's force turning with the frame). Bound 5e-4.
+    from vffs_mj.mj.engine import simulate
 
     omega = 100.0
-    series = planar_simulate(PLANAR, omega, 30 * 2 * math.pi / omega)
+    with pytest.warns(UserWarning, match="1 stable periodic orbit"):
+        series = simulate(PLANAR, omega, 30 * 2 * math.pi / omega, branch="lower")
     n = len(series.time) // 30
-    orbit = planar_orbit(PLANAR, omega)
-    exact = np.roll(orbit_motion(PlanarSystem(PLANAR), orbit, n=n).q, -1, axis=0)  # t = T/n, ..., T
+    orbit = periodic_orbit(PLANAR, omega)
+    exact = np.roll(orbit_motion(orbit, n=n).q, -1, axis=0)  # t = T/n, ..., T
     h_mj = np.fft.rfft(series.q[-n:], axis=0)[1]
     h_exact = np.fft.rfft(exact, axis=0)[1]
     assert np.all(np.abs(h_mj - h_exact) < 5e-4 * np.abs(h_exact))
@@ -338,7 +341,7 @@ def test_planar_simulation_stays_on_the_exact_orbit():
     assert float(row["x2_mm"]) == pytest.approx(series.q[-1, 3] * 1e3, rel=1e-8)
 
 
-def test_cli_simulate_takes_a_planar_config_and_robust_refuses_it(tmp_path):
+def test_cli_simulate_takes_a_planar_config(tmp_path):
     out = tmp_path / "s"
     proc = subprocess.run([sys.executable, "-m", "vffs_mj.cli", "simulate", "--preset", "paper-planar", "--omega", "100",
                            "--duration", "0.2", "--from-rest", "--out", str(out), "--quiet"], capture_output=True,
@@ -346,12 +349,6 @@ def test_cli_simulate_takes_a_planar_config_and_robust_refuses_it(tmp_path):
     assert proc.returncode == 0, proc.stderr
     header = (out / "simulation.csv").read_text().splitlines()[0]
     assert header.endswith("floating_pitch_mrad,panel1_N,panel2_N,panel3_N,panel4_N,panel5_N,panel6_N,panel7_N,panel8_N")
-    for argv in (["simulate", "--preset", "paper-planar", "--omega", "100", "--branch", "upper"],
-                 ["robust", "--preset", "paper-planar", "--omega", "100", "--samples", "4",
-                  "--scatter", "panels.slack=0.001"]):
-        proc = subprocess.run([sys.executable, "-m", "vffs_mj.cli", *argv, "--out", str(tmp_path / "x")],
-                              capture_output=True, text=True)
-        assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr, proc.stderr
 
 
 def test_throw_angle_spread_does_not_wrap_at_90_degrees():

@@ -11,10 +11,9 @@ from pathlib import Path
 import pytest
 
 from vffs_mj.cli import main
+from vffs_mj.exact.periodic import orbit_motion, periodic_orbit
 from vffs_mj.params import PRESETS, load
-from vffs_mj.planar.exact import PlanarSystem, planar_orbit
-from vffs_mj.planar.measures import measure_motion, orbit_motion
-from vffs_mj.planar.operating import design_columns
+from vffs_mj.screens import screen_model
 from vffs_mj.sizing.targets import design
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -26,11 +25,9 @@ STRONG = {"panels.slack": 0.03, "panels.k3": 5e6}
 
 def _measured(params, omega, column):
     """The column of the orbit shot from the default guess (not from the design's curve)."""
-    system = PlanarSystem(params)
-    orbit = planar_orbit(params, omega, system=system)
+    orbit = periodic_orbit(params, omega)
     assert orbit.converged
-    row = {"B1_mm": orbit.B1 * 1e3, "B2_mm": orbit.B2 * 1e3, **measure_motion(system.model, orbit_motion(system, orbit)).row()}
-    return row[column]
+    return screen_model(params).quantities(orbit_motion(orbit))[column]
 
 
 def test_the_special_case_designs_are_the_paper_designs():
@@ -60,9 +57,9 @@ def test_the_special_case_finds_the_strong_case_fold():
 
 
 def planar_curve_orbits(params, omega):
-    from vffs_mj.planar.exact import planar_curve
+    from vffs_mj.exact.continuation import solutions_at
 
-    return planar_curve(params, [omega]).orbits[0]
+    return solutions_at(params, [omega]).orbits[0]
 
 
 def test_a_rocking_screen_design_meets_its_target_on_an_independent_orbit():
@@ -76,7 +73,7 @@ def test_a_rocking_screen_design_meets_its_target_on_an_independent_orbit():
     # Brent's tolerance is 1e-12 in the parameter; the measure's own refinement error (a parabola
     # through samples 0.5 degree apart) is common to both sides. Measured 0 (to rounding); bound 1e-8.
     assert _measured(at, omega, column) == pytest.approx(target, rel=1e-8)
-    assert d.stable == planar_orbit(at, omega).stable
+    assert d.stable == periodic_orbit(at, omega).stable
     # the sensitivity against a central difference of independently shot orbits (h = 1e-4 m; the
     # design's own step is 6e-6 m): measured 3e-10 relative (2.5e-8 with h = 1e-3 m: truncation,
     # h^2 q''' / 6); bound 1e-6
@@ -84,7 +81,7 @@ def test_a_rocking_screen_design_meets_its_target_on_an_independent_orbit():
     up = _measured(PLANAR.replace(**{"planar.exciter_along": d.value + h}), omega, column)
     dn = _measured(PLANAR.replace(**{"planar.exciter_along": d.value - h}), omega, column)
     assert d.sensitivity == pytest.approx((up - dn) / (2 * h), rel=1e-6)
-    assert r.columns == design_columns(PLANAR)
+    assert r.columns == screen_model(PLANAR).columns
 
 
 def test_cli_design_with_a_planar_preset(tmp_path, capsys):
@@ -102,7 +99,7 @@ def test_cli_design_with_a_planar_preset(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("argv, words", [
-    (["--target", "a3_g=4"], "unknown column 'a3_g'; allowed: B1_mm, B2_mm, feed_main_along_mm"),
+    (["--target", "a3_gg=4"], "unknown column 'a3_gg' (did you mean 'a3_g'?); allowed: B1_mm, B2_mm, X3_mm"),
     (["--target", "feed_main_a_g=4", "--vary", "planar.exciter_along=-3:3"], "planar.exciter_along"),
 ])
 def test_planar_design_bad_input(tmp_path, argv, words):
@@ -114,9 +111,9 @@ def test_planar_design_bad_input(tmp_path, argv, words):
 
 
 def test_the_special_case_map_is_the_paper_map():
-    # vffs map on the planar special case: every cell's orbit count, stability, pick and fold margin
-    # are the 2-DOF map's (its own fast path: half-period shooting, the kernel's sampled peaks), on
-    # the strong case at 115 rad/s where three orbits coexist. Measured 2e-13 mm; bound 1e-9 relative.
+    # vffs map on the planar special case: every cell's orbit count, stability, pick, fold margin and
+    # operating quantities are the 2-DOF map's (one code on two screens of 4 and 12 states), on the
+    # strong case at 115 rad/s where three orbits coexist. Measured 2e-13 mm; bound 1e-9 relative.
     import numpy as np
 
     from vffs_mj.sizing.maps import design_map
@@ -127,9 +124,12 @@ def test_the_special_case_map_is_the_paper_map():
     assert np.array_equal(ref.data["n_orbits"], got.data["n_orbits"]) and ref.data["n_orbits"].max() == 3
     for v in ("n_stable", "stable"):
         assert np.array_equal(ref.data[v], got.data[v]), v
-    for v in ("B1_mm", "B2_mm", "fold_margin"):
-        np.testing.assert_allclose(got.data[v], ref.data[v], rtol=1e-9, atol=1e-15)
-    assert "discharge_main_normal_mm" in got.table_columns() and "a3_g" not in got.table_columns()
+    for v in ("B1_mm", "B2_mm", "fold_margin", "X3_mm", "F_panel_N", "stretched_fraction"):
+        np.testing.assert_allclose(got.data[v], ref.data[v], rtol=1e-9, atol=1e-12)
+    # the accelerations and forces are peaks of 512 samples a period, refined: the same to 1e-6
+    for v in ("a1_g", "a3_g", "F_foundation_N", "F_shear_N"):
+        np.testing.assert_allclose(got.data[v], ref.data[v], rtol=1e-6)
+    assert "discharge_main_normal_mm" in got.table_columns() and "a3_g" in got.table_columns()
 
 
 def test_cli_map_with_a_planar_preset(tmp_path):
@@ -144,7 +144,3 @@ def test_cli_map_with_a_planar_preset(tmp_path):
     at = PLANAR.replace(**{"panels.slack": float(cell["panels.slack"]), "panels.stiffness": float(cell["panels.stiffness"])})
     assert float(cell["feed_main_a_g"]) == pytest.approx(_measured(at, 100.0, "feed_main_a_g"), rel=1e-6)
     assert (out / "map.nc").stat().st_size > 0 and (out / "map.png").stat().st_size > 0
-    proc = subprocess.run([sys.executable, "-m", "vffs_mj.cli", "map", "--preset", "paper-planar", "--omega", "100",
-                           "--vary", "panels.slack=0.004:0.012:3", "--vary", "panels.stiffness=1e5:1.4e5:2",
-                           "--omega-margins", "--out", str(tmp_path / "x")], capture_output=True, text=True)
-    assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "--omega-margins" in proc.stderr, proc.stderr

@@ -1,5 +1,6 @@
-"""The planar screen's rerun recording (issue #23 item 5): the frames pitching, the panels coloured
-by tension, the trajectories at the three places; read back and compared with the exact orbit."""
+"""The rerun recording of the planar screen (vffs_mj.output.rerun, written once for every screen): the
+frames pitching, the panels coloured by tension, the measuring points' paths; read back and compared
+with the exact orbit."""
 
 import numpy as np
 import pytest
@@ -8,7 +9,9 @@ from test_recording import _columns, _values  # the readers of the 2-DOF recordi
 
 import vffs_mj as vf
 from vffs_mj.errors import ParamError
-from vffs_mj.planar.recording import log_planar
+from vffs_mj.exact.periodic import periodic_orbit
+from vffs_mj.output.rerun import log_orbit, log_simulation, log_sweep
+from vffs_mj.results import ROTOR_COLUMNS
 
 
 @pytest.fixture(scope="module")
@@ -18,10 +21,9 @@ def planar():
 
 def test_recording_holds_the_exact_orbit(tmp_path, planar):
     omega = 100.0
-    sweep = vf.planar_sweep(planar, [95.0, 100.0, 105.0], method="periodic", progress=False)
-    path = log_planar(planar, omega, tmp_path / "planar.rrd", periods=1, sweep=sweep)
+    path = log_orbit(planar, omega, tmp_path / "planar.rrd", periods=1)
     cols = _columns(path)
-    orbit = vf.planar_orbit(planar, omega)
+    orbit = periodic_orbit(planar, omega)
     # The pitch signals against the orbit's extremes from the exact kernel (720 samples a period:
     # the sampled extreme is within 1 - cos(pi / 720) = 1e-5 of the true one).
     for frame, j in (("main", 2), ("floating", 5)):
@@ -34,23 +36,34 @@ def test_recording_holds_the_exact_orbit(tmp_path, planar):
     forces = np.stack([_values(cols[f"/signals/panel{k}_force_N"], "Scalars:scalars").astype(float)
                        for k in range(1, n + 1)], axis=1)
     assert forces.max() > 0 and (forces == 0).any()
-    colours = _values(cols["/screen/panels"], "LineStrips3D:colors").astype(np.uint32)
-    assert colours.size == forces.size
-    grey = colours == ((150 << 24) | (150 << 16) | (150 << 8) | 255)
-    np.testing.assert_array_equal(grey.reshape(forces.shape), forces <= 0)
-    # The trajectories at the three places of both frames, closed, and the sweep's curves.
+    for k in range(1, n + 1):
+        colours = _values(cols[f"/screen/panels/panel{k}"], "Capsules3D:colors").astype(np.uint32)
+        grey = colours == ((150 << 24) | (150 << 16) | (150 << 8) | 255)
+        np.testing.assert_array_equal(grey, forces[:, k - 1] <= 0)
+    # The measuring points of both frames, each with its closed path over the period.
     for place in ("feed", "centre", "discharge"):
         for frame in ("main", "floating"):
-            assert f"/screen/trajectories/{place}_{frame}/path" in cols
-    b2 = _values(cols["/curves/B2/periodic_grid"], "Scalars:scalars").astype(float)
-    np.testing.assert_allclose(b2, [float(r.values["B2_mm"]) for r in sweep.method_rows("periodic", "grid")],
-                               rtol=1e-12)
+            assert f"/screen/points/{place}_{frame}/path" in cols
+    # The bodies move in the MJCF's tree: the main frame pitches under the deck.
+    quat = _values(cols["/screen/deck/main_frame"], "Transform3D:quaternion").reshape(-1, 4)
+    # a rotation about y by theta has quaternion (0, sin(theta/2), 0, cos(theta/2)); magnified x40
+    theta = 2 * np.arcsin(quat[:, 1])
+    np.testing.assert_allclose(theta.max(), 40 * orbit.hi[2], rtol=1e-3)
     assert len(RrdReader(path).blueprints()) == 1
 
 
-def test_recording_refuses_a_screen_on_one_line(tmp_path, paper):
-    with pytest.raises(ParamError, match="planar screen"):
-        log_planar(paper, 100.0, tmp_path / "x.rrd")
+def test_a_sweep_recording_of_the_planar_screen(tmp_path, planar):
+    sweep = vf.sweep(planar, [95.0, 100.0, 105.0], method="periodic")
+    cols = _columns(log_sweep(sweep, tmp_path / "sweep.rrd"))
+    b2 = _values(cols["/curves/B2/periodic/branch0"], "Scalars:scalars").astype(float)
+    curve = sweep.curve("periodic")
+    np.testing.assert_allclose(np.sort(b2), np.sort(np.unique(np.round(curve.B2 * 1e3, 12))), rtol=1e-9)
+    assert "/signals/main_pitch_mrad" in cols  # the exact orbit at three quarters of the range
+
+
+def test_recording_bad_input_is_one_line(tmp_path, planar):
+    with pytest.raises(ParamError, match="omega"):
+        log_orbit(planar, -1.0, tmp_path / "x.rrd")
     assert not (tmp_path / "x.rrd").exists()
 
 
@@ -64,22 +77,19 @@ def test_cli_sweep_writes_the_planar_recording(tmp_path):
 
 
 def test_recording_of_a_rotor_driven_run(tmp_path, planar):
-    # vffs simulate --rrd with a planar config: the run's own samples, the rotors' signals added.
+    # vffs simulate --rrd with a planar config: the run's samples, the rotors' signals added.
     from vffs_mj.cli import main
-    from vffs_mj.planar.recording import log_planar_series
-    from vffs_mj.planar.simulate import ROTOR_COLUMNS
 
-    series = vf.planar_simulate(planar.replace(**{"planar.exciter_drive": "twin-motors"}), 100.0, 0.3)
-    path = log_planar_series(series, tmp_path / "run.rrd", max_frames=100)
+    series = vf.simulate(planar.replace(**{"planar.exciter_drive": "twin-motors"}), 100.0, 0.3)
+    path = log_simulation(series, tmp_path / "run.rrd", max_frames=100)
     cols = _columns(path)
     pitch = _values(cols["/signals/main_pitch_mrad"], "Scalars:scalars").astype(float)
-    np.testing.assert_array_equal(pitch, series.q[:, 2] * 1e3)  # every step, true values
+    step = int(np.ceil(len(series.time) / 100))
+    np.testing.assert_array_equal(pitch, series.q[::step, 2] * 1e3)  # every k-th step, true values
+    assert 50 <= pitch.size <= 100, pitch.size
     for k, name in enumerate(ROTOR_COLUMNS):
         np.testing.assert_array_equal(_values(cols[f"/signals/{name}"], "Scalars:scalars").astype(float),
-                                      series.rotor[:, k])
-    # the 3D view at every k-th step: no more than max_frames frames
-    frames = sum(b.num_rows for b in cols["/screen/main_frame/centre_of_mass"] if "Points3D:positions" in b.schema.names)
-    assert 50 <= frames <= 100, frames
+                                      series.rotor[::step, k])
     rrd = tmp_path / "cli.rrd"
     assert main(["simulate", "--preset", "paper-planar", "--omega", "100", "--duration", "0.1", "--out",
                  str(tmp_path / "out"), "--rrd", str(rrd), "--quiet"]) == 0

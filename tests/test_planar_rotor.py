@@ -11,11 +11,20 @@ import mujoco
 import numpy as np
 import pytest
 
+from vffs_mj.exact.periodic import orbit_motion, periodic_orbit
+from vffs_mj.mj.engine import simulate
 from vffs_mj.params import PRESETS, ParamError
-from vffs_mj.planar.exact import PlanarSystem, planar_orbit
-from vffs_mj.planar.measures import orbit_motion
 from vffs_mj.planar.mjcf import planar_xml
-from vffs_mj.planar.simulate import ROTOR_COLUMNS, planar_simulate
+from vffs_mj.results import ROTOR_COLUMNS
+
+
+def planar_simulate(params, omega, duration):
+    """A rotor drive's run from the exact orbit (the one stable orbit at w: branch 'lower')."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="branch 'lower'")
+        return simulate(params, omega, duration, branch="lower")
 
 PLANAR = PRESETS["paper-planar"]
 STIFF = {"exciter.kv": 1000.0, "exciter.torque_limit": 1e4}
@@ -30,8 +39,8 @@ def _amplitude_error(series, params, omega, angle_turn=0.0):
     speed = float(series.rotor[-n:, 1:3].mean())
     ref = params.replace(**{"planar.exciter_drive": "force",
                             "planar.exciter_angle": params.planar.exciter_angle + angle_turn})
-    orbit = planar_orbit(ref, speed)
-    exact = orbit_motion(PlanarSystem(ref), orbit, n=n).q
+    orbit = periodic_orbit(ref, speed)
+    exact = orbit_motion(orbit, n=n).q
     arm = np.array([1, 1, 0.5 * params.planar.deck_length, 1, 1, 0.5 * params.planar.deck_length])
     got = np.abs(np.fft.rfft(series.q[-n:], axis=0)[1]) * arm
     want = np.abs(np.fft.rfft(exact, axis=0)[1]) * arm
@@ -76,7 +85,7 @@ def test_the_geared_pair_on_a_stiff_motor_is_the_force_drive():
     # exact orbit's (measured 2.1e-3 of the largest, the motor's slip setting in; the rotors
     # started 0.5 rad off give 14 %); bound 1e-2
     n = round(2 * math.pi / omega / (series.time[1] - series.time[0]))
-    exact = np.roll(orbit_motion(PlanarSystem(params), planar_orbit(params, omega), n=n).q, -1, axis=0)
+    exact = np.roll(orbit_motion(periodic_orbit(params, omega), n=n).q, -1, axis=0)
     arm = np.array([1, 1, 0.5 * params.planar.deck_length, 1, 1, 0.5 * params.planar.deck_length])
     got, want = np.fft.rfft(series.q[:n], axis=0)[1] * arm, np.fft.rfft(exact, axis=0)[1] * arm
     assert np.abs(got - want).max() < 1e-2 * np.abs(want).max()
@@ -107,7 +116,7 @@ def test_cli_simulate_with_the_rotor_and_export(tmp_path):
                            "planar.exciter_drive=rotor", "--omega", "100", "--duration", "0.2", "--out", str(out)],
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
-    assert "over the last period, rotors on their motors: rotor 1 at" in proc.stdout
+    assert "over the last period, the rotors on its motor: rotor 1 at" in proc.stdout
     with open(out / "simulation.csv") as f:
         rows = list(csv.DictReader(f))
     assert tuple(rows[0])[-len(ROTOR_COLUMNS):] == ROTOR_COLUMNS

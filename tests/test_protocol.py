@@ -112,9 +112,7 @@ BUILDERS = {
     "SpectrumStudy": lambda f: _spectrum(),
     "StiffnessStudy": lambda f: _stiffness(),
     "PanelOperating": lambda f: vf.panel.operating(PAPER, 98.6, duration=2.048, transient=0.5),
-    "PlanarSweepResult": lambda f: vf.planar_sweep(PLANAR, [95.0, 100.0, 105.0], method="all", progress=False),
     "Modes": lambda f: vf.modes(PLANAR),
-    "PlanarTimeSeries": lambda f: vf.planar_simulate(PLANAR, 100.0, 0.2),
 }
 
 

@@ -21,7 +21,7 @@ def _values(batches, column):
     for b in batches:
         if column in b.schema.names:
             col = b.column(column)
-            while pa.types.is_list(col.type) or pa.types.is_large_list(col.type):
+            while pa.types.is_list(col.type) or pa.types.is_large_list(col.type) or pa.types.is_fixed_size_list(col.type):
                 col = col.flatten()
             vals.append(np.asarray(col.to_numpy(zero_copy_only=False), dtype=float))
     return np.concatenate(vals) if vals else np.array([])

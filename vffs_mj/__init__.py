@@ -12,6 +12,11 @@ The library in one screen::
     series = vf.simulate(params, omega=100.0, duration=1.0)
     study = vf.run_study("slack", params)
     start = vf.run_up(params, to_omega=98.6)       # the screen driven by a rotor on a motor
+    planar = vf.sweep(vf.Params.preset("paper-planar"), method="periodic")  # the same calls, any screen
+
+Every capability takes any screen model (:mod:`vffs_mj.screens`: the paper's 2-DOF screen, the
+planar screen of a ``[planar]`` table, a model added later): ``vf.screen_model(params)`` is the
+one place that picks it, and every function above works on its coordinates, dead zones and MJCF.
 
 Every capability is a name of this package (``vffs_mj.__all__``), loaded when first used (PEP 562),
 so that ``import vffs_mj`` stays light (mujoco, dask and matplotlib come in with the functions that
@@ -20,19 +25,20 @@ only those above it):
 
 =================  =============================================================================
 ``vffs_mj``        errors, params, physics (eq. 9-10 once), peaks, files, protocol (the result
-                   protocol), plotting, progress,
-                   interrupts, results, analytic (the equivalent linearization), comparison,
-                   sweeps (every method over a frequency grid), studies
+                   protocol), progress, interrupts, results, analytic (the paper's equivalent
+                   linearization in closed form), plotting
+``planar``         the planar screen's own parts: geometry, matrices, MJCF, measuring points, figures
+``screens``        the screen protocol and its implementations (the 2-DOF and the planar screen),
+                   their generic equivalent linearization and modes
 ``exact``          the exact periodic orbits, their operating quantities, the continuation, the chart
 ``marching``       the steady-state contract, Newmark-beta, shooting, the scipy reference
-``mj``             the MuJoCo screen model, its stepped sweeps and its own periodic orbits
-``planar``         the screen in its vertical plane: frames that translate and pitch (issue #23)
-``machine``        the rotor on its motor: run-up and run-down; accelerometers to curves
-``sizing``         design targets, maps, robustness, parameter curves (on dask); a planar screen's
-                   design runs on ``planar.operating``
+``mj``             the MuJoCo model of any screen, its stepped sweeps and its own periodic orbits
+``machine``        the screen on its rotors and motors: run-up and run-down; accelerometers to curves
+``sizing``         design targets, maps, robustness, parameter curves (on dask)
 ``calibration``    parameters fitted to measured curves
 ``output``         rerun recordings
-``panel``          one screen panel (Section II)
+``panel``          one screen panel (Section II), driven by the screen's stretches
+(top level)        comparison, sweeps (every method over a frequency grid), studies
 ``cli``            the ``vffs`` command, a thin layer on all of the above
 =================  =============================================================================
 
@@ -50,7 +56,10 @@ _NAMES = {
     # parameters, errors, the equations
     "params": ("Params", "ScreenParams", "PanelParams", "PRESETS", "load", "to_toml"),
     "errors": ("ParamError", "SimulationError", "VffsError", "VffsWarning", "Interrupted"),
-    "physics": ("equations", "Equations", "panel_force", "natural_frequencies"),
+    "physics": ("equations", "Equations", "panel_force"),
+    # the screen models
+    "screens": ("Screen", "TwoDofScreen", "PlanarScreen", "SCREENS", "Motion", "screen_model"),
+    "screens.modes": ("Modes", "modes", "natural_frequencies"),
     "protocol": ("Result", "ResultProtocol", "RESULT_CLASSES"),
     # curves over frequency, every method
     "sweeps": ("sweep", "METHODS", "analytic_curve"),
@@ -81,13 +90,7 @@ _NAMES = {
     "calibration.result": ("FitResult",),
     "calibration.measured": ("MeasuredCurve", "read_measured"),
     "calibration.fitting": ("fit",),
-    "output.rerun": ("log_sweep", "log_simulation"),
-    # the screen in its plane
-    "planar.sweep": ("PlanarSweepResult", "planar_sweep"),
-    "planar.exact": ("PlanarOrbit", "planar_orbit", "planar_continuation", "planar_continue_parameter"),
-    "planar.simulate": ("PlanarTimeSeries", "planar_simulate"),
-    "planar.modes": ("Modes", "modes"),
-    "planar.recording": ("log_planar", "log_planar_series"),
+    "output.rerun": ("log_sweep", "log_simulation", "log_run", "log_orbit"),
 }
 _WHERE = {name: module for module, names in _NAMES.items() for name in names}
 _RENAMED = {"periodic_curve": ("exact.continuation", "continue_frequency")}
@@ -103,7 +106,7 @@ def __getattr__(name: str):
     elif name in _RENAMED:
         module, attr = _RENAMED[name]
         value = getattr(_import_module(f"{__name__}.{module}"), attr)
-    elif name in ("panel", "cli", "planar", *_compat.SUBPACKAGES):
+    elif name in ("panel", "cli", "planar", "screens", *_compat.SUBPACKAGES):
         value = _import_module(f"{__name__}.{name}")
     elif name in _compat.ALIASES:
         return _compat.alias(name)  # not cached: each use of a former path warns

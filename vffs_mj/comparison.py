@@ -6,11 +6,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .analytic import solve_at_frequency
 from .protocol import Result
 from .results import Curve, SweepResult
+from .screens import as_screen
 
-__all__ = ["Comparison", "compare", "COMPARE_COLUMNS"]
+__all__ = ["Comparison", "compare", "COMPARE_COLUMNS", "analytic_solutions"]
 
 COMPARE_COLUMNS = (
     "method",
@@ -139,6 +139,31 @@ def _periodic_table(grid: Curve | None) -> dict:
     return table
 
 
+def analytic_solutions(params, omegas):
+    """Every equivalent-linearization solution at each frequency of ``omegas``, from the screen's analytic
+    curve (:meth:`vffs_mj.screens.Screen.analytic_curve`, which holds every grid frequency's
+    solutions): arrays (n, k) of B1, B2 [m] sorted by B2 and NaN-padded, and their ``stable`` flags
+    (False on the middle branch and in the padding)."""
+    omegas = np.atleast_1d(np.asarray(omegas, dtype=float))
+    uniq = np.unique(omegas)
+    curve = as_screen(params).analytic_curve(uniq)
+    found = []
+    for w in omegas:
+        at = np.nonzero(np.isclose(curve.omega, w, rtol=1e-12, atol=0.0))[0]
+        at = at[np.argsort(curve.B2[at], kind="stable")]
+        keep = [a for k, a in enumerate(at) if k == 0 or not np.isclose(curve.B2[a], curve.B2[at[k - 1]], rtol=1e-9)]
+        found.append(keep)
+    width = max(1, max(len(f) for f in found))
+    B1, B2 = np.full((len(omegas), width), np.nan), np.full((len(omegas), width), np.nan)
+    stable = np.zeros((len(omegas), width), dtype=bool)
+    for i, rows in enumerate(found):
+        B1[i, :len(rows)], B2[i, :len(rows)] = curve.B1[rows], curve.B2[rows]
+        stable[i, :len(rows)] = True if curve.stable is None else np.asarray(curve.stable)[rows]
+        if len(rows) >= 3 and curve.stable is None:  # no flags: the odd ones between lie on the middle branch
+            stable[i, 1:len(rows):2] = False
+    return B1, B2, stable
+
+
 def _nearest(table: dict, w: float, B2: float):
     entry = table.get(float(w))
     if entry is None or not len(entry[1]):
@@ -177,6 +202,7 @@ def compare(result: SweepResult) -> Comparison:
     """
     params = result.params
     periodic = _periodic_table(result.curve("periodic", "grid"))
+    screen = as_screen(params)
     rows = []
     for c in result.curves:
         if c.method == "periodic":
@@ -186,13 +212,13 @@ def compare(result: SweepResult) -> Comparison:
                 continue
             # The analytic solutions at the periodic grid's frequencies, each against the orbits.
             w_grid = np.array(sorted(periodic))
-            sol = solve_at_frequency(w_grid, params)
-            nsol = np.sum(np.isfinite(sol.B2), axis=1)
+            A1, A2, st = analytic_solutions(screen, w_grid)
+            nsol = np.sum(np.isfinite(A2), axis=1)
             for i, w in enumerate(w_grid):
                 for j in range(nsol[i]):
-                    if nsol[i] >= 3 and j % 2 == 1:  # the unstable middle branch
+                    if not st[i, j]:  # the unstable middle branch
                         continue
-                    b1, b2 = sol.B1[i, j], sol.B2[i, j]
+                    b1, b2 = A1[i, j], A2[i, j]
                     p1, p2, ph1, pn = _nearest(periodic, w, b2)
                     rows.append({"method": "analytic", "direction": "", "omega_rad_s": float(w),
                                  "B1_mm": b1 * 1e3, "B2_mm": b2 * 1e3, "B1_analytic_mm": b1 * 1e3,
@@ -205,15 +231,13 @@ def compare(result: SweepResult) -> Comparison:
             continue
         # The analytic reference comes from the parameters, whether or not the analytic method ran.
         n = len(c.omega)
-        sol = solve_at_frequency(c.omega, params)
-        nsol = np.sum(np.isfinite(sol.B2), axis=1)
-        dist = np.abs(sol.B2 - c.B2[:, None])
-        # Solutions come sorted by B2; where there are three (or five), the ones in between
-        # (odd positions) lie on the unstable middle branch, which no sweep can follow.
-        middle = (np.arange(sol.B2.shape[1])[None, :] % 2 == 1) & (nsol[:, None] >= 3)
-        dist[middle] = np.inf
+        A1, A2, st = analytic_solutions(screen, c.omega)
+        nsol = np.sum(np.isfinite(A2), axis=1)
+        dist = np.abs(A2 - c.B2[:, None])
+        # The unstable middle branch, which no sweep can follow, is never the reference.
+        dist[~st] = np.inf
         j = np.argmin(np.where(np.isfinite(dist), dist, np.inf), axis=1)
-        B1a, B2a = sol.B1[np.arange(n), j], sol.B2[np.arange(n), j]
+        B1a, B2a = A1[np.arange(n), j], A2[np.arange(n), j]
         for k in range(n):
             p1, p2, ph1, pn = _nearest(periodic, c.omega[k], c.B2[k])
             h1 = c.B2_h1[k] if c.B2_h1 is not None else np.nan

@@ -60,9 +60,7 @@ RESULT_CLASSES = (
     "vffs_mj.panel.studies.SpectrumStudy",
     "vffs_mj.panel.studies.StiffnessStudy",
     "vffs_mj.panel.studies.PanelOperating",
-    "vffs_mj.planar.sweep.PlanarSweepResult",
-    "vffs_mj.planar.simulate.PlanarTimeSeries",
-    "vffs_mj.planar.modes.Modes",
+    "vffs_mj.screens.modes.Modes",
 )
 """Every result class, as ``module.Class``. The protocol test walks this list and checks that it
 names every class the package exports whose name ends in ``Result``."""

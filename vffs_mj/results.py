@@ -683,10 +683,12 @@ class TimeSeries(Result):
 
     @property
     def v1(self) -> np.ndarray:
+        """The main frame's velocity along the deck [m/s]."""
         return self.v[:, self.screen.main]
 
     @property
     def v2(self) -> np.ndarray:
+        """The frames' relative velocity along the deck [m/s]."""
         return self.v[:, self.screen.relative]
 
     @property
@@ -708,6 +710,7 @@ class TimeSeries(Result):
                 *(ROTOR_COLUMNS if self.rotor is not None else ()))
 
     def table_columns(self) -> tuple[str, ...]:
+        """The columns of ``simulation.csv`` (:attr:`columns`; the result protocol's name)."""
         return self.columns
 
     def table(self) -> np.ndarray:
@@ -729,6 +732,7 @@ class TimeSeries(Result):
             yield dict(zip(self.columns, (f"{v:.9g}" for v in row)))
 
     def table_rows(self) -> list[dict]:
+        """The rows of ``simulation.csv``, one dict per sample (the result protocol's name)."""
         return list(self.rows())
 
     def to_csv(self, path: str | Path) -> Path:

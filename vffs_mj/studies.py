@@ -1,4 +1,11 @@
-"""The paper's studies of the screen (Fig. 9, 11-14): curves, a table and a figure from one call each."""
+"""The paper's studies of a screen (Fig. 9, 11-14): curves, a table and a figure from one call each.
+
+Each study varies its own parameters (the panels) on any screen model (:mod:`vffs_mj.screens`);
+the analytic curves are the screen's own equivalent linearization
+(:meth:`vffs_mj.screens.Screen.analytic_curve`: the paper's closed form on its screen, one
+equivalent stiffness per dead zone on the planar one). The paper's numbers are compared only on
+the paper's screen.
+"""
 
 from __future__ import annotations
 
@@ -8,13 +15,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .analytic import amplitude_curve, solve_at_frequency
-from .comparison import compare
+from .comparison import analytic_solutions, compare
 from .errors import ParamError, VffsWarning, warn
 from .files import format_value, write_data_atomic, write_table
 from .params import Params, to_toml
 from .protocol import Result
-from .results import SweepResult, curves_table
+from .results import Curve, SweepResult, curves_table
+from .screens import as_screen
 from .sweeps import METHODS, sweep as run_sweep
 
 __all__ = ["STUDIES", "StudyResult", "check_study", "run_study", "nonlinearity", "classical", "stiffness", "slack",
@@ -173,6 +180,8 @@ def _differs_from_paper(base: Params, ignore: tuple[str, ...]) -> list[str]:
                       ("panels.slack", base.panels.slack, paper.panels.slack)):
         if key not in ignore and not np.isclose(a, b, rtol=1e-9, atol=0):
             out.append(f"{key} = {a:g}")
+    if base.kind != paper.kind:
+        out.append(f"the {as_screen(base).title}")
     return out
 
 
@@ -237,6 +246,21 @@ def _sweeps(jobs, scheduler=None, workers=None, progress: bool = False) -> list[
     return results
 
 
+def curve_folds(curve: Curve) -> np.ndarray:
+    """The frequencies where a curve ordered along itself (the analytic one) turns back in w, increasing."""
+    w = np.asarray(curve.omega, dtype=float)
+    dw = np.diff(w)
+    sign = np.sign(dw)
+    nz = np.nonzero(sign)[0]
+    turns = [int(nz[k + 1]) for k in range(len(nz) - 1) if sign[nz[k]] != sign[nz[k + 1]]]
+    return np.sort(w[turns])
+
+
+def _analytic(params, lo: float, hi: float) -> Curve:
+    """The screen's analytic curve over [lo, hi] [rad/s] (every branch, ordered along the curve)."""
+    return as_screen(params).analytic_curve(np.array([lo, hi]))
+
+
 def jump_frequency(curve) -> float:
     """Where a sweep jumps: midpoint of the consecutive pair with the largest relative B2 change
     above 15 % (NaN if there is none) [rad/s]."""
@@ -272,8 +296,8 @@ def nonlinearity(base: Params, quick: bool = False, progress: bool = False, sche
     for (case, k3), result in zip(cases.items(), results):
         params = case_params[case]
         parts.append(({"case": case, "slack_m": 0.03, "k3_N_per_m": k3}, result))
-        analytic = amplitude_curve(params)
-        multi = analytic.multivalued_range
+        folds_el = curve_folds(_analytic(params, 1.0, 400.0))
+        multi = (float(folds_el.min()), float(folds_el.max())) if len(folds_el) >= 2 else None
         # The exact periodic orbits are the reference: their folds are where a stepped sweep
         # must jump (a run-up at the upper fold, a run-down at the lower one).
         folds = sorted(b.omega for m, b in result.bifurcations if m == "periodic" and b.type == "fold")
@@ -378,12 +402,12 @@ def classical(base: Params, quick: bool = False, progress: bool = False, schedul
     parts = (({"model": "proposed", "k3_N_per_m": proposed.panels.k3}, res_prop),
              ({"model": "classical", "k3_N_per_m": 0.0}, res_class))
     table_w = np.unique(np.concatenate([np.arange(10.0, 96.0, 5.0), [80.8, 98.6]]))
-    sp = solve_at_frequency(table_w, proposed)
-    sc = solve_at_frequency(table_w, classic)
+    p1, p2, _ = analytic_solutions(proposed, table_w)
+    c1, c2, _ = analytic_solutions(classic, table_w)
     rows = []
     for k, w in enumerate(table_w):
-        b2p, b2c = sp.B2[k, 0], sc.B2[k, 0]
-        rows.append({"omega_rad_s": w, "B1_proposed_mm": sp.B1[k, 0] * 1e3, "B1_classical_mm": sc.B1[k, 0] * 1e3,
+        b2p, b2c = p2[k, 0], c2[k, 0]
+        rows.append({"omega_rad_s": w, "B1_proposed_mm": p1[k, 0] * 1e3, "B1_classical_mm": c1[k, 0] * 1e3,
                      "B2_proposed_mm": b2p * 1e3, "B2_classical_mm": b2c * 1e3,
                      "B2_classical_excess_pct": 100 * (b2c - b2p) / b2p})
     at808 = next(r for r in rows if abs(r["omega_rad_s"] - 80.8) < 1e-9)
@@ -407,16 +431,17 @@ def classical(base: Params, quick: bool = False, progress: bool = False, schedul
                        compares_with_paper=not differs, params=base, varied=varied)
 
 
-def _peak_rows(cases, second_from: float = 50.0):
+def _peak_rows(cases, second_from: float = 50.0, top: float = 200.0):
     parts, rows = [], []
     for extra, params in cases:
-        curve = amplitude_curve(params)
-        second = curve.in_range(second_from, np.inf)
-        pk = second.peaks()
+        c = _analytic(params, 0.05, top)
+        second = c.omega >= second_from
+        sub = Curve(method="analytic", direction="", omega=c.omega[second], B1=c.B1[second], B2=c.B2[second],
+                    beta1=c.beta1[second], beta2=c.beta2[second], stable=c.stable[second])
+        pk = sub.peaks()
         rows.append({**extra, "B1_peak_mm": pk["B1_peak"] * 1e3, "B1_peak_omega_rad_s": pk["B1_peak_omega"],
                      "B2_peak_mm": pk["B2_peak"] * 1e3, "B2_peak_omega_rad_s": pk["B2_peak_omega"],
-                     "multivalued": second.multivalued_range is not None})
-        c = curve.in_range(0.0, 200.0).as_curve()
+                     "multivalued": len(curve_folds(sub)) >= 2})
         parts.append((extra, SweepResult(params=params, curves=(c,))))
     return parts, rows
 

@@ -69,7 +69,7 @@ def _cmd_measure(args) -> int:
     from ..machine.measurement import measure, read_accelerations
 
     params = params_from(args)
-    record = read_accelerations(args.file)
+    record = read_accelerations(args.file, params)
     out = prepare_dir(args.out)
     result = measure(record, params=params)
     written = result.write(out)
@@ -91,13 +91,16 @@ def register(sub) -> None:
     p = sub.add_parser(
         "runup",
         help="start the rotor-driven screen from rest: DIR/runup.csv, DIR/runup.png",
-        description="Start the screen with its exciter as a rotor on an induction motor (mjcf/exciter/): "
-        "the frequency converter ramps the motor's synchronous speed linearly from 0 to W in --ramp-time "
-        "seconds, then holds it until the screen is steady. Writes DIR/runup.csv (time_s,rotor_speed_rad_s,"
-        "motor_torque_Nm,x1_mm,x2_mm,a1_g,a3_g,converter_rad_s,rotor_angle_rad,v1_mm_s,v2_mm_s) and "
-        "DIR/runup.png, and prints the largest amplitude through the first resonance against the steady "
-        "value there and the time to reach the operating speed (within 1 %). The motor is [exciter] of "
-        "the parameters (vffs config shows it).",
+        description="Start the screen with its exciter as rotors on an induction motor (the paper's screen: "
+        "one rotor, mjcf/exciter/; the planar screen: a geared counter-rotating pair, or twin motors with --set "
+        "planar.exciter_drive=twin-motors): the frequency converter ramps the motor's synchronous speed linearly "
+        "from 0 to W in --ramp-time seconds, then holds it until the screen is steady. Writes DIR/runup.csv "
+        "(time_s,rotor_speed_rad_s,motor_torque_Nm,x1_mm,x2_mm,a1_g,a3_g,converter_rad_s,rotor_angle_rad,"
+        "v1_mm_s,v2_mm_s; a planar screen then its other coordinates, rotor 2's speed and the phase difference, "
+        "and its accelerometer channels at the measuring points) and DIR/runup.png, and prints the largest "
+        "amplitude through the first resonance (below the widest gap between the natural frequencies) against "
+        "the steady value there and the time to reach the operating speed (within 1 %). The motor is [exciter] "
+        "of the parameters (vffs config shows it).",
     )
     p.add_argument("--to", required=True, metavar="W",
                    help="the converter's final frequency: the motor's synchronous speed [rad/s] (the paper's "
@@ -122,14 +125,16 @@ def register(sub) -> None:
     p = sub.add_parser(
         "measure",
         help="amplitude-frequency curves from accelerometer records: DIR/sweep.csv, DIR/sweep.png",
-        description="The paper's test pipeline (Section IV.A, Fig. 8): from the accelerations of the two "
-        "frames (columns time_s and a1_g, a3_g, or a1_m_s2, a3_m_s2; rotor_speed_rad_s if present, else "
-        "the speed is estimated from the signal; other columns are ignored) integrate twice with drift "
-        "removal and extract B1 (main frame) and B2 (relative, a2 = a1 - a3) against the speed. Writes "
-        "DIR/sweep.csv (method=measured, the columns of vffs sweep) and DIR/sweep.png with the exact "
-        "steady curve (periodic orbits) of the parameters for reference. Reads the runup.csv of vffs runup as it is.",
+        description="The paper's test pipeline (Section IV.A, Fig. 8): from the accelerometers (columns "
+        "time_s and a1_g, a3_g, or a1_m_s2, a3_m_s2, the frames along the deck at their centroids; a planar "
+        "screen's also at its measuring points, feed_main_along_g ... discharge_floating_normal_g; "
+        "rotor_speed_rad_s if present, else the speed is estimated from the signal; other columns are ignored) "
+        "integrate twice with drift removal, solve for the screen's coordinates and extract B1 (main frame) and "
+        "B2 (relative, a2 = a1 - a3) against the speed. Writes DIR/sweep.csv (method=measured, the columns of "
+        "vffs sweep) and DIR/sweep.png with the exact steady curve (periodic orbits) of the parameters for "
+        "reference. Reads the runup.csv of vffs runup as it is.",
     )
-    p.add_argument("file", metavar="FILE.csv", help="CSV with time_s and the frame accelerations")
+    p.add_argument("file", metavar="FILE.csv", help="CSV with time_s and the accelerometers' channels")
     add_params_options(p)
     add_out_option(p, "measure")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")

@@ -66,17 +66,13 @@ def join_negative_values(argv: list[str], options: set[str]) -> list[str]:
     return out
 
 
-PLANAR_COMMANDS = ("sweep", "simulate", "continue", "design", "map", "modes", "export-mjcf", "config")
-"""The commands that run a planar screen (a [planar] table, preset paper-planar)."""
-
-
 def add_params_options(p: argparse.ArgumentParser) -> None:
     """``--preset NAME``, ``--config FILE`` and repeatable ``--set KEY=VALUE``."""
     from ..params import PRESETS
 
     p.add_argument("--preset", default="paper", metavar="NAME",
                    help=f"the parameter set the config and --set start from: {', '.join(PRESETS)} (default: paper, "
-                        "Table 2; paper-planar: the same screen in its plane, vffs_mj.planar)")
+                        "Table 2; paper-planar: the same screen in its plane, its frames pitching)")
     p.add_argument("--config", metavar="FILE", help="TOML file with [screen] and [panels] (SI units); a [planar] "
                                                     "table makes it a planar screen")
     p.add_argument(
@@ -90,14 +86,9 @@ def add_params_options(p: argparse.ArgumentParser) -> None:
 
 
 def params_from(args) -> Params:
-    """The parameters of ``--preset``, ``--config`` and ``--set``; a planar screen only for the commands of
-    :data:`PLANAR_COMMANDS`."""
-    params = load(args.config, args.overrides, preset=getattr(args, "preset", "paper"))
-    command = getattr(args, "command", "")
-    if params.is_planar and command not in PLANAR_COMMANDS:
-        raise ParamError(f"vffs {command}: the planar screen (a [planar] table, preset paper-planar) is not supported "
-                         f"by this command; it runs with: {', '.join('vffs ' + c for c in PLANAR_COMMANDS)}")
-    return params
+    """The parameters of ``--preset``, ``--config`` and ``--set`` (any screen: every command runs every
+    screen model)."""
+    return load(args.config, args.overrides, preset=getattr(args, "preset", "paper"))
 
 
 def positive(name: str, unit: str):

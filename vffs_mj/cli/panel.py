@@ -125,12 +125,15 @@ def register(sub) -> None:
     s.add_argument("--quiet", action="store_true", help="print only the stiffness line")
     s.set_defaults(func=_cmd_stiffness)
     s = panel_sub.add_parser(
-        "operating", help="the panel driven by the screen's relative motion at an operating point",
-        description="Drive the panel of Section II (mjcf/panel) with the relative motion x2(t) of the screen's "
-                    "exact periodic orbit at --omega (its first 15 harmonics; the stable orbit of largest B2), "
-                    "with the screen's slack panels.slack. Prints the peak and rms acceleration of the panel's "
-                    "mid-span node in g and the largest force at the clamp; writes panel_operating.csv "
-                    "(time_s,x2_mm,force_N,mid_acc_g), panel_operating_psd.csv and panel_operating.png.")
+        "operating", help="each panel driven by its own stretch at the screen's operating point; the worst reported",
+        description="Drive the panel of Section II (mjcf/panel), once for each of the screen's panels, with that "
+                    "panel's own stretch on the screen's exact periodic orbit at --omega (its first 15 harmonics; "
+                    "the stable orbit of largest B2; the paper's screen: the relative motion x2(t)), with the "
+                    "panel's slack. Panels whose drives are one motion shifted in time are simulated once. Prints "
+                    "the worst panel's peak and rms acceleration of its mid-span node in g and its largest force "
+                    "at the clamp; writes panel_operating.csv (the worst panel: time_s,x2_mm,force_N,mid_acc_g), "
+                    "panel_operating_psd.csv, panels_operating.csv (every panel's peak and rms mid-span "
+                    "acceleration and peak force) and panel_operating.png.")
     s.add_argument("--omega", required=True, metavar="W", help="the screen's operating frequency [rad/s]")
     add_params_options(s)
     s.add_argument("--duration-s", default="10.24", help="record kept [s], at least 2.048 (default 10.24)")

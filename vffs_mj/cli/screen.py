@@ -51,8 +51,6 @@ def summary_lines(result, comparison=None) -> list[str]:
 def _cmd_sweep(args) -> int:
     params = params_from(args)
     omega = parse_omega(args.omega)
-    if params.is_planar:
-        return _planar_sweep(args, params, omega)
     if args.method != "analytic":
         check_time_marching_frequency(float(omega.min()))
     if args.rrd:
@@ -77,44 +75,8 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
-def _planar_sweep(args, params, omega) -> int:
-    from ..planar.sweep import PLANAR_METHODS, planar_sweep
-
-    if args.method not in (*PLANAR_METHODS, "all"):
-        raise ParamError(f"--method {args.method}: the planar screen has {', '.join(PLANAR_METHODS)} or all")
-    if args.steady != "transient":
-        raise ParamError(f"--steady {args.steady}: the planar screen's time marching has transient only")
-    if args.rrd:
-        prepare_file(args.rrd, "--rrd")
-    if args.method in ("mujoco", "newmark", "all"):
-        check_time_marching_frequency(float(omega.min()))
-    out = prepare_dir(args.out)
-    try:
-        result = planar_sweep(params, omega, method=args.method, direction=args.direction or "both",
-                              progress=not args.quiet)
-    except Interrupted as exc:
-        if exc.partial is None:
-            print("vffs: interrupted: nothing had finished, nothing written", file=sys.stderr)
-            return 130
-        exc.partial.write(out, plot=False)
-        print(f"vffs: interrupted: kept the finished points in {out / 'sweep.csv'} (no plot: a complete run draws it)",
-              file=sys.stderr)
-        return 130
-    written = result.write(out)
-    if args.rrd:
-        from ..planar.recording import log_planar
-
-        # The motion at the frequency the trajectory plot shows (the operating row), the curves beside it.
-        written.append(log_planar(params, result.operating_row().omega, args.rrd, sweep=result))
-    if not args.quiet:
-        print(result.summary(), end="")
-        for path in written:
-            print(f"wrote {path}")
-    return 0
-
-
 def _cmd_modes(args) -> int:
-    from ..planar.modes import modes
+    from ..screens.modes import modes
 
     result = modes(params_from(args))
     out = prepare_dir(args.out)
@@ -150,12 +112,7 @@ def _cmd_export(args) -> int:
 
     params = params_from(args)
     prepare_file(args.output, "-o")
-    if params.is_planar:
-        from ..planar.mjcf import write_planar_mjcf
-
-        path = write_planar_mjcf(params, args.output, scene=not args.mechanism_only)
-    else:
-        path = export_xml(params, args.output, scene=not args.mechanism_only)
+    path = export_xml(params, args.output, scene=not args.mechanism_only)
     if not args.quiet:
         print(f"wrote {path}")
     return 0
@@ -188,6 +145,7 @@ def _cmd_study(args) -> int:
 
 def _cmd_simulate(args) -> int:
     from ..mj.engine import simulate, steps_per_period
+    from ..screens import screen_model
 
     params = params_from(args)
     omega = positive("--omega", "rad/s")(args.omega)
@@ -196,11 +154,9 @@ def _cmd_simulate(args) -> int:
     if duration < 2 * math.pi / omega:
         raise ParamError(f"--duration {args.duration}: shorter than one period at w = {omega:g} rad/s "
                          f"({2 * math.pi / omega:.4g} s)")
-    if params.is_planar:
-        return _planar_simulate(args, params, omega, duration)
     if args.branch and args.from_rest:
-        raise ParamError("--branch and --from-rest: give one of them (--branch starts on an analytic branch)")
-    out = _prepare_run(args, omega, duration, steps_per_period(params, omega))
+        raise ParamError("--branch and --from-rest: give one of them (--branch starts on a branch's orbit)")
+    out = _prepare_run(args, omega, duration, steps_per_period(screen_model(params), omega))
     series = simulate(params, omega, duration, from_rest=args.from_rest, branch=args.branch)
     written = series.write(out)
     if args.rrd:
@@ -223,26 +179,6 @@ def _prepare_run(args, omega: float, duration: float, per_period: int):
     return prepare_dir(args.out)
 
 
-def _planar_simulate(args, params, omega: float, duration: float) -> int:
-    """``vffs simulate`` with a planar config: the MJCF of mjcf/planar, from the exact orbit or from rest."""
-    from ..planar.marching import steps_per_period as planar_steps
-    from ..planar.model import planar_model
-    from ..planar.simulate import planar_simulate
-
-    if args.branch:
-        raise ParamError(f"--branch {args.branch}: the planar screen starts on its exact periodic orbit (the default) "
-                         "or from rest (--from-rest)")
-    out = _prepare_run(args, omega, duration, planar_steps(planar_model(params), omega))
-    series = planar_simulate(params, omega, duration, from_rest=args.from_rest)
-    written = series.write(out)
-    if args.rrd:
-        from ..planar.recording import log_planar_series
-
-        written.append(log_planar_series(series, args.rrd))
-    report(series, written, args.quiet)
-    return 0
-
-
 def _cmd_continue(args) -> int:
     from ..errors import SimulationError
     from ..sizing.parameter_curves import parameter_curve
@@ -251,30 +187,12 @@ def _cmd_continue(args) -> int:
     key, lo, hi = parse_range(args.vary, params, "continue")
     omega = parse_frequency(args.omega)
     out = prepare_dir(args.out)
-    if params.is_planar:
-        pc = _planar_parameter_curve(params, key, lo, hi, omega)
-    else:
-        pc = parameter_curve(params, key, lo, hi, omega)
+    pc = parameter_curve(params, key, lo, hi, omega)
     written = pc.write(out)
     report(pc, written, args.quiet)
     if not pc.complete:
         raise SimulationError(f"{pc.message} (the curve traced so far is in {out / 'continuation.csv'})")
     return 0
-
-
-def _planar_parameter_curve(params, key, lo, hi, omega):
-    """The planar screen's continuation in ``key`` as a ParameterCurve (its files and figure)."""
-    from ..errors import SimulationError
-    from ..planar.exact import planar_continue_parameter
-    from ..sizing.parameter_curves import ParameterCurve
-
-    try:
-        curve = planar_continue_parameter(params, key, lo, hi, omega)
-    except SimulationError as exc:
-        if getattr(exc, "partial", None) is None:
-            raise
-        curve = exc.partial
-    return ParameterCurve(params=params, key=key, omega=float(omega), curve=curve)
 
 
 RRD_MAGIC = (b"RRF2", b"RRF0", b"RRIO")
@@ -346,15 +264,17 @@ def register(sub) -> None:
     p.add_argument("--omega", default="1:150:300", metavar="MIN:MAX:N",
                    help="N frequencies from MIN to MAX inclusive, or one frequency W [rad/s] (default: 1:150:300)")
     add_out_option(p, "sweep")
-    p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording of the sweep (planar screen: its motion at the trajectory plot's frequency, with the curves)")
+    p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording of the sweep: the curves, and the "
+                                                 "motion of the MuJoCo up sweep (without time marching: the exact orbit "
+                                                 "three quarters up the grid)")
     p.add_argument("--quiet", action="store_true", help="no table, no progress bar (warnings still go to stderr)")
     p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("modes", help="natural frequencies and mode shapes, panels slack and stretched, into DIR/modes.csv",
                        description="The undamped natural frequencies, modal damping ratios and mode shapes of the "
-                       "screen with its panels slack and stretched (eq. 9 for the paper's model; six of the planar "
-                       "screen's, vffs_mj.planar). Writes DIR/modes.csv (mode, omega_rad_s, freq_hz, damping_ratio, "
-                       "state, then the shape's components) and DIR/modes.png.")
+                       "screen with its panels slack and stretched (the paper's two, eq. 9; the planar screen's six). "
+                       "Writes DIR/modes.csv (mode, omega_rad_s, freq_hz, damping_ratio, state, then the shape's "
+                       "components) and DIR/modes.png.")
     add_params_options(p)
     add_out_option(p, "modes")
     p.add_argument("--quiet", action="store_true", help="no table")
@@ -400,25 +320,25 @@ def register(sub) -> None:
     p = sub.add_parser(
         "simulate",
         help="run the MuJoCo model at one frequency: DIR/simulation.csv, DIR/simulation.png",
-        description="Integrate the MuJoCo model at one excitation frequency and write the time series "
-        "(time_s,x1_mm,x2_mm,panel_force_N,exciter_force_N,v1_mm_s,v2_mm_s, one column per panel; "
-        "panel_force_N is the sum of the panels' tensions). A planar screen (--preset paper-planar) runs "
-        "mjcf/planar from its exact orbit; with --set planar.exciter_drive=rotor (a geared counter-rotating pair on "
-        "the [exciter] motor) or twin-motors (two ungeared motors) W is the converter's frequency and the rotors' "
-        "speeds, phase difference and motor torque are the last columns.",
+        description="Integrate the screen's MuJoCo model at one excitation frequency and write the time series "
+        "(time_s,x1_mm,x2_mm,panel_force_N,exciter_force_N,v1_mm_s,v2_mm_s, a planar screen's other coordinates, "
+        "one column per panel; panel_force_N is the sum of the panels' tensions). With --set "
+        "planar.exciter_drive=rotor (a geared counter-rotating pair on the [exciter] motor) or twin-motors (two "
+        "ungeared motors) W is the converter's frequency and the rotors' speeds, phase difference and motor torque "
+        "are the last columns.",
     )
     add_params_options(p)
     p.add_argument("--omega", required=True, metavar="W", help="excitation frequency [rad/s]")
     p.add_argument("--duration", required=True, metavar="S", help="simulated time [s]")
     p.add_argument("--from-rest", action="store_true",
-                   help="start from rest (default: from the steady state reached by a stepped point at W; a planar "
-                        "rotor drive: the converter ramps from 0 to W in exciter.ramp_time, a start-up)")
+                   help="start from rest (default: from the steady state reached by a stepped point at W; a rotor "
+                        "drive: the converter ramps from 0 to W in exciter.ramp_time, a start-up)")
     p.add_argument("--branch", choices=["upper", "lower"],
-                   help="where the response is multi-valued: start on the analytic branch with the largest "
-                        "(upper) or smallest (lower) B2 and settle there (default: the branch reached from rest)")
+                   help="where the response is multi-valued: start on the stable periodic orbit with the largest "
+                        "(upper) or smallest (lower) B2 and stay there (default: the branch reached from rest)")
     add_out_option(p, "simulate")
-    p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording (a planar screen: its frames, panels "
-                                                 "and paths, and the rotors' signals)")
+    p.add_argument("--rrd", metavar="FILE", help="also write a rerun recording (the screen's bodies, panels and "
+                                                 "measuring points, its signals and a rotor drive's)")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors and warnings")
     p.set_defaults(func=_cmd_simulate)
 

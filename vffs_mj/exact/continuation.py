@@ -541,18 +541,19 @@ def continue_frequency(params, omega_min: float = 1.0, omega_max: float = 150.0,
     return _run(curve, lam0, lam1, state0, "omega", settings, _targets)
 
 
-def continue_parameter(params: Params, key: str, start: float, stop: float, omega: float,
+def continue_parameter(params, key: str, start: float, stop: float, omega: float,
                        state0=None, settings: ContinuationSettings | None = None,
-                       symmetric: bool = True) -> ContinuationResult:
+                       symmetric: bool = True, targets=None) -> ContinuationResult:
     """Continue the periodic orbit at fixed w in a design parameter from ``start`` to ``stop``.
 
     Parameters
     ----------
     params : Params
-        The screen; every value but ``key`` stays fixed.
+        The screen (any screen model); every value but ``key`` stays fixed.
     key : str
         Any dotted key that :meth:`Params.replace` accepts with a float value, e.g.
-        "panels.slack", "panels.k3", "panels.stiffness", "screen.k2x", "screen.c2x".
+        "panels.slack", "panels.k3", "panels.stiffness", "screen.k2x", "screen.c2x", and a planar
+        screen's ``planar.*`` (``planar.exciter_angle`` [rad], ``planar.exciter_along`` [m], ...).
     start, stop : float
         Range of the parameter (SI units of the key); the curve starts at ``start``.
     omega : float
@@ -564,11 +565,14 @@ def continue_parameter(params: Params, key: str, start: float, stop: float, omeg
         Step control of the continuation; default ``ContinuationSettings()``.
     symmetric : bool
         As in :func:`continue_frequency`.
+    targets : array_like, optional
+        Parameter values at which every orbit the curve passes is returned too.
 
     Returns
     -------
     ContinuationResult
-        ``value`` holds the parameter, ``omega`` is constant.
+        ``value`` holds the parameter, ``omega`` is constant (and, with ``targets``, the list of
+        (index of the target, PeriodicOrbit) hits).
 
     Raises
     ------
@@ -603,11 +607,14 @@ def continue_parameter(params: Params, key: str, start: float, stop: float, omeg
     L = abs(stop - start) / 15.0
     curve = ArclengthCurve(make, S, L, settings, symmetric)
     try:
-        result = _run(curve, float(start), float(stop), state0, key, settings)
+        result = _run(curve, float(start), float(stop), state0, key, settings, targets)
     except SimulationError as exc:
         if getattr(exc, "partial", None) is not None:
             exc.partial = _without_degenerate_grazing(exc.partial)
         raise
+    if targets is not None:
+        result, hits = result
+        return _without_degenerate_grazing(result), hits
     return _without_degenerate_grazing(result)
 
 

@@ -396,7 +396,7 @@ def run_down(params, from_omega: float, ramp_time: float | None = None, coast: b
         if coast:
             it.coast()
             stop_speed = settings.coast_stop * from_omega
-            _hold(it, start, 0.0, settings, settings.max_coast, stop=lambda st: bool(st[-1, it.iv[2]] < stop_speed),
+            _hold(it, start, 0.0, settings, settings.max_coast, stop=lambda st: bool(np.abs(st[-1, it.irv]).max() < stop_speed),
                   bar=bar, pieces=pieces, ctrls=ctrls)
         else:
             _, _, state = _run_ramp(it, start, _ramp(from_omega, 0.0, ramp_time, it.dt), settings, bar, pieces, ctrls)

@@ -138,10 +138,13 @@ def read_accelerations(path: str | Path, params=None) -> AccelerationRecord:
             unit = (suffix, scale)
             break
     present = [c for c in wanted if unit is not None and f"{c}{unit[0]}" in index]
-    if unit is None or not present:
-        raise ParamError(f"'{path}': needs the columns a1_g and a3_g (or a1_m_s2 and a3_m_s2)"
-                         + ("" if len(wanted) == 2 else f" or the {screen.title}'s channels "
-                            f"({', '.join(c + '_g' for c in wanted[2:5])}, ...)"))
+    rows_of = dict(screen.accelerometers())
+    if unit is None or not present or np.linalg.matrix_rank(np.array([rows_of[c] for c in present])) < screen.m:
+        need = _fixing_channels(screen)
+        has = f"; it has {', '.join(c + unit[0] for c in present)}" if unit is not None and present else ""
+        raise ParamError(f"'{path}': needs the columns {_and(c + '_g' for c in need)} "
+                         f"(or {_and(c + '_m_s2' for c in need)}) to fix the {screen.title}'s "
+                         f"{screen.m} coordinates{has}")
     data = rows[1:]
     if len(data) < MIN_ROWS:
         raise ParamError(f"'{path}': {len(data)} rows, need at least {MIN_ROWS}")
@@ -167,6 +170,23 @@ def read_accelerations(path: str | Path, params=None) -> AccelerationRecord:
     channels = {c: cols[f"{c}{unit[0]}"] * unit[1] for c in present}
     return AccelerationRecord(time=t, a1=channels.pop("a1", None), a3=channels.pop("a3", None),
                               speed=cols.get("rotor_speed_rad_s"), source=str(path), channels=channels or None)
+
+
+def _fixing_channels(screen) -> list[str]:
+    """The first of the screen's accelerometer channels, in its order, that together fix its coordinates."""
+    chosen, rows = [], []
+    for name, row in screen.accelerometers():
+        if np.linalg.matrix_rank(np.array(rows + [row])) > len(rows):
+            chosen.append(name)
+            rows.append(row)
+        if len(rows) == screen.m:
+            break
+    return chosen
+
+
+def _and(names) -> str:
+    names = list(names)
+    return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
 
 
 @dataclass(frozen=True)

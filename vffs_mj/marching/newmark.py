@@ -449,7 +449,7 @@ def _sweeps_newton(params, orders, settings):
             for order, st, sv in zip(orders, starts, solved)]
 
 
-def newmark_sweep(params: Params, omega, directions=("up", "down"), settings: NewmarkSettings | None = None,
+def newmark_sweep(params, omega, directions=("up", "down"), settings: NewmarkSettings | None = None,
                   progress: bool = False, steady: str = "transient") -> list[Curve]:
     """Up and down stepped-sine sweeps with Newmark-beta (same contract as the MuJoCo sweeps).
 

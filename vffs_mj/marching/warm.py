@@ -189,9 +189,9 @@ def newton_points(evaluate, omegas, starts, tol: float = 1e-8, max_iter: int = 8
     out = [None] * len(starts)
     if not idx:
         return out
-    size = len(starts[idx[0]].state)
-    I = np.eye(size)
-    half = size // 2
+    nstate = len(starts[idx[0]].state)
+    I = np.eye(nstate)
+    half = nstate // 2
     D = {i: np.concatenate([np.ones(half), np.full(half, 1.0 / omegas[i])]) for i in idx}
     y = {i: np.array(starts[i].state, dtype=float) for i in idx}
     A = {i: starts[i].monodromy - I for i in idx}
@@ -212,7 +212,7 @@ def newton_points(evaluate, omegas, starts, tol: float = 1e-8, max_iter: int = 8
             try:
                 dy = np.linalg.solve(A[i], -F[i])
             except np.linalg.LinAlgError:
-                dy = np.full(size, np.nan)
+                dy = np.full(nstate, np.nan)
             steps[i] = dy
             y[i] = y[i] + dy
         active = [i for i in active if np.all(np.isfinite(y[i]))]
@@ -249,8 +249,8 @@ def newton_points(evaluate, omegas, starts, tol: float = 1e-8, max_iter: int = 8
             hs[i] = 1e-4 * norm / D[i]
             rows.append(y[i])
             owners.append(i)
-            for j in range(size):
-                e = np.zeros(size)
+            for j in range(nstate):
+                e = np.zeros(nstate)
                 e[j] = hs[i][j]
                 rows.append(y[i] + e)
                 owners.append(i)
@@ -259,9 +259,9 @@ def newton_points(evaluate, omegas, starts, tol: float = 1e-8, max_iter: int = 8
         except SimulationError:
             return out
         for c, (i, _, _) in enumerate(check):
-            base = ends[(size + 1) * c]
-            Phi[i] = np.column_stack([(ends[(size + 1) * c + 1 + j] - base) / hs[i][j] for j in range(size)])
-            periods[i] += size + 1
+            base = ends[(nstate + 1) * c]
+            Phi[i] = np.column_stack([(ends[(nstate + 1) * c + 1 + j] - base) / hs[i][j] for j in range(nstate)])
+            periods[i] += nstate + 1
     for i, xi, yi in done:
         if np.abs(np.linalg.eigvals(Phi[i])).max() < 1.0 - STABILITY_MARGIN:
             out[i] = (xi, yi, Phi[i], periods[i])

@@ -351,7 +351,7 @@ class MujocoPeriodMap(DifferenceMap):
         half = self.n // 2
         Phi = self.jacobian(traj[:, -1], h)
         Phi_half = self.jacobian(traj[:, half - 1], h)
-        x = traj[0, :, list(self.pair)].T
+        x = traj[0, :, list(self.pair)]
         D = self.scale(None)
         size = max(np.linalg.norm(D * y0), np.linalg.norm(D * self.guess()), 1e-300)
         if math.isnan(residual):

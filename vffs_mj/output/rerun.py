@@ -367,13 +367,33 @@ def _orbit_samples(params, omega: float, periods: int):
 
 
 def log_orbit(params, omega: float, path: str | Path, periods: int = 2) -> Path:
-    """Write a recording of a screen's exact periodic motion at one frequency (the stable orbit of largest
-    B2, :func:`vffs_mj.exact.operating.pick_orbit`), ``periods`` periods on ``sim_time``.
+    """Write a recording of a screen's exact periodic motion at one frequency.
+
+    Parameters
+    ----------
+    params : Params or Screen
+        The screen (any model of :mod:`vffs_mj.screens`).
+    omega : float
+        The exciter's angular frequency [rad/s].
+    path : str or Path
+        The ``.rrd`` file to write, atomically.
+    periods : int
+        How many periods of the orbit to record on ``sim_time``.
+
+    Returns
+    -------
+    Path
+        The path written.
 
     Raises
     ------
     ParamError
         For a frequency that is not a finite number > 0, or ``periods`` below 1.
+
+    Notes
+    -----
+    The orbit is the stable one of largest B2 (:func:`vffs_mj.exact.operating.pick_orbit`), the one
+    ``vffs design`` reports; its motion is the exact piecewise-linear solution, not a time march.
     """
     if isinstance(omega, bool) or not isinstance(omega, (int, float)) or not (math.isfinite(omega) and omega > 0):
         raise ParamError(f"omega = {omega!r}: must be a finite number > 0 [rad/s]", "omega")
@@ -543,6 +563,20 @@ def log_run(result, path: str | Path, max_samples: int = 20000) -> Path:
     ``screen/exciter_force`` is the rotors' inertia force along the exciter's line,
     m0 r (w^2 sin(phi) - w' cos(phi)); ``signals/rotor_speed_rad_s``, ``converter_rad_s`` and
     ``motor_torque_Nm`` join the displacements on ``sim_time``.
+
+    Parameters
+    ----------
+    result : RunResult
+        The run, from :func:`vffs_mj.run_up` or :func:`vffs_mj.run_down`.
+    path : str or Path
+        The ``.rrd`` file to write, atomically.
+    max_samples : int
+        Most samples recorded: a longer run is recorded at every k-th step.
+
+    Returns
+    -------
+    Path
+        The path written.
     """
     rotor = result.rotor
     compiled = rotor.screen

@@ -317,10 +317,16 @@ clamp, and the magnitude of the mid-span node's acceleration in g."""
 
 
 def panel_drives(params, omega: float, harmonics: int = OPERATING_HARMONICS) -> tuple[list, object]:
-    """Every panel's drive at the screen's operating point: its own stretch h_p . q(t) on the screen's
-    exact periodic orbit at ``omega`` (the stable orbit of largest B2, as ``vffs design`` picks it), as
-    its first ``harmonics`` harmonics, with the panel's slack less the stretch's mean (a static sag
-    under gravity takes it up).
+    """Every panel's drive at the screen's operating point: its own stretch on the exact orbit.
+
+    Parameters
+    ----------
+    params : Params or Screen
+        The screen (any model of :mod:`vffs_mj.screens` with panels).
+    omega : float
+        The operating speed [rad/s].
+    harmonics : int
+        How many harmonics of each stretch make the drive.
 
     Returns
     -------
@@ -335,6 +341,13 @@ def panel_drives(params, omega: float, harmonics: int = OPERATING_HARMONICS) -> 
         When no periodic orbit of the screen is found at ``omega``.
     ParamError
         For a screen without panels.
+
+    Notes
+    -----
+    Panel p's stretch is h_p . q(t) (its row of the screen's dead zones, :attr:`Screen.rows`) on the
+    screen's exact periodic orbit at ``omega``, the stable orbit of largest B2 (as ``vffs design``
+    picks it). The drive's slack is the panel's slack less the stretch's mean: a static sag under
+    gravity takes up part of it.
     """
     from ..exact.continuation import solutions_at
     from ..exact.operating import pick_orbit
@@ -362,9 +375,24 @@ def panel_drives(params, omega: float, harmonics: int = OPERATING_HARMONICS) -> 
 
 
 def operating_drive(params, omega: float, harmonics: int = OPERATING_HARMONICS) -> Drive:
-    """The drive of the screen's first panel at its operating point (:func:`panel_drives`): on the paper's
-    screen the relative motion x2(t) of its exact periodic orbit, half a period shifted (the first
-    panel stretches with -x2; the orbit's odd symmetry makes it the others' too)."""
+    """The drive of the screen's first panel at its operating point (:func:`panel_drives`).
+
+    Parameters
+    ----------
+    params : Params or Screen
+        The screen.
+    omega : float
+        The operating speed [rad/s].
+    harmonics : int
+        How many harmonics of the stretch make the drive.
+
+    Returns
+    -------
+    Drive
+        On the paper's screen the relative motion of its exact periodic orbit with its sign turned:
+        the first panel stretches with -x2 (eq. 9); the orbit's odd symmetry makes -x2 the others'
+        stretch half a period later.
+    """
     return panel_drives(params, omega, harmonics)[0][0]
 
 

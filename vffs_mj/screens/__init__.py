@@ -39,6 +39,7 @@ def screen_model(params: Params) -> Screen:
     Parameters
     ----------
     params : Params
+        The screen's parameters; a ``[planar]`` table (``params.planar``) makes it planar.
 
     Returns
     -------

@@ -217,6 +217,11 @@ class Screen:
     rest. Instances are immutable in use: build a new one for other parameters
     (:func:`vffs_mj.screens.screen_model`).
 
+    Parameters
+    ----------
+    params : Params
+        The parameters the model is built from.
+
     Attributes
     ----------
     kind : str
@@ -224,6 +229,7 @@ class Screen:
     title : str
         A few words for figures and summaries.
     params : Params
+        The parameters it was built from.
     coordinates : tuple of str
         The names of q's components.
     units : tuple of str
@@ -285,6 +291,7 @@ class Screen:
 
     @property
     def n_panels(self) -> int:
+        """How many panels (dead-zone elements) the screen has."""
         return len(self.slack)
 
     @functools.cached_property
@@ -440,8 +447,8 @@ class Screen:
         """The :attr:`columns` of one period of motion (column units: mm, g, N, -).
 
         ``B1_mm`` and ``B2_mm`` are half the peak-to-peak of x1 and x2, ``X3_mm`` of x3 = x1 - x2 (the
-        floating frame along the deck); ``a1_g``, ``a3_g``, ``a2_g`` the peak |x1''|, |x1'' - x2''|
-        and |x2''|; ``F_foundation_N`` and ``F_shear_N`` the peak modulus of the resultant force of
+        floating frame along the deck); ``a1_g``, ``a3_g``, ``a2_g`` the peaks of ``|x1''|``, ``|x1'' - x2''|``
+        and ``|x2''|``; ``F_foundation_N`` and ``F_shear_N`` the peak modulus of the resultant force of
         the isolation and of the shear springs (:attr:`foundation`, :attr:`shear`);
         ``F_panel_N`` the largest panel's peak tension (NaN without panels) and
         ``stretched_fraction`` the fraction of the period during which some panel pulls. Peaks of

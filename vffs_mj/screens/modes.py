@@ -1,12 +1,12 @@
-"""Natural frequencies and mode shapes of the screen with its panels slack and stretched, for the
-planar and the 2-DOF model alike (``vffs modes``).
+"""Natural frequencies and mode shapes of any screen with its panels slack and stretched (``vffs modes``).
 
 The undamped natural frequencies and mode shapes solve K_s phi = w^2 M phi (scipy's symmetric
-generalised eigensolver), K_s the stiffness with the panels slack or stretched (the 2-DOF model:
-one side's panels, k3 of eq. 10; the planar model: every dead zone on its stiffer side, the
-same on the paper's deck). A mode's damping ratio is its modal one, phi^T C phi / (2 w phi^T M phi)
-(exact for proportional damping, the usual estimate otherwise: the screens' damping is light).
-Each shape is scaled so that its largest component is +1.
+generalised eigensolver), K_s the stiffness with the panels slack or stretched
+(:meth:`vffs_mj.screens.Screen.slack_stiffness`, :meth:`~vffs_mj.screens.Screen.stretched_stiffness`:
+the paper's screen one side's panels, k3 of eq. 10; the planar screen every dead zone on its
+stiffer side, the same on the paper's deck). A mode's damping ratio is its modal one,
+phi^T C phi / (2 w phi^T M phi) (exact for proportional damping, the usual estimate otherwise: the
+screens' damping is light). Each shape is scaled so that its largest component is +1.
 """
 
 from __future__ import annotations
@@ -17,10 +17,10 @@ import numpy as np
 import scipy.linalg
 
 from ..params import Params
-from ..physics import equations
 from ..protocol import Result
+from .base import Screen
 
-__all__ = ["MODE_COLUMNS", "Modes", "modes"]
+__all__ = ["MODE_COLUMNS", "Modes", "modes", "natural_frequencies"]
 
 MODE_COLUMNS = ("mode", "omega_rad_s", "freq_hz", "damping_ratio", "state")
 """The first columns of ``modes.csv``; the mode shape's components follow."""
@@ -113,13 +113,13 @@ def _solve(K, M, C):
     return omega, zeta, np.array(shapes)
 
 
-def modes(params: Params) -> Modes:
-    """The natural frequencies, damping ratios and mode shapes of ``params``, slack and stretched.
+def modes(params) -> Modes:
+    """The natural frequencies, damping ratios and mode shapes of a screen, slack and stretched.
 
     Parameters
     ----------
-    params : Params
-        The paper's screen (2 coordinates) or a planar one (6).
+    params : Params or Screen
+        The paper's screen (2 coordinates), a planar one (6), any screen model.
 
     Returns
     -------
@@ -128,10 +128,9 @@ def modes(params: Params) -> Modes:
 
     Notes
     -----
-    K_s phi = w^2 M phi with the matrices of eq. (9): slack, K = diag(k1x, k2x) (with a slack
-    e = 0 the panels always pull, and the slack state has k3 too); stretched, one side's panels
-    pulling, K + k3 [0 0; 0 1] (eq. 10). For a planar screen, the planar model's matrices with
-    every dead zone slack, or on its stiffer side.
+    K_s phi = w^2 M phi with the screen's matrices: slack, K (with a slack e = 0 the panels always
+    pull, and the slack state has them too); stretched, every dead zone on its stiffer side (the
+    paper's screen: one side's panels pulling, K + k3 [0 0; 0 1], eq. 10).
 
     Examples
     --------
@@ -139,24 +138,47 @@ def modes(params: Params) -> Modes:
     >>> m = vf.modes(vf.Params.preset("paper"))
     >>> print(m.summary())  # doctest: +SKIP
     """
-    if params.is_planar:
-        from .model import COORDINATES, planar_model
-
-        m = planar_model(params)
-        M, C, pairs, coords = m.M, m.C, (("slack", m.K), ("stretched", m.stretched_stiffness())), COORDINATES
-    else:
-        eq = equations(params)
-        M, C, coords = eq.M, eq.C, ("x1", "x2")
-        pairs = (("slack", eq.stiffness(0) if eq.e == 0.0 else eq.K), ("stretched", eq.stiffness(1)))
+    screen = params if isinstance(params, Screen) else _screen(params)
+    pairs = (("slack", screen.slack_stiffness()), ("stretched", screen.stretched_stiffness()))
     states, omegas, zetas, shapes = [], [], [], []
     for name, K in pairs:
-        w, z, s = _solve(K, M, C)
+        w, z, s = _solve(K, screen.M, screen.C)
         states += [name] * len(w)
         omegas.append(w)
         zetas.append(z)
         shapes.append(s)
     return Modes(state=tuple(states), omega=np.concatenate(omegas), damping_ratio=np.concatenate(zetas),
-                 shapes=np.concatenate(shapes), coordinates=tuple(coords), params=params)
+                 shapes=np.concatenate(shapes), coordinates=tuple(screen.coordinates), params=screen.params)
 
 
+def natural_frequencies(params) -> tuple[float, ...]:
+    """A screen's undamped natural frequencies with its panels slack [rad/s], lowest first.
 
+    Parameters
+    ----------
+    params : Params or Screen
+        The screen; its panels are left out (the slack regime; with e = 0 they always pull).
+
+    Returns
+    -------
+    tuple of float
+        Every natural frequency of the screen [rad/s]: the paper's two (w_1, w_2), the roots of
+        det(K - w^2 M) = 0 with K = diag(k1x, k2x); the planar screen's six.
+
+    See Also
+    --------
+    modes : The mode shapes and damping ratios, slack and stretched.
+
+    Examples
+    --------
+    >>> import vffs_mj as vf
+    >>> w1, w2 = vf.natural_frequencies(vf.Params.preset("paper"))
+    """
+    screen = params if isinstance(params, Screen) else _screen(params)
+    return tuple(float(w) for w in screen.natural_frequencies())
+
+
+def _screen(params) -> Screen:
+    from . import screen_model
+
+    return screen_model(params)

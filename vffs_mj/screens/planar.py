@@ -73,6 +73,7 @@ class PlanarScreen(Screen):
 
     @property
     def joint_map(self) -> np.ndarray:
+        """The matrix from q to the MJCF's joint positions (:data:`vffs_mj.planar.model.TO_JOINTS`)."""
         return TO_JOINTS
 
     @property

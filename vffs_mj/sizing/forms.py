@@ -30,7 +30,7 @@ TARGET_COLUMNS = ("B1_mm", "B2_mm", *OPERATING_COLUMNS)
 
 def parse_target(text: str, columns=TARGET_COLUMNS) -> tuple[str, float]:
     """``COLUMN=VALUE`` -> (column, value in the column's unit); ParamError naming what is wrong.
-    ``columns`` are those allowed (a planar screen's are its design model's)."""
+    ``columns`` are those allowed (the screen's, :attr:`vffs_mj.screens.Screen.columns`)."""
     col, sep, val = str(text).partition("=")
     if not sep or not col.strip():
         raise ParamError(f"target '{text}': expected COLUMN=VALUE, e.g. B2_mm=15", "target")
@@ -41,7 +41,11 @@ def check_target(col: str, value, shown, columns=TARGET_COLUMNS) -> tuple[str, f
     """(column, float value) after checking both; ``shown`` is the target as the caller gave it,
     ``columns`` those allowed."""
     if col not in columns:
-        raise ParamError(f"target '{shown}': unknown column '{col}'; allowed: {', '.join(columns)}", "target")
+        import difflib
+
+        close = difflib.get_close_matches(col, list(columns), n=1)
+        hint = f" (did you mean '{close[0]}'?)" if close else ""
+        raise ParamError(f"target '{shown}': unknown column '{col}'{hint}; allowed: {', '.join(columns)}", "target")
     try:
         value = float(value)
     except (TypeError, ValueError):
