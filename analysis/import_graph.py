@@ -53,19 +53,25 @@ def import_graph() -> dict[str, set[str]]:
                 if t and t != name:
                     deps.add(t)
         graph[name] = deps
-    # a package's __init__ importing its own modules is its face, not a dependency
-    return {m: {d for d in ds if not d.startswith(m + ".")} for m, ds in graph.items()}
+    # a package's __init__ that imports its own modules depends on them: it sits above them, and an
+    # import of the package from below them closes a cycle through it
+    return graph
 
 
 ORCHESTRATION = {"vffs_mj.sweeps", "vffs_mj.studies"}
-"""Top-level modules that run the methods of several subpackages (the rest of the top level is
-the foundation every subpackage may import)."""
+"""Top-level modules that run the methods of several subpackages."""
+RESULTS = {"vffs_mj.results", "vffs_mj.analytic", "vffs_mj.linearization", "vffs_mj.comparison"}
+"""Top-level modules above the screen models: the result classes (they hold a screen's columns),
+the equivalent linearization (closed form and general) and the comparison of methods. The rest of
+the top level is the foundation every subpackage may import."""
 
 
 def group(module: str) -> str:
     parts = module.split(".")
     if len(parts) > 1 and (PACKAGE / parts[1]).is_dir():
         return parts[1]
+    if module in RESULTS:
+        return "results"
     return "sweeps, studies" if module in ORCHESTRATION else "foundation"
 
 

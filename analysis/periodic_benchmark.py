@@ -5,7 +5,8 @@
 (a) The continued curve of the paper's screen from 1 to 150 rad/s with stability and
     bifurcations (``continuation.continue_frequency``), on one core (``taskset`` is not used:
     the continuation is single-threaded), best of ``--repeat``; the same for the strong case of
-    Fig. 9 (e = 30 mm, k3 = 5e6 N/m) and the near-rigid panels (k3 = 1e9 N/m).
+    Fig. 9 (e = 30 mm, k3 = 5e6 N/m), the near-rigid panels (k3 = 1e9 N/m) and the planar screen
+    (``paper-planar``: the same function on its 12 states).
 (b) In the same run, the MuJoCo stepped sweep up and down over ``np.linspace(1, 150, 301)``
     (two threads) and the ratio of the two wall times.
 (c) One period map with its monodromy (``PeriodMap.shoot``) at the paper's operating speed
@@ -33,7 +34,6 @@ from vffs_mj.files import write_data_atomic
 from vffs_mj.provenance import command_line, provenance
 from vffs_mj.mj.engine import mujoco_sweep
 from vffs_mj.params import PRESETS
-from vffs_mj.planar.exact import planar_continuation
 
 
 def best(fn, repeat):
@@ -71,9 +71,10 @@ def main(argv=None) -> int:
         continued[name] = t
         events = ", ".join(f"{b.type} {b.omega:.2f}" for b in r.bifurcations)
         lines.append(f"| continued curve 1-150 rad/s, {name} | {t:.3f} | {len(r.omega)} | {events} |")
-    # The screen in its plane (issue #23): 6 DOF, 12 states, one dead zone per group of panels.
+    # The screen in its plane (issue #23): 6 DOF, 12 states, one dead zone per group of panels; the same
+    # continuation as the paper's screen (continue_frequency takes any screen).
     planar = PRESETS["paper-planar"]
-    t, r = best(lambda: planar_continuation(planar, 1.0, 150.0), repeat)
+    t, r = best(lambda: continue_frequency(planar, 1.0, 150.0), repeat)
     events = ", ".join(f"{b.type} {b.omega:.2f}" for b in r.bifurcations)
     lines.append(f"| continued curve 1-150 rad/s, paper-planar (12 states, {planar.panels.count} panels) | {t:.3f} | "
                  f"{len(r.omega)} | {events} |")

@@ -3,16 +3,18 @@ uniformity of the motion along the deck and the largest panel force (issue #23 i
 
 On the ``paper-planar`` screen at w = 100 rad/s (955 rpm, just above the paper's sweep to 98.6
 rad/s), for each exciter position (along, normal) and angle, the exact periodic orbit
-(vffs_mj.planar.exact, Newton from the slack response, checked converged and stable) and its
-measures at the feed end, the centre and the discharge end of the main frame: the stroke (the
-trajectory's major half-axis), the throw angle (its angle to the deck) and the largest panel force.
+(``vffs_mj.exact.periodic.periodic_orbit``, Newton from the slack response, checked converged and
+stable) and its measures at the feed end, the centre and the discharge end of the main frame (the
+screen's columns, ``Screen.quantities``): the stroke (the trajectory's major half-axis), the throw
+angle (its angle to the deck) and the largest panel force.
 Uniformity is the ratio of the smallest to the largest stroke of the three places and the spread
 of the three throw angles (the narrowest arc that holds the three axes, ``axis_spread``: -89 and
 +89 degrees are 2 degrees apart): straight-line motion, the same along the whole deck, has ratio 1
 and spread 0.
 
-Also times the continued curve of ``paper-planar`` over 1-150 rad/s with stability (best of 5, one
-process): the speed the issue asks for ("a few seconds on one core").
+Also times the continued curve of ``paper-planar`` over 1-150 rad/s with stability
+(``continue_frequency``, best of 5, one process): the speed the issue asks for ("a few seconds on one
+core").
 
     python analysis/planar_exciter_study.py [--quick] [--out DIR]
 
@@ -28,28 +30,34 @@ from pathlib import Path
 
 import numpy as np
 
+from vffs_mj.exact.continuation import continue_frequency
+from vffs_mj.exact.periodic import orbit_motion, periodic_orbit
 from vffs_mj.files import save_figure, write_table
 from vffs_mj.params import PRESETS
-from vffs_mj.planar.exact import PlanarSystem, planar_continuation, planar_orbit
-from vffs_mj.planar.measures import axis_spread, measure_motion, orbit_motion
+from vffs_mj.planar.measures import axis_spread
 from vffs_mj.planar.model import PLACES
+from vffs_mj.screens import screen_model
 
 OMEGA = 100.0
 COLUMNS = ("exciter_angle_rad", "exciter_along_m", "exciter_normal_m", "stroke_ratio", "angle_spread_rad",
            "centre_angle_rad", "centre_stroke_mm", "panel_force_max_N", "main_pitch_mrad", "stable")
 
 
+SAMPLES = 720
+"""Samples of the orbit's period the measures are read from (the closed form, :func:`orbit_motion`)."""
+
+
 def cell(params):
-    system = PlanarSystem(params)
-    o = planar_orbit(params, OMEGA, system=system)
+    o = periodic_orbit(params, OMEGA)
     if not o.converged:
         return None
-    m = measure_motion(system.model, orbit_motion(system, o))
-    strokes = [m.places[(p, "main")]["major"] for p in PLACES]
-    angles = [m.places[(p, "main")]["angle"] for p in PLACES]
+    # the screen's columns of one period of the exact orbit: the planar screen's are its measuring points'
+    m = screen_model(params).quantities(orbit_motion(o, SAMPLES))
+    strokes = [m[f"{p}_main_major_mm"] * 1e-3 for p in PLACES]
+    angles = [m[f"{p}_main_angle_rad"] for p in PLACES]
     return {"stroke_ratio": min(strokes) / max(strokes), "angle_spread_rad": axis_spread(angles),
             "centre_angle_rad": angles[1], "centre_stroke_mm": strokes[1] * 1e3,
-            "panel_force_max_N": float(m.peak_force.max()), "main_pitch_mrad": m.pitch[0] * 1e3,
+            "panel_force_max_N": m["panel_force_max_N"], "main_pitch_mrad": m["main_pitch_mrad"],
             "stable": o.stable}
 
 
@@ -81,7 +89,7 @@ def main(argv=None) -> int:
     best = math.inf
     for _ in range(1 if args.quick else 5):
         t = time.perf_counter()
-        c = planar_continuation(base, 1.0, 150.0)
+        c = continue_frequency(base, 1.0, 150.0)
         best = min(best, time.perf_counter() - t)
     print(f"{len(rows)} exciter placements at w = {OMEGA:g} rad/s in {grid_time:.2f} s")
     print(f"paper-planar's continued curve over 1-150 rad/s with stability: {best:.3f} s (best of "

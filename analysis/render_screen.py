@@ -3,7 +3,9 @@
     MUJOCO_GL=egl python analysis/render_screen.py --out docs/screen.png [--x2-mm 20] [--set K=V ...]
 
 The relative displacement x2 is set statically so that the picture shows panels of both kinds:
-stretched ones straight, slack ones drawn by MuJoCo as catenaries.
+stretched ones straight, slack ones drawn by MuJoCo as catenaries. The model is the screen's MJCF
+with its scene (floor, lights, cameras: ``build(params, scene=True)``), for any screen model; the
+displacements are its coordinates x1 and x2 (the other coordinates at rest).
 """
 
 from __future__ import annotations
@@ -15,9 +17,10 @@ import sys
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
 
 from vffs_mj.files import write_atomic  # noqa: E402
-from vffs_mj.mj.model import SCREEN_SCENE_XML, build  # noqa: E402
+from vffs_mj.mj.model import build  # noqa: E402
 from vffs_mj.params import load  # noqa: E402
 
 
@@ -34,10 +37,12 @@ def main(argv=None) -> int:
     if args.quick:
         args.size = "160x120"
     width, height = (int(v) for v in args.size.lower().split("x"))
-    screen = build(load(overrides=args.overrides), SCREEN_SCENE_XML)
+    screen = build(load(overrides=args.overrides), scene=True)
     data = mujoco.MjData(screen.model)
-    data.qpos[screen.qpos_x1] = args.x1_mm * 1e-3
-    data.qpos[screen.qpos_x2] = args.x2_mm * 1e-3
+    q = np.zeros(screen.screen.m)  # the screen's coordinates: x1 and x2 shown, the others at rest
+    q[screen.screen.main] = args.x1_mm * 1e-3
+    q[screen.screen.relative] = args.x2_mm * 1e-3
+    data.qpos[:] = screen.qpos_of(q)[0]
     mujoco.mj_forward(screen.model, data)
     with mujoco.Renderer(screen.model, height, width) as renderer:
         renderer.update_scene(data, camera=args.camera)

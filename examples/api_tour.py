@@ -37,6 +37,13 @@ print("\n".join(comparison.summary_lines()))
 series = vf.simulate(params, omega=100.0, duration=0.5, from_rest=False)
 print(f"x2 over the run: {series.x2.min() * 1e3:.2f} to {series.x2.max() * 1e3:.2f} mm")
 
+# Any screen takes the same calls: the planar screen, its frames pitching in their plane, with
+# its own columns (the measuring points at the feed end, centre and discharge end of the deck).
+planar = vf.sweep(vf.Params.preset("paper-planar"), grid, method="periodic")
+curve, k = planar.operating_row()
+print(f"planar screen at {curve.omega[k]:g} rad/s: main frame {curve.quantity('feed_main_a_g')[k]:.2f} g "
+      f"at the feed end, {curve.quantity('discharge_main_a_g')[k]:.2f} g at the discharge end")
+
 # Figures draw into your axes (or new ones) and are returned; the backend is yours.
 fig, axes = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
 both.plot(ax=axes)
@@ -50,4 +57,5 @@ series.to_csv(out / "simulation.csv")
 fig.savefig(out / "sweep.png")
 fig2.savefig(out / "simulation.png")
 vf.log_sweep(both, out / "sweep.rrd")
+planar.write(out / "planar")  # sweep.csv, trajectories.png, deck.png, ... of the planar screen
 print("wrote", ", ".join(sorted(p.name for p in out.iterdir())))

@@ -46,7 +46,7 @@ x2 = 0.020
 data = mujoco.MjData(screen.model)
 data.qpos[screen.qpos_x2] = x2
 mujoco.mj_forward(screen.model, data)
-forces = screen.panel_forces_at(0.0, x2)[0]
+forces = screen.panel_forces(data)  # from the tendons' lengths MuJoCo computed
 print("panel tensions at x2 = 20 mm [N]:", np.round(forces, 1))
 
 # %%
@@ -73,7 +73,12 @@ ax.set_axis_off()
 # k3 (x2 - e) above the slack, k3 (x2 + e) below -e, nothing in between (``vf.panel_force``;
 # half the panels pull at a time, so k3 = count / 2 x one panel's stiffness).
 x2s = np.linspace(-0.03, 0.03, 241)
-tension = screen.panel_forces_at(np.zeros_like(x2s), x2s)  # (n, 8) [N], never negative
+lengths = []
+for qpos in screen.qpos_of(np.column_stack([np.zeros_like(x2s), x2s])):  # x1 = 0, x2
+    data.qpos[:] = qpos
+    mujoco.mj_fwdPosition(screen.model, data)  # the tendons' lengths at that pose
+    lengths.append(data.ten_length.copy())
+tension = screen.panel_forces(np.array(lengths))  # (n, 8) [N], never negative
 # Alternate panels pull for x2 > e and for x2 < -e: their resultant on x2, with its sign.
 resultant = tension[:, 1::2].sum(axis=1) - tension[:, 0::2].sum(axis=1)
 fig2, ax = plt.subplots(figsize=(7, 3.5), layout="constrained")

@@ -17,7 +17,8 @@ induction motor) they give the force along their line: the exact orbit, at the s
 turns them. Without the gears, each on its own motor (``"twin-motors"``), they keep in phase
 only as far as the frame's motion pulls them together. On this screen they settle 90 deg apart,
 which turns the force by 45 deg, onto the deck, and the normal component of the throw is gone.
-The second figure shows both MuJoCo runs of the MJCF of ``mjcf/planar/`` from the exact orbit.
+The second figure shows both MuJoCo runs of the MJCF of ``mjcf/planar/`` (``vf.simulate`` with
+``drive=``, the screen's other drives), each started in the steady state of the force drive.
 """
 
 # %%
@@ -42,8 +43,10 @@ fig = result.plot()
 # -----------------------------
 # ``vffs simulate --preset paper-planar --set planar.exciter_drive=twin-motors --omega 100
 # --duration 4`` is one of these runs; ``simulation.csv`` ends with the rotors' speeds, their
-# phase difference and the motors' torque.
-runs = {drive: vf.planar_simulate(planar.replace(**{"planar.exciter_drive": drive}), 100.0, 4.0)
+# phase difference and the motors' torque. ``from_rest=False`` starts the run in the steady state
+# of the force drive at 100 rad/s, the rotors turning at that speed (from rest, the converter would
+# ramp up over ``exciter.ramp_time``).
+runs = {drive: vf.simulate(planar, 100.0, 4.0, from_rest=False, drive=drive)
         for drive in ("rotor", "twin-motors")}
 fig2, ax = plt.subplots(3, 1, figsize=(8, 7), sharex=True, layout="constrained")
 for drive, series in runs.items():
@@ -57,10 +60,12 @@ ax[2].set_xlabel("time [s]")
 for a in ax:
     a.grid(alpha=0.3)
     a.legend(loc="right", fontsize=8)
-fig2.suptitle("paper-planar at a converter frequency of 100 rad/s, started on the exact orbit", fontsize=10)
+fig2.suptitle("paper-planar at a converter frequency of 100 rad/s, started in the force drive's steady state",
+              fontsize=10)
 for drive, series in runs.items():
     last = series.rotor[-round(2 * math.pi / 100.0 / (series.time[1] - series.time[0])):]
-    print(f"{drive}: rotor 1 at {last[:, 1].mean():.2f} rad/s, phase difference {math.degrees(last[:, 3].mean()):.1f} deg")
+    print(f"{drive}: rotor 1 at {last[:, 1].mean():.2f} rad/s, "
+          f"phase difference {math.degrees(last[:, 3].mean()):.1f} deg")
 plt.show()
 
 # sphinx_gallery_thumbnail_number = 2

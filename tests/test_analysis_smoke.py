@@ -42,7 +42,8 @@ EXTRA_QUICK = {"sommerfeld.py": "sommerfeld.csv", "periodic_benchmark.py": "peri
                "import_graph.py": "import_graph.png", "dask_break_even.py": "dask_break_even.md",
                "chart_benchmark.py": "chart_benchmark.md", "period_map_reference.py": "period_map_reference.npz",
                "peer_benchmark.py": "peer_benchmark.md", "planar_exciter_study.py": "planar_exciter_study.csv",
-               "planar_accuracy.py": "planar_accuracy.md"}
+               "planar_accuracy.py": "planar_accuracy.md", "call_trace.py": "call_trace.md",
+               "mutations.py": "mutations.md"}
 """Scripts smoke-tested by the generic quick run below: name -> the file or folder it writes."""
 
 

@@ -1,6 +1,7 @@
 """The package's shape: no import cycle, the command line on top, the models inside the wheel."""
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -25,7 +26,7 @@ def _load_import_graph():
 
 def import_graph() -> dict[str, set[str]]:
     """module -> package modules it imports anywhere (functions included, TYPE_CHECKING blocks not;
-    a package's __init__ importing its own modules left out: it is their face)."""
+    a package's __init__ depends on the modules it imports, so a cycle through it counts)."""
     return _load_import_graph().import_graph()
 
 
@@ -213,3 +214,14 @@ def test_library_messages_name_parameters_not_flags():
                         flag.search(text) for text in _message_literals(node)):
                     found.append(f"{path.relative_to(ROOT)}:{node.lineno}")
     assert not found, found
+
+
+def test_the_clis_methods_are_the_sweeps():
+    # The CLI lists its choices without importing the library (its --help is fast); the sweep's
+    # runners are the one list of methods it must agree with.
+    from vffs_mj.sweeps import EXTRA_METHODS, METHODS, RUNNERS
+
+    assert set(RUNNERS) == set(METHODS) | set(EXTRA_METHODS)
+    src = (ROOT / "vffs_mj" / "cli" / "screen.py").read_text()
+    choices = re.search(r'"--method".*?choices=\[([^\]]*)\]', src, re.S).group(1)
+    assert [c.strip().strip('"') for c in choices.split(",")] == [*METHODS, "all", *EXTRA_METHODS]

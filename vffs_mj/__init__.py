@@ -21,15 +21,17 @@ one place that picks it, and every function above works on its coordinates, dead
 Every capability is a name of this package (``vffs_mj.__all__``), loaded when first used (PEP 562),
 so that ``import vffs_mj`` stays light (mujoco, dask and matplotlib come in with the functions that
 need them). The code lives in subpackages by concept, the data flowing one way (each may import
-only those above it):
+only those listed before it):
 
 =================  =============================================================================
 ``vffs_mj``        errors, params, physics (eq. 9-10 once), peaks, files, protocol (the result
-                   protocol), progress, interrupts, results, analytic (the paper's equivalent
-                   linearization in closed form), plotting
+                   protocol), progress, interrupts, plotting
 ``planar``         the planar screen's own parts: geometry, matrices, MJCF, measuring points, figures
 ``screens``        the screen protocol and its implementations (the 2-DOF and the planar screen),
-                   their generic equivalent linearization and modes
+                   their modes
+(top level)        results (curves, sweeps, time series: a screen's columns), analytic (the paper's
+                   equivalent linearization in closed form), linearization (any screen's, and the
+                   choice between them), comparison (method against method)
 ``exact``          the exact periodic orbits, their operating quantities, the continuation, the chart
 ``marching``       the steady-state contract, Newmark-beta, shooting, the scipy reference
 ``mj``             the MuJoCo model of any screen, its stepped sweeps and its own periodic orbits
@@ -38,7 +40,7 @@ only those above it):
 ``calibration``    parameters fitted to measured curves
 ``output``         rerun recordings
 ``panel``          one screen panel (Section II), driven by the screen's stretches
-(top level)        comparison, sweeps (every method over a frequency grid), studies
+(top level)        sweeps (every method over a frequency grid), studies
 ``cli``            the ``vffs`` command, a thin layer on all of the above
 =================  =============================================================================
 

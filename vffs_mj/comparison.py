@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .linearization import analytic_curve
 from .protocol import Result
 from .results import Curve, SweepResult
 from .screens import as_screen
@@ -141,12 +142,12 @@ def _periodic_table(grid: Curve | None) -> dict:
 
 def analytic_solutions(params, omegas):
     """Every equivalent-linearization solution at each frequency of ``omegas``, from the screen's analytic
-    curve (:meth:`vffs_mj.screens.Screen.analytic_curve`, which holds every grid frequency's
+    curve (:func:`vffs_mj.linearization.analytic_curve`, which holds every grid frequency's
     solutions): arrays (n, k) of B1, B2 [m] sorted by B2 and NaN-padded, and their ``stable`` flags
     (False on the middle branch and in the padding)."""
     omegas = np.atleast_1d(np.asarray(omegas, dtype=float))
     uniq = np.unique(omegas)
-    curve = as_screen(params).analytic_curve(uniq)
+    curve = analytic_curve(as_screen(params), uniq)
     found = []
     for w in omegas:
         at = np.nonzero(np.isclose(curve.omega, w, rtol=1e-12, atol=0.0))[0]

@@ -14,8 +14,8 @@ import numpy as np
 
 from .files import write_table
 from .protocol import Result, array_to_pandas, to_pandas
-from .physics import G
 from .params import Params
+from .screens.base import OPERATING_COLUMNS, OPERATING_UNITS  # the screens own their columns
 
 __all__ = ["Trace", "Curve", "SweepResult", "TimeSeries", "CSV_COLUMNS", "BIFURCATION_COLUMNS", "TIME_SERIES_COLUMNS",
            "PANEL_TABLE_COLUMNS", "ROTOR_COLUMNS", "OPERATING_COLUMNS", "OPERATING_UNITS", "curve_rows",
@@ -27,15 +27,6 @@ PEAK_PROMINENCE = 0.02
 """A resonance peak stands out by at least this fraction of its height (see
 :meth:`Curve.resonance_peaks`): the two resonances of a screen do, a time-marching curve's
 round-off and stop-test ripples (1e-4 relative) do not."""
-
-OPERATING_COLUMNS = ("X3_mm", "a1_g", "a3_g", "a2_g", "F_foundation_N", "F_shear_N", "F_panel_N",
-                     "stretched_fraction")
-"""CSV columns of the operating quantities, in this order (see :class:`~vffs_mj.exact.operating.OperatingPoint`)."""
-
-OPERATING_UNITS = {"X3_mm": ("X3", 1e3), "a1_g": ("a1", 1 / G), "a3_g": ("a3", 1 / G), "a2_g": ("a2", 1 / G),
-                   "F_foundation_N": ("F_foundation", 1.0), "F_shear_N": ("F_shear", 1.0),
-                   "F_panel_N": ("F_panel", 1.0), "stretched_fraction": ("stretched_fraction", 1.0)}
-"""Column -> (attribute of :class:`~vffs_mj.exact.operating.OperatingPoint` in SI, factor from SI to the column's unit)."""
 
 CSV_COLUMNS = (
     "method",

@@ -2,7 +2,7 @@
 
 Each study varies its own parameters (the panels) on any screen model (:mod:`vffs_mj.screens`);
 the analytic curves are the screen's own equivalent linearization
-(:meth:`vffs_mj.screens.Screen.analytic_curve`: the paper's closed form on its screen, one
+(:func:`vffs_mj.linearization.analytic_curve`: the paper's closed form on its screen, one
 equivalent stiffness per dead zone on the planar one). The paper's numbers are compared only on
 the paper's screen.
 """
@@ -18,6 +18,7 @@ import numpy as np
 from .comparison import analytic_solutions, compare
 from .errors import ParamError, VffsWarning, warn
 from .files import format_value, write_data_atomic, write_table
+from .linearization import analytic_curve
 from .params import Params, to_toml
 from .protocol import Result
 from .results import Curve, SweepResult, curves_table
@@ -258,7 +259,7 @@ def curve_folds(curve: Curve) -> np.ndarray:
 
 def _analytic(params, lo: float, hi: float) -> Curve:
     """The screen's analytic curve over [lo, hi] [rad/s] (every branch, ordered along the curve)."""
-    return as_screen(params).analytic_curve(np.array([lo, hi]))
+    return analytic_curve(as_screen(params), np.array([lo, hi]))
 
 
 def jump_frequency(curve) -> float:

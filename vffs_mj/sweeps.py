@@ -9,12 +9,13 @@ import numpy as np
 from .analytic import analytic_curve  # noqa: F401  (the paper's closed form: its former home)
 from .errors import Interrupted, ParamError, warn
 from .exact.curves import CURVE_FIELDS, periodic_curves, steady_curve  # noqa: F401  (steady_curve: its former home)
+from .linearization import analytic_curve as analytic_curve_of
 from .results import Curve, SweepResult
 from .screens import as_screen
 
 __all__ = ["METHODS", "EXTRA_METHODS", "DEFAULT_OMEGA", "warn_unconverged", "MIN_TIME_MARCHING_OMEGA",
            "check_time_marching_frequency", "sweep", "analytic_curve", "periodic_curves", "mujoco_periodic_curve",
-           "steady_curve", "comparison_of", "operating_motion"]
+           "steady_curve", "comparison_of", "operating_motion", "RUNNERS"]
 
 METHODS = ("analytic", "periodic", "mujoco", "newmark")
 """The methods of :func:`sweep` that ``all`` runs."""
@@ -62,6 +63,40 @@ def mujoco_periodic_curve(params, omega) -> tuple[Curve, tuple]:
                   **{f: getattr(c, f)[inside] for f in CURVE_FIELDS if f not in ("quantities", "panels", "state0")})
     events = tuple(("mujoco-periodic", b) for b in c.bifurcations if lo <= b.omega <= hi)
     return curve, events
+
+
+def _analytic(screen, omega, directions, progress, steady):
+    return [analytic_curve_of(screen, omega)], ()
+
+
+def _periodic(screen, omega, directions, progress, steady):
+    curve, grid, bifurcations = periodic_curves(screen, omega)
+    return [curve, grid], bifurcations
+
+
+def _mujoco(screen, omega, directions, progress, steady):
+    from .mj.engine import mujoco_sweep
+
+    return mujoco_sweep(screen, omega, directions, progress=progress, steady=steady), ()
+
+
+def _newmark(screen, omega, directions, progress, steady):
+    from .marching.newmark import newmark_sweep
+
+    return newmark_sweep(screen, omega, directions, progress=progress, steady=steady), ()
+
+
+def _mujoco_periodic(screen, omega, directions, progress, steady):
+    curve, events = mujoco_periodic_curve(screen, omega)
+    return [curve], events
+
+
+RUNNERS = {"analytic": _analytic, "periodic": _periodic, "mujoco": _mujoco, "newmark": _newmark,
+           "mujoco-periodic": _mujoco_periodic}
+"""Each method of :func:`sweep`: ``runner(screen, omega, directions, progress, steady)`` returns its
+curves and bifurcations. A new method is one runner here and its name in :data:`METHODS` or
+:data:`EXTRA_METHODS` (and in ``vffs sweep --method``'s choices, which ``tests/test_architecture.py``
+holds to these)."""
 
 
 def sweep(params, omega=None, method="analytic", direction: str = "both",
@@ -119,7 +154,7 @@ def sweep(params, omega=None, method="analytic", direction: str = "both",
     Every method solves the screen's model (eq. 9 with the dead-zone panel force of eq. 10 for the
     paper's): ``analytic`` by the equivalent linearization (the paper's screen: eq. 11-19 in closed
     form, :func:`~vffs_mj.analytic.amplitude_curve`; any other: one equivalent stiffness per dead
-    zone, :mod:`vffs_mj.screens.linearization`), ``periodic`` exactly (the piecewise-linear period
+    zone, :mod:`vffs_mj.linearization`), ``periodic`` exactly (the piecewise-linear period
     map, :mod:`vffs_mj.exact.continuation`), ``mujoco`` and ``newmark`` by stepping the frequency and
     marching in time to the steady state at each point. A rotor drive (the planar screen's
     ``planar.exciter_drive``) is run as the force at a prescribed speed: a sweep prescribes it.
@@ -159,23 +194,9 @@ def sweep(params, omega=None, method="analytic", direction: str = "both",
     bifurcations: tuple = ()
     try:
         for m in methods:
-            if m == "analytic":
-                curves.append(screen.analytic_curve(omega))
-            elif m == "periodic":
-                curve, grid, bifurcations = periodic_curves(screen, omega)
-                curves.extend((curve, grid))
-            elif m == "mujoco":
-                from .mj.engine import mujoco_sweep
-
-                curves.extend(mujoco_sweep(screen, omega, directions, progress=progress, steady=steady))
-            elif m == "newmark":
-                from .marching.newmark import newmark_sweep
-
-                curves.extend(newmark_sweep(screen, omega, directions, progress=progress, steady=steady))
-            elif m == "mujoco-periodic":
-                curve, events = mujoco_periodic_curve(screen, omega)
-                curves.append(curve)
-                bifurcations = bifurcations + events
+            got, events = RUNNERS[m](screen, omega, directions, progress, steady)
+            curves.extend(got)
+            bifurcations = bifurcations + tuple(events)
     except KeyboardInterrupt as exc:
         # Ctrl-C: what finished (whole methods, and a MuJoCo sweep's finished points).
         if isinstance(exc, Interrupted) and exc.partial:

@@ -445,6 +445,8 @@ def _amplitude_scale(system: ScreenSystem, omegas) -> float:
     core = system.core
     for w in omegas:  # every computed region's particular solution
         ready = np.nonzero(core.ready)[0]
+        if not ready.size:  # lazy regions, none computed yet: the linear responses below
+            break
         Y, _ = kernel.api.map_data(core.Kr[ready], core.M, core.C, core.forcing, float(w), core.shortest[ready])
         top = max(top, float(np.abs(Y[:, :screen.m][:, disp]).max()))
     if not system.linear:

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analytic import analytic_curve
 from ..errors import SimulationError, warn
+from ..linearization import analytic_curve
 from ..params import Params
 from ..results import Curve
 from ..screens import as_screen
@@ -89,11 +89,12 @@ def steady_curve(params: Params, omega_min: float, omega_max: float, n: int = 16
     The continued curve of :func:`periodic_curves` on ``n`` frequencies from ``omega_min`` to
     ``omega_max`` (unstable branches flagged ``stable=False``). Where the continuation cannot
     trace the curve (it raises :class:`~vffs_mj.errors.SimulationError`), the equivalent
-    linearization (eq. 17-19) is returned instead, with a warning.
+    linearization (eq. 17-19 on the paper's screen, :func:`vffs_mj.linearization.analytic_curve`) is
+    returned instead, with a warning.
     """
     omega = np.linspace(omega_min, omega_max, n)
     try:
         return periodic_curves(params, omega)[0]
     except SimulationError as exc:
         warn(f"the exact periodic curve failed ({exc}); the steady curve is the equivalent linearization")
-        return analytic_curve(params, omega)
+        return analytic_curve(as_screen(params), omega)

@@ -253,8 +253,7 @@ def orbit_tables(params, omegas, states, n: int = _SAMPLES):
         pmap = maps.get(float(w)) or maps.setdefault(float(w), PeriodMap(params, float(w)))
         orbit, segments = _orbit_and_segments(pmap, y)
         motion = orbit_motion(orbit, n, pmap=pmap, segments=segments)
-        q = screen.quantities(motion)
+        q, pm = screen.measures(motion)
         Q[k] = [q[c] for c in cols]
-        pm = screen.panel_measures(motion)
         panels[k] = np.column_stack([pm.stretch, pm.peak_force, pm.stretched_fraction]).reshape(screen.n_panels, 3)
     return Q, panels

@@ -410,9 +410,8 @@ def points_to_curve(points: list[PointResult], direction: str, method: str, scre
         panels = np.empty((len(points), screen.n_panels, 3))
         for k, p in enumerate(points):
             motion = point_motion(p, screen)
-            q = screen.quantities(motion)
+            q, pm = screen.measures(motion)
             quantities[k] = [q[c] for c in columns]
-            pm = screen.panel_measures(motion)
             panels[k] = np.column_stack([pm.stretch, pm.peak_force, pm.stretched_fraction]).reshape(-1, 3)
     return Curve(
         method=method,

@@ -71,13 +71,30 @@ class ScreenModel:
 
     @property
     def qpos_x1(self) -> int:
-        """The qpos address of x1 where a joint is x1 itself (the paper's screen: ``main``)."""
-        return int(self.qpos[self.screen.main])
+        """The qpos address of x1 where a joint is x1 itself (the paper's screen: ``main``); a
+        :class:`ParamError` for a screen whose joints are not its coordinates (as :attr:`qpos_x2`)."""
+        return self._own_joint(self.screen.main, "x1")
 
     @property
     def qpos_x2(self) -> int:
-        """The qpos address of x2 where a joint is x2 itself (the paper's screen: ``shear``)."""
-        return int(self.qpos[self.screen.relative])
+        """The qpos address of x2 where a joint is x2 itself (the paper's screen: ``shear``).
+
+        Raises
+        ------
+        ParamError
+            For a screen whose joints are not its coordinates (the planar screen's floating frame
+            slides by x1 - x2): set ``qpos_of(q)`` instead.
+        """
+        return self._own_joint(self.screen.relative, "x2")
+
+    def _own_joint(self, c: int, name: str) -> int:
+        J = self.screen.joint_map
+        e = np.zeros(len(J))
+        e[c] = 1.0
+        if not (np.array_equal(J[:, c], e) and np.array_equal(J[c], e)):
+            raise ParamError(f"the {self.screen.title} has no joint that is {name} itself (its joints are "
+                             f"{', '.join(self.screen.joints)}): set the joints with qpos_of(q)")
+        return int(self.qpos[c])
 
     @property
     def to_joints(self) -> np.ndarray:

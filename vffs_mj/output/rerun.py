@@ -558,7 +558,8 @@ def log_simulation(series, path: str | Path, max_frames: int = 20000) -> Path:
 def log_run(result, path: str | Path, max_samples: int = 20000) -> Path:
     """Write a recording of a run-up or run-down (a :class:`~vffs_mj.machine.run.RunResult`).
 
-    Besides the screen of :func:`log_simulation`, the rotor bodies of the screen's rotor drive turn
+    Besides the screen of :func:`log_simulation` (the measuring points' paths over the last
+    revolution), the rotor bodies of the screen's rotor drive turn
     with the run's rotor angles (the paper's screen: ``screen/main_frame/exciter_rotor``);
     ``screen/exciter_force`` is the rotors' inertia force along the exciter's line,
     m0 r (w^2 sin(phi) - w' cos(phi)); ``signals/rotor_speed_rad_s``, ``converter_rad_s`` and
@@ -588,10 +589,14 @@ def log_run(result, path: str | Path, max_samples: int = 20000) -> Path:
     alpha = np.gradient(speeds, result.time, axis=0)
     force = screen.rotor_force(angles[k], speeds[k], alpha[k])
     q = result.q if result.q is not None else np.column_stack([result.x1, result.x2])
+    # the measuring points' paths: the last revolution of the rotor
+    dt = float(time[1] - time[0]) if len(time) > 1 else 1.0
+    w_end = abs(float(speeds[-1, 0]))
+    per = max(2, min(len(k), round(2 * math.pi / w_end / dt))) if w_end > 0 else len(k)
 
     def fill(rec):
         screen_geometry(rec, compiled)
-        _log_motion(rec, compiled, time, q[k], force, rotor_angles=angles[k], extra={
+        _log_motion(rec, compiled, time, q[k], force, rotor_angles=angles[k], per_period=per, extra={
             "rotor_speed_rad_s": result.rotor_speed[k], "converter_rad_s": result.converter[k],
             "motor_torque_Nm": result.motor_torque[k]})
 

@@ -27,11 +27,14 @@ def _figure(n: int, size=(9, 3.2)):
 def plot_trajectories(result, omega=None):
     """The trajectories (along, normal) at the feed end, centre and discharge end of both frames at one
     frequency: the paths a designer draws, with each one's first-harmonic angle to the deck and peak
-    acceleration in the legend."""
+    acceleration in the legend. The paths are the sweep's operating motion (``result.motion``) when
+    it is that frequency's; the first harmonic's ellipse from the row's columns otherwise."""
     curve, k = result.operating_row(omega)
     fig, axes = _figure(3, size=(11, 4.0))
     model = planar_model(result.params)
     motion = result.motion
+    if motion is not None and motion.omega != float(curve.omega[k]):
+        motion = None
     for a, place in zip(axes, PLACES):
         for f, frame in enumerate(FRAMES):
             angle = curve.quantity(f"{place}_{frame}_angle_rad")[k]

@@ -7,8 +7,9 @@ screen, eq. 9-10) with ``two_dof_mjcf`` (its MJCF, ``mjcf/screen/`` and ``mjcf/e
 one place that picks an implementation for a parameter set; a new screen model is one more
 subclass of :class:`Screen` and one entry of :data:`SCREENS` (CONTRIBUTING.md).
 
-May import the foundation (errors, params, physics, peaks) and :mod:`vffs_mj.planar`; the solvers
-above it import ``screens`` and never a particular screen.
+May import the foundation (errors, params, physics, peaks) and :mod:`vffs_mj.planar`; the results
+(:mod:`vffs_mj.results`), the equivalent linearization (:mod:`vffs_mj.linearization`) and the
+solvers above it import ``screens`` and never a particular screen.
 """
 
 from __future__ import annotations

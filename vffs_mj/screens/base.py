@@ -36,10 +36,18 @@ from ..errors import ParamError
 from ..params import Params
 from ..peaks import refined_maxima
 from ..physics import G
-from ..results import OPERATING_COLUMNS
 
-__all__ = ["COMMON_COLUMNS", "OPERATING_COLUMNS", "PANEL_COLUMNS", "DeadZones", "Motion", "PanelMeasures",
+__all__ = ["COMMON_COLUMNS", "OPERATING_COLUMNS", "OPERATING_UNITS", "PANEL_COLUMNS", "DeadZones", "Motion", "PanelMeasures",
            "ForceRows", "Screen", "group_dead_zones", "half_ranges"]
+
+OPERATING_COLUMNS = ("X3_mm", "a1_g", "a3_g", "a2_g", "F_foundation_N", "F_shear_N", "F_panel_N",
+                     "stretched_fraction")
+"""CSV columns of the operating quantities, in this order (see :class:`~vffs_mj.exact.operating.OperatingPoint`)."""
+
+OPERATING_UNITS = {"X3_mm": ("X3", 1e3), "a1_g": ("a1", 1 / G), "a3_g": ("a3", 1 / G), "a2_g": ("a2", 1 / G),
+                   "F_foundation_N": ("F_foundation", 1.0), "F_shear_N": ("F_shear", 1.0),
+                   "F_panel_N": ("F_panel", 1.0), "stretched_fraction": ("stretched_fraction", 1.0)}
+"""Column -> (attribute of :class:`~vffs_mj.exact.operating.OperatingPoint` in SI, factor from SI to the column's unit)."""
 
 COMMON_COLUMNS = ("B1_mm", "B2_mm", *OPERATING_COLUMNS)
 """The quantities of every screen: B1 and B2 (half the peak-to-peak of x1 and x2), then
@@ -250,9 +258,13 @@ class Screen:
         The resultant forces of the isolation springs on the foundation and of the shear springs.
     drives : tuple of str
         The exciter drives its MJCF can have (``force`` first: the prescribed-speed force of eq. 9).
+    closed_form : bool
+        Whether the screen's equivalent linearization has the paper's closed form (eq. 17-19,
+        :mod:`vffs_mj.analytic`); the general one (:mod:`vffs_mj.linearization`) otherwise.
     """
 
     kind = ""
+    closed_form = False
     title = ""
     coordinates: tuple = ()
     units: tuple = ()
@@ -293,6 +305,20 @@ class Screen:
     def n_panels(self) -> int:
         """How many panels (dead-zone elements) the screen has."""
         return len(self.slack)
+
+    @functools.cached_property
+    def _stretch_groups(self):
+        """The panels' distinct stretch rows up to a factor: U (G, m) with unit largest component,
+        each panel's group and factor c_p (h_p = c_p U[group_p]); the peaks of one motion's G
+        stretches give every panel's."""
+        H = self.rows
+        big = H[np.arange(len(H)), np.argmax(np.abs(H), axis=1)]
+        big = np.where(big == 0.0, 1.0, big)
+        U = H / big[:, None] + 0.0
+        same = np.abs(U[:, None, :] - U[None, :, :]).max(axis=-1) <= 1e-12
+        first = np.argmax(same, axis=1)
+        leads, group = np.unique(first, return_inverse=True)
+        return U[leads], group, big
 
     @functools.cached_property
     def zones(self) -> DeadZones:
@@ -388,6 +414,14 @@ class Screen:
                - v @ self.C.T - q @ self.K.T - self.generalised_panel_force(q))
         return np.linalg.solve(self.M, rhs.T).T
 
+    def harmonic_motion(self, omega: float, X, n: int = 720) -> Motion:
+        """One period of the harmonic motion q = q0 + Im(X e^(i w t)) about the static offset q0, at n
+        samples (v and a its derivatives): the motion of a linear or linearized response X (m,)."""
+        w = float(omega)
+        t = np.arange(n) * (2 * math.pi / w / n)
+        E = np.outer(np.exp(1j * w * t), np.asarray(X))
+        return Motion(omega=w, t=t, q=E.imag + self.static_offset(), v=(1j * w * E).imag, a=(-w * w * E).imag)
+
     def exciter_force(self, omega, t) -> np.ndarray:
         """The magnitude of the exciter's force m0 r w^2 sin(w t) [N] (eq. 9)."""
         w = np.asarray(omega, dtype=float)
@@ -404,18 +438,16 @@ class Screen:
             potential = potential + np.sum(self.panel_forces(self.stretch(q)) ** 2 / (2 * k), axis=1)
         return kinetic, potential
 
-    def analytic_curve(self, omega):
-        """The equivalent-linearization curve over the grid ``omega`` [rad/s] as a
-        :class:`~vffs_mj.results.Curve` of method ``analytic``: one equivalent stiffness per dead zone,
-        continued through its folds (:mod:`vffs_mj.screens.linearization`)."""
-        from .linearization import analytic_curve
-
-        return analytic_curve(self, omega)
-
     def first_pull_frequency(self) -> float:
         """The lowest frequency at which a panel can pull in a steady state [rad/s] (inf: never): below
         the first frequency where the slack screen's harmonic stretch of some dead zone reaches its
-        slack the steady state is the linear one."""
+        slack the steady state is the linear one. Computed once per screen (a scan of 20,001
+        frequencies)."""
+        if "_first_pull" not in self.__dict__:
+            self.__dict__["_first_pull"] = self._first_pull()
+        return self.__dict__["_first_pull"]
+
+    def _first_pull(self) -> float:
         z = self.zones
         if not z.count:
             return math.inf
@@ -435,13 +467,7 @@ class Screen:
 
     def panel_measures(self, motion: Motion) -> PanelMeasures:
         """Each panel's stretch amplitude, peak tension and fraction of the period pulling."""
-        if not self.n_panels:
-            empty = np.zeros(0)
-            return PanelMeasures(empty, empty, empty)
-        stretch = self.stretch(motion.q)
-        force = self.panel_forces(stretch)
-        fraction = (stretch > self.slack).mean(axis=0) if motion.pulling is None else np.asarray(motion.pulling)
-        return PanelMeasures(stretch=half_ranges(stretch), peak_force=_peaks(force), stretched_fraction=fraction)
+        return self.measures(motion)[1]
 
     def quantities(self, motion: Motion) -> dict:
         """The :attr:`columns` of one period of motion (column units: mm, g, N, -).
@@ -449,35 +475,58 @@ class Screen:
         ``B1_mm`` and ``B2_mm`` are half the peak-to-peak of x1 and x2, ``X3_mm`` of x3 = x1 - x2 (the
         floating frame along the deck); ``a1_g``, ``a3_g``, ``a2_g`` the peaks of ``|x1''|``, ``|x1'' - x2''|``
         and ``|x2''|``; ``F_foundation_N`` and ``F_shear_N`` the peak modulus of the resultant force of
-        the isolation and of the shear springs (:attr:`foundation`, :attr:`shear`);
-        ``F_panel_N`` the largest panel's peak tension (NaN without panels) and
-        ``stretched_fraction`` the fraction of the period during which some panel pulls. Peaks of
-        samples are refined by parabolas (relative error about (pi/n)^4 for n samples a period).
+        the isolation and of the shear springs (:attr:`foundation`, :attr:`shear`), the static load
+        of a gravity-loaded screen included; ``F_panel_N`` the largest panel's peak tension (NaN
+        without panels) and ``stretched_fraction`` the fraction of the period during which some
+        panel pulls. Peaks of samples are refined by parabolas (relative error about (pi/n)^4 for n
+        samples a period).
         """
+        return self.measures(motion)[0]
+
+    def measures(self, motion: Motion) -> tuple[dict, PanelMeasures]:
+        """:meth:`quantities` and :meth:`panel_measures` of one motion at once: the panels' stretches
+        and tensions computed once, every peak refined in one pass."""
         i, j = self.main, self.relative
         q, v, a = motion.q, motion.v, motion.a
-        amp = motion.amplitudes()
+        P = self.n_panels
         x3 = q[:, i] - q[:, j]
-        X3 = float(half_ranges(x3[:, None])[0])
-        a1, a3, a2 = _peaks(np.column_stack([a[:, i], a[:, i] - a[:, j], a[:, j]]))
-        Ff = self.foundation.of(q, v)
-        Fs = self.shear.of(q, v)
-        F_found, F_shear = _peaks(np.column_stack([np.linalg.norm(Ff, axis=1), np.linalg.norm(Fs, axis=1)]))
-        if self.n_panels:
-            stretch = self.stretch(q)
-            F_panel = float(_peaks(self.panel_forces(stretch)).max())
-            any_pull = (float(np.mean(np.any(stretch > self.slack, axis=1))) if motion.any_pulling is None
-                        else float(motion.any_pulling))
+        Ff = np.linalg.norm(self.foundation.of(q, v), axis=1)
+        Fs = np.linalg.norm(self.shear.of(q, v), axis=1)
+        signals = [x3, -x3, np.abs(a[:, i]), np.abs(a[:, i] - a[:, j]), np.abs(a[:, j]), Ff, Fs]
+        if P:  # the stretches of the distinct rows (one for the paper's screen), both ways
+            U, group, scale = self._stretch_groups
+            s_g = q @ U.T
+            signals = np.vstack([np.array(signals), s_g.T, -s_g.T])
+        peaks = refined_maxima(np.asarray(signals), periodic=True)
+        X3 = 0.5 * (peaks[0] + peaks[1])
+        a1, a3, a2, F_found, F_shear = peaks[2:7]
+        if P:
+            G_ = len(U)
+            up, down = peaks[7:7 + G_][group], peaks[7 + G_:7 + 2 * G_][group]
+            top = np.where(scale > 0, scale * up, -scale * down)  # each panel's largest stretch
+            pulling, any_pulling = motion.pulling, motion.any_pulling
+            if pulling is None or any_pulling is None:
+                pulls = self.stretch(q) > self.slack
+                pulling = pulls.mean(axis=0) if pulling is None else pulling
+                any_pulling = float(np.mean(np.any(pulls, axis=1))) if any_pulling is None else any_pulling
+            panels = PanelMeasures(stretch=0.5 * np.abs(scale) * (up + down),
+                                   peak_force=self.stiffness * np.maximum(top - self.slack, 0.0),
+                                   stretched_fraction=np.asarray(pulling, dtype=float))
+            F_panel, any_pull = float(panels.peak_force.max()), float(any_pulling)
         else:
+            empty = np.zeros(0)
+            panels = PanelMeasures(empty, empty, empty)
             F_panel, any_pull = math.nan, 0.0
+        amp = motion.amplitudes()
         out = {"B1_mm": amp[i] * 1e3, "B2_mm": amp[j] * 1e3, "X3_mm": X3 * 1e3, "a1_g": a1 / G, "a3_g": a3 / G,
                "a2_g": a2 / G, "F_foundation_N": F_found, "F_shear_N": F_shear, "F_panel_N": F_panel,
                "stretched_fraction": any_pull}
-        out.update(self.extra_quantities(motion))
-        return {k: float(v) for k, v in out.items()}
+        out.update(self.extra_quantities(motion, panels))
+        return {k: float(v) for k, v in out.items()}, panels
 
-    def extra_quantities(self, motion: Motion) -> dict:
-        """The screen's own columns (:attr:`extra_columns`) of one period of motion; none by default."""
+    def extra_quantities(self, motion: Motion, panels: PanelMeasures) -> dict:
+        """The screen's own columns (:attr:`extra_columns`) of one period of motion and its panels'
+        measures; none by default."""
         return {}
 
     def accelerometers(self) -> tuple:

@@ -21,7 +21,7 @@ from ..errors import ParamError
 from ..params import EXCITER_DRIVES, Params
 from ..planar.measures import measure_columns, place_measures
 from ..planar.model import COORDINATES, FRAMES, PLACES, TO_JOINTS, UNITS, planar_model
-from .base import ForceRows, Motion, Screen
+from .base import ForceRows, Motion, PanelMeasures, Screen
 
 __all__ = ["PlanarScreen"]
 
@@ -86,11 +86,10 @@ class PlanarScreen(Screen):
         """The drive ``planar.exciter_drive`` names."""
         return self.params.planar.exciter_drive
 
-    def extra_quantities(self, motion: Motion) -> dict:
+    def extra_quantities(self, motion: Motion, panels: PanelMeasures) -> dict:
         """The measures at the feed end, centre and discharge end, the pitches, the panels' force range
         and each isolation spring's peak force (:func:`vffs_mj.planar.measures.place_measures`)."""
-        peak = self.panel_measures(motion).peak_force
-        return place_measures(self.model, motion.omega, motion.t, motion.q, motion.v, motion.a, peak)
+        return place_measures(self.model, motion.omega, motion.t, motion.q, motion.v, motion.a, panels.peak_force)
 
     draw_magnify = 40.0
 

@@ -46,6 +46,7 @@ class TwoDofScreen(Screen):
     drives = ("force", "rotor")
     rotor_joints = {"rotor": ("exciter_rotor",)}
     motor_actuators = {"rotor": ("exciter_motor",)}
+    closed_form = True  # the equivalent linearization of eq. (17)-(19) (vffs_mj.analytic)
 
     def _build(self) -> None:
         p: Params = self.params
@@ -60,13 +61,6 @@ class TwoDofScreen(Screen):
         self.slack = np.full(n, float(p.panels.slack))
         self.foundation = ForceRows(Kq=np.array([[s.k1x, 0.0]]), Cv=np.array([[s.c1x, 0.0]]))
         self.shear = ForceRows(Kq=np.array([[0.0, s.k2x]]), Cv=np.array([[0.0, s.c2x]]))
-
-    def analytic_curve(self, omega):
-        """The paper's equivalent linearization in closed form, eq. (17)-(19), every branch with its
-        stability (:func:`vffs_mj.analytic.analytic_curve`)."""
-        from ..analytic import analytic_curve
-
-        return analytic_curve(self.params, omega)
 
     def mjcf_spec(self, drive: str = "force", scene: bool = False, xml=None):
         """``mjcf/screen/screen.xml`` (or its ``scene.xml``, or the file ``xml``) with the parameters and

@@ -23,7 +23,17 @@ A point where w falls along the curve lies between two folds, on the middle bran
 settles on: it is labelled unstable, as the paper's closed form labels it
 (:func:`vffs_mj.analytic.amplitude_curve`); the equivalent linearization itself has no other
 stability criterion. The paper's screen has this curve in closed form (eq. 19, a quartic in w^2);
-this general one agrees with it (``tests/test_screens.py``).
+this general one agrees with it (``tests/test_screens.py``). :func:`analytic_curve` picks the
+closed form for a screen that has it
+(:attr:`vffs_mj.screens.Screen.closed_form`) and this general curve for the others.
+
+Each point's quantities (the screen's columns after B1_mm and B2_mm: accelerations, forces, the
+planar screen's measuring points) are read from its harmonic motion q = q0 + Im(X e^(i w t)),
+q0 the static offset, as those of an exact orbit are read from the orbit
+(:func:`harmonic_tables`, :meth:`~vffs_mj.screens.base.Screen.harmonic_motion`). The paper's screen keeps its closed form, whose rows carry B1, B2 and
+the phases only: 6,600 points of the default grid read at 1.6 ms each would take 11 s where the
+curve takes 0.4 s. The linearization leaves out the static sag under gravity in the panels'
+stretch (0.31 mm of the 6 mm slack on ``paper-planar`` with gravity on): the exact orbits keep it.
 """
 
 from __future__ import annotations
@@ -32,10 +42,13 @@ import math
 
 import numpy as np
 
-from ..errors import SimulationError
-from ..results import Curve
+from .errors import SimulationError
+from .results import Curve
 
-__all__ = ["zone_stiffness", "el_response", "el_curve", "analytic_curve"]
+__all__ = ["zone_stiffness", "el_response", "el_curve", "analytic_curve", "general_curve", "harmonic_tables"]
+
+HARMONIC_SAMPLES = 720
+"""Samples a period of the harmonic motion the analytic rows' quantities are read from."""
 
 
 def zone_stiffness(S, above, below, e) -> np.ndarray:
@@ -172,11 +185,12 @@ def el_curve(screen, omega_min: float, omega_max: float, targets=(), max_points:
         pts.append(u)
         ds = min(1.5 * ds, ds_max)
     U = np.array(pts)
-    # the points at each target frequency: every crossing of the curve, corrected at that w
+    # the points at each target frequency: every crossing of the curve, corrected at that w (a point
+    # of the curve at w itself, as the start at omega_min, is one already)
     extra = []
     for w in targets:
         x = U[:, -1] * L
-        for k in np.nonzero((x[:-1] - w) * (x[1:] - w) <= 0)[0]:
+        for k in np.nonzero((x[:-1] - w) * (x[1:] - w) < 0)[0]:
             d = x[k + 1] - x[k]
             f = 0.5 if d == 0 else (w - x[k]) / d
             guess = U[k] + f * (U[k + 1] - U[k])
@@ -199,6 +213,17 @@ def el_curve(screen, omega_min: float, omega_max: float, targets=(), max_points:
 
 
 def analytic_curve(screen, omega) -> Curve:
+    """The ``analytic`` method's curve of any screen over the grid ``omega`` [rad/s]: the paper's closed
+    form where the screen has it (:attr:`vffs_mj.screens.Screen.closed_form`, eq. 17-19,
+    :func:`vffs_mj.analytic.analytic_curve`), else :func:`general_curve`."""
+    if screen.closed_form:
+        from .analytic import analytic_curve as closed
+
+        return closed(screen.params, omega)
+    return general_curve(screen, omega)
+
+
+def general_curve(screen, omega) -> Curve:
     """The equivalent-linearization curve over [min(omega), max(omega)], every branch, as a
     :class:`~vffs_mj.results.Curve` of method ``analytic`` ordered along the curve (every grid
     frequency's solutions among its points), with ``stable`` False on the middle branch."""
@@ -215,5 +240,22 @@ def analytic_curve(screen, omega) -> Curve:
 
     keep = (w >= float(omega.min())) & (w <= float(omega.max()))
     w, X, stable = w[keep], X[keep], stable[keep]
+    quantities, panels = harmonic_tables(screen, w, X)
     return Curve(method="analytic", direction="", omega=w, B1=np.abs(X[:, i]), B2=np.abs(X[:, j]),
-                 beta1=lag(X[:, i]), beta2=lag(X[:, j]), stable=stable)
+                 beta1=lag(X[:, i]), beta2=lag(X[:, j]), stable=stable, quantities=quantities,
+                 quantity_columns=screen.columns[2:], panels=panels)
+
+
+def harmonic_tables(screen, omegas, X, n: int = HARMONIC_SAMPLES):
+    """The screen's quantities (its columns after B1_mm and B2_mm) and panel measures of the
+    harmonic motions X (k, m) at ``omegas``: the equivalent linearization's rows of a sweep
+    (the panels' forces from the one-sided law on the harmonic stretch)."""
+    cols = screen.columns[2:]
+    Q = np.empty((len(omegas), len(cols)))
+    panels = np.empty((len(omegas), screen.n_panels, 3))
+    for k, (w, x) in enumerate(zip(omegas, X)):
+        motion = screen.harmonic_motion(w, x, n)
+        q, pm = screen.measures(motion)
+        Q[k] = [q[c] for c in cols]
+        panels[k] = np.column_stack([pm.stretch, pm.peak_force, pm.stretched_fraction]).reshape(screen.n_panels, 3)
+    return Q, panels
