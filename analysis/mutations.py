@@ -55,7 +55,7 @@ MUTATIONS = (
     Mutation("B2 from another coordinate", "vffs_mj/marching/newmark.py", "    pair = (screen.main, screen.relative)\n",
              "    pair = (screen.main, screen.m - 2)\n", "the marching rows' B2 read off another coordinate",
              shared=True),
-    Mutation("EL exponent", "vffs_mj.linearization.py", "0.25 * q ** 5", "0.25 * q ** 4",
+    Mutation("EL exponent", "vffs_mj/linearization.py", "0.25 * q ** 5", "0.25 * q ** 4",
              "the general equivalent stiffness with (e/S)^4 for (e/S)^5", shared=True),
     Mutation("modal damping doubled", "vffs_mj/screens/modes.py", "(v @ C @ v) / (2 * w * (v @ M @ v))",
              "(v @ C @ v) / (w * (v @ M @ v))", "the modes' damping ratios doubled", shared=True),
@@ -87,9 +87,13 @@ _IGNORE = shutil.ignore_patterns(".git", ".venv", "__pycache__", ".pytest_cache"
 
 
 def _screen_of(test_id: str) -> str:
-    """Which screen a failing test is about, from its file and name: planar, paper or both."""
-    planar = bool(re.search(r"planar|asym|inclined|special", test_id, re.I))
-    paper = bool(re.search(r"paper|2dof|test_operating|test_periodic\.py|test_analytic", test_id, re.I))
+    """Which screen a failing test is about, from its file, name and parameters: planar, paper or
+    both (the special-case tests run the two and compare them)."""
+    if re.search(r"special|both|either|each_preset", test_id):
+        return "both"
+    planar = bool(re.search(r"planar|asym|inclined|analytic_rows|trajector|ellipse", test_id, re.I))
+    paper = bool(re.search(r"\[paper\]|\[paper-strong|paper_screen|test_operating|test_periodic|test_analytic|"
+                           r"closed_form|strong", test_id))
     return "both" if planar and paper else "planar" if planar else "paper" if paper else "?"
 
 

@@ -142,3 +142,35 @@ def test_a_maps_margin_in_w_is_read_off_the_rows_fold_curves():
                                                                        abs=INTERPOLATION_TOL)
     plain = vf.design_map(params, 115.0, "panels.slack", slack, "screen.k2x", [2.7e6])
     assert np.all(np.isnan(plain.data["fold_margin_omega_rad_s"]))  # only when asked
+
+
+@pytest.mark.parametrize("preset,column,value", [("paper", "a2_g", 15.0), ("paper-planar", "feed_main_a_g", 4.8)])
+def test_a_target_curve_is_where_independent_orbits_meet_the_target(preset, column, value):
+    # Issue #32 item 3: any column of the screen's output as the chart's target. Each point of the
+    # target curve, solved again by Newton from the default start at its (slack, w), has the
+    # column at the value and is stable. Measured: 3e-10 relative.
+    from vffs_mj.exact.chart import target_curve
+    from vffs_mj.exact.periodic import periodic_orbit
+    from vffs_mj.exact.operating import operating_point
+
+    params = PRESETS[preset]
+    (curve,) = target_curve(params, "panels.slack", 0.002, 0.012, 80.0, 130.0, column, value, n=4)
+    assert len(curve) == 4
+    for point in curve:
+        orbit = periodic_orbit(params.replace(**{"panels.slack": point.value}), point.omega)
+        assert orbit.converged and orbit.stable
+        assert operating_point(orbit).values[column] == pytest.approx(value, rel=1e-7)
+    # the target moves with the slack: a stiffer-pulling screen (smaller slack) meets it higher
+    assert curve[0].omega > curve[-1].omega
+
+
+def test_vffs_chart_target_on_the_planar_screen(tmp_path, capsys):
+    out = tmp_path / "chart"
+    assert main(["chart", "--preset", "paper-planar", "--vary", "panels.slack=0.004:0.008", "--omega", "90:110",
+                 "--target", "centre_main_normal_mm=2.2", "--out", str(out), "--quiet"]) == 0
+    rows = [r for r in csv.DictReader(open(out / "chart.csv")) if r["curve"] == "target"]
+    assert len(rows) == 41
+    assert main(["chart", "--preset", "paper-planar", "--vary", "panels.slack=0.004:0.008",
+                 "--target", "centre_main_normal=2.2", "--out", str(tmp_path / "bad")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "did you mean 'centre_main_normal_mm'" in err and not (tmp_path / "bad").exists()

@@ -429,3 +429,41 @@ def test_trajectory_ellipses_of_a_linear_screen(params):
             assert min(abs(got - angle), np.pi - abs(got - angle)) < 1e-3, key
             assert op.values[f"{key}_along_mm"] == pytest.approx(np.abs(path[:, 0]).max() * 1e3, rel=1e-6)
             assert op.values[f"{key}_normal_mm"] == pytest.approx(np.abs(path[:, 1]).max() * 1e3, rel=1e-6)
+
+
+# --- what a user sees ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("preset", ["paper", "paper-planar"])
+def test_a_one_frequency_periodic_sweep_has_one_row_per_orbit_and_no_warning(preset, tmp_path):
+    # Issue #32 ("Also"): the continued curve of a one-frequency grid is the grid's orbits; it
+    # wrote each twice (direction "" and grid), and the planar figure warned "No artists".
+    import csv
+    import warnings
+
+    from vffs_mj.cli import main
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert main(["sweep", "--preset", preset, "--method", "periodic", "--omega", "100", "--out",
+                     str(tmp_path), "--quiet"]) == 0
+    rows = list(csv.DictReader(open(tmp_path / "sweep.csv")))
+    assert len(rows) == len(vf.solutions_at(PRESETS[preset], [100.0]).orbits[0]) == 1
+    assert rows[0]["direction"] == "grid"
+
+
+def test_the_trajectories_figure_draws_the_frequency_it_names():
+    # plot_trajectories(result, w) named w in its title but drew the sweep's operating motion (another
+    # frequency): a w without that motion is drawn as its row's first-harmonic ellipse.
+    from vffs_mj.planar.plotting import plot_trajectories
+
+    r = vf.sweep(PLANAR, [60.0, 116.0], method="periodic")
+    assert r.motion.omega == 116.0
+    c = r.curve("periodic", "grid")
+    fig = plot_trajectories(r, 60.0)
+    x, y = fig.axes[0].lines[0].get_data()  # the feed end, main frame
+    major = c.quantity("feed_main_major_mm")[0]
+    assert np.hypot(x, y).max() == pytest.approx(major, rel=1e-3)
+    fig = plot_trajectories(r)  # the operating motion itself
+    x, y = fig.axes[0].lines[0].get_data()
+    assert 0.5 * np.ptp(x) == pytest.approx(c.quantity("feed_main_along_mm")[1], rel=1e-3)

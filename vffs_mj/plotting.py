@@ -143,14 +143,23 @@ def plot_bifurcations(ax, result, key: str) -> None:
                 label=label)
 
 
-def plot_curves(ax, result, key: str, analytic_label: str = "analytic (eq. 17-19)") -> None:
+def plot_curves(ax, result, key: str, analytic_label: str | None = None) -> None:
     """Every curve of a SweepResult on one axes (``key`` is "B1" or "B2"): the analytic curve
     and the exact periodic orbits as lines (unstable branches dashed; the periodic grid rows,
     the same orbits, left out), the time-marching sweeps as markers (points that did not
-    converge ringed red), and the bifurcations of the periodic orbits marked."""
+    converge ringed red), and the bifurcations of the periodic orbits marked. The analytic curve's
+    label says which linearization it is (``analytic_label`` overrides it): the paper's closed form
+    on its screen, the general one on another."""
+    if analytic_label is None:
+        analytic_label = ("analytic (eq. 17-19)" if result.screen.closed_form
+                          else "analytic (equivalent linearization)")
     for c in result.curves:
         y = getattr(c, key) * 1e3
-        if c.method == "analytic":
+        if c.method in ("analytic", "periodic") and c.direction == "" and np.unique(c.omega).size == 1:
+            # one frequency: its solutions as points (a line through one frequency is not drawn)
+            ax.plot(c.omega, y, "o", color="k" if c.method == "analytic" else "tab:cyan", mfc="none", zorder=3,
+                    label=analytic_label if c.method == "analytic" else "exact periodic orbits")
+        elif c.method == "analytic":
             plot_branches(ax, c, key, color="k", lw=1.4, zorder=3, label=analytic_label)
         elif c.method == "periodic":
             if c.direction == "":
@@ -515,7 +524,8 @@ def plot_design_map(m, axes=None):
 
 _CHART_STYLES = {"fold_lower": dict(color="tab:blue", lw=1.8, label="fold (lower)"),
                  "fold_upper": dict(color="tab:red", lw=1.8, label="fold (upper)"),
-                 "grazing": dict(color="tab:gray", lw=1.2, ls="--", label="grazing: the panels start to pull")}
+                 "grazing": dict(color="tab:gray", lw=1.2, ls="--", label="grazing: the panels start to pull"),
+                 "target": dict(color="tab:green", lw=1.6, ls="-.", marker=".", ms=3)}
 
 
 def plot_operating_chart(chart, ax=None):
@@ -532,7 +542,10 @@ def plot_operating_chart(chart, ax=None):
     for name, pts in chart.curves:
         w = [p.omega for p in pts]
         v = [p.value * factor for p in pts]
-        ax.plot(w, v, **_CHART_STYLES.get(name, {}))  # a label given twice is shown once (_legend)
+        style = dict(_CHART_STYLES.get(name, {}))
+        if name == "target" and chart.target is not None:
+            style["label"] = f"target: {chart.target[0]} = {chart.target[1]:g} (stable responses)"
+        ax.plot(w, v, **style)  # a label given twice is shown once (_legend)
     # the bistable band: between the two fold curves at each parameter value
     vl, wl = chart.curve("fold_lower")
     vu, wu = chart.curve("fold_upper")

@@ -17,7 +17,7 @@ from .protocol import Result, array_to_pandas, to_pandas
 from .params import Params
 from .screens.base import OPERATING_COLUMNS, OPERATING_UNITS  # the screens own their columns
 
-__all__ = ["Trace", "Curve", "SweepResult", "TimeSeries", "CSV_COLUMNS", "BIFURCATION_COLUMNS", "TIME_SERIES_COLUMNS",
+__all__ = ["AlongDeck", "Trace", "Curve", "SweepResult", "TimeSeries", "CSV_COLUMNS", "BIFURCATION_COLUMNS", "TIME_SERIES_COLUMNS",
            "PANEL_TABLE_COLUMNS", "ROTOR_COLUMNS", "OPERATING_COLUMNS", "OPERATING_UNITS", "curve_rows",
            "bifurcation_row", "curves_table", "write_curves_csv", "to_pandas", "coordinate_columns",
            "coordinate_values"]
@@ -111,6 +111,32 @@ def coordinate_values(screen, q) -> np.ndarray:
     """The values of :func:`coordinate_columns` at states q (n, m), in millimetres and milliradians."""
     keep = [i for i in range(len(screen.coordinates)) if i not in (screen.main, screen.relative)]
     return np.asarray(q, dtype=float)[:, keep] * 1e3
+
+
+class AlongDeck:
+    """x1 and x2, the main frame's and the relative displacement along the deck, and their rates, of a
+    record of coordinates ``q`` and rates ``v`` (n, m) with the indices ``main`` and ``relative``."""
+
+    @property
+    def x1(self) -> np.ndarray:
+        """The main frame's displacement along the deck [m]."""
+        return self.q[:, self.main]
+
+    @property
+    def x2(self) -> np.ndarray:
+        """The frames' relative displacement along the deck [m]."""
+        return self.q[:, self.relative]
+
+    @property
+    def v1(self) -> np.ndarray:
+        """The main frame's velocity along the deck [m/s]."""
+        return self.v[:, self.main]
+
+    @property
+    def v2(self) -> np.ndarray:
+        """The frames' relative velocity along the deck [m/s]."""
+        return self.v[:, self.relative]
+
 
 
 @dataclass(frozen=True)
@@ -394,7 +420,7 @@ def curves_table(parts) -> tuple[tuple[str, ...], list[dict]]:
     parts = list(parts)
     extra_names = tuple(parts[0][0]) if parts else ()
     screen_cols = parts[0][1].table_columns()[len(CSV_COLUMNS):] if parts else ()
-    rows = [{**row, **extra} for extra, result in parts for c in result.curves for row in c.rows()]
+    rows = [{**row, **extra} for extra, result in parts for row in result.rows()]
     return (*CSV_COLUMNS, *screen_cols, *extra_names), rows
 
 
@@ -560,8 +586,13 @@ class SweepResult(Result):
         return None
 
     def rows(self) -> list[dict]:
-        """Every curve's rows of ``sweep.csv``."""
-        return [row for c in self.curves for row in c.rows()]
+        """Every curve's rows of ``sweep.csv`` (on a grid of one frequency the continued periodic curve
+        is the grid's orbits themselves: its rows are left out, the grid's kept)."""
+        grid = self.curve("periodic", "grid")
+        return [row for c in self.curves
+                if not (grid is not None and c.method == "periodic" and c.direction == ""
+                        and np.unique(c.omega).size == 1 and np.array_equal(np.unique(c.omega), np.unique(grid.omega)))
+                for row in c.rows()]
 
     def to_csv(self, path: str | Path, extra: dict[str, str] | None = None) -> Path:
         """Write every curve's rows to ``path`` (:meth:`table_columns` plus ``extra``)."""
@@ -607,7 +638,7 @@ class SweepResult(Result):
 
 
 @dataclass(frozen=True, eq=False)
-class TimeSeries(Result):
+class TimeSeries(AlongDeck, Result):
     """One run of a screen at a fixed frequency, sampled after every step.
 
     A result of the protocol of :mod:`vffs_mj.protocol`: ``write(out)`` makes ``simulation.csv``
@@ -663,24 +694,14 @@ class TimeSeries(Result):
         return screen_model(self.params)
 
     @property
-    def x1(self) -> np.ndarray:
-        """The main frame's displacement along the deck [m]."""
-        return self.q[:, self.screen.main]
+    def main(self) -> int:
+        """The index of x1 in q (:attr:`vffs_mj.screens.Screen.main`)."""
+        return self.screen.main
 
     @property
-    def x2(self) -> np.ndarray:
-        """The frames' relative displacement along the deck [m]."""
-        return self.q[:, self.screen.relative]
-
-    @property
-    def v1(self) -> np.ndarray:
-        """The main frame's velocity along the deck [m/s]."""
-        return self.v[:, self.screen.main]
-
-    @property
-    def v2(self) -> np.ndarray:
-        """The frames' relative velocity along the deck [m/s]."""
-        return self.v[:, self.screen.relative]
+    def relative(self) -> int:
+        """The index of x2 in q (:attr:`vffs_mj.screens.Screen.relative`)."""
+        return self.screen.relative
 
     @property
     def panel_names(self) -> list[str]:

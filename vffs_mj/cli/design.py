@@ -97,8 +97,14 @@ def _cmd_chart(args) -> int:
     if not w_lo < w_hi:
         raise ParamError(f"--omega '{args.omega}': MIN must be below MAX")
     operating = parse_frequency(args.operating, "--operating") if args.operating else None
+    target = None
+    if args.target:
+        from ..screens import as_screen
+        from ..sizing.forms import parse_target
+
+        target = parse_target(args.target, as_screen(params).columns)
     out = prepare_dir(args.out)
-    chart = operating_chart(params, key, lo, hi, (w_lo, w_hi), operating=operating)
+    chart = operating_chart(params, key, lo, hi, (w_lo, w_hi), operating=operating, target=target)
     written = chart.write(out)
     report(chart, written, args.quiet)
     return 0
@@ -196,13 +202,18 @@ def register(sub) -> None:
         "key, SI units) where the exact periodic response folds (between the two fold curves it has two stable "
         "branches and can jump) and where its relative motion grazes the slack (the panels start to pull). The "
         "fold curves are continued from the folds of frequency curves at the range's start, middle and end, "
-        "through the cusp where they meet and the bistable band closes. Writes DIR/chart.csv (curve, the key, "
-        "omega_rad_s, B1_mm, B2_mm; curve is fold_lower, fold_upper or grazing), DIR/cusps.csv and DIR/chart.png.",
+        "through the cusp where they meet and the bistable band closes. With --target COLUMN=VALUE (any column "
+        "of the screen's sweep.csv quantities, e.g. a1_g=4.5, or a planar screen's feed_main_normal_mm=4) it also "
+        "draws where a stable response meets that value. Writes DIR/chart.csv (curve, the key, omega_rad_s, "
+        "B1_mm, B2_mm; curve is fold_lower, fold_upper, grazing or target), DIR/cusps.csv and DIR/chart.png.",
     )
     add_params_options(p)
     p.add_argument("--vary", required=True, metavar="KEY=MIN:MAX", help="the parameter and its range (SI units)")
     p.add_argument("--omega", default="1:150", metavar="MIN:MAX", help="the frequencies [rad/s] (default: 1:150)")
     p.add_argument("--operating", metavar="W", help="an operating frequency to mark [rad/s]")
+    p.add_argument("--target", metavar="COLUMN=VALUE",
+                   help="also the curve where a stable response has this value, e.g. a1_g=4.5 (found at 41 "
+                   "values of the parameter)")
     add_out_option(p, "chart")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
     p.set_defaults(func=_cmd_chart)

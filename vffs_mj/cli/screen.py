@@ -239,10 +239,12 @@ def register(sub) -> None:
     p = sub.add_parser(
         "sweep",
         help="amplitude-frequency curves B1(w), B2(w) into DIR/sweep.csv and DIR/sweep.png",
-        description="Amplitude-frequency curves of the screen. The analytic curve is the "
-        "equivalent linearization (eq. 17-19) with every branch; the periodic method continues the "
-        "exact periodic orbits of eq. (9)-(10) through every fold, with their Floquet stability; the "
-        "engine methods run stepped-sine sweeps to steady state.",
+        description="Amplitude-frequency curves of the screen (the paper's, or any other of --preset or "
+        "--config, e.g. paper-planar). The analytic curve is the equivalent linearization with every "
+        "branch (eq. 17-19 on the paper's screen, one equivalent stiffness per dead zone on another); the "
+        "periodic method continues the exact periodic orbits of the screen's equations (eq. 9-10 on the "
+        "paper's) through every fold, with their Floquet stability; the engine methods run stepped-sine "
+        "sweeps to steady state.",
     )
     add_params_options(p)
     p.add_argument("--method", default="analytic",

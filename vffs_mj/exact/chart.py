@@ -61,11 +61,14 @@ from ..protocol import Result
 from ..screens import as_screen
 from .periodic import PeriodMap, system_of
 
-__all__ = ["CHART_COLUMNS", "INTERPOLATION_TOL", "ChartPoint", "OperatingChart", "operating_chart", "grazing_curve",
-           "slack_amplitude"]
+__all__ = ["CHART_COLUMNS", "INTERPOLATION_TOL", "TARGET_VALUES", "ChartPoint", "OperatingChart", "operating_chart",
+           "grazing_curve", "slack_amplitude", "target_curve"]
 
 INTERPOLATION_TOL = 0.01
 """Largest distance in w [rad/s] between a chart curve and the straight line between its neighbouring points."""
+
+TARGET_VALUES = 41
+"""Values of the parameter, evenly over its range, at which a chart's target curve is found."""
 
 CHART_COLUMNS = ("curve", "omega_rad_s", "B1_mm", "B2_mm")
 """Columns of ``chart.csv`` after ``curve`` come the parameter's column (its key, SI) and these."""
@@ -269,6 +272,9 @@ class OperatingChart(Result):
     operating : float or None
         An operating frequency to mark [rad/s]; the figure marks the parameter values at which
         it crosses the fold and grazing curves (its margins).
+    target : (str, float) or None
+        A column of the screen's output and its value (in the column's unit): the chart's
+        ``target`` curves are where a stable orbit meets it (:func:`target_curve`).
 
     Examples
     --------
@@ -286,6 +292,7 @@ class OperatingChart(Result):
     cusps: tuple
     messages: tuple = ()
     operating: float | None = None
+    target: tuple | None = None
 
     CSV_NAME = "chart.csv"
     PNG_NAME = "chart.png"
@@ -330,6 +337,11 @@ class OperatingChart(Result):
         for c in self.cusps:
             lines.append(f"  cusp at {self.key} = {c.value:.6g}, w = {c.omega:.6g} rad/s, B2 = {c.B2 * 1e3:.4g} mm: "
                          "the bistable band closes there")
+        if self.target is not None:
+            found = sum(len(pts) for label, pts in self.curves if label == "target")
+            lines.append(f"  target curve: where a stable orbit has {self.target[0]} = {self.target[1]:g}: "
+                         + (f"{found} points (sought at {TARGET_VALUES} values of {self.key})" if found else
+                            "no stable orbit in the chart's ranges meets it"))
         for m in self.messages:
             lines.append(f"  trace: {m}")
         return "\n".join(lines) + "\n"
@@ -430,7 +442,7 @@ def _seeds(params: Params, key: str, value: float, omega_range):
 
 
 def operating_chart(params: Params, key: str, lo: float, hi: float, omega_range=(1.0, 150.0),
-                    operating: float | None = None, max_points: int = 600) -> OperatingChart:
+                    operating: float | None = None, max_points: int = 600, target=None) -> OperatingChart:
     """The fold and grazing curves of the exact periodic orbits in (w, ``key``).
 
     Parameters
@@ -447,12 +459,17 @@ def operating_chart(params: Params, key: str, lo: float, hi: float, omega_range=
         An operating frequency to mark on the figure [rad/s].
     max_points : int
         Most points of each trace of a fold curve (a trace that reaches it stops there).
+    target : (str, float), optional
+        A column of the screen's output (any of :attr:`vffs_mj.screens.Screen.columns`, e.g.
+        ``("a1_g", 4.5)`` or the planar screen's ``("feed_main_normal_mm", 4.0)``) and its value in
+        the column's unit: the chart adds the curves where a stable orbit meets it
+        (:func:`target_curve`).
 
     Returns
     -------
     OperatingChart
-        The fold curves (``fold_lower``, ``fold_upper``), the grazing curve, the cusps and how
-        each trace ended.
+        The fold curves (``fold_lower``, ``fold_upper``), the grazing curve, the target curves, the
+        cusps and how each trace ended.
 
     Raises
     ------
@@ -485,6 +502,8 @@ def operating_chart(params: Params, key: str, lo: float, hi: float, omega_range=
         raise ParamError(f"vary '{key}={lo:g}:{hi:g}': MIN must be below MAX", "vary")
     if not 0 < w_lo < w_hi:
         raise ParamError(f"omega range {w_lo:g}:{w_hi:g}: need 0 < MIN < MAX [rad/s]", "omega")
+    if target is not None:
+        target = _check_target(params, target)
     ends = [system_of(params.replace(**{key: v})) for v in (lo, hi)]
     if ends[0].symmetric != ends[1].symmetric:
         raise ParamError(f"vary '{key}={lo:g}:{hi:g}': the screen's symmetry changes over the range", "vary")
@@ -525,5 +544,105 @@ def operating_chart(params: Params, key: str, lo: float, hi: float, omega_range=
                 traced.extend(zz / scale for zz in zs)
     for piece in grazing_curve(params, key, lo, hi, w_lo, w_hi):
         curves.append(("grazing", tuple(piece)))
+    if target is not None:
+        curves += [("target", tuple(piece)) for piece in target_curve(params, key, lo, hi, w_lo, w_hi, *target)]
     return OperatingChart(params=params, key=key, bounds=(lo, hi), omega_range=(w_lo, w_hi), curves=tuple(curves),
-                          cusps=tuple(cusps), messages=tuple(messages), operating=operating)
+                          cusps=tuple(cusps), messages=tuple(messages), operating=operating, target=target)
+
+
+def _check_target(params, target) -> tuple[str, float]:
+    """(column, value) of a chart's target after checking both against the screen's columns."""
+    columns = as_screen(params).columns
+    try:
+        column, value = target
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ParamError(f"target {target!r}: expected (COLUMN, VALUE), e.g. ('a1_g', 4.5)", "target") from None
+    if column not in columns:
+        import difflib
+
+        close = difflib.get_close_matches(str(column), list(columns), n=1)
+        hint = f" (did you mean '{close[0]}'?)" if close else ""
+        raise ParamError(f"target column '{column}'{hint}: allowed: {', '.join(columns)}", "target")
+    if not math.isfinite(value):
+        raise ParamError(f"target {column} = {value!r}: the value must be finite", "target")
+    return str(column), value
+
+
+def _column_of(params, omega, states, column: str) -> np.ndarray:
+    """The values of one of the screen's columns on the orbits through ``states`` at ``omega``."""
+    from .operating import orbit_tables
+
+    screen = as_screen(params)
+    if column in ("B1_mm", "B2_mm"):
+        i = screen.main if column == "B1_mm" else screen.relative
+        # the amplitudes of the orbits themselves (their exact extremes)
+        orbits = [PeriodMap(params, float(w)).orbit(np.asarray(y)) for w, y in zip(omega, states)]
+        return np.array([0.5 * (o.hi[i] - o.lo[i]) * 1e3 for o in orbits])
+    Q, _ = orbit_tables(params, np.asarray(omega, dtype=float), np.asarray(states, dtype=float))
+    return Q[:, list(screen.columns[2:]).index(column)]
+
+
+def target_curve(params, key: str, lo: float, hi: float, w_lo: float, w_hi: float, column: str, value: float,
+                 n: int = TARGET_VALUES) -> list[list[ChartPoint]]:
+    """The curves in (w, ``key``) where a stable periodic orbit has ``column`` = ``value``.
+
+    At ``n`` values of the parameter, evenly over [lo, hi], the frequency curve over [w_lo, w_hi]
+    is continued (:func:`vffs_mj.exact.continuation.continue_frequency`) and the column evaluated
+    on its orbits; wherever it crosses ``value`` between two neighbouring stable orbits the
+    crossing is found by regula falsi in w on exact orbits (Newton from the neighbours' states)
+    to 1e-9 of the value. The k-th crossing at each parameter value (in w) makes the k-th curve.
+
+    Returns
+    -------
+    list of list of ChartPoint
+        The curves, each in increasing parameter.
+    """
+    from .continuation import continue_frequency
+    from .periodic import periodic_orbit
+
+    column, value = _check_target(params, (column, value))
+    by_rank: dict[int, list[ChartPoint]] = {}
+    for lam in np.linspace(float(lo), float(hi), int(n)):
+        p = params.replace(**{key: float(lam)})
+        try:
+            cont = continue_frequency(p, w_lo, w_hi)
+        except SimulationError:
+            continue
+        if len(cont.omega) < 2:
+            continue
+        f = _column_of(p, cont.omega, cont.state0, column) - value
+        crossings = []
+        for k in np.nonzero((f[:-1] * f[1:] < 0) & cont.stable[:-1] & cont.stable[1:])[0]:
+            point = _refine_target(p, column, value, cont.omega[k:k + 2], cont.state0[k:k + 2], f[k:k + 2],
+                                   periodic_orbit)
+            if point is not None:
+                crossings.append(ChartPoint(state0=point.state0, omega=point.omega, value=float(lam), B1=point.B1,
+                                            B2=point.B2))
+        for rank, cp in enumerate(sorted(crossings, key=lambda c: c.omega)):
+            by_rank.setdefault(rank, []).append(cp)
+    return [by_rank[r] for r in sorted(by_rank)]
+
+
+def _refine_target(params, column, value, w, states, f, periodic_orbit, tol: float = 1e-9, max_iter: int = 30):
+    """The orbit between two stable orbits at w[0], w[1] (values f of column - value of opposite
+    signs) where the column meets the value: regula falsi (Illinois) in w."""
+    (wa, wb), (ya, yb), (fa, fb) = w, states, f
+    best = None
+    for _ in range(max_iter):
+        s = fa / (fa - fb)
+        wm = wa + s * (wb - wa)
+        orbit = periodic_orbit(params, float(wm), state0=ya + s * (yb - ya))
+        if not orbit.converged or not orbit.stable:
+            return best
+        fm = float(_column_of(params, [wm], [orbit.state0], column)[0]) - value
+        best = orbit
+        if abs(fm) <= tol * max(abs(value), 1e-12) or abs(wb - wa) <= 1e-12 * wm:
+            return orbit
+        if np.signbit(fm) == np.signbit(fa):
+            wa, ya, fa = wm, orbit.state0, fm
+            fb = fb / 2
+        else:
+            wb, yb, fb = wm, orbit.state0, fm
+            fa = fa / 2
+    return best

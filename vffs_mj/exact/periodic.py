@@ -79,6 +79,7 @@ from ..errors import ParamError
 from ..params import Params
 from ..physics import G
 from ..protocol import Result
+from ..results import AlongDeck
 from ..screens import Motion, Screen, as_screen
 from . import kernel
 from .piecewise import DeadZoneSystem, PeriodMapCore
@@ -763,7 +764,7 @@ def _orbit(pmap: PeriodMap, y0: np.ndarray, data, iterations, converged, residua
 
 
 @dataclass(frozen=True, eq=False)
-class OrbitTimeSeries:
+class OrbitTimeSeries(AlongDeck):
     """One period of a periodic orbit sampled on t = 0, T/n, ..., (n-1) T/n.
 
     Attributes
@@ -787,22 +788,6 @@ class OrbitTimeSeries:
     region: np.ndarray
     main: int = 0
     relative: int = 1
-
-    @property
-    def x1(self) -> np.ndarray:
-        return self.q[:, self.main]
-
-    @property
-    def x2(self) -> np.ndarray:
-        return self.q[:, self.relative]
-
-    @property
-    def v1(self) -> np.ndarray:
-        return self.v[:, self.main]
-
-    @property
-    def v2(self) -> np.ndarray:
-        return self.v[:, self.relative]
 
     @property
     def a1(self) -> np.ndarray:
