@@ -467,3 +467,35 @@ def test_the_trajectories_figure_draws_the_frequency_it_names():
     fig = plot_trajectories(r)  # the operating motion itself
     x, y = fig.axes[0].lines[0].get_data()
     assert 0.5 * np.ptp(x) == pytest.approx(c.quantity("feed_main_along_mm")[1], rel=1e-3)
+
+
+def test_every_command_takes_the_planar_screen(tmp_path):
+    # Issue #32 item 3: chart, robust, study, runup, rundown, measure, fit and panel operating
+    # refused a planar config. Each runs on paper-planar and writes its files; the values are the
+    # capabilities' own (held above and in their tests): here the planar answer must be the
+    # planar screen's, not the paper's.
+    import csv
+
+    from vffs_mj.cli import main
+
+    def run(*argv):
+        assert main([*argv, "--preset", "paper-planar", "--quiet"]) == 0, argv
+
+    run("robust", "--omega", "100", "--samples", "3", "--scatter", "screen.k2x=5%", "--out", str(tmp_path / "rb"))
+    rows = list(csv.DictReader(open(tmp_path / "rb" / "robust.csv")))
+    assert len(rows) == 3 and "centre_main_normal_mm" in rows[0]
+    run("runup", "--to", "98.6", "--ramp", "5", "--out", str(tmp_path / "ru"))
+    run("rundown", "--from", "98.6", "--ramp", "5", "--out", str(tmp_path / "rd"))
+    header = open(tmp_path / "ru" / "runup.csv").readline()
+    assert "rotor2_speed_rad_s" in header and "feed_main_normal_g" in header  # the geared pair, the channels
+    run("measure", str(tmp_path / "ru" / "runup.csv"), "--out", str(tmp_path / "me"))
+    assert (tmp_path / "me" / "sweep.csv").exists()
+    truth = PLANAR.replace(**{"planar.exciter_angle": 0.9})
+    vf.sweep(truth, np.linspace(70.0, 125.0, 12), method="periodic").to_csv(tmp_path / "truth.csv")
+    run("fit", str(tmp_path / "truth.csv"), "--fit", "planar.exciter_angle", "--out", str(tmp_path / "fit"))
+    (row,) = list(csv.DictReader(open(tmp_path / "fit" / "fit_params.csv")))
+    assert float(row["value"]) == pytest.approx(0.9, rel=1e-4)  # the planar parameter, fitted
+    run("study", "slack", "--quick", "--out", str(tmp_path / "st"))
+    run("panel", "operating", "--omega", "100", "--out", str(tmp_path / "po"))
+    worst = list(csv.DictReader(open(tmp_path / "po" / "panels_operating.csv")))
+    assert len(worst) == PLANAR.panels.count

@@ -335,6 +335,29 @@ class Params:
         """The parameters as TOML that :func:`load` reads back."""
         return to_toml(self)
 
+    def allowed_range(self, key: str) -> tuple[float, float] | None:
+        """The range a bounded parameter may take [SI]: a planar angle within +-pi/2, a planar position
+        within +-deck_length/2; None for a parameter bounded on one side only (a stiffness, a mass).
+
+        Raises
+        ------
+        ParamError
+            For a key that is not a parameter of these parameters.
+        """
+        table, _, name = key.partition(".")
+        if table == "planar" and self.planar is not None and name in _PLANAR_RULES:
+            kind = _PLANAR_RULES[name][0]
+            if kind == "angle":
+                return (-_ANGLE, _ANGLE)
+            if kind == "position":
+                half = self.planar.deck_length / 2
+                return (-half, half)
+            return None
+        rules = _TABLES.get(table)
+        if rules is None or name not in rules and key != "panels.k3" or (table == "planar" and self.planar is None):
+            raise ParamError(f"'{key}': not a parameter of this screen")
+        return None
+
     def replace(self, **changes: Any) -> "Params":
         """Return a copy with dotted keys changed, e.g. ``replace(**{"panels.slack": 0.012})``.
 

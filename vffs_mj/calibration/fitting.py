@@ -79,8 +79,9 @@ def parse_bounds(items, keys, start: Params) -> dict[str, tuple[float, float]]:
 
 
 def complete_bounds(given: dict | None, keys, start: Params) -> dict[str, tuple[float, float]]:
-    """Bounds of every fitted key: those ``given`` ({key: (min, max)} [SI]), the rest a factor of
-    10 around the start.
+    """Bounds of every fitted key: those ``given`` ({key: (min, max)} [SI]), the rest the range the key
+    allows where it is bounded (a planar angle, a planar position: :meth:`Params.allowed_range`),
+    else a factor of 10 around the start.
 
     Raises
     ------
@@ -113,6 +114,8 @@ def complete_bounds(given: dict | None, keys, start: Params) -> dict[str, tuple[
             if not lo <= p0 <= hi:
                 raise ParamError(f"{key} = {p0:g}: the start lies outside its bounds {lo:g}:{hi:g}; "
                                  "start it inside or widen the bounds")
+        elif start.allowed_range(key) is not None:
+            lo, hi = start.allowed_range(key)
         elif p0 > 0:
             lo, hi = p0 / 10.0, p0 * 10.0
         else:

@@ -9,7 +9,7 @@ from pathlib import Path
 from ..errors import Interrupted, ParamError
 from ..calibration.fitting import fit, parse_bounds
 from ..calibration.measured import read_measured
-from ..calibration.model import FIT_KEYS, check_keys
+from ..calibration.model import FIT_KEYS, PLANAR_FIT_KEYS, check_keys
 from .options import add_out_option, add_params_options, keep_interrupted, params_from, prepare_dir, report
 
 __all__ = ["register"]
@@ -31,7 +31,7 @@ def _bounds(items, keys, params):
 
 def _cmd_fit(args) -> int:
     params = params_from(args)
-    keys = check_keys(args.fit.split(","))
+    keys = check_keys(args.fit.split(","), params)
     bounds = _bounds(args.bounds, keys, params)
     if args.starts is not None and not 0 <= args.starts <= 100:
         raise ParamError(f"--starts = {args.starts}: must lie in [0, 100]")
@@ -66,7 +66,8 @@ def register(sub) -> None:
     )
     p.add_argument("measured", metavar="MEASURED.csv", help="measured points (a sweep.csv of vffs measure or vffs sweep)")
     p.add_argument("--fit", required=True, metavar="KEY[,KEY...]",
-                   help=f"parameters to fit, from: {', '.join(FIT_KEYS)}")
+                   help=f"parameters to fit, from: {', '.join(FIT_KEYS)}; a planar screen (--preset paper-planar, "
+                   f"a [planar] table) also {', '.join(PLANAR_FIT_KEYS)}")
     p.add_argument("--bounds", action="append", default=[], metavar="KEY=MIN:MAX",
                    help="bounds of a fitted parameter in SI units (repeatable; default a factor of 10 around the start)")
     p.add_argument("--measure", default="pp", choices=["pp", "h1"],
