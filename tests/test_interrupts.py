@@ -37,8 +37,9 @@ def _read(fd, timeout):
         return b""
 
 
-def interrupt_when(argv, ready, cwd=None):
-    """Run ``vffs argv``; when ``ready(text so far)`` holds, SIGINT its process group.
+def interrupt_when(argv, ready, cwd=None, sig=signal.SIGINT, group=True):
+    """Run ``vffs argv``; when ``ready(text so far, process)`` holds, send ``sig`` to its process group
+    (``group``: as a terminal sends Ctrl-C) or to the process alone (as ``timeout`` sends SIGTERM).
 
     Returns (exit status, seconds from the signal to the exit, everything on the terminal)."""
     master, slave = pty.openpty()
@@ -48,11 +49,11 @@ def interrupt_when(argv, ready, cwd=None):
     text = b""
     t0 = time.monotonic()
     try:
-        while not ready(text.decode(errors="replace")):
+        while not _ready(ready, text.decode(errors="replace"), proc):
             assert proc.poll() is None, f"ended before the interrupt: {text.decode(errors='replace')[-2000:]}"
             assert time.monotonic() - t0 < START_BOUND_S, "no progress to interrupt"
             text += _read(master, 0.2)
-        os.killpg(proc.pid, signal.SIGINT)
+        (os.killpg if group else os.kill)(proc.pid, sig)
         t_signal = time.monotonic()
         while proc.poll() is None and time.monotonic() - t_signal < EXIT_BOUND_S:
             text += _read(master, 0.05)
@@ -65,8 +66,15 @@ def interrupt_when(argv, ready, cwd=None):
             text += chunk
     finally:
         os.close(master)
-    print(f"{argv[0]}: exit {elapsed:.2f} s after SIGINT")
+    print(f"{argv[0]}: exit {elapsed:.2f} s after {signal.Signals(sig).name}")
     return proc.returncode, elapsed, text.decode(errors="replace")
+
+
+def _ready(ready, text, proc):
+    try:
+        return ready(text, proc)
+    except TypeError:
+        return ready(text)
 
 
 def done(label, at_least=1):
@@ -79,13 +87,13 @@ def done(label, at_least=1):
     return ready
 
 
-def check_one_line(text):
+def check_one_line(text, start="vffs: interrupted: kept "):
     """The terminal holds progress bars and exactly one line of the command's own: the interrupt's."""
     assert "Traceback" not in text
     assert "distributed" not in text and "WARNING" not in text and "ERROR" not in text, text[-3000:]
     lines = [s.strip() for s in re.split(r"[\r\n]+", text) if s.strip()]
     own = [s for s in lines if not re.match(r"^[\w -]+ \[[#-]+\] \d+/\d+", s)]
-    assert len(own) == 1 and own[0].startswith("vffs: interrupted: kept "), own
+    assert len(own) == 1 and own[0].startswith(start), own
     return own[0]
 
 
@@ -206,3 +214,42 @@ def test_ctrl_c_during_a_fit_keeps_the_best_parameters_marked_not_converged(tmp_
     assert all(np.isfinite(float(r["value"])) for r in params) and all(r["stderr"] in ("", "nan") for r in params)
     assert (out / "fit.toml").read_text().startswith("# interrupted")
     no_part_files(out)
+
+
+def test_sigterm_is_taken_as_ctrl_c_and_exits_143(tmp_path):
+    # Issue #33 item 6: SIGTERM (what timeout, a batch system or a container stop sends, to the
+    # process alone) ended every command with -15, no message, the finished work lost.
+    out = tmp_path / "o"
+    rc, _, text = interrupt_when(["sweep", "--method", "mujoco", "--omega", "1:150:2000", "--out", str(out)],
+                                 done("mujoco sweep", 6), sig=signal.SIGTERM, group=False)
+    assert rc == 143, text
+    check_one_line(text, "vffs: terminated (SIGTERM): kept ")
+    rows = list(csv.DictReader(open(out / "sweep.csv")))
+    assert rows and all(np.isfinite(float(r["B2_mm"])) for r in rows)
+    no_part_files(out)
+
+
+def _group_left(pgid) -> bool:
+    try:
+        os.killpg(pgid, 0)
+        return True
+    except ProcessLookupError:
+        return False
+
+
+@pytest.mark.xdist_group("dask")
+def test_sigterm_during_a_map_leaves_no_worker_behind(tmp_path):
+    out = tmp_path / "map"
+    holder = {}
+
+    def ready(text, proc):
+        holder["pgid"] = proc.pid
+        return done("map", 1)(text)
+
+    rc, _, text = interrupt_when(["map", *MAP, "--out", str(out)], ready, sig=signal.SIGTERM, group=False)
+    assert rc == 143, text
+    check_one_line(text, "vffs: terminated (SIGTERM): kept ")
+    t0 = time.monotonic()
+    while _group_left(holder["pgid"]) and time.monotonic() - t0 < 10:
+        time.sleep(0.2)
+    assert not _group_left(holder["pgid"]), "a process of the command's group outlived it"

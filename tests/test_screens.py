@@ -22,6 +22,7 @@ from scipy.integrate import solve_ivp
 import vffs_mj as vf
 from vffs_mj.params import PRESETS, load
 from vffs_mj.physics import G
+from vffs_mj.exact.periodic import orbit_motion
 from vffs_mj.screens import as_screen, screen_model
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -289,9 +290,9 @@ def test_the_planar_matrices_are_mujocos_kinematics(params):
     assert np.abs(R - screen.rows @ Ti).max() <= 1e-7 * np.abs(screen.rows).max()
 
 
-def _dop853_period(screen, w, y0):
-    """One period of the screen's equations integrated by scipy, each panel's one-sided force
-    written here from its row (not through the dead zones the exact method groups)."""
+def _rhs(screen, w):
+    """The screen's equations as a first-order system, each panel's one-sided force written here
+    from its row (not through the dead zones the exact method groups)."""
     m = screen.m
     Minv = np.linalg.inv(screen.M)
 
@@ -301,8 +302,13 @@ def _dop853_period(screen, w, y0):
         f = screen.forcing * w * w * np.sin(w * t) + screen.weight - screen.C @ v - screen.K @ q - tension @ screen.rows
         return np.concatenate([v, Minv @ f])
 
+    return rhs
+
+
+def _dop853_period(screen, w, y0):
+    """One period of the screen's equations (:func:`_rhs`) integrated by scipy's DOP853."""
     T = 2 * np.pi / w
-    return solve_ivp(rhs, (0, T), y0, method="DOP853", rtol=1e-12, atol=1e-15, max_step=T / 400).y[:, -1]
+    return solve_ivp(_rhs(screen, w), (0, T), y0, method="DOP853", rtol=1e-12, atol=1e-15, max_step=T / 400).y[:, -1]
 
 
 @pytest.mark.parametrize("params,w", [(PAPER, 100.0), (PAPER.replace(**STRONG), 118.0), (ASYM, 100.0),
@@ -319,9 +325,15 @@ def test_exact_orbits_return_under_dop853(params, w):
         stable = [vf.periodic_orbit(params, w)]
     assert stable and all(o.stable and o.converged for o in stable)
     D = screen.weights(w)
+    rhs = _rhs(screen, w)
     for o in stable:
         yT = _dop853_period(screen, w, o.state0)
         assert np.linalg.norm(D * (yT - o.state0)) <= 1e-8 * np.linalg.norm(D * o.state0)
+        # the accelerations the quantities are read from (a1_g, a3_g, ...) are the equations' own at
+        # the orbit's samples, the constant force (gravity) included. Measured: 6e-16 relative.
+        motion = orbit_motion(o, 256)
+        a_ref = np.array([rhs(t, np.concatenate([q, v]))[screen.m:] for t, q, v in zip(motion.t, motion.q, motion.v)])
+        assert np.abs(motion.a - a_ref).max() <= 1e-9 * np.abs(a_ref).max()
 
 
 @pytest.mark.parametrize("method,bound", [("newmark", 2e-3), ("mujoco", 2e-3)])

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import ParamError
 from .linearization import analytic_curve
 from .protocol import Result
 from .results import Curve, SweepResult
@@ -201,6 +202,9 @@ def compare(result: SweepResult) -> Comparison:
     >>> result = vf.sweep(vf.Params.preset("paper"), method="all")  # doctest: +SKIP
     >>> print(vf.compare(result).summary())  # doctest: +SKIP
     """
+    if not isinstance(result, SweepResult) or not result.curves:
+        raise ParamError(f"compare: {'the sweep holds no curve' if isinstance(result, SweepResult) else repr(result)}; "
+                         "give a vf.sweep result with one method or more", "result")
     params = result.params
     periodic = _periodic_table(result.curve("periodic", "grid"))
     screen = as_screen(params)

@@ -13,11 +13,32 @@ import signal
 import threading
 from contextlib import contextmanager
 
-__all__ = ["sigint_sets", "children_ignore_sigint"]
+__all__ = ["TERMINATED", "sigterm_as_sigint", "sigint_sets", "children_ignore_sigint"]
+
+TERMINATED = threading.Event()
+"""Set when SIGTERM arrived (:func:`sigterm_as_sigint`): the command line then exits 143, not 130."""
 
 
 def _in_main_thread() -> bool:
     return threading.current_thread() is threading.main_thread()
+
+
+def sigterm_as_sigint() -> None:
+    """From now on SIGTERM (a batch system's stop, ``timeout``, a container's) does what Ctrl-C does at
+    that moment: whatever SIGINT's handler is then (a KeyboardInterrupt, or :func:`sigint_sets`'
+    events), so that the finished work is kept; :data:`TERMINATED` records it. Main thread only."""
+    if not _in_main_thread():
+        return
+
+    def handler(signum, frame):
+        TERMINATED.set()
+        current = signal.getsignal(signal.SIGINT)
+        if callable(current):
+            current(signal.SIGINT, frame)
+        elif current != signal.SIG_IGN:
+            raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, handler)
 
 
 @contextmanager
@@ -44,18 +65,23 @@ def sigint_sets(*events: threading.Event):
 
 @contextmanager
 def children_ignore_sigint():
-    """Processes started inside the block ignore SIGINT (an ignored signal survives fork and exec).
+    """Processes started inside the block ignore SIGINT and SIGTERM (an ignored signal survives fork
+    and exec).
 
     A terminal sends Ctrl-C to the whole process group: dask's worker processes would each raise
     KeyboardInterrupt and print a traceback. Ignoring it, they are stopped by their parent, which
-    cancels and closes them. A SIGINT that arrives inside the block itself is lost (the block only
-    starts processes, about a second).
+    cancels and closes them. A signal that arrives inside the block itself is lost (the block only
+    starts processes, 1-15 s): this process ignores it too while its workers start, and blocking
+    it instead would not keep it (multiprocessing's spawn clears a blocked mask in the workers,
+    and the process's native threads, which do not block it, would take it and drop it).
     """
     if not _in_main_thread():
         yield
         return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    held = (signal.SIGINT, signal.SIGTERM)
+    previous = {s: signal.signal(s, signal.SIG_IGN) for s in held}
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        for s, handler in previous.items():
+            signal.signal(s, handler)

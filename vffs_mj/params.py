@@ -249,9 +249,10 @@ class PlanarParams:
 class Params:
     """All parameters of one screen: the screen body, its panels and its exciter's motor.
 
-    Frozen, in SI units; each parameter is kept as the attribute of the same name. Build one with
-    :meth:`Params.preset`, :func:`load` or :meth:`Params.replace` rather than field by field:
-    those check every value (the constructor does not).
+    Frozen, in SI units; each parameter is kept as the attribute of the same name. Every way of
+    making one (the constructor, :meth:`Params.preset`, :func:`load`, :meth:`Params.replace`)
+    checks every value with the rules of a TOML file: a :class:`~vffs_mj.errors.ParamError` names
+    the value and what is allowed.
 
     Parameters
     ----------
@@ -280,6 +281,9 @@ class Params:
     exciter: ExciterParams = ExciterParams()
     planar: PlanarParams | None = None
     """None: the paper's model along one line (eq. 9); a :class:`PlanarParams`: the planar screen."""
+
+    def __post_init__(self):
+        validate(self)
 
     @property
     def is_planar(self) -> bool:
@@ -311,8 +315,9 @@ class Params:
         ParamError
             For a name that is not a preset.
         """
-        if name not in PRESETS:
-            raise ParamError(f"unknown preset '{name}'{_suggest(name, PRESETS)}; allowed: {', '.join(PRESETS)}")
+        if not isinstance(name, str) or name not in PRESETS:
+            hint = _suggest(name, PRESETS) if isinstance(name, str) else ""
+            raise ParamError(f"unknown preset {name!r}{hint}; allowed: {', '.join(PRESETS)}")
         return PRESETS[name]
 
     @classmethod
@@ -382,21 +387,6 @@ class Params:
         return apply_overrides(self, [(key, value) for key, value in changes.items()])
 
 
-PRESETS: Mapping[str, Params] = {
-    "paper": Params(),
-    "paper-planar": Params(planar=PlanarParams()),
-}
-"""Named parameter sets.
-
-``paper``
-    Table 2 of the paper with 8 panels of 121,000 N/m each and slack e = 6 mm (Section IV.A.3),
-    so k3 = 4 x 121,000 = 484,000 N/m.
-``paper-planar``
-    The same screen in its vertical plane (:class:`PlanarParams`): Table 2 on the paper's
-    geometry (2700 mm deck inclined at 15 deg, the beams, springs and exciter where
-    ``mjcf/screen/`` has them), the exciter at 45 deg to the deck 0.45 m above the main frame's
-    centre of mass. Every assumed value and its source: ``mjcf/planar/README.md``.
-"""
 
 MAX_VALUE = 1e12
 """Largest magnitude any parameter may take (kg, m, N/m, N s/m): beyond it the arithmetic of the
@@ -591,6 +581,37 @@ def from_mapping(data: Mapping[str, Any], base: Params | None = None) -> Params:
     return Params(screen=screen, panels=panels, exciter=exciter, planar=planar)
 
 
+def validate(params: Params) -> None:
+    """Check every value of ``params`` with the rules of a TOML file (:func:`from_mapping`): the tables'
+    types, each value's type and range, an even panel count, some damping, the planar geometry.
+
+    Raises
+    ------
+    ParamError
+        One line naming the first value that is not allowed and what is.
+    """
+    for table, cls in (("screen", ScreenParams), ("panels", PanelParams), ("exciter", ExciterParams)):
+        if not isinstance(getattr(params, table), cls):
+            raise ParamError(f"{table} = {getattr(params, table)!r}: must be a {cls.__name__}")
+    if params.planar is not None and not isinstance(params.planar, PlanarParams):
+        raise ParamError(f"planar = {params.planar!r}: must be a PlanarParams or None")
+    for table, rules in _TABLES.items():
+        obj = getattr(params, table)
+        if obj is None:
+            continue
+        for f in dataclasses.fields(obj):
+            if f.name in rules:
+                _check_value(f"{table}.{f.name}", getattr(obj, f.name), rules[f.name])
+    if params.panels.count % 2:
+        raise ParamError(f"panels.count = {params.panels.count}: must be even (adjacent panels pull in opposite "
+                         "directions)")
+    if params.screen.c1x == 0.0 and params.screen.c2x == 0.0:
+        raise ParamError("screen.c1x = 0 and screen.c2x = 0: an undamped screen has no steady state at its "
+                         "resonances (no method converges there); give one of them a damping > 0 [N s/m]")
+    if params.planar is not None:
+        check_planar(params.planar, params.panels)
+
+
 def check_planar(planar: PlanarParams, panels: PanelParams) -> None:
     """Raise :class:`ParamError` for a planar geometry that does not fit its screen (one line each)."""
     half = planar.deck_length / 2
@@ -625,6 +646,23 @@ def check_planar(planar: PlanarParams, panels: PanelParams) -> None:
         values = getattr(planar, key)
         if values and len(values) != n:
             raise ParamError(f"planar.{key} has {len(values)} values: must be empty or have panels.count = {n}")
+
+
+PRESETS: Mapping[str, Params] = {
+    "paper": Params(),
+    "paper-planar": Params(planar=PlanarParams()),
+}
+"""Named parameter sets.
+
+``paper``
+    Table 2 of the paper with 8 panels of 121,000 N/m each and slack e = 6 mm (Section IV.A.3),
+    so k3 = 4 x 121,000 = 484,000 N/m.
+``paper-planar``
+    The same screen in its vertical plane (:class:`PlanarParams`): Table 2 on the paper's
+    geometry (2700 mm deck inclined at 15 deg, the beams, springs and exciter where
+    ``mjcf/screen/`` has them), the exciter at 45 deg to the deck 0.45 m above the main frame's
+    centre of mass. Every assumed value and its source: ``mjcf/planar/README.md``.
+"""
 
 
 def load(path: str | Path | None = None, overrides=(), preset: str = "paper") -> Params:

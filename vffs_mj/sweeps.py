@@ -7,6 +7,7 @@ import dataclasses
 import numpy as np
 
 from .analytic import analytic_curve  # noqa: F401  (the paper's closed form: its former home)
+from .checks import frequencies
 from .errors import Interrupted, ParamError, warn
 from .exact.curves import CURVE_FIELDS, periodic_curves, steady_curve  # noqa: F401  (steady_curve: its former home)
 from .linearization import analytic_curve as analytic_curve_of
@@ -173,12 +174,7 @@ def sweep(params, omega=None, method="analytic", direction: str = "both",
     if omega is None:
         lo, hi, n = DEFAULT_OMEGA
         omega = np.linspace(lo, hi, n)
-    try:
-        omega = np.atleast_1d(np.asarray(omega, dtype=float))
-    except (TypeError, ValueError):
-        raise ParamError(f"omega = {omega!r}: must be frequencies, finite numbers > 0 [rad/s]", "omega") from None
-    if omega.ndim != 1 or omega.size == 0 or not np.all(np.isfinite(omega)) or np.any(omega <= 0):
-        raise ParamError("omega: the frequencies must be finite and > 0 [rad/s]", "omega")
+    omega = frequencies(omega)
     methods = method_list(method)
     if steady not in ("transient", "shooting", "newton"):
         raise ParamError(f"steady '{steady}': allowed: transient, shooting, newton")

@@ -39,6 +39,7 @@ import time
 
 import numpy as np
 
+from ..checks import integer, positive
 from ..errors import Interrupted, ParamError, SimulationError
 from ..params import Params
 from .measured import MeasuredCurve, as_measured, read_measured, _steady_rows  # noqa: F401  (this module's former contents)
@@ -310,8 +311,13 @@ def fit(data, start: Params, keys, bounds: dict | None = None, measure: str = "p
     keys = check_keys(keys, start)
     if measure not in MEASURES:
         raise ParamError(f"measure '{measure}': allowed: {', '.join(MEASURES)}", "measure")
-    if starts is not None and starts < 0:
-        raise ParamError(f"starts = {starts}: must be >= 0")
+    if starts is not None:
+        starts = integer(starts, "starts", 0, 100)
+    seed = integer(seed, "seed", 0)
+    step = positive(step, "step", "of the scaled unknowns", high=0.1)
+    tol = positive(tol, "tol", "relative", high=0.1)
+    if tol < 1e-15:
+        raise ParamError(f"tol = {tol:g}: must be >= 1e-15 (least squares stops at machine precision)", "tol")
     if 2 * len(data) <= len(keys):
         raise ParamError(f"{len(data)} measured point(s) give {2 * len(data)} amplitudes: too few for "
                          f"{len(keys)} parameter(s) (need more amplitudes than parameters)")

@@ -1,8 +1,8 @@
 """The ``vffs`` command line: a thin layer that parses, calls the library, and writes files.
 
 Every user mistake ends in one line ``vffs: error: ...`` and exit status 2; a failed simulation
-in ``vffs: simulation failed: ...`` and status 1; Ctrl-C in status 130. Doubtful results give
-``vffs: warning: ...`` lines on stderr, also with ``--quiet``.
+in ``vffs: simulation failed: ...`` and status 1; Ctrl-C in status 130, SIGTERM (taken as Ctrl-C)
+in 143. Doubtful results give ``vffs: warning: ...`` lines on stderr, also with ``--quiet``.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import warnings
 
 from .. import __version__
 from ..errors import ParamError, SimulationError, VffsWarning
+from ..interrupts import TERMINATED, sigterm_as_sigint
 from . import design
 from . import exciter
 from . import fit
@@ -66,7 +67,7 @@ def main(argv=None) -> int:
         print(f"vffs: error: cannot write or read{where}: {exc.strerror or exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("vffs: interrupted", file=sys.stderr)
+        print("vffs: terminated (SIGTERM)" if TERMINATED.is_set() else "vffs: interrupted", file=sys.stderr)
         return 130
 
 
@@ -79,5 +80,8 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
 
 
 def main_entry() -> None:
-    """Console-script entry point."""
-    sys.exit(main())
+    """Console-script entry point. SIGTERM is taken as Ctrl-C is (the finished work kept, one line),
+    with the exit status 143 (128 + 15) in place of 130."""
+    sigterm_as_sigint()
+    status = main()
+    sys.exit(143 if status == 130 and TERMINATED.is_set() else status)

@@ -221,7 +221,9 @@ def _write_probe(folder: Path, option: str) -> None:
         probe.write_bytes(b"")
         probe.unlink()
     except OSError as exc:
-        raise ParamError(f"{option} '{folder}': the folder is not writable ({exc.strerror or exc})") from None
+        # a folder that exists but takes no file (/proc, a read-only mount): say that, not its errno
+        reason = "it takes no new file" if folder.is_dir() else (exc.strerror or str(exc))
+        raise ParamError(f"{option} '{folder}': the folder is not writable ({reason})") from None
 
 
 def default_out(command: str) -> str:
@@ -287,6 +289,13 @@ def cli_message(exc: Exception) -> str:
     return text
 
 
+def stopped() -> str:
+    """How the run was stopped, for its one line: ``interrupted`` (Ctrl-C) or ``terminated (SIGTERM)``."""
+    from ..interrupts import TERMINATED
+
+    return "terminated (SIGTERM)" if TERMINATED.is_set() else "interrupted"
+
+
 def save_png(fig, path: str | Path, dpi: int = 130) -> Path:
     """Save a figure atomically and close it (the command line owns its figures)."""
     import matplotlib.pyplot as plt
@@ -313,10 +322,10 @@ def keep_interrupted(partial, out: Path, kept) -> int:
     means importing matplotlib, seconds on a loaded machine); a complete run draws it.
     """
     if partial is None:
-        print("vffs: interrupted: nothing had finished, nothing written", file=sys.stderr)
+        print(f"vffs: {stopped()}: nothing had finished, nothing written", file=sys.stderr)
         return 130
     written = partial.write(out, plot=False)
     names = ", ".join(p.name for p in written)
-    print(f"vffs: interrupted: kept {kept(partial)} in {out}/ ({names}; no plot: a complete run draws it)",
+    print(f"vffs: {stopped()}: kept {kept(partial)} in {out}/ ({names}; no plot: a complete run draws it)",
           file=sys.stderr)
     return 130

@@ -13,7 +13,7 @@ from ..errors import Interrupted, ParamError, warn
 from ..sweeps import check_time_marching_frequency, comparison_of, sweep
 from ..params import to_toml
 from .options import (add_params_options, params_from, parse_frequency, parse_omega, parse_range, parse_workers, positive, prepare_dir,
-                      prepare_file, add_out_option, report)
+                      prepare_file, add_out_option, report, stopped)
 
 __all__ = ["register", "write_sweep_outputs", "summary_lines", "MAX_SIMULATE_STEPS"]
 
@@ -91,13 +91,13 @@ def _cmd_modes(args) -> int:
 def _write_interrupted(partial, out: Path, n_grid: int, rrd=None) -> int:
     """Ctrl-C during a sweep: write the finished points in the usual files, say so in one line, 130."""
     if partial is None:
-        print("vffs: interrupted: nothing had finished, nothing written", file=sys.stderr)
+        print(f"vffs: {stopped()}: nothing had finished, nothing written", file=sys.stderr)
         return 130
     write_sweep_outputs(partial, out, comparison=comparison_of(partial), plot=False)
     kept = ", ".join(f"{c.label} {len(c.omega)}" + ("" if c.method == "analytic" else f"/{n_grid}")
                      for c in partial.curves)
     no_rrd = "; no recording" if rrd else ""
-    print(f"vffs: interrupted: kept the finished points in {out / 'sweep.csv'} ({kept}; the point cut "
+    print(f"vffs: {stopped()}: kept the finished points in {out / 'sweep.csv'} ({kept}; the point cut "
           f"short is flagged converged=false{no_rrd}; no plot: a complete run draws it)", file=sys.stderr)
     return 130
 
@@ -185,6 +185,7 @@ def _cmd_continue(args) -> int:
 
     params = params_from(args)
     key, lo, hi = parse_range(args.vary, params, "continue")
+    lo, hi = min(lo, hi), max(lo, hi)  # a range: MAX:MIN is continued from MIN, as MIN:MAX is
     omega = parse_frequency(args.omega)
     out = prepare_dir(args.out)
     pc = parameter_curve(params, key, lo, hi, omega)

@@ -54,6 +54,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..checks import number, frequency, integer
 from ..errors import ParamError, SimulationError
 from ..files import write_table
 from ..params import Params
@@ -494,8 +495,14 @@ def operating_chart(params: Params, key: str, lo: float, hi: float, omega_range=
     """
     from .continuation import _amplitude_scale, state_scale
 
-    lo, hi = float(lo), float(hi)
-    w_lo, w_hi = float(omega_range[0]), float(omega_range[1])
+    lo, hi = (number(v, "vary", f"SI unit of {key}") for v in (lo, hi))
+    try:
+        w_lo, w_hi = (frequency(w, "omega range") for w in omega_range)
+    except TypeError:
+        raise ParamError(f"omega_range = {omega_range!r}: expected (MIN, MAX) [rad/s]", "omega") from None
+    max_points = integer(max_points, "max_points", 2)
+    if operating is not None:
+        operating = frequency(operating, "operating")
     for v in (lo, hi):
         params.replace(**{key: v})  # validates the key and the range
     if not lo < hi:

@@ -53,6 +53,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..checks import frequencies
 from ..errors import ParamError, SimulationError
 from ..params import Params
 from ..files import write_table
@@ -778,9 +779,7 @@ def solutions_at(params, omegas, omega_start: float | None = None,
     >>> sol = vf.solutions_at(vf.Params.preset("paper"), [80.0, 110.0])
     >>> sol.count  # orbits at each frequency  # doctest: +SKIP
     """
-    omegas = np.atleast_1d(np.asarray(omegas, dtype=float))
-    if omegas.ndim != 1 or not np.all(np.isfinite(omegas)) or np.any(omegas <= 0):
-        raise ParamError("omegas must be a 1-D array of finite frequencies > 0 [rad/s]")
+    omegas = frequencies(omegas, "omegas")
     lo = 0.5 * omegas.min() if omega_start is None else omega_start
     hi = 1.25 * omegas.max() if omega_stop is None else omega_stop
     curve, hits = continue_frequency(params, lo, hi, settings=settings, symmetric=symmetric,

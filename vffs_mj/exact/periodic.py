@@ -75,6 +75,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..checks import frequency
 from ..errors import ParamError
 from ..params import Params
 from ..physics import G
@@ -251,9 +252,7 @@ class PeriodMap:
     """
 
     def __init__(self, system, omega: float):
-        omega = float(omega)
-        if not math.isfinite(omega) or omega <= 0:
-            raise ParamError(f"omega = {omega!r}: must be a finite number > 0 [rad/s]")
+        omega = frequency(omega)
         system = system_of(system)
         self.system = system
         self.omega = omega

@@ -79,6 +79,33 @@ class AccelerationRecord:
     source: str = ""
     channels: dict | None = None
 
+    def __post_init__(self):
+        where = f"'{self.source}': " if self.source else "record: "
+        try:
+            t = np.asarray(self.time, dtype=float)
+        except (TypeError, ValueError):
+            raise ParamError(f"{where}time must be numbers [s]") from None
+        if t.ndim != 1 or len(t) < MIN_ROWS:
+            raise ParamError(f"{where}{t.size} samples, need at least {MIN_ROWS} (a 1-D time [s])")
+        if not np.all(np.isfinite(t)):
+            raise ParamError(f"{where}time has a value that is not a finite number")
+        if np.any(np.diff(t) <= 0):
+            i = int(np.nonzero(np.diff(t) <= 0)[0][0])
+            raise ParamError(f"{where}time must increase (sample {i + 1}: {t[i]:g} then {t[i + 1]:g} s)")
+        named = dict(self.channels or {})
+        named.update({k: getattr(self, k) for k in ("a1", "a3", "speed") if getattr(self, k) is not None})
+        if not any(k != "speed" for k in named):
+            raise ParamError(f"{where}no accelerometer channel (a1, a3 or channels)")
+        for name, values in named.items():
+            try:
+                v = np.asarray(values, dtype=float)
+            except (TypeError, ValueError):
+                raise ParamError(f"{where}channel {name} must be numbers") from None
+            if v.shape != t.shape:
+                raise ParamError(f"{where}channel {name} has {v.size} samples, time has {t.size}")
+            if not np.all(np.isfinite(v)):
+                raise ParamError(f"{where}channel {name} has a value that is not a finite number")
+
     def all_channels(self) -> dict:
         """Every channel by name [m/s^2]: ``channels`` with ``a1`` and ``a3``."""
         out = dict(self.channels or {})

@@ -341,11 +341,22 @@ def _blueprint(screen, with_curves: bool, omega_range=None, extra_views=()) -> r
 
 
 def _save(path: str | Path, fill) -> Path:
+    """Record with ``fill(rec)`` into ``path`` atomically; rerun's own failure to open or write the file
+    (a missing or read-only folder) is an ``OSError`` naming ``path``, and no file is left."""
+    import errno
+
     def write(tmp):
         rec = rr.RecordingStream("vffs_mj")
-        rec.save(str(tmp), default_blueprint=fill.blueprint)
+        try:
+            rec.save(str(tmp), default_blueprint=fill.blueprint)
+        except RuntimeError as exc:  # rerun's message names the temporary file: say only why
+            rec.disconnect()
+            reason = str(exc).split(", path:")[0].split(":", 1)[-1].strip() or "cannot be created"
+            raise OSError(errno.EIO, f"the recording cannot be written ({reason})", str(path)) from None
         fill(rec)
         rec.disconnect()
+        if not tmp.exists() or tmp.stat().st_size == 0:
+            raise OSError(errno.EIO, "the recording was not written (is the disk full?)", str(path))
 
     return write_atomic(path, write)
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ParamError
+from ..errors import ParamError, warn
 from ..params import Params
 from ..results import OPERATING_COLUMNS
 
@@ -52,6 +52,12 @@ def check_target(col: str, value, shown, columns=TARGET_COLUMNS) -> tuple[str, f
         raise ParamError(f"target '{shown}': VALUE must be a number (in the unit of {col})", "target") from None
     if not math.isfinite(value):
         raise ParamError(f"target '{shown}': VALUE must be finite", "target")
+    if col == "stretched_fraction" and not 0.0 <= value <= 1.0:
+        raise ParamError(f"target '{shown}': a fraction of the period lies in [0, 1]", "target")
+    if col.endswith(("_mm", "_g", "_N", "_mrad")) and value <= 0:
+        raise ParamError(f"target '{shown}': {col} is an amplitude, a peak or a force: VALUE must be > 0", "target")
+    if col.endswith("_angle_rad") and not -math.pi / 2 <= value <= math.pi / 2:
+        raise ParamError(f"target '{shown}': an axis' angle lies in [-pi/2, pi/2] rad", "target")
     return col, value
 
 
@@ -121,6 +127,11 @@ class Scatter:
         return nominal + width * rng.standard_normal(n)
 
 
+SMALL_SCATTER = 1e-4
+"""An absolute spread below this fraction of the nominal value is warned about (a % left out:
+``screen.k2x=10`` is 10 N/m on 2.7e6 N/m)."""
+
+
 def parse_scatter(text: str, params: Params) -> Scatter:
     """``KEY=SPREAD``: ``screen.k2x=10%`` (relative), ``panels.slack=0.001`` (absolute, SI),
     ``uniform:`` before the spread for a uniform distribution of that half-width."""
@@ -152,6 +163,9 @@ def check_scatter(key: str, spread, params: Params, shown) -> Scatter:
         params.replace(**{key: nominal})
     except ParamError as exc:
         raise ParamError(f"scatter '{shown}': {exc}", "scatter") from None
+    if not relative and 0 < value < SMALL_SCATTER * abs(nominal):
+        warn(f"scatter '{shown}': a spread of {value:g} in the unit of {key} (SI) is {value / abs(nominal):.2g} of "
+             f"its nominal {nominal:g}: did you mean {value:g}% (a relative spread)?")
     return Scatter(key=key, spread=value / 100 if relative else value, relative=relative, uniform=uniform)
 
 

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from .targets import _parameter_curves, design_model
+from ..checks import frequency, grid
 from ..errors import Interrupted, ParamError, SimulationError
 from ..interrupts import children_ignore_sigint
 from ..files import write_atomic
@@ -95,7 +96,7 @@ def map_row(params, key1: str, values1, key2: str, value2: float, omega: float,
     out = {v: np.full(n, np.nan) for v in map_variables(params)}
     out["n_orbits"][:] = 0
     out["n_stable"][:] = 0
-    lo, hi = float(values1[0]), float(values1[-1])
+    lo, hi = float(values1.min()), float(values1.max())  # continued upwards: a reversed grid gives the same cells
     if omega_margins:
         out["fold_margin_omega_rad_s"] = _omega_margins(p_row, key1, values1, float(omega))
     try:
@@ -318,28 +319,32 @@ def run_rows(func, args_list, scheduler: str | None = None, workers: int | None 
         return results
     from distributed import LocalCluster, as_completed
 
-    cluster = None
-    if scheduler is not None:
-        client = connect(scheduler)
-    else:
-        from distributed import Client
-
-        n = workers if workers > 0 else (os.cpu_count() or 1)
-        # The worker processes ignore Ctrl-C (a terminal sends it to the whole process group):
-        # this process cancels and closes them, and they print nothing.
-        # On 127.0.0.1 only; the scheduler's HTTP server on a free port (with the dashboard off it
-        # still binds 8787 and warns when another cluster holds it).
-        # Its own scratch folder: clusters side by side (or a worker killed with its folder left
-        # behind) then never purge each other's (dask's default is one shared /tmp folder).
-        scratch = tempfile.mkdtemp(prefix="vffs-dask-")
-        with children_ignore_sigint():
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                   dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
-                                   local_directory=scratch)
-        client = Client(cluster)
+    cluster = client = scratch = None
     futures = []
     interrupted = False
     try:
+        if scheduler is not None:
+            client = connect(scheduler)
+        else:
+            from distributed import Client
+
+            n = workers if workers > 0 else (os.cpu_count() or 1)
+            # The worker processes never take Ctrl-C (a terminal sends it to the whole process group):
+            # this process cancels and closes them, and they print nothing; a Ctrl-C during their
+            # start is kept and acts when it is over (children_ignore_sigint).
+            # On 127.0.0.1 only; the scheduler's HTTP server on a free port (with the dashboard off it
+            # still binds 8787 and warns when another cluster holds it).
+            # Its own scratch folder: clusters side by side (or a worker killed with its folder left
+            # behind) then never purge each other's (dask's default is one shared /tmp folder).
+            scratch = tempfile.mkdtemp(prefix="vffs-dask-")
+            try:
+                with children_ignore_sigint():
+                    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                           dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
+                                           local_directory=scratch)
+            finally:
+                if cluster is not None:
+                    client = Client(cluster)
         futures = [client.submit(func, *args, pure=False) for args in args_list]
         index = {f.key: i for i, f in enumerate(futures)}
         for fut in as_completed(futures):
@@ -351,13 +356,16 @@ def run_rows(func, args_list, scheduler: str | None = None, workers: int | None 
     finally:
         if interrupted:
             _quiet_dask()
-            client.cancel(futures)
+            if client is not None:
+                client.cancel(futures)
             if cluster is not None:  # our own workers: stopped at once, not after their running task
                 for nanny in cluster.workers.values():
                     _kill(getattr(nanny, "pid", None))
-        client.close()
+        if client is not None:
+            client.close()
         if cluster is not None:
             cluster.close()
+        if scratch is not None:
             shutil.rmtree(scratch, ignore_errors=True)
     if interrupted:
         raise Interrupted(results)
@@ -456,8 +464,9 @@ def design_map(params: Params, omega: float, key1: str | None = None, values1=No
         raise ParamError(f"key1, key2: the two parameters must differ (both are '{key1}')", "key1, key2")
     if target is not None:
         target = as_target(target, columns=design_model(params).columns)
-    values1 = np.asarray(values1, dtype=float)
-    values2 = np.asarray(values2, dtype=float)
+    omega = frequency(omega)
+    values1 = grid(values1, "values1", f"SI unit of {key1}")
+    values2 = grid(values2, "values2", f"SI unit of {key2}")
     for key, vals in ((key1, values1), (key2, values2)):
         for v in (vals.min(), vals.max()):
             params.replace(**{key: float(v)})

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..checks import frequency, integer
 from ..exact.continuation import solutions_at
 from ..errors import Interrupted, ParamError, SimulationError, warn
 from ..protocol import Result
@@ -331,8 +332,10 @@ def robust(params: Params, omega: float, samples: int, scatters=None, seed: int 
     from .maps import run_rows
     from ..progress import Progress
 
-    if samples < 1:
-        raise ParamError(f"samples = {samples}: must be >= 1", "samples")
+    omega = frequency(omega)
+    samples = integer(samples, "samples", 1)
+    batch = integer(batch, "batch", 1)
+    seed = integer(seed, "seed", 0)
     if scatter is not None and scatters is not None:
         raise ParamError("scatter and scatters: give the scatter once", "scatter")
     given = scatter if scatter is not None else scatters
