@@ -354,6 +354,40 @@ def memory_table(quick: bool, workdir: Path) -> tuple[str, list[str]]:
     return "\n".join(lines), csv_lines
 
 
+def screens_side_by_side(quick: bool, repeat: int) -> tuple[str, list[str]]:
+    """(g) The exact paths of both screen models, in this run: the continued exact curve from 1 to
+    150 rad/s, a periodic sweep over 300 frequencies (orbits and every quantity column) and a design
+    map in (slack, k2x) at 98.6 rad/s, serially. One code runs both (issue #32): the planar screen's
+    12 states and 52 columns against the paper's 4 and 8."""
+    from vffs_mj.exact.continuation import continue_frequency
+    from vffs_mj.sizing.maps import design_map
+    from vffs_mj.sweeps import sweep
+
+    n_map = 6 if quick else 40
+    n_sweep = 30 if quick else 300
+    grid = np.linspace(1.0, 150.0, n_sweep)
+    rows = []
+    for name in ("paper", "paper-planar"):
+        p = PRESETS[name]
+        continue_frequency(p, 1.0, 150.0)  # warm: numba, the screen's caches
+        t_curve, _, _ = best_of(lambda: continue_frequency(p, 1.0, 150.0), max(repeat, 3))
+        t_sweep, _, _ = best_of(lambda: sweep(p, grid, method="periodic"), repeat)
+        t_map, _, _ = best_of(lambda: design_map(p, 98.6, "panels.slack", np.linspace(0.0, 0.03, n_map), "screen.k2x",
+                                                 np.linspace(2.0e6, 3.4e6, n_map), workers=0), 1)
+        rows.append((name, t_curve, t_sweep, t_map))
+    lines = [f"| screen | exact curve 1-150 rad/s [s] | periodic sweep, {n_sweep} frequencies [s] | "
+             f"map {n_map} x {n_map} cells, serial [s] | map cells/s |", "|---|---:|---:|---:|---:|"]
+    csv = ["screen,exact_curve_s,periodic_sweep_s,map_s,map_cells_per_s"]
+    for name, tc, ts, tm in rows:
+        lines.append(f"| {name} | {tc:.3f} | {ts:.3f} | {tm:.2f} | {n_map * n_map / tm:.0f} |")
+        csv.append(f"{name},{tc:.6g},{ts:.6g},{tm:.6g},{n_map * n_map / tm:.6g}")
+    (_, c0, s0, m0), (_, c1, s1, m1) = rows
+    lines += ["", f"The planar screen costs {c1 / c0:.1f}x the paper's on the exact curve, {s1 / s0:.1f}x on the "
+              f"periodic sweep and {m1 / m0:.1f}x on the map, in the same run (the 200 x 200 map of the paper's "
+              "screen on 2 workers: `analysis/design_benchmark.py`)."]
+    return "\n".join(lines), csv
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         description="Wall time and throughput of the engine sweep of the paper's screen against a "
@@ -539,14 +573,17 @@ def main(argv=None) -> int:
                  "inflate the 2-thread numbers)")
     import tempfile
 
+    screens_table, screens_csv = screens_side_by_side(quick, repeat)
     with tempfile.TemporaryDirectory() as tmp:
         mem_table, mem_csv = memory_table(quick, Path(tmp))
-    text = "\n".join([table, "", *notes, "", "## Memory", "", mem_table])
+    text = "\n".join([table, "", *notes, "", "## Both screens, one code", "", screens_table, "", "## Memory", "",
+                      mem_table])
     print(text, flush=True)
     if args.out is not None:
         write_data_atomic(args.out / "benchmark.md", "# Benchmark\n\n" + made_by + "\n\n" + text + "\n")
         write_data_atomic(args.out / "benchmark.csv", "\n".join(csv_lines) + "\n")
         write_data_atomic(args.out / "memory.csv", "\n".join(mem_csv) + "\n")
+        write_data_atomic(args.out / "screens.csv", "\n".join(screens_csv) + "\n")
         print(f"\nwrote {args.out / 'benchmark.md'}, {args.out / 'benchmark.csv'} and {args.out / 'memory.csv'}")
     return 0
 

@@ -47,3 +47,21 @@ def test_two_nearly_equal_humps_give_the_true_maximum_whichever_sample_is_larges
         assert refined_max(y, periodic=True) == pytest.approx(true, abs=2e-5), shift
         assert peak(y) == pytest.approx(true, abs=2e-5), shift
     assert hits_lower > 0  # the case the test is about does occur
+
+
+def test_the_candidates_path_refines_as_every_sample_does():
+    # refined_maxima refines every sample of a small array and only the candidates of a large one
+    # (those within a quarter of the row's largest step of its maximum: no other sample can refine
+    # above it). Rows of a large array, refined one at a time (the dense path), give the same
+    # values: two humps, kinks, noise, one-sided and periodic ends. Measured: identical (0.0).
+    from vffs_mj.peaks import refined_maxima
+
+    rng = np.random.default_rng(3)
+    t = np.arange(2048) / 2048 * 2 * np.pi
+    Z = np.array([np.sin(t * k + rng.normal()) + 0.97 * np.sin(2 * t + 1) + 1e-3 * rng.normal(size=t.size) * (k % 2)
+                  + np.minimum(np.sin(3 * t), 0.8) * (k % 3 == 0) for k in range(1, 13)])
+    for periodic in (False, True):
+        whole = refined_maxima(Z, periodic)
+        rows = np.array([refined_maxima(z[None, :], periodic)[0] for z in Z])
+        np.testing.assert_array_equal(whole, rows)
+        assert np.all(whole >= Z.max(axis=1))

@@ -253,9 +253,8 @@ def harmonic_tables(screen, omegas, X, n: int = HARMONIC_SAMPLES):
     cols = screen.columns[2:]
     Q = np.empty((len(omegas), len(cols)))
     panels = np.empty((len(omegas), screen.n_panels, 3))
-    for k, (w, x) in enumerate(zip(omegas, X)):
-        motion = screen.harmonic_motion(w, x, n)
-        q, pm = screen.measures(motion)
+    motions = [screen.harmonic_motion(w, x, n) for w, x in zip(omegas, X)]
+    for k, (q, pm) in enumerate(screen.measures_of(motions)):
         Q[k] = [q[c] for c in cols]
         panels[k] = np.column_stack([pm.stretch, pm.peak_force, pm.stretched_fraction]).reshape(screen.n_panels, 3)
     return Q, panels

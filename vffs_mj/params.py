@@ -578,7 +578,17 @@ def from_mapping(data: Mapping[str, Any], base: Params | None = None) -> Params:
         })
     if planar is not None:
         check_planar(planar, panels)
-    return Params(screen=screen, panels=panels, exciter=exciter, planar=planar)
+    return _checked(screen, panels, exciter, planar)
+
+
+def _checked(screen, panels, exciter, planar) -> Params:
+    """A Params of tables whose values :func:`from_mapping` has checked (its changes) or that came from
+    a checked Params (the rest): made without checking them all again (a design map makes
+    thousands)."""
+    params = object.__new__(Params)
+    for name, value in (("screen", screen), ("panels", panels), ("exciter", exciter), ("planar", planar)):
+        object.__setattr__(params, name, value)
+    return params
 
 
 def validate(params: Params) -> None:

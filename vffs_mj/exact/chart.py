@@ -94,11 +94,15 @@ class _CurveSystem:
         self.params, self.key, self.scale = params, key, scale
         self.n = len(scale) - 2
         self.iw, self.il = self.n, self.n + 1
-        self.symmetric = system_of(params).symmetric
+        self.base = system_of(params)
+        self.symmetric = self.base.symmetric
         self.b = self.c = None
 
     def _map(self, omega: float, lam: float) -> PeriodMap:
-        return PeriodMap(self.params.replace(**{self.key: float(lam)}), float(omega))
+        changed = self.params.replace(**{self.key: float(lam)})
+        if self.key == "panels.slack" and lam > 0:  # the regions' modes do not depend on the slack: shared
+            return PeriodMap(self.base.with_slack(changed), float(omega))
+        return PeriodMap(changed, float(omega))
 
     def _parts(self, z):
         n = self.n
@@ -415,10 +419,13 @@ def grazing_curve(params, key: str, lo: float, hi: float, w_lo: float, w_hi: flo
                 branches.setdefault(rank, []).append((root, float(lam)))
         pieces = [branches[r] for r in sorted(branches)]
     out = []
+    base = system_of(params)
     for piece in pieces:
         pts = []
         for w_, v in piece:
-            pm = PeriodMap(params.replace(**{key: v}), w_)
+            changed = params.replace(**{key: v})
+            # a slack changes no region's modes: the screen's system shared (ScreenSystem.with_slack)
+            pm = PeriodMap(base.with_slack(changed) if key == "panels.slack" and v > 0 else changed, w_)
             y = pm.guess()
             screen = pm.system.screen
             Y = pm.Y[pm.system.signs[pm.system.slack_code]]

@@ -595,10 +595,15 @@ def continue_parameter(params, key: str, start: float, stop: float, omega: float
     if start == stop:
         raise ParamError(f"{key}: start and stop are both {start!r}")
 
+    base = system_of(params)
+
     def make(p):
         if (p - start) * (stop - start) < -1e-12 * abs(stop - start) and p < 0:
             raise SimulationError(f"{key} = {p!r} left the range")
-        return PeriodMap(params.replace(**{key: float(p)}), omega)
+        changed = params.replace(**{key: float(p)})
+        if key == "panels.slack" and p > 0:  # the regions' modes do not depend on the slack: shared
+            return PeriodMap(base.with_slack(changed), omega)
+        return PeriodMap(changed, omega)
 
     ends = [system_of(params.replace(**{key: float(v)})) for v in (start, stop)]
     if ends[0].symmetric != ends[1].symmetric:

@@ -208,11 +208,14 @@ def operating_point(orbit: PeriodicOrbit, n: int = _SAMPLES) -> OperatingPoint:
     return _point(orbit, as_screen(orbit.params).quantities(orbit_motion(orbit, n)))
 
 
-def orbit_quantities(params, omega: float, state0, n: int = _SAMPLES, pmap: PeriodMap | None = None) -> dict:
+def orbit_quantities(params, omega: float, state0, n: int = _SAMPLES, pmap: PeriodMap | None = None,
+                     segments=None, orbit=None) -> dict:
     """The screen's columns (:meth:`vffs_mj.screens.Screen.quantities`) of the periodic orbit through
-    ``state0`` at phase 0 (no Newton), in their units."""
+    ``state0`` at phase 0 (no Newton), in their units; ``pmap``, ``segments`` and ``orbit`` (the
+    orbit's period map, the segments of its period and the orbit) save computing them again."""
     pmap = pmap or PeriodMap(params, float(omega))
-    orbit, segments = _orbit_and_segments(pmap, state0)
+    if orbit is None or segments is None:
+        orbit, segments = _orbit_and_segments(pmap, state0)
     return pmap.system.screen.quantities(orbit_motion(orbit, n, pmap=pmap, segments=segments))
 
 
@@ -234,8 +237,9 @@ def _orbit_and_segments(pmap: PeriodMap, state0):
     return pair(pmap, np.asarray(state0, dtype=float))
 
 
-def orbit_tables(params, omegas, states, n: int = _SAMPLES):
-    """The quantities and panel measures of the orbits through ``states`` (rows, at phase 0) at ``omegas``.
+def orbit_tables(params, omegas, states, n: int | None = None):
+    """The quantities and panel measures of the orbits through ``states`` (rows, at phase 0) at ``omegas``,
+    each from ``n`` samples of its period (default the screen's :attr:`~vffs_mj.screens.Screen.orbit_samples`).
 
     Returns
     -------
@@ -245,15 +249,17 @@ def orbit_tables(params, omegas, states, n: int = _SAMPLES):
         Per orbit and panel: stretch amplitude [m], peak tension [N], fraction of the period pulling.
     """
     screen = as_screen(params)
+    n = screen.orbit_samples if n is None else int(n)
     cols = screen.columns[2:]
     Q = np.empty((len(omegas), len(cols)))
     panels = np.empty((len(omegas), screen.n_panels, 3))
     maps: dict = {}
-    for k, (w, y) in enumerate(zip(omegas, states)):
+    motions = []
+    for w, y in zip(omegas, states):
         pmap = maps.get(float(w)) or maps.setdefault(float(w), PeriodMap(params, float(w)))
         orbit, segments = _orbit_and_segments(pmap, y)
-        motion = orbit_motion(orbit, n, pmap=pmap, segments=segments)
-        q, pm = screen.measures(motion)
+        motions.append(orbit_motion(orbit, n, pmap=pmap, segments=segments))
+    for k, (q, pm) in enumerate(screen.measures_of(motions)):
         Q[k] = [q[c] for c in cols]
         panels[k] = np.column_stack([pm.stretch, pm.peak_force, pm.stretched_fraction]).reshape(screen.n_panels, 3)
     return Q, panels

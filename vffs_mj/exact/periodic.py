@@ -68,6 +68,8 @@ enters it.
 
 from __future__ import annotations
 
+import copy
+
 import cmath
 import functools
 import math
@@ -187,6 +189,20 @@ class ScreenSystem:
         # the zone's slack and stiffness (one zone, the paper's e and k3; NaN otherwise)
         self.e = float(z.slack[0]) if z.count == 1 else (0.0 if z.count == 0 else math.nan)
         self.k3 = float(z.above[0]) if z.count == 1 else (0.0 if z.count == 0 else math.nan)
+
+    def with_slack(self, params) -> "ScreenSystem":
+        """The system of ``params``, which differ from this system's in ``panels.slack`` alone: the
+        screen and the regions' modes shared, the slacks and static offsets new (a continuation in
+        the slack makes one a step); built anew where sharing does not apply."""
+        screen = self.screen.with_slack(params)
+        core = None if screen is None else self.core.with_slack(screen.zones.slack)
+        if core is None:
+            return system_of(params)
+        new = copy.copy(self)
+        new.screen, new.params, new.core = screen, params, core
+        z = screen.zones
+        new.e = float(z.slack[0]) if z.count == 1 else (0.0 if z.count == 0 else math.nan)
+        return new
 
     def _region_name(self, code: int) -> str:
         if self.screen.zones.count == 1:

@@ -22,6 +22,8 @@ A panel with zero slack is a linear spring and goes into K; one with zero stiffn
 
 from __future__ import annotations
 
+import copy
+
 import math
 
 import numpy as np
@@ -159,6 +161,26 @@ class DeadZoneSystem:
             d["ready"][:] = True
             d["complete"] = True
         return d
+
+    def with_slack(self, slack) -> "DeadZoneSystem | None":
+        """The same system with the dead zones' slacks ``slack`` (one per kept zone, all > 0): a copy
+        sharing every slack-independent array (the regions' modes), its static offsets solved again.
+        None where that does not hold (a lazy system, a zone count or a zero slack that changes which
+        zones are kept): build the system anew then."""
+        slack = np.asarray(slack, dtype=float).reshape(-1)
+        if not self.complete or slack.shape != self.e.shape or np.any(slack == 0.0):
+            return None
+        parts = self.__dict__.get("_static_parts")
+        if parts is None:  # static = Kr^-1 (g + sum_p e_p s_p k_p h_p): its parts, once per system
+            per_zone = (self.signs * self.side_stiffness(slice(None)))[:, :, None] * self.rows[None, :, :]  # (R, P, m)
+            S_g = np.linalg.solve(self.Kr, self.constant[None, :, None].repeat(len(self.Kr), 0))[:, :, 0]
+            S_z = np.linalg.solve(self.Kr[:, None], per_zone[..., None])[..., 0]  # (R, P, m)
+            parts = self.__dict__["_static_parts"] = (S_g, S_z)
+        new = copy.copy(self)
+        new.e = slack.copy()
+        new.static = np.zeros_like(self.static)
+        new.static[:, :new.m] = parts[0] + np.einsum("p,rpm->rm", new.e, parts[1])
+        return new
 
     def states(self, code: int) -> tuple[int, ...]:
         """The panels' states s_p in {-1, 0, +1} of region ``code``."""

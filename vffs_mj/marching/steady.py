@@ -387,10 +387,9 @@ def point_motion(point: PointResult, screen) -> Motion:
     n = point.samples_per_period
     m = screen.m
     x = point.trace[:, -n:]
-    t = np.arange(1, n + 1) * point.dt
-    q, v = np.roll(x[:m].T, 1, axis=0), np.roll(x[m:2 * m].T, 1, axis=0)
-    t = np.roll(t, 1)
-    t[0] = 0.0
+    x = np.concatenate([x[:, -1:], x[:, :-1]], axis=1)  # the last sample (a whole period on) first
+    q, v = x[:m].T, x[m:2 * m].T
+    t = np.arange(n) * point.dt
     return Motion(omega=point.omega, t=t, q=q, v=v, a=screen.accelerations(point.omega, t, q, v))
 
 
@@ -408,9 +407,7 @@ def points_to_curve(points: list[PointResult], direction: str, method: str, scre
         columns = screen.columns[2:]
         quantities = np.empty((len(points), len(columns)))
         panels = np.empty((len(points), screen.n_panels, 3))
-        for k, p in enumerate(points):
-            motion = point_motion(p, screen)
-            q, pm = screen.measures(motion)
+        for k, (q, pm) in enumerate(screen.measures_of([point_motion(p, screen) for p in points])):
             quantities[k] = [q[c] for c in columns]
             panels[k] = np.column_stack([pm.stretch, pm.peak_force, pm.stretched_fraction]).reshape(-1, 3)
     return Curve(

@@ -26,7 +26,7 @@ from ..physics import G as GRAVITY
 from .model import FRAMES, PLACES, PlanarModel
 
 __all__ = ["PLACE_QUANTITIES", "place_columns", "measure_columns", "place_measures", "place_motion", "ellipse",
-           "axis_spread"]
+           "ellipse_axes", "first_harmonic", "axis_spread"]
 
 PLACE_QUANTITIES = (("along", "mm"), ("normal", "mm"), ("major", "mm"), ("minor", "mm"), ("angle", "rad"),
                     ("a", "g"))
@@ -51,10 +51,19 @@ def _half_range(x: np.ndarray) -> np.ndarray:
     return 0.5 * (refined_maxima(X, periodic=True) + refined_maxima(-X, periodic=True))
 
 
+def first_harmonic(omega: float, t: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """The complex first harmonic D of each column of one period of samples x (n, k): x ~ Re(D e^(i w t))."""
+    phase = np.exp(-1j * omega * np.asarray(t))
+    return 2.0 * (np.asarray(x) * phase[:, None]).mean(axis=0)
+
+
 def ellipse(omega: float, t: np.ndarray, d: np.ndarray):
     """Half-axes and the major axis' angle to the deck of the first harmonic of d (n, 2) [m, m, rad]."""
-    phase = np.exp(-1j * omega * t)
-    D = 2.0 * (d * phase[:, None]).mean(axis=0)  # d ~ Re(D e^{i w t})
+    return ellipse_axes(first_harmonic(omega, t, d))
+
+
+def ellipse_axes(D: np.ndarray):
+    """Half-axes and the major axis' angle to the deck of the ellipse Re(D e^(i theta)), D (2,) complex."""
     A = np.column_stack([D.real, -D.imag])
     U, sv, _ = np.linalg.svd(A)
     angle = math.atan2(U[1, 0], U[0, 0])
@@ -101,23 +110,33 @@ def place_measures(model: PlanarModel, omega: float, t, q, v, a, peak_force) -> 
         Each panel's peak tension [N].
     """
     scale = {"mm": 1e3, "rad": 1.0, "g": 1.0 / GRAVITY}
+    # every sampled signal whose peak a column reads, refined in one pass (refined_maxima)
+    signals, shapes = [], []
+    places = [(place, f, frame, model.place(place, f)) for place in PLACES for f, frame in enumerate(FRAMES)]
+    for _, _, _, G in places:
+        d, acc = q @ G.T, a @ G.T
+        signals += [d[:, 0], -d[:, 0], d[:, 1], -d[:, 1], np.sqrt((acc ** 2).sum(axis=1))]
+    pitch = q[:, [2, 5]]
+    signals += [pitch[:, 0], -pitch[:, 0], pitch[:, 1], -pitch[:, 1]]
+    for G in model.isolation:
+        F = (q @ G.T) * model.isolation_stiffness + (v @ G.T) * model.isolation_damping
+        signals += [np.abs(F[:, 0]), np.abs(F[:, 1])]
+    peaks = refined_maxima(np.array(signals), periodic=True)
+    Q1 = first_harmonic(omega, t, q)  # a point's first harmonic is G Q1: one transform for every place
     out: dict[str, float] = {}
-    for place in PLACES:
-        for f, frame in enumerate(FRAMES):
-            G = model.place(place, f)
-            d, acc = q @ G.T, a @ G.T
-            along, normal = _half_range(d)
-            major, minor, angle = ellipse(omega, t, d)
-            values = dict(along=float(along), normal=float(normal), major=major, minor=minor, angle=angle,
-                          a=float(refined_maxima(np.sqrt((acc ** 2).sum(axis=1))[None], periodic=True)[0]))
-            for name, unit in PLACE_QUANTITIES:
-                out[f"{place}_{frame}_{name}_{unit}"] = values[name] * scale[unit]
-    pitch = _half_range(q[:, [2, 5]])
-    out["main_pitch_mrad"], out["floating_pitch_mrad"] = (float(x) * 1e3 for x in pitch)
+    for k, (place, f, frame, G) in enumerate(places):
+        up_a, down_a, up_n, down_n, acc = peaks[5 * k:5 * k + 5]
+        major, minor, angle = ellipse_axes(G @ Q1)
+        values = dict(along=0.5 * (up_a + down_a), normal=0.5 * (up_n + down_n), major=major, minor=minor,
+                      angle=angle, a=acc)
+        for name, unit in PLACE_QUANTITIES:
+            out[f"{place}_{frame}_{name}_{unit}"] = float(values[name]) * scale[unit]
+    j = 5 * len(places)
+    out["main_pitch_mrad"] = 0.5 * float(peaks[j] + peaks[j + 1]) * 1e3
+    out["floating_pitch_mrad"] = 0.5 * float(peaks[j + 2] + peaks[j + 3]) * 1e3
     out["panel_force_max_N"] = float(np.max(peak_force)) if len(peak_force) else 0.0
     out["panel_force_min_N"] = float(np.min(peak_force)) if len(peak_force) else 0.0
-    for i, G in enumerate(model.isolation):
-        F = (q @ G.T) * model.isolation_stiffness + (v @ G.T) * model.isolation_damping
-        fa, fn = refined_maxima(np.abs(F).T, periodic=True)
+    for i in range(len(model.isolation)):
+        fa, fn = peaks[j + 4 + 2 * i:j + 6 + 2 * i]
         out[f"foundation{i + 1}_along_N"], out[f"foundation{i + 1}_normal_N"] = float(fa), float(fn)
     return out

@@ -115,39 +115,68 @@ def group_dead_zones(rows, stiffness, slack) -> DeadZones:
     m = rows.shape[1] if rows.ndim == 2 else 0
     stiffness = np.asarray(stiffness, dtype=float).reshape(-1)
     slack = np.asarray(slack, dtype=float).reshape(-1)
+    if len(rows):
+        U, big, same_rows, one = _row_groups(rows.tobytes(), rows.shape)
+        if one is not None and stiffness.all() and slack.min() == slack.max():
+            # every panel on one row, of one |scale| and one slack (the paper's screen): one zone at once
+            w_up, w_down, members = one
+            return DeadZones(rows=U[:1], above=np.array([stiffness @ w_up]), below=np.array([stiffness @ w_down]),
+                             slack=np.array([float(slack[0]) / abs(float(big[0]))]), members=members)
     active = np.nonzero(stiffness != 0.0)[0]
     if not len(active):
         return DeadZones(rows=np.zeros((0, m)), above=np.zeros(0), below=np.zeros(0), slack=np.zeros(0),
                          members=())
     H = rows[active]
-    big = H[np.arange(len(H)), np.argmax(np.abs(H), axis=1)]
+    U, big, same_rows, one = _row_groups(H.tobytes(), H.shape)
     if np.any(big == 0.0):
         p = int(active[np.argmax(big == 0.0)])
         raise ParamError(f"panel {p + 1} has a stretch row of zeros: it never stretches")
     # h . q - e = |b| (u . q - e / |b|), u = h / b: the zone's row u, slack e/|b|, stiffness k b^2, side sign(b)
-    U = H / big[:, None] + 0.0
     K = stiffness[active] * big * big
     E = slack[active] / np.abs(big)
-    sign = np.where(big > 0, 1, -1)
-    same = (np.abs(U[:, None, :] - U[None, :, :]).max(axis=-1) <= 1e-12) & (E[:, None] == E[None, :])
-    first = np.argmax(same, axis=1)  # the first panel each one's zone starts with
-    z_rows, above, below, z_slack, members = [], [], [], [], []
-    index: dict[int, int] = {}
-    for k in range(len(active)):
-        lead = int(first[k])
-        if lead not in index:
-            index[lead] = len(z_rows)
-            z_rows.append(U[lead])
-            above.append(0.0)
-            below.append(0.0)
-            z_slack.append(float(E[lead]))
-            members.append([])
-        z = index[lead]
-        (above if sign[k] > 0 else below)[z] += float(K[k])
-        members[z].append((int(active[k]), int(sign[k])))
-    return DeadZones(rows=np.array(z_rows, dtype=float).reshape(-1, m), above=np.array(above, dtype=float),
-                     below=np.array(below, dtype=float), slack=np.array(z_slack, dtype=float),
-                     members=tuple(tuple(mm) for mm in members))
+    same = same_rows if np.all(E == E[0]) else same_rows & (E[:, None] == E[None, :])
+    leads, zone, members = _zone_pattern(same.tobytes(), len(active), active.tobytes(), (big > 0).tobytes())
+    count = len(leads)
+    up = big > 0
+    above = np.bincount(zone, weights=np.where(up, K, 0.0), minlength=count)
+    below = np.bincount(zone, weights=np.where(up, 0.0, K), minlength=count)
+    return DeadZones(rows=U[leads].reshape(-1, m), above=above, below=below, slack=E[leads], members=members)
+
+
+@functools.lru_cache(maxsize=256)
+def _row_groups(data: bytes, shape: tuple):
+    """For the active panels' rows H: U = H / b (b each row's largest component, signed), b, which
+    rows are equal after the scaling (to 1e-12), and whether they are all one row of one |b|: what a
+    parameter change leaves as it is."""
+    H = np.frombuffer(data, dtype=float).reshape(shape)
+    big = H[np.arange(len(H)), np.argmax(np.abs(H), axis=1)]
+    U = H / np.where(big == 0.0, 1.0, big)[:, None] + 0.0
+    same = np.abs(U[:, None, :] - U[None, :, :]).max(axis=-1) <= 1e-12
+    for a in (U, big, same):
+        a.setflags(write=False)
+    one = None  # all on one row with one |scale|: (weights of k on each side, the zone's members)
+    if np.all(same) and np.all(np.abs(big) == abs(big[0])) and np.all(big != 0.0):
+        up = big > 0
+        w_up, w_down = np.where(up, big * big, 0.0), np.where(up, 0.0, big * big)  # k b^2 on each side
+        for a in (w_up, w_down):
+            a.setflags(write=False)
+        one = (w_up, w_down, (tuple((k, 1 if u else -1) for k, u in enumerate(up)),))
+    return U, big, same, one
+
+
+@functools.lru_cache(maxsize=256)
+def _zone_pattern(same: bytes, n: int, active: bytes, up: bytes):
+    """The zones of a grouping matrix: each zone's first panel, each panel's zone and the zones'
+    (panel, sign) members."""
+    S = np.frombuffer(same, dtype=bool).reshape(n, n)
+    first = np.argmax(S, axis=1)  # the first panel each one's zone starts with
+    leads, zone = np.unique(first, return_inverse=True)  # zones in the order their first panels come
+    act = np.frombuffer(active, dtype=np.intp)
+    pos = np.frombuffer(up, dtype=bool)
+    members = [[] for _ in range(len(leads))]
+    for k, z in enumerate(zone):
+        members[z].append((int(act[k]), 1 if pos[k] else -1))
+    return leads, zone, tuple(tuple(mm) for mm in members)
 
 
 @dataclass(frozen=True, eq=False)
@@ -281,6 +310,8 @@ class Screen:
     screen: half its deck); 1 for a screen without rotations."""
     default_drive = "force"
     """The exciter drive a run at one frequency uses (:attr:`drives`)."""
+    orbit_samples = 2048
+    """Samples of a period a sweep's exact orbits are read at (peaks refined by parabolas)."""
 
     def __init__(self, params: Params):
         self.params = params
@@ -291,6 +322,24 @@ class Screen:
 
     def _build(self) -> None:  # pragma: no cover - every subclass has its own
         raise NotImplementedError
+
+    def with_slack(self, params: Params) -> "Screen | None":
+        """This screen for ``params`` that differ from its own in ``panels.slack`` alone: a copy sharing
+        its matrices and rows, every panel at the new slack; None where the panels' slacks do not
+        all follow ``panels.slack`` (a planar screen's own ``panel_slack``): build it anew then."""
+        e0 = float(self.params.panels.slack)
+        if not len(self.slack) or not np.all(self.slack == e0):
+            return None
+        new = object.__new__(type(self))
+        new.__dict__.update({k: v for k, v in self.__dict__.items() if k not in ("zones", "_first_pull")})
+        new.params = params
+        e = float(params.panels.slack)
+        new.slack = np.full_like(self.slack, e)
+        if e > 0 and e0 > 0 and "zones" in self.__dict__:  # every zone's slack is e/|b|: scaled with e
+            z = self.zones
+            new.__dict__["zones"] = DeadZones(rows=z.rows, above=z.above, below=z.below, slack=z.slack * (e / e0),
+                                              members=z.members)
+        return new
 
     def __repr__(self) -> str:
         return f"<{type(self).__name__}: {len(self.coordinates)} coordinates, {self.n_panels} panels>"
@@ -412,7 +461,12 @@ class Screen:
         v = np.atleast_2d(np.asarray(v, dtype=float))
         rhs = (np.outer(np.sin(omega * np.asarray(t, dtype=float)), self.forcing) * omega ** 2 + self.weight
                - v @ self.C.T - q @ self.K.T - self.generalised_panel_force(q))
-        return np.linalg.solve(self.M, rhs.T).T
+        return rhs @ self._Minv_T
+
+    @functools.cached_property
+    def _Minv_T(self) -> np.ndarray:
+        """(M^-1)^T, for the accelerations of many samples at once."""
+        return np.linalg.inv(self.M).T
 
     def harmonic_motion(self, omega: float, X, n: int = 720) -> Motion:
         """One period of the harmonic motion q = q0 + Im(X e^(i w t)) about the static offset q0, at n
@@ -486,43 +540,79 @@ class Screen:
     def measures(self, motion: Motion) -> tuple[dict, PanelMeasures]:
         """:meth:`quantities` and :meth:`panel_measures` of one motion at once: the panels' stretches
         and tensions computed once, every peak refined in one pass."""
+        return self.measures_of([motion])[0]
+
+    def measures_of(self, motions) -> list[tuple[dict, PanelMeasures]]:
+        """:meth:`measures` of several motions, those of one sample count computed together (a
+        sweep's points: one pass of array operations for all of them)."""
+        out: list = [None] * len(motions)
+        groups: dict = {}
+        for k, mo in enumerate(motions):
+            key = (len(mo.t), mo.hi is not None and mo.lo is not None, mo.pulling is not None,
+                   mo.any_pulling is not None)
+            groups.setdefault(key, []).append(k)
+        for (_, exact, has_pulling, has_any), idx in groups.items():
+            for k, res in zip(idx, self._measure_batch([motions[k] for k in idx], exact, has_pulling, has_any)):
+                out[k] = res
+        return out
+
+    def _measure_batch(self, motions, exact: bool, has_pulling: bool, has_any: bool):
         i, j = self.main, self.relative
-        q, v, a = motion.q, motion.v, motion.a
+        q = np.stack([mo.q for mo in motions])  # (k, n, m)
+        v = np.stack([mo.v for mo in motions])
+        a = np.stack([mo.a for mo in motions])
+        nb, n, m = q.shape
         P = self.n_panels
-        x3 = q[:, i] - q[:, j]
-        Ff = np.linalg.norm(self.foundation.of(q, v), axis=1)
-        Fs = np.linalg.norm(self.shear.of(q, v), axis=1)
-        signals = [x3, -x3, np.abs(a[:, i]), np.abs(a[:, i] - a[:, j]), np.abs(a[:, j]), Ff, Fs]
+        x3 = q[..., i] - q[..., j]
+        Ff = np.linalg.norm(self.foundation.of(q, v), axis=-1)
+        Fs = np.linalg.norm(self.shear.of(q, v), axis=-1)
+        blocks = [np.stack([x3, -x3, np.abs(a[..., i]), np.abs(a[..., i] - a[..., j]), np.abs(a[..., j]), Ff, Fs],
+                           axis=1)]  # (k, 7, n)
+        if not exact:  # the coordinates' own extremes
+            qt = np.swapaxes(q, 1, 2)
+            blocks += [qt, -qt]
         if P:  # the stretches of the distinct rows (one for the paper's screen), both ways
             U, group, scale = self._stretch_groups
-            s_g = q @ U.T
-            signals = np.vstack([np.array(signals), s_g.T, -s_g.T])
-        peaks = refined_maxima(np.asarray(signals), periodic=True)
-        X3 = 0.5 * (peaks[0] + peaks[1])
-        a1, a3, a2, F_found, F_shear = peaks[2:7]
+            s_g = np.swapaxes(q @ U.T, 1, 2)
+            blocks += [s_g, -s_g]
+        stacked = np.concatenate(blocks, axis=1)
+        peaks = refined_maxima(stacked.reshape(-1, n), periodic=True).reshape(nb, -1)
+        if exact:
+            amp = np.array([mo.amplitudes() for mo in motions])
+        else:
+            amp = 0.5 * (peaks[:, 7:7 + m] + peaks[:, 7 + m:7 + 2 * m])
+            peaks = np.concatenate([peaks[:, :7], peaks[:, 7 + 2 * m:]], axis=1)
+        X3 = 0.5 * (peaks[:, 0] + peaks[:, 1])
+        a1, a3, a2, F_found, F_shear = peaks[:, 2:7].T
         if P:
             G_ = len(U)
-            up, down = peaks[7:7 + G_][group], peaks[7 + G_:7 + 2 * G_][group]
+            up, down = peaks[:, 7:7 + G_][:, group], peaks[:, 7 + G_:7 + 2 * G_][:, group]
             top = np.where(scale > 0, scale * up, -scale * down)  # each panel's largest stretch
-            pulling, any_pulling = motion.pulling, motion.any_pulling
-            if pulling is None or any_pulling is None:
-                pulls = self.stretch(q) > self.slack
-                pulling = pulls.mean(axis=0) if pulling is None else pulling
-                any_pulling = float(np.mean(np.any(pulls, axis=1))) if any_pulling is None else any_pulling
-            panels = PanelMeasures(stretch=0.5 * np.abs(scale) * (up + down),
-                                   peak_force=self.stiffness * np.maximum(top - self.slack, 0.0),
-                                   stretched_fraction=np.asarray(pulling, dtype=float))
-            F_panel, any_pull = float(panels.peak_force.max()), float(any_pulling)
+            if has_pulling and has_any:
+                pulling = np.array([mo.pulling for mo in motions], dtype=float)
+                any_pulling = np.array([mo.any_pulling for mo in motions], dtype=float)
+            else:
+                pulls = (q @ self.rows.T) > self.slack  # (k, n, P)
+                pulling = (np.array([mo.pulling for mo in motions], dtype=float) if has_pulling
+                           else pulls.mean(axis=1))
+                any_pulling = (np.array([mo.any_pulling for mo in motions], dtype=float) if has_any
+                               else np.any(pulls, axis=2).mean(axis=1))
+            stretch = 0.5 * np.abs(scale) * (up + down)
+            peak_force = self.stiffness * np.maximum(top - self.slack, 0.0)
+            F_panel = peak_force.max(axis=1)
         else:
-            empty = np.zeros(0)
-            panels = PanelMeasures(empty, empty, empty)
-            F_panel, any_pull = math.nan, 0.0
-        amp = motion.amplitudes()
-        out = {"B1_mm": amp[i] * 1e3, "B2_mm": amp[j] * 1e3, "X3_mm": X3 * 1e3, "a1_g": a1 / G, "a3_g": a3 / G,
-               "a2_g": a2 / G, "F_foundation_N": F_found, "F_shear_N": F_shear, "F_panel_N": F_panel,
-               "stretched_fraction": any_pull}
-        out.update(self.extra_quantities(motion, panels))
-        return {k: float(v) for k, v in out.items()}, panels
+            empty = np.zeros((nb, 0))
+            stretch = peak_force = pulling = empty
+            F_panel, any_pulling = np.full(nb, math.nan), np.zeros(nb)
+        results = []
+        for k, mo in enumerate(motions):
+            panels = PanelMeasures(stretch=stretch[k], peak_force=peak_force[k], stretched_fraction=pulling[k])
+            row = {"B1_mm": amp[k, i] * 1e3, "B2_mm": amp[k, j] * 1e3, "X3_mm": X3[k] * 1e3, "a1_g": a1[k] / G,
+                   "a3_g": a3[k] / G, "a2_g": a2[k] / G, "F_foundation_N": F_found[k], "F_shear_N": F_shear[k],
+                   "F_panel_N": F_panel[k], "stretched_fraction": any_pulling[k]}
+            row.update(self.extra_quantities(mo, panels))
+            results.append(({c: float(x) for c, x in row.items()}, panels))
+        return results
 
     def extra_quantities(self, motion: Motion, panels: PanelMeasures) -> dict:
         """The screen's own columns (:attr:`extra_columns`) of one period of motion and its panels'

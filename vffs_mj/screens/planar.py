@@ -13,6 +13,8 @@ isolation and all shear springs.
 
 from __future__ import annotations
 
+import dataclasses
+
 import math
 
 import numpy as np
@@ -56,6 +58,7 @@ class PlanarScreen(Screen):
     joints = ("main_along", "main_normal", "main_pitch", "floating_along", "floating_normal", "floating_pitch")
     drives = EXCITER_DRIVES
     shown = ("B1_mm", "B2_mm", "feed_main_a_g", "panel_force_max_N")
+    orbit_samples = 720  # its 52 columns to 3e-8 of their values at 16,384 samples (2048: 1e-9, at twice the time)
     coordinate_labels = {"w1": "main_normal", "theta1": "main_pitch", "w2": "floating_normal", "theta2": "floating_pitch"}
     rotor_joints = {"rotor": ("rotor1", "rotor2"), "twin-motors": ("rotor1", "rotor2")}
     motor_actuators = {"rotor": ("motor",), "twin-motors": ("motor1", "motor2")}
@@ -70,6 +73,13 @@ class PlanarScreen(Screen):
         self.foundation = _resultant(m.isolation, m.isolation_stiffness, m.isolation_damping)
         self.shear = _resultant(m.shear, m.shear_stiffness, m.shear_damping)
         self.extra_columns = measure_columns(len(p.planar.isolation_along))
+
+    def with_slack(self, params: Params) -> "PlanarScreen | None":
+        """As :meth:`Screen.with_slack`, the planar model's slacks changed with the screen's."""
+        new = super().with_slack(params)
+        if new is not None:
+            new.model = dataclasses.replace(self.model, params=params, slack=new.slack)
+        return new
 
     @property
     def joint_map(self) -> np.ndarray:

@@ -37,9 +37,9 @@ from ..files import write_atomic
 from ..protocol import Result
 from ..screens import as_screen
 from .forms import as_target, as_vary
-from ..exact.operating import OPERATING_COLUMNS, orbit_quantities, pick_orbit
+from ..exact.operating import OPERATING_COLUMNS, _orbit_and_segments, orbit_quantities, pick_orbit
 from ..params import Params
-from ..exact.periodic import PeriodMap, newton
+from ..exact.periodic import PeriodMap, newton, system_of
 
 __all__ = ["MAP_VARIABLES", "DesignMap", "design_map", "map_row", "map_variables", "connect"]
 
@@ -103,12 +103,14 @@ def map_row(params, key1: str, values1, key2: str, value2: float, omega: float,
         curves = _parameter_curves(p_row, key1, lo, hi, float(omega))
     except SimulationError:
         return out
+    base = system_of(p_row)
     for i, v in enumerate(values1):
         p = p_row.replace(**{key1: float(v)})
-        pm = PeriodMap(p, float(omega))
+        # a slack changes no region's modes: the row's system shared (ScreenSystem.with_slack)
+        pm = PeriodMap(base.with_slack(p) if key1 == "panels.slack" and v > 0 else p, float(omega))
         symmetric = pm.system.symmetric
         scale = pm.weights
-        orbits, margins = [], []
+        orbits, segments, margins = [], [], []
         for c in curves:
             x = c.value
             ks = np.nonzero((x[:-1] - v) * (x[1:] - v) <= 0)[0]
@@ -121,13 +123,16 @@ def map_row(params, key1: str, values1, key2: str, value2: float, omega: float,
                     continue
                 if any(np.linalg.norm(scale * (y - o.state0)) <= 1e-7 * np.linalg.norm(scale * y) for o in orbits):
                     continue
-                orbits.append(pm.orbit(y))
+                orbit, segs = _orbit_and_segments(pm, y)
+                orbits.append(orbit)
+                segments.append(segs)
             margins.extend(abs(b.value - v) for b in c.events("fold"))
         if not orbits:
             continue
         stable = [o for o in orbits if o.stable]
         pick = pick_orbit(orbits)
-        quantities = orbit_quantities(p, float(omega), pick.state0, n=_SAMPLES, pmap=pm)
+        quantities = orbit_quantities(p, float(omega), pick.state0, n=_SAMPLES, pmap=pm,
+                                      segments=segments[orbits.index(pick)], orbit=pick)
         out["n_orbits"][i] = len(orbits)
         out["n_stable"][i] = len(stable)
         out["stable"][i] = float(pick.stable)
