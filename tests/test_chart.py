@@ -174,3 +174,34 @@ def test_vffs_chart_target_on_the_planar_screen(tmp_path, capsys):
                  "--target", "centre_main_normal=2.2", "--out", str(tmp_path / "bad")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "did you mean 'centre_main_normal_mm'" in err and not (tmp_path / "bad").exists()
+
+
+def test_the_bistable_band_is_where_two_stable_orbits_coexist(chart, tmp_path):
+    # Issue #33 item 1: the band was shaded between the fold curves only, so below e = 18.6 mm, where
+    # the upper fold leaves the window at 150 rad/s, nothing was shaded: yet at e = 15 mm two stable
+    # orbits coexist at 135 and 145 rad/s (B2 11.5 and 32.7 mm, 9.6 and 41.1 mm). The chart's
+    # answer against solutions_at (an independent count of the stable orbits) on a grid of points.
+    from vffs_mj.exact.continuation import solutions_at
+
+    assert chart.bistable([135.0, 145.0], 0.015).all()
+    for e in (0.008, 0.015, 0.025, 0.036):
+        omegas = np.array([70.0, 100.0, 112.0, 118.0, 125.0, 135.0, 148.0])
+        sol = solutions_at(STRONG.replace(**{"panels.slack": e}), omegas)
+        two = np.array([sum(o.stable for o in orbits) >= 2 for orbits in sol.orbits])
+        np.testing.assert_array_equal(chart.bistable(omegas, e), two, err_msg=f"e = {e}")
+    # the band drawn: at each of its values the same intervals, written to bistable.csv
+    v, intervals = chart.bands[20]
+    assert chart.bistable([0.5 * (intervals[0][0] + intervals[0][1])], v)[0]
+    chart.write(tmp_path)
+    rows = list(csv.DictReader(open(tmp_path / "bistable.csv")))
+    assert len(rows) == sum(len(i) for _, i in chart.bands) and rows[0].keys() == {
+        "panels.slack", "omega_from_rad_s", "omega_to_rad_s"}
+
+
+def test_a_maps_cells_in_the_band_below_the_upper_folds_exit_count_two_stable_orbits():
+    # The map reads its own count of stable orbits (continued in the slack at the operating w), not
+    # the fold curves: inside the band where the upper fold lies beyond 150 rad/s it counts two.
+    from vffs_mj.sizing.maps import design_map
+
+    m = design_map(STRONG, 135.0, "panels.slack", [0.012, 0.015, 0.018], "panels.k3", [5e6], workers=0)
+    assert np.all(m.data["n_stable"] == 2)

@@ -124,3 +124,18 @@ def test_a_recording_into_a_folder_that_takes_no_file_is_one_error(tmp_path, cap
     assert main(["sweep", "--omega", "100", "--rrd", "/proc/x.rrd", "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "the folder is not writable (it takes no new file)" in err
+
+
+def test_panels_too_stiff_for_the_time_step_are_refused_at_once(tmp_path, capsys):
+    # --set panels.stiffness=1e12 (the largest allowed) ran silently for minutes (issue #33 item 9):
+    # the stretched screen's fastest mode (1.3e5 rad/s) needs 22,778 RK4 steps a period at 90 rad/s.
+    import time
+
+    t0 = time.perf_counter()
+    assert main(["sweep", "--method", "mujoco", "--set", "panels.stiffness=1e12", "--omega", "90:100:3",
+                 "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "steps a period at w = 90 rad/s (at most 4,096)" in err
+    assert not (tmp_path / "o").exists() and time.perf_counter() - t0 < 30
+    with pytest.raises(vf.ParamError, match="steps a period"):
+        vf.simulate(P.replace(**{"panels.stiffness": 1e12}), 95.0, 0.1)

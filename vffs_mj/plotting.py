@@ -546,17 +546,17 @@ def plot_operating_chart(chart, ax=None):
         if name == "target" and chart.target is not None:
             style["label"] = f"target: {chart.target[0]} = {chart.target[1]:g} (stable responses)"
         ax.plot(w, v, **style)  # a label given twice is shown once (_legend)
-    # the bistable band: between the two fold curves at each parameter value
-    vl, wl = chart.curve("fold_lower")
-    vu, wu = chart.curve("fold_upper")
-    if len(vl) > 1 and len(vu) > 1:
-        grid = np.linspace(max(vl.min(), vu.min()), min(vl.max(), vu.max()), 200)
-        if len(grid) and grid[-1] > grid[0]:
-            ol, ou = np.argsort(vl), np.argsort(vu)
-            lo_w = np.interp(grid, vl[ol], wl[ol])
-            hi_w = np.interp(grid, vu[ou], wu[ou])
-            ax.fill_betweenx(grid * factor, lo_w, hi_w, color="tab:orange", alpha=0.25, lw=0,
-                             label="bistable: two stable responses, a jump is possible")
+    # the bistable band: where two stable orbits coexist at each of the band's parameter values
+    # (chart.bands, from the frequency continuations), wherever the folds that bound it lie
+    if any(intervals for _, intervals in chart.bands):
+        values = np.array([v for v, _ in chart.bands])
+        wg = np.linspace(*chart.omega_range, 600)
+        mask = np.array([[any(a <= w <= b for a, b in intervals) for w in wg] for _, intervals in chart.bands])
+        ax.contourf(wg, values * factor, mask.astype(float), levels=[0.5, 1.5], colors=["tab:orange"], alpha=0.25)
+        ax.fill_between([], [], color="tab:orange", alpha=0.25, lw=0,
+                        label="bistable: two stable responses, a jump is possible")
+    elif chart.bands:
+        ax.plot([], [], " ", label="no bistable band: single-valued in the chart's ranges")
     for c in chart.cusps:
         ax.plot([c.omega], [c.value * factor], "k*", ms=10, label="cusp")
     if chart.operating is not None:

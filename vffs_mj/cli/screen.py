@@ -53,6 +53,10 @@ def _cmd_sweep(args) -> int:
     omega = parse_omega(args.omega)
     if args.method != "analytic":
         check_time_marching_frequency(float(omega.min()))
+    if args.method in ("mujoco", "all", "mujoco-periodic"):  # refused before any folder is made
+        from ..mj.engine import check_resolvable
+
+        check_resolvable(params, omega)
     if args.rrd:
         prepare_file(args.rrd, "--rrd")
     if args.direction is not None and args.method == "analytic":
@@ -144,7 +148,7 @@ def _cmd_study(args) -> int:
 
 
 def _cmd_simulate(args) -> int:
-    from ..mj.engine import simulate, steps_per_period
+    from ..mj.engine import check_resolvable, simulate, steps_per_period
     from ..screens import screen_model
 
     params = params_from(args)
@@ -156,6 +160,7 @@ def _cmd_simulate(args) -> int:
                          f"({2 * math.pi / omega:.4g} s)")
     if args.branch and args.from_rest:
         raise ParamError("--branch and --from-rest: give one of them (--branch starts on a branch's orbit)")
+    check_resolvable(params, omega)
     out = _prepare_run(args, omega, duration, steps_per_period(screen_model(params), omega))
     series = simulate(params, omega, duration, from_rest=args.from_rest, branch=args.branch)
     written = series.write(out)

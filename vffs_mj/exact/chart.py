@@ -62,14 +62,18 @@ from ..protocol import Result
 from ..screens import as_screen
 from .periodic import PeriodMap, system_of
 
-__all__ = ["CHART_COLUMNS", "INTERPOLATION_TOL", "TARGET_VALUES", "ChartPoint", "OperatingChart", "operating_chart",
-           "grazing_curve", "slack_amplitude", "target_curve"]
+__all__ = ["CHART_COLUMNS", "INTERPOLATION_TOL", "TARGET_VALUES", "BAND_VALUES", "ChartPoint", "OperatingChart",
+           "operating_chart", "grazing_curve", "slack_amplitude", "target_curve", "bistable_intervals"]
 
 INTERPOLATION_TOL = 0.01
 """Largest distance in w [rad/s] between a chart curve and the straight line between its neighbouring points."""
 
 TARGET_VALUES = 41
 """Values of the parameter, evenly over its range, at which a chart's target curve is found."""
+
+BAND_VALUES = 41
+"""Values of the parameter, evenly over its range, at which a chart's bistable band is found (the
+frequency continuation at each: where two stable orbits coexist)."""
 
 CHART_COLUMNS = ("curve", "omega_rad_s", "B1_mm", "B2_mm")
 """Columns of ``chart.csv`` after ``curve`` come the parameter's column (its key, SI) and these."""
@@ -280,6 +284,10 @@ class OperatingChart(Result):
     target : (str, float) or None
         A column of the screen's output and its value (in the column's unit): the chart's
         ``target`` curves are where a stable orbit meets it (:func:`target_curve`).
+    bands : tuple of (float, tuple of (float, float))
+        At :data:`BAND_VALUES` values of the parameter, the frequency intervals [rad/s] where two
+        stable orbits coexist (:func:`bistable_intervals`): the bistable band, wherever the folds
+        that bound it lie (one of them may be outside the chart's frequencies).
 
     Examples
     --------
@@ -298,6 +306,7 @@ class OperatingChart(Result):
     messages: tuple = ()
     operating: float | None = None
     target: tuple | None = None
+    bands: tuple = ()
 
     CSV_NAME = "chart.csv"
     PNG_NAME = "chart.png"
@@ -318,8 +327,25 @@ class OperatingChart(Result):
                 for c in self.cusps]
 
     def other_files(self, out: Path) -> list[Path]:
-        """``cusps.csv`` (:meth:`cusp_rows`)."""
-        return [write_table(out / "cusps.csv", (self.key, "omega_rad_s", "B2_mm"), self.cusp_rows())]
+        """``cusps.csv`` (:meth:`cusp_rows`) and ``bistable.csv`` (the key's value and each interval of
+        the band there, ``omega_from_rad_s`` to ``omega_to_rad_s``)."""
+        rows = [{self.key: f"{v:.9g}", "omega_from_rad_s": f"{a:.9g}", "omega_to_rad_s": f"{b:.9g}"}
+                for v, intervals in self.bands for a, b in intervals]
+        return [write_table(out / "cusps.csv", (self.key, "omega_rad_s", "B2_mm"), self.cusp_rows()),
+                write_table(out / "bistable.csv", (self.key, "omega_from_rad_s", "omega_to_rad_s"), rows)]
+
+    def bistable(self, omega, value) -> np.ndarray:
+        """Whether two stable orbits coexist at (``omega`` [rad/s], ``value`` of the key): the frequency
+        continuation at each value asked (:func:`bistable_intervals`), exactly, not the band drawn."""
+        omega = np.atleast_1d(np.asarray(omega, dtype=float))
+        values = np.broadcast_to(np.asarray(value, dtype=float), omega.shape)
+        out = np.zeros(omega.shape, dtype=bool)
+        cache: dict = {}
+        for k, (w, v) in enumerate(zip(omega.ravel(), values.ravel())):
+            if v not in cache:
+                cache[v] = bistable_intervals(self.params, self.key, float(v), *self.omega_range)
+            out.flat[k] = any(a <= w <= b for a, b in cache[v])
+        return out
 
     def curve(self, label: str) -> tuple[np.ndarray, np.ndarray]:
         """(parameter values, w) of every point labelled ``label``, in the order traced."""
@@ -342,6 +368,11 @@ class OperatingChart(Result):
         for c in self.cusps:
             lines.append(f"  cusp at {self.key} = {c.value:.6g}, w = {c.omega:.6g} rad/s, B2 = {c.B2 * 1e3:.4g} mm: "
                          "the bistable band closes there")
+        banded = [v for v, intervals in self.bands if intervals]
+        if self.bands:
+            lines.append(f"  bistable (two stable responses, a jump possible) at {len(banded)} of {len(self.bands)} "
+                         f"values of {self.key}" + (f", {min(banded):.6g} to {max(banded):.6g}" if banded else
+                                                    ": nowhere in the chart's ranges (single-valued)"))
         if self.target is not None:
             found = sum(len(pts) for label, pts in self.curves if label == "target")
             lines.append(f"  target curve: where a stable orbit has {self.target[0]} = {self.target[1]:g}: "
@@ -560,8 +591,48 @@ def operating_chart(params: Params, key: str, lo: float, hi: float, omega_range=
         curves.append(("grazing", tuple(piece)))
     if target is not None:
         curves += [("target", tuple(piece)) for piece in target_curve(params, key, lo, hi, w_lo, w_hi, *target)]
+    bands = tuple((float(v), tuple(bistable_intervals(params, key, float(v), w_lo, w_hi)))
+                  for v in np.linspace(lo, hi, BAND_VALUES))
     return OperatingChart(params=params, key=key, bounds=(lo, hi), omega_range=(w_lo, w_hi), curves=tuple(curves),
-                          cusps=tuple(cusps), messages=tuple(messages), operating=operating, target=target)
+                          cusps=tuple(cusps), messages=tuple(messages), operating=operating, target=target,
+                          bands=bands)
+
+
+def bistable_intervals(params, key: str, value: float, w_lo: float, w_hi: float) -> list[tuple[float, float]]:
+    """The frequency intervals in [w_lo, w_hi] where two or more stable periodic orbits coexist at
+    ``key = value``: the frequency curve continued from 0.5 w_lo to 2 w_hi (through every fold: a
+    branch inside the range may be reached only through a fold beyond it), its stable stretches as
+    intervals in w, and where two of them overlap, cut to the range."""
+    from .continuation import continue_frequency
+
+    p = params.replace(**{key: float(value)})
+    try:
+        c = continue_frequency(p, 0.5 * float(w_lo), 2.0 * float(w_hi))
+    except SimulationError as exc:
+        c = getattr(exc, "partial", None)
+        if c is None:
+            return []
+    w, stable = np.asarray(c.omega, dtype=float), np.asarray(c.stable, dtype=bool)
+    runs, start = [], None
+    for k in range(len(w)):
+        if stable[k] and start is None:
+            start = k
+        if start is not None and (not stable[k] or k == len(w) - 1):
+            end = k if stable[k] else k - 1
+            if end > start:
+                runs.append((float(w[start:end + 1].min()), float(w[start:end + 1].max())))
+            start = None
+    # where two stable stretches overlap in w
+    edges = sorted({x for r in runs for x in r})
+    out: list[tuple[float, float]] = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        mid = 0.5 * (a + b)
+        if sum(lo_ <= mid <= hi_ for lo_, hi_ in runs) >= 2:
+            if out and abs(out[-1][1] - a) <= 1e-12 * max(1.0, a):
+                out[-1] = (out[-1][0], b)
+            else:
+                out.append((a, b))
+    return [(max(a, w_lo), min(b, w_hi)) for a, b in out if b > w_lo and a < w_hi]
 
 
 def _check_target(params, target) -> tuple[str, float]:

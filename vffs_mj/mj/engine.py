@@ -151,6 +151,32 @@ def fastest_modes(params) -> tuple[float, float, float]:
             0.5 * screen.first_pull_frequency())
 
 
+MAX_STEPS_PER_PERIOD = 4096
+"""Most MuJoCo steps an excitation period may take (85 times the default 48): beyond it a stiff
+panel's mode sets a step that makes one point run for minutes."""
+
+
+def check_resolvable(params, omega, settings: MujocoSettings | None = None) -> None:
+    """Refuse a run whose time step the screen's fastest mode makes too fine to finish.
+
+    Raises
+    ------
+    ParamError
+        When some frequency of ``omega`` needs more than :data:`MAX_STEPS_PER_PERIOD` steps a period:
+        one line with the mode, the steps and what to do instead.
+    """
+    settings = settings or MujocoSettings()
+    modes = fastest_modes(params)
+    w = np.atleast_1d(np.asarray(omega, dtype=float))
+    steps = np.array([steps_per_period(params, float(x), settings, modes=modes) for x in w])
+    if steps.max() > MAX_STEPS_PER_PERIOD:
+        k = int(np.argmax(steps))
+        raise ParamError(f"the fastest mode of the screen with its panels stretched is {modes[0]:,.0f} rad/s: MuJoCo "
+                         f"would need {int(steps[k]):,} steps a period at w = {w[k]:g} rad/s (at most "
+                         f"{MAX_STEPS_PER_PERIOD:,}); use the periodic method (exact) or softer panels "
+                         "(panels.stiffness, panels.k3)")
+
+
 def steps_per_period(params, omega: float, settings: MujocoSettings | None = None, modes=None) -> int:
     """Steps per excitation period of the MuJoCo method at ``omega`` [rad/s] for the screen ``params``."""
     settings = settings or MujocoSettings()
@@ -542,6 +568,9 @@ def mujoco_sweep(params, omega, directions=("up", "down"), settings: MujocoSetti
 
     Raises
     ------
+    ParamError
+        For panels so stiff that a period would take more than :data:`MAX_STEPS_PER_PERIOD` steps
+        (:func:`check_resolvable`).
     Interrupted
         On Ctrl-C, after every worker has stopped; ``partial`` is the list of curves of the points
         that finished (the one cut short flagged unconverged).
@@ -553,8 +582,9 @@ def mujoco_sweep(params, omega, directions=("up", "down"), settings: MujocoSetti
     >>> up, down = vf.mujoco_sweep(vf.Params.preset("paper"), np.linspace(60.0, 130.0, 36))
     """
     settings = settings or MujocoSettings()
-    screen = build(params, drive="force")
     grid = np.sort(np.asarray(omega, dtype=float))
+    check_resolvable(params, grid, settings)
+    screen = build(params, drive="force")
     bar = Progress(total=len(grid) * len(directions), label="mujoco sweep", enabled=progress)
     results: dict[str, list[PointResult]] = {d: [] for d in directions}
     errors: list[BaseException] = []
@@ -660,7 +690,8 @@ def simulate(params, omega: float, duration: float, from_rest: bool = True,
     ------
     ParamError
         For a ``branch`` other than ``upper`` or ``lower``, a drive the screen does not have, a
-        frequency or duration that is not a finite number > 0.
+        frequency or duration that is not a finite number > 0, or panels so stiff that the time
+        step would take more than :data:`MAX_STEPS_PER_PERIOD` steps a period.
     SimulationError
         When the integration produces NaN or infinity, or MuJoCo warns.
 
@@ -677,6 +708,7 @@ def simulate(params, omega: float, duration: float, from_rest: bool = True,
         raise ParamError(f"branch '{branch}': allowed: upper, lower", "branch")
     screen = as_screen(params)
     drive = screen.check_drive(screen.default_drive if drive is None else drive)
+    check_resolvable(screen, omega, settings)
     with mujoco_warnings_captured():
         return _simulate(screen, float(omega), float(duration), from_rest, settings or MujocoSettings(), branch,
                          drive)
