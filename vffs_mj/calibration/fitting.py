@@ -398,7 +398,8 @@ def fit(data, start: Params, keys, bounds: dict | None = None, measure: str = "p
         warnings.append(f"{failed} of {starts} spread start(s) reached parameters without a stable orbit at a "
                         "measured frequency and were dropped")
     if _poor(r, noise):
-        warnings.append(f"the residual (robust scale {_robust(r) * 1e3:.3g} mm) is {_robust(r) / noise:.1f} times "
+        warnings.append(f"the residuals' robust scale (from the median of r^2, as the noise is: "
+                        f"{_robust(r) * 1e3:.3g} mm) is {_robust(r) / noise:.1f} times "
                         f"the noise of the data ({noise * 1e3:.3g} mm): a local minimum, or the model does not "
                         "describe the data")
     B1f, B2f, _, jump = model_amplitudes(prob.params(u), data, measure)

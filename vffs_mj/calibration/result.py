@@ -174,7 +174,8 @@ class FitResult(Result):
                 lines.append(f"{s:<18}" + "".join(f"{c:10.3f}" for c in self.correlation[k]))
         lines.append(f"{len(self.data)} points ({self.data.method or 'no method column'}), measure "
                      f"{'half peak-to-peak' if self.measure == 'pp' else 'first harmonic'}; residual "
-                     f"s = {self.rms * 1e3:.4g} mm, noise from the data ~ {self.noise * 1e3:.3g} mm; "
+                     f"s = sqrt(sum r^2 / (amplitudes - parameters)) = {self.rms * 1e3:.4g} mm, noise from the "
+                     f"data ~ {self.noise * 1e3:.3g} mm; "
                      f"{self.starts} start(s), {self.minima} distinct minimum(s); {self.evaluations} curves "
                      f"in {self.seconds:.2f} s")
         return "\n".join(lines) + "\n"

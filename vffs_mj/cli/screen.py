@@ -278,7 +278,8 @@ def register(sub) -> None:
     p.add_argument("--quiet", action="store_true", help="no table, no progress bar (warnings still go to stderr)")
     p.set_defaults(func=_cmd_sweep)
 
-    p = sub.add_parser("modes", help="natural frequencies and mode shapes, panels slack and stretched, into DIR/modes.csv",
+    p = sub.add_parser("modes", help="natural frequencies and mode shapes, panels slack and stretched, into "
+                       "DIR/modes.csv and DIR/modes.png",
                        description="The undamped natural frequencies, modal damping ratios and mode shapes of the "
                        "screen with its panels slack and stretched (the paper's two, eq. 9; the planar screen's six). "
                        "Writes DIR/modes.csv (mode, omega_rad_s, freq_hz, damping_ratio, state, then the shape's "

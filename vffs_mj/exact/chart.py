@@ -360,7 +360,8 @@ class OperatingChart(Result):
         return plot_operating_chart(self, ax=ax)
 
     def summary(self) -> str:
-        """The ranges, the points of each curve, each cusp and how each trace ended."""
+        """The ranges, the points of each curve, each cusp, the bistable band and the target curve (how
+        each fold trace ended is in :attr:`messages`)."""
         lo, hi = self.bounds
         lines = [f"operating chart in {self.key} over [{lo:g}, {hi:g}] and w over "
                  f"[{self.omega_range[0]:g}, {self.omega_range[1]:g}] rad/s: "
@@ -378,8 +379,6 @@ class OperatingChart(Result):
             lines.append(f"  target curve: where a stable orbit has {self.target[0]} = {self.target[1]:g}: "
                          + (f"{found} points (sought at {TARGET_VALUES} values of {self.key})" if found else
                             "no stable orbit in the chart's ranges meets it"))
-        for m in self.messages:
-            lines.append(f"  trace: {m}")
         return "\n".join(lines) + "\n"
 
     def __repr__(self) -> str:
