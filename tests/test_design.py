@@ -481,3 +481,31 @@ def test_a_map_survives_a_lost_worker(tmp_path):
     finally:
         _stop(procs)
     assert (local / "map.csv").read_text() == (remote / "map.csv").read_text()
+
+
+def test_a_design_reports_its_distance_to_every_resonance():
+    # Issue #33 item 10: the design gave margins to folds only (all "-" on the paper's screen, which
+    # has none). Each solution lists the natural frequencies (an eigen-solve of the slack and the
+    # stretched screen, here with numpy) and the response's resonance peaks (a dense exact sweep of
+    # the solution's screen, here), nearest the operating frequency first.
+    import vffs_mj as vf
+    from vffs_mj.screens import as_screen
+    from vffs_mj.sizing.targets import design
+
+    r = design(PAPER, 98.6, "B2_mm", 15.0, "panels.slack", 0.001, 0.03)
+    (d,) = r.designs
+    p = PAPER.replace(**{"panels.slack": d.value})
+    s = as_screen(p)
+    modes = {f"mode {k + 1}, panels slack": w
+             for k, w in enumerate(np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(s.M, s.K)).real)))}
+    modes.update({f"mode {k + 1}, panels stretched": w for k, w in enumerate(
+        np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(s.M, s.stretched_stiffness())).real)))})
+    got = dict(d.resonances)
+    for name, w in modes.items():
+        assert got[name] == pytest.approx(w, rel=1e-9), name
+    grid = np.linspace(0.5 * 98.6, 1.5 * 98.6, 801)
+    c = vf.sweep(p, grid, method="periodic").curve("periodic", "grid")
+    assert got["B2 peak"] == pytest.approx(grid[np.argmax(c.B2)], abs=0.2)  # the grid's step: 0.12 rad/s
+    dist = [abs(w - 98.6) for _, w in d.resonances]
+    assert dist == sorted(dist) and d.nearest_resonance == pytest.approx(modes["mode 2, panels slack"])
+    assert "resonances nearest w = 98.6 rad/s: mode 2, panels slack at 106.1 rad/s (-7.53)" in r.summary()

@@ -33,7 +33,8 @@ __all__ = ["TARGET_COLUMNS", "Design", "DesignResult", "design", "quantities", "
            "parse_target", "DesignModel", "design_model"]
 
 MARGIN_COLUMNS = ("omega_rad_s", "stable", "max_multiplier", "fold_below_rad_s", "fold_above_rad_s",
-                  "margin_below_rad_s", "margin_above_rad_s", "parameter_margin", "sensitivity")
+                  "margin_below_rad_s", "margin_above_rad_s", "parameter_margin", "sensitivity",
+                  "nearest_resonance_rad_s", "resonance_margin_rad_s")
 """Columns of ``design.csv`` after the varied parameter's own column, before the quantities."""
 
 DESIGN_COLUMNS = (*MARGIN_COLUMNS, "B1_mm", "B2_mm", *OPERATING_COLUMNS)
@@ -174,6 +175,10 @@ class Design:
     quantities : dict
         B1_mm, B2_mm and the operating columns (a planar screen: its quantities).
     state0 : ndarray (2m,)
+    resonances : tuple of (str, float)
+        The frequencies a designer keeps away from, nearest the operating frequency first: each
+        natural frequency of the solution's screen with its panels slack and stretched, and each
+        resonance peak of B1 and B2 on its branch's frequency curve in [0.5 W, 1.5 W] [rad/s].
     """
 
     value: float
@@ -186,6 +191,17 @@ class Design:
     sensitivity: float
     quantities: dict
     state0: np.ndarray
+    resonances: tuple = ()
+
+    @property
+    def nearest_resonance(self) -> float:
+        """The resonance of :attr:`resonances` nearest the operating frequency [rad/s] (NaN: none)."""
+        return self.resonances[0][1] if self.resonances else math.nan
+
+    @property
+    def resonance_margin(self) -> float:
+        """How far the operating frequency lies from :attr:`nearest_resonance` [rad/s] (signed: below < 0)."""
+        return self.omega - self.nearest_resonance
 
     @property
     def margin_below(self) -> float:
@@ -200,7 +216,8 @@ class Design:
                 "max_multiplier": self.max_multiplier, "fold_below_rad_s": self.fold_below,
                 "fold_above_rad_s": self.fold_above, "margin_below_rad_s": self.margin_below,
                 "margin_above_rad_s": self.margin_above, "parameter_margin": self.parameter_margin,
-                "sensitivity": self.sensitivity, **self.quantities}
+                "sensitivity": self.sensitivity, "nearest_resonance_rad_s": self.nearest_resonance,
+                "resonance_margin_rad_s": self.resonance_margin, **self.quantities}
 
 
 @dataclass(frozen=True)
@@ -354,6 +371,10 @@ class DesignResult(Result):
                              f"{f(d.sensitivity, '12.4g')} "
                              + " ".join(f(float(q[c]), f"{n}.{1 if c.endswith('_N') else 3}f")
                                         for c, n in zip(self.shown, widths)))
+            for d in self.designs:
+                near = "; ".join(f"{name} at {w:.4g} rad/s ({d.omega - w:+.3g})" for name, w in d.resonances[:4])
+                lines.append(f"  {self.key} = {d.value:.6g}: resonances nearest w = {d.omega:g} rad/s: "
+                             + (near or "none"))
             text = "\n".join(lines) + "\n"
         for c in self.curves:
             if not c.complete and "turned back" not in c.message:
@@ -576,6 +597,7 @@ def _designs_on(model, params, key, lo, hi, omega, target, value, curve, rows, f
         except SimulationError as exc:
             wc = getattr(exc, "partial", None)
         below, above = fold_margins(wc, omega, orbit.B2) if wc is not None else (math.nan, math.nan)
+        resonances = _resonances(p, wc, omega)
         # nearest fold of the parameter curve next to the solution (the first met either way)
         nxt = [f for f in folds if f.index >= k]
         prv = [f for f in folds if f.index < k]
@@ -585,5 +607,20 @@ def _designs_on(model, params, key, lo, hi, omega, target, value, curve, rows, f
         designs.append(Design(value=float(v), omega=omega, stable=orbit.stable,
                               max_multiplier=orbit.max_multiplier, fold_below=below, fold_above=above,
                               parameter_margin=pmargin, sensitivity=float(sens),
-                              quantities=model.quantities(p, omega, y), state0=y))
+                              quantities=model.quantities(p, omega, y), state0=y, resonances=resonances))
     return designs
+
+
+def _resonances(params, curve, omega: float) -> tuple:
+    """(name, frequency) of the natural frequencies (panels slack and stretched) and of the resonance
+    peaks of B1 and B2 on ``curve`` (a frequency continuation, or None), nearest ``omega`` first."""
+    screen = as_screen(params)
+    out = [(f"mode {k + 1}, panels slack", float(w)) for k, w in enumerate(screen.natural_frequencies())]
+    if screen.n_panels:
+        out += [(f"mode {k + 1}, panels stretched", float(w))
+                for k, w in enumerate(screen.natural_frequencies(stretched=True))]
+    if curve is not None and len(curve.omega) > 2:
+        c = curve.as_curve()
+        for name in ("B1", "B2"):
+            out += [(f"{name} peak", float(w)) for _, w in c.resonance_peaks(name)]
+    return tuple(sorted(out, key=lambda r: abs(r[1] - omega)))
