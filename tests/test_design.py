@@ -509,3 +509,15 @@ def test_a_design_reports_its_distance_to_every_resonance():
     dist = [abs(w - 98.6) for _, w in d.resonances]
     assert dist == sorted(dist) and d.nearest_resonance == pytest.approx(modes["mode 2, panels slack"])
     assert "resonances nearest w = 98.6 rad/s: mode 2, panels slack at 106.1 rad/s (-7.53)" in r.summary()
+
+
+def test_a_map_without_a_fold_says_so_instead_of_a_blank_panel():
+    # Issue #33 item 11: the fold-distance panel was blank with a -0.1..0.1 colour bar.
+    from vffs_mj.sizing.maps import design_map
+
+    m = design_map(PAPER, 98.6, "panels.slack", [0.002, 0.006, 0.012], "screen.k2x", [2e6, 3e6], workers=0)
+    assert not np.any(np.isfinite(m.data["fold_margin"]))
+    fig = m.plot()
+    texts = [t.get_text() for a in fig.axes for t in a.texts]
+    assert any("no fold in range" in t for t in texts)
+    assert len(fig.axes) == 5  # three panels, colour bars for the two with values only

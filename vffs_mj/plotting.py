@@ -498,6 +498,15 @@ def plot_design_map(m, axes=None):
                                                     norm=BoundaryNorm(np.arange(-0.5, top + 1.5), top + 1)), 1.0),
               ("fold_margin", f"distance to the nearest fold in {xlabel.split(' [')[0]} [{margin_unit}]", {}, fx))
     for a, (var, label, style, scale) in zip(axes, panels):
+        if not np.any(np.isfinite(m.data[var])):  # nothing to colour (no fold in range): say so
+            a.set_xlim(xe[0], xe[-1])
+            a.set_ylim(ye[0], ye[-1])
+            a.text(0.5, 0.5, "no fold in range:\nsingle-valued" if var == "fold_margin" else "no value",
+                   transform=a.transAxes, ha="center", va="center", fontsize=11, color="0.3")
+            a.set_xlabel(xlabel)
+            a.set_ylabel(ylabel)
+            a.set_title(label.split(" [")[0], fontsize=10)
+            continue
         mesh = a.pcolormesh(xe, ye, m.data[var] * scale, shading="flat", **({"cmap": "viridis"} | style))
         bar = fig.colorbar(mesh, ax=a, label=label)
         if var == "n_stable":
