@@ -95,8 +95,18 @@ def test_vffs_chart_writes_its_files(tmp_path):
     assert main(["chart", "--set", "panels.k3=5e6", "--vary", "panels.slack=0.025:0.035", "--omega", "100:130",
                  "--out", str(out), "--quiet"]) == 0
     rows = list(csv.DictReader(open(out / "chart.csv")))
-    assert list(rows[0]) == ["curve", "panels.slack", "omega_rad_s", "B1_mm", "B2_mm"]
+    assert list(rows[0]) == ["curve", "panels.slack", "omega_rad_s", "B1_mm", "B2_mm", "piece"]
     assert {r["curve"] for r in rows} == {"fold_lower", "fold_upper", "grazing"}
+    # values, not only headers (issue #33 item 14): a grazing orbit touches the slack, so its B2 is
+    # the slack (eq. 10: the panels start to pull at |x2| = e), to the CSV's 6 digits; the two
+    # grazing branches (below and above the resonance) are told apart by their piece
+    graze = [r for r in rows if r["curve"] == "grazing"]
+    assert graze and all(abs(float(r["B2_mm"]) - 1e3 * float(r["panels.slack"])) <= 1e-5 * float(r["B2_mm"])
+                         for r in graze)
+    by_piece = {}
+    for r in graze:
+        by_piece.setdefault(r["piece"], []).append(float(r["omega_rad_s"]))
+    assert len(by_piece) == 2 and max(by_piece["1"]) < min(by_piece["2"])
     assert list(csv.DictReader(open(out / "cusps.csv")))[0].keys() == {"panels.slack", "omega_rad_s", "B2_mm"}
     assert (out / "chart.png").stat().st_size > 0
     assert main(["chart", "--vary", "panels.slack=0.025:0.035:5", "--out", str(out)]) == 2

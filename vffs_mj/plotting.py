@@ -548,13 +548,19 @@ def plot_operating_chart(chart, ax=None):
     else:
         fig = ax.figure
     label, factor = parameter_axis(chart.key)
-    for name, pts in chart.curves:
+    grazing = [k for name, k, _ in chart.pieces() if name == "grazing"]
+    for name, k, pts in chart.pieces():
         w = [p.omega for p in pts]
         v = [p.value * factor for p in pts]
         style = dict(_CHART_STYLES.get(name, {}))
         if name == "target" and chart.target is not None:
             style["label"] = f"target: {chart.target[0]} = {chart.target[1]:g} (stable responses)"
+        if name == "grazing" and len(grazing) == 2:  # below and above the resonance: told apart
+            style["label"] += " (below the resonance)" if k == 1 else " (above the resonance)"
+            style["ls"] = "--" if k == 1 else ":"
         ax.plot(w, v, **style)  # a label given twice is shown once (_legend)
+    if not any(name.startswith("fold") for name, _ in chart.curves):
+        ax.plot([], [], " ", label="no fold: single-valued in the chart's ranges")
     # the bistable band: where two stable orbits coexist at each of the band's parameter values
     # (chart.bands, from the frequency continuations), wherever the folds that bound it lie
     if any(intervals for _, intervals in chart.bands):

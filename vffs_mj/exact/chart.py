@@ -312,14 +312,25 @@ class OperatingChart(Result):
     PNG_NAME = "chart.png"
 
     def table_columns(self) -> tuple[str, ...]:
-        """The columns of ``chart.csv``: ``curve``, the key's column, then w, B1 and B2."""
-        return ("curve", self.key, *CHART_COLUMNS[1:])
+        """The columns of ``chart.csv``: ``curve``, the key's column, then w, B1 and B2, and ``piece``
+        (which stretch of that curve a point lies on: the grazing curve's two branches, a fold
+        curve's traces, the target's curves, numbered from 1)."""
+        return ("curve", self.key, *CHART_COLUMNS[1:], "piece")
+
+    def pieces(self) -> list[tuple[str, int, tuple]]:
+        """(curve, piece number from 1, points) of every stretch, in the order traced."""
+        seen: dict = {}
+        out = []
+        for label, pts in self.curves:
+            seen[label] = seen.get(label, 0) + 1
+            out.append((label, seen[label], pts))
+        return out
 
     def table_rows(self) -> list[dict]:
         """The rows of ``chart.csv``: every point of every curve, in the order traced."""
         return [{"curve": label, self.key: f"{p.value:.9g}", "omega_rad_s": f"{p.omega:.9g}",
-                 "B1_mm": f"{p.B1 * 1e3:.6g}", "B2_mm": f"{p.B2 * 1e3:.6g}"}
-                for label, pts in self.curves for p in pts]
+                 "B1_mm": f"{p.B1 * 1e3:.6g}", "B2_mm": f"{p.B2 * 1e3:.6g}", "piece": k}
+                for label, k, pts in self.pieces() for p in pts]
 
     def cusp_rows(self) -> list[dict]:
         """The rows of ``cusps.csv``: the key's value, w [rad/s] and B2 [mm] of each cusp."""
