@@ -147,6 +147,15 @@ def check(site: Path, browser: str) -> list[str]:
                                                    "els => els.map(e => e.naturalWidth)")
                 ok(bool(images) and all(images), f"gallery page {first[0].removeprefix(base)}: "
                                                  f"{len(images)} figures loaded")
+            # every example's figures readable on the page: none drawn side by side at a few hundred px
+            narrow = []
+            for href in first:
+                page.goto(href, wait_until="networkidle")
+                shown = page.eval_on_selector_all("img.sphx-glr-single-img, img.sphx-glr-multi-img",
+                                                  "els => els.map(e => e.getBoundingClientRect().width)")
+                narrow += [f"{href.removeprefix(base)} ({w:.0f} px)" for w in shown if w < MIN_FIGURE_PX]
+            ok(not narrow, f"gallery figures at least {MIN_FIGURE_PX} px wide at a 1280 px window: "
+                           f"{', '.join(narrow) or 'all'}")
 
             page.goto(base + "reference/generated/vffs_mj.periodic_curve.html", wait_until="networkidle")
             fields = page.locator("dl.field-list").first
@@ -158,6 +167,11 @@ def check(site: Path, browser: str) -> list[str]:
         server.shutdown()
     print(f"screenshots: {shots / 'home.png'}, {shots / 'gallery.png'}")
     return failures
+
+
+MIN_FIGURE_PX = 500
+"""The narrowest a gallery figure may be drawn at a 1280 px window (two side by side were 320 px,
+their text 4 px high)."""
 
 
 def main(argv=None) -> int:

@@ -64,6 +64,12 @@ print(", ".join(f"{c} {point.value(c):.4g}" for c in ("feed_main_along_mm", "fee
 # (the amplitudes at the three places against frequency).
 figures = result.figures()
 fig2 = figures["trajectories.png"](result)
+
+# %%
+# The amplitudes at the three places
+# ----------------------------------
+# Along and normal to the deck, at the feed end, the centre and the discharge end of both frames
+# (a figure of its own, so that the page shows it at full width).
 fig3 = figures["deck.png"](result)
 plt.show()
 

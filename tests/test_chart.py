@@ -158,7 +158,7 @@ def test_a_maps_margin_in_w_is_read_off_the_rows_fold_curves():
 def test_a_target_curve_is_where_independent_orbits_meet_the_target(preset, column, value):
     # Issue #32 item 3: any column of the screen's output as the chart's target. Each point of the
     # target curve, solved again by Newton from the default start at its (slack, w), has the
-    # column at the value and is stable. Measured: 3e-10 relative.
+    # column at the value and is stable. Measured: 9.5e-10 relative at most.
     from vffs_mj.exact.chart import target_curve
     from vffs_mj.exact.periodic import periodic_orbit
     from vffs_mj.exact.operating import operating_point
@@ -169,7 +169,7 @@ def test_a_target_curve_is_where_independent_orbits_meet_the_target(preset, colu
     for point in curve:
         orbit = periodic_orbit(params.replace(**{"panels.slack": point.value}), point.omega)
         assert orbit.converged and orbit.stable
-        assert operating_point(orbit).values[column] == pytest.approx(value, rel=1e-7)
+        assert operating_point(orbit).values[column] == pytest.approx(value, rel=1e-8)
     # the target moves with the slack: a stiffer-pulling screen (smaller slack) meets it higher
     assert curve[0].omega > curve[-1].omega
 

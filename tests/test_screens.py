@@ -54,24 +54,25 @@ def test_each_preset_picks_its_screen_and_every_capability_takes_both():
 
 def test_the_special_case_periodic_sweep_is_the_paper_sweep_in_every_common_column():
     # The exact orbits of the 12-state system whose normal and pitch motion decouple: the same
-    # closed form. Measured: B1, B2 1e-15 relative; the quantity columns 1e-12 (their samples are
-    # the same instants of the same motion).
+    # closed form. Measured: B1, B2 4e-15 relative; the quantity columns 5e-9 (the screens read
+    # their orbits at 2048 and 720 samples a period: the parabolas' error, (pi/720)^4 = 4e-10 of a
+    # sinusoid's peak, more at the panels' kinks).
     omegas = [40.0, 98.6, 115.0, 130.0]
     a = vf.sweep(PAPER, omegas, method="periodic").curve("periodic", "grid")
     b = vf.sweep(SPECIAL, omegas, method="periodic").curve("periodic", "grid")
     np.testing.assert_allclose(b.B1, a.B1, rtol=1e-9)
     np.testing.assert_allclose(b.B2, a.B2, rtol=1e-9)
     for name in a.quantity_columns:
-        np.testing.assert_allclose(b.quantity(name), a.quantity(name), rtol=1e-8, atol=1e-12, err_msg=name)
-    np.testing.assert_allclose(b.panels, a.panels, rtol=1e-8, atol=1e-12)
+        np.testing.assert_allclose(b.quantity(name), a.quantity(name), rtol=3e-8, atol=1e-12, err_msg=name)
+    np.testing.assert_allclose(b.panels, a.panels, rtol=3e-8, atol=1e-12)
 
 
-@pytest.mark.parametrize("method,rtol", [("newmark", 2e-3), ("mujoco", 2e-3)])
-def test_the_special_case_marching_sweeps_are_the_paper_sweeps(method, rtol):
-    # Two models of one motion marched by one method: the planar MJCF (six joints, hinges, a step
-    # fixed by its fastest mode) and the 2-DOF one. They agree to the method's own accuracy against
-    # the exact orbits (tests/test_planar.py: Newmark 1.1e-3, MuJoCo 4.5e-4). Measured here: Newmark
-    # 4e-4, MuJoCo 2e-4.
+@pytest.mark.parametrize("method,rtol,rtol_q", [("newmark", 1e-9, 1e-9), ("mujoco", 2e-4, 3e-3)])
+def test_the_special_case_marching_sweeps_are_the_paper_sweeps(method, rtol, rtol_q):
+    # One method marching the two models of one motion. Newmark integrates the screens' equations,
+    # which decouple: measured identical (0.0). MuJoCo steps two MJCFs (six joints with hinges, the
+    # planar one; two slides): measured 1.5e-5 on B1 and B2 and 6e-4 on the quantities (from the
+    # samples of the last period, whose step the fastest mode sets differently in each MJCF).
     omegas = [60.0, 100.0, 120.0]
     a = vf.sweep(PAPER, omegas, method=method, direction="up").curve(method, "up")
     b = vf.sweep(SPECIAL, omegas, method=method, direction="up").curve(method, "up")
@@ -79,7 +80,7 @@ def test_the_special_case_marching_sweeps_are_the_paper_sweeps(method, rtol):
     np.testing.assert_allclose(b.B1, a.B1, rtol=rtol)
     np.testing.assert_allclose(b.B2, a.B2, rtol=rtol)
     for name in ("a1_g", "a2_g", "F_foundation_N", "F_panel_N"):
-        np.testing.assert_allclose(b.quantity(name), a.quantity(name), rtol=2 * rtol, err_msg=name)
+        np.testing.assert_allclose(b.quantity(name), a.quantity(name), rtol=rtol_q, err_msg=name)
 
 
 @pytest.mark.parametrize("extra", [{}, STRONG], ids=["paper", "strong"])
@@ -87,7 +88,7 @@ def test_the_general_linearization_is_the_papers_closed_form(extra):
     # vffs_mj.linearization (any screen: pseudo-arclength continuation of |h . X| = S)
     # on the paper's screen and on the planar special case, against eq. (17)-(19)'s closed form
     # (vffs_mj.analytic: the roots of a quartic in w^2), every branch at every grid frequency.
-    # Measured: 3e-10 relative (the continuation's corrector tolerance).
+    # Measured: 2e-15 relative (both solve |h . X(S)| = S to round-off at the grid frequencies).
     from vffs_mj.analytic import analytic_curve as closed_form
     from vffs_mj.linearization import general_curve as general
 
@@ -109,8 +110,8 @@ def test_the_analytic_rows_are_the_harmonic_motions_quantities():
     # The equivalent linearization's rows of any screen (the planar special case here) carry the
     # quantities of the harmonic motion x = Im(X e^(i w t)). In closed form from its amplitudes:
     # |x''| peaks at w^2 B; the isolation springs' force at B1 |k1x + i w c1x|; the panels at
-    # k (B2 - e) each. Measured: 2e-6 relative (parabolic peaks of 720 samples); the pulling
-    # fraction to its four crossings' sampling, 4/720.
+    # k (B2 - e) each. Measured: 1.4e-10 relative (parabolic peaks of 720 samples of a sinusoid:
+    # (pi/720)^4 = 3.6e-10); the pulling fraction to its four crossings' sampling, 4/720.
     s = PAPER.screen
     k, e = PAPER.panels.stiffness, PAPER.panels.slack
     c = vf.sweep(SPECIAL, [60.0, 100.0, 130.0], method="analytic").curve("analytic")
@@ -123,7 +124,9 @@ def test_the_analytic_rows_are_the_harmonic_motions_quantities():
             # some panel pulls while |x2| > e: all of the period but 4 arcsin(e/B2) / (2 pi) of it
             "stretched_fraction": np.where(c.B2 > e, 1 - 2 * np.arcsin(np.minimum(e / c.B2, 1)) / np.pi, 0.0)}
     for name, value in want.items():
-        np.testing.assert_allclose(c.quantity(name), value, rtol=1e-5, atol=4 / 720 if "fraction" in name else 0,
+        # the panel's force k (B2 - e) carries B2's error, k B2 (pi/720)^4, as an absolute one
+        atol = 4 / 720 if "fraction" in name else (k * c.B2.max() * 1e-9 if name == "F_panel_N" else 0)
+        np.testing.assert_allclose(c.quantity(name), value, rtol=1e-9, atol=atol,
                                    err_msg=name)
 
 
@@ -140,7 +143,7 @@ def test_the_special_case_chart_has_the_paper_charts_cusp():
 
 
 def test_the_special_case_robust_study_has_the_paper_statistics():
-    # The same seed draws the same screens; each sample's orbit is the paper's. Measured: B2 1e-15.
+    # The same seed draws the same screens; each sample's orbit is the paper's. Measured: 1e-14.
     scatter = {"screen.k2x": "10%", "panels.slack": 0.001}
     a = vf.robust(PAPER, 100.0, 4, scatter=scatter, seed=2, workers=0)
     b = vf.robust(SPECIAL, 100.0, 4, scatter=scatter, seed=2, workers=0)
@@ -164,8 +167,8 @@ def runs(tmp_path_factory):
 
 def test_the_special_case_run_up_is_the_paper_run_up(runs):
     # One rotor on the paper's frame, a geared pair of half the unbalance each on the planar one
-    # (their normal forces cancel): the same motion. Measured: rotor speed 4e-7 relative, x1 and x2
-    # 2e-6 of their peaks (the two MJCFs' round-off through 10 s of RK4).
+    # (their normal forces cancel): the same motion. Measured: rotor speed 3e-7 relative, x1 and x2
+    # 1.8e-6 of their peaks, the final speed 1e-10 (the two MJCFs' round-off through 10 s of RK4).
     (a, _), (b, _) = runs["paper"], runs["special"]
     np.testing.assert_array_equal(a.time, b.time)
     assert np.abs(b.rotor_speed - a.rotor_speed).max() <= 1e-5 * a.rotor_speed.max()
@@ -186,16 +189,16 @@ def _per_revolution(run):
 
 def test_measure_takes_each_screens_accelerometers(runs):
     # The special case's record through the special screen is the paper's record through the
-    # paper's screen (the same channels a1, a3; measured 1e-6). The planar screen's record, read
+    # paper's screen (the same channels a1, a3; measured 5e-7). The planar screen's record, read
     # through its twelve feed/centre/discharge channels (a1 and a3 dropped), gives back the run's
-    # own x1 and x2 per revolution: measured worst 1.4 % over 40-95 rad/s (tolerance 3 %, that of
+    # own x1 and x2 per revolution: measured worst 1.1 % over 40-95 rad/s (tolerance 3 %, that of
     # tests/test_measure.py on the paper's screen).
     from vffs_mj.machine.measurement import AccelerationRecord
 
     m = {name: vf.measure(vf.read_accelerations(path, p), p)
          for name, p in (("paper", PAPER), ("special", SPECIAL)) for path in [runs[name][1]]}
-    np.testing.assert_allclose(m["special"].curve.B1, m["paper"].curve.B1, rtol=1e-4)
-    np.testing.assert_allclose(m["special"].curve.B2, m["paper"].curve.B2, rtol=1e-4)
+    np.testing.assert_allclose(m["special"].curve.B1, m["paper"].curve.B1, rtol=1e-5)
+    np.testing.assert_allclose(m["special"].curve.B2, m["paper"].curve.B2, rtol=1e-5)
 
     run, path = runs["planar"]
     record = vf.read_accelerations(path, PLANAR)
@@ -213,8 +216,8 @@ def test_measure_takes_each_screens_accelerometers(runs):
 
 def test_fit_calibrates_either_screen():
     # Noise-free exact orbits of a known screen as the data. The special case's fit is the paper's
-    # (measured 1e-12); the planar fit returns the planar screen's own exciter angle and shear
-    # stiffness (measured 6e-7 and 2e-7 relative; tolerance 1e-4, as tests/test_fit.py's exact-data fit).
+    # (measured identical); the planar fit returns the planar screen's own exciter angle and shear
+    # stiffness (measured 1.0e-6 and 1.1e-7 relative; tolerance 1e-4, as tests/test_fit.py's exact-data fit).
     grid = np.linspace(70.0, 125.0, 12)
     data = vf.sweep(PAPER.replace(**{"screen.k2x": 3.0e6}), grid, method="periodic")
     a = vf.fit(data, PAPER, ["screen.k2x"], starts=0)
@@ -359,8 +362,8 @@ def test_marching_rows_of_the_asymmetric_screen_are_its_exact_orbits(method, bou
 def test_modal_damping_ratios_against_the_complex_eigenvalues(params):
     # The modes' damping ratios v'Cv / (2 w v'Mv) on the undamped modes, against an independent
     # method: the eigenvalues lambda of the damped first-order system, zeta = -Re(lambda)/|lambda|.
-    # They differ by the damping's coupling of the modes, second order in it. Measured: 3e-3
-    # relative at most (the paper's screen), tolerance 2e-2; doubling zeta is off by 100 %.
+    # They differ by the damping's coupling of the modes, second order in it. Measured: 1.2e-3
+    # relative at most, tolerance 1e-2; doubling zeta is off by 100 %.
     screen = screen_model(params)
     modes = vf.modes(params)
     for state, K in (("slack", screen.slack_stiffness()), ("stretched", screen.stretched_stiffness())):
@@ -372,7 +375,7 @@ def test_modal_damping_ratios_against_the_complex_eigenvalues(params):
         lam = lam[np.argsort(np.abs(lam))]
         zeta = -lam.real / np.abs(lam)
         got = np.array([z for s, z in zip(modes.state, modes.damping_ratio) if s == state])
-        np.testing.assert_allclose(got, zeta, rtol=2e-2, err_msg=state)
+        np.testing.assert_allclose(got, zeta, rtol=1e-2, err_msg=state)
 
 
 def _linear(params):
@@ -386,7 +389,7 @@ def test_forces_of_a_linear_screen_in_closed_form(params):
     # rotating resultant is the largest singular value of [Re F, Im F] (sampled finely here); under
     # gravity the springs also carry the frames' weight, k times the static sag K^-1 g, solved here.
     # The damping carries 16 % of the isolation force at 100 rad/s, so leaving it out shows.
-    # Measured: 1e-9 relative.
+    # Measured: 4e-10 relative (the resultant's peak sampled at 20,001 angles here).
     from vffs_mj.planar.model import planar_model
 
     p = _linear(params)
@@ -418,7 +421,7 @@ def test_trajectory_ellipses_of_a_linear_screen(params):
     # The measuring points' first-harmonic ellipse: on a linear screen the motion is that ellipse,
     # so its half-axes are the largest and the smallest distance of the sampled path from its
     # centre, its angle that of the farthest point (computed here, from X, not through measures.py).
-    # Measured: 1e-8 relative (the sampling of 20,001 angles).
+    # Measured: 8e-7 relative at most, on a minor axis (the path sampled at 200,001 angles here).
     from vffs_mj.planar.model import planar_model
 
     p = _linear(params)
@@ -426,7 +429,7 @@ def test_trajectory_ellipses_of_a_linear_screen(params):
     w = 100.0
     X = np.linalg.solve(screen.K - w * w * screen.M + 1j * w * screen.C, screen.forcing * w * w)
     op = vf.operating_point(vf.periodic_orbit(p, w))
-    theta = np.linspace(0, 2 * np.pi, 20001)
+    theta = np.linspace(0, 2 * np.pi, 200001)
     for place in ("feed", "centre", "discharge"):
         for f, frame in enumerate(("main", "floating")):
             path = np.real(np.outer(np.exp(1j * theta), m.place(place, f) @ X))
