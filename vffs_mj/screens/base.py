@@ -116,7 +116,7 @@ def group_dead_zones(rows, stiffness, slack) -> DeadZones:
     stiffness = np.asarray(stiffness, dtype=float).reshape(-1)
     slack = np.asarray(slack, dtype=float).reshape(-1)
     if len(rows):
-        U, big, same_rows, one = _row_groups(rows.tobytes(), rows.shape)
+        U, big, scale, same_rows, one = _row_groups(rows.tobytes(), rows.shape)
         if one is not None and stiffness.all() and slack.min() == slack.max():
             # every panel on one row, of one |scale| and one slack (the paper's screen): one zone at once
             w_up, w_down, members = one
@@ -127,12 +127,12 @@ def group_dead_zones(rows, stiffness, slack) -> DeadZones:
         return DeadZones(rows=np.zeros((0, m)), above=np.zeros(0), below=np.zeros(0), slack=np.zeros(0),
                          members=())
     H = rows[active]
-    U, big, same_rows, one = _row_groups(H.tobytes(), H.shape)
+    U, big, scale, same_rows, one = _row_groups(H.tobytes(), H.shape)
     if np.any(big == 0.0):
         p = int(active[np.argmax(big == 0.0)])
         raise ParamError(f"panel {p + 1} has a stretch row of zeros: it never stretches")
     # h . q - e = |b| (u . q - e / |b|), u = h / b: the zone's row u, slack e/|b|, stiffness k b^2, side sign(b)
-    K = stiffness[active] * big * big
+    K = stiffness[active] * scale
     E = slack[active] / np.abs(big)
     same = same_rows if np.all(E == E[0]) else same_rows & (E[:, None] == E[None, :])
     leads, zone, members = _zone_pattern(same.tobytes(), len(active), active.tobytes(), (big > 0).tobytes())
@@ -145,23 +145,24 @@ def group_dead_zones(rows, stiffness, slack) -> DeadZones:
 
 @functools.lru_cache(maxsize=256)
 def _row_groups(data: bytes, shape: tuple):
-    """For the active panels' rows H: U = H / b (b each row's largest component, signed), b, which
-    rows are equal after the scaling (to 1e-12), and whether they are all one row of one |b|: what a
-    parameter change leaves as it is."""
+    """For the active panels' rows H: U = H / b (b each row's largest component, signed), b, b^2 (a
+    panel's stiffness factor on its zone's row), which rows are equal after the scaling (to 1e-12),
+    and whether they are all one row of one |b|: what a parameter change leaves as it is."""
     H = np.frombuffer(data, dtype=float).reshape(shape)
     big = H[np.arange(len(H)), np.argmax(np.abs(H), axis=1)]
     U = H / np.where(big == 0.0, 1.0, big)[:, None] + 0.0
     same = np.abs(U[:, None, :] - U[None, :, :]).max(axis=-1) <= 1e-12
-    for a in (U, big, same):
+    scale = big * big  # a panel's stiffness on its zone's row: k b^2
+    for a in (U, big, scale, same):
         a.setflags(write=False)
     one = None  # all on one row with one |scale|: (weights of k on each side, the zone's members)
     if np.all(same) and np.all(np.abs(big) == abs(big[0])) and np.all(big != 0.0):
         up = big > 0
-        w_up, w_down = np.where(up, big * big, 0.0), np.where(up, 0.0, big * big)  # k b^2 on each side
+        w_up, w_down = np.where(up, scale, 0.0), np.where(up, 0.0, scale)
         for a in (w_up, w_down):
             a.setflags(write=False)
         one = (w_up, w_down, (tuple((k, 1 if u else -1) for k, u in enumerate(up)),))
-    return U, big, same, one
+    return U, big, scale, same, one
 
 
 @functools.lru_cache(maxsize=256)
