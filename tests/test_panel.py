@@ -152,11 +152,13 @@ def test_mixed_regimes_have_harmonics(runs):
 
 def test_stretched_harmonics_are_deterministic_across_solver_settings(runs):
     # Always stretched the force is periodic: its harmonics do not depend on the integrator or the
-    # step within 1 % (measured on 8.192 s records: 0.01 % at f0, 0.32-0.44 % at 2 f0 and 3 f0
-    # for 25 or 100 us against 50 us, 0.27-0.36 % with RK4).
+    # step within 1 % (measured on 4.096 s records with the loss factor 0.1: 0.04 / 0.07 / 0.28 % at
+    # f0, 2 f0, 3 f0 for 100 us against 50 us; 0.001 / 0.007 / 0.03 % with the implicit integrator;
+    # 0.04 / 0.12 / 0.36 % with RK4 at 12.5 us, left out here for its 33 s: RK4 must step below
+    # 2.78 / (beta w_max^2) = 16 us, as it takes the Kelvin-Voigt damping explicitly).
     base = runs["stretched"].harmonics()
     d = panel.Drive(-6 * MM, 6 * MM, W12)
-    for changes in ({"timestep": 1e-4}, {"integrator": "RK4"}):
+    for changes in ({"timestep": 1e-4}, {"integrator": "implicit"}):
         h = panel.simulate_panel(dataclasses.replace(PANEL, **changes), d, duration=4.096, transient=1.5).harmonics()
         assert np.allclose(h, base, rtol=0.01), changes
 

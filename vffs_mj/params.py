@@ -99,11 +99,22 @@ class PanelParams:
         Tensile stiffness of one panel [N/m] (121,000 N/m from Section II.C.3).
     slack : float
         Slack length e [m]: a panel pulls only once the relative displacement exceeds it.
+    loss_factor : float
+        Loss factor eta of the panels' polyurethane at ``loss_reference_hz`` [-], in [0, 2): the
+        Kelvin-Voigt damping of the flexible panel model (:mod:`vffs_mj.panel`), whose loss factor
+        grows in proportion to the frequency. The dead-zone panels (eq. 10) do not use it. 0.1 is
+        an assumption inside the range of solid polyurethane elastomers at room temperature
+        (sources and sensitivity: ``docs/guide/panel.md``, "Damping").
+    loss_reference_hz : float
+        The frequency at which ``loss_factor`` holds [Hz]; 12 Hz, the panel tests' excitation of
+        Section II.C.
     """
 
     count: int = 8
     stiffness: float = 121000.0
     slack: float = 0.006
+    loss_factor: float = 0.1
+    loss_reference_hz: float = 12.0
 
     @property
     def k3(self) -> float:
@@ -411,7 +422,11 @@ _PANEL_RULES = {
     "stiffness": ("float", 0.0, False, "N/m"),
     "k3": ("float", 0.0, False, "N/m"),
     "slack": ("float", 0.0, False, "m"),
+    "loss_factor": ("float", 0.0, False, "-"),
+    "loss_reference_hz": ("float", 0.0, True, "Hz"),
 }
+_UPPER = {"panels.loss_factor": (2.0, "a loss factor of 2 or more is beyond any solid elastomer")}
+"""Keys with an upper bound below :data:`MAX_VALUE`: the bound (excluded) and why."""
 _EXCITER_RULES = {
     "motor": ("choice", MOTORS, False, ""),
     "inertia": ("float", 0.0, True, "kg m^2"),
@@ -500,6 +515,9 @@ def _check_value(key: str, value: Any, rule) -> float | int | str:
         value = float(value)
         if not math.isfinite(value):
             raise ParamError(f"{key} = {value!r}: must be a finite number [{unit}]")
+    if key in _UPPER and not lower <= value < _UPPER[key][0]:
+        bound, why = _UPPER[key]
+        raise ParamError(f"{key} = {value!r}: must be in [{lower:g}, {bound:g}) [{unit}]: {why}")
     if (strict and value <= lower) or (not strict and value < lower):
         relation = ">" if strict else ">="
         raise ParamError(f"{key} = {value!r}: must be {relation} {lower:g} [{unit}]")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 from ..panel import material
+from ..panel.accelerometer import DEFAULT_BANDWIDTH_HZ
 from ..panel.spectral import FS_HZ, NPERSEG
 from ..errors import ParamError
 from .options import (add_out_option, add_params_options, one_number, params_from, parse_frequency, parse_list,
@@ -30,14 +31,22 @@ def _cmd_material(args) -> int:
     return 0
 
 
+def _panel_of(args):
+    """The Table 1 panel with the damping of the parameters' ``[panels]`` (``--set panels.loss_factor=...``)."""
+    from ..panel.model import Panel  # mujoco, once the arguments are checked
+
+    return Panel.of(params_from(args))
+
+
 def _cmd_spectrum(args) -> int:
     slacks = parse_list(args.slack_mm, "--slack-mm", -100.0, 100.0)
     amps = parse_list(args.amplitude_mm, "--amplitude-mm", 0.0, 50.0, open_lo=True)
     omega, dur, tr = _common_sim_args(args)
+    params_from(args)
     out = prepare_dir(args.out)
     from ..panel.studies import spectrum_study  # mujoco, once the arguments are checked
     study = spectrum_study([e * 1e-3 for e in slacks], [a * 1e-3 for a in amps], omega, dur, tr,
-                           progress=not args.quiet)
+                           panel=_panel_of(args), progress=not args.quiet)
     study.write(out)
     print(study.summary(), end="")
     if not args.quiet:
@@ -47,9 +56,10 @@ def _cmd_spectrum(args) -> int:
 
 def _cmd_stiffness(args) -> int:
     omega, dur, tr = _common_sim_args(args)
+    params_from(args)
     out = prepare_dir(args.out)
     from ..panel.studies import stiffness_study  # mujoco, once the arguments are checked
-    study = stiffness_study(omega, dur, tr)
+    study = stiffness_study(omega, dur, tr, panel=_panel_of(args))
     study.write(out)
     print(study.summary(), end="")
     return 0
@@ -60,12 +70,15 @@ def _cmd_operating(args) -> int:
     omega = parse_frequency(args.omega)
     dur = one_number(args.duration_s, "--duration-s", MIN_DURATION_S, 3600.0)
     tr = one_number(args.transient_s, "--transient-s", 0.5, 600.0)
+    from ..panel.accelerometer import check_bandwidth
+
+    bandwidth = check_bandwidth(one_number(args.bandwidth_hz, "--bandwidth-hz", 1e-9, FS_HZ / 2))
     if params.panels.count == 0:
         raise ParamError("panels.count = 0: a screen without panels has no panel to drive")
     out = prepare_dir(args.out)
     from ..panel.studies import operating  # mujoco, once the arguments are checked
 
-    result = operating(params, omega, duration=dur, transient=tr)
+    result = operating(params, omega, duration=dur, transient=tr, bandwidth_hz=bandwidth)
     written = result.write(out)
     print(result.summary(), end="")
     if not args.quiet:
@@ -86,6 +99,7 @@ def _add_sim_options(p, command: str) -> None:
                         "window at 2000 Hz); default 10.24 (9 windows)")
     p.add_argument("--transient-s", default="2.0",
                    help="simulated time discarded first [s], at least 0.5 (the amplitude ramp)")
+    add_params_options(p)
     add_out_option(p, command)
 
 
@@ -131,13 +145,22 @@ def register(sub) -> None:
                     "the stable orbit of largest B2; the paper's screen: the relative motion x2(t)), with the "
                     "panel's slack. Panels whose drives are one motion shifted in time are simulated once. Prints "
                     "the worst panel's peak and rms acceleration of its mid-span node in g and its largest force "
-                    "at the clamp; writes panel_operating.csv (the worst panel: time_s,x2_mm,force_N,mid_acc_g), "
+                    "at the clamp, then the mid-span acceleration's statistics over the record (rms; the median, "
+                    "95th percentile and largest of the per-period peaks; their 95 %% intervals) at 100, 300 and "
+                    "--bandwidth-hz and unfiltered; writes panel_operating_summary.csv (those statistics, one row "
+                    "per bandwidth: bandwidth_hz,mid_acc_rms_g,mid_acc_p50_g,mid_acc_p95_g,mid_acc_max_g,...), "
+                    "panel_operating.csv (the worst panel: time_s,x2_mm,force_N,mid_acc_g), "
                     "panel_operating_psd.csv, panels_operating.csv (every panel's peak and rms mid-span "
-                    "acceleration and peak force) and panel_operating.png.")
+                    "acceleration and peak force) and panel_operating.png. The panel's damping is "
+                    "panels.loss_factor at panels.loss_reference_hz (Kelvin-Voigt).")
     s.add_argument("--omega", required=True, metavar="W", help="the screen's operating frequency [rad/s]")
     add_params_options(s)
     s.add_argument("--duration-s", default="10.24", help="record kept [s], at least 2.048 (default 10.24)")
     s.add_argument("--transient-s", default="2.0", help="simulated time discarded first [s], at least 0.5")
+    s.add_argument("--bandwidth-hz", default=f"{DEFAULT_BANDWIDTH_HZ:g}",
+                   help=f"the accelerometer channel's bandwidth [Hz], up to {FS_HZ / 2:g} (the 2000 Hz sampling's "
+                        f"Nyquist frequency); default {DEFAULT_BANDWIDTH_HZ:g}, 0.45 of the sampling rate (a "
+                        "delta-sigma module's alias-free band)")
     add_out_option(s, "panel-operating")
     s.add_argument("--quiet", action="store_true", help="print only the result line")
     s.set_defaults(func=_cmd_operating)

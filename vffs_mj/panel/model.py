@@ -9,8 +9,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from ..files import write_table
-from ..files import MJCF_DIR
+from ..errors import ParamError
+from ..files import MJCF_DIR, write_table
+from ..params import PanelParams
+from . import accelerometer
 from . import kinematics
 from . import material
 from . import spectral
@@ -24,7 +26,10 @@ __all__ = [
     "build_panel_spec",
     "build_panel_model",
     "initial_qpos",
+    "qpos_of_nodes",
     "simulate_panel",
+    "free_vibration",
+    "transverse_frequencies",
     "fit_stiffness",
 ]
 
@@ -34,6 +39,9 @@ PANEL_SCENE_XML = PANEL_XML.with_name("scene.xml")
 """The panel model with floor, light and cameras."""
 
 _XML_LINKS = 16  # number of links written out in panel.xml
+MIN_LINKS = 4
+"""Fewest links of the chain: with fewer its first bending mode is off by more than 10 % and no
+mid-span node lies between two bending hinges."""
 INTEGRATORS = {"Euler": mujoco.mjtIntegrator.mjINT_EULER, "RK4": mujoco.mjtIntegrator.mjINT_RK4,
                "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
                "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT}
@@ -65,11 +73,16 @@ class Panel:
     slot_pitch_along : float
         Centre distance of the slots along the span [m]. Not in the paper: assumed 26 mm
         (6 mm bridges); open area 60 / (8 x 26) = 28.8 %.
-    damping_time : float
-        Stiffness-proportional (Rayleigh) damping coefficient beta [s]: every joint's damping is
-        beta times its stiffness. 1e-4 s gives 5.8 % of critical at the first axial mode.
+    loss_factor : float
+        Loss factor eta of the polyurethane at ``loss_reference_hz`` [-], in [0, 2) (default
+        ``panels.loss_factor``). The law is Kelvin-Voigt: every joint's damping is
+        beta = eta / (2 pi f_ref) times its stiffness (:attr:`damping_time`), so the loss factor
+        eta f / f_ref grows in proportion to the frequency f, for the axial and the bending
+        deformation alike.
+    loss_reference_hz : float
+        The frequency f_ref at which ``loss_factor`` holds [Hz] (default ``panels.loss_reference_hz``).
     n_links : int
-        Number of rigid links of the chain (16 in panel.xml).
+        Number of rigid links of the chain (16 in panel.xml), at least :data:`MIN_LINKS`.
     timestep : float
         Integration step [s]; must divide the 0.5 ms sampling period.
     gravity : float
@@ -88,7 +101,8 @@ class Panel:
     slot_length: float = 0.020
     slot_pitch_across: float = 0.008
     slot_pitch_along: float = 0.026
-    damping_time: float = 1e-4
+    loss_factor: float = PanelParams.loss_factor
+    loss_reference_hz: float = PanelParams.loss_reference_hz
     n_links: int = 16
     timestep: float = 5e-5
     gravity: float = 9.81
@@ -96,7 +110,43 @@ class Panel:
 
     def __post_init__(self):
         if self.integrator not in INTEGRATORS:
-            raise ValueError(f"integrator '{self.integrator}': allowed: {', '.join(INTEGRATORS)}")
+            raise ParamError(f"integrator '{self.integrator}': allowed: {', '.join(INTEGRATORS)}")
+        n = self.n_links
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < MIN_LINKS:
+            raise ParamError(f"n_links = {n!r}: must be an integer >= {MIN_LINKS} (the links of the panel's chain)")
+        eta, f_ref = self.loss_factor, self.loss_reference_hz
+        if isinstance(eta, bool) or not isinstance(eta, (int, float)) or not 0.0 <= eta < 2.0:
+            raise ParamError(f"panels.loss_factor = {eta!r}: must be in [0, 2) [-]")
+        if isinstance(f_ref, bool) or not isinstance(f_ref, (int, float)) or not (math.isfinite(f_ref) and f_ref > 0):
+            raise ParamError(f"panels.loss_reference_hz = {f_ref!r}: must be a finite number > 0 [Hz]")
+
+    @classmethod
+    def of(cls, params, **changes) -> "Panel":
+        """The Table 1 panel with the damping of ``params.panels`` (``loss_factor``, ``loss_reference_hz``).
+
+        Parameters
+        ----------
+        params : Params
+            The screen's parameters.
+        **changes
+            Other fields of the panel (``n_links=32``, ...).
+        """
+        return cls(loss_factor=params.panels.loss_factor, loss_reference_hz=params.panels.loss_reference_hz,
+                   **changes)
+
+    @property
+    def damping_time(self) -> float:
+        """Kelvin-Voigt coefficient beta = eta / (2 pi f_ref) [s]: each joint's damping over its stiffness.
+
+        A mode of frequency f then has the damping ratio zeta = pi f beta = (eta f / f_ref) / 2 and
+        the logarithmic decrement 2 pi zeta / sqrt(1 - zeta^2), pi times its loss factor for small
+        zeta.
+        """
+        return self.loss_factor / (2.0 * math.pi * self.loss_reference_hz)
+
+    def loss_factor_at(self, freq_hz):
+        """The loss factor eta f / f_ref of the Kelvin-Voigt law at ``freq_hz`` [-]."""
+        return self.loss_factor * np.asarray(freq_hz, dtype=float) / self.loss_reference_hz
 
     @property
     def open_area(self) -> float:
@@ -210,7 +260,14 @@ class PanelRun:
         MuJoCo warnings raised during the run (empty when clean).
     mid_acc : ndarray (n, 3) or None
         With ``mid_span=True``: the acceleration of the panel's mid-span node in world axes at
-        each sample [m/s^2], the second difference of its position over the simulation's steps.
+        each sample [m/s^2] as an accelerometer channel of ``bandwidth_hz`` gives it
+        (:func:`vffs_mj.panel.accelerometer.channel`): the second difference of its position over
+        the simulation's steps, low-passed, sampled.
+    bandwidth_hz : float or None
+        The channel's bandwidth [Hz]; None: sampled without a filter.
+    mid_acc_steps : ndarray (m, 3) or None
+        With ``mid_span=True``: the mid-span acceleration at every step from the simulation's start
+        [m/s^2] (:meth:`mid_acc_at` filters it to another bandwidth).
     """
 
     panel: Panel
@@ -221,6 +278,44 @@ class PanelRun:
     fs_hz: float = spectral.FS_HZ
     warnings: tuple = field(default=())
     mid_acc: np.ndarray | None = field(default=None, repr=False)
+    bandwidth_hz: float | None = None
+    mid_acc_steps: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def steps_per_sample(self) -> int:
+        """Simulation steps per recorded sample."""
+        return int(round(1.0 / (self.fs_hz * self.panel.timestep)))
+
+    def mid_acc_at(self, bandwidth_hz: float | None) -> np.ndarray:
+        """The mid-span acceleration at the record's samples through a channel of ``bandwidth_hz`` [m/s^2].
+
+        Parameters
+        ----------
+        bandwidth_hz : float or None
+            The low-pass's corner [Hz], at most half the sampling rate; None: unfiltered.
+
+        Raises
+        ------
+        ParamError
+            For a run without ``mid_span``, or a bandwidth outside (0, fs/2].
+        """
+        if self.mid_acc_steps is None:
+            raise ParamError("this panel run recorded no mid-span acceleration: simulate it with mid_span=True")
+        every = self.steps_per_sample
+        start = int(round(self.time[0] * self.fs_hz))
+        return accelerometer.channel(self.mid_acc_steps, self.panel.timestep, bandwidth_hz, every, start,
+                                     len(self.time), self.fs_hz)
+
+    def mid_acc_stats(self, bandwidth_hz: float | None = None) -> accelerometer.AccelerationStats:
+        """The mid-span acceleration's rms and per-period peak statistics [g]
+        (:func:`vffs_mj.panel.accelerometer.statistics`), at ``bandwidth_hz`` or the run's own."""
+        if bandwidth_hz is None:
+            acc, bw = self.mid_acc, self.bandwidth_hz
+        else:
+            acc, bw = self.mid_acc_at(bandwidth_hz), bandwidth_hz
+        if acc is None:
+            raise ParamError("this panel run recorded no mid-span acceleration: simulate it with mid_span=True")
+        return accelerometer.statistics(acc, self.fs_hz, self.drive.freq_hz, math.nan if bw is None else bw)
 
     def spectrum(self) -> spectral.Spectrum:
         """Welch PSD of the force with the paper's settings (Section II)."""
@@ -293,22 +388,23 @@ def build_panel_spec(panel: Panel, slack: float) -> mujoco.MjSpec:
     -------
     mujoco.MjSpec
         The spec of ``mjcf/panel/panel.xml`` with every value applied, not compiled.
-
-    Raises
-    ------
-    ValueError
-        For fewer than two links.
     """
     spec = mujoco.MjSpec.from_file(str(PANEL_XML))
     n = int(panel.n_links)
-    if n < 2:
-        raise ValueError(f"n_links {n} must be at least 2")
     if n != _XML_LINKS:
         _remesh(spec, n)
     l = panel.length / n
     ea = panel.effective_modulus * panel.width * panel.thickness
     ei = panel.effective_modulus * panel.width * panel.thickness**3 / 12.0
     beta = panel.damping_time
+    if panel.integrator == "RK4":
+        # RK4 takes the joints' damping explicitly: the stiffest (axial) mode's damping rate
+        # beta w_max^2, w_max^2 = 4 k_s / m_link, must stay inside its stability bound 2.78 / dt
+        w2 = 4.0 * (ea / l) / (panel.mass / n)
+        if beta * w2 * panel.timestep >= 2.78:
+            raise ParamError(f"timestep {panel.timestep:g} s: RK4 with the loss factor {panel.loss_factor:g} at "
+                             f"{panel.loss_reference_hz:g} Hz and {n} links needs a step below "
+                             f"{2.78 / (beta * w2):.3g} s (or the Euler integrator, implicit in the damping)")
     spec.option.timestep = panel.timestep
     spec.option.integrator = INTEGRATORS[panel.integrator]
     spec.option.gravity = [0.0, 0.0, -panel.gravity]
@@ -401,13 +497,23 @@ def initial_qpos(model: mujoco.MjModel, panel: Panel, slack: float) -> np.ndarra
         ``model.qpos0`` with the stretch and bend joints of the chain set.
     """
     n = int(panel.n_links)
-    l = panel.length / n
     span = panel.length - slack
     if slack > 0:
         nodes = _buckled_nodes(panel.length, span, n)
     else:
         nodes = np.column_stack([np.linspace(0.0, span, n + 1), np.zeros(n + 1)])
-    c = np.diff(nodes, axis=0)
+    return qpos_of_nodes(model, panel, nodes)
+
+
+def qpos_of_nodes(model: mujoco.MjModel, panel: Panel, nodes: np.ndarray) -> np.ndarray:
+    """Joint positions that put the chain's nodes at ``nodes`` (n + 1, 2): (x, z) in the panel's plane [m].
+
+    The first node must be the fixed clamp's (0, 0) and the last on the moving beam's clamp line
+    for the weld to hold; the chain leaves and meets the clamps along x.
+    """
+    n = int(panel.n_links)
+    l = panel.length / n
+    c = np.diff(np.asarray(nodes, dtype=float), axis=0)
     phi = np.arctan2(-c[:, 1], c[:, 0])  # hinge about +y turns x towards -z
     qpos = model.qpos0.copy()
     for i in range(1, n + 1):
@@ -448,7 +554,8 @@ def _prescribed(t, drive: Drive, ramp: float):
 
 def simulate_panel(panel: Panel, drive: Drive, duration: float = 10.24, transient: float = 2.0,
                    ramp: float = 0.5, fs_hz: float = spectral.FS_HZ, perturbation: float = 0.0,
-                   mid_span: bool = False) -> PanelRun:
+                   mid_span: bool = False,
+                   bandwidth_hz: float | None = accelerometer.DEFAULT_BANDWIDTH_HZ) -> PanelRun:
     """Simulate the panel under the prescribed motion and sample the fixed-end force.
 
     Parameters
@@ -470,6 +577,10 @@ def simulate_panel(panel: Panel, drive: Drive, duration: float = 10.24, transien
         ensemble, or the sensitivity of the chaotic regimes (``analysis/panel_chaos.py``).
     mid_span : bool
         Also record the mid-span node's acceleration (``PanelRun.mid_acc``).
+    bandwidth_hz : float or None
+        The bandwidth of the mid-span acceleration's channel [Hz], at most fs_hz / 2
+        (:data:`~vffs_mj.panel.accelerometer.DEFAULT_BANDWIDTH_HZ` by default); None samples it
+        without a filter.
 
     Returns
     -------
@@ -501,6 +612,8 @@ def simulate_panel(panel: Panel, drive: Drive, duration: float = 10.24, transien
     """
     if transient < ramp:
         raise ValueError(f"transient {transient} s must cover the ramp {ramp} s")
+    if mid_span and bandwidth_hz is not None:
+        accelerometer.check_bandwidth(bandwidth_hz, fs_hz)
     model = build_panel_model(panel, drive.slack)
     data = mujoco.MjData(model)
     data.qpos[:] = initial_qpos(model, panel, drive.slack)
@@ -548,15 +661,16 @@ def simulate_panel(panel: Panel, drive: Drive, duration: float = 10.24, transien
         f"{mujoco.mjtWarning(i).name}: {w.number}" for i, w in enumerate(data.warning) if w.number
     )
     idx = np.arange(n_skip, n_skip + n_keep) * every
-    mid_acc = None
+    mid_acc = steps = None
     if mid is not None:
         # mj_step computes the kinematics of the state it starts from, so mid[k + 1] is the node
         # at state k, the state whose force sample step k reads: central second differences there
         dt = model.opt.timestep
-        j = np.minimum(idx, n_steps - 2)
-        mid_acc = (mid[j + 2] - 2 * mid[j + 1] + mid[j]) / (dt * dt)
+        steps = (mid[2:] - 2 * mid[1:-1] + mid[:-2]) / (dt * dt)
+        mid_acc = accelerometer.channel(steps, dt, bandwidth_hz, every, n_skip, n_keep, fs_hz)
     return PanelRun(panel=panel, drive=drive, time=t[idx], x2=x[idx], force=out, fs_hz=fs_hz,
-                    warnings=warnings, mid_acc=mid_acc)
+                    warnings=warnings, mid_acc=mid_acc, bandwidth_hz=bandwidth_hz if mid_span else None,
+                    mid_acc_steps=steps)
 
 
 def fit_stiffness(run: PanelRun) -> float:
@@ -582,3 +696,106 @@ def fit_stiffness(run: PanelRun) -> float:
     """
     k, _ = np.polyfit(run.x2, run.force, 1)
     return float(k)
+
+
+def _held(panel: Panel, slack: float) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """The model with the moving beam held at x2 = 0 (its slide joint at rest, with a huge mass) and the
+    chain in :func:`initial_qpos`."""
+    model = build_panel_model(panel, slack)
+    data = mujoco.MjData(model)
+    data.qpos[:] = initial_qpos(model, panel, slack)
+    return model, data
+
+
+def free_vibration(panel: Panel, slack: float, deflection: float, duration: float,
+                   fs_hz: float = spectral.FS_HZ) -> tuple[np.ndarray, np.ndarray]:
+    """The panel released from a small transverse deflection, the moving beam held: its mid-span motion.
+
+    Parameters
+    ----------
+    panel : Panel
+        The panel; ``panel.gravity = 0`` leaves the bending alone (no sag).
+    slack : float
+        Slack length e [m], at most 0 (straight between the clamps; negative pre-stretches it).
+    deflection : float
+        The mid-span's initial deflection [m], in the shape (1 - cos(2 pi x / D)) / 2 of the first
+        clamped-clamped mode's neighbour; the nodes keep their positions along the span.
+    duration : float
+        Simulated time [s].
+    fs_hz : float
+        Sampling rate of the record [Hz]; the time step must divide its period.
+
+    Returns
+    -------
+    time : ndarray
+        Sample times [s] from the release.
+    z : ndarray
+        The mid-span node's transverse displacement from its rest [m].
+
+    Raises
+    ------
+    ParamError
+        For a slack panel (e > 0), which is not straight, or a panel with an odd number of links
+        (no node at mid-span).
+    """
+    if slack > 0:
+        raise ParamError(f"slack {slack!r} m: a free vibration starts from the straight panel, e <= 0")
+    n = int(panel.n_links)
+    if n % 2:
+        raise ParamError(f"n_links = {n}: a free vibration needs a node at mid-span, an even number of links")
+    model, data = _held(panel, slack)
+    mid = model.body(f"link_{n // 2 + 1}").id
+    mujoco.mj_kinematics(model, data)
+    rest = float(data.xpos[mid][2])
+    span = panel.length - slack
+    x = np.linspace(0.0, span, n + 1)
+    z = deflection * 0.5 * (1.0 - np.cos(2.0 * np.pi * x / span))
+    data.qpos[:] = qpos_of_nodes(model, panel, np.column_stack([x, z]))
+    every = int(round(1.0 / (fs_hz * model.opt.timestep)))
+    count = int(round(duration * fs_hz))
+    out = np.empty(count)
+    for k in range(count):
+        mujoco.mj_kinematics(model, data)
+        out[k] = data.xpos[mid][2] - rest
+        for _ in range(every):
+            mujoco.mj_step(model, data)
+    return np.arange(count) / fs_hz, out
+
+
+def transverse_frequencies(panel: Panel, slack: float, count: int = 3) -> np.ndarray:
+    """The straight panel's lowest transverse natural frequencies, linearised about its rest [Hz].
+
+    The moving beam is held; MuJoCo's finite-difference transition matrix of one step
+    (``mjd_transitionFD``) about the straight chain gives the discrete eigenvalues lambda, and a
+    mode's frequency is arg(lambda) / (2 pi dt). The transverse modes are those whose eigenvector
+    lies on the bending hinges (in the straight chain they decouple from the axial ones).
+
+    Parameters
+    ----------
+    panel : Panel
+        The panel; give it ``gravity = 0`` and ``loss_factor = 0`` for the undamped straight strip.
+    slack : float
+        Slack length e [m], at most 0 (-e pre-stretches the panel).
+    count : int
+        How many frequencies, lowest first.
+
+    Returns
+    -------
+    ndarray
+        The frequencies [Hz].
+    """
+    if slack > 0:
+        raise ParamError(f"slack {slack!r} m: the transverse modes are those of the straight panel, e <= 0")
+    model, data = _held(panel, slack)
+    mujoco.mj_forward(model, data)
+    nv = model.nv
+    a = np.zeros((2 * nv, 2 * nv))
+    mujoco.mjd_transitionFD(model, data, 1e-8, True, a, None, None, None)
+    lam, vec = np.linalg.eig(a)
+    bend = np.array([model.joint(j).dofadr[0] for j in range(model.njnt)
+                     if model.joint(j).name.startswith("bend_")])
+    share = np.linalg.norm(vec[bend], axis=0) ** 2 / np.linalg.norm(vec[:nv], axis=0) ** 2
+    angle = np.abs(np.angle(lam))
+    keep = (share > 0.99) & (angle > 1e-9)
+    f = np.unique(np.round(angle[keep] / (2.0 * np.pi * model.opt.timestep), 9))
+    return f[:count]

@@ -13,6 +13,7 @@ from ..physics import G
 from ..files import write_table
 from ..protocol import Result
 from ..progress import Progress
+from . import accelerometer
 from .model import Drive, Panel, PanelRun, fit_stiffness, simulate_panel
 from .spectral import HarmonicStats
 
@@ -313,7 +314,12 @@ first well before the 15th)."""
 
 OPERATING_COLUMNS = ("time_s", "x2_mm", "force_N", "mid_acc_g")
 """Columns of ``panel_operating.csv``: the prescribed x2 of the moving end, the force at the fixed
-clamp, and the magnitude of the mid-span node's acceleration in g."""
+clamp, and the magnitude of the mid-span node's acceleration in g (through the channel of
+:data:`~vffs_mj.panel.accelerometer.DEFAULT_BANDWIDTH_HZ`)."""
+
+SUMMARY_CSV = "panel_operating_summary.csv"
+"""The worst panel's mid-span acceleration statistics, one row per bandwidth
+(:data:`~vffs_mj.panel.accelerometer.SUMMARY_COLUMNS`)."""
 
 
 def panel_drives(params, omega: float, harmonics: int = OPERATING_HARMONICS) -> tuple[list, object]:
@@ -444,6 +450,7 @@ class PanelOperating(Result):
     screen_B2: float
     runs: tuple = ()
     worst: int = 0
+    bandwidths_hz: tuple = accelerometer.BANDWIDTHS_HZ
 
     CSV_NAME = "panel_operating.csv"
     PNG_NAME = "panel_operating.png"
@@ -473,6 +480,14 @@ class PanelOperating(Result):
         """Largest pull of the panel on the fixed clamp [N]."""
         return float(self.run.force.max())
 
+    def statistics(self) -> list[accelerometer.AccelerationStats]:
+        """The worst panel's mid-span acceleration over the record at each of :attr:`bandwidths_hz`, then
+        unfiltered (bandwidth nan): rms, the per-period peaks' median, 95th percentile and largest, with
+        their 95 % intervals [g]."""
+        r = self.run
+        return [*(r.mid_acc_stats(bw) for bw in self.bandwidths_hz),
+                accelerometer.statistics(r.mid_acc_at(None), r.fs_hz, r.drive.freq_hz)]
+
     def panel_rows(self) -> list[dict]:
         """``panels_operating.csv``: per panel, its peak and rms mid-span acceleration [g], peak clamp force [N]."""
         rows = []
@@ -493,9 +508,11 @@ class PanelOperating(Result):
                 for t, x, f, a in zip(r.time, r.x2, r.force, self.mid_acc_g)]
 
     def other_files(self, out: Path) -> list[Path]:
-        """``panel_operating_psd.csv`` (the Welch PSD of the clamp force [N^2/Hz]) and ``panels_operating.csv``."""
+        """``panel_operating_summary.csv`` (the statistics by bandwidth), ``panel_operating_psd.csv`` (the
+        Welch PSD of the clamp force [N^2/Hz]) and ``panels_operating.csv``."""
         sp = self.run.spectrum()
-        return [write_table(out / "panel_operating_psd.csv", ("freq_hz", "psd_N2_per_hz"),
+        return [write_table(out / SUMMARY_CSV, accelerometer.SUMMARY_COLUMNS, (st.row() for st in self.statistics())),
+                write_table(out / "panel_operating_psd.csv", ("freq_hz", "psd_N2_per_hz"),
                             ({"freq_hz": f"{f:.6f}", "psd_N2_per_hz": f"{p:.6g}"} for f, p in zip(sp.freq_hz, sp.psd))),
                 write_table(out / "panels_operating.csv", ("panel", "mid_acc_peak_g", "mid_acc_rms_g", "force_peak_N",
                                                            "worst"), self.panel_rows())]
@@ -512,10 +529,14 @@ class PanelOperating(Result):
         d = self.run.drive
         n = len(self.runs) or 1
         which = f"panel {self.worst + 1} of {n} (the largest peak), " if n > 1 else ""
-        return (f"panel mid-span: {which}{self.peak_mid_acc_g:.1f} g peak, {self.rms_mid_acc_g:.1f} g rms, at the "
-                f"screen's operating point w = {self.omega:g} rad/s ({d.freq_hz:.2f} Hz; relative motion B2 = "
-                f"{self.screen_B2 * 1e3:.2f} mm, {len(d.harmonics)} harmonics; slack {d.slack * 1e3:g} mm, "
-                f"regime {d.regime}); largest force at the clamp {self.peak_force:.0f} N\n")
+        p = self.run.panel
+        lines = [f"panel mid-span: {which}{self.peak_mid_acc_g:.1f} g peak, {self.rms_mid_acc_g:.1f} g rms "
+                 f"({self.run.bandwidth_hz:g} Hz channel), at the screen's operating point w = {self.omega:g} rad/s "
+                 f"({d.freq_hz:.2f} Hz; relative motion B2 = {self.screen_B2 * 1e3:.2f} mm, {len(d.harmonics)} "
+                 f"harmonics; slack {d.slack * 1e3:g} mm, regime {d.regime}); largest force at the clamp "
+                 f"{self.peak_force:.0f} N; loss factor {p.loss_factor:g} at {p.loss_reference_hz:g} Hz"]
+        lines += [st.line() for st in self.statistics()]
+        return "\n".join(lines) + "\n"
 
     def __repr__(self) -> str:
         return (f"<PanelOperating at w = {self.omega:g} rad/s: mid-span {self.peak_mid_acc_g:.1f} g peak (panel "
@@ -523,7 +544,8 @@ class PanelOperating(Result):
 
 
 def operating(params, omega: float, duration: float = 10.24, transient: float = 2.0,
-              panel: Panel | None = None) -> PanelOperating:
+              panel: Panel | None = None,
+              bandwidth_hz: float = accelerometer.DEFAULT_BANDWIDTH_HZ) -> PanelOperating:
     """Drive each of the screen's panels with its own stretch at an operating point and record it.
 
     Each panel (Table 1 by default) is driven with its stretch on the screen's exact periodic orbit
@@ -542,7 +564,10 @@ def operating(params, omega: float, duration: float = 10.24, transient: float = 
     transient : float
         Simulated time discarded before the record [s].
     panel : Panel, optional
-        The panel (Table 1 by default).
+        The panel (Table 1 with the loss factor of ``params.panels`` by default).
+    bandwidth_hz : float
+        The mid-span accelerometer channel's bandwidth [Hz], at most 1000 (the 2000 Hz sampling's
+        Nyquist frequency); the summary adds 100 and 300 Hz and the unfiltered signal.
 
     Returns
     -------
@@ -564,15 +589,21 @@ def operating(params, omega: float, duration: float = 10.24, transient: float = 
     """
     if isinstance(omega, bool) or not isinstance(omega, (int, float)) or not (math.isfinite(omega) and omega > 0):
         raise ParamError(f"omega = {omega!r}: must be a finite number > 0 [rad/s]", "omega")
+    bandwidth_hz = accelerometer.check_bandwidth(bandwidth_hz)
     drives, orbit = panel_drives(params, omega)
+    from ..screens import as_screen
+
+    panel = panel or Panel.of(as_screen(params).params)
     unique: list[tuple[Drive, PanelRun]] = []
     runs = []
     for d in drives:
         done = next((r for u, r in unique if _same_drive(u, d)), None)
         if done is None:
-            done = _checked(simulate_panel(panel or Panel(), d, duration=duration, transient=transient, mid_span=True))
+            done = _checked(simulate_panel(panel, d, duration=duration, transient=transient, mid_span=True,
+                                           bandwidth_hz=bandwidth_hz))
             unique.append((d, done))
         runs.append(done)
     worst = int(np.argmax([float(np.linalg.norm(r.mid_acc, axis=1).max()) for r in runs]))
+    others = tuple(bw for bw in accelerometer.BANDWIDTHS_HZ if bw < bandwidth_hz)
     return PanelOperating(omega=float(omega), run=runs[worst], screen_B2=float(orbit.B2), runs=tuple(runs),
-                          worst=worst)
+                          worst=worst, bandwidths_hz=(*others, bandwidth_hz))
