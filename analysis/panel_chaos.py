@@ -1,6 +1,6 @@
 """How chaotic the panel is, and what its force spectra mean as statistics (Section II.C).
 
-Usage: python analysis/panel_chaos.py [--out DIR] [--quick]
+Usage: python analysis/panel_chaos.py [--out DIR] [--quick] [--loss-factor ETA]
 
 1. Sensitivity: for each case of Fig. 4/5, two runs whose starts differ by 1e-12 rad in the first
    inner hinge angle (``bend_1``). The per-period maximum of |F_a - F_b| grows exponentially in
@@ -12,8 +12,12 @@ Usage: python analysis/panel_chaos.py [--out DIR] [--quick]
    50 % overlap); for each harmonic the Welch value (the PSD of the mean spectrum) and the mean
    and standard deviation of the segments' peaks, and the ratios mixed / always slack that the
    Section II claims are about.
-3. The always-stretched regime across solver settings (time step 25/50/100 us, RK4): its
-   harmonics are deterministic.
+3. The always-stretched regime across solver settings (time step 25/50/100 us, the implicit
+   integrator, RK4 at a step inside its bound for the Kelvin-Voigt damping): its harmonics are
+   deterministic.
+
+--loss-factor ETA sets the panel's loss factor at 12 Hz (default: the panels' 0.1); the chain's
+damping before the Kelvin-Voigt law (issue #34) was beta = 1e-4 s, the loss factor 0.0075 at 12 Hz.
 
 Writes DIR/panel_sensitivity.csv, DIR/panel_harmonic_stats.csv, DIR/panel_solver_settings.csv
 and prints the tables. --quick runs short records (a smoke test).
@@ -39,12 +43,14 @@ CASES = {  # (slack e, amplitude A2) [mm], Fig. 4 and Fig. 5 of the paper
 }
 PERTURBATION = 1e-12
 """Difference of the two starts in the hinge angle bend_1 [rad]."""
+PANEL = panel.Panel()
+"""The panel of every run (main() sets its loss factor)."""
 
 
 def sensitivity(name: str, duration: float) -> dict:
     e, a = CASES[name]
     d = panel.Drive(e * 1e-3, a * 1e-3, W12)
-    pm = panel.Panel()
+    pm = PANEL
     ra = panel.simulate_panel(pm, d, duration=duration, transient=0.5)
     rb = panel.simulate_panel(pm, d, duration=duration, transient=0.5, perturbation=PERTURBATION)
     per = int(round(ra.fs_hz / d.freq_hz))
@@ -73,7 +79,7 @@ def sensitivity(name: str, duration: float) -> dict:
 
 def statistics(name: str, duration: float) -> tuple[dict, panel.PanelRun]:
     e, a = CASES[name]
-    run = panel.simulate_panel(panel.Panel(), panel.Drive(e * 1e-3, a * 1e-3, W12), duration=duration,
+    run = panel.simulate_panel(PANEL, panel.Drive(e * 1e-3, a * 1e-3, W12), duration=duration,
                                transient=2.0)
     st = run.harmonic_stats()
     row = {"case": name, "slack_mm": e, "amplitude_mm": a, "segments": st.segments}
@@ -89,8 +95,9 @@ def solver_settings(duration: float) -> list[dict]:
     d = panel.Drive(e * 1e-3, a * 1e-3, W12)
     rows = []
     for label, changes in (("dt 50 us, Euler", {}), ("dt 25 us, Euler", {"timestep": 2.5e-5}),
-                           ("dt 100 us, Euler", {"timestep": 1e-4}), ("dt 50 us, RK4", {"integrator": "RK4"})):
-        pm = dataclasses.replace(panel.Panel(), **changes)
+                           ("dt 100 us, Euler", {"timestep": 1e-4}), ("dt 50 us, implicit", {"integrator": "implicit"}),
+                           ("dt 12.5 us, RK4", {"integrator": "RK4", "timestep": 1.25e-5})):
+        pm = dataclasses.replace(PANEL, **changes)
         h = panel.simulate_panel(pm, d, duration=duration, transient=2.0).harmonics()
         rows.append({"setting": label, "psd_f1": h[0], "psd_f2": h[1], "psd_f3": h[2]})
     base = rows[0]
@@ -108,7 +115,11 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="results/panel_chaos", help="output folder")
     ap.add_argument("--quick", action="store_true", help="short records, two cases (a smoke test)")
+    ap.add_argument("--loss-factor", type=float, default=panel.Panel().loss_factor,
+                    help="the panel's loss factor at 12 Hz (default %(default)s; 0.0075 the damping before issue #34)")
     args = ap.parse_args(argv)
+    global PANEL
+    PANEL = panel.Panel(loss_factor=args.loss_factor)
     out = Path(args.out)
     names = ["stretched", "mixed_0"] if args.quick else list(CASES)
     t_sens, t_stats, t_solver = (2.048, 4.096, 2.048) if args.quick else (12.0, 65.536, 8.192)

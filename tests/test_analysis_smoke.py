@@ -43,7 +43,7 @@ EXTRA_QUICK = {"sommerfeld.py": "sommerfeld.csv", "periodic_benchmark.py": "peri
                "chart_benchmark.py": "chart_benchmark.md", "period_map_reference.py": "period_map_reference.npz",
                "peer_benchmark.py": "peer_benchmark.md", "planar_exciter_study.py": "planar_exciter_study.csv",
                "planar_accuracy.py": "planar_accuracy.md", "call_trace.py": "call_trace.md",
-               "mutations.py": "mutations.md"}
+               "mutations.py": "mutations.md", "panel_homogenisation.py": "panel_homogenisation.csv"}
 """Scripts smoke-tested by the generic quick run below: name -> the file or folder it writes."""
 
 
@@ -76,6 +76,9 @@ def test_panel_convergence_quick(tmp_path):
     assert proc.returncode == 0, proc.stderr[-2000:]
     lines = (tmp_path / "panel_convergence.csv").read_text().splitlines()
     assert lines[0].startswith("n_links,timestep_s,slack_mm,stiffness_N_per_m") and len(lines) == 3
+    op = (tmp_path / "panel_operating_convergence.csv").read_text().splitlines()
+    assert op[0].startswith("n_links,timestep_s,mid_acc_rms_g,mid_acc_rms_ci_g,") and op[0].endswith(",converged")
+    assert len(op) == 3 and op[2].endswith(",yes")  # the finest row is its own reference
 
 
 def test_render_screen_quick(tmp_path):

@@ -2,9 +2,10 @@
 
 Each case is simulated once (module-scoped fixture) after a 1.5 s transient. Always stretched,
 the force is periodic and one short record (4.096 s, three Welch windows) gives its spectrum. In
-the mixed and slack regimes the panel's motion is chaotic (a 1e-12 rad change of one hinge angle
-at the start has grown to the size of the force after 1.5-3.4 s: analysis/panel_chaos.py), so a
-record's PSD is one realisation: those cases get 32.768 s records (31 Welch segments) and the
+the mixed and slack regimes the panel's motion can be chaotic (with the loss factor 0.1 at e = 3 mm
+and A2 = 4 mm at e = 6 mm, where a 1e-12 rad change of one hinge angle at the start has grown to
+the size of the force after 2-3 s: analysis/panel_chaos.py), so a record's PSD is one
+realisation: those cases and e = 0 get 32.768 s records (31 Welch segments) and the
 claims of Section II.C are tested on the segments' statistics, with margins of three standard
 errors of the mean (``HarmonicStats.sem``, counting only the 16 non-overlapping segments as
 independent).
@@ -87,12 +88,16 @@ def test_no_warnings(runs):
 
 
 def test_stiffness_is_reported_not_tested_against_the_paper(runs):
-    # The chain model's stiffness (106,700 N/m) is 12 % below the paper's FE value of 121,000 N/m
+    # The chain model's stiffness (110,400 N/m) is 9 % below the paper's FE value of 121,000 N/m
     # (Section II.C.3): a result for the accuracy page (docs/accuracy.md), not a tolerance. Here only
-    # that it is a tensile stiffness of the right order: below the straight strip's eta E b t / L0
-    # (bending and sag can only soften it) and above half of it.
+    # that it is a tensile stiffness of the right order: above half the straight strip's
+    # eta E b t / L0 and below it times the dynamic gain of a bar whose far end is driven,
+    # (beta L) / sin(beta L) ~ 1 + (beta L)^2 / 6, beta = w / c, c = sqrt(EA / mu): 1.0074 at 12 Hz
+    # (measured without gravity: 1.0078, with it 1.0080; bending and sag can only soften it further).
     k = panel.fit_stiffness(runs["stretched"])
-    assert 0.5 * PANEL.nominal_stiffness < k < PANEL.nominal_stiffness
+    ea = PANEL.effective_modulus * PANEL.width * PANEL.thickness
+    beta_l = W12 * PANEL.length / math.sqrt(ea / (PANEL.mass / PANEL.length))
+    assert 0.5 * PANEL.nominal_stiffness < k < PANEL.nominal_stiffness * (beta_l / math.sin(beta_l) + 0.002)
 
 
 def test_stretched_psd_equals_its_first_harmonic(runs):
@@ -114,15 +119,18 @@ def test_stretched_psd_equals_its_first_harmonic(runs):
 
 def test_the_chaotic_regimes_are_chaotic_and_the_stretched_one_is_not():
     # Two starts 1e-12 rad apart in one hinge angle: always stretched the difference decays; in the
-    # mixed regime it reaches the size of the force within the record (measured: 1.46 s at e = 0).
-    def gap(e_mm):
+    # mixed regime at e = 3 mm it reaches the size of the force within the record (measured: 10 %
+    # of its standard deviation after 3.1 s, analysis/panel_chaos.py). With the loss factor 0.1 the
+    # mixed regime at e = 0 and -3 mm is periodic (the difference decays at 0.3 and 0.08 /s); with
+    # the damping before issue #34 (0.0075) it was chaotic too.
+    def gap(e_mm, duration):
         d = panel.Drive(e_mm * MM, 6 * MM, W12)
-        a = panel.simulate_panel(PANEL, d, duration=2.5, transient=0.5)
-        b = panel.simulate_panel(PANEL, d, duration=2.5, transient=0.5, perturbation=1e-12)
+        a = panel.simulate_panel(PANEL, d, duration=duration, transient=0.5)
+        b = panel.simulate_panel(PANEL, d, duration=duration, transient=0.5, perturbation=1e-12)
         return np.max(np.abs(a.force - b.force)[-500:]), np.std(a.force)
 
-    g_stretched, _ = gap(-6)
-    g_mixed, sd = gap(0)
+    g_stretched, _ = gap(-6, 2.5)
+    g_mixed, sd = gap(3, 4.5)
     assert g_stretched < 1e-6  # N: the 1e-12 start stays a rounding-level difference
     assert g_mixed > 0.1 * sd  # the two runs are unrelated by the end
 
@@ -138,13 +146,15 @@ def test_segment_statistics_reproduce_welch(runs):
 
 def test_mixed_regimes_have_harmonics(runs):
     # Section II.C.1: with both tension and slack the force has 2nd and 3rd harmonics, well above
-    # the always-slack case (Delta L = -2 mm). Measured over 63 segments (analysis/panel_chaos.py):
-    # 2nd harmonic 99-122 x the slack case's, 3rd 8-14 x, the 3rd with a spread (std) as large as
-    # its mean. Tested at 3 standard errors: the 2nd at least 20 x, the 3rd above.
+    # the always-slack case (Delta L = -2 mm), whose PSD the paper calls nearly zero. Measured over
+    # 63 segments with the loss factor 0.1 (analysis/panel_chaos.py): 2nd harmonic 28 and 60 x the
+    # slack case's (e = 0, 3 mm), 3rd 2.4 and 47 x; on this record at 3 standard errors 16 x for the
+    # 2nd at e = 0. Tested at 3 standard errors: the 2nd at least 5 x, the 3rd above. (With the
+    # damping before issue #34, 0.0075: 99-122 x and 8-14 x.)
     slack = runs["slack_A4"].harmonic_stats()
     for name in ("mixed_0", "mixed_3"):
         st = runs[name].harmonic_stats()
-        assert low(st, 1) > 20 * high(slack, 1), name
+        assert low(st, 1) > 5 * high(slack, 1), name
         assert low(st, 2) > high(slack, 2), name
         # fundamental highest, then 2nd, then 3rd (Section V.1)
         assert low(st, 0) > high(st, 1) and low(st, 1) > high(st, 2), name
@@ -152,10 +162,10 @@ def test_mixed_regimes_have_harmonics(runs):
 
 def test_stretched_harmonics_are_deterministic_across_solver_settings(runs):
     # Always stretched the force is periodic: its harmonics do not depend on the integrator or the
-    # step within 1 % (measured on 4.096 s records with the loss factor 0.1: 0.04 / 0.07 / 0.28 % at
-    # f0, 2 f0, 3 f0 for 100 us against 50 us; 0.001 / 0.007 / 0.03 % with the implicit integrator;
-    # 0.04 / 0.12 / 0.36 % with RK4 at 12.5 us, left out here for its 33 s: RK4 must step below
-    # 2.78 / (beta w_max^2) = 16 us, as it takes the Kelvin-Voigt damping explicitly).
+    # step within 1 % (measured with the loss factor 0.1 on 8.192 s records, analysis/panel_chaos.py:
+    # 0.03 / 0.06 / 0.36 % at f0, 2 f0, 3 f0 for 100 us against 50 us; 0.00 / 0.00 / 0.02 % with the
+    # implicit integrator; 0.03 / 0.06 / 0.30 % with RK4 at 12.5 us, left out here for its 33 s: RK4
+    # must step below 2.78 / (beta w_max^2) = 16 us, as it takes the Kelvin-Voigt damping explicitly).
     base = runs["stretched"].harmonics()
     d = panel.Drive(-6 * MM, 6 * MM, W12)
     for changes in ({"timestep": 1e-4}, {"integrator": "implicit"}):

@@ -159,12 +159,13 @@ def _decrement(panel, slack=0.0):
 def test_the_free_decay_gives_back_the_loss_factor(eta):
     # Kelvin-Voigt: a mode of frequency f has the loss factor eta f / f_ref and the decrement
     # pi eta(f) / (1 - zeta^2) with zeta = eta(f_n) / 2. The straight, unstretched strip without
-    # gravity rings in its first bending mode (4.43 Hz with 16 links). Measured: against pi eta(f_d)
+    # gravity rings in its first bending mode (4.33 Hz with 16 links; the beam: 4.38 Hz). Measured: against pi eta(f_d)
     # 3.4e-4 (eta 0.1) and 3.1e-3 (eta 0.3), which is the 1 / (1 - zeta^2) factor; against the exact
     # single-mode decrement 1.2e-6 and 1.3e-5. Bounds: 1e-3 and 1e-2 for pi eta, 1e-4 exact.
     panel = Panel(gravity=0.0, loss_factor=eta)
     delta, fd = _decrement(panel)
-    assert fd == pytest.approx(4.43, rel=0.01)
+    bending = tensioned_beam_frequencies(0.0, EI, BARE.mass / BARE.length, BARE.length, 1)[0]
+    assert fd == pytest.approx(bending, rel=0.02)  # the 16-link chain's first mode, 1.2 % low
     assert delta == pytest.approx(math.pi * float(panel.loss_factor_at(fd)), rel=1e-3 if eta < 0.2 else 1e-2)
     fn = fd
     for _ in range(50):
@@ -177,13 +178,14 @@ def test_a_stretched_strip_rings_almost_undamped():
     # Under tension the transverse motion's restoring force is mostly the tension's, which the material's
     # damping does not touch (the stretch changes at second order only): only the bending part of the
     # stiffness is damped. e = -6 mm, eta = 0.3: measured decrement 0.079 at 20.2 Hz, 5 % of
-    # pi eta(f) = 1.59. Bound: below 10 %, and above the pure-bending share of the stiffness squared
-    # times it, (4.43 / 20.2)^2 pi eta(f) / 2 = 0.038 (the bending share of the mode's energy).
+    # pi eta(f) = 1.59. Bound: below 10 %, and above half the bending share of the mode's stiffness,
+    # (f_bending / f)^2, times it (f_bending: the unstretched strip's first mode, 4.33 Hz).
     panel = Panel(gravity=0.0, loss_factor=0.3)
     delta, fd = _decrement(panel, slack=-0.006)
     full = math.pi * float(panel.loss_factor_at(fd))
     assert delta < 0.1 * full
-    assert delta > 0.5 * (4.43 / fd) ** 2 * full
+    bending, _ = _decrement(panel)[::-1]
+    assert delta > 0.5 * (bending / fd) ** 2 * full
 
 
 def test_the_channel_is_a_fourth_order_butterworth():
@@ -228,3 +230,31 @@ def test_bad_panel_input_is_one_line(bad, message):
     with pytest.raises(ParamError) as info:
         bad()
     assert str(info.value).startswith(message) and "\n" not in str(info.value)
+
+
+def test_the_cell_of_a_solid_sheet_is_plane_stress():
+    # A vanishing slot leaves the plane-stress stiffness E / (1 - nu^2) [[1, nu], [nu, 1]]:
+    # measured 6e-7 relative (a 10 um slot). Bound 1e-5.
+    from vffs_mj.panel.homogenise import cell_stiffness
+
+    nu = 0.45
+    c = cell_stiffness(1e-5, 1e-5, 0.008, 0.026, nu, per_mm=2)
+    assert [c.c11, c.c12, c.c22] == pytest.approx([1 / (1 - nu ** 2), nu / (1 - nu ** 2), 1 / (1 - nu ** 2)], rel=1e-5)
+    assert c.uniaxial == pytest.approx(1.0, rel=1e-5)
+
+
+def test_the_slotted_sheets_efficiency_is_meshed_not_assumed():
+    # The default slot's cell meshed again: the kept value is what the finite elements give
+    # (bound 1e-12: the same computation), below the net-section estimate 0.684 that leaves out the
+    # stress's detour around the slot's ends; and the stiffer sheet of a wider ligament (9 mm pitch
+    # across: 0.691) and the softer of a narrower (7 mm: 0.602). Between the two estimates lies a
+    # net-section's 0.684 - 0.652 = 5 %; a sheet with the slots' detour removed (slots as long as
+    # the pitch, the ligaments alone) must give the ligament fraction 5/8 exactly (measured 8e-8).
+    from vffs_mj.panel.homogenise import TABLE1_EFFICIENCY, TABLE1_SLOTS, cell_stiffness, slot_efficiency
+
+    eff, change = slot_efficiency(*TABLE1_SLOTS)
+    assert eff == pytest.approx(TABLE1_EFFICIENCY, rel=1e-12) and change < 2.5e-4
+    assert Panel().ligament_efficiency == TABLE1_EFFICIENCY < Panel().net_section_efficiency - 0.02
+    assert slot_efficiency(0.003, 0.020, 0.007, 0.026)[0] < eff < slot_efficiency(0.003, 0.020, 0.009, 0.026)[0]
+    strips = cell_stiffness(0.003, 0.026 - 1e-9, 0.008, 0.026, per_mm=4)
+    assert strips.uniaxial == pytest.approx(5 / 8, rel=1e-4)

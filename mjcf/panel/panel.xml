@@ -15,7 +15,8 @@
                  the force between the fixed beam and the panel
 
   Material: Shore A 89, E = 17.22 MPa (eq. 3), homogenised over the 3 x 20 mm slots with the
-  ligament efficiency eta = 0.6842 and open area phi = 0.2885 (README.md, "Apertures").
+  efficiency eta = 0.6519 of a plane-stress finite-element cell (vffs_mj/panel/homogenise.py)
+  and open area phi = 0.2885 (README.md, "Apertures").
   Numbers below are those defaults at slack e = 0; vffs_mj/panel/model.py recomputes every one of
   them from its parameters through mujoco.MjSpec.
 -->
@@ -23,7 +24,7 @@
   <compiler angle="radian" autolimits="true"/>
 
   <!-- explicit joint springs: the stiffest mode is the axial one of a link pair,
-       w = 2 sqrt(k_s / m_link) = 2 sqrt(1.839e6 / 0.056) = 1.15e4 rad/s, so semi-implicit Euler
+       w = 2 sqrt(k_s / m_link) = 2 sqrt(1.752e6 / 0.056) = 1.12e4 rad/s, so semi-implicit Euler
        needs dt < 2 / w = 0.17 ms; 0.05 ms samples 2000 Hz every 10 steps (README.md) -->
   <option timestep="0.00005" integrator="Euler" gravity="0 0 -9.81">
     <flag contact="disable"/>
@@ -42,23 +43,24 @@
       <default class="tip">
         <!-- node N: the weld holds it on the moving beam, so its mass moves with the prescribed
              beam and its inertia never reaches the fixed end; 0.05 kg (not less: with
-             k_s / m = 1.839e6 / 0.05 the node's own mode, 6.1e3 rad/s, stays below 2 / dt) -->
+             k_s / m = 1.752e6 / 0.05 the node's own mode, 5.9e3 rad/s, stays below 2 / dt) -->
         <geom type="sphere" size="0.004" mass="0.05" material="polyurethane"/>
       </default>
       <default class="stretch">
-        <!-- k_s = eta E b t / l = 0.6842 x 17.219e6 x 0.8 x 0.004 / 0.0205 = 1.839e6 N/m;
-             the 16 in series give eta E b t / L0 = 114,940 N/m; Rayleigh damping
-             beta k_s with beta = 1e-4 s: 183.9 N s/m -->
-        <joint type="slide" axis="1 0 0" stiffness="1.839e6" damping="183.9"/>
+        <!-- k_s = eta E b t / l = 0.6519 x 17.219e6 x 0.8 x 0.004 / 0.0205 = 1.752e6 N/m;
+             the 16 in series give eta E b t / L0 = 109,512 N/m; Kelvin-Voigt damping
+             beta k_s with beta = eta_loss / (2 pi f_ref) = 0.1 / (2 pi 12 Hz) = 1.3263e-3 s:
+             2324 N s/m (panels.loss_factor 0.1 at panels.loss_reference_hz 12) -->
+        <joint type="slide" axis="1 0 0" stiffness="1.752e6" damping="2324"/>
       </default>
       <default class="bend">
         <!-- k_b = eta E I / l, I = b t^3 / 12 = 0.8 x 0.004^3 / 12 = 4.267e-9 m^4:
-             0.6842 x 17.219e6 x 4.267e-9 / 0.0205 = 2.452 N m/rad; damping beta k_b -->
-        <joint type="hinge" axis="0 1 0" stiffness="2.452" damping="2.452e-4"/>
+             0.6519 x 17.219e6 x 4.267e-9 / 0.0205 = 2.336 N m/rad; damping beta k_b -->
+        <joint type="hinge" axis="0 1 0" stiffness="2.336" damping="3.099e-3"/>
       </default>
       <default class="clamp_hinge">
-        <!-- at a clamp the curvature acts over half an element: 2 eta E I / l = 4.904 N m/rad -->
-        <joint type="hinge" axis="0 1 0" stiffness="4.904" damping="4.904e-4"/>
+        <!-- at a clamp the curvature acts over half an element: 2 eta E I / l = 4.673 N m/rad -->
+        <joint type="hinge" axis="0 1 0" stiffness="4.673" damping="6.197e-3"/>
       </default>
       <default class="drive">
         <!-- the moving beam's heavy mass makes the panel's reaction (<= 2 kN) change its

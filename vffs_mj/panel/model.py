@@ -159,10 +159,25 @@ class Panel:
 
         Notes
         -----
+        The plane-stress finite-element homogenisation of one slot's cell
+        (:mod:`vffs_mj.panel.homogenise`): E* / E along the span under uniaxial mean stress, 0.652
+        for the default slots and pitch. The same factor scales the bending stiffness (the slots
+        run through the thickness; an assumption).
+        """
+        from .homogenise import efficiency
+
+        return efficiency(self.slot_width, self.slot_length, self.slot_pitch_across, self.slot_pitch_along)
+
+    @property
+    def net_section_efficiency(self) -> float:
+        """The net-section estimate of :attr:`ligament_efficiency` that it replaced (0.684 by default) [-].
+
+        Notes
+        -----
         In-line slots with their long side along the span: over the slot length s the load runs
         through ligaments that fill 1 - w/p_across of the section; over the bridge p_along - s
-        the section is solid. In series (net-section, ligament-efficiency argument),
-        1/eta = (s/p_along) / (1 - w/p_across) + (1 - s/p_along).
+        the section is solid. In series, 1/eta = (s/p_along) / (1 - w/p_across) + (1 - s/p_along).
+        It leaves out the stress's detour around the slot's ends, which the finite elements see.
         """
         ligament = 1.0 - self.slot_width / self.slot_pitch_across
         f = self.slot_length / self.slot_pitch_along

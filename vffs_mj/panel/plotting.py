@@ -70,7 +70,9 @@ def plot_operating(result, axes=None):
     ax2.plot(t, result.mid_acc_g[-n:], color="tab:blue", lw=0.8)
     ax2.axhline(result.peak_mid_acc_g, color="tab:blue", ls=":", lw=1,
                 label=f"peak over the record {result.peak_mid_acc_g:.1f} g")
-    ax2.set(xlabel="time [s]", ylabel="mid-span acceleration [g]", title="(b) the panel's mid-span node")
+    bw = result.run.bandwidth_hz
+    channel = f", {bw:g} Hz channel" if bw is not None else ""
+    ax2.set(xlabel="time [s]", ylabel="mid-span acceleration [g]", title=f"(b) the panel's mid-span node{channel}")
     ax2.legend(fontsize=8)
     seg = segment_psds(run.force, run.fs_hz)
     m = (seg.freq_hz <= 100.0) & (seg.freq_hz > 0)

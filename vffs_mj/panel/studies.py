@@ -437,6 +437,8 @@ class PanelOperating(Result):
         time, share one).
     worst : int
         The worst panel's index in ``runs``.
+    bandwidths_hz : tuple of float
+        The accelerometer channels' bandwidths of :meth:`statistics` [Hz], the run's own last.
 
     Examples
     --------
