@@ -96,7 +96,7 @@ def solver_settings(duration: float) -> list[dict]:
     rows = []
     for label, changes in (("dt 50 us, Euler", {}), ("dt 25 us, Euler", {"timestep": 2.5e-5}),
                            ("dt 100 us, Euler", {"timestep": 1e-4}), ("dt 50 us, implicit", {"integrator": "implicit"}),
-                           ("dt 12.5 us, RK4", {"integrator": "RK4", "timestep": 1.25e-5})):
+                           ("dt 5 us, RK4", {"integrator": "RK4", "timestep": 5e-6})):
         pm = dataclasses.replace(PANEL, **changes)
         h = panel.simulate_panel(pm, d, duration=duration, transient=2.0).harmonics()
         rows.append({"setting": label, "psd_f1": h[0], "psd_f2": h[1], "psd_f3": h[2]})

@@ -2,7 +2,7 @@
 
 Usage: python analysis/panel_convergence.py --out DIR [--quick] [--markdown FILE]
 
-Two tables, each over (n_links, timestep) for 8, 16, 32 and 64 links:
+Two tables, each over (n_links, timestep) for 8, 16, 24 (the default, at three steps), 32 and 64 links:
 
 1. The paper's panel tests at 12 Hz, A2 = 6 mm: the stiffness identified at e = -6 mm (Fig. 6)
    and the clamp force's PSD at f0, 2 f0, 3 f0 for e = -6, 0, 6 mm (the three regimes of Section
@@ -35,7 +35,7 @@ from vffs_mj.panel.accelerometer import DEFAULT_BANDWIDTH_HZ
 from vffs_mj.panel.studies import operating_drive
 from vffs_mj.provenance import command_line, provenance
 
-FULL = [(8, 5e-5), (16, 1e-4), (16, 5e-5), (16, 2.5e-5), (32, 5e-5), (32, 2.5e-5), (64, 2.5e-5)]
+FULL = [(8, 5e-5), (16, 5e-5), (24, 1e-4), (24, 5e-5), (24, 2.5e-5), (32, 5e-5), (64, 2.5e-5)]
 QUICK = [(8, 5e-5), (16, 5e-5)]
 SLACKS_MM = (-6.0, 0.0, 6.0)
 OPERATING_OMEGA = 98.6
@@ -108,7 +108,7 @@ def _converged(rows) -> list[str]:
 
 
 def _markdown(test_rows, op_rows, notes, duration) -> str:
-    lines = [provenance(command_line()), "", "# Panel chain: convergence in links and time step", "",
+    lines = [provenance(command_line()), "", "### Panel chain: convergence in links and time step", "",
              f"The panel at the paper screen's operating point (w = {OPERATING_OMEGA} rad/s, the first panel's "
              f"stretch on the exact orbit), loss factor {panel.Panel().loss_factor:g} at "
              f"{panel.Panel().loss_reference_hz:g} Hz, the mid-span acceleration through the "

@@ -67,7 +67,7 @@ def main(argv=None) -> int:
     out = Path(args.out)
     write_table(out / "panel_homogenisation.csv", tuple(rows[0]), rows)
     if args.markdown:
-        lines = [provenance(command_line()), "", "# The slotted sheet's homogenised stiffness", "",
+        lines = [provenance(command_line()), "", "### The slotted sheet's homogenised stiffness", "",
                  "Plane stress, a quarter of one slot's cell with symmetry on its edges, biquadratic quadrilaterals "
                  "(scikit-fem); E* / E along the span under uniaxial mean stress. The slots 3 x 20 mm (Table 1), "
                  "rectangular; the pitch is an assumption (default 8 mm across, 26 mm along). k: the nominal "

@@ -56,7 +56,7 @@ def high(st, k):
 def test_scenes_load_and_step(path):
     m = mujoco.MjModel.from_xml_path(str(path))
     d = mujoco.MjData(m)
-    d.qpos[:] = panel.initial_qpos(m, PANEL, 0.0)
+    d.qpos[:] = panel.initial_qpos(m, dataclasses.replace(PANEL, n_links=16), 0.0)  # the file's 16 links
     for _ in range(2000):
         mujoco.mj_step(m, d)
     assert not any(w.number for w in d.warning)
@@ -83,17 +83,29 @@ def test_static_stretch_matches_strip_formula():
     assert np.allclose(run.force, expected, rtol=2e-3)
 
 
+def test_the_files_numbers_are_the_panels():
+    # panel.xml writes out the defaults of a 16-link panel at e = 0 (its comments give the arithmetic):
+    # every joint's stiffness and damping and every link's mass as Python recomputes them, to the
+    # 4 digits the file holds.
+    own = mujoco.MjModel.from_xml_path(str(panel.PANEL_XML))
+    built = panel.build_panel_model(dataclasses.replace(PANEL, n_links=16), 0.0)
+    assert np.allclose(own.jnt_stiffness, built.jnt_stiffness, rtol=2e-3)
+    assert np.allclose(own.dof_damping, built.dof_damping, rtol=2e-3)
+    assert np.allclose(own.body_mass, built.body_mass, rtol=2e-3)
+
+
 def test_no_warnings(runs):
     assert all(not r.warnings for r in runs.values())
 
 
 def test_stiffness_is_reported_not_tested_against_the_paper(runs):
-    # The chain model's stiffness (110,400 N/m) is 9 % below the paper's FE value of 121,000 N/m
-    # (Section II.C.3): a result for the accuracy page (docs/accuracy.md), not a tolerance. Here only
+    # The chain model's stiffness (100,500 N/m with 24 links) is 17 % below the paper's FE value of
+    # 121,000 N/m (Section II.C.3): a result for the accuracy page (docs/accuracy.md), not a tolerance. Here only
     # that it is a tensile stiffness of the right order: above half the straight strip's
     # eta E b t / L0 and below it times the dynamic gain of a bar whose far end is driven,
     # (beta L) / sin(beta L) ~ 1 + (beta L)^2 / 6, beta = w / c, c = sqrt(EA / mu): 1.0074 at 12 Hz
-    # (measured without gravity: 1.0078, with it 1.0080; bending and sag can only soften it further).
+    # (measured without gravity and 16 links: 1.0078; with gravity and 24 links the sag at the instant
+    # of zero tension softens it to 0.918).
     k = panel.fit_stiffness(runs["stretched"])
     ea = PANEL.effective_modulus * PANEL.width * PANEL.thickness
     beta_l = W12 * PANEL.length / math.sqrt(ea / (PANEL.mass / PANEL.length))
@@ -120,9 +132,9 @@ def test_stretched_psd_equals_its_first_harmonic(runs):
 def test_the_chaotic_regimes_are_chaotic_and_the_stretched_one_is_not():
     # Two starts 1e-12 rad apart in one hinge angle: always stretched the difference decays; in the
     # mixed regime at e = 3 mm it reaches the size of the force within the record (measured: 10 %
-    # of its standard deviation after 3.1 s, analysis/panel_chaos.py). With the loss factor 0.1 the
-    # mixed regime at e = 0 and -3 mm is periodic (the difference decays at 0.3 and 0.08 /s); with
-    # the damping before issue #34 (0.0075) it was chaotic too.
+    # of its standard deviation after 1.9 s, analysis/panel_chaos.py). With the loss factor 0.1 the
+    # mixed regime at e = 0 and -3 mm is periodic (the difference decays at 0.15 and 0.09 /s); with
+    # the damping before issue #34 (0.0075) e = 0 was chaotic too.
     def gap(e_mm, duration):
         d = panel.Drive(e_mm * MM, 6 * MM, W12)
         a = panel.simulate_panel(PANEL, d, duration=duration, transient=0.5)
@@ -147,10 +159,10 @@ def test_segment_statistics_reproduce_welch(runs):
 def test_mixed_regimes_have_harmonics(runs):
     # Section II.C.1: with both tension and slack the force has 2nd and 3rd harmonics, well above
     # the always-slack case (Delta L = -2 mm), whose PSD the paper calls nearly zero. Measured over
-    # 63 segments with the loss factor 0.1 (analysis/panel_chaos.py): 2nd harmonic 28 and 60 x the
-    # slack case's (e = 0, 3 mm), 3rd 2.4 and 47 x; on this record at 3 standard errors 16 x for the
-    # 2nd at e = 0. Tested at 3 standard errors: the 2nd at least 5 x, the 3rd above. (With the
-    # damping before issue #34, 0.0075: 99-122 x and 8-14 x.)
+    # 63 segments with the loss factor 0.1 and 24 links (analysis/panel_chaos.py): 2nd harmonic 32
+    # and 60 x the slack case's (e = 0, 3 mm), 3rd 4.0 and 65 x. Tested at 3 standard errors: the
+    # 2nd at least 5 x, the 3rd above. (With the damping before issue #34, 0.0075, and 16 links:
+    # 99-122 x and 8-14 x.)
     slack = runs["slack_A4"].harmonic_stats()
     for name in ("mixed_0", "mixed_3"):
         st = runs[name].harmonic_stats()
@@ -162,10 +174,11 @@ def test_mixed_regimes_have_harmonics(runs):
 
 def test_stretched_harmonics_are_deterministic_across_solver_settings(runs):
     # Always stretched the force is periodic: its harmonics do not depend on the integrator or the
-    # step within 1 % (measured with the loss factor 0.1 on 8.192 s records, analysis/panel_chaos.py:
-    # 0.03 / 0.06 / 0.36 % at f0, 2 f0, 3 f0 for 100 us against 50 us; 0.00 / 0.00 / 0.02 % with the
-    # implicit integrator; 0.03 / 0.06 / 0.30 % with RK4 at 12.5 us, left out here for its 33 s: RK4
-    # must step below 2.78 / (beta w_max^2) = 16 us, as it takes the Kelvin-Voigt damping explicitly).
+    # step within 1 % (measured with the loss factor 0.1 and 24 links on 8.192 s records,
+    # analysis/panel_chaos.py: 0.04 / 0.07 / 0.28 % at f0, 2 f0, 3 f0 for 100 us against 50 us;
+    # 0.00 / 0.01 / 0.04 % with the implicit integrator; 0.04 / 0.13 / 0.37 % with RK4 at 5 us, left
+    # out here for its cost: RK4 must step below 2.78 / (beta w_max^2) = 7 us with 24 links, as it
+    # takes the Kelvin-Voigt damping explicitly).
     base = runs["stretched"].harmonics()
     d = panel.Drive(-6 * MM, 6 * MM, W12)
     for changes in ({"timestep": 1e-4}, {"integrator": "implicit"}):

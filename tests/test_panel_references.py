@@ -80,9 +80,10 @@ def test_the_beam_equation_reproduces_the_textbook_roots():
 def test_transverse_frequencies_converge_to_the_tensioned_beam(slack):
     # The strip of span D = L0 - e stretched by -e: tension T = EA (-e) / L0 (the chain's axial springs),
     # its mass over the span, EI of the homogenised sheet. Measured, first three modes:
-    # e = 0:  16 links -1.2 / -2.0 / -2.8 %, 32 links -0.31 / -0.54 / -0.77 %, Richardson(32, 64) 9e-5
-    # e = -6 mm: 16 links -1.8 / -1.4 / -0.8 %, 32 links -0.70 / -0.61 / -0.48 %, Richardson 2e-4.
-    # Bound on the extrapolation 1e-3 (5x the largest measured); on the convergence order, a ratio
+    # e = 0:  16 links -1.2 / -2.0 / -2.8 %, 32 links -0.31 / -0.54 / -0.77 %, 64 links -0.08 / -0.16
+    # / -0.24 %, Richardson(32, 64) within 6.1e-4 (the third mode); e = -6 mm (T = 657 N): 16 links
+    # -1.8 / -1.4 / -0.8 %, 32 links -0.70 / -0.62 / -0.48 %, Richardson within 7e-5.
+    # Bound on the extrapolation 1e-3 (1.6x the largest measured); on the convergence order, a ratio
     # of errors from 32 to 64 links of at least 2.5 (1/n^2 gives 4).
     span = BARE.length - slack
     theory = tensioned_beam_frequencies(EA * (-slack) / BARE.length, EI, BARE.mass / span, span, 3)
@@ -125,9 +126,9 @@ def heavy_elastica_force(slack, weight_per_length):
 @pytest.mark.parametrize("slack", [0.0005, 0.006, 0.012])
 def test_the_slack_strips_static_force_is_the_heavy_elastica(slack):
     # The slack strip at rest under gravity (the drive's amplitude 0; loss factor 1.5 to settle within
-    # the transient), its force at the fixed clamp. Elastica: +14.18, -8.368, -11.701 N (from a pull
-    # to a push as the slack grows). Measured chain errors: 16 links 0.46 / 0.31 / 0.29 N, 32 links
-    # 0.11 / 0.078 / 0.073 N; Richardson(16, 32) 3.2e-3 / 5e-5 / 1e-4 N. Bound 0.01 N on the
+    # the transient), its force at the fixed clamp. Elastica: +14.78, -7.490, -10.813 N (from a pull
+    # to a push as the slack grows). Measured chain errors: 16 links 0.45 / 0.30 / 0.28 N, 32 links
+    # 0.11 / 0.075 / 0.070 N; Richardson(16, 32) 3.3e-3 / 9e-5 / 8e-5 N. Bound 0.01 N on the
     # extrapolation (3x the largest measured), the order as above.
     heavy = Panel(loss_factor=1.5)
     q = heavy.mass / heavy.length * heavy.gravity
@@ -162,7 +163,7 @@ def test_the_free_decay_gives_back_the_loss_factor(eta):
     # gravity rings in its first bending mode (4.33 Hz with 16 links; the beam: 4.38 Hz). Measured: against pi eta(f_d)
     # 3.4e-4 (eta 0.1) and 3.1e-3 (eta 0.3), which is the 1 / (1 - zeta^2) factor; against the exact
     # single-mode decrement 1.2e-6 and 1.3e-5. Bounds: 1e-3 and 1e-2 for pi eta, 1e-4 exact.
-    panel = Panel(gravity=0.0, loss_factor=eta)
+    panel = Panel(gravity=0.0, loss_factor=eta, n_links=16)
     delta, fd = _decrement(panel)
     bending = tensioned_beam_frequencies(0.0, EI, BARE.mass / BARE.length, BARE.length, 1)[0]
     assert fd == pytest.approx(bending, rel=0.02)  # the 16-link chain's first mode, 1.2 % low
@@ -180,7 +181,7 @@ def test_a_stretched_strip_rings_almost_undamped():
     # stiffness is damped. e = -6 mm, eta = 0.3: measured decrement 0.079 at 20.2 Hz, 5 % of
     # pi eta(f) = 1.59. Bound: below 10 %, and above half the bending share of the mode's stiffness,
     # (f_bending / f)^2, times it (f_bending: the unstretched strip's first mode, 4.33 Hz).
-    panel = Panel(gravity=0.0, loss_factor=0.3)
+    panel = Panel(gravity=0.0, loss_factor=0.3, n_links=16)
     delta, fd = _decrement(panel, slack=-0.006)
     full = math.pi * float(panel.loss_factor_at(fd))
     assert delta < 0.1 * full

@@ -2,8 +2,8 @@
   One flip-flow screen panel (Section II, Table 1) as a planar chain of rigid links.
 
   x runs along the span from the fixed beam to the moving beam, y across the 800 mm width,
-  z up. The panel is cut into N = 16 links of l = 328 / 16 = 20.5 mm (see the convergence
-  study in README.md):
+  z up. The panel is cut into N = 16 links of l = 328 / 16 = 20.5 mm here; Python's default is
+  24, rebuilt from this file through MjSpec (the convergence study in README.md):
     link_i       box of l x 800 x 4 mm; the mass of the perforated polyurethane
     stretch_i    slide joint along the chain: the elongation of element i (axial spring)
     bend_i       hinge about y at node i: the bending spring of the plate

@@ -82,7 +82,10 @@ class Panel:
     loss_reference_hz : float
         The frequency f_ref at which ``loss_factor`` holds [Hz] (default ``panels.loss_reference_hz``).
     n_links : int
-        Number of rigid links of the chain (16 in panel.xml), at least :data:`MIN_LINKS`.
+        Number of rigid links of the chain, at least :data:`MIN_LINKS`. 24 by default: with 16
+        (the links panel.xml writes out) the always-stretched case of Fig. 6, which reaches zero
+        tension once a period, does not sag there and comes out 9 % stiffer than with 20-64 links,
+        which agree within 0.5 % (``analysis/panel_convergence.py``).
     timestep : float
         Integration step [s]; must divide the 0.5 ms sampling period.
     gravity : float
@@ -103,7 +106,7 @@ class Panel:
     slot_pitch_along: float = 0.026
     loss_factor: float = PanelParams.loss_factor
     loss_reference_hz: float = PanelParams.loss_reference_hz
-    n_links: int = 16
+    n_links: int = 24
     timestep: float = 5e-5
     gravity: float = 9.81
     integrator: str = "Euler"
