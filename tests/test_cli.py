@@ -129,6 +129,10 @@ def test_simulate_writes_time_series(tmp_path):
         (["material", "--shore", "150"], "150"),
         (["panel", "spectrum", "--slack-mm", "1,x"], "--slack-mm"),
         (["panel", "spectrum", "--freq-hz", "1e-9"], "--freq-hz"),
+        (["panel", "spectrum", "--set", "panels.loss_factor=2"], "panels.loss_factor = 2"),
+        (["panel", "stiffness", "--set", "panels.loss_reference_hz=0"], "panels.loss_reference_hz"),
+        (["sweep", "--set", "panels.loss_factor=-0.5"], "panels.loss_factor = -0.5: must be in [0, 2)"),
+        (["panel", "operating", "--omega", "98.6", "--bandwidth-hz", "5000"], "--bandwidth-hz"),
     ],
 )
 def test_bad_input_is_one_line_exit_2(tmp_path, args, needle):

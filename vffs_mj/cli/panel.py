@@ -162,5 +162,5 @@ def register(sub) -> None:
                         f"Nyquist frequency); default {DEFAULT_BANDWIDTH_HZ:g}, 0.45 of the sampling rate (a "
                         "delta-sigma module's alias-free band)")
     add_out_option(s, "panel-operating")
-    s.add_argument("--quiet", action="store_true", help="print only the result line")
+    s.add_argument("--quiet", action="store_true", help="print only the result and its statistics")
     s.set_defaults(func=_cmd_operating)
