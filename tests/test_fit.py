@@ -90,6 +90,16 @@ def test_fit_files_round_trip(recovered, tmp_path):
     assert (tmp_path / "fit.png").read_bytes()[:4] == b"\x89PNG"
 
 
+def test_the_fit_figures_title_gives_the_units(recovered):
+    # Issue #33 item 11: the title lists each fitted value with its unit (k2x in N/m, e in m).
+    import matplotlib.pyplot as plt
+
+    fig = recovered.plot()
+    title = fig._suptitle.get_text()
+    plt.close(fig)
+    assert "k2x = " in title and " N/m" in title and " N s/m" in title and title.rstrip().endswith(" m")
+
+
 def test_unidentifiable_slack_is_warned_about(tmp_path):
     # Below 80 rad/s the paper's screen moves less than 10 mm: a slack of 25 mm never closes.
     truth = PRESETS["paper"].replace(**{"panels.slack": 0.025})

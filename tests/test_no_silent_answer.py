@@ -139,3 +139,12 @@ def test_panels_too_stiff_for_the_time_step_are_refused_at_once(tmp_path, capsys
     assert not (tmp_path / "o").exists() and time.perf_counter() - t0 < 30
     with pytest.raises(vf.ParamError, match="steps a period"):
         vf.simulate(P.replace(**{"panels.stiffness": 1e12}), 95.0, 0.1)
+
+
+def test_a_one_segment_spectrum_says_it_has_no_spread():
+    # Issue #33 item 11: at the shortest record (one Welch segment) the table printed
+    # "+- nan / nan / nan (1 segments)"; it says that one segment has no spread.
+    from vffs_mj.panel.studies import spectrum_study
+
+    text = spectrum_study([0.0], [0.006], duration=2.048, transient=0.5).summary()
+    assert "nan" not in text and "1 segment: no spread" in text

@@ -218,7 +218,8 @@ class FitResult(Result):
             top.grid(alpha=0.3)
             bottom.grid(alpha=0.3)
             top.legend(fontsize=8, loc="upper left")
-        fitted_text = ", ".join(f"{k.split('.')[1]} = {v:.4g}" for k, v in zip(self.keys, self.values))
+        fitted_text = ", ".join(f"{k.split('.')[1]} = {v:.4g}" + (f" {unit_of(k)}" if unit_of(k) not in ("", "-") else "")
+                                for k, v in zip(self.keys, self.values))
         fig.suptitle(f"fit on {len(d)} points: {fitted_text}", fontsize=9)
         return fig
 

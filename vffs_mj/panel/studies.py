@@ -300,7 +300,9 @@ def peak_table(rows) -> str:
     for r in rows:
         cells = "".join(f" {v:>11.4g}" for v in r.psd)
         spread = ""
-        if r.stats is not None:
+        if r.stats is not None and r.stats.segments < 2:
+            spread = "   (1 segment: no spread; a record of 3.072 s or more has two)"
+        elif r.stats is not None:
             spread = f"   +- {' / '.join(f'{v:.2g}' for v in r.stats.std)} ({r.stats.segments} segments)"
         lines.append(f"{r.slack_mm:>9g} {r.amplitude_mm:>12g} {r.tension_mm:>10g} {r.regime:<20}{cells}{spread}")
     return "\n".join(lines)
