@@ -372,6 +372,8 @@ class Params:
         rules = _TABLES.get(table)
         if rules is None or name not in rules and key != "panels.k3" or (table == "planar" and self.planar is None):
             raise ParamError(f"'{key}': not a parameter of this screen")
+        if key in _UPPER:
+            return (rules[name][1], _UPPER[key][0])
         return None
 
     def replace(self, **changes: Any) -> "Params":
@@ -471,6 +473,21 @@ def unit_of(key: str) -> str:
     table, _, name = key.partition(".")
     rule = _TABLES.get(table, {}).get(name)
     return rule[3] if rule else ""
+
+
+def check_value(key: str, value: Any) -> float | int | str:
+    """``value`` checked with the rule of the dotted key ``key`` (as in a TOML file or ``--set``).
+
+    Raises
+    ------
+    ParamError
+        One line naming the key, the value and what is allowed; or for an unknown key.
+    """
+    table, _, name = key.partition(".")
+    rule = _TABLES.get(table, {}).get(name)
+    if rule is None:
+        raise ParamError(f"'{key}': not a parameter")
+    return _check_value(key, value, rule)
 
 
 def _suggest(name: str, options) -> str:

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..errors import ParamError
 from ..files import MJCF_DIR, write_table
-from ..params import PanelParams
+from ..params import PanelParams, check_value
 from . import accelerometer
 from . import kinematics
 from . import material
@@ -117,11 +117,8 @@ class Panel:
         n = self.n_links
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < MIN_LINKS:
             raise ParamError(f"n_links = {n!r}: must be an integer >= {MIN_LINKS} (the links of the panel's chain)")
-        eta, f_ref = self.loss_factor, self.loss_reference_hz
-        if isinstance(eta, bool) or not isinstance(eta, (int, float)) or not 0.0 <= eta < 2.0:
-            raise ParamError(f"panels.loss_factor = {eta!r}: must be in [0, 2) [-]")
-        if isinstance(f_ref, bool) or not isinstance(f_ref, (int, float)) or not (math.isfinite(f_ref) and f_ref > 0):
-            raise ParamError(f"panels.loss_reference_hz = {f_ref!r}: must be a finite number > 0 [Hz]")
+        check_value("panels.loss_factor", self.loss_factor)
+        check_value("panels.loss_reference_hz", self.loss_reference_hz)
 
     @classmethod
     def of(cls, params, **changes) -> "Panel":
