@@ -105,7 +105,7 @@ def test_vffs_bed_rigid_writes_the_summary_and_refuses_bad_input(tmp_path, capsy
         assert not where.exists()
     code = main(["bed", "--omega", "100", "--out", str(tmp_path / "s")])
     err = capsys.readouterr().err.strip().splitlines()
-    assert code == 2 and "not built yet" in err[0] and not (tmp_path / "s").exists()
+    assert code == 2 and "planar" in err[0] and not (tmp_path / "s").exists()  # the 2-DOF screen has no deck
     code = main(["bed", "--deck", "rigid", "--omega", "100", "--out", str(tmp_path / "a")])
     assert code == 2 and "amplitude" in capsys.readouterr().err
 

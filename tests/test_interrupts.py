@@ -253,3 +253,17 @@ def test_sigterm_during_a_map_leaves_no_worker_behind(tmp_path):
     while _group_left(holder["pgid"]) and time.monotonic() - t0 < 10:
         time.sleep(0.2)
     assert not _group_left(holder["pgid"]), "a process of the command's group outlived it"
+
+
+def test_ctrl_c_during_a_bed_on_the_screen_keeps_the_run_so_far(tmp_path):
+    # Issue #36 item 5: the bed's run stops at its next sample and writes what it marched.
+    out = tmp_path / "o"
+    rc, _, text = interrupt_when(["bed", "--preset", "paper-planar", "--omega", "100", "--duration", "5",
+                                  "--warmup", "0", "--no-empty", "--out", str(out)], done("bed on the screen", 12))
+    assert rc == 130, text
+    line = check_one_line(text)
+    assert "the bed's run up to t = " in line
+    row = next(csv.DictReader(open(out / "bed_summary.csv")))
+    assert 0.1 < float(row["duration_s"]) < 5.0
+    assert not (out / "bed.png").exists()
+    no_part_files(out)

@@ -115,6 +115,8 @@ BUILDERS = {
     "Modes": lambda f: vf.modes(PLANAR),
     "SyncResult": lambda f: vf.synchronisation(PLANAR, [60.0, 100.0]),
     "BedResult": lambda f: vf.bed(omega=100.0, amplitude=0.002, periods=12, contact_time=3e-4),
+    "ScreenBedResult": lambda f: vf.bed(PLANAR, 100.0, deck="screen", duration=0.13, warmup=0.0, empty=False,
+                                        feed_rate=0.3),
 }
 
 

@@ -86,6 +86,8 @@ _NAMES = {
     "machine.exciter": ("run_up", "run_down"),
     "machine.synchronisation": ("SyncResult", "synchronisation"),
     "particles.result": ("BedResult", "bed"),
+    "particles.screen_result": ("ScreenBedResult",),
+    "output.bed": ("log_bed",),
     "machine.measurement": ("Measurement", "AccelerationRecord", "measure", "read_accelerations"),
     "sizing.targets": ("DesignResult", "design"),
     "sizing.maps": ("DesignMap", "design_map"),

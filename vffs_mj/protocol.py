@@ -59,6 +59,7 @@ RESULT_CLASSES = (
     "vffs_mj.machine.measurement.Measurement",
     "vffs_mj.machine.synchronisation.SyncResult",
     "vffs_mj.particles.result.BedResult",
+    "vffs_mj.particles.screen_result.ScreenBedResult",
     "vffs_mj.panel.studies.SpectrumStudy",
     "vffs_mj.panel.studies.StiffnessStudy",
     "vffs_mj.panel.studies.PanelOperating",

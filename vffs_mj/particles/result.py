@@ -16,7 +16,7 @@ __all__ = ["BedResult", "BED_COLUMNS", "SUMMARY_COLUMNS", "bed", "DECKS", "ENGIN
 
 DECKS = ("rigid", "screen")
 """``vffs bed --deck``: a rigid deck with a prescribed harmonic motion, or the screen's own deck
-(the planar screen's frames and panels, two-way coupled: not built yet)."""
+(the planar screen's frames and flexible panels, two-way coupled: :mod:`vffs_mj.particles.screen`)."""
 
 CHATTER = 0.02
 """Breaks in a contact shorter than this fraction of a period are chatter, not flights (a real
@@ -223,13 +223,16 @@ def bed(params=None, omega: float = 100.0, *, deck: str = "rigid", amplitude: fl
         throw_angle: float = math.pi / 4, incline: float = 0.0, particles: int = 1, diameter: float = 0.01,
         density: float = 2700.0, friction: float = 0.5, restitution: float = 0.3, contact_time: float = 1e-4,
         periods: int | None = None, duration: float | None = None, progress: bool = False,
-        engine: str = "mujoco", layers: int = 1) -> BedResult:
-    """Particles on a vibrating deck, the deck's motion prescribed (issue #36 item 3).
+        engine: str = "mujoco", layers: int = 1, feed_rate: float | None = None, sizes=None, fractions=None,
+        start: str = "full", seed: int = 1, warmup: float | None = None, timestep: float | None = None,
+        empty: bool = True):
+    """Particles on a vibrating deck: a rigid deck of a prescribed motion, or the screen's own deck.
 
     Parameters
     ----------
-    params : Params, optional
-        The screen (``deck="screen"``, not built yet); not read by the rigid deck.
+    params : Params
+        The screen (``deck="screen"``: a planar screen, e.g. ``Params.preset("paper-planar")``; its
+        panels are taken flexible); not read by the rigid deck.
     omega : float
         w [rad/s].
     deck : {"rigid", "screen"}
@@ -237,30 +240,54 @@ def bed(params=None, omega: float = 100.0, *, deck: str = "rigid", amplitude: fl
     amplitude : float
         The rigid deck's amplitude along the throw line [m] (required for ``deck="rigid"``).
     throw_angle, incline : float
-        The throw line's angle to the deck and the deck's to the horizontal (falling towards the
-        discharge end) [rad].
-    particles, diameter, density, friction, restitution, contact_time, layers
-        :class:`~vffs_mj.particles.rigid.RigidDeck`. The defaults friction 0.5 and restitution 0.3 are
-        the middle of the ranges the issue names for a mineral on polyurethane (docs/guide/bed.md).
+        The rigid deck's throw line's angle to the deck and the deck's to the horizontal (falling
+        towards the discharge end) [rad].
+    particles, diameter, layers
+        The rigid deck's particles (:class:`~vffs_mj.particles.rigid.RigidDeck`).
+    density, friction, restitution, contact_time
+        The particles' and the contact's, on either deck. The defaults friction 0.5 and restitution
+        0.3 are the middle of the ranges the issue names for a mineral on polyurethane
+        (docs/guide/bed.md).
     periods, duration : optional
-        How long: whole periods, or seconds (rounded up to whole periods); default 30 periods.
+        How long: whole periods, or seconds (rounded up to whole periods); default 30 periods on the
+        rigid deck, 2 s on the screen.
     progress : bool
         A progress bar on stderr (MuJoCo).
     engine : {"mujoco", "yade"}
-        :data:`ENGINES`: the project's MuJoCo bed, or the same case in Yade
-        (:mod:`vffs_mj.particles.yade`; Hertz-Mindlin contacts, ``contact_time`` not read).
+        :data:`ENGINES`: the project's MuJoCo bed, or the same case in Yade (the rigid deck only;
+        :mod:`vffs_mj.particles.yade`; Hertz-Mindlin contacts, ``contact_time`` not read).
+    feed_rate : float, optional
+        The screen's feed over the panel's width [kg/s]; default
+        :data:`~vffs_mj.particles.screen.DEFAULT_FEED_T_H` t/h.
+    sizes, fractions : sequence of float, optional
+        The screen's size classes [m] and their mass fractions (default 2.5 and 8 mm, 20 / 80 %).
+    start : {"full", "empty"}
+        The screen's deck covered at the start, or empty (:mod:`vffs_mj.particles.screen`).
+    seed : int
+        The screen's random stream (sizes, feed places, passage draws).
+    warmup : float, optional
+        The empty screen's march before the bed [s]; default the frames' settling time
+        (:func:`~vffs_mj.mj.flexible.settling_time`, 1.6 s on ``paper-planar``).
+    timestep : float, optional
+        The screen's time step [s], at most :func:`~vffs_mj.particles.screen.bed_timestep` (default).
+    empty : bool
+        Also march the empty screen over the same time, for the frames without the bed.
 
     Raises
     ------
     ParamError
-        For the screen's deck (not built yet), a missing or bad amplitude, a value out of range,
-        an unknown engine, or a run shorter than :data:`SETTLE_PERIODS` + 2 periods.
+        For a missing or bad amplitude, a value out of range, an unknown engine, a run shorter than
+        :data:`SETTLE_PERIODS` + 2 periods (rigid), a screen that is not planar, a particle larger
+        than the gap between the beams, a negative feed rate, a time step too large for the contact.
     SimulationError
-        Where Yade is missing or fails (``engine="yade"``).
+        Where Yade is missing or fails (``engine="yade"``), or the run diverges.
+    Interrupted
+        On Ctrl-C during the screen's run, with the result of the part that ran (None if less than
+        a period was measured).
 
     Returns
     -------
-    BedResult
+    BedResult or ScreenBedResult
     """
     from ..progress import Progress
 
@@ -269,8 +296,10 @@ def bed(params=None, omega: float = 100.0, *, deck: str = "rigid", amplitude: fl
     if deck not in DECKS:
         raise ParamError(f"deck = {deck!r}: allowed: {', '.join(DECKS)}", "deck")
     if deck == "screen":
-        raise ParamError("deck = 'screen': the bed on the planar screen's own deck and panels (issue #36 items 1-2) "
-                         "is not built yet; deck = rigid runs the particles on a rigid deck of a given motion", "deck")
+        return _screen_bed(params, omega, engine=engine, feed_rate=feed_rate, sizes=sizes, fractions=fractions,
+                           density=density, friction=friction, restitution=restitution, contact_time=contact_time,
+                           start=start, seed=seed, duration=duration, periods=periods, warmup=warmup,
+                           timestep=timestep, empty=empty, progress=progress)
     if amplitude is None:
         raise ParamError("amplitude = None: the rigid deck needs its amplitude along the throw line, a number > 0 "
                          "[m]", "amplitude")
@@ -307,3 +336,84 @@ def bed(params=None, omega: float = 100.0, *, deck: str = "rigid", amplitude: fl
         raise SimulationError("the bed's run is too short to average over a whole period")
     return BedResult(deck=d, time=t, deck_xz=deck_xz, xz=xz, contact=contact, deck_force=force, theory=theory,
                      window=(i, j), engine=engine)
+
+
+SCREEN_DURATION = 2.0
+"""The screen's bed runs this long by default [s]."""
+
+
+def screen_bed_settle(periods: int) -> int:
+    """Periods of a screen's bed left out of the means: :data:`SETTLE_PERIODS`, or half a shorter run."""
+    return min(SETTLE_PERIODS, periods // 2)
+
+
+def _screen_bed(params, omega, *, engine, feed_rate, sizes, fractions, density, friction, restitution, contact_time,
+                start, seed, duration, periods, warmup, timestep, empty, progress):
+    """``bed(deck="screen")``: build, check, run and wrap (:mod:`vffs_mj.particles.screen`)."""
+    import threading
+
+    from ..errors import Interrupted
+    from ..interrupts import sigint_sets
+    from ..mj.flexible import settling_time
+    from ..mj.warning_capture import mujoco_warnings_captured
+    from ..params import Params
+    from ..progress import Progress
+    from .screen import DEFAULT_FEED_T_H, ScreenBed, bed_timestep, build_screen_bed, run_screen_bed
+    from .screen_result import ScreenBedResult
+
+    if engine != "mujoco":
+        raise ParamError(f"engine = {engine!r} with deck = 'screen': the bed on the screen is the project's own "
+                         "(mujoco); Yade runs the rigid deck of a prescribed motion (analysis/bed_screen_yade.py "
+                         "prescribes the screen's)", "engine")
+    if not isinstance(params, Params):
+        raise ParamError(f"params = {params!r}: deck = 'screen' needs a planar screen's Params, e.g. "
+                         "Params.preset('paper-planar')", "params")
+    if not (isinstance(omega, (int, float)) and math.isfinite(omega) and 0.0 < omega <= 2000.0):
+        raise ParamError(f"omega = {omega!r}: must be in (0, 2000] rad/s", "omega")
+    kw = {} if sizes is None else {"sizes": tuple(float(x) for x in sizes)}
+    if fractions is not None:
+        kw["fractions"] = tuple(float(x) for x in fractions)
+    elif sizes is not None and len(kw["sizes"]) == 1:
+        kw["fractions"] = (1.0,)
+    bed = ScreenBed(feed_rate=DEFAULT_FEED_T_H / 3.6 if feed_rate is None else feed_rate, density=density,
+                    friction=friction, restitution=restitution, contact_time=contact_time, start=start, seed=seed,
+                    **kw)
+    T = 2 * math.pi / omega
+    if periods is not None:
+        duration = periods * T
+    duration = SCREEN_DURATION if duration is None else duration
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and 2 * T <= duration <= 600.0):
+        raise ParamError(f"duration = {duration!r}: must be in [{2 * T:.3g}, 600] s (at least two periods at "
+                         f"{omega:g} rad/s)", "duration")
+    sb = build_screen_bed(params, bed, omega, duration)
+    if warmup is None:
+        warmup = settling_time(sb.flexible.screen, 2e-3)
+    if not (isinstance(warmup, (int, float)) and math.isfinite(warmup) and 0.0 <= warmup <= 600.0):
+        raise ParamError(f"warmup = {warmup!r}: must be in [0, 600] s", "warmup")
+    bed_timestep(sb, timestep)  # a step too large is refused before the run
+    bar = Progress(100, "bed on the screen", enabled=progress)
+    seen = [0]
+
+    def tick(done, total):
+        k = int(100 * done / total)
+        while seen[0] < k:
+            bar.advance()
+            seen[0] += 1
+
+    stop = threading.Event()
+    try:
+        with mujoco_warnings_captured(), sigint_sets(stop):
+            run, quiet = run_screen_bed(sb, omega, duration, warmup=warmup, progress=tick, stop=stop,
+                                        timestep=timestep, empty=empty)
+    finally:
+        bar.close()
+    steps = run.steps_per_period
+    whole = len(run.frames) // steps
+    settle = screen_bed_settle(whole)
+    result = None
+    if whole - settle >= 1:
+        result = ScreenBedResult(params=sb.flexible.screen.params, bed=bed, run=run, empty=quiet, warmup=float(warmup),
+                                 settle=settle)
+    if run.interrupted or stop.is_set():
+        raise Interrupted(result)
+    return result
