@@ -56,7 +56,7 @@ __version__ = "0.2.0"
 
 _NAMES = {
     # parameters, errors, the equations
-    "params": ("Params", "ScreenParams", "PanelParams", "PRESETS", "load", "to_toml"),
+    "params": ("Params", "ScreenParams", "PanelParams", "LoadParams", "PRESETS", "load", "to_toml"),
     "errors": ("ParamError", "SimulationError", "VffsError", "VffsWarning", "Interrupted"),
     "physics": ("equations", "Equations", "panel_force"),
     # the screen models

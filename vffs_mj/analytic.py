@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import Params
+from .params import Params, loaded_screen
 from .results import Curve
 
 __all__ = [
@@ -74,8 +74,8 @@ class Response:
 
 
 def _terms(omega, params: Params, k_extra):
-    """The shorthands of eq. (13)/(18): a, b, d, f, g, F0 (a uses k2x + k_extra)."""
-    s = params.screen
+    """The shorthands of eq. (13)/(18): a, b, d, f, g, F0 (a uses k2x + k_extra; the [load] in m3 and c1x)."""
+    s = loaded_screen(params)
     w = np.asarray(omega, dtype=float)
     w2 = w * w
     a = s.floating_mass * w2 - (s.k2x + k_extra)
@@ -135,7 +135,7 @@ def linear_response(omega, params: Params, k_extra=0.0) -> Response:
 
 def _quartic_coefficients(B2, params: Params):
     """Coefficients of eq. (19) in s = w^2, highest power first, one row per B2."""
-    s, p = params.screen, params.panels
+    s, p = loaded_screen(params), params.panels
     B2 = np.asarray(B2, dtype=float)
     K = s.k2x + equivalent_stiffness(B2, p.k3, p.slack)
     m, M = s.floating_mass, s.total_mass

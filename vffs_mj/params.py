@@ -19,7 +19,9 @@ __all__ = [
     "PanelParams",
     "ExciterParams",
     "PlanarParams",
+    "LoadParams",
     "Params",
+    "loaded_screen",
     "PRESETS",
     "load",
     "from_mapping",
@@ -186,6 +188,29 @@ PANEL_MODELS = ("dead-zone", "flexible")
 
 
 @dataclass(frozen=True)
+class LoadParams:
+    """The material on the deck as an equivalent added mass and damping (``[load]``).
+
+    What a particle bed on the screen gives (``vffs bed``, ``load_mass_kg`` and
+    ``load_damping_N_s_m`` of ``bed_summary.csv``), for every screen model and solver to take.
+
+    Parameters
+    ----------
+    mass : float
+        The load's equivalent mass [kg], carried half by each frame as eq. (9) splits m3 (the
+        panels lie between the frames' beams): the frames' masses become m1 + (m3 + mass)/2 and
+        m2 + (m3 + mass)/2. The frames' pitch inertias are not changed.
+    damping : float
+        The load's equivalent damping [N s/m]: a dashpot from the main frame to the ground (not
+        through the foundation), along the line of the paper's screen (x1) and normal to the deck on
+        the planar screen (w1). The foundation force does not include it.
+    """
+
+    mass: float = 0.0
+    damping: float = 0.0
+
+
+@dataclass(frozen=True)
 class PlanarParams:
     """The screen in its vertical plane: geometry and the stiffnesses normal to the deck (``[planar]``).
 
@@ -316,6 +341,9 @@ class Params:
     planar : PlanarParams or None
         None: the paper's model along one line (eq. 9); a :class:`PlanarParams`: the screen in its
         vertical plane (:mod:`vffs_mj.planar`).
+    load : LoadParams
+        The material on the deck as an equivalent added mass and damping (``[load]``; none by
+        default).
 
     Examples
     --------
@@ -331,6 +359,8 @@ class Params:
     exciter: ExciterParams = ExciterParams()
     planar: PlanarParams | None = None
     """None: the paper's model along one line (eq. 9); a :class:`PlanarParams`: the planar screen."""
+    load: LoadParams = LoadParams()
+    """The material on the deck as an added mass and damping (none by default)."""
 
     def __post_init__(self):
         validate(self)
@@ -517,7 +547,23 @@ _PLANAR_RULES = {
     "rotor2_along": ("rotor", None, False, "m"),
     "rotor2_normal": ("rotor", None, False, "m"),
 }
-_TABLES = {"screen": _SCREEN_RULES, "panels": _PANEL_RULES, "exciter": _EXCITER_RULES, "planar": _PLANAR_RULES}
+_LOAD_RULES = {
+    "mass": ("float", 0.0, False, "kg"),
+    "damping": ("float", 0.0, False, "N s/m"),
+}
+_TABLES = {"screen": _SCREEN_RULES, "panels": _PANEL_RULES, "exciter": _EXCITER_RULES, "planar": _PLANAR_RULES,
+           "load": _LOAD_RULES}
+
+
+def loaded_screen(params: Params, damping: bool = True) -> ScreenParams:
+    """``params.screen`` with the ``[load]`` in it, as the equations of motion take it: m3 + load.mass
+    (half on each frame, eq. 9's split) and, with ``damping``, c1x + load.damping (the main frame's
+    dashpot to the ground along the paper's line; the planar screen adds it normal to the deck
+    instead). The foundation force keeps ``params.screen.c1x``."""
+    s, load = params.screen, params.load
+    if load.mass == 0.0 and (load.damping == 0.0 or not damping):
+        return s
+    return dataclasses.replace(s, m3=s.m3 + load.mass, c1x=s.c1x + (load.damping if damping else 0.0))
 
 
 def unit_of(key: str) -> str:
@@ -676,7 +722,11 @@ def from_mapping(data: Mapping[str, Any], base: Params | None = None) -> Params:
         })
     if planar is not None:
         check_planar(planar, panels)
-    return _checked(screen, panels, exciter, planar)
+    load = dataclasses.replace(base.load, **{
+        name: _check_value(f"load.{name}", value, _LOAD_RULES[name])
+        for name, value in dict(data.get("load", {})).items()
+    })
+    return _checked(screen, panels, exciter, planar, load)
 
 
 def _panel_rules(model: str) -> dict:
@@ -692,12 +742,13 @@ def _check_slack(slack: float, model: str) -> None:
                          "pre-stretched panel, e < 0, is the flexible panels': panels.model = flexible)")
 
 
-def _checked(screen, panels, exciter, planar) -> Params:
+def _checked(screen, panels, exciter, planar, load=None) -> Params:
     """A Params of tables whose values :func:`from_mapping` has checked (its changes) or that came from
     a checked Params (the rest): made without checking them all again (a design map makes
     thousands)."""
     params = object.__new__(Params)
-    for name, value in (("screen", screen), ("panels", panels), ("exciter", exciter), ("planar", planar)):
+    for name, value in (("screen", screen), ("panels", panels), ("exciter", exciter), ("planar", planar),
+                        ("load", LoadParams() if load is None else load)):
         object.__setattr__(params, name, value)
     return params
 
@@ -711,7 +762,8 @@ def validate(params: Params) -> None:
     ParamError
         One line naming the first value that is not allowed and what is.
     """
-    for table, cls in (("screen", ScreenParams), ("panels", PanelParams), ("exciter", ExciterParams)):
+    for table, cls in (("screen", ScreenParams), ("panels", PanelParams), ("exciter", ExciterParams),
+                       ("load", LoadParams)):
         if not isinstance(getattr(params, table), cls):
             raise ParamError(f"{table} = {getattr(params, table)!r}: must be a {cls.__name__}")
     if params.planar is not None and not isinstance(params.planar, PlanarParams):
@@ -968,6 +1020,11 @@ def to_toml(params: Params) -> str:
     lines.append("[exciter]  # the motor of the rotor-driven runs (vffs runup, vffs rundown)")
     for f in fields(ExciterParams):
         lines.append(f"{f.name} = {fmt(getattr(params.exciter, f.name))}")
+    if params.load != LoadParams():
+        lines.append("")
+        lines.append("[load]  # the material on the deck as an added mass [kg] and damping [N s/m] (vffs bed)")
+        for f in fields(LoadParams):
+            lines.append(f"{f.name} = {fmt(getattr(params.load, f.name))}")
     if params.planar is not None:
         lines.append("")
         lines.append("[planar]  # the screen in its plane: positions [m] from the main frame's centre of mass, angles [rad]")

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import Params
+from .params import Params, loaded_screen
 
 __all__ = ["G", "Equations", "equations", "panel_force", "exciter_force", "natural_frequencies",
            "highest_natural_frequency"]
@@ -152,7 +152,7 @@ def equations(params: Params) -> Equations:
     array([[1265. , -329.5],
            [-329.5,  329.5]])
     """
-    s, p = params.screen, params.panels
+    s, p = loaded_screen(params), params.panels  # the [load] in m3 and c1x
     m = s.floating_mass  # m2 + m3/2
     return Equations(M=np.array([[s.total_mass, -m], [-m, m]]), C=np.diag([s.c1x, s.c2x]),
                      K=np.diag([s.k1x, s.k2x]), k3=float(p.k3) if p.count else 0.0, e=float(p.slack),

@@ -20,7 +20,9 @@ def eq9_rhs(params, omega):
     floats: the fastest a Python right-hand side gets without compiling it. The analysis scripts
     (benchmark baseline, convergence reference) use this same function.
     """
-    s, p = params.screen, params.panels
+    from ..params import loaded_screen
+
+    s, p = loaded_screen(params), params.panels  # the [load] in m3 and c1x
     M, m = s.total_mass, s.floating_mass
     k3 = p.k3 if p.count else 0.0
     e = p.slack

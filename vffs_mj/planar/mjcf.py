@@ -43,7 +43,7 @@ import numpy as np
 
 from ..errors import ParamError
 from ..files import MJCF_DIR as _ROOT, write_data_atomic
-from ..params import EXCITER_DRIVES, PRESETS, Params
+from ..params import EXCITER_DRIVES, PRESETS, Params, loaded_screen
 from .model import beams, planar_model
 
 __all__ = ["MJCF_DIR", "planar_xml", "scene_xml", "write_planar_mjcf", "JOINTS", "ROTOR_JOINTS", "RotorLayout",
@@ -103,7 +103,7 @@ def rotor_layout(params: Params, positions=None) -> RotorLayout:
     inertia about the centre oscillates by 2 m0 r sin(phi) (s . e_b) around it, which the
     force drive lacks.
     """
-    p, s, ex = params.planar, params.screen, params.exciter
+    p, s, ex = params.planar, loaded_screen(params, damping=False), params.exciter
     if ex.motor != "induction":
         raise ParamError(f"exciter.motor = {ex.motor!r}: the planar rotor drive has the induction motor only "
                          "(planar.exciter_drive = 'rotor')")
@@ -166,7 +166,7 @@ def planar_xml(params: Params, timestep: float = 0.0005, drive: str | None = Non
     if drive not in EXCITER_DRIVES:
         raise ParamError(f"drive = {drive!r}: must be one of {', '.join(EXCITER_DRIVES)}")
     rotor = rotor_layout(params, rotor_positions) if drive != "force" else None
-    s, panels = params.screen, params.panels
+    s, panels = loaded_screen(params, damping=False), params.panels  # the [load]'s mass, half on each frame
     model = planar_model(params)
     b = beams(params)
     L = p.deck_length
@@ -208,7 +208,8 @@ def planar_xml(params: Params, timestep: float = 0.0005, drive: str | None = Non
     lines += [
         '      <body name="main_frame" pos="0 0 0">',
         '        <joint name="main_along" type="slide" axis="1 0 0"/>',
-        '        <joint name="main_normal" type="slide" axis="0 0 1"/>',
+        '        <joint name="main_normal" type="slide" axis="0 0 1"'
+        + (f' damping="{_f(params.load.damping)}"' if params.load.damping else "") + "/>",  # the [load]'s dashpot
         '        <joint name="main_pitch" type="hinge" axis="0 1 0"/>',
         (f'        <inertial pos="0 0 0" mass="{_f(s.main_mass)}" diaginertia="{_f(p.main_inertia)} '
          f'{_f(p.main_inertia)} {_f(p.main_inertia)}"/>' if rotor is None else

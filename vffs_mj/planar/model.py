@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParamError
-from ..params import Params
+from ..params import Params, loaded_screen
 from ..physics import G as GRAVITY
 
 __all__ = ["COORDINATES", "UNITS", "PLACES", "FRAMES", "TO_JOINTS", "PlanarModel", "planar_model", "beams"]
@@ -170,7 +170,8 @@ def planar_model(params: Params) -> PlanarModel:
                          "table to the config")
     s, panels = params.screen, params.panels
     centres = np.array([[0.0, 0.0], [p.floating_along, p.floating_normal]])
-    m_main, m_float = s.main_mass, s.floating_mass
+    loaded = loaded_screen(params, damping=False)  # the [load]'s mass, half on each frame
+    m_main, m_float = loaded.main_mass, loaded.floating_mass
     Mu = np.diag([m_main, m_main, p.main_inertia, m_float, m_float, p.floating_inertia])
     Ku, Cu = np.zeros((6, 6)), np.zeros((6, 6))
     iso = [_point(centres, 0, a, p.isolation_normal) for a in p.isolation_along]
@@ -185,6 +186,7 @@ def planar_model(params: Params) -> PlanarModel:
     for D in shear:
         Ku += D.T @ np.diag(k_sh) @ D
         Cu += D.T @ np.diag(c_sh) @ D
+    Cu[1, 1] += params.load.damping  # the [load]'s dashpot on w1, normal to the deck (not the foundation's)
     # the exciter: along the unit vector at exciter_angle to the deck, at its point of the main frame
     direction = np.array([math.cos(p.exciter_angle), math.sin(p.exciter_angle)])
     fu = _point(centres, 0, p.exciter_along, p.exciter_normal).T @ direction * s.unbalance

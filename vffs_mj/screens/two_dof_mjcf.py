@@ -17,7 +17,7 @@ import numpy as np
 
 from ..errors import ParamError
 from ..files import MJCF_DIR
-from ..params import Params
+from ..params import Params, loaded_screen
 
 __all__ = ["MJCF_DIR", "SCREEN_XML", "SCREEN_SCENE_XML", "ROTOR_XML", "ROTOR_SCENE_XML", "PREFIX", "build_spec",
            "attach_rotor", "export_text", "PAPER_SLACK"]
@@ -98,7 +98,7 @@ def build_spec(params: Params, xml: str | Path = SCREEN_XML, drive: str = "force
     stiffness once stretched by more than e (eq. 10).
     """
     spec = mujoco.MjSpec.from_file(str(xml))
-    s, p = params.screen, params.panels
+    s, p = loaded_screen(params), params.panels  # the [load] in m3 and c1x (the main joint's dashpot)
     spec.body("main_frame").mass = s.main_mass
     spec.body("floating_frame").mass = s.floating_mass
     spec.joint("main").stiffness[0] = s.k1x
@@ -148,7 +148,7 @@ def attach_rotor(spec: mujoco.MjSpec, params: Params) -> None:
     which at a constant speed phi = w t is eq. (9) exactly; the floating frame's equation is
     unchanged.
     """
-    s, e = params.screen, params.exciter
+    s, e = loaded_screen(params), params.exciter
     frame_mass = s.main_mass - s.m0
     if frame_mass <= 0:
         raise ParamError(f"screen.m0 = {s.m0!r}: must be < m1 + m3/2 = {s.main_mass:g} kg "
