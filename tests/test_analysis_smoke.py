@@ -32,7 +32,8 @@ def test_help(name):
 
 def test_every_script_is_smoke_tested():
     tested = {"benchmark.py", "convergence.py", "panel_convergence.py", "render_screen.py", "paper_figures.py",
-              "flexible_screen.py", "panel_prestretch.py", "sync_layout.py", "sommerfeld.py", "sync_knockout.py", "bed_yade.py", "bed_cost.py"}
+              "flexible_screen.py", "panel_prestretch.py", "sync_layout.py", "sommerfeld.py", "sync_knockout.py", "bed_yade.py", "bed_cost.py",
+              "bed_screen_yade.py", "bed_feed_rates.py"}
     assert set(SCRIPTS) <= tested | set(EXTRA_QUICK), set(SCRIPTS) - tested
 
 
@@ -272,3 +273,54 @@ def test_sommerfeld_quick(tmp_path):
         else:
             assert float(r["final_speed_rad_s"]) > 2 * first
     assert [r["captured"] for r in rows] == ["true", "true", "false"]
+
+
+def test_bed_screen_yade_quick(tmp_path):
+    """Values (#36 items 2 and 6): the bed on the screen in MuJoCo and on its recorded deck motion in
+    Yade, a small bed over 3 periods. The difference column is Yade less MuJoCo and its ratio to the
+    spreads' root sum of squares; over this short run each engine agrees with the other within 3
+    spreads (measured: within 0.6); the cost rows' rates follow from their own times, steps and N."""
+    import csv
+    import math
+
+    from vffs_mj.particles.yade import yade_available
+
+    proc = run_script("bed_screen_yade.py", "--quick", "--out", str(tmp_path), timeout=900)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    rows = {r["quantity"]: r for r in csv.DictReader(open(tmp_path / "bed_screen_yade.csv"))}
+    assert "transport_velocity_m_s" in rows and "deck_force_normal_h1_N" in rows
+    assert float(rows["transport_velocity_m_s"]["mujoco"]) > 0
+    if yade_available() is not None:
+        for r in rows.values():
+            m, y = float(r["mujoco"]), float(r["yade"])
+            assert float(r["difference"]) == pytest.approx(y - m, rel=1e-4, abs=1e-9)
+            spread = math.hypot(float(r["mujoco_spread"]), float(r["yade_spread"]))
+            assert float(r["difference_over_spread"]) == pytest.approx((y - m) / spread, rel=1e-4)
+            assert abs(float(r["difference_over_spread"])) < 3.0, r
+    cost = list(csv.DictReader(open(tmp_path / "bed_screen_cost.csv")))
+    assert {r["engine"] for r in cost} >= {"screen", "mujoco"}
+    for r in cost:
+        assert float(r["wall_per_simulated_s"]) == pytest.approx(float(r["wall_s"]) / float(r["simulated_s"]), rel=1e-4)
+        assert float(r["particle_steps_per_s"]) == pytest.approx(
+            float(r["particles"]) * int(r["steps"]) / float(r["wall_s"]), rel=1e-4)
+
+
+def test_bed_feed_rates_quick_on_a_local_cluster(tmp_path):
+    """Values (#36 item 6): two feed rates on a local Dask cluster of 2 workers (127.0.0.1, started and
+    stopped by the script): each row is the bed run in this process with the same arguments, value
+    for value (each run is seeded), and more feed puts more mass on the deck."""
+    import csv
+    import math
+
+    import vffs_mj as vf
+
+    proc = run_script("bed_feed_rates.py", "--quick", "--workers", "2", "--out", str(tmp_path), timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    rows = list(csv.DictReader(open(tmp_path / "bed_feed_rates.csv")))
+    assert [float(r["feed_rate_t_h"]) for r in rows] == [2.0, 5.0]
+    here = vf.bed(vf.Params.preset("paper-planar"), 100.0, deck="screen", feed_rate=2.0 / 3.6,
+                  duration=2 * 2 * math.pi / 100.0 + 1e-6, warmup=0.0, empty=False).summary_row()
+    for key in ("bed_mass_kg", "transport_velocity_m_s", "w2_mm", "load_mass_kg"):
+        assert float(rows[0][key]) == pytest.approx(here[key], rel=1e-5), key
+    assert float(rows[1]["bed_mass_kg"]) > 2 * float(rows[0]["bed_mass_kg"])
+    assert "speed-up" in proc.stdout

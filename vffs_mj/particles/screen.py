@@ -204,6 +204,7 @@ class ScreenBedModel:
     link_geoms: np.ndarray  # the panels' link geoms
     link_bodies: np.ndarray  # the chains' link bodies, chain after chain, feed end first
     link_panel: np.ndarray  # each link body's panel, 0 first
+    beam_geoms: np.ndarray  # the beams' geoms, beam 0 (the feed end) first
     deck_rotation: np.ndarray  # world from the deck's axes
     deck_origin: np.ndarray
     gravity: np.ndarray  # in the deck's axes
@@ -314,6 +315,7 @@ def build_screen_bed(params, bed: ScreenBed, omega: float, duration: float) -> S
         geoms=np.array([model.geom(f"bed{k}").id for k in range(n)], dtype=int),
         bodies=np.array([model.body(f"bed{k}").id for k in range(n)], dtype=int),
         link_geoms=link_geoms, link_bodies=link_bodies, link_panel=link_panel,
+        beam_geoms=np.array([model.geom(f"beam{i}").id for i in range(len(panels.chains) + 1)], dtype=int),
         deck_rotation=R, deck_origin=data.xpos[deck_id].copy(), gravity=R.T @ np.array([0.0, 0.0, -G]))
 
 
@@ -345,10 +347,13 @@ class ScreenBedRun:
     force: np.ndarray  # (n, 2): the bed's force on the screen, along and normal [N]
     bed_mass: np.ndarray  # (n,): the mass of the particles in play [kg]
     surface: np.ndarray  # (n, P): each panel's mid-span node's normal position [m]
-    links: np.ndarray  # (n, links, 2): the chains' link origins (along, normal) [m], chain after chain
+    links: np.ndarray  # (n, links, 4): each chain link's origin (along, normal) [m] and its axis's
+    #                    direction (along, normal), chain after chain, the feed end first
+    beams: np.ndarray  # (n, beams, 2): the beams' axes (along, normal) [m]
     frames: np.ndarray  # (steps, 6): u1, w1, theta1, u2, w2, theta2 at every step
     mid: np.ndarray  # (steps, P, 3): the mid-span nodes (world) at every step
     released: np.ndarray  # (pool,): the time each particle came into play (-inf: at the start), NaN never
+    release_xz: np.ndarray  # (pool, 2): where it came into play [m]
     left: np.ndarray  # (pool,): the time each particle left, NaN still in play or never
     exit: np.ndarray  # (pool,) int: how it left (EXITS: 0 in play or never fed, 1 discharged, 2 passed a panel,
     #                    3 back over the feed end, 4 below the deck elsewhere)
@@ -507,9 +512,11 @@ def _march(sb: ScreenBedModel, data, omega: float, n_period: int, periods: int, 
     placed = _start_bed(sb, data, start_mass, length) if start_mass > 0 else 0
     released = np.full(pool, np.nan)
     released[:placed] = -np.inf
+    release_xz = np.full((pool, 2), np.nan)
     for k in range(placed):
         _activate(model, sb, k)
         data.qvel[sb.vx[k]] = data.qvel[sb.vz[k]] = 0.0
+        release_xz[k] = data.qpos[sb.qx[k]], data.qpos[sb.qz[k]]
     active[:placed] = True
     nxt = placed
     mujoco.mj_forward(model, data)
@@ -523,7 +530,8 @@ def _march(sb: ScreenBedModel, data, omega: float, n_period: int, periods: int, 
     force = np.zeros((rows, 2))
     bed_mass = np.zeros(rows)
     surface = np.zeros((rows, P))
-    links = np.zeros((rows, len(sb.link_bodies), 2))
+    links = np.zeros((rows, len(sb.link_bodies), 4))
+    beams = np.zeros((rows, len(sb.beam_geoms), 2))
     frames = np.empty((total, 6))
     mid = np.empty((total, P, 3))
     left = np.full(pool, np.nan)
@@ -564,6 +572,7 @@ def _march(sb: ScreenBedModel, data, omega: float, n_period: int, periods: int, 
             if np.any((cx - x0) ** 2 + (cz - FEED_DROP) ** 2 < (d0 + 0.01) ** 2):
                 break  # the chute is blocked this step
             data.qpos[qx[nxt]], data.qpos[qz[nxt]] = x0, FEED_DROP
+            release_xz[nxt] = x0, FEED_DROP
             data.qvel[vx[nxt]] = data.qvel[vz[nxt]] = 0.0
             _activate(model, sb, nxt)
             active[nxt] = True
@@ -595,7 +604,9 @@ def _march(sb: ScreenBedModel, data, omega: float, n_period: int, periods: int, 
         if (i + 1) % stride == 0:
             time[row] = (i + 1) * dt
             surface[row] = ((data.xpos[mids] - origin) @ R)[:, 2]
-            links[row] = ((data.xpos[sb.link_bodies] - origin) @ R)[:, [0, 2]]
+            links[row, :, :2] = ((data.xpos[sb.link_bodies] - origin) @ R)[:, [0, 2]]
+            links[row, :, 2:] = (R.T @ data.xmat[sb.link_bodies].reshape(-1, 3, 3)[:, :, 0].T).T[:, [0, 2]]
+            beams[row] = ((data.geom_xpos[sb.beam_geoms] - origin) @ R)[:, [0, 2]]
             if pool:
                 # discharge: past the discharge end, back over the feed end, or below the deck
                 idx = np.flatnonzero(active)
@@ -632,8 +643,8 @@ def _march(sb: ScreenBedModel, data, omega: float, n_period: int, periods: int, 
     panel_x = ((mid[0] - origin) @ R)[:, 0]
     return ScreenBedRun(omega=float(omega), dt=dt, stride=stride, steps_per_period=n_period, time=time[:row],
                         xz=xz[:row], vxz=vxz[:row], contact=contact[:row], on_panel=on_panel[:row],
-                        force=force[:row], bed_mass=bed_mass[:row], surface=surface[:row], links=links[:row], frames=frames[:stepped],
-                        mid=mid[:stepped], released=released, left=left, exit=exit, left_x=left_x,
+                        force=force[:row], bed_mass=bed_mass[:row], surface=surface[:row], links=links[:row], beams=beams[:row], frames=frames[:stepped],
+                        mid=mid[:stepped], released=released, release_xz=release_xz, left=left, exit=exit, left_x=left_x,
                         diameters=diameters, masses=masses, panel_x=panel_x, draws=draws, deck_rotation=R, deck_origin=origin,
                         interrupted=interrupted)
 
