@@ -5,7 +5,9 @@ comparison takes one, :mod:`vffs_mj.particles.yade_screen`), the feed of ``--fee
 the deck covered at the start, friction 0.5 and restitution 0.3. MuJoCo marches the screen and its
 bed (two-way coupled) and records every panel link's pose and every beam at 128 samples a period;
 Yade then runs the same particles, placed where and when MuJoCo placed them, on that recorded
-deck motion (one-way) with its Hertz-Mindlin contact. Both runs go through the same
+deck motion (one-way) with its Hertz-Mindlin contact, and so does MuJoCo
+(:mod:`vffs_mj.particles.replay`): Yade against MuJoCo one-way compares the contact laws on the same
+deck, MuJoCo two-way against one-way measures the coupling. Both runs go through the same
 :class:`~vffs_mj.particles.screen_result.ScreenBedResult`, side by side: the transport velocity,
 the flight fraction, the mean height above the panels, the bed's depth, the mean normal force
 against the weight and the first harmonics of the bed's force on the screen. The spread of each is
@@ -35,10 +37,14 @@ from pathlib import Path
 
 QUANTITIES = ("transport_velocity_m_s", "flight_fraction", "mean_height_mm", "bed_depth_mm",
               "mean_deck_force_normal_N", "deck_force_normal_h1_N", "deck_force_along_h1_N")
-COLUMNS = ("quantity", "mujoco", "mujoco_spread", "yade", "yade_spread", "difference", "difference_over_spread")
-"""One row per quantity: each engine's value over the window and its spread (the standard deviation
-of its per-period values), their difference (Yade less MuJoCo) and that over the two spreads'
-root sum of squares."""
+COLUMNS = ("quantity", "mujoco", "mujoco_spread", "mujoco_one_way", "mujoco_one_way_spread", "yade", "yade_spread",
+           "difference", "difference_over_spread", "coupling", "coupling_over_spread")
+"""One row per quantity: each run's value over the window and its spread (the standard deviation of
+its per-period values): ``mujoco`` the bed two-way on the screen, ``mujoco_one_way`` MuJoCo's bed on
+the recorded deck motion (:mod:`vffs_mj.particles.replay`), ``yade`` Yade's on the same; the
+``difference`` Yade less MuJoCo one-way (the contact laws on the same deck) and the ``coupling``
+MuJoCo two-way less one-way (what the panels' yielding to the bed changes), each also over the
+two spreads' root sum of squares."""
 COST_COLUMNS = ("engine", "particles", "simulated_s", "steps", "wall_s", "wall_per_simulated_s",
                 "particle_steps_per_s")
 """One row per engine and bed; ``screen`` is the empty screen (the baseline), ``particles`` the mean
@@ -88,6 +94,13 @@ def _compare(params, bed, duration, warmup, quick):
     results = {"mujoco": ScreenBedResult(params=sb.flexible.screen.params, bed=bed, run=run, empty=None,
                                          warmup=warmup, settle=settle)}
     walls = {"mujoco": wall_mj}
+    from vffs_mj.particles.replay import replay_mujoco
+
+    t0 = time.perf_counter()
+    one = replay_mujoco(run, bed, sb.flexible.screen.params)
+    walls["mujoco_one_way"] = time.perf_counter() - t0
+    results["mujoco_one_way"] = ScreenBedResult(params=sb.flexible.screen.params, bed=bed, run=one, empty=None,
+                                                warmup=warmup, settle=settle)
     if yade_available():
         t0 = time.perf_counter()
         y = run_yade_screen(run, bed, sb.flexible.screen.params)
@@ -104,10 +117,11 @@ def _compare(params, bed, duration, warmup, quick):
             row[engine] = res.summary_row()[name]
             per = periods[engine][name]
             row[f"{engine}_spread"] = float(np.std(per, ddof=1)) if len(per) > 1 else math.nan
-        if "yade" in results:
-            row["difference"] = row["yade"] - row["mujoco"]
-            spread = math.hypot(row["mujoco_spread"], row["yade_spread"])
-            row["difference_over_spread"] = row["difference"] / spread if spread > 0 else math.nan
+        for name_, a, b in (("difference", "yade", "mujoco_one_way"), ("coupling", "mujoco", "mujoco_one_way")):
+            if a in results:
+                row[name_] = row[a] - row[b]
+                spread = math.hypot(row[f"{a}_spread"], row[f"{b}_spread"])
+                row[f"{name_}_over_spread"] = row[name_] / spread if spread > 0 else math.nan
         rows.append(row)
     return rows, results, walls
 
@@ -168,7 +182,7 @@ def _plot(results, rows, path):
     a.set_xlabel("along the deck [m]")
     a.legend(fontsize=8)
     a.grid(alpha=0.3)
-    a.set_title("the bed along the deck: MuJoCo (two-way) and Yade (on MuJoCo's deck motion)", fontsize=9)
+    a.set_title("the bed along the deck: MuJoCo two-way, and MuJoCo and Yade on its recorded deck", fontsize=9)
     for engine, res in results.items():
         r = res._rows(res.run)
         b.plot(res.run.time[r], -res.run.force[r, 1], lw=0.7, label=f"{engine}")
@@ -210,9 +224,11 @@ def main(argv=None) -> int:
     write_table(out / "bed_screen_yade.csv", COLUMNS, rows)
     _plot(results, rows, out / "bed_screen_yade.png")
     for r in rows:
-        line = f"{r['quantity']:>26}: mujoco {r['mujoco']:.4g} (+-{r['mujoco_spread']:.2g})"
+        line = (f"{r['quantity']:>26}: mujoco {r['mujoco']:.4g} (+-{r['mujoco_spread']:.2g}), one-way "
+                f"{r['mujoco_one_way']:.4g} (+-{r['mujoco_one_way_spread']:.2g})")
         if "yade" in r:
-            line += f", yade {r['yade']:.4g} (+-{r['yade_spread']:.2g}), difference {r['difference_over_spread']:+.2f} spreads"
+            line += f", yade {r['yade']:.4g} (+-{r['yade_spread']:.2g}): yade - one-way {r['difference_over_spread']:+.2f} spreads"
+        line += f"; coupling {r['coupling_over_spread']:+.2f} spreads"
         print(line)
     print("wall: " + ", ".join(f"{k} {v:.1f} s" for k, v in walls.items()))
     if args.cost or args.quick:

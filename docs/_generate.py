@@ -37,7 +37,8 @@ GROUPS = [
      "The exciter's rotor on its motor, the twin motors' self-synchronisation, and the pipeline from measured "
      "accelerations to curves."),
     ("The material on the deck", ("particles.",),
-     "Particles on a vibrating deck in MuJoCo (or in Yade, the reference) beside the throw theory."),
+     "Particles on a vibrating deck: on a rigid deck beside the throw theory, and on the planar screen's own "
+     "flexible panels, two-way coupled, fed, discharged and screened; Yade as the reference."),
     ("Design at the operating point", ("sizing.",),
      "Targets, maps and robustness (on dask)."),
     ("Calibration", ("calibration.",), "Parameters fitted to a measured curve."),

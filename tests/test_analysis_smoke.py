@@ -276,10 +276,11 @@ def test_sommerfeld_quick(tmp_path):
 
 
 def test_bed_screen_yade_quick(tmp_path):
-    """Values (#36 items 2 and 6): the bed on the screen in MuJoCo and on its recorded deck motion in
-    Yade, a small bed over 3 periods. The difference column is Yade less MuJoCo and its ratio to the
-    spreads' root sum of squares; over this short run each engine agrees with the other within 3
-    spreads (measured: within 0.6); the cost rows' rates follow from their own times, steps and N."""
+    """Values (#36 items 2 and 6): the bed on the screen in MuJoCo, and on its recorded deck motion in
+    MuJoCo and Yade, a small bed over 3 periods. The difference column is Yade less MuJoCo one-way
+    and its ratio to the spreads' root sum of squares; over this short run the two engines on the
+    same deck agree within 3 spreads (measured: within 1); the cost rows' rates follow from their own
+    times, steps and N."""
     import csv
     import math
 
@@ -292,9 +293,9 @@ def test_bed_screen_yade_quick(tmp_path):
     assert float(rows["transport_velocity_m_s"]["mujoco"]) > 0
     if yade_available() is not None:
         for r in rows.values():
-            m, y = float(r["mujoco"]), float(r["yade"])
+            m, y = float(r["mujoco_one_way"]), float(r["yade"])
             assert float(r["difference"]) == pytest.approx(y - m, rel=1e-4, abs=1e-9)
-            spread = math.hypot(float(r["mujoco_spread"]), float(r["yade_spread"]))
+            spread = math.hypot(float(r["mujoco_one_way_spread"]), float(r["yade_spread"]))
             assert float(r["difference_over_spread"]) == pytest.approx((y - m) / spread, rel=1e-4)
             assert abs(float(r["difference_over_spread"])) < 3.0, r
     cost = list(csv.DictReader(open(tmp_path / "bed_screen_cost.csv")))
