@@ -267,3 +267,37 @@ def test_ctrl_c_during_a_bed_on_the_screen_keeps_the_run_so_far(tmp_path):
     assert 0.1 < float(row["duration_s"]) < 5.0
     assert not (out / "bed.png").exists()
     no_part_files(out)
+
+
+def _descendants(pid):
+    """The process ids below ``pid`` (from /proc)."""
+    parent = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as fh:
+                    parent[int(entry)] = int(fh.read().rsplit(")", 1)[1].split()[1])
+            except OSError:
+                pass
+    found, frontier = set(), {pid}
+    while frontier:
+        frontier = {p for p, pp in parent.items() if pp in frontier} - found
+        found |= frontier
+    return found
+
+
+@pytest.mark.parametrize("command", ["map", "robust"])
+def test_ctrl_c_while_the_local_cluster_starts_stops_the_run(tmp_path, command):
+    # #33 item 7: a Ctrl-C during the workers' start (1-15 s under load) was lost (SIGINT ignored
+    # while they started): the run went on to the end with exit 0. Now the workers fork from a
+    # forkserver started ignoring it, and this process notes it and stops once the start is over.
+    out = tmp_path / "o"
+    argv = (["map", *MAP] if command == "map" else
+            ["robust", "--omega", "115", "--set", "panels.slack=0.03", "--set", "panels.k3=5e6", "--scatter",
+             "panels.slack=0.002", "--samples", "400", "--workers", "2"])
+    # the signal when the workers' processes exist but no work has shown: inside the cluster's start
+    rc, _, text = interrupt_when([*argv, "--out", str(out)],
+                                 lambda text, proc: len(_descendants(proc.pid)) >= 3 and "[" not in text)
+    assert rc == 130, text
+    assert "Traceback" not in text
+    assert "vffs: interrupted" in text, text[-2000:]

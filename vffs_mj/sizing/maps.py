@@ -22,8 +22,8 @@ import logging
 import math
 import os
 import shutil
-import tempfile
 import signal
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -32,7 +32,7 @@ import numpy as np
 from .targets import _parameter_curves, design_model
 from ..checks import frequency, grid
 from ..errors import Interrupted, ParamError, SimulationError
-from ..interrupts import children_ignore_sigint
+from ..interrupts import children_ignore_sigint, sigint_sets
 from ..files import write_atomic
 from ..protocol import Result
 from ..screens import as_screen
@@ -331,6 +331,9 @@ def run_rows(func, args_list, scheduler: str | None = None, workers: int | None 
         except KeyboardInterrupt:
             raise Interrupted(results) from None
         return results
+    import threading
+
+    import dask
     from distributed import LocalCluster, as_completed
 
     cluster = client = scratch = None
@@ -351,14 +354,23 @@ def run_rows(func, args_list, scheduler: str | None = None, workers: int | None 
             # Its own scratch folder: clusters side by side (or a worker killed with its folder left
             # behind) then never purge each other's (dask's default is one shared /tmp folder).
             scratch = tempfile.mkdtemp(prefix="vffs-dask-")
+            started = _start_forkserver()
+            caught = threading.Event()
             try:
-                with children_ignore_sigint():
+                # A Ctrl-C during the start (1-15 s under load) is kept and acts once it is over: the
+                # workers fork from the forkserver, which was started ignoring SIGINT, so they ignore
+                # it; this process only notes it meanwhile (#33 item 7).
+                with (sigint_sets(caught) if started else children_ignore_sigint()), \
+                        dask.config.set({"distributed.worker.multiprocessing-method":
+                                         "forkserver" if started else "spawn"}):
                     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                                            dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
                                            local_directory=scratch)
             finally:
                 if cluster is not None:
                     client = Client(cluster)
+            if caught.is_set():
+                raise KeyboardInterrupt
         futures = [client.submit(func, *args, pure=False) for args in args_list]
         index = {f.key: i for i, f in enumerate(futures)}
         for fut in as_completed(futures):
@@ -384,6 +396,26 @@ def run_rows(func, args_list, scheduler: str | None = None, workers: int | None 
     if interrupted:
         raise Interrupted(results)
     return results
+
+
+def _start_forkserver() -> bool:
+    """Start multiprocessing's forkserver (with dask's preload) while SIGINT and SIGTERM are ignored, so
+    that the worker processes forked from it ignore them too; False where there is no forkserver
+    (not POSIX)."""
+    import multiprocessing
+
+    import dask
+
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return False
+    from multiprocessing import forkserver
+
+    with children_ignore_sigint(), dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
+        from distributed.utils import get_mp_context
+
+        get_mp_context()  # sets the forkserver's preload (distributed and its packages)
+        forkserver.ensure_running()
+    return True
 
 
 def _kill(pid) -> None:
