@@ -130,9 +130,9 @@ def _cost(params, counts, periods, yade_max):
     from vffs_mj.particles.screen import START_SPEED, ScreenBed, build_screen_bed, run_screen_bed
     from vffs_mj.particles.yade import yade_available
     from vffs_mj.particles.yade_screen import run_yade_screen
-    from vffs_mj.screens.flexible import flexible_panel
-
     import numpy as np
+
+    from vffs_mj.screens.flexible import flexible_panel
 
     duration = periods * 2 * math.pi / W
     width, length = flexible_panel(params).width, params.planar.deck_length
@@ -170,7 +170,6 @@ def _plot(results, rows, path):
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import numpy as np
 
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.2), layout="constrained")
     a, b = axes

@@ -232,7 +232,7 @@ def build_screen_bed(params, bed: ScreenBed, omega: float, duration: float) -> S
     from ..screens.flexible import flexible_panel, replace_panels
 
     if params.planar is None:
-        raise ParamError("deck = 'screen' needs the planar screen (a [planar] table, e.g. --preset paper-planar): the "
+        raise ParamError("deck = 'screen' needs the planar screen (a [planar] table, e.g. Params.preset('paper-planar')): the "
                          "bed rides its deck and panels in the screen's plane", "params")
     if params.panels.model != "flexible":
         params = params.replace(**{"panels.model": "flexible"})
@@ -628,8 +628,8 @@ def _march(sb: ScreenBedModel, data, omega: float, n_period: int, periods: int, 
             row += 1
             if data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number:
                 raise SimulationError(f"the screen with its bed turned unstable at t = {t:.4f} s, w = {omega:.3f} "
-                                      f"rad/s (time step {dt:.3g} s): take a smaller --timestep or a softer contact "
-                                      "(a longer --contact-time)")
+                                      f"rad/s (time step {dt:.3g} s): take a smaller timestep or a softer contact "
+                                      "(a longer contact_time)")
             tick(stride)
             if stop is not None and stop.is_set():
                 interrupted = True

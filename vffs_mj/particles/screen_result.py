@@ -97,6 +97,7 @@ class ScreenBedResult(Result):
     params : Params
         The screen (flexible panels).
     bed : ScreenBed
+        The material fed and its contact (:class:`~vffs_mj.particles.screen.ScreenBed`).
     run, empty : ScreenBedRun
         The run with the bed and the empty screen's over the same time (None if not run).
     warmup : float
@@ -120,6 +121,7 @@ class ScreenBedResult(Result):
     # -- windows
     @property
     def omega(self) -> float:
+        """The drive's frequency [rad/s]."""
         return self.run.omega
 
     @property
@@ -139,6 +141,7 @@ class ScreenBedResult(Result):
 
     @property
     def length(self) -> float:
+        """The deck's length [m]."""
         return self.params.planar.deck_length
 
     @property
@@ -264,6 +267,7 @@ class ScreenBedResult(Result):
 
     @property
     def run_panel(self):
+        """The :class:`~vffs_mj.panel.model.Panel` every panel of the run is (its slots, its width)."""
         from ..screens.flexible import flexible_panel
 
         return flexible_panel(self.params)
@@ -348,6 +352,7 @@ class ScreenBedResult(Result):
 
     # -- the protocol
     def table_columns(self):
+        """The columns of ``bed.csv`` (:data:`SCREEN_BED_COLUMNS`)."""
         return SCREEN_BED_COLUMNS
 
     def table_rows(self):
@@ -383,6 +388,7 @@ class ScreenBedResult(Result):
                 write_table(out / self.ALONG_NAME, ALONG_COLUMNS, self.along_rows())]
 
     def summary(self) -> str:
+        """The bed, the panels, the frames and the screening in four lines."""
         s = self.summary_row()
         lines = [
             f"bed on the screen at {self.omega:g} rad/s, {s['feed_rate_t_h']:g} t/h over the panel's width: "

@@ -23,7 +23,6 @@ the panels (the comparison's case has no fines).
 
 from __future__ import annotations
 
-import math
 import os
 import subprocess
 import tempfile
@@ -49,7 +48,7 @@ def yade_screen_script(run: ScreenBedRun, bed, params, out: str, young: float = 
     length = params.planar.deck_length
     g = [float(v) for v in run.deck_rotation.T @ np.array([0.0, 0.0, -9.80665])]
     if len(set(np.round(run.diameters, 9))) > 1:
-        raise ParamError("the Yade comparison takes one size class (--sizes-mm D --fractions 1): rows of different "
+        raise ParamError("the Yade comparison takes one size class (sizes=(d,), fractions=(1.0,)): rows of different "
                          "sizes scale their materials differently", "sizes")
     d = float(run.diameters[0])
     scale = width / d
