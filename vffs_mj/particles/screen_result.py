@@ -396,8 +396,10 @@ class ScreenBedResult(Result):
             f"{s['transport_velocity_m_s']:.3f} m/s (residence {s['residence_time_s']:.1f} s), in flight "
             f"{s['flight_fraction']:.2f} of the time",
             f"panels' throw index: feed {s['throw_index_feed']:.1f}, centre {s['throw_index_centre']:.1f}, discharge "
-            f"{s['throw_index_discharge']:.1f} (frames {s['deck_throw_index']:.2f}); mid-span {s['mid_acc_rms_g']:.0f} g rms "
-            f"with the bed, {s['mid_acc_rms_empty_g']:.0f} g empty",
+            f"{s['throw_index_discharge']:.1f} (frames {s['deck_throw_index']:.2f}); mid-span " + (
+                f"{s['mid_acc_rms_g']:.0f} g rms with the bed, {s['mid_acc_rms_empty_g']:.0f} g empty"
+                if math.isfinite(s["mid_acc_rms_g"]) else "acceleration: the window is too short for its statistics "
+                "(9 periods)"),
             f"frames: w1 {s['w1_mm']:.3f} mm (empty {s['w1_empty_mm']:.3f}), w2 {s['w2_mm']:.3f} mm (empty "
             f"{s['w2_empty_mm']:.3f}); the load as {s['load_mass_kg']:.1f} kg and {s['load_damping_N_s_m']:.0f} N s/m",
             f"screening: {s['passed_kg']:.2f} kg through the panels, {s['discharged_kg']:.2f} kg discharged, efficiency "
