@@ -184,3 +184,12 @@ def test_the_python_api_refuses_what_the_cli_refuses():
         vf.bed(vf.Params.preset("paper"), W, deck="screen")
     with pytest.raises(ParamError, match="stable steps are at most"):
         vf.bed(PLANAR, W, deck="screen", timestep=1e-4, duration=0.2)
+
+
+def test_a_feed_that_falls_behind_its_rate_is_said():
+    # A pool built for 0.02 s of feed, run for 0.15 s: the feed runs out of particles and says so,
+    # not a bed silently short of its feed rate. (The default pool is built for the run, 5 % over.)
+    bed = ScreenBed(feed_rate=20.0, start="empty")  # 72 t/h: the pool's 8 spare particles last 0.02 s
+    sb = build_screen_bed(FLEXIBLE, bed, W, 0.02)
+    with pytest.warns(vf.VffsWarning, match="the pool of particles ran out"):
+        run_screen_bed(sb, W, 0.15, empty=False)

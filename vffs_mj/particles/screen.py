@@ -635,6 +635,13 @@ def _march(sb: ScreenBedModel, data, omega: float, n_period: int, periods: int, 
                 interrupted = True
                 break
     stepped = row * stride
+    behind = bed.feed_rate * row * stride * dt - float(np.sum(masses[released >= 0])) if feed else 0.0
+    if feed and behind > 2.0 * float(masses.max(initial=0.0)):
+        from ..errors import warn
+
+        warn(f"the feed fell {behind:.3g} kg behind feed_rate = {bed.feed_rate:g} kg/s ("
+             + ("the pool of particles ran out" if nxt >= pool else "its chute was blocked") + "): the bed's feed "
+             "is short of the rate asked")
     if row == 0 or not (np.all(np.isfinite(frames[:stepped])) and np.all(np.isfinite(force[:row]))):
         raise SimulationError(f"the screen with its bed diverged at w = {omega:.3f} rad/s (time step {dt:.3g} s)")
     # the particles still in play are parked, so that the model is left as it was built
