@@ -193,3 +193,31 @@ def test_a_feed_that_falls_behind_its_rate_is_said():
     sb = build_screen_bed(FLEXIBLE, bed, W, 0.02)
     with pytest.warns(vf.VffsWarning, match="the pool of particles ran out"):
         run_screen_bed(sb, W, 0.15, empty=False)
+
+
+def test_the_equivalent_load_of_a_mass_and_a_dashpot(run):
+    # A load that is a mass m and a dashpot c riding the frames' mean normal motion x puts
+    # F = -m x'' - c x' on them. With the frames moving periodically (a first and a third harmonic)
+    # and F built from x by central differences (Newton's law, not the fit's formula),
+    # equivalent_load must give m and c back. Bound 1 %: the differences' error at 32 samples a
+    # period is (w dt)^2 / 12 = 0.3 % on x''. (On the run's own frames, 0.2 s after a warm-up of
+    # 0.2 s, the same test gives m 2.8 % low: their free transient is not periodic over the window.)
+    import dataclasses
+
+    r = run.run
+    w = r.omega
+    dt = r.dt
+    t_step = dt * (np.arange(len(r.frames)) + 1)
+    frames = np.zeros_like(r.frames)
+    frames[:, 1] = 2e-3 * np.sin(w * t_step + 0.3) + 3e-4 * np.sin(3 * w * t_step)
+    frames[:, 4] = 3e-3 * np.sin(w * t_step - 0.2)
+    rows = np.arange(len(r.time))
+    x = 0.5 * (frames[(rows + 1) * r.stride - 1, 1] + frames[(rows + 1) * r.stride - 1, 4])
+    h = r.time[1] - r.time[0]
+    v = np.gradient(x, h)
+    a = np.concatenate([[0.0], (x[2:] - 2 * x[1:-1] + x[:-2]) / h ** 2, [0.0]])
+    m, c = 40.0, 900.0
+    force = np.column_stack([np.zeros(len(x)), -m * a - c * v])
+    fake = dataclasses.replace(run, run=dataclasses.replace(r, force=force, frames=frames))
+    got_m, got_c = fake.equivalent_load()["normal"]
+    assert got_m == pytest.approx(m, rel=0.01) and got_c == pytest.approx(c, rel=0.01)
