@@ -139,24 +139,16 @@ def _screen(args, bed, omega, friction, restitution, contact_time, density, dura
 
 
 def _check_screen(params, omega, kw) -> None:
-    """Every value of a screen's bed refused in one line before the run (its model is built twice:
-    a second or two)."""
-    import math as _m
-
-    from ..particles.screen import ScreenBed, _check_fits, bed_timestep, build_screen_bed
+    """Every value of a screen's bed refused in one line before the folder is made
+    (:func:`vffs_mj.particles.result.screen_case`)."""
+    from ..particles.result import screen_case
 
     if params.planar is None:
         raise ParamError("--deck screen needs the planar screen (--preset paper-planar or a [planar] table): the bed "
                          "rides its deck and panels in the screen's plane")
-    sizes = {} if kw["sizes"] is None else {"sizes": kw["sizes"], "fractions": kw["fractions"] or (1.0,)}
-    sb_bed = ScreenBed(feed_rate=kw["feed_rate"], friction=kw["friction"], restitution=kw["restitution"],
-                       contact_time=kw["contact_time"], density=kw["density"], start=kw["start"], seed=kw["seed"],
-                       **sizes)
-    _check_fits(sb_bed, params)
-    if kw["timestep"] is not None:
-        small = ScreenBed(feed_rate=0.0, friction=kw["friction"], restitution=kw["restitution"],
-                          contact_time=kw["contact_time"], start="empty")
-        bed_timestep(build_screen_bed(params, small, omega, 2 * _m.pi / omega), kw["timestep"])
+    screen_case(params, omega, **{k: kw[k] for k in ("feed_rate", "sizes", "fractions", "density", "friction",
+                                                    "restitution", "contact_time", "start", "seed", "duration",
+                                                    "periods", "timestep")})
 
 
 def register(sub) -> None:

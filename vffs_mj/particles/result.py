@@ -309,14 +309,7 @@ def bed(params=None, omega: float = 100.0, *, deck: str = "rigid", amplitude: fl
     T = 2 * math.pi / omega
     periods = run_periods(omega, periods, duration)
     bar = Progress(100, "bed", enabled=progress)
-    seen = [0]
-
-    def tick(row, rows):
-        k = int(100 * row / rows)
-        while seen[0] < k:
-            bar.advance()
-            seen[0] += 1
-
+    tick = _percent(bar)
     try:
         if engine == "yade":
             from .yade import run_yade
@@ -347,27 +340,27 @@ def screen_bed_settle(periods: int) -> int:
     return min(SETTLE_PERIODS, periods // 2)
 
 
-def _screen_bed(params, omega, *, engine, feed_rate, sizes, fractions, density, friction, restitution, contact_time,
-                start, seed, duration, periods, warmup, timestep, empty, progress):
-    """``bed(deck="screen")``: build, check, run and wrap (:mod:`vffs_mj.particles.screen`)."""
-    import threading
+def screen_case(params, omega, *, feed_rate=None, sizes=None, fractions=None, density=2700.0, friction=0.5,
+                restitution=0.3, contact_time=1e-4, start="full", seed=1, duration=None, periods=None,
+                timestep=None):
+    """Check a screen bed's case without building it: its :class:`~vffs_mj.particles.screen.ScreenBed`
+    and its duration [s] (the arguments of :func:`bed`, ``deck="screen"``).
 
-    from ..errors import Interrupted
-    from ..interrupts import sigint_sets
-    from ..mj.flexible import settling_time
-    from ..mj.warning_capture import mujoco_warnings_captured
+    Raises
+    ------
+    ParamError
+        For a screen that is not planar, a value out of range, a particle larger than the gap between
+        the beams, a run of fewer than two periods, a time step too large for the contact.
+    """
     from ..params import Params
-    from ..progress import Progress
-    from .screen import DEFAULT_FEED_T_H, ScreenBed, bed_timestep, build_screen_bed, run_screen_bed
-    from .screen_result import ScreenBedResult
+    from .screen import DEFAULT_FEED_T_H, ScreenBed, _check_fits, check_timestep
 
-    if engine != "mujoco":
-        raise ParamError(f"engine = {engine!r} with deck = 'screen': the bed on the screen is the project's own "
-                         "(mujoco); Yade runs the rigid deck of a prescribed motion (analysis/bed_screen_yade.py "
-                         "prescribes the screen's)", "engine")
-    if not isinstance(params, Params):
+    if not isinstance(params, Params) or params.planar is None:
         raise ParamError(f"params = {params!r}: deck = 'screen' needs a planar screen's Params, e.g. "
-                         "Params.preset('paper-planar')", "params")
+                         "Params.preset('paper-planar')" if not isinstance(params, Params) else
+                         "deck = 'screen' needs the planar screen (a [planar] table, e.g. "
+                         "Params.preset('paper-planar')): the bed rides its deck and panels in the screen's plane",
+                         "params")
     if not (isinstance(omega, (int, float)) and math.isfinite(omega) and 0.0 < omega <= 2000.0):
         raise ParamError(f"omega = {omega!r}: must be in (0, 2000] rad/s", "omega")
     kw = {} if sizes is None else {"sizes": tuple(float(x) for x in sizes)}
@@ -385,13 +378,13 @@ def _screen_bed(params, omega, *, engine, feed_rate, sizes, fractions, density, 
     if not (isinstance(duration, (int, float)) and math.isfinite(duration) and 2 * T <= duration <= 600.0):
         raise ParamError(f"duration = {duration!r}: must be in [{2 * T:.3g}, 600] s (at least two periods at "
                          f"{omega:g} rad/s)", "duration")
-    sb = build_screen_bed(params, bed, omega, duration)
-    if warmup is None:
-        warmup = settling_time(sb.flexible.screen, 2e-3)
-    if not (isinstance(warmup, (int, float)) and math.isfinite(warmup) and 0.0 <= warmup <= 600.0):
-        raise ParamError(f"warmup = {warmup!r}: must be in [0, 600] s", "warmup")
-    bed_timestep(sb, timestep)  # a step too large is refused before the run
-    bar = Progress(100, "bed on the screen", enabled=progress)
+    _check_fits(bed, params)
+    check_timestep(params, bed, timestep)
+    return bed, duration
+
+
+def _percent(bar):
+    """A ``progress(done, total)`` callback that advances ``bar`` (of 100) to the percentage done."""
     seen = [0]
 
     def tick(done, total):
@@ -400,6 +393,37 @@ def _screen_bed(params, omega, *, engine, feed_rate, sizes, fractions, density, 
             bar.advance()
             seen[0] += 1
 
+    return tick
+
+
+def _screen_bed(params, omega, *, engine, feed_rate, sizes, fractions, density, friction, restitution, contact_time,
+                start, seed, duration, periods, warmup, timestep, empty, progress):
+    """``bed(deck="screen")``: build, check, run and wrap (:mod:`vffs_mj.particles.screen`)."""
+    import threading
+
+    from ..errors import Interrupted
+    from ..interrupts import sigint_sets
+    from ..mj.flexible import settling_time
+    from ..mj.warning_capture import mujoco_warnings_captured
+    from ..progress import Progress
+    from .screen import build_screen_bed, run_screen_bed
+    from .screen_result import ScreenBedResult
+
+    if engine != "mujoco":
+        raise ParamError(f"engine = {engine!r} with deck = 'screen': the bed on the screen is the project's own "
+                         "(mujoco); Yade runs the rigid deck of a prescribed motion (analysis/bed_screen_yade.py "
+                         "prescribes the screen's)", "engine")
+    bed, duration = screen_case(params, omega, feed_rate=feed_rate, sizes=sizes, fractions=fractions,
+                                density=density, friction=friction, restitution=restitution,
+                                contact_time=contact_time, start=start, seed=seed, duration=duration,
+                                periods=periods, timestep=timestep)
+    sb = build_screen_bed(params, bed, omega, duration)
+    if warmup is None:
+        warmup = settling_time(sb.flexible.screen, 2e-3)
+    if not (isinstance(warmup, (int, float)) and math.isfinite(warmup) and 0.0 <= warmup <= 600.0):
+        raise ParamError(f"warmup = {warmup!r}: must be in [0, 600] s", "warmup")
+    bar = Progress(100, "bed on the screen", enabled=progress)
+    tick = _percent(bar)
     stop = threading.Event()
     try:
         with mujoco_warnings_captured(), sigint_sets(stop):

@@ -48,7 +48,7 @@ from ..errors import ParamError, SimulationError
 from .rigid import damping_ratio
 from .throw import G
 
-__all__ = ["ScreenBed", "passage_probability", "build_screen_bed", "run_screen_bed", "bed_timestep", "bed_force", "CONTACT_STEPS", "ScreenBedModel",
+__all__ = ["ScreenBed", "passage_probability", "build_screen_bed", "run_screen_bed", "bed_timestep", "check_timestep", "bed_force", "CONTACT_STEPS", "ScreenBedModel",
            "ScreenBedRun", "DISCHARGED", "PASSED", "SPILLED", "LOST", "START_SPEED", "FEED_DROP", "FEED_LENGTH", "STARTS", "DEFAULT_FEED_T_H"]
 
 START_SPEED = 0.3
@@ -392,7 +392,13 @@ def _start_bed(sb: ScreenBedModel, data, start_mass: float, length: float) -> in
 
 
 def bed_timestep(sb: ScreenBedModel, timestep: float | None = None) -> float:
-    """The largest stable step of the screen with its bed [s]; ``timestep`` if given, refused above it.
+    """:func:`check_timestep` of a built bed."""
+    return check_timestep(sb.flexible.screen.params, sb.bed, timestep)
+
+
+def check_timestep(params, bed: ScreenBed, timestep: float | None = None) -> float:
+    """The largest stable step of the screen ``params`` with ``bed`` [s]; ``timestep`` if given, refused
+    above it.
 
     Three limits: the chains' (:func:`~vffs_mj.screens.flexible.chain_step`); :data:`CONTACT_STEPS`
     steps per contact time; and the contact's damping, which MuJoCo's semi-implicit Euler
@@ -400,14 +406,17 @@ def bed_timestep(sb: ScreenBedModel, timestep: float | None = None) -> float:
     velocity's update v (1 - 2 zeta w_n dt) turns unstable at 2). A plastic contact (zeta = 5)
     needs a tenth of the contact time; a restitution of 0.3 (zeta = 0.36) the second limit.
     """
-    ct = sb.bed.contact_time
-    zeta = damping_ratio(float(sb.bed.restitution))
-    limit = min(sb.flexible.dt_max, ct / CONTACT_STEPS, ct / (2.0 * zeta))
+    from ..screens.flexible import chain_step
+
+    ct = bed.contact_time
+    zeta = damping_ratio(float(bed.restitution))
+    chains = chain_step(params)
+    limit = min(chains, ct / CONTACT_STEPS, ct / (2.0 * zeta))
     if timestep is None:
         return limit
     if not (isinstance(timestep, (int, float)) and math.isfinite(timestep) and 0.0 < timestep <= limit * (1 + 1e-9)):
         raise ParamError(f"timestep = {timestep!r} s: too large for the bed; stable steps are at most {limit:.3g} s "
-                         f"(the panels' chains {sb.flexible.dt_max:.3g} s, the contact time {ct:g} s over "
+                         f"(the panels' chains {chains:.3g} s, the contact time {ct:g} s over "
                          f"{CONTACT_STEPS:g} steps, its damping ratio {zeta:.3g}: contact_time / (2 zeta) = "
                          f"{ct / (2 * zeta):.3g} s)", "timestep")
     return float(timestep)

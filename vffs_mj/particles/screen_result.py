@@ -245,6 +245,10 @@ class ScreenBedResult(Result):
 
     def along_rows(self) -> list[dict]:
         """The rows of ``bed_along.csv`` (:data:`ALONG_COLUMNS`)."""
+        return [dict(r) for r in self._along]
+
+    @functools.cached_property
+    def _along(self) -> list[dict]:
         edges = self._edges()
         kv = self.panel_throw_index()
         run = self.run

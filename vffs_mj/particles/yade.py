@@ -15,6 +15,7 @@ summed over every step, into a CSV the parent reads back.
 
 from __future__ import annotations
 
+import io
 import math
 import os
 import shutil
@@ -28,7 +29,7 @@ from ..errors import SimulationError
 from .rigid import RigidDeck
 from .throw import G
 
-__all__ = ["YADE_YOUNG", "yade_available", "yade_script", "run_yade"]
+__all__ = ["YADE_YOUNG", "yade_available", "yade_script", "run_script", "run_yade"]
 
 YADE_YOUNG = 1.0e9
 """Young's modulus of the Yade contact [Pa]: at 1 GPa a 10 mm, 2700 kg/m^3 sphere landing at
@@ -100,6 +101,35 @@ with open({out!r}, "w") as fh:
 '''
 
 
+def run_script(script_of, timeout: float) -> str:
+    """Run a Yade script as its own process (``yade -n -x``, one thread) and return what it wrote.
+
+    ``script_of(out)`` gives the script's text, which writes its results to the file ``out``.
+
+    Raises
+    ------
+    SimulationError
+        Where ``yade`` is missing, fails, writes nothing or runs past ``timeout`` seconds.
+    """
+    exe = yade_available()
+    if exe is None:
+        raise SimulationError("yade is not installed (Debian: apt-get install -y yade)")
+    with tempfile.TemporaryDirectory(prefix="vffs-yade-") as tmp:
+        out = str(Path(tmp) / "out.csv")
+        script = Path(tmp) / "script.py"
+        script.write_text(script_of(out))
+        env = dict(os.environ, OMP_NUM_THREADS="1")
+        try:
+            proc = subprocess.run([exe, "-n", "-x", str(script)], cwd=tmp, capture_output=True, text=True,
+                                  timeout=timeout, env=env)
+        except subprocess.TimeoutExpired:
+            raise SimulationError(f"yade ran past {timeout:g} s") from None
+        if proc.returncode != 0 or not Path(out).exists():
+            tail = (proc.stderr or proc.stdout).strip().splitlines()[-1:] or ["no output"]
+            raise SimulationError(f"yade failed (exit {proc.returncode}): {tail[0]}")
+        return Path(out).read_text()
+
+
 def run_yade(deck: RigidDeck, periods: int, young: float = YADE_YOUNG, timeout: float = 1800.0, record: int = 20,
              every_step: bool = True):
     """Run the case in Yade; the same arrays as :func:`~vffs_mj.particles.rigid.run_rigid`.
@@ -116,23 +146,8 @@ def run_yade(deck: RigidDeck, periods: int, young: float = YADE_YOUNG, timeout: 
     SimulationError
         Where ``yade`` is missing, fails or runs past ``timeout`` seconds.
     """
-    exe = yade_available()
-    if exe is None:
-        raise SimulationError("yade is not installed (Debian: apt-get install -y yade)")
-    with tempfile.TemporaryDirectory(prefix="vffs-yade-") as tmp:
-        out = str(Path(tmp) / "bed.csv")
-        script = Path(tmp) / "bed_yade.py"
-        script.write_text(yade_script(deck, periods, out, young, record, every_step))
-        env = dict(os.environ, OMP_NUM_THREADS="1")
-        try:
-            proc = subprocess.run([exe, "-n", "-x", str(script)], cwd=tmp, capture_output=True, text=True,
-                                  timeout=timeout, env=env)
-        except subprocess.TimeoutExpired:
-            raise SimulationError(f"yade ran past {timeout:g} s") from None
-        if proc.returncode != 0 or not Path(out).exists():
-            tail = (proc.stderr or proc.stdout).strip().splitlines()[-1:] or ["no output"]
-            raise SimulationError(f"yade failed (exit {proc.returncode}): {tail[0]}")
-        data = np.loadtxt(out, delimiter=",", ndmin=2)
+    text = run_script(lambda out: yade_script(deck, periods, out, young, record, every_step), timeout)
+    data = np.loadtxt(io.StringIO(text), delimiter=",", ndmin=2)
     t = data[:, 0]
     deck_xz = data[:, 1:3]
     force = data[:, 3:5]  # Yade's force on the deck body: the particles' force on it

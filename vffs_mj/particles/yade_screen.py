@@ -23,16 +23,11 @@ the panels (the comparison's case has no fines).
 
 from __future__ import annotations
 
-import os
-import subprocess
-import tempfile
-from pathlib import Path
-
 import numpy as np
 
 from ..errors import ParamError, SimulationError
 from .screen import DISCHARGED, LOST, SPILLED, ScreenBedRun
-from .yade import YADE_YOUNG, yade_available
+from .yade import YADE_YOUNG, run_script
 
 __all__ = ["yade_screen_script", "run_yade_screen"]
 
@@ -177,23 +172,7 @@ def run_yade_screen(run: ScreenBedRun, bed, params, young: float = YADE_YOUNG, t
     """
     import dataclasses
 
-    exe = yade_available()
-    if exe is None:
-        raise SimulationError("yade is not installed (Debian: apt-get install -y yade)")
-    with tempfile.TemporaryDirectory(prefix="vffs-yade-screen-") as tmp:
-        out = str(Path(tmp) / "bed.csv")
-        script = Path(tmp) / "bed_screen_yade.py"
-        script.write_text(yade_screen_script(run, bed, params, out, young))
-        env = dict(os.environ, OMP_NUM_THREADS="1")
-        try:
-            proc = subprocess.run([exe, "-n", "-x", str(script)], cwd=tmp, capture_output=True, text=True,
-                                  timeout=timeout, env=env)
-        except subprocess.TimeoutExpired:
-            raise SimulationError(f"yade ran past {timeout:g} s") from None
-        if proc.returncode != 0 or not Path(out).exists():
-            tail = (proc.stderr or proc.stdout).strip().splitlines()[-1:] or ["no output"]
-            raise SimulationError(f"yade failed (exit {proc.returncode}): {tail[0]}")
-        text = Path(out).read_text().split("exits\n")
+    text = run_script(lambda out: yade_screen_script(run, bed, params, out, young), timeout).split("exits\n")
     pool = len(run.diameters)
     n = len(run.time)
     xz = np.full((n, pool, 2), np.nan)
