@@ -11,7 +11,10 @@ Prints markdown tables and writes them to OUT/mujoco_periodic.md:
 4. the benchmark: the 301-point up+down sweep of the paper's screen with both, their ratio,
    and the scipy baseline (read from docs/generated/benchmark.csv, see BASELINE_CSV).
 
-Usage: python analysis/mujoco_periodic.py [--quick] [--out DIR]
+5. with ``--folds`` only: the step's own folds (the curve's folds at 48, 96 and 192 steps a period
+   without the refinement of ``vffs_mj.mj.periodic.refine_stability``, then with it).
+
+Usage: python analysis/mujoco_periodic.py [--quick] [--folds] [--out DIR]
 """
 
 from __future__ import annotations
@@ -136,6 +139,28 @@ def curve_study(params, lo, hi):
     return t1, t2, summary
 
 
+def fold_study(params, lo, hi, steps=(48, 96, 192)):
+    """The step's own folds: the MuJoCo curve's folds at each number of steps a period without the
+    refinement, the widths of its inner fold pairs, then the refined curve's folds and artefacts
+    (vffs_mj.mj.periodic.refine_stability)."""
+    rows = []
+    for n in steps:
+        t0 = time.perf_counter()
+        c = mujoco_continuation(params, lo, hi, settings=MujocoSettings(steps_per_period=n), refine=False)
+        folds = [b.omega for b in c.events("fold")]
+        pairs = [f"{a:.4f}/{b:.4f} ({abs(b - a):.4f})" for a, b in zip(folds[1:-1:2], folds[2:-1:2])]
+        rows.append((str(n), ", ".join(f"{f:.4f}" for f in folds), "; ".join(pairs) or "none",
+                     f"{time.perf_counter() - t0:.1f}"))
+    t1 = table(("steps a period", "folds, along the curve [rad/s]", "inner pairs (width) [rad/s]", "wall [s]"), rows)
+    t0 = time.perf_counter()
+    c = mujoco_continuation(params, lo, hi)
+    refined = time.perf_counter() - t0
+    folds = ", ".join(f"{b.omega:.4f}" for b in c.events("fold"))
+    artefacts = ", ".join(f"{b.omega:.4f}" for b in c.events("fold_unresolved")) or "none"
+    return t1, (f"refined ({steps[0]} steps, near-critical orbits at 4x): folds {folds}; flagged fold_unresolved: "
+                f"{artefacts}; {refined:.1f} s")
+
+
 def _jump(c):
     order = np.argsort(c.omega) if c.direction == "up" else np.argsort(-c.omega)
     w, b = c.omega[order], c.B2[order]
@@ -184,12 +209,23 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="reduced grids (a smoke test)")
     ap.add_argument("--out", default="results/mujoco_periodic", metavar="DIR", help="output folder")
+    ap.add_argument("--folds", action="store_true",
+                    help="only the step's own folds: the curve at 48, 96 and 192 steps a period (96 with --quick) "
+                         "unrefined, and refined (writes OUT/mujoco_folds.md)")
     args = ap.parse_args(argv)
     made_by = provenance(command_line())
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     params = strong_case()
     lo, hi = (105.0, 128.0) if args.quick else (50.0, 150.0)
+    if args.folds:
+        lo, hi = (110.0, 123.0) if args.quick else (100.0, 130.0)
+        t1, line = fold_study(params, lo, hi, (48, 96) if args.quick else (48, 96, 192))
+        text = "\n".join([f"# The MuJoCo curve's folds against its step, strong case, {lo:g}-{hi:g} rad/s", "", t1, "",
+                          line, ""])
+        print(text)
+        (out / "mujoco_folds.md").write_text(made_by + "\n\n" + text + "\n")
+        return 0
     parts = ["# Periodic orbits of the MuJoCo model", ""]
     exact = continue_frequency(params, lo, hi)
     parts += ["## Perturbation size of the monodromy (strong case, RK4, 48 steps a period)", "",

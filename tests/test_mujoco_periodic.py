@@ -87,13 +87,16 @@ def test_multipliers_equal_the_exact_ones(strong, stepper):
         assert o.B2 == pytest.approx(ex.B2, rel=1.5e-3)
 
 
-def test_mujoco_folds_inside_the_jump_brackets(strong):
+@pytest.fixture(scope="module")
+def strong_curve(strong):
+    return mujoco_continuation(strong, 100.0, 130.0)  # over 100-130 the curve has both of the step's pairs
+
+
+def test_mujoco_folds_inside_the_jump_brackets(strong, strong_curve):
     # The MuJoCo model's continued curve has its outermost folds within 0.05 rad/s of the exact
-    # ones (measured: +0.015 and +0.000 rad/s; the MuJoCo curve also has two small Z-shaped fold
-    # pairs just below the upper fold, where the fixed-step integration's kinks at x2 = +-e
-    # make it piecewise smooth), and each lies between the two points around the jump of the
-    # MuJoCo stepped sweep (0.25 rad/s grid) that leaves its branch there.
-    c = mujoco_continuation(strong, 105.0, 128.0)
+    # ones (measured: +0.015 and +0.000 rad/s), and each lies between the two points around the
+    # jump of the MuJoCo stepped sweep (0.25 rad/s grid) that leaves its branch there.
+    c = strong_curve
     assert c.complete, c.message
     folds = sorted(b.omega for b in c.events("fold"))
     low, high = folds[0], folds[-1]
@@ -106,6 +109,35 @@ def test_mujoco_folds_inside_the_jump_brackets(strong):
     # stability along the curve: stable below the lower and above the upper fold
     assert c.stable[c.omega < 110].all() and c.stable[c.omega > 122].all()
     assert not c.stable.all()
+
+
+def test_the_steps_own_fold_pairs_are_flagged_and_the_stability_is_the_exact_orbits(strong, strong_curve):
+    # Issue #33 item 4: RK4 at 48 steps a period makes small Z-shaped fold pairs below the upper
+    # fold (121.234/121.245 and 120.522/120.595 rad/s), which shrink onto it at 96 and 192 steps
+    # (docs/guide/mujoco-periodic.md). Unrefined, the curve has six folds and 30 orbits away from
+    # the exact folds with the wrong stability. Refined (the default), it has the exact curve's
+    # two folds (within 0.05 rad/s, as above), the pairs flagged fold_unresolved, and at every orbit
+    # 0.05 rad/s or more from the exact folds the stability of the exact orbit on its branch (the
+    # nearest in B2 at its frequency; exact: vffs_mj.exact, an independent closed form).
+    from vffs_mj.exact.continuation import solutions_at
+
+    c = strong_curve
+    folds = sorted(b.omega for b in c.events("fold"))
+    assert len(folds) == 2, folds
+    assert abs(folds[0] - EXACT_FOLDS[0]) < 0.05 and abs(folds[1] - EXACT_FOLDS[1]) < 0.05, folds
+    artefacts = [b.omega for b in c.events("fold_unresolved")]
+    assert len(artefacts) >= 2 and len(artefacts) % 2 == 0, artefacts
+    assert all(EXACT_FOLDS[1] - 1.0 < w < EXACT_FOLDS[1] for w in artefacts), artefacts
+    exact_folds = [b.omega for b in continue_frequency(strong, 100.0, 130.0).events("fold")]
+    sol = solutions_at(strong, c.omega)
+    wrong = []
+    for k, w in enumerate(c.omega):
+        if min(abs(w - f) for f in exact_folds) < 0.05:
+            continue
+        o = min(sol.orbits[k], key=lambda o: abs(o.B2 - c.B2[k]))
+        if bool(o.stable) != bool(c.stable[k]):
+            wrong.append(round(float(w), 4))
+    assert not wrong, wrong
 
 
 def test_shooting_and_transient_sweeps_agree(strong):
