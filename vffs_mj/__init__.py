@@ -56,7 +56,7 @@ __version__ = "0.2.0"
 
 _NAMES = {
     # parameters, errors, the equations
-    "params": ("Params", "ScreenParams", "PanelParams", "LoadParams", "PRESETS", "load", "to_toml"),
+    "params": ("Params", "ScreenParams", "PanelParams", "LoadParams", "BedParams", "PRESETS", "load", "to_toml"),
     "errors": ("ParamError", "SimulationError", "VffsError", "VffsWarning", "Interrupted"),
     "physics": ("equations", "Equations", "panel_force"),
     # the screen models
@@ -93,6 +93,7 @@ _NAMES = {
     "sizing.maps": ("DesignMap", "design_map"),
     "sizing.robustness": ("RobustResult", "robust"),
     "sizing.parameter_curves": ("ParameterCurve", "parameter_curve"),
+    "sizing.bed_studies": ("BedMap", "BedRobust", "BedRuns", "bed_map", "bed_robust"),
     "calibration.result": ("FitResult",),
     "calibration.measured": ("MeasuredCurve", "read_measured"),
     "calibration.fitting": ("fit",),

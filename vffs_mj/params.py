@@ -20,7 +20,9 @@ __all__ = [
     "ExciterParams",
     "PlanarParams",
     "LoadParams",
+    "BedParams",
     "Params",
+    "check_orbit_key",
     "loaded_screen",
     "PRESETS",
     "load",
@@ -211,6 +213,36 @@ class LoadParams:
 
 
 @dataclass(frozen=True)
+class BedParams:
+    """The particle bed on the deck: its feed and the particles' contact (``[bed]``).
+
+    Read by the bed on the screen and the rigid deck (:func:`vffs_mj.bed`, ``vffs bed``) and varied
+    by the bed's map and Monte Carlo (``vffs map --bed``, ``vffs robust --bed``); the periodic
+    orbits and every other solver do not read it (the ``[load]`` table is what they take of a bed).
+
+    Parameters
+    ----------
+    feed_rate : float
+        The feed over the panel's width [kg/s]; 5 t/h by default (docs/guide/bed.md).
+    density : float
+        The particles' density [kg/m^3] (2,700: a quartz or limestone ore).
+    friction : float
+        Coulomb's coefficient of the contacts (0.5: the middle of the 0.4-0.6 the issue names for a
+        mineral on polyurethane).
+    restitution : float
+        The contacts' coefficient of restitution, in [0, 1) (0.3).
+    contact_time : float
+        The normal contact's duration [s]: its spring-damper's natural period over pi (1e-4 s).
+    """
+
+    feed_rate: float = 5.0 / 3.6
+    density: float = 2700.0
+    friction: float = 0.5
+    restitution: float = 0.3
+    contact_time: float = 1e-4
+
+
+@dataclass(frozen=True)
 class PlanarParams:
     """The screen in its vertical plane: geometry and the stiffnesses normal to the deck (``[planar]``).
 
@@ -344,6 +376,8 @@ class Params:
     load : LoadParams
         The material on the deck as an equivalent added mass and damping (``[load]``; none by
         default).
+    bed : BedParams
+        The particle bed's feed and contact (``[bed]``), read by :func:`vffs_mj.bed` only.
 
     Examples
     --------
@@ -361,6 +395,8 @@ class Params:
     """None: the paper's model along one line (eq. 9); a :class:`PlanarParams`: the planar screen."""
     load: LoadParams = LoadParams()
     """The material on the deck as an added mass and damping (none by default)."""
+    bed: BedParams = BedParams()
+    """The particle bed's feed and contact (read by the bed only)."""
 
     def __post_init__(self):
         validate(self)
@@ -505,7 +541,12 @@ _PANEL_RULES = {
 }
 _UPPER = {"panels.loss_factor": (2.0, "a loss factor of 2 or more is beyond any solid elastomer"),
           "panels.mass_scale": (100.000001, "a chain a hundred times heavier than the sheet is no panel"),
-          "panels.links": (257, "more than 256 links a panel resolve nothing the 64 of the convergence study miss")}
+          "panels.links": (257, "more than 256 links a panel resolve nothing the 64 of the convergence study miss"),
+          "bed.feed_rate": (100.000001, "more than 360 t/h over one panel's width is no feed a screen takes"),
+          "bed.density": (30000.000001, "no mineral is denser than 30,000 kg/m^3"),
+          "bed.friction": (1000.000001, "a coefficient of 1000 already holds a particle as firmly as any"),
+          "bed.restitution": (1.0, "a restitution of 1 or more makes energy at every impact"),
+          "bed.contact_time": (0.010000001, "a contact of more than 10 ms is softer than any mineral on rubber")}
 """Keys with an upper bound below :data:`MAX_VALUE`: the bound (excluded) and why."""
 _EXCITER_RULES = {
     "motor": ("choice", MOTORS, False, ""),
@@ -551,8 +592,25 @@ _LOAD_RULES = {
     "mass": ("float", 0.0, False, "kg"),
     "damping": ("float", 0.0, False, "N s/m"),
 }
+_BED_RULES = {
+    "feed_rate": ("float", 0.0, False, "kg/s"),
+    "density": ("float", 0.0, True, "kg/m^3"),
+    "friction": ("float", 0.0, False, "-"),
+    "restitution": ("float", 0.0, False, "-"),
+    "contact_time": ("float", 0.0, True, "s"),
+}
 _TABLES = {"screen": _SCREEN_RULES, "panels": _PANEL_RULES, "exciter": _EXCITER_RULES, "planar": _PLANAR_RULES,
-           "load": _LOAD_RULES}
+           "load": _LOAD_RULES, "bed": _BED_RULES}
+
+
+def check_orbit_key(key: str, what: str = "the periodic orbits") -> str:
+    """``key`` if the screen's equations read it; a :class:`ParamError` for a ``bed.*`` key, which
+    only the particle bed reads (varying it there would give the same answer everywhere)."""
+    if isinstance(key, str) and key.partition(".")[0] == "bed":
+        raise ParamError(f"{key}: a parameter of the particle bed, which {what} do not read (every value would "
+                         "give the same answer); vary it in the bed's map or Monte Carlo: vffs map --bed, vffs "
+                         "robust --bed (vf.bed_map, vf.bed_robust)", key)
+    return key
 
 
 def loaded_screen(params: Params, damping: bool = True) -> ScreenParams:
@@ -726,7 +784,11 @@ def from_mapping(data: Mapping[str, Any], base: Params | None = None) -> Params:
         name: _check_value(f"load.{name}", value, _LOAD_RULES[name])
         for name, value in dict(data.get("load", {})).items()
     })
-    return _checked(screen, panels, exciter, planar, load)
+    bed = dataclasses.replace(base.bed, **{
+        name: _check_value(f"bed.{name}", value, _BED_RULES[name])
+        for name, value in dict(data.get("bed", {})).items()
+    })
+    return _checked(screen, panels, exciter, planar, load, bed)
 
 
 def _panel_rules(model: str) -> dict:
@@ -742,13 +804,14 @@ def _check_slack(slack: float, model: str) -> None:
                          "pre-stretched panel, e < 0, is the flexible panels': panels.model = flexible)")
 
 
-def _checked(screen, panels, exciter, planar, load=None) -> Params:
+def _checked(screen, panels, exciter, planar, load=None, bed=None) -> Params:
     """A Params of tables whose values :func:`from_mapping` has checked (its changes) or that came from
     a checked Params (the rest): made without checking them all again (a design map makes
     thousands)."""
     params = object.__new__(Params)
     for name, value in (("screen", screen), ("panels", panels), ("exciter", exciter), ("planar", planar),
-                        ("load", LoadParams() if load is None else load)):
+                        ("load", LoadParams() if load is None else load),
+                        ("bed", BedParams() if bed is None else bed)):
         object.__setattr__(params, name, value)
     return params
 
@@ -763,7 +826,7 @@ def validate(params: Params) -> None:
         One line naming the first value that is not allowed and what is.
     """
     for table, cls in (("screen", ScreenParams), ("panels", PanelParams), ("exciter", ExciterParams),
-                       ("load", LoadParams)):
+                       ("load", LoadParams), ("bed", BedParams)):
         if not isinstance(getattr(params, table), cls):
             raise ParamError(f"{table} = {getattr(params, table)!r}: must be a {cls.__name__}")
     if params.planar is not None and not isinstance(params.planar, PlanarParams):
@@ -1025,6 +1088,11 @@ def to_toml(params: Params) -> str:
         lines.append("[load]  # the material on the deck as an added mass [kg] and damping [N s/m] (vffs bed)")
         for f in fields(LoadParams):
             lines.append(f"{f.name} = {fmt(getattr(params.load, f.name))}")
+    if params.bed != BedParams():
+        lines.append("")
+        lines.append("[bed]  # the particle bed's feed [kg/s] and contact (vffs bed)")
+        for f in fields(BedParams):
+            lines.append(f"{f.name} = {fmt(getattr(params.bed, f.name))}")
     if params.planar is not None:
         lines.append("")
         lines.append("[planar]  # the screen in its plane: positions [m] from the main frame's centre of mass, angles [rad]")

@@ -86,14 +86,17 @@ def _params_line(params, varied: tuple[str, ...] = ()) -> str:
     return f"{p.count} panels, {k3}, {e}; {k}"
 
 
-_DISPLAY_UNITS = {"m": ("mm", 1e3), "N/m": ("MN/m", 1e-6), "N s/m": ("kN s/m", 1e-3)}
+_DISPLAY_UNITS = {"m": ("mm", 1e3), "N/m": ("MN/m", 1e-6), "N s/m": ("kN s/m", 1e-3), "kg/s": ("t/h", 3.6),
+                  "s": ("ms", 1e3)}
 """SI unit -> (unit on an axis, factor): slacks in mm, stiffnesses in MN/m, dampings in kN s/m."""
 
 _PARAMETER_NAMES = {"panels.slack": "slack e", "panels.k3": "panel stiffness k3", "panels.stiffness":
                     "stiffness of one panel", "panels.count": "panels", "screen.k1x": "isolation springs k1x",
                     "screen.k2x": "shear springs k2x", "screen.c1x": "isolation damping c1x",
                     "screen.c2x": "shear damping c2x", "screen.m1": "main frame m1", "screen.m2": "floating frame m2",
-                    "screen.m3": "panels' mass m3", "screen.m0": "eccentric mass m0", "screen.r": "eccentric radius r"}
+                    "screen.m3": "panels' mass m3", "screen.m0": "eccentric mass m0", "screen.r": "eccentric radius r",
+                    "bed.feed_rate": "feed rate", "bed.density": "particle density", "bed.friction": "friction",
+                    "bed.restitution": "restitution", "bed.contact_time": "contact time"}
 
 _QUANTITY_LABELS = {"B1_mm": "main-frame amplitude B1 [mm]", "B2_mm": "relative amplitude B2 [mm]",
                     "X3_mm": "floating-frame amplitude X3 [mm]", "a1_g": "main-frame acceleration a1 [g]",
@@ -103,7 +106,10 @@ _QUANTITY_LABELS = {"B1_mm": "main-frame amplitude B1 [mm]", "B2_mm": "relative 
                     "n_stable": "stable responses", "n_orbits": "periodic orbits",
                     "mid_acc_rms_g": "panel mid-span acceleration, rms [g]",
                     "mid_acc_p95_g": "panel mid-span acceleration, 95 % of per-period peaks [g]",
-                    "mid_acc_max_g": "panel mid-span acceleration, largest peak [g]"}
+                    "mid_acc_max_g": "panel mid-span acceleration, largest peak [g]",
+                    "transport_velocity_m_s": "transport velocity [m/s]",
+                    "w2_mm": "floating frame, normal to the deck w2 [mm]",
+                    "screening_efficiency": "screening efficiency [-]"}
 
 
 def parameter_axis(key: str) -> tuple[str, float]:
@@ -136,7 +142,7 @@ def quantity_label(column: str) -> str:
 
 _EVENT_MARKERS = {"fold": ("D", "tab:red"), "period_doubling": ("s", "tab:purple"),
                   "neimark_sacker": ("p", "tab:brown"), "symmetry_breaking": ("*", "tab:olive"),
-                  "grazing": ("o", "tab:gray")}
+                  "grazing": ("o", "tab:gray"), "fold_unresolved": ("x", "0.5")}
 
 
 def plot_bifurcations(ax, result, key: str) -> None:
@@ -568,6 +574,54 @@ def plot_design_map(m, axes=None):
     fig.suptitle(f"{partial}w = {m.omega:g} rad/s; hatched: two or more stable responses (a jump is possible)"
                  + (f"; red: {col} = {m.target[1]:g}" if m.target else "")
                  + "\n" + _params_line(m.params, (m.key1, m.key2)), fontsize=10)
+    return fig
+
+
+def plot_bed_study(study, shown, axes=None):
+    """A bed map's or Monte Carlo's ``shown`` quantities (:data:`~vffs_mj.sizing.bed_studies.SHOWN`): against the
+    first parameter (a map: one line per row, the empty screen's w2 dashed; a Monte Carlo: one point a
+    sample against its first scattered parameter), or heatmaps for a map of two parameters with more
+    than one row."""
+    fig, axes = new_axes(axes, 1, len(shown), figsize=(14, 4.2))
+    if hasattr(study, "values1"):
+        (xlabel, fx) = parameter_axis(study.key1)
+        x = np.asarray(study.values1) * fx
+        heat = study.key2 is not None and len(study.values2) > 1
+        if heat:
+            (ylabel, fy) = parameter_axis(study.key2)
+            xe, ye = cell_edges(x), cell_edges(np.asarray(study.values2) * fy)
+        for a, c in zip(axes, shown):
+            z = study.data[c]
+            if heat:
+                mesh = a.pcolormesh(xe, ye, z, shading="flat", cmap="viridis")
+                fig.colorbar(mesh, ax=a, label=quantity_label(c))
+                a.set_ylabel(ylabel)
+            else:
+                a.plot(x, z[0], "o-", label="with the bed")
+                if c == "w2_mm" and np.isfinite(study.data["w2_empty_mm"]).any():
+                    a.plot(x, study.data["w2_empty_mm"][0], "s--", color="0.4", label="empty screen")
+                    _legend(a, fontsize=8)
+                a.set_ylabel(quantity_label(c))
+                a.grid(True, alpha=0.3)
+            a.set_xlabel(xlabel)
+        partial = f"partial ({int(study.cells_finished.sum())} of {study.cells_finished.size} cells); " \
+            if study.partial else ""
+        what = f"{partial}the bed on the screen, one run of {study.runs.duration:g} s a cell"
+        varied = study.keys
+    else:
+        key = study.scatters[0].key
+        (xlabel, fx) = parameter_axis(key)
+        x = np.asarray(study.values)[:, 0] * fx
+        for a, c in zip(axes, shown):
+            a.plot(x, study.column(c), "o", ms=4)
+            a.set_xlabel(xlabel)
+            a.set_ylabel(quantity_label(c))
+            a.grid(True, alpha=0.3)
+        others = ", ".join(s.key for s in study.scatters[1:])
+        what = (f"the bed on the screen, {len(study.rows)} samples of {study.runs.duration:g} s"
+                + (f" (also scattered: {others})" if others else ""))
+        varied = tuple(s.key for s in study.scatters)
+    fig.suptitle(f"{what}; w = {study.omega:g} rad/s\n{_params_line(study.params, varied)}", fontsize=10)
     return fig
 
 

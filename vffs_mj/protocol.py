@@ -60,6 +60,8 @@ RESULT_CLASSES = (
     "vffs_mj.machine.synchronisation.SyncResult",
     "vffs_mj.particles.result.BedResult",
     "vffs_mj.particles.screen_result.ScreenBedResult",
+    "vffs_mj.sizing.bed_studies.BedMap",
+    "vffs_mj.sizing.bed_studies.BedRobust",
     "vffs_mj.panel.studies.SpectrumStudy",
     "vffs_mj.panel.studies.StiffnessStudy",
     "vffs_mj.panel.studies.PanelOperating",

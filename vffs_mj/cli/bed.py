@@ -34,13 +34,17 @@ def _cmd_bed(args) -> int:
     from ..particles.result import bed
 
     omega = positive("--omega", "rad/s")(args.omega)
-    friction = _number(args.friction, "--friction", 0.0, 1000.0, "")
-    restitution = _number(args.restitution, "--restitution", 0.0, 1.0, "", closed_high=False)
-    contact_time = positive("--contact-time", "s")(args.contact_time)
-    density = positive("--density", "kg/m^3")(args.density)
+    params = params_from(args)  # its [bed] table gives what the options below leave out
+    table = params.bed
+    friction = table.friction if args.friction is None else _number(args.friction, "--friction", 0.0, 1000.0, "")
+    restitution = table.restitution if args.restitution is None else _number(
+        args.restitution, "--restitution", 0.0, 1.0, "", closed_high=False)
+    contact_time = table.contact_time if args.contact_time is None else positive("--contact-time", "s")(
+        args.contact_time)
+    density = table.density if args.density is None else positive("--density", "kg/m^3")(args.density)
     duration = None if args.duration is None else positive("--duration", "s")(args.duration)
     if args.deck == "screen":
-        return _screen(args, bed, omega, friction, restitution, contact_time, density, duration)
+        return _screen(args, params, bed, omega, friction, restitution, contact_time, density, duration)
     amplitude = None if args.amplitude_mm is None else 1e-3 * positive("--amplitude-mm", "mm")(args.amplitude_mm)
     throw_angle = _number(args.throw_angle or str(math.pi / 4), "--throw-angle", 0.0, math.pi, "rad",
                           closed_high=False)
@@ -83,13 +87,11 @@ def _cmd_bed(args) -> int:
     return 0
 
 
-def _screen(args, bed, omega, friction, restitution, contact_time, density, duration) -> int:
+def _screen(args, params, bed, omega, friction, restitution, contact_time, density, duration) -> int:
     """``vffs bed --deck screen``: the bed on the planar screen (:mod:`vffs_mj.particles.screen`)."""
     from ..errors import Interrupted
-    from ..particles.screen import DEFAULT_FEED_T_H
     from .options import keep_interrupted, prepare_file
 
-    params = params_from(args)
     if args.engine != "mujoco":
         raise ParamError(f"--engine {args.engine}: the bed on the screen is the project's own (mujoco); --engine yade "
                          "runs --deck rigid (analysis/bed_screen_yade.py prescribes the screen's motion to Yade)")
@@ -97,7 +99,8 @@ def _screen(args, bed, omega, friction, restitution, contact_time, density, dura
         if getattr(args, option) is not None:
             raise ParamError(f"--{option.replace('_', '-')}: belongs to --deck rigid (the screen's deck moves as the "
                              "screen does; its particles are --sizes-mm, --fractions and --feed-rate)")
-    feed = DEFAULT_FEED_T_H if args.feed_rate is None else _number(args.feed_rate, "--feed-rate", 0.0, 360.0, "t/h")
+    feed = 3.6 * params.bed.feed_rate if args.feed_rate is None else _number(args.feed_rate, "--feed-rate", 0.0,
+                                                                                 360.0, "t/h")
     sizes = None if args.sizes_mm is None else _list(args.sizes_mm, "--sizes-mm", 1e-3, "diameters in mm")
     fractions = None if args.fractions is None else _list(args.fractions, "--fractions", 1.0, "mass fractions")
     if sizes is not None and fractions is None and len(sizes) > 1:
@@ -151,6 +154,55 @@ def _check_screen(params, omega, kw) -> None:
                                                     "periods", "timestep")})
 
 
+BED_RUN_OPTIONS = ("duration", "warmup", "sizes_mm", "fractions", "start", "bed_seed", "timestep", "no_empty")
+"""The options of :func:`add_bed_runs_options` (argparse's names)."""
+
+
+def add_bed_runs_options(p) -> None:
+    """The options of each bed run of a study (``vffs map --bed``, ``vffs robust --bed``):
+    :class:`vffs_mj.sizing.bed_studies.BedRuns`."""
+    g = p.add_argument_group("each bed run (--bed)")
+    g.add_argument("--duration", metavar="S", help="each run's length after the warm-up [s] (default 2)")
+    g.add_argument("--warmup", metavar="S",
+                   help="the empty screen's march before each bed [s] (default: the frames' settling time, 1.6 s)")
+    g.add_argument("--sizes-mm", metavar="D1,D2,..", help="the size classes' diameters [mm] (default 2.5,8)")
+    g.add_argument("--fractions", metavar="F1,F2,..", help="their mass fractions, summing to 1 (default 0.2,0.8)")
+    g.add_argument("--start", choices=("full", "empty"), help="the deck covered at the start (full, the default) or "
+                   "empty")
+    g.add_argument("--bed-seed", metavar="N", help="every run's random stream of sizes, feed and passage (default 1)")
+    g.add_argument("--timestep", metavar="S", help="the time step [s] (default: each run's largest stable one)")
+    g.add_argument("--no-empty", action="store_true", help="no empty screen beside each run (no *_empty_* columns)")
+
+
+def bed_runs_from(args, bed: bool):
+    """The :class:`~vffs_mj.sizing.bed_studies.BedRuns` of the options of :func:`add_bed_runs_options`
+    (None without ``bed``, where each of them is refused in one line)."""
+    from ..sizing.bed_studies import BedRuns
+
+    if not bed:
+        for option in BED_RUN_OPTIONS:
+            if getattr(args, option) not in (None, False):
+                raise ParamError(f"--{option.replace('_', '-')}: belongs to --bed (the bed on the screen, a bed.* key)")
+        return None
+    duration = 2.0 if args.duration is None else _number(args.duration, "--duration", 1e-3, 600.0, "s")
+    warmup = None if args.warmup is None else _number(args.warmup, "--warmup", 0.0, 600.0, "s")
+    sizes = None if args.sizes_mm is None else _list(args.sizes_mm, "--sizes-mm", 1e-3, "diameters in mm")
+    fractions = None if args.fractions is None else _list(args.fractions, "--fractions", 1.0, "mass fractions")
+    if sizes is not None and fractions is None:
+        if len(sizes) > 1:
+            raise ParamError(f"--sizes-mm {args.sizes_mm}: several sizes need --fractions, their mass fractions")
+        fractions = (1.0,)
+    if fractions is not None and sizes is None:
+        raise ParamError(f"--fractions {args.fractions}: needs --sizes-mm, the sizes they are the fractions of")
+    try:
+        seed = int(args.bed_seed or "1")
+    except ValueError:
+        raise ParamError(f"--bed-seed {args.bed_seed}: must be a whole number") from None
+    timestep = None if args.timestep is None else positive("--timestep", "s")(args.timestep)
+    return BedRuns(duration=duration, warmup=warmup, sizes=sizes, fractions=fractions, start=args.start or "full",
+                   seed=seed, timestep=timestep, empty=not args.no_empty)
+
+
 def register(sub) -> None:
     """Add ``bed`` to the ``vffs`` sub-commands."""
     p = sub.add_parser(
@@ -183,21 +235,23 @@ def register(sub) -> None:
     p.add_argument("--layers", metavar="L",
                    help="the particles start in L hexagonally packed layers (default 1: a row along the deck)")
     p.add_argument("--diameter-mm", metavar="D", help="each sphere's diameter on the rigid deck [mm] (default 10)")
-    p.add_argument("--friction", default="0.5", metavar="MU",
-                   help="Coulomb's coefficient at the contacts (default 0.5; 100: no sliding)")
-    p.add_argument("--restitution", default="0.3", metavar="E",
-                   help="the normal coefficient of restitution in [0, 1) (default 0.3; 0: a plastic landing)")
-    p.add_argument("--contact-time", default="1e-4", metavar="S",
-                   help="the contact spring's time constant [s] (default 1e-4; rigid deck: the time step is a tenth of it; "
+    p.add_argument("--friction", metavar="MU",
+                   help="Coulomb's coefficient at the contacts (default bed.friction, 0.5; 100: no sliding)")
+    p.add_argument("--restitution", metavar="E",
+                   help="the normal coefficient of restitution in [0, 1) (default bed.restitution, 0.3; 0: a plastic "
+                        "landing)")
+    p.add_argument("--contact-time", metavar="S",
+                   help="the contact spring's time constant [s] (default bed.contact_time, 1e-4; rigid deck: the time step is a tenth of it; "
                         "screen: the largest stable step)")
-    p.add_argument("--density", default="2700", metavar="RHO", help="the particles' density [kg/m^3] (default 2700)")
+    p.add_argument("--density", metavar="RHO",
+                   help="the particles' density [kg/m^3] (default bed.density, 2700)")
     p.add_argument("--periods", metavar="N", help="how many periods (rigid: default 30; 10 settle)")
     p.add_argument("--duration", metavar="S",
                    help="how long [s], rounded up to whole periods (instead of --periods; screen: default 2)")
     g = p.add_argument_group("the bed on the screen (--deck screen)")
     g.add_argument("--feed-rate", metavar="T_H",
-                   help="the feed over the panel's width [t/h] (default 5: about 2.3 t/h per square metre of "
-                        "paper-planar's deck)")
+                   help="the feed over the panel's width [t/h] (default bed.feed_rate, 5 t/h: about 2.3 t/h per "
+                        "square metre of paper-planar's deck)")
     g.add_argument("--sizes-mm", metavar="D1,D2,..", help="the size classes' diameters [mm] (default 2.5,8)")
     g.add_argument("--fractions", metavar="F1,F2,..", help="their mass fractions, summing to 1 (default 0.2,0.8)")
     g.add_argument("--start", choices=("full", "empty"), default="full",

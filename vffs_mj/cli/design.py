@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ..errors import Interrupted
+from .bed import add_bed_runs_options
 from .options import (add_out_option, add_params_options, keep_interrupted, params_from, parse_frequency, parse_range,
                       parse_vary, parse_workers, prepare_dir, report)
 
@@ -49,6 +50,48 @@ def _workers_for(args, size: int, smallest: int) -> int:
     return -1 if size >= smallest else 0
 
 
+def _is_bed(args, texts) -> bool:
+    """``--bed``, or a ``bed.*`` key among ``texts`` (KEY=...): the study of the bed on the screen."""
+    return bool(args.bed) or any(str(t).partition("=")[0].strip().startswith("bed.") for t in texts)
+
+
+def _cmd_bed_map(args, params, omega) -> int:
+    """``vffs map --bed``: one bed run a cell (:func:`vffs_mj.sizing.bed_studies.bed_map`)."""
+    from ..errors import ParamError
+    from ..sizing.bed_studies import bed_map, bed_map_cases
+    from ..sizing.maps import connect
+    from .bed import bed_runs_from
+
+    for option in ("target", "panel", "omega_margins"):
+        if getattr(args, option):
+            raise ParamError(f"--{option.replace('_', '-')}: belongs to the orbits' map, not to the bed's (--bed)")
+    if len(args.vary) not in (1, 2):
+        raise ParamError(f"--vary: the bed's map takes one or two, KEY=MIN:MAX:N each (got {len(args.vary)})")
+    vary = []
+    for text in args.vary:
+        key, lo, hi, n = parse_vary(text, params, bed=True)
+        if n is None:
+            raise ParamError(f"--vary '{text}': a map needs N, e.g. {key}={lo:g}:{hi:g}:3")
+        vary.append((key, lo, hi, n))
+    runs = bed_runs_from(args, True)
+    cells = 1
+    for v in vary:
+        cells *= v[3]
+    workers = parse_workers(args.workers) if args.workers is not None else (-1 if cells >= 2 else 0)
+    bed_map_cases(params, omega, vary, runs)  # every cell's bed checked before the folder is made
+    out = prepare_dir(args.out)
+    if args.scheduler:
+        connect(args.scheduler).close()
+    try:
+        result = bed_map(params, omega, vary, runs, scheduler=args.scheduler, workers=workers,
+                         progress=not args.quiet)
+    except Interrupted as exc:
+        return keep_interrupted(exc.partial, out, lambda m: f"{int(m.cells_finished.sum())} of "
+                                f"{m.cells_finished.size} cells")
+    report(result, result.write(out), args.quiet)
+    return 0
+
+
 def _cmd_map(args) -> int:
     import numpy as np
 
@@ -56,9 +99,13 @@ def _cmd_map(args) -> int:
     from ..sizing.targets import design_model, parse_target
     from ..sizing.maps import connect, design_map
     from ..errors import ParamError
+    from .bed import bed_runs_from
 
     params = params_from(args)
     omega = parse_frequency(args.omega)
+    if _is_bed(args, args.vary):
+        return _cmd_bed_map(args, params, omega)
+    bed_runs_from(args, False)
     if len(args.vary) != 2:
         raise ParamError(f"--vary: give exactly two, KEY=MIN:MAX:N each (got {len(args.vary)})")
     grids = []
@@ -129,12 +176,17 @@ def _integer(text, name, lo, hi):
 def _cmd_robust(args) -> int:
     from ..sizing.maps import connect
     from ..sizing.robustness import parse_scatter, robust
+    from .bed import bed_runs_from
 
     params = params_from(args)
     omega = parse_frequency(args.omega)
     samples = _integer(args.samples, "--samples", 1, 1_000_000)
     seed = _integer(args.seed, "--seed", 0, 2**63 - 1)
-    scatters = [parse_scatter(t, params) for t in args.scatter]
+    bed = _is_bed(args, args.scatter)
+    runs = bed_runs_from(args, bed)
+    scatters = [parse_scatter(t, params, bed=bed) for t in args.scatter]
+    if bed:
+        return _cmd_bed_robust(args, params, omega, samples, seed, scatters, runs)
     workers = _workers_for(args, samples, ROBUST_CLUSTER_MIN_SAMPLES)
     out = prepare_dir(args.out)
     if args.scheduler:
@@ -146,6 +198,29 @@ def _cmd_robust(args) -> int:
         return keep_interrupted(exc.partial, out, lambda r: f"{len(r.rows)} of {r.requested} samples")
     written = result.write(out)
     report(result, written, args.quiet)
+    return 0
+
+
+def _cmd_bed_robust(args, params, omega, samples, seed, scatters, runs) -> int:
+    """``vffs robust --bed``: one bed run a sample (:func:`vffs_mj.sizing.bed_studies.bed_robust`)."""
+    from ..errors import ParamError
+    from ..sizing.bed_studies import bed_robust, bed_robust_cases
+    from ..sizing.maps import connect
+
+    if args.panel:
+        raise ParamError("--panel: belongs to the orbits' Monte Carlo, not to the bed's (--bed: the bed's own "
+                         "mid_acc_rms_g columns are in robust.csv)")
+    workers = parse_workers(args.workers) if args.workers is not None else (-1 if samples >= 2 else 0)
+    bed_robust_cases(params, omega, samples, scatters, runs, seed)  # every sample checked before the folder is made
+    out = prepare_dir(args.out)
+    if args.scheduler:
+        connect(args.scheduler).close()
+    try:
+        result = bed_robust(params, omega, samples, scatters, runs, seed=seed, scheduler=args.scheduler,
+                            workers=workers, progress=not args.quiet)
+    except Interrupted as exc:
+        return keep_interrupted(exc.partial, out, lambda r: f"{len(r.rows)} of {r.requested} samples")
+    report(result, result.write(out), args.quiet)
     return 0
 
 
@@ -202,9 +277,15 @@ def register(sub) -> None:
     p.add_argument("--omega-margins", action="store_true",
                    help="also fold_margin_omega_rad_s: the distance in w to the nearest fold, read off each row's "
                         "fold curves (vffs chart over 0.5-1.5 W; a few seconds a row)")
+    p.add_argument("--bed", action="store_true",
+                   help="the bed on the screen in each cell (vffs bed, one run a cell, a minute or two each; implied "
+                        "by a bed.* key, e.g. --vary bed.feed_rate=0.5:5:4): map.csv has bed_summary.csv's "
+                        "quantities; one --vary or two")
     p.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler, e.g. tcp://127.0.0.1:8786")
     p.add_argument("--workers", metavar="N", help=f"processes of the local cluster; 0: in this process (default: one "
-                   f"per core from {MAP_CLUSTER_MIN_CELLS} cells, where a cluster starts to pay, else 0)")
+                   f"per core from {MAP_CLUSTER_MIN_CELLS} cells, where a cluster starts to pay, else 0; with --bed, "
+                   "from 2 cells)")
+    add_bed_runs_options(p)
     add_out_option(p, "map")
     p.add_argument("--quiet", action="store_true", help="no table, no progress bar")
     p.set_defaults(func=_cmd_map)
@@ -252,9 +333,14 @@ def register(sub) -> None:
     p.add_argument("--panel", action="store_true",
                    help="also the panels' mid-span acceleration of each sample (mid_acc_rms_g, mid_acc_p95_g, "
                         "their 95 %% half-widths, mid_acc_max_g, mid_acc_panel), simulated: 5-6 s a sample")
+    p.add_argument("--bed", action="store_true",
+                   help="the bed on the screen in each sample (vffs bed, one run a sample; implied by a bed.* key, "
+                        "e.g. --scatter bed.friction=10%%): robust.csv has bed_summary.csv's quantities")
     p.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler, e.g. tcp://127.0.0.1:8786")
     p.add_argument("--workers", metavar="N", help=f"processes of the local cluster; 0: in this process (default: one "
-                   f"per core from {ROBUST_CLUSTER_MIN_SAMPLES} samples, where a cluster starts to pay, else 0)")
+                   f"per core from {ROBUST_CLUSTER_MIN_SAMPLES} samples, where a cluster starts to pay, else 0; with "
+                   "--bed, from 2 samples)")
+    add_bed_runs_options(p)
     add_out_option(p, "robust")
     p.add_argument("--quiet", action="store_true", help="no table, no progress bar")
     p.set_defaults(func=_cmd_robust)

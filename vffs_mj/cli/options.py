@@ -152,11 +152,12 @@ def parse_frequency(text: str, name: str = "--omega") -> float:
     return w
 
 
-def parse_vary(text: str, params: Params, name: str = "--vary") -> tuple[str, float, float, int | None]:
+def parse_vary(text: str, params: Params, name: str = "--vary", bed: bool = False) -> tuple[str, float, float, int | None]:
     """``KEY=MIN:MAX`` or ``KEY=MIN:MAX:N`` -> (key, min, max, n or None), SI units; the library's
-    :func:`vffs_mj.sizing.forms.parse_vary` with the flag ``name`` in its messages."""
+    :func:`vffs_mj.sizing.forms.parse_vary` with the flag ``name`` in its messages (``bed``: a
+    ``bed.*`` key allowed)."""
     try:
-        return _parse_vary(text, params)
+        return _parse_vary(text, params, bed=bed)
     except ParamError as exc:
         raise ParamError(name + str(exc)[len("vary"):]) from None
 

@@ -58,7 +58,7 @@ from ..checks import number, frequency, integer
 from ..errors import ParamError, SimulationError
 from ..files import write_table
 from ..panel.columns import PANEL_COLUMNS, PANEL_TARGETS, crossing_rows, met_within, panel_quantities
-from ..params import Params
+from ..params import Params, check_orbit_key
 from ..protocol import Result
 from ..screens import as_screen
 from .periodic import PeriodMap, system_of
@@ -557,6 +557,7 @@ def operating_chart(params: Params, key: str, lo: float, hi: float, omega_range=
     """
     from .continuation import _amplitude_scale, state_scale
 
+    check_orbit_key(key, "the operating chart's exact orbits")
     lo, hi = (number(v, "vary", f"SI unit of {key}") for v in (lo, hi))
     try:
         w_lo, w_hi = (frequency(w, "omega range") for w in omega_range)

@@ -55,7 +55,7 @@ import numpy as np
 
 from ..checks import frequencies
 from ..errors import ParamError, SimulationError
-from ..params import Params
+from ..params import Params, check_orbit_key
 from ..files import write_table
 from ..protocol import Result
 from ..results import BIFURCATION_COLUMNS, CSV_COLUMNS, Curve, bifurcation_row, curve_rows
@@ -590,6 +590,7 @@ def continue_parameter(params, key: str, start: float, stop: float, omega: float
     >>> curve = vf.continue_parameter(vf.Params.preset("paper"), "panels.slack", 0.0, 0.03, 100.0)
     """
     settings = settings or ContinuationSettings()
+    check_orbit_key(key, "the exact orbits")
     params.replace(**{key: float(start)})  # validates the key
     params.replace(**{key: float(stop)})
     if start == stop:

@@ -201,6 +201,15 @@ class BedResult(Result):
         return fig
 
 
+def bed_values(params, **given) -> tuple:
+    """The values of ``given`` (names of :class:`~vffs_mj.params.BedParams`), each one that is None
+    taken from ``params.bed`` (the defaults where ``params`` is not a Params), in the order given."""
+    from ..params import BedParams, Params
+
+    table = params.bed if isinstance(params, Params) else BedParams()
+    return tuple(getattr(table, name) if value is None else value for name, value in given.items())
+
+
 def run_periods(omega: float, periods=None, duration=None) -> int:
     """The whole periods of a run: ``periods``, or ``duration`` [s] rounded up, or 30.
 
@@ -221,7 +230,8 @@ def run_periods(omega: float, periods=None, duration=None) -> int:
 
 def bed(params=None, omega: float = 100.0, *, deck: str = "rigid", amplitude: float | None = None,
         throw_angle: float = math.pi / 4, incline: float = 0.0, particles: int = 1, diameter: float = 0.01,
-        density: float = 2700.0, friction: float = 0.5, restitution: float = 0.3, contact_time: float = 1e-4,
+        density: float | None = None, friction: float | None = None, restitution: float | None = None,
+        contact_time: float | None = None,
         periods: int | None = None, duration: float | None = None, progress: bool = False,
         engine: str = "mujoco", layers: int = 1, feed_rate: float | None = None, sizes=None, fractions=None,
         start: str = "full", seed: int = 1, warmup: float | None = None, timestep: float | None = None,
@@ -244,10 +254,10 @@ def bed(params=None, omega: float = 100.0, *, deck: str = "rigid", amplitude: fl
         towards the discharge end) [rad].
     particles, diameter, layers
         The rigid deck's particles (:class:`~vffs_mj.particles.rigid.RigidDeck`).
-    density, friction, restitution, contact_time
-        The particles' and the contact's, on either deck. The defaults friction 0.5 and restitution
-        0.3 are the middle of the ranges the issue names for a mineral on polyurethane
-        (docs/guide/bed.md).
+    density, friction, restitution, contact_time : float, optional
+        The particles' and the contact's, on either deck; by default those of ``params.bed``
+        (:class:`~vffs_mj.params.BedParams`: friction 0.5 and restitution 0.3, the middle of the
+        ranges the issue names for a mineral on polyurethane, docs/guide/bed.md).
     periods, duration : optional
         How long: whole periods, or seconds (rounded up to whole periods); default 30 periods on the
         rigid deck, 2 s on the screen.
@@ -257,8 +267,8 @@ def bed(params=None, omega: float = 100.0, *, deck: str = "rigid", amplitude: fl
         :data:`ENGINES`: the project's MuJoCo bed, or the same case in Yade (the rigid deck only;
         :mod:`vffs_mj.particles.yade`; Hertz-Mindlin contacts, ``contact_time`` not read).
     feed_rate : float, optional
-        The screen's feed over the panel's width [kg/s]; default
-        :data:`~vffs_mj.particles.screen.DEFAULT_FEED_T_H` t/h.
+        The screen's feed over the panel's width [kg/s]; by default ``params.bed.feed_rate``
+        (:data:`~vffs_mj.particles.screen.DEFAULT_FEED_T_H` t/h).
     sizes, fractions : sequence of float, optional
         The screen's size classes [m] and their mass fractions (default 2.5 and 8 mm, 20 / 80 %).
     start : {"full", "empty"}
@@ -293,6 +303,9 @@ def bed(params=None, omega: float = 100.0, *, deck: str = "rigid", amplitude: fl
 
     if engine not in ENGINES:
         raise ParamError(f"engine = {engine!r}: allowed: {', '.join(ENGINES)}", "engine")
+    density, friction, restitution, contact_time, feed_rate = bed_values(
+        params, density=density, friction=friction, restitution=restitution, contact_time=contact_time,
+        feed_rate=feed_rate)
     if deck not in DECKS:
         raise ParamError(f"deck = {deck!r}: allowed: {', '.join(DECKS)}", "deck")
     if deck == "screen":
@@ -340,8 +353,8 @@ def screen_bed_settle(periods: int) -> int:
     return min(SETTLE_PERIODS, periods // 2)
 
 
-def screen_case(params, omega, *, feed_rate=None, sizes=None, fractions=None, density=2700.0, friction=0.5,
-                restitution=0.3, contact_time=1e-4, start="full", seed=1, duration=None, periods=None,
+def screen_case(params, omega, *, feed_rate=None, sizes=None, fractions=None, density=None, friction=None,
+                restitution=None, contact_time=None, start="full", seed=1, duration=None, periods=None,
                 timestep=None):
     """Check a screen bed's case without building it: its :class:`~vffs_mj.particles.screen.ScreenBed`
     and its duration [s] (the arguments of :func:`bed`, ``deck="screen"``).
@@ -353,7 +366,7 @@ def screen_case(params, omega, *, feed_rate=None, sizes=None, fractions=None, de
         the beams, a run of fewer than two periods, a time step too large for the contact.
     """
     from ..params import Params
-    from .screen import DEFAULT_FEED_T_H, ScreenBed, _check_fits, check_timestep
+    from .screen import ScreenBed, _check_fits, check_timestep
 
     if not isinstance(params, Params) or params.planar is None:
         raise ParamError(f"params = {params!r}: deck = 'screen' needs a planar screen's Params, e.g. "
@@ -363,12 +376,15 @@ def screen_case(params, omega, *, feed_rate=None, sizes=None, fractions=None, de
                          "params")
     if not (isinstance(omega, (int, float)) and math.isfinite(omega) and 0.0 < omega <= 2000.0):
         raise ParamError(f"omega = {omega!r}: must be in (0, 2000] rad/s", "omega")
+    density, friction, restitution, contact_time, feed_rate = bed_values(
+        params, density=density, friction=friction, restitution=restitution, contact_time=contact_time,
+        feed_rate=feed_rate)
     kw = {} if sizes is None else {"sizes": tuple(float(x) for x in sizes)}
     if fractions is not None:
         kw["fractions"] = tuple(float(x) for x in fractions)
     elif sizes is not None and len(kw["sizes"]) == 1:
         kw["fractions"] = (1.0,)
-    bed = ScreenBed(feed_rate=DEFAULT_FEED_T_H / 3.6 if feed_rate is None else feed_rate, density=density,
+    bed = ScreenBed(feed_rate=feed_rate, density=density,
                     friction=friction, restitution=restitution, contact_time=contact_time, start=start, seed=seed,
                     **kw)
     T = 2 * math.pi / omega

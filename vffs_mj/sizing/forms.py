@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParamError, warn
-from ..params import Params
+from ..params import Params, check_orbit_key
 from ..results import OPERATING_COLUMNS
 
 __all__ = ["TARGET_COLUMNS", "Scatter", "parse_target", "parse_vary", "parse_scatter", "check_target", "check_vary",
@@ -61,22 +61,29 @@ def check_target(col: str, value, shown, columns=TARGET_COLUMNS) -> tuple[str, f
     return col, value
 
 
-def parse_vary(text: str, params: Params, name: str = "vary") -> tuple[str, float, float, int | None]:
+def parse_vary(text: str, params: Params, name: str = "vary", bed: bool = False) -> tuple[str, float, float, int | None]:
     """``KEY=MIN:MAX`` or ``KEY=MIN:MAX:N`` -> (key, min, max, n or None), values in SI units.
 
     The key must be one that ``--set`` accepts and both ends values it allows (checked by
-    applying them to ``params``).
+    applying them to ``params``); a ``bed.*`` key only with ``bed`` (the bed's own studies).
     """
     key, sep, rng = text.partition("=")
     key = key.strip()
     parts = rng.split(":")
     if not sep or not key or len(parts) not in (2, 3):
         raise ParamError(f"{name} '{text}': expected KEY=MIN:MAX (or KEY=MIN:MAX:N), e.g. panels.slack=0:0.03", name)
-    return check_vary(key, parts[0], parts[1], parts[2] if len(parts) == 3 else None, params, text, name)
+    return check_vary(key, parts[0], parts[1], parts[2] if len(parts) == 3 else None, params, text, name, bed)
 
 
-def check_vary(key: str, lo, hi, n, params: Params, shown, name: str = "vary") -> tuple[str, float, float, int | None]:
-    """(key, min, max, n or None) after checking them; ``shown`` is the range as the caller gave it."""
+def check_vary(key: str, lo, hi, n, params: Params, shown, name: str = "vary",
+               bed: bool = False) -> tuple[str, float, float, int | None]:
+    """(key, min, max, n or None) after checking them; ``shown`` is the range as the caller gave it; a
+    ``bed.*`` key only with ``bed`` (:func:`vffs_mj.params.check_orbit_key`)."""
+    if not bed:
+        try:
+            check_orbit_key(key)
+        except ParamError as exc:
+            raise ParamError(f"{name} '{shown}': {exc}", name) from None
     try:
         lo, hi = float(lo), float(hi)
     except (TypeError, ValueError):
@@ -132,18 +139,24 @@ SMALL_SCATTER = 1e-4
 ``screen.k2x=10`` is 10 N/m on 2.7e6 N/m)."""
 
 
-def parse_scatter(text: str, params: Params) -> Scatter:
+def parse_scatter(text: str, params: Params, bed: bool = False) -> Scatter:
     """``KEY=SPREAD``: ``screen.k2x=10%`` (relative), ``panels.slack=0.001`` (absolute, SI),
     ``uniform:`` before the spread for a uniform distribution of that half-width."""
     key, sep, val = str(text).partition("=")
     if not sep or not key.strip() or not val.strip():
         raise ParamError(f"scatter '{text}': expected KEY=SPREAD, e.g. screen.k2x=10% or panels.slack=0.001", "scatter")
-    return check_scatter(key.strip(), val.strip(), params, text)
+    return check_scatter(key.strip(), val.strip(), params, text, bed)
 
 
-def check_scatter(key: str, spread, params: Params, shown) -> Scatter:
+def check_scatter(key: str, spread, params: Params, shown, bed: bool = False) -> Scatter:
     """The :class:`Scatter` of ``key``: ``spread`` a number (absolute, SI) or the text forms of
-    :func:`parse_scatter` (``10%``, ``uniform:0.002``); ``shown`` is the scatter as given."""
+    :func:`parse_scatter` (``10%``, ``uniform:0.002``); ``shown`` is the scatter as given; a
+    ``bed.*`` key only with ``bed``."""
+    if not bed:
+        try:
+            check_orbit_key(key)
+        except ParamError as exc:
+            raise ParamError(f"scatter '{shown}': {exc}", "scatter") from None
     uniform = relative = False
     if isinstance(spread, str):
         uniform = spread.startswith("uniform:")
@@ -197,14 +210,16 @@ def as_target(target, value=None, columns=TARGET_COLUMNS) -> tuple[str, float]:
                      f"columns: {', '.join(columns)}", "target")
 
 
-def as_vary(vary, params: Params, need_n: bool = False) -> tuple[str, float, float, int | None]:
+def as_vary(vary, params: Params, need_n: bool = False, bed: bool = False) -> tuple[str, float, float, int | None]:
     """(key, min, max, n or None) of a varied parameter given as ``"KEY=MIN:MAX[:N]"`` or
-    ``(KEY, MIN, MAX[, N])``, SI units; with ``need_n`` a missing N is an error."""
+    ``(KEY, MIN, MAX[, N])``, SI units; with ``need_n`` a missing N is an error; a ``bed.*`` key
+    only with ``bed``."""
     if isinstance(vary, str):
-        key, lo, hi, n = parse_vary(vary, params)
+        key, lo, hi, n = parse_vary(vary, params, bed=bed)
     elif isinstance(vary, (tuple, list)) and len(vary) in (3, 4) and isinstance(vary[0], str):
         shown = f"{vary[0]}=" + ":".join(str(v) for v in vary[1:])  # in messages only: the values stay numbers
-        key, lo, hi, n = check_vary(vary[0], vary[1], vary[2], vary[3] if len(vary) == 4 else None, params, shown)
+        key, lo, hi, n = check_vary(vary[0], vary[1], vary[2], vary[3] if len(vary) == 4 else None, params, shown,
+                                    bed=bed)
     else:
         raise ParamError(f"vary = {vary!r}: expected 'KEY=MIN:MAX' or (KEY, MIN, MAX), e.g. "
                          "'panels.slack=0:0.03' (SI units)", "vary")
@@ -213,12 +228,13 @@ def as_vary(vary, params: Params, need_n: bool = False) -> tuple[str, float, flo
     return key, lo, hi, n
 
 
-def as_scatters(scatter, params: Params) -> list[Scatter]:
-    """The :class:`Scatter` list of ``{KEY: SPREAD}``, ``["KEY=SPREAD", ...]`` or Scatter objects."""
+def as_scatters(scatter, params: Params, bed: bool = False) -> list[Scatter]:
+    """The :class:`Scatter` list of ``{KEY: SPREAD}``, ``["KEY=SPREAD", ...]`` or Scatter objects (a
+    ``bed.*`` key only with ``bed``)."""
     if isinstance(scatter, (Scatter, str)):
         scatter = [scatter]
     if isinstance(scatter, dict):
-        return [check_scatter(k, v, params, f"{k}={v}") for k, v in scatter.items()]
+        return [check_scatter(k, v, params, f"{k}={v}", bed) for k, v in scatter.items()]
     try:
         items = list(scatter)
     except TypeError:
@@ -226,4 +242,8 @@ def as_scatters(scatter, params: Params) -> list[Scatter]:
     if items is None or not all(isinstance(s, (Scatter, str)) for s in items):
         raise ParamError(f"scatter = {scatter!r}: expected {{KEY: SPREAD}}, e.g. {{'screen.k2x': '10%'}}, "
                          "or a list of 'KEY=SPREAD'", "scatter")
-    return [s if isinstance(s, Scatter) else parse_scatter(s, params) for s in items]
+    if not bed:
+        for s in items:
+            if isinstance(s, Scatter):
+                check_orbit_key(s.key)
+    return [s if isinstance(s, Scatter) else parse_scatter(s, params, bed) for s in items]
