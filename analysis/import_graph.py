@@ -116,10 +116,13 @@ def main(argv=None) -> int:
     for g in sorted(span, key=lambda g: (min(span[g]), g)):
         print(f"{g:<12} {min(span[g]):>3}-{max(span[g]):<4}  {', '.join(sorted(between[g])) or '-'}")
 
-    with open(out / "import_graph.csv", "w", encoding="utf-8") as fh:
-        fh.write("module,subpackage,layer,imports\n")
+    import csv
+
+    with open(out / "import_graph.csv", "w", encoding="utf-8", newline="") as fh:
+        w = csv.writer(fh, lineterminator="\n")  # quoted where a field holds a comma ("sweeps, studies")
+        w.writerow(("module", "subpackage", "layer", "imports"))
         for m in mods:
-            fh.write(f"{m},{group(m)},{level[m]},{' '.join(sorted(d for d in graph[m] if d not in skip))}\n")
+            w.writerow((m, group(m), level[m], " ".join(sorted(d for d in graph[m] if d not in skip))))
 
     import matplotlib
 

@@ -33,21 +33,15 @@ def test_help(name):
 def test_every_script_is_smoke_tested():
     tested = {"benchmark.py", "convergence.py", "panel_convergence.py", "render_screen.py", "paper_figures.py",
               "flexible_screen.py", "panel_prestretch.py", "sync_layout.py", "sommerfeld.py", "sync_knockout.py", "bed_yade.py", "bed_cost.py",
-              "bed_screen_yade.py", "bed_feed_rates.py"}
-    assert set(SCRIPTS) <= tested | set(EXTRA_QUICK), set(SCRIPTS) - tested
+              "bed_screen_yade.py", "bed_feed_rates.py"} | VALUE_TESTED
+    assert set(SCRIPTS) <= tested, set(SCRIPTS) - tested
 
 
-EXTRA_QUICK = {"periodic_benchmark.py": "periodic_benchmark.md",
-               "design_benchmark.py": "design_benchmark.csv", "fit_benchmark.py": "fit_benchmark.csv",
-               "mujoco_periodic.py": "mujoco_periodic.md", "neimark_sacker.py": "neimark_sacker.md",
-               "ramp_rate.py": "ramp_rate.csv", "panel_chaos.py": "panel_sensitivity.csv",
-               "import_graph.py": "import_graph.png", "dask_break_even.py": "dask_break_even.md",
-               "chart_benchmark.py": "chart_benchmark.md", "period_map_reference.py": "period_map_reference.npz",
-               "peer_benchmark.py": "peer_benchmark.md", "planar_exciter_study.py": "planar_exciter_study.csv",
-               "planar_accuracy.py": "planar_accuracy.md", "call_trace.py": "call_trace.md",
-               "mutations.py": "mutations.md", "panel_homogenisation.py": "panel_homogenisation.csv",
-}
-"""Scripts smoke-tested by the generic quick run below: name -> the file or folder it writes."""
+VALUE_TESTED = {"periodic_benchmark.py", "design_benchmark.py", "fit_benchmark.py", "mujoco_periodic.py",
+                "neimark_sacker.py", "ramp_rate.py", "panel_chaos.py", "import_graph.py", "dask_break_even.py",
+                "chart_benchmark.py", "period_map_reference.py", "peer_benchmark.py", "planar_exciter_study.py",
+                "planar_accuracy.py", "call_trace.py", "mutations.py", "panel_homogenisation.py"}
+"""Scripts that were smoke-tested only for their file and now have a test of values below (#33 item 14)."""
 
 
 def test_benchmark_quick(tmp_path):
@@ -89,13 +83,6 @@ def test_render_screen_quick(tmp_path):
     proc = run_script("render_screen.py", "--quick", "--out", str(out))
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-
-
-@pytest.mark.parametrize("name", sorted(EXTRA_QUICK))
-def test_other_scripts_quick(tmp_path, name):
-    proc = run_script(name, "--quick", "--out", str(tmp_path))
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    assert (tmp_path / EXTRA_QUICK[name]).exists()
 
 
 def test_flexible_screen_quick(tmp_path):
@@ -325,3 +312,603 @@ def test_bed_feed_rates_quick_on_a_local_cluster(tmp_path):
         assert float(rows[0][key]) == pytest.approx(here[key], rel=1e-5), key
     assert float(rows[1]["bed_mass_kg"]) > 2 * float(rows[0]["bed_mass_kg"])
     assert "speed-up" in proc.stdout
+
+
+# --- #33 item 14: the scripts that were smoke-tested for their file only, now checked for values -----
+def _slack_relative_amplitude(params, w):
+    """(|X1|, |X2|) [m] of the screen with its panels slack (eq. 9 without the dead zone), solved here as the 2 x 2
+    complex system (K - w^2 M + i w C) X = F of docs/equations.md, independently of vffs_mj.analytic:
+    M x1'' - m x2'' + c1x x1' + k1x x1 = m0 r w^2 sin(w t), -m x1'' + m x2'' + c2x x2' + k2x x2 = 0,
+    M = m1 + m2 + m3, m = m2 + m3/2 (Table 2's values in the preset)."""
+    import numpy as np
+
+    s = params.screen
+    M, m = s.m1 + s.m2 + s.m3, s.m2 + 0.5 * s.m3
+    A = np.array([[s.k1x - M * w * w + 1j * w * s.c1x, m * w * w],
+                  [m * w * w, s.k2x - m * w * w + 1j * w * s.c2x]])
+    return np.abs(np.linalg.solve(A, [s.m0 * s.r * w * w, 0.0]))
+
+
+def _slack_grazings(params, lo=1.0, hi=150.0):
+    """The frequencies in [lo, hi] where the slack screen's |X2| crosses the slack e [rad/s]: the
+    grazing points of any curve that is the slack (linear) orbit on one side (eq. 10: no panel force
+    while |x2| <= e), found by a 0.01 rad/s scan and brentq."""
+    import numpy as np
+    from scipy.optimize import brentq
+
+    e = params.panels.slack
+    f = lambda w: _slack_relative_amplitude(params, w)[1] - e  # noqa: E731
+    ws = np.arange(lo, hi + 1e-9, 0.01)
+    v = np.array([f(w) for w in ws])
+    return [brentq(f, ws[i], ws[i + 1], xtol=1e-12) for i in np.nonzero(np.diff(np.sign(v)))[0]]
+
+
+def _liouville_trace(params):
+    """trace(A) of eq. (9)'s first-order system y' = A y + ..., y = (x1, x2, v1, v2): -trace(M^-1 C)
+    with M^-1 = [[m, m], [m, M]] / (m (M - m)) and C = diag(c1x, c2x). The panels' force depends on x2
+    only, so it adds nothing to the trace: det(monodromy) = exp(trace(A) T) in every region
+    (Liouville's formula, docs/periodic.md)."""
+    s = params.screen
+    M, m = s.m1 + s.m2 + s.m3, s.m2 + 0.5 * s.m3
+    return -(m * s.c1x + M * s.c2x) / (m * (M - m))
+
+
+def _md_rows(text, first_cell):
+    """The cells of the Markdown table rows of ``text`` whose first cell starts with ``first_cell``."""
+    return [[c.strip() for c in line.strip().strip("|").split("|")] for line in text.splitlines()
+            if line.startswith("| " + first_cell)]
+
+
+def test_periodic_benchmark_quick(tmp_path):
+    """Values (#33 item 14): every grazing point the continuation reports on the paper's screen, the
+    strong case and the near-rigid panels is where the slack screen's closed-form |X2| (eq. 9 without
+    panels, solved here) crosses e: below it the orbit is the linear one, so the crossing is the
+    grazing frequency whatever k3 is (the near-rigid panels graze where the paper's do). Tolerance
+    0.006 rad/s: the table's 2 decimals (0.005) and the events' location (locate_tol 1e-7 of a step).
+    A continuation that lost the event, or located it on the wrong side of the kink, fails. The
+    ratios printed are the rows' own wall times (to their rounding)."""
+    import re
+
+    import vffs_mj as vf
+
+    proc = run_script("periodic_benchmark.py", "--quick", "--out", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    out = proc.stdout
+    paper = vf.Params.preset("paper")
+    cases = {"paper's screen": paper,
+             "strong case (e = 30 mm, k3 = 5e6 N/m)": paper.replace(**{"panels.slack": 0.03, "panels.k3": 5e6}),
+             "near-rigid panels (k3 = 1e9 N/m)": paper.replace(**{"panels.k3": 1e9})}
+    walls = {}
+    for name, params in cases.items():
+        (row,) = _md_rows(out, f"continued curve 1-150 rad/s, {name} |")
+        walls[name] = float(row[1])
+        grazing = [float(x) for x in re.findall(r"grazing (\d+\.\d+)", row[3])]
+        crossings = _slack_grazings(params)
+        assert grazing and grazing[0] == pytest.approx(crossings[0], abs=0.006), (name, grazing, crossings)
+        for g in grazing:
+            assert min(abs(g - c) for c in crossings) < 0.006, (name, g, crossings)
+    # the strong case's curve (an S with two folds, docs/periodic.md) grazes going up and again on the
+    # lower branch past the lower fold
+    assert len(re.findall(r"grazing", _md_rows(out, "continued curve 1-150 rad/s, strong")[0][3])) == 2
+    (engine,) = _md_rows(out, "MuJoCo stepped sweep up and down, 61 points")
+    assert int(engine[2]) == 122  # up and down over the 61-point quick grid
+    ratio = float(re.search(r"The continued curve is (\d+\.\d) times faster", out).group(1))
+    assert ratio == pytest.approx(float(engine[1]) / walls["paper's screen"], rel=0.05, abs=0.06)
+    cli = {r[0]: float(r[1]) for r in _md_rows(out, "vffs sweep --method") + _md_rows(out, "ratio periodic")}
+    assert cli["ratio periodic / analytic"] == pytest.approx(
+        cli["vffs sweep --method periodic"] / cli["vffs sweep --method analytic"], rel=0.02, abs=0.01)
+    assert (tmp_path / "periodic_benchmark.md").read_text().startswith("# Periodic orbits benchmark")
+
+
+def test_neimark_sacker_quick(tmp_path):
+    """Values (#33 item 14), the script's own comparison of independent methods on the case of
+    docs/periodic.md (0.3 x damping, k3 = 5e7 N/m, e = 30 mm, m0 x 4):
+
+    * grazing where the slack screen's closed-form |X2| (solved here) reaches e = 30 mm, and B2 = e
+      there (eq. 10's kink); 2 NS points near 87.79 and 93.39 rad/s (docs/periodic.md);
+    * the bisection at fixed w (Newton, no continuation) lands within 1e-6 rad/s of each NS point
+      (the events are located to 1e-7 of a step, ContinuationSettings.locate_tol; measured 7e-8);
+    * the critical pair from DOP853 one-period runs (central differences, not the exact map) has
+      |mu| = 1 at the located points within 2e-5 and agrees with the exact map within 2e-5 at
+      0.1 rad/s either side, where it lies on opposite sides of the unit circle: docs/periodic.md
+      puts central differences' jitter near the kinks at up to 1e-5 in the multipliers (measured
+      here 1.5e-6 and 3e-6); the orbit is a fixed point of DOP853's flow (periodicity residual 1e-9,
+      measured 5e-12).
+
+    A wrong NS test, a located point off the crossing or a wrong monodromy fails one of these."""
+    import re
+
+    import vffs_mj as vf
+
+    proc = run_script("neimark_sacker.py", "--quick", "--out", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    out = proc.stdout
+    case = vf.Params.preset("paper").replace(**{"screen.c1x": 2959.8, "screen.c2x": 781.5, "panels.k3": 5e7,
+                                                "panels.slack": 0.03, "screen.m0": 195.12})
+    events = re.findall(r"^  (\w+) +w = (\S+) rad/s  B2 = (\S+) mm", out, re.M)
+    assert [e[0] for e in events] == ["grazing", "neimark_sacker", "neimark_sacker"], events
+    assert float(events[0][1]) == pytest.approx(_slack_grazings(case)[0], abs=1e-6)
+    assert float(events[0][2]) == pytest.approx(30.0, abs=1e-4)
+    ns = [float(e[1]) for e in events[1:]]
+    assert ns == pytest.approx([87.7948, 93.3925], abs=1e-3)  # docs/periodic.md's table
+    bisected = [float(x) for x in re.findall(r"bisection at fixed w (\S+) ", out)]
+    assert bisected == pytest.approx(ns, abs=1e-6)
+    checks = re.findall(r"w ([+-]0\.\d): DOP853 \|mu\| - 1 = (\S+) \(exact map (\S+)\), .*periodicity residual (\S+)$",
+                        out, re.M)
+    assert [c[0] for c in checks] == ["-0.1", "+0.0", "+0.1"] * 2
+    for k in range(2):
+        below, at, above = (tuple(float(x) for x in c[1:]) for c in checks[3 * k: 3 * k + 3])
+        assert abs(at[0]) < 2e-5 and abs(at[1]) < 1e-6
+        for fd, exact, residual in (below, above):
+            assert fd == pytest.approx(exact, abs=2e-5) and abs(fd) > 1e-3
+        assert below[0] * above[0] < 0  # the pair crosses the unit circle between them
+        assert max(r[2] for r in (below, at, above)) < 1e-9
+    assert (tmp_path / "neimark_sacker.md").read_text().splitlines()[0].startswith("continuation 1-150 rad/s")
+
+
+def test_period_map_reference_quick(tmp_path):
+    """Values (#33 item 14): the quick npz holds the paper's screen at 95 and 100 rad/s, 4 states each,
+    in the shapes of the script's docstring, and its arrays satisfy the equations they are solutions of:
+    det of the period map's and half-period map's Jacobians is exp(trace(A) T) and exp(trace(A) T/2)
+    (Liouville, trace(A) from Table 2's masses and damping, computed here; the kernel's transition
+    matrices are exact to rounding, so 1e-10); the unperturbed states are fixed points of both maps
+    (the symmetric orbits, Newton's tolerance: 1e-9); the continued curve's only event is the grazing
+    where the slack screen's closed-form |X2| reaches e (to locate_tol), and below it its orbits and
+    the 150-point grid's are the closed form's B1, B2 (1e-9, the exact flow without panel force)."""
+    import math
+
+    import numpy as np
+
+    import vffs_mj as vf
+
+    proc = run_script("period_map_reference.py", "--quick", "--out", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    paper = vf.Params.preset("paper")
+    with np.load(tmp_path / "period_map_reference.npz") as f:
+        d = {k: f[k] for k in f.files}
+    assert d["paper_omega"].tolist() == [95.0] * 4 + [100.0] * 4
+    shapes = {"paper_state": (8, 4), "paper_yT": (8, 4), "paper_Phi": (8, 4, 4), "paper_half_yT": (8, 4),
+              "paper_half_Phi": (8, 4, 4)}
+    assert {k: d[k].shape for k in shapes} == shapes
+    assert d["paper_curve"].shape[1] == 5 and d["paper_grid"].shape[1] == 3
+    tr = _liouville_trace(paper)
+    T = 2 * math.pi / d["paper_omega"]
+    np.testing.assert_allclose(np.linalg.det(d["paper_Phi"]), np.exp(tr * T), rtol=1e-10)
+    np.testing.assert_allclose(np.linalg.det(d["paper_half_Phi"]), np.exp(tr * T / 2), rtol=1e-10)
+    on = [0, 4]  # the first state at each frequency is the orbit's, unperturbed
+    scale = np.abs(d["paper_state"][on]).max(axis=1, keepdims=True)
+    assert np.all(np.abs(d["paper_yT"][on] - d["paper_state"][on]) < 1e-9 * scale)
+    assert np.all(np.abs(d["paper_half_yT"][on] - d["paper_state"][on]) < 1e-9 * scale)
+    assert np.abs(d["paper_yT"][1:4] - d["paper_state"][1:4]).max() > 1e-6  # the perturbed ones are not
+    assert d["paper_event_types"].tolist() == ["grazing"]
+    graze = _slack_grazings(paper)[0]
+    assert float(d["paper_events"][0]) == pytest.approx(graze, abs=1e-5)
+    curve, grid = d["paper_curve"], d["paper_grid"]
+    assert curve[0, 0] == 1.0 and curve[-1, 0] == 150.0 and np.all(np.diff(curve[:, 0]) > 0)
+    assert np.all(curve[:, 4] == 1.0)  # stable everywhere (docs/periodic.md)
+    np.testing.assert_allclose(grid[:, 0], np.linspace(1.0, 150.0, 150))  # one orbit a frequency: no fold
+    for rows in (curve[curve[:, 0] < graze - 0.01], grid[grid[:, 0] < graze - 0.01]):
+        lin = np.array([_slack_relative_amplitude(paper, w) for w in rows[:, 0]])
+        np.testing.assert_allclose(rows[:, 1:3], lin, rtol=1e-9)
+    assert np.all(curve[curve[:, 0] > graze + 0.01, 2] > paper.panels.slack)  # past it the panels pull
+
+
+def test_panel_homogenisation_quick(tmp_path):
+    """Values (#33 item 14): the open area is the slot's 3 x 20 mm (Table 1) over its cell, the
+    net-section column the series formula of Panel.net_section_efficiency's docstring (recomputed
+    here), and the finite elements' E*/E lies below both it (the docstring: it leaves out the detour
+    around the slots' ends) and the Voigt bound 1 - open area (a rigorous upper bound of a porous
+    sheet's modulus), falls with a closer pitch, and is the mesh sequence homogenise.slot_efficiency's
+    docstring documents (0.65238, 0.65204 at 2 and 4 lines per mm; 0.65189 the returned 8 per mm,
+    last digit) with a mesh change below its tolerance. Each stiffness is its efficiency times the
+    same E b t / L0 (Table 1's 800 x 4 mm, 328 mm)."""
+    import csv
+    import re
+
+    from vffs_mj.panel.homogenise import MESH_TOLERANCE
+
+    proc = run_script("panel_homogenisation.py", "--quick", "--out", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    mesh = [float(x) for x in re.findall(r"per mm, +\d+ elements: E\*/E = (\S+) ", proc.stdout)]
+    assert mesh == pytest.approx([0.65238, 0.65204], abs=1e-5)
+    rows = {r["case"]: r for r in csv.DictReader(open(tmp_path / "panel_homogenisation.csv"))}
+    assert list(rows) == ["default", "pitch across 7 mm"]
+    ebt_over_l = []
+    for r in rows.values():
+        pa, pl = float(r["pitch_across_mm"]), float(r["pitch_along_mm"])
+        assert float(r["open_area"]) == pytest.approx(3.0 * 20.0 / (pa * pl), rel=1e-5)
+        net = 1.0 / ((20.0 / pl) / (1.0 - 3.0 / pa) + 1.0 - 20.0 / pl)
+        assert float(r["efficiency_net_section"]) == pytest.approx(net, rel=1e-5)
+        fe = float(r["efficiency_fe"])
+        assert 0.5 < fe < net and fe < 1.0 - float(r["open_area"])
+        assert 0.0 <= float(r["mesh_change"]) < MESH_TOLERANCE
+        ebt_over_l.append(float(r["stiffness_fe_N_per_m"]) / fe)
+        assert float(r["stiffness_net_section_N_per_m"]) / net == pytest.approx(ebt_over_l[-1], rel=1e-5)
+    assert ebt_over_l[0] == pytest.approx(ebt_over_l[1], rel=1e-5)
+    assert float(rows["default"]["efficiency_fe"]) == pytest.approx(0.65189, abs=1e-5)
+    assert float(rows["pitch across 7 mm"]["efficiency_fe"]) < float(rows["default"]["efficiency_fe"])
+
+
+def test_ramp_rate_quick(tmp_path):
+    """Values (#33 item 14), the script's documented physics: a swept response lags the steady one by
+    about the sweep rate times its time constant, so the worst B1 distance falls roughly as 1 / ramp
+    time (10 s -> 30 s: a third; measured 0.35, bounds 0.2-0.5) and lies just past B1's antiresonance,
+    above the slack screen's sqrt(k2x / (m2 + m3/2)) = 90.5 rad/s (the panels only stiffen it; Table
+    2) and within the band's 95 rad/s; B2's worst, 3.3 % near 40 rad/s (the rotor's speed ripple, at
+    any ramp), does not fall (within 0.3 points of each other and of 3.3 %). At the default 30 s the
+    measured curve meets issue #12's criterion: within 5 % of the steady curve over 40-95 rad/s."""
+    import csv
+    import math
+
+    import vffs_mj as vf
+
+    proc = run_script("ramp_rate.py", "--quick", "--out", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    rows = {float(r["ramp_time_s"]): {k: float(v) for k, v in r.items()}
+            for r in csv.DictReader(open(tmp_path / "ramp_rate.csv"))}
+    assert set(rows) == {10.0, 30.0}
+    fast, slow = rows[10.0], rows[30.0]
+    assert 0.2 < slow["run_B1_pct"] / fast["run_B1_pct"] < 0.5
+    s = vf.Params().screen
+    antiresonance = math.sqrt(s.k2x / (s.m2 + s.m3 / 2))
+    for r in (fast, slow):
+        assert antiresonance < r["run_B1_at_rad_s"] <= 95.0
+        assert 40.0 <= r["run_B2_at_rad_s"] < 42.0
+        assert r["run_B2_pct"] == pytest.approx(3.3, abs=0.3)
+    assert abs(slow["run_B2_pct"] - fast["run_B2_pct"]) < 0.3
+    assert abs(slow["measured_B1_pct"]) < 5.0 and abs(slow["measured_B2_pct"]) < 5.0
+
+
+def test_panel_chaos_quick(tmp_path):
+    """Values (#33 item 14): in the always-stretched regime the two runs' difference decays (the
+    docstring: negative rate, no Lyapunov time); each 4.096 s record at Section II's 2000 Hz holds
+    1 + (8192 - 4096) / 2048 = 3 Welch segments; the stretched panel is a nearly linear spring under
+    a harmonic drive, so its fundamental holds most of the force's variance: by Parseval the PSD
+    peaks times the Hamming window's equivalent noise bandwidth (computed here) sum to at most the
+    variance (1 % for the two records), and f1 alone to at least 90 % of it (measured 95 %); and the
+    harmonics are deterministic across solver settings: within 1 % of the 50 us Euler row (measured
+    0.4 %, the step's discretisation error)."""
+    import csv
+
+    import numpy as np
+    from scipy.signal import get_window
+
+    proc = run_script("panel_chaos.py", "--quick", "--out", str(tmp_path), timeout=900)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    sens = {r["case"]: r for r in csv.DictReader(open(tmp_path / "panel_sensitivity.csv"))}
+    stats = {r["case"]: r for r in csv.DictReader(open(tmp_path / "panel_harmonic_stats.csv"))}
+    solver = list(csv.DictReader(open(tmp_path / "panel_solver_settings.csv")))
+    assert list(sens) == list(stats) == ["stretched", "mixed_0"]
+    st = sens["stretched"]
+    assert float(st["growth_rate_per_s"]) < 0 and st["lyapunov_time_s"] == "nan"
+    assert all(int(r["segments"]) == 3 for r in stats.values())
+    w = get_window("hamming", 4096)
+    enbw = 2000.0 * np.sum(w ** 2) / np.sum(w) ** 2
+    var = float(st["force_std_N"]) ** 2
+    peaks = [float(stats["stretched"][f"psd_f{k}"]) * enbw for k in (1, 2, 3)]
+    assert sum(peaks) < 1.01 * var and peaks[0] > 0.9 * var
+    assert all(float(r["psd_f1"]) > 0 for r in stats.values())
+    assert [r["setting"] for r in solver] == ["dt 50 us, Euler", "dt 25 us, Euler", "dt 100 us, Euler",
+                                              "dt 50 us, implicit", "dt 5 us, RK4"]
+    for r in solver:
+        for k in (1, 2, 3):
+            assert abs(float(r[f"psd_f{k}_diff_pct"])) < 1.0, r
+            assert float(r[f"psd_f{k}_diff_pct"]) == pytest.approx(
+                100 * (float(r[f"psd_f{k}"]) / float(solver[0][f"psd_f{k}"]) - 1), abs=1e-3)
+
+
+def test_fit_benchmark_quick(tmp_path):
+    """Values (#33 item 14): the synthetic measurement's truth (the script's TRUTH, from which the
+    MuJoCo curve was made, with 0.1 mm of seeded noise) lies within 3 standard errors of each fitted
+    value (a correct least-squares fit misses by more with a chance of 0.3 % a parameter; measured
+    at most 1.13), the start is the paper's Table 2 (k3 = 8 / 2 x 121,000 N/m), the 95 % interval is
+    the value +- t(0.975, 40 amplitudes - 4 parameters) x the standard error (to the printed
+    digits: 2 %), and the CSV's max |z| and max relative error are those of the printed table."""
+    import csv
+    import re
+
+    from scipy.stats import t as student
+
+    truth = {"screen.k2x": 3.24e6, "screen.c2x": 2084.0, "panels.k3": 605000.0, "panels.slack": 0.0075}
+    start = {"screen.k2x": 2.7e6, "screen.c2x": 2605.0, "panels.k3": 4 * 121000.0, "panels.slack": 0.006}
+    proc = run_script("fit_benchmark.py", "--quick", "--out", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    num = r"([-+0-9.e]+)"
+    table = {m[0]: [float(x) for x in m[1:]] for m in re.findall(
+        rf"^(\S+\.\S+) +{num} +{num} +\[{num}, {num}\] +{num} ", proc.stdout, re.M)}
+    assert list(table) == list(truth)
+    q = student.ppf(0.975, 2 * 20 - 4)
+    zs, rels = [], []
+    for key, (value, se, lo, hi, first) in table.items():
+        zs.append(abs(value - truth[key]) / se)
+        rels.append(abs(value / truth[key] - 1))
+        assert zs[-1] < 3.0, key
+        assert (hi - lo) / 2 == pytest.approx(q * se, rel=0.02) and (hi + lo) / 2 == pytest.approx(value, rel=1e-3)
+        assert first == pytest.approx(start[key], rel=1e-3)
+    (row,) = csv.DictReader(open(tmp_path / "fit_benchmark.csv"))
+    assert (int(row["parameters"]), int(row["points"])) == (4, 20)
+    assert float(row["max_abs_z"]) == pytest.approx(max(zs), rel=0.03)
+    assert float(row["max_rel_error"]) == pytest.approx(max(rels), rel=0.01)
+    assert int(row["curves"]) == int(re.search(r"(\d+) curves in", proc.stdout).group(1))
+
+
+def test_mujoco_periodic_quick(tmp_path):
+    """Values (#33 item 14), the script's comparisons of the MuJoCo model with the exact orbits on the
+    strong case (docs/guide/mujoco-periodic.md gives the measured numbers behind the bounds): without
+    panel contact MuJoCo's orbits are the exact ones to RK4's error (measured 2.6e-5 in B2; bound
+    1e-4), with contact to the kinks' fixed-step error (4.2e-3; bound 1e-2); the monodromy's
+    multipliers within 1e-4 on the stable orbit (2e-5 flat in eps) and 5e-2 on the unstable one
+    (2.8e-2); the exact folds are docs/periodic.md's (111.3209, 121.2549) and MuJoCo's outermost folds
+    within 0.05 rad/s of them (0.0155); no stability label differs. The stepped sweeps jump across the
+    exact folds (the up sweep's largest B2 step brackets the upper fold, the down sweep's the lower),
+    and shooting agrees with transient stepping within the transient's own tolerance,
+    SteadyState.tol = 1e-4 (measured 3.5e-7 and 1.4e-5)."""
+    import re
+
+    proc = run_script("mujoco_periodic.py", "--quick", "--out", str(tmp_path), timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    text = (tmp_path / "mujoco_periodic.md").read_text()
+    for contact, bound in (("no panel contact", 1e-4), ("panel contact", 1e-2)):
+        rows = {r[1]: r for r in _md_rows(text, f"{contact} |")}
+        assert {"B1", "B2", "B1_h1", "B2_h1"} <= set(rows)
+        for q in ("B1", "B2", "B1_h1", "B2_h1"):
+            assert int(rows[q][2]) > 10 and float(rows[q][3]) < bound, rows[q]
+    mu = re.search(r"^\| no panel contact \| \|mu\|max \| \d+ \| (\S+) \|", text, re.M)
+    assert float(mu.group(1)) < 1e-6
+    eps = re.findall(r"^\| \d+\.\d{3} \| (stable|unstable) \| (?:central|forward) \| \S+ \| \S+ \| (\S+) \|$", text, re.M)
+    assert {k for k, _ in eps} == {"stable", "unstable"}
+    assert all(float(e) < (1e-4 if k == "stable" else 5e-2) for k, e in eps)
+    folds = [tuple(float(x) for x in m) for m in
+             re.findall(r"^\| (\d+\.\d{4}) \| (\d+\.\d{4}) \| ([+-]\d+\.\d{4}) \|$", text, re.M)]
+    assert [f[0] for f in folds] == pytest.approx([111.3209, 121.2549], abs=2e-4)
+    for exact, mj, diff in folds:
+        assert abs(mj - exact) < 0.05 and diff == pytest.approx(mj - exact, abs=2e-4)
+    assert "stability differs at 0;" in text and "complete=True" in text
+    sweeps = {(r[1], r[2]): r for r in _md_rows(text, "strong |")}
+    assert set(sweeps) == {(s, d) for s in ("transient", "shooting") for d in ("up", "down")}
+    lower, upper = (f[0] for f in folds)
+    for (steady, direction), r in sweeps.items():
+        a, b = (float(x) for x in r[6].split(" -> "))
+        assert min(a, b) < (upper if direction == "up" else lower) < max(a, b), r
+        assert float(r[7]) < 1e-2 and r[9] == "True", r
+    diffs = re.findall(r"largest relative B2 difference(?: shooting vs transient:)? (\d\.\d+e[+-]\d+)", text)
+    assert len(diffs) == 2 and all(float(d) < 1e-4 for d in diffs)
+    assert all(r[9] == "True" for r in _md_rows(text, "paper |"))
+
+
+def test_planar_exciter_study_quick(tmp_path):
+    """Values (#33 item 14): the quick grid is 5 x 5 placements at 45 deg, all converged and stable
+    (the docstring's check). On the (linearized) rigid frames a force acts through its line of action
+    only (transmissibility): placements whose lines coincide, i.e. the same moment arm
+    along x sin(b) - normal x cos(b) about the centre of mass, must give the same row, to the CSV's 6
+    digits (measured: identical). A bug that places the exciter's point of application elsewhere
+    than on its line, or mixes up along and normal, fails. The printed most uniform placement is the
+    CSV's least angle spread."""
+    import csv
+    import math
+    import re
+
+    proc = run_script("planar_exciter_study.py", "--quick", "--out", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    rows = list(csv.DictReader(open(tmp_path / "planar_exciter_study.csv")))
+    assert len(rows) == 25 and all(r["stable"] == "true" for r in rows)
+    assert all(float(r["exciter_angle_rad"]) == pytest.approx(math.radians(45.0), abs=1e-6) for r in rows)
+    values = ("stroke_ratio", "angle_spread_rad", "centre_angle_rad", "centre_stroke_mm", "panel_force_max_N",
+              "main_pitch_mrad")
+    lines = {}
+    for r in rows:
+        b, s, h = (float(r[k]) for k in ("exciter_angle_rad", "exciter_along_m", "exciter_normal_m"))
+        lines.setdefault(round(s * math.sin(b) - h * math.cos(b), 6), []).append([float(r[k]) for k in values])
+        assert 0.0 < float(r["stroke_ratio"]) <= 1.0 and 0.0 <= float(r["angle_spread_rad"]) < math.pi
+    assert len(lines) == 9 and max(len(v) for v in lines.values()) == 5
+    for same in lines.values():
+        for other in same[1:]:
+            assert other == pytest.approx(same[0], rel=2e-6, abs=1e-9)
+    spread = float(re.search(r"angle 45 deg: most uniform .* throw angles within (\S+) deg", proc.stdout).group(1))
+    assert spread == pytest.approx(math.degrees(min(float(r["angle_spread_rad"]) for r in rows)), abs=0.006)
+    assert (tmp_path / "planar_exciter_study.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_planar_accuracy_quick(tmp_path):
+    """Values (#33 item 14): along the paper-planar curve (10-150 rad/s, 5 points, both directions)
+    the time integrations are the exact orbits to their own errors: MuJoCo's RK4 at 48 steps a period
+    (1e-3 of the reference, MujocoSettings' convergence study) plus finite rotations of at most a few
+    mrad (a relative effect of order rotation^2, 1e-5), Newmark's likewise, so every column within
+    0.2 % (measured 0.05 %) except the largest panel force, taken at the kink (2 %; measured 0.8 %);
+    the equivalent linearization within 10 % (its known error on the strong case, docs/accuracy.md:
+    8.3 % in B1; measured here 2.6 % at most). No row is 0: a method compared with itself would be.
+    The largest rotation is small (< 10 mrad), as the linearized kinematics need."""
+    import csv
+    import re
+
+    proc = run_script("planar_accuracy.py", "--quick", "--out", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    rows = {r["method"]: {k: float(v) for k, v in r.items() if k != "method"}
+            for r in csv.DictReader(open(tmp_path / "planar_accuracy.csv"))}
+    assert list(rows) == ["mujoco", "newmark", "analytic"]
+    for method, r in rows.items():
+        assert len(r) == 7 and all(v > 0 for v in r.values()), (method, r)
+        for col, v in r.items():
+            bound = 10.0 if method == "analytic" else 2.0 if col == "panel_force_max_N" else 0.2
+            assert v < bound, (method, col, v)
+    rotation = float(re.search(r"The largest rotation on the curve is (\S+) mrad", proc.stdout).group(1))
+    assert 0.0 < rotation < 10.0
+    assert "| mujoco (finite rotations) |" in (tmp_path / "planar_accuracy.md").read_text()
+
+
+def test_import_graph_quick(tmp_path):
+    """Values (#33 item 14): the CSV is the graph the docstring defines. Every module of vffs_mj (each
+    .py file but the face, the _compat aliases and the __init__ files) is a row; every import listed
+    is a row too and lies on a lower layer (every arrow points down), and each module's layer is one
+    above its highest import (0 or 1 without listed imports: a docstring-only __init__ is left out
+    at layer 0). The per-subpackage layer spans printed are the CSV's."""
+    import re
+
+    proc = run_script("import_graph.py", "--quick", "--out", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    import csv
+
+    # A csv reader: the group "sweeps, studies" holds a comma, so the script quotes it (an unquoted row
+    # split into 5 fields before).
+    with open(tmp_path / "import_graph.csv", newline="") as fh:
+        reader = csv.DictReader(fh)
+        assert reader.fieldnames == ["module", "subpackage", "layer", "imports"]
+        rows = {r["module"]: r for r in reader}
+    assert all(None not in r for r in rows.values())  # no row with more fields than the header
+    level = {m: int(r["layer"]) for m, r in rows.items()}
+    files = {".".join(p.relative_to(ROOT).with_suffix("").parts) for p in (ROOT / "vffs_mj").rglob("*.py")
+             if p.name != "__init__.py"} - {"vffs_mj._compat"}
+    assert files <= set(rows), files - set(rows)
+    for m, r in rows.items():
+        deps = r["imports"].split()
+        assert set(deps) <= set(rows), (m, set(deps) - set(rows))
+        if deps:
+            assert level[m] == 1 + max(level[d] for d in deps), m
+        else:
+            assert level[m] in (0, 1), m
+    spans = {}
+    for r in rows.values():
+        spans.setdefault(r["subpackage"], []).append(level[r["module"]])
+    printed = {m[0].strip(): (int(m[1]), int(m[2])) for m in re.findall(r"^(\S.*?) +(\d+)-(\d+) +", proc.stdout, re.M)}
+    assert printed == {g: (min(v), max(v)) for g, v in spans.items()}
+    head = re.match(r"(\d+) modules, (\d+) imports", proc.stdout)
+    assert int(head.group(1)) == len(rows)
+    assert (tmp_path / "import_graph.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_mutations_quick(tmp_path):
+    """Values (#33 item 14): the quick run's one mutation (the modes' damping ratios doubled) against
+    the one test written to catch it must be caught, by every case of that test (pytest's own
+    collection of it, here: a doubled ratio is off the complex eigenvalues' for every screen), in
+    both screens' cases. A harness that tests the unmutated tree (a wrong PYTHONPATH, an edit not
+    applied) reports it survived and fails this."""
+    import csv
+
+    test = "tests/test_screens.py::test_modal_damping_ratios_against_the_complex_eigenvalues"
+    collected = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider",
+                                "-o", "addopts=", test], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    cases = [line for line in collected.stdout.splitlines() if line.startswith(test + "[")]
+    assert len(cases) >= 2, collected.stdout[-1000:]
+    proc = run_script("mutations.py", "--quick", "--out", str(tmp_path), timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    (row,) = csv.DictReader(open(tmp_path / "mutations.csv"))
+    assert row["mutation"] == "modal damping doubled" and row["file"] == "vffs_mj/screens/modes.py"
+    assert row["caught"] == "true" and int(row["failing_tests"]) == len(cases)
+    assert row["shared"] == "true" and set(row["screens"].split()) == {"paper", "planar"}
+    report = (tmp_path / "mutations.md").read_text()
+    assert "1 of 1 mutations caught." in report
+    for case in cases:
+        assert case.split("::")[1] in report
+
+
+def test_peer_benchmark_quick(tmp_path):
+    """Values (#33 item 14), with or without the peer installed: the exact rows' stability counts add
+    up to their points; the paper's screen is stable everywhere and has no fold over 50-150 rad/s,
+    and the strong case's folds are docs/periodic.md's 121.2549 and 111.3209 rad/s (to the table's 3
+    decimals) with unstable points between them, which only the folds can bound."""
+    import re
+
+    proc = run_script("peer_benchmark.py", "--quick", "--out", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    text = (tmp_path / "peer_benchmark.md").read_text()
+    exact = {r[0]: r for r in _md_rows(text, "") if len(r) == 8 and r[1] == "exact (continue_frequency)"}
+    assert set(exact) == {"paper's screen", "strong case (e = 30 mm, k3 = 5e6 N/m)"}
+    counts = {}
+    for name, r in exact.items():
+        stable, unstable = (int(x) for x in re.fullmatch(r"Floquet multipliers: (\d+) stable / (\d+) unstable points",
+                                                         r[7]).groups())
+        assert stable + unstable == int(r[3])
+        counts[name] = unstable
+        assert float(r[4]) > 0
+    assert counts["paper's screen"] == 0 and exact["paper's screen"][6] == "none"
+    folds = [float(x) for x in exact["strong case (e = 30 mm, k3 = 5e6 N/m)"][6].split(", ")]
+    assert folds == pytest.approx([121.2549, 111.3209], abs=6e-4)
+    assert counts["strong case (e = 30 mm, k3 = 5e6 N/m)"] > 0
+    assert "one run (--quick)" in text
+
+
+def test_chart_benchmark_quick(tmp_path):
+    """Values (#33 item 14, weak: the script writes counts): over e = 28-32 mm the strong case's
+    chart has fold curves (its frequency curve at e = 30 mm has two folds, docs/periodic.md) and a
+    grazing curve, and no cusp: the only cusp is at e = 34.737 mm (docs/guide/design.md). A chart
+    that lost its fold curves, or reported a spurious cusp, fails."""
+    import csv
+
+    proc = run_script("chart_benchmark.py", "--quick", "--out", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    (row,) = csv.DictReader(open(tmp_path / "chart_benchmark.csv"))
+    assert (row["key"], row["range"]) == ("panels.slack", "0.028-0.032")
+    assert int(row["fold_points"]) > 0 and int(row["grazing_points"]) > 0 and row["cusps"] == "none"
+    assert "| panels.slack | 0.028-0.032 |" in (tmp_path / "chart_benchmark.md").read_text()
+
+
+def test_design_benchmark_quick(tmp_path):
+    """Values (#33 item 14, its bookkeeping): the serial map and the local cluster's are identical
+    value for value (two independent executions of the same cells: the script's own check, printed);
+    each row has the quick grid's 2 x 10 cells, its rate is cells / wall, and the parallel efficiency
+    the rate over twice the serial rate; the cluster's start-up and workers' memory are measured."""
+    import csv
+
+    proc = run_script("design_benchmark.py", "--quick", "--out", str(tmp_path), timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "serial and cluster maps identical value for value: true" in proc.stdout
+    serial, cluster = csv.DictReader(open(tmp_path / "design_benchmark.csv"))
+    assert (serial["run"], cluster["run"]) == ("serial, this process", "local cluster, 2 workers")
+    for r in (serial, cluster):
+        assert int(r["cells"]) == 20
+        assert float(r["cells_per_s"]) == pytest.approx(20 / float(r["wall_s"]), rel=1e-4)
+    assert float(serial["parallel_efficiency"]) == 1.0
+    assert float(cluster["parallel_efficiency"]) == pytest.approx(
+        float(cluster["cells_per_s"]) / (2 * float(serial["cells_per_s"])), rel=1e-4)
+    assert float(cluster["cluster_start_s"]) > 0 and float(cluster["memory_per_worker_MB"]) > 0
+
+
+def test_dask_break_even_quick(tmp_path):
+    """Values (#33 item 14, its bookkeeping): the quick run is the smallest job of each kind, one row
+    of 25 cells (CELLS_PER_ROW) and 8 samples (one batch); the speed-up is the serial over the
+    cluster's wall time, and the verdict printed for each job follows from the speed-ups."""
+    import csv
+
+    proc = run_script("dask_break_even.py", "--quick", "--out", str(tmp_path), timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    rows = list(csv.DictReader(open(tmp_path / "dask_break_even.csv")))
+    assert [(r["job"], r["size"], r["unit"]) for r in rows] == [("map", "25", "cells"), ("robust", "8", "samples")]
+    for r in rows:
+        speedup = float(r["serial_s"]) / float(r["cluster_s"])
+        assert float(r["speedup"]) == pytest.approx(speedup, rel=1e-4)
+        verdict = (f"{r['job']}: the cluster wins from {r['size']} {r['unit']}" if speedup > 1.0
+                   else f"{r['job']}: the cluster never wins up to {r['size']} {r['unit']}")
+        assert verdict in proc.stdout
+    assert (tmp_path / "dask_break_even.md").stat().st_size > 0
+
+
+def test_call_trace_quick(tmp_path):
+    """Values (#33 item 14): each screen's row count is the modules it printed, every module is a
+    file of the package, entered at least once, and the call went through vffs_mj.sweeps (it is
+    vf.sweep); each printed climb goes from a lower to a higher layer of the CSV (the definition of a
+    climb); the planar call enters every module the paper's does plus the planar ones, as printed."""
+    import csv
+    import re
+
+    proc = run_script("call_trace.py", "--quick", "--out", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    layer, entered = {}, {"paper": set(), "paper-planar": set()}
+    for r in csv.DictReader(open(tmp_path / "call_trace.csv")):
+        m = r["module"]
+        path = ROOT / Path(*m.split("."))
+        assert path.with_suffix(".py").exists() or (path / "__init__.py").exists(), m
+        assert int(r["calls"]) >= 1
+        assert layer.setdefault(m, int(r["layer"])) == int(r["layer"])
+        entered[r["screen"]].add(m)
+    for screen, mods in entered.items():
+        line = re.search(rf"^{re.escape(screen)} +(\d+) modules, +(\d+) calls up a layer through (\d+) "
+                         r"caller-callee pairs: (.*)$", proc.stdout, re.M)
+        assert int(line.group(1)) == len(mods) and "vffs_mj.sweeps" in mods
+        pairs = re.findall(r"(vffs_mj\S*) -> (vffs_mj\S*)\.[^.\s]+ \((\d+)\)", line.group(4))
+        assert len(pairs) == int(line.group(3))
+        assert sum(int(n) for *_, n in pairs) == int(line.group(2))
+        for caller, callee, _ in pairs:
+            assert layer[callee] > layer[caller], (caller, callee)
+    only = sorted(entered["paper-planar"] - entered["paper"])
+    assert entered["paper"] <= entered["paper-planar"] and "vffs_mj.screens.planar" in only
+    assert f"'paper-planar': {only}" in proc.stdout

@@ -301,3 +301,21 @@ def test_ctrl_c_while_the_local_cluster_starts_stops_the_run(tmp_path, command):
     assert rc == 130, text
     assert "Traceback" not in text
     assert "vffs: interrupted" in text, text[-2000:]
+
+
+def test_ctrl_c_during_a_bed_map_keeps_the_finished_cells(tmp_path):
+    # Issue #36 item 5: a bed map in this process stops in its running cell and writes the cells
+    # that finished (map.nc says partial = 1).
+    out = tmp_path / "o"
+    rc, _, text = interrupt_when(["map", "--preset", "paper-planar", "--omega", "100", "--vary",
+                                  "bed.feed_rate=0.3:1.4:3", "--duration", "0.13", "--warmup", "0", "--start", "empty",
+                                  "--no-empty", "--workers", "0", "--out", str(out)], done("bed map", 1))
+    assert rc == 130, text
+    line = check_one_line(text)
+    assert "of 3 cells" in line, line
+    rows = list(csv.DictReader(open(out / "map.csv")))
+    assert 1 <= len(rows) < 3 and rows[0]["bed.feed_rate"] == "0.3"
+    import xarray as xr
+
+    assert xr.open_dataset(out / "map.nc", engine="scipy").attrs["partial"] == 1
+    no_part_files(out)

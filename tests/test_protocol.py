@@ -23,6 +23,9 @@ pd = pytest.importorskip("pandas")
 PAPER = vf.Params.preset("paper")
 PLANAR = vf.Params.preset("paper-planar")
 
+BED_RUNS = vf.BedRuns(duration=0.13, warmup=0.0, start="empty", empty=False)
+"""Two periods of a bed starting empty: a few seconds a run."""
+
 LABELS = {"method", "direction", "branch", "response", "steady", "accuracy", "regime", "unit", "key", "curve", "state"}
 """Text columns: labels, not quantities."""
 
@@ -117,6 +120,8 @@ BUILDERS = {
     "BedResult": lambda f: vf.bed(omega=100.0, amplitude=0.002, periods=12, contact_time=3e-4),
     "ScreenBedResult": lambda f: vf.bed(PLANAR, 100.0, deck="screen", duration=0.13, warmup=0.0, empty=False,
                                         feed_rate=0.3),
+    "BedMap": lambda f: vf.bed_map(PLANAR, 100.0, ["bed.feed_rate=0.3:0.6:2"], BED_RUNS),
+    "BedRobust": lambda f: vf.bed_robust(PLANAR, 100.0, 2, {"bed.friction": "10%"}, BED_RUNS),
 }
 
 

@@ -603,13 +603,18 @@ _TABLES = {"screen": _SCREEN_RULES, "panels": _PANEL_RULES, "exciter": _EXCITER_
            "load": _LOAD_RULES, "bed": _BED_RULES}
 
 
+BED_STUDIES = "(vf.bed_map, vf.bed_robust)"
+"""Where a ``bed.*`` key can be varied, as the library's messages name it (the command line
+names its commands instead: :func:`vffs_mj.cli.options.cli_message`)."""
+
+
 def check_orbit_key(key: str, what: str = "the periodic orbits") -> str:
     """``key`` if the screen's equations read it; a :class:`ParamError` for a ``bed.*`` key, which
     only the particle bed reads (varying it there would give the same answer everywhere)."""
     if isinstance(key, str) and key.partition(".")[0] == "bed":
         raise ParamError(f"{key}: a parameter of the particle bed, which {what} do not read (every value would "
-                         "give the same answer); vary it in the bed's map or Monte Carlo: vffs map --bed, vffs "
-                         "robust --bed (vf.bed_map, vf.bed_robust)", key)
+                         "give the same answer); vary it in the bed's own map or Monte Carlo "
+                         f"{BED_STUDIES}", key)
     return key
 
 

@@ -621,7 +621,8 @@ def plot_bed_study(study, shown, axes=None):
         what = (f"the bed on the screen, {len(study.rows)} samples of {study.runs.duration:g} s"
                 + (f" (also scattered: {others})" if others else ""))
         varied = tuple(s.key for s in study.scatters)
-    fig.suptitle(f"{what}; w = {study.omega:g} rad/s\n{_params_line(study.params, varied)}", fontsize=10)
+    ran = study.params.replace(**{"panels.model": "flexible"})  # the bed takes the panels flexible
+    fig.suptitle(f"{what}; w = {study.omega:g} rad/s\n{_params_line(ran, varied)}", fontsize=10)
     return fig
 
 

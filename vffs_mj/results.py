@@ -86,7 +86,8 @@ together."""
 
 BIFURCATION_COLUMNS = ("type", "omega_rad_s", "B1_mm", "B2_mm", "method", "stability_change", "detail")
 """Columns of ``bifurcations.csv``: ``type`` is ``fold``, ``period_doubling``, ``neimark_sacker``,
-``symmetry_breaking`` or ``grazing``; ``stability_change`` whether the orbit's stability differs
+``symmetry_breaking`` or ``grazing`` (and, for ``mujoco-periodic``, ``fold_unresolved``: a pair of
+folds the MuJoCo model's step does not tell apart, :func:`vffs_mj.mj.periodic.refine_stability`); ``stability_change`` whether the orbit's stability differs
 on the two sides; ``detail`` for a grazing point what the multipliers did across it."""
 
 TIME_SERIES_COLUMNS = ("time_s", "x1_mm", "x2_mm", "panel_force_N", "exciter_force_N", "v1_mm_s", "v2_mm_s")

@@ -283,7 +283,9 @@ CLI_FLAGS = {"target": "--target", "scatter": "--scatter", "scatters": "--scatte
 
 def cli_message(exc: Exception) -> str:
     """The message of ``exc`` in the command line's words: a leading argument name becomes its flag."""
-    text = str(exc)
+    from ..params import BED_STUDIES
+
+    text = str(exc).replace(BED_STUDIES, "(vffs map --bed, vffs robust --bed)")
     name = getattr(exc, "parameter", None)
     flag = CLI_FLAGS.get(name)
     if flag and text.startswith(name):

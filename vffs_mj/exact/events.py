@@ -43,7 +43,9 @@ class Bifurcation:
     Attributes
     ----------
     type : str
-        One of "fold", "period_doubling", "neimark_sacker", "symmetry_breaking", "grazing".
+        One of "fold", "period_doubling", "neimark_sacker", "symmetry_breaking", "grazing"
+        (:data:`BIFURCATION_TYPES`); "fold_unresolved" on the MuJoCo model's curve, a fold of a
+        pair its step does not tell apart (:func:`vffs_mj.mj.periodic.refine_stability`).
     omega : float
         Excitation frequency [rad/s].
     value : float

@@ -21,7 +21,7 @@ many kinks) and rounding shows from 1e-10. DEFAULT_EPS = 1e-4 lies a decade insi
 end of the flat range: a quotient over a larger step averages the kinks. At 1e-6 the strong
 case's curve once stopped at a corner at 120.52 rad/s; since the corrector's corner steps it
 completes at both. Measured 2026-12-16 (``mujoco_continuation`` of the strong case over 100-130
-rad/s): at 1e-4, 309 points in 27.5 s with every fold of docs/guide/mujoco-periodic.md (121.27, the Z pairs at
+rad/s, unrefined): at 1e-4, 309 points in 27.5 s with every fold of docs/guide/mujoco-periodic.md (121.27, the step's Z pairs at
 121.23/121.24 and 120.52/120.59, 111.32); at 1e-6, 232 points in 15.9 s without the lower Z
 pair. No test tells the two apart: 1e-4 is a choice, not a requirement.
 """

@@ -47,8 +47,9 @@ SHOWN = ("transport_velocity_m_s", "w2_mm", "screening_efficiency")
 
 @dataclass(frozen=True)
 class BedRuns:
-    """How each bed of a study runs: the arguments of :func:`vffs_mj.bed` (``deck="screen"``) that are
-    not parameters. Each field is the argument of the same name; the defaults are ``vffs bed``'s.
+    """How each bed of a study runs: :func:`vffs_mj.bed`'s arguments that are not parameters.
+
+    Each field is the argument of the same name (``deck="screen"``); the defaults are ``vffs bed``'s.
 
     Parameters
     ----------
@@ -332,7 +333,7 @@ def bed_map(params: Params, omega: float, vary, runs: BedRuns | None = None, sch
                 data[c][j, i] = row[c]
     if _diverged(outs):
         warn(f"{_diverged(outs)} of {len(cells)} bed runs diverged (MuJoCo's BADQACC): their cells are NaN; a "
-             "smaller --timestep may carry them")
+             "smaller time step (timestep) may carry them")
     result = BedMap(params=params, omega=float(omega), key1=key1, key2=key2, values1=values1, values2=values2,
                     data=data, runs=runs, finished=finished if interrupted else None)
     if interrupted:
