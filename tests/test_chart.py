@@ -215,3 +215,30 @@ def test_a_maps_cells_in_the_band_below_the_upper_folds_exit_count_two_stable_or
 
     m = design_map(STRONG, 135.0, "panels.slack", [0.012, 0.015, 0.018], "panels.k3", [5e6], workers=0)
     assert np.all(m.data["n_stable"] == 2)
+
+
+def test_the_corrector_refuses_a_point_that_jumped_off_its_branch(chart):
+    # Issue #33 item 14: the fold curves' corrector refuses a converged point further than half the
+    # step from its predictor (it has left the branch the tangent follows). A tangent tilted by
+    # atan(3) off the curve's puts the hyperplane of the pseudo-arclength condition across the curve
+    # sqrt(10) steps along it: Newton converges there, 3 steps from the predictor, and the guard must
+    # refuse it. Along the true tangent the same step lands within half a step (the curve reaches
+    # sqrt(10) steps on: checked too, so the refusal is the guard's, not a missing curve's).
+    system = _CurveSystem(STRONG, "panels.slack", np.array([1e-2, 1e-2, 1.0, 1.0, 6.0, 2.3e-3]))
+    pts = max((pts for label, pts in chart.curves if label.startswith("fold")), key=len)
+    p = pts[len(pts) // 2]
+    z = np.concatenate([p.state0, [p.omega, p.value]])
+    system.border(z)
+    z0 = system.locate(z)
+    S = system.scale
+    _, D = system.jacobian(z0)
+    t = np.linalg.svd(D * S)[2][-1]
+    ds = 0.02
+    good = system.correct(z0, t, ds, D)
+    assert good is not None and np.linalg.norm(good[0] / S - (z0 / S + ds * t)) <= 0.5 * ds
+    assert system.correct(z0, t, np.sqrt(10) * ds, D) is not None
+    e_w = np.zeros_like(t)
+    e_w[system.iw] = 1.0
+    perp = e_w - (e_w @ t) * t
+    tilted = (t + 3 * perp / np.linalg.norm(perp)) / np.sqrt(10)
+    assert system.correct(z0, tilted, ds, D) is None

@@ -548,3 +548,28 @@ def test_the_design_figure_names_only_what_it_draws():
     assert ("unstable" in labels) == drew_unstable
     assert ("fold" in labels) == any(len(c.events("fold")) for c in strong.curves)
     plt.close(fig)
+
+
+def test_the_target_search_refuses_a_solution_off_the_segments_branch():
+    # Issue #33 item 14: between two points of a parameter curve the target's root is sought by
+    # Newton from the chord; a solution more than 5 chord lengths from it lies on another branch and
+    # is refused ("Newton left the branch"), not taken as the root. A model whose Newton lands
+    # `jump` chord lengths off the chord: 1 is accepted (the root of q = f, 0.25, comes back), 10
+    # is refused.
+    from types import SimpleNamespace
+
+    from vffs_mj.errors import SimulationError
+    from vffs_mj.sizing.targets import _refine
+
+    def model(jump):
+        def solve(p, omega, guess):
+            return guess + np.array([0.0, jump]), True  # the chord runs along the first coordinate
+        return SimpleNamespace(solve=solve, scale=lambda params, omega: np.ones(2),
+                               quantities=lambda p, omega, y: {"B2_mm": float(y[0])})
+
+    curve = SimpleNamespace(value=np.array([0.01, 0.02]), state0=np.array([[0.0, 0.0], [1.0, 0.0]]))
+    args = (PRESETS["paper"], "panels.slack", 100.0, "B2_mm", 0.25, curve, 0, -0.25, 0.75)
+    value, _, y = _refine(model(1.0), *args)
+    assert value == pytest.approx(0.0125, rel=1e-9) and y[0] == pytest.approx(0.25, rel=1e-9)
+    with pytest.raises(SimulationError, match="left the branch"):
+        _refine(model(10.0), *args)
