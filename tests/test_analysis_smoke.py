@@ -94,6 +94,18 @@ def test_panel_convergence_quick(tmp_path):
     op = (tmp_path / "panel_operating_convergence.csv").read_text().splitlines()
     assert op[0].startswith("n_links,timestep_s,mid_acc_rms_g,mid_acc_rms_ci_g,") and op[0].endswith(",converged")
     assert len(op) == 3 and op[2].endswith(",yes")  # the finest row is its own reference
+    # values (#33 item 14): pre-stretched (e = -6 mm) the chain is a straight line of springs in series
+    # built to sum to the sheet's axial stiffness, so the identified stiffness does not depend on the
+    # number of links but for the sag's share (measured 8 vs 16 links: 0.04 %; bound 1 %), and the
+    # operating table's stiffness column is the same identification
+    import csv
+
+    rows = list(csv.DictReader(open(tmp_path / "panel_convergence.csv")))
+    k = [float(r["stiffness_N_per_m"]) for r in rows]
+    assert [r["n_links"] for r in rows] == ["8", "16"] and k[0] > 0
+    assert abs(k[1] / k[0] - 1) < 1e-2, k
+    ops = list(csv.DictReader(open(tmp_path / "panel_operating_convergence.csv")))
+    assert [float(r["stiffness_N_per_m"]) for r in ops] == pytest.approx(k, rel=1e-5)
 
 
 def test_render_screen_quick(tmp_path):
