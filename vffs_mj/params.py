@@ -773,10 +773,7 @@ def from_mapping(data: Mapping[str, Any], base: Params | None = None) -> Params:
         else:
             panel_kw["stiffness"] = 2.0 * k3 / count
     panels = dataclasses.replace(base.panels, **panel_kw)
-    exciter = dataclasses.replace(base.exciter, **{
-        name: _check_value(f"exciter.{name}", value, _EXCITER_RULES[name])
-        for name, value in dict(data.get("exciter", {})).items()
-    })
+    exciter = _table(base.exciter, data, "exciter")
     planar = base.planar
     if "planar" in data:
         planar = dataclasses.replace(planar or PlanarParams(), **{
@@ -785,15 +782,14 @@ def from_mapping(data: Mapping[str, Any], base: Params | None = None) -> Params:
         })
     if planar is not None:
         check_planar(planar, panels)
-    load = dataclasses.replace(base.load, **{
-        name: _check_value(f"load.{name}", value, _LOAD_RULES[name])
-        for name, value in dict(data.get("load", {})).items()
-    })
-    bed = dataclasses.replace(base.bed, **{
-        name: _check_value(f"bed.{name}", value, _BED_RULES[name])
-        for name, value in dict(data.get("bed", {})).items()
-    })
-    return _checked(screen, panels, exciter, planar, load, bed)
+    return _checked(screen, panels, exciter, planar, _table(base.load, data, "load"), _table(base.bed, data, "bed"))
+
+
+def _table(current, data, table: str):
+    """``current`` (a table's dataclass) with the values ``data[table]`` gives, each checked by its rule."""
+    rules = _TABLES[table]
+    return dataclasses.replace(current, **{name: _check_value(f"{table}.{name}", value, rules[name])
+                                           for name, value in dict(data.get(table, {})).items()})
 
 
 def _panel_rules(model: str) -> dict:

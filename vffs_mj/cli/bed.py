@@ -34,14 +34,16 @@ def _cmd_bed(args) -> int:
     from ..particles.result import bed
 
     omega = positive("--omega", "rad/s")(args.omega)
+    from ..particles.result import bed_values
+
     params = params_from(args)  # its [bed] table gives what the options below leave out
-    table = params.bed
-    friction = table.friction if args.friction is None else _number(args.friction, "--friction", 0.0, 1000.0, "")
-    restitution = table.restitution if args.restitution is None else _number(
-        args.restitution, "--restitution", 0.0, 1.0, "", closed_high=False)
-    contact_time = table.contact_time if args.contact_time is None else positive("--contact-time", "s")(
-        args.contact_time)
-    density = table.density if args.density is None else positive("--density", "kg/m^3")(args.density)
+    friction, restitution, contact_time, density = bed_values(
+        params,
+        friction=None if args.friction is None else _number(args.friction, "--friction", 0.0, 1000.0, ""),
+        restitution=None if args.restitution is None else _number(args.restitution, "--restitution", 0.0, 1.0, "",
+                                                                  closed_high=False),
+        contact_time=None if args.contact_time is None else positive("--contact-time", "s")(args.contact_time),
+        density=None if args.density is None else positive("--density", "kg/m^3")(args.density))
     duration = None if args.duration is None else positive("--duration", "s")(args.duration)
     if args.deck == "screen":
         return _screen(args, params, bed, omega, friction, restitution, contact_time, density, duration)
@@ -99,27 +101,15 @@ def _screen(args, params, bed, omega, friction, restitution, contact_time, densi
         if getattr(args, option) is not None:
             raise ParamError(f"--{option.replace('_', '-')}: belongs to --deck rigid (the screen's deck moves as the "
                              "screen does; its particles are --sizes-mm, --fractions and --feed-rate)")
-    feed = 3.6 * params.bed.feed_rate if args.feed_rate is None else _number(args.feed_rate, "--feed-rate", 0.0,
-                                                                                 360.0, "t/h")
-    sizes = None if args.sizes_mm is None else _list(args.sizes_mm, "--sizes-mm", 1e-3, "diameters in mm")
-    fractions = None if args.fractions is None else _list(args.fractions, "--fractions", 1.0, "mass fractions")
-    if sizes is not None and fractions is None and len(sizes) > 1:
-        raise ParamError(f"--sizes-mm {args.sizes_mm}: several sizes need --fractions, their mass fractions")
-    if fractions is not None and sizes is None:
-        raise ParamError(f"--fractions {args.fractions}: needs --sizes-mm, the sizes they are the fractions of")
-    warmup = None if args.warmup is None else _number(args.warmup, "--warmup", 0.0, 600.0, "s")
-    timestep = None if args.timestep is None else positive("--timestep", "s")(args.timestep)
-    try:
-        seed = int(args.seed)
-    except ValueError:
-        raise ParamError(f"--seed {args.seed}: must be a whole number") from None
+    feed = None if args.feed_rate is None else _number(args.feed_rate, "--feed-rate", 0.0, 360.0, "t/h") / 3.6
+    sizes, fractions, warmup, timestep, seed = _run_options(args, "seed")
     periods = None
     if duration is None and args.periods is not None:
         try:
             periods = int(args.periods)
         except ValueError:
             raise ParamError(f"--periods {args.periods}: must be a whole number") from None
-    kw = dict(deck="screen", feed_rate=feed / 3.6, sizes=sizes, fractions=fractions, friction=friction,
+    kw = dict(deck="screen", feed_rate=feed, sizes=sizes, fractions=fractions, friction=friction,
               restitution=restitution, contact_time=contact_time, density=density, start=args.start, seed=seed,
               duration=duration, periods=periods, warmup=warmup, timestep=timestep, empty=not args.no_empty)
     # the bed's values, the fit of its sizes and the time step, checked before any folder is made
@@ -154,6 +144,25 @@ def _check_screen(params, omega, kw) -> None:
                                                     "periods", "timestep")})
 
 
+def _run_options(args, seed_option: str) -> tuple:
+    """(sizes [m], fractions, warmup [s], timestep [s], seed) of a screen bed's options, each None
+    where not given (the seed 1); the seed from ``--seed`` or ``--bed-seed`` (``seed_option``)."""
+    sizes = None if args.sizes_mm is None else _list(args.sizes_mm, "--sizes-mm", 1e-3, "diameters in mm")
+    fractions = None if args.fractions is None else _list(args.fractions, "--fractions", 1.0, "mass fractions")
+    if sizes is not None and fractions is None and len(sizes) > 1:
+        raise ParamError(f"--sizes-mm {args.sizes_mm}: several sizes need --fractions, their mass fractions")
+    if fractions is not None and sizes is None:
+        raise ParamError(f"--fractions {args.fractions}: needs --sizes-mm, the sizes they are the fractions of")
+    warmup = None if args.warmup is None else _number(args.warmup, "--warmup", 0.0, 600.0, "s")
+    timestep = None if args.timestep is None else positive("--timestep", "s")(args.timestep)
+    text = getattr(args, seed_option)
+    try:
+        seed = int(text or "1")
+    except ValueError:
+        raise ParamError(f"--{seed_option.replace('_', '-')} {text}: must be a whole number") from None
+    return sizes, fractions, warmup, timestep, seed
+
+
 BED_RUN_OPTIONS = ("duration", "warmup", "sizes_mm", "fractions", "start", "bed_seed", "timestep", "no_empty")
 """The options of :func:`add_bed_runs_options` (argparse's names)."""
 
@@ -185,20 +194,7 @@ def bed_runs_from(args, bed: bool):
                 raise ParamError(f"--{option.replace('_', '-')}: belongs to --bed (the bed on the screen, a bed.* key)")
         return None
     duration = 2.0 if args.duration is None else _number(args.duration, "--duration", 1e-3, 600.0, "s")
-    warmup = None if args.warmup is None else _number(args.warmup, "--warmup", 0.0, 600.0, "s")
-    sizes = None if args.sizes_mm is None else _list(args.sizes_mm, "--sizes-mm", 1e-3, "diameters in mm")
-    fractions = None if args.fractions is None else _list(args.fractions, "--fractions", 1.0, "mass fractions")
-    if sizes is not None and fractions is None:
-        if len(sizes) > 1:
-            raise ParamError(f"--sizes-mm {args.sizes_mm}: several sizes need --fractions, their mass fractions")
-        fractions = (1.0,)
-    if fractions is not None and sizes is None:
-        raise ParamError(f"--fractions {args.fractions}: needs --sizes-mm, the sizes they are the fractions of")
-    try:
-        seed = int(args.bed_seed or "1")
-    except ValueError:
-        raise ParamError(f"--bed-seed {args.bed_seed}: must be a whole number") from None
-    timestep = None if args.timestep is None else positive("--timestep", "s")(args.timestep)
+    sizes, fractions, warmup, timestep, seed = _run_options(args, "bed_seed")
     return BedRuns(duration=duration, warmup=warmup, sizes=sizes, fractions=fractions, start=args.start or "full",
                    seed=seed, timestep=timestep, empty=not args.no_empty)
 

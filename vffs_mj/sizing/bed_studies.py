@@ -32,6 +32,7 @@ from ..params import Params
 from ..particles.screen_result import SCREEN_SUMMARY_COLUMNS
 from ..protocol import Result
 from .forms import as_scatters, as_vary
+from .robustness import HeldSamples
 
 __all__ = ["BED_STUDY_COLUMNS", "BedRuns", "BedMap", "BedRobust", "bed_map", "bed_map_cases", "bed_robust",
            "bed_robust_cases", "bed_cell"]
@@ -113,8 +114,25 @@ def bed_cell(params: Params, omega: float, runs: BedRuns) -> dict:
     return {c: float(row[c]) for c in BED_STUDY_COLUMNS}
 
 
-def _diverged(rows) -> int:
-    return sum(1 for r in rows if r is not None and all(math.isnan(r[c]) for c in BED_STUDY_COLUMNS))
+def _run_beds(cases, label: str, scheduler, workers, progress) -> tuple[list, bool]:
+    """Every case's :func:`bed_cell` on :func:`~vffs_mj.sizing.maps.run_rows` with a progress bar:
+    (the rows, None where an interrupt left a run undone; whether one did). Warns for diverged runs."""
+    from ..progress import Progress
+    from .maps import run_rows
+
+    bar = Progress(len(cases), label, enabled=progress)
+    interrupted = False
+    try:
+        outs = run_rows(bed_cell, cases, scheduler=scheduler, workers=workers, progress=bar)
+    except Interrupted as exc:
+        outs, interrupted = exc.partial, True
+    finally:
+        bar.close()
+    diverged = sum(1 for r in outs if r is not None and all(math.isnan(r[c]) for c in BED_STUDY_COLUMNS))
+    if diverged:
+        warn(f"{diverged} of {len(cases)} bed runs diverged (MuJoCo's BADQACC): their rows are NaN; a smaller time "
+             "step (timestep) may carry them")
+    return outs, interrupted
 
 
 @dataclass(frozen=True)
@@ -308,21 +326,10 @@ def bed_map(params: Params, omega: float, vary, runs: BedRuns | None = None, sch
     VffsWarning
         For cells whose run diverged (their row is NaN).
     """
-    from ..progress import Progress
-    from .maps import run_rows
-
     omega = frequency(omega)
     runs = BedRuns() if runs is None else runs
     (key1, values1, key2, values2), cells, cases = bed_map_cases(params, omega, vary, runs)
-    bar = Progress(len(cases), "bed map", enabled=progress)
-
-    interrupted = False
-    try:
-        outs = run_rows(bed_cell, cases, scheduler=scheduler, workers=workers, progress=bar)
-    except Interrupted as exc:
-        outs, interrupted = exc.partial, True
-    finally:
-        bar.close()
+    outs, interrupted = _run_beds(cases, "bed map", scheduler, workers, progress)
     shape = (len(values2), len(values1))
     data = {c: np.full(shape, np.nan) for c in BED_STUDY_COLUMNS}
     finished = np.zeros(shape, bool)
@@ -331,9 +338,6 @@ def bed_map(params: Params, omega: float, vary, runs: BedRuns | None = None, sch
             finished[j, i] = True
             for c in BED_STUDY_COLUMNS:
                 data[c][j, i] = row[c]
-    if _diverged(outs):
-        warn(f"{_diverged(outs)} of {len(cells)} bed runs diverged (MuJoCo's BADQACC): their cells are NaN; a "
-             "smaller time step (timestep) may carry them")
     result = BedMap(params=params, omega=float(omega), key1=key1, key2=key2, values1=values1, values2=values2,
                     data=data, runs=runs, finished=finished if interrupted else None)
     if interrupted:
@@ -342,7 +346,7 @@ def bed_map(params: Params, omega: float, vary, runs: BedRuns | None = None, sch
 
 
 @dataclass(frozen=True)
-class BedRobust(Result):
+class BedRobust(HeldSamples, Result):
     """The bed on the screen over a seeded scatter of parameters: one run a sample.
 
     A result of the protocol of :mod:`vffs_mj.protocol`: one row per sample (``sample``, the drawn
@@ -383,16 +387,6 @@ class BedRobust(Result):
 
     CSV_NAME = "robust.csv"
     PNG_NAME = "robust.png"
-
-    @property
-    def samples(self) -> np.ndarray:
-        """The number of each held sample in the seeded draw."""
-        return np.arange(len(self.rows)) if self.index is None else np.asarray(self.index)
-
-    @property
-    def partial(self) -> bool:
-        """Whether an interrupt left samples uncomputed."""
-        return self.requested is not None and len(self.rows) < self.requested
 
     def column(self, name: str) -> np.ndarray:
         """One of :data:`BED_STUDY_COLUMNS` over the samples."""
@@ -502,9 +496,6 @@ def bed_robust(params: Params, omega: float, samples: int, scatter, runs: BedRun
     Interrupted
         On Ctrl-C; ``partial`` holds the finished samples, or None.
     """
-    from ..progress import Progress
-    from .maps import run_rows
-
     omega = frequency(omega)
     samples = integer(samples, "samples", 1)
     seed = integer(seed, "seed", 0)
@@ -513,16 +504,7 @@ def bed_robust(params: Params, omega: float, samples: int, scatter, runs: BedRun
     if refused:
         warn(f"{refused} draw(s) fell outside the parameters' allowed values and were drawn again: the "
              f"distribution of {', '.join(s.key for s in scatters)} is truncated to them")
-    bar = Progress(len(cases), "bed robust", enabled=progress)
-    interrupted = False
-    try:
-        outs = run_rows(bed_cell, cases, scheduler=scheduler, workers=workers, progress=bar)
-    except Interrupted as exc:
-        outs, interrupted = exc.partial, True
-    finally:
-        bar.close()
-    if _diverged(outs):
-        warn(f"{_diverged(outs)} of {samples} bed runs diverged (MuJoCo's BADQACC): their rows are NaN")
+    outs, interrupted = _run_beds(cases, "bed robust", scheduler, workers, progress)
     held = np.array([k for k, r in enumerate(outs) if r is not None], int)
     rows = tuple(outs[k] for k in held)
     if not interrupted:

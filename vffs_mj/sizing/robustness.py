@@ -69,8 +69,23 @@ def sample_batch(params: Params, keys, values, omega: float, panel: PanelRecord 
     return rows
 
 
+class HeldSamples:
+    """The samples a Monte Carlo holds, for results with ``rows``, ``index`` and ``requested``: all of
+    them, or those an interrupt left finished."""
+
+    @property
+    def samples(self) -> np.ndarray:
+        """The number of each held sample in the seeded draw (all of them unless interrupted)."""
+        return np.arange(len(self.rows)) if self.index is None else np.asarray(self.index)
+
+    @property
+    def partial(self) -> bool:
+        """Whether an interrupt left samples uncomputed (only the finished ones are held)."""
+        return self.requested is not None and len(self.rows) < self.requested
+
+
 @dataclass(frozen=True)
-class RobustResult(Result):
+class RobustResult(HeldSamples, Result):
     """The Monte Carlo samples at the operating point.
 
     A result of the protocol of :mod:`vffs_mj.protocol`: its table is one row per sample (the
@@ -120,16 +135,6 @@ class RobustResult(Result):
 
     CSV_NAME = "robust.csv"
     PNG_NAME = "robust.png"
-
-    @property
-    def samples(self) -> np.ndarray:
-        """The number of each sample in the seeded draw (all of them unless interrupted)."""
-        return np.arange(len(self.rows)) if self.index is None else np.asarray(self.index)
-
-    @property
-    def partial(self) -> bool:
-        """Whether an interrupt left samples uncomputed (only the finished ones are held)."""
-        return self.requested is not None and len(self.rows) < self.requested
 
     @property
     def columns(self) -> tuple[str, ...]:
